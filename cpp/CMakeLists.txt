@@ -1,0 +1,20 @@
+add_library(veloce
+  src/params.cpp
+  src/status.cpp
+  src/model.cpp
+  src/plant.cpp
+)
+add_library(veloce::veloce ALIAS veloce)
+target_compile_features(veloce PUBLIC cxx_std_17)
+target_include_directories(veloce PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(veloce PUBLIC Eigen3::Eigen PRIVATE veloce_warnings)
+target_compile_definitions(veloce PUBLIC VELOCE_VERSION_STRING="${PROJECT_VERSION}")
+
+if(VELOCE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+if(VELOCE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

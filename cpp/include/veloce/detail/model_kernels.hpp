@@ -1,0 +1,218 @@
+#pragma once
+//! Scalar-generic kernels of the VELOCE model (MODEL.md §2–3, docs/model.md).
+//!
+//! Templated on the scalar so that the same code serves the double-precision model and
+//! the NMPC predictor, which runs it on forward-mode automatic-differentiation scalars
+//! (Eigen::AutoDiffScalar with a fixed-size derivative vector, so still no heap).
+//! Status checks look at values only.
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/LU>
+
+#include <veloce/params.hpp>
+#include <veloce/status.hpp>
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! Numbers derived once from Params; everything a kernel needs, in plain doubles.
+struct ModelConstants {
+  std::array<double, 4> cos_theta{};  //!< w_i x component
+  std::array<double, 4> sin_theta{};  //!< w_i y component
+  std::array<double, 4> delta{};      //!< 1 for chains driving the upper part, else 0
+  double R = 0, La = 0, Lf = 0, r = 0;
+  double k = 0;       //!< screw lead / 2π [m/rad]
+  double h0 = 0;      //!< upper part offset [m]
+  double m_sum = 0;   //!< total plate mass incl. forearm halves and payload [kg]
+  double m_up = 0;    //!< mass that rides the screw [kg]
+  double I_tot = 0;   //!< per-actuator inertia I_act + I_arm + La^2 Mf/2 [kg m^2]
+  double I_tool = 0;  //!< tool inertia about z [kg m^2]
+  double g = 0;       //!< gravity [m/s^2]
+  double gq = 0;      //!< (La Mf/2 + m_arm r_G) g: G_q,i = -gq cos q_i [N m]
+  Mat4 M_tot = Mat4::Zero();  //!< constant plate mass matrix in X coordinates
+  Vec4 G_X = Vec4::Zero();    //!< constant gravity force on the plate in X coordinates
+
+  static ModelConstants from(const Params& p);
+};
+
+//! Relative tolerances of the singularity tests (see docs/model.md).
+constexpr double kSerialSingularityTol = 1e-6;    //!< |n_i . dB_i| / (La Lf)
+constexpr double kParallelSingularityTol = 1e-9;  //!< |det A| / prod of row norms of A
+
+namespace detail {
+
+inline double value_of(double x) { return x; }
+template <class S>
+double value_of(const S& x) {
+  return x.value();
+}
+
+//! Per-chain geometry at a pose X: joint angles, rows of A, diagonal of B, and the vectors
+//! both the Jacobian and its derivative are built from.
+template <class S>
+struct ChainGeometry {
+  Vec4T<S> q;                     //!< joint angles (inverse kinematics)
+  Mat4T<S> A;                     //!< A row i = n_i^T S_i
+  Vec4T<S> b;                     //!< B_ii = n_i^T dB_i/dq_i
+  std::array<Vec3T<S>, 4> n;      //!< n_i = C_i - B_i (forearm vector)
+  std::array<Vec3T<S>, 4> dB;     //!< dB_i/dq_i
+  std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
+};
+
+//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2).
+template <class S>
+ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
+  using std::acos;
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(value_of(X[i]))) return ModelStatus::kNotFinite;
+  }
+  for (int i = 0; i < 4; ++i) {
+    const double cw = c.cos_theta[i], sw = c.sin_theta[i];
+    // D_i = C_i - A_i, C_i = (x, y, z) + r w_i + δ_i (h0 + k α) e_z, A_i = R w_i
+    Vec3T<S> D;
+    D[0] = X[0] + (c.r - c.R) * cw;
+    D[1] = X[1] + (c.r - c.R) * sw;
+    D[2] = X[2] + c.delta[i] * (c.h0 + c.k * X[3]);
+    const S Dw = D[0] * cw + D[1] * sw;
+    const S E = -2.0 * c.La * Dw;
+    const S F = 2.0 * c.La * D[2];
+    const S G = D.squaredNorm() + c.La * c.La - c.Lf * c.Lf;
+    const S rho = sqrt(E * E + F * F);
+    const double rho_v = value_of(rho);
+    if (!(rho_v > 0.0) || std::abs(value_of(G)) >= rho_v) return ModelStatus::kOutOfReach;
+    const S qi = atan2(F, E) + acos(-G / rho);
+    out.q[i] = qi;
+    const S cq = cos(qi), sq = sin(qi);
+    // B_i = A_i + La (cos q w - sin q e_z); n_i = C_i - B_i = D_i - La (cos q w - sin q e_z)
+    Vec3T<S>& n = out.n[i];
+    n[0] = D[0] - c.La * cq * cw;
+    n[1] = D[1] - c.La * cq * sw;
+    n[2] = D[2] + c.La * sq;
+    Vec3T<S>& dB = out.dB[i];
+    dB[0] = -c.La * sq * cw;
+    dB[1] = -c.La * sq * sw;
+    dB[2] = -c.La * cq;
+    Vec3T<S>& ddB = out.ddB[i];
+    ddB[0] = -c.La * cq * cw;
+    ddB[1] = -c.La * cq * sw;
+    ddB[2] = c.La * sq;
+    out.A(i, 0) = n[0];
+    out.A(i, 1) = n[1];
+    out.A(i, 2) = n[2];
+    out.A(i, 3) = c.delta[i] * c.k * n[2];
+    out.b[i] = n.dot(dB);
+    if (std::abs(value_of(out.b[i])) < kSerialSingularityTol * c.La * c.Lf) {
+      return ModelStatus::kSerialSingularity;
+    }
+  }
+  return ModelStatus::kOk;
+}
+
+//! J_m = B^-1 A, q̇ = J_m Ẋ.
+template <class S>
+void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm) {
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
+  }
+}
+
+//! |det A| / prod ||A_i||: below kParallelSingularityTol the plate loses a DOF.
+inline double parallel_conditioning(const Mat4& A) {
+  double norms = 1.0;
+  for (int i = 0; i < 4; ++i) norms *= A.row(i).norm();
+  return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
+}
+
+//! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (MODEL.md §2), given q̇ = J_m Ẋ.
+template <class S>
+void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const Vec4T<S>& Xd,
+                    const Vec4T<S>& qd, Vec4T<S>& out) {
+  for (int i = 0; i < 4; ++i) {
+    Vec3T<S> SXd;  // S_i Ẋ: velocity of the plate joint C_i
+    SXd[0] = Xd[0];
+    SXd[1] = Xd[1];
+    SXd[2] = Xd[2] + c.delta[i] * c.k * Xd[3];
+    const Vec3T<S> ndot = SXd - geo.dB[i] * qd[i];
+    const S AdotXd = ndot.dot(SXd);
+    const S Bdot = ndot.dot(geo.dB[i]) + geo.n[i].dot(geo.ddB[i]) * qd[i];
+    out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
+  }
+}
+
+//! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
+template <class S>
+bool cholesky4(const Mat4T<S>& A, Mat4T<S>& L) {
+  using std::sqrt;
+  L.setZero();
+  for (int j = 0; j < 4; ++j) {
+    S d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(value_of(d) > 0.0)) return false;
+    L(j, j) = sqrt(d);
+    for (int i = j + 1; i < 4; ++i) {
+      S s = A(i, j);
+      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s / L(j, j);
+    }
+  }
+  return true;
+}
+
+//! Solves L L^T x = b in place.
+template <class S>
+void cholesky4_solve(const Mat4T<S>& L, Vec4T<S>& x) {
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < i; ++k) x[i] -= L(i, k) * x[k];
+    x[i] /= L(i, i);
+  }
+  for (int i = 3; i >= 0; --i) {
+    for (int k = i + 1; k < 4; ++k) x[i] -= L(k, i) * x[k];
+    x[i] /= L(i, i);
+  }
+}
+
+//! Cartesian dynamics split as M_c Ẍ = J_m^T Γ + h (MODEL.md §3):
+//! M_c = M_tot + I_tot J_m^T J_m,  h = -J_m^T (I_tot J̇_m Ẋ + G_q) - G_X.
+template <class S>
+struct CartesianTerms {
+  Vec4T<S> qd;        //!< q̇ = J_m Ẋ
+  Mat4T<S> Jm;        //!< inverse Jacobian
+  Vec4T<S> jdot_xd;   //!< J̇_m Ẋ
+  Mat4T<S> L;         //!< Cholesky factor of M_c
+  Vec4T<S> h;         //!< drift force
+};
+
+template <class S>
+ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo,
+                            const Vec4T<S>& Xd, CartesianTerms<S>& t) {
+  using std::cos;
+  jacobian_from(geo, t.Jm);
+  t.qd.noalias() = t.Jm * Xd;
+  jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
+  Mat4T<S> Mc = t.Jm.transpose() * t.Jm;
+  Mc *= c.I_tot;
+  Mc += c.M_tot.template cast<S>();
+  if (!cholesky4(Mc, t.L)) return ModelStatus::kParallelSingularity;
+  Vec4T<S> joint_bias;
+  for (int i = 0; i < 4; ++i) joint_bias[i] = c.I_tot * t.jdot_xd[i] - c.gq * cos(geo.q[i]);
+  t.h.noalias() = -(t.Jm.transpose() * joint_bias);
+  t.h -= c.G_X.template cast<S>();
+  return ModelStatus::kOk;
+}
+
+//! Ẍ from the terms and a joint torque Γ.
+template <class S, class TauVec>
+void cartesian_acceleration(const CartesianTerms<S>& t, const TauVec& tau, Vec4T<S>& Xdd) {
+  Xdd.noalias() = t.Jm.transpose() * tau;
+  Xdd += t.h;
+  cholesky4_solve(t.L, Xdd);
+}
+
+}  // namespace detail
+}  // namespace veloce

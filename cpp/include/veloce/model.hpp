@@ -1,0 +1,83 @@
+#pragma once
+//! The VELOCE model: kinematics, Jacobians and simplified dynamics (MODEL.md §2–3).
+//!
+//! Every evaluation is noexcept, allocation-free and returns a ModelStatus; outputs are
+//! only written when the status is kOk, so a caller never sees NaN from a failed call.
+//! Pose X = (x, y, z, α) [m, m, m, rad]; joints q [rad]; torques [N m].
+
+#include <veloce/detail/model_kernels.hpp>
+#include <veloce/params.hpp>
+#include <veloce/status.hpp>
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! Outcome of forward kinematics by Newton's method.
+struct ForwardKinematicsInfo {
+  ModelStatus status = ModelStatus::kNotConverged;
+  int iterations = 0;     //!< Newton steps taken
+  double residual = 0.0;  //!< max |IK(X) - q| at the returned X [rad]
+};
+
+//! Settings of the forward kinematics Newton iteration.
+struct ForwardKinematicsSettings {
+  int max_iterations = 20;     //!< hard cap: bounds the real-time cost
+  double tolerance = 1e-12;    //!< on max |IK(X) - q| [rad]
+};
+
+//! Joint-space dynamics M(q) q̈ + N(q, q̇) q̇ + G(q) = Γ at one state.
+struct JointDynamics {
+  Mat4 M;    //!< joint mass matrix I_tot + J_m^-T M_tot J_m^-1 [kg m^2]
+  Vec4 Nqd;  //!< N(q, q̇) q̇ = -J_m^-T M_tot J_m^-1 J̇_m Ẋ [N m]
+  Vec4 G;    //!< gravity G_q + J_m^-T G_X [N m]
+};
+
+//! The VELOCE robot model. Immutable after construction; cheap to copy.
+class Model {
+ public:
+  //! Throws InvalidArgument when the parameters are invalid.
+  explicit Model(const Params& params = Params{});
+
+  const Params& params() const noexcept { return params_; }
+  const ModelConstants& constants() const noexcept { return c_; }
+
+  //! The pose at q = 0, (0, 0, -sqrt(L_f^2 - (R + L_a - r)^2), 0) with the defaults.
+  Vec4 home_pose() const noexcept;
+
+  //! q = IK(X), elbow-out branch.
+  ModelStatus inverse_kinematics(const Vec4& X, Vec4& q) const noexcept;
+
+  //! Inverse Jacobian J_m with q̇ = J_m Ẋ; checks serial and parallel singularity.
+  ModelStatus jacobian(const Vec4& X, Mat4& Jm) const noexcept;
+
+  //! J̇_m Ẋ, the velocity product of q̈ = J_m Ẍ + J̇_m Ẋ.
+  ModelStatus jdot_xdot(const Vec4& X, const Vec4& Xd, Vec4& out) const noexcept;
+
+  //! X with IK(X) = q by Newton's method warm-started from guess.
+  ForwardKinematicsInfo forward_kinematics(const Vec4& q, const Vec4& guess, Vec4& X,
+                                           const ForwardKinematicsSettings& settings = {}) const noexcept;
+
+  //! Ẋ = J_m^-1 q̇ at pose X.
+  ModelStatus cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) const noexcept;
+
+  //! Ẍ from (M_tot + J_m^T I_tot J_m) Ẍ = J_m^T (Γ - I_tot J̇_m Ẋ - G_q) - G_X.
+  ModelStatus forward_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& tau, Vec4& Xdd) const noexcept;
+
+  //! M(q), N(q, q̇) q̇ and G(q) of the joint-space form.
+  ModelStatus joint_dynamics(const Vec4& X, const Vec4& Xd, JointDynamics& out) const noexcept;
+
+  //! Γ that produces Ẍ at (X, Ẋ).
+  ModelStatus inverse_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& tau) const noexcept;
+
+  //! Total mechanical energy (kinetic + potential) [J].
+  ModelStatus energy(const Vec4& X, const Vec4& Xd, double& E) const noexcept;
+
+ private:
+  // Geometry plus singularity checks, shared by every public call.
+  ModelStatus geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept;
+
+  Params params_;
+  ModelConstants c_;
+};
+
+}  // namespace veloce

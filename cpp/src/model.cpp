@@ -1,0 +1,233 @@
+#include <veloce/model.hpp>
+
+#include <cmath>
+
+#include <Eigen/LU>
+
+namespace veloce {
+
+ModelConstants ModelConstants::from(const Params& p) {
+  ModelConstants c;
+  for (int i = 0; i < 4; ++i) {
+    c.cos_theta[i] = std::cos(p.actuator_azimuths[i]);
+    c.sin_theta[i] = std::sin(p.actuator_azimuths[i]);
+    c.delta[i] = p.drives_upper[i] ? 1.0 : 0.0;
+  }
+  c.R = p.base_radius;
+  c.La = p.arm_length;
+  c.Lf = p.forearm_length;
+  c.r = p.plate_radius;
+  c.k = p.screw_lead / (2.0 * M_PI);
+  c.h0 = p.upper_offset;
+  const double half_forearm = 0.5 * p.forearm_mass;
+  // Seed eq. (1): M = M_tp + 4 M_forearm / 2, shared by the two plate parts.
+  const double plate = p.plate_mass + 4.0 * half_forearm;
+  c.m_up = p.upper_mass_share * plate;
+  c.m_sum = plate + p.payload_mass;
+  c.I_tot = p.actuator_inertia + p.arm_inertia + p.arm_length * p.arm_length * half_forearm;
+  c.I_tool = p.tool_inertia;
+  c.g = p.gravity;
+  // Arm as a uniform rod about the motor axis: I_arm = m L^2 / 3, centre of mass at L/2.
+  const double m_arm = 3.0 * p.arm_inertia / (p.arm_length * p.arm_length);
+  c.gq = (p.arm_length * half_forearm + m_arm * 0.5 * p.arm_length) * p.gravity;
+  c.M_tot.setZero();
+  c.M_tot(0, 0) = c.M_tot(1, 1) = c.M_tot(2, 2) = c.m_sum;
+  c.M_tot(2, 3) = c.M_tot(3, 2) = c.m_up * c.k;
+  c.M_tot(3, 3) = c.m_up * c.k * c.k + c.I_tool;
+  c.G_X << 0.0, 0.0, c.m_sum * c.g, c.m_up * c.k * c.g;
+  return c;
+}
+
+Model::Model(const Params& params) : params_(params) {
+  params_.validate();
+  c_ = ModelConstants::from(params_);
+}
+
+Vec4 Model::home_pose() const noexcept {
+  const double reach = c_.R + c_.La - c_.r;
+  return Vec4(0.0, 0.0, -std::sqrt(c_.Lf * c_.Lf - reach * reach), 0.0);
+}
+
+ModelStatus Model::geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept {
+  const ModelStatus s = detail::chain_geometry(c_, X, geo);
+  if (s != ModelStatus::kOk) return s;
+  if (detail::parallel_conditioning(geo.A) < kParallelSingularityTol) {
+    return ModelStatus::kParallelSingularity;
+  }
+  return ModelStatus::kOk;
+}
+
+ModelStatus Model::inverse_kinematics(const Vec4& X, Vec4& q) const noexcept {
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = detail::chain_geometry(c_, X, geo);
+  // IK alone exists at singular poses too; only reachability matters here.
+  if (s == ModelStatus::kNotFinite || s == ModelStatus::kOutOfReach) return s;
+  q = geo.q;
+  return ModelStatus::kOk;
+}
+
+ModelStatus Model::jacobian(const Vec4& X, Mat4& Jm) const noexcept {
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  detail::jacobian_from(geo, Jm);
+  return ModelStatus::kOk;
+}
+
+ModelStatus Model::jdot_xdot(const Vec4& X, const Vec4& Xd, Vec4& out) const noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  Mat4 Jm;
+  detail::jacobian_from(geo, Jm);
+  const Vec4 qd = Jm * Xd;
+  detail::jdot_xdot_from(c_, geo, Xd, qd, out);
+  return ModelStatus::kOk;
+}
+
+ForwardKinematicsInfo Model::forward_kinematics(const Vec4& q, const Vec4& guess, Vec4& X,
+                                                const ForwardKinematicsSettings& settings) const noexcept {
+  ForwardKinematicsInfo info;
+  if (!q.allFinite() || !guess.allFinite()) {
+    info.status = ModelStatus::kNotFinite;
+    return info;
+  }
+  Vec4 x = guess;
+  detail::ChainGeometry<double> geo;
+  ModelStatus s = geometry(x, geo);
+  if (s != ModelStatus::kOk) {
+    // A guess outside the workspace: restart from home, which is always regular.
+    x = home_pose();
+    s = geometry(x, geo);
+    if (s != ModelStatus::kOk) {
+      info.status = s;
+      return info;
+    }
+  }
+  Vec4 residual = geo.q - q;
+  double res = residual.cwiseAbs().maxCoeff();
+  int it = 0;
+  while (res > settings.tolerance && it < settings.max_iterations) {
+    // Newton on IK(X) = q: J_m dX = residual with J_m = B^-1 A, i.e. A dX = B residual.
+    const Vec4 rhs = geo.b.cwiseProduct(residual);
+    const Vec4 step = geo.A.partialPivLu().solve(rhs);
+    if (!step.allFinite()) {
+      info.status = ModelStatus::kParallelSingularity;
+      break;
+    }
+    // Backtrack when a full step leaves the workspace or does not reduce the residual.
+    double scale = 1.0;
+    bool accepted = false;
+    for (int halving = 0; halving < 30 && !accepted; ++halving, scale *= 0.5) {
+      const Vec4 trial = x - scale * step;
+      detail::ChainGeometry<double> trial_geo;
+      if (geometry(trial, trial_geo) != ModelStatus::kOk) continue;
+      const Vec4 trial_residual = trial_geo.q - q;
+      const double trial_res = trial_residual.cwiseAbs().maxCoeff();
+      if (trial_res < res) {
+        x = trial;
+        geo = trial_geo;
+        residual = trial_residual;
+        res = trial_res;
+        accepted = true;
+      }
+    }
+    ++it;
+    if (!accepted) break;
+  }
+  info.iterations = it;
+  info.residual = res;
+  if (res <= settings.tolerance) {
+    info.status = ModelStatus::kOk;
+    X = x;
+  } else if (info.status != ModelStatus::kParallelSingularity) {
+    info.status = ModelStatus::kNotConverged;
+  }
+  return info;
+}
+
+ModelStatus Model::cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) const noexcept {
+  if (!qd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  // A Ẋ = B q̇
+  Xd = geo.A.partialPivLu().solve(geo.b.cwiseProduct(qd));
+  return Xd.allFinite() ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
+}
+
+ModelStatus Model::forward_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& tau,
+                                    Vec4& Xdd) const noexcept {
+  if (!Xd.allFinite() || !tau.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  detail::CartesianTerms<double> terms;
+  s = detail::cartesian_terms(c_, geo, Xd, terms);
+  if (s != ModelStatus::kOk) return s;
+  detail::cartesian_acceleration(terms, tau, Xdd);
+  return ModelStatus::kOk;
+}
+
+ModelStatus Model::joint_dynamics(const Vec4& X, const Vec4& Xd, JointDynamics& out) const noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  Mat4 Jm;
+  detail::jacobian_from(geo, Jm);
+  const Eigen::PartialPivLU<Mat4> lu(Jm);
+  const Mat4 Jinv = lu.inverse();
+  const Vec4 qd = Jm * Xd;
+  Vec4 jdx;
+  detail::jdot_xdot_from(c_, geo, Xd, qd, jdx);
+  out.M.noalias() = Jinv.transpose() * c_.M_tot * Jinv;
+  out.M.diagonal().array() += c_.I_tot;
+  out.Nqd.noalias() = -(Jinv.transpose() * (c_.M_tot * (Jinv * jdx)));
+  out.G.noalias() = Jinv.transpose() * c_.G_X;
+  for (int i = 0; i < 4; ++i) out.G[i] -= c_.gq * std::cos(geo.q[i]);
+  if (!out.M.allFinite() || !out.Nqd.allFinite() || !out.G.allFinite()) {
+    return ModelStatus::kParallelSingularity;
+  }
+  return ModelStatus::kOk;
+}
+
+ModelStatus Model::inverse_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& Xdd,
+                                    Vec4& tau) const noexcept {
+  if (!Xd.allFinite() || !Xdd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  Mat4 Jm;
+  detail::jacobian_from(geo, Jm);
+  const Vec4 qd = Jm * Xd;
+  Vec4 jdx;
+  detail::jdot_xdot_from(c_, geo, Xd, qd, jdx);
+  // Γ = I_tot q̈ + G_q + J_m^-T (M_tot Ẍ + G_X), q̈ = J_m Ẍ + J̇_m Ẋ
+  const Vec4 plate_force = c_.M_tot * Xdd + c_.G_X;
+  const Vec4 reflected = Jm.transpose().partialPivLu().solve(plate_force);
+  const Vec4 qdd = Jm * Xdd + jdx;
+  for (int i = 0; i < 4; ++i) {
+    tau[i] = c_.I_tot * qdd[i] - c_.gq * std::cos(geo.q[i]) + reflected[i];
+  }
+  return tau.allFinite() ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
+}
+
+ModelStatus Model::energy(const Vec4& X, const Vec4& Xd, double& E) const noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  Mat4 Jm;
+  detail::jacobian_from(geo, Jm);
+  const Vec4 qd = Jm * Xd;
+  const double kinetic = 0.5 * Xd.dot(c_.M_tot * Xd) + 0.5 * c_.I_tot * qd.squaredNorm();
+  double potential = c_.g * (c_.m_sum * X[2] + c_.m_up * (c_.h0 + c_.k * X[3]));
+  // Elbow masses and arm centres of mass sit at height -L_a sin q_i (resp. -r_G sin q_i).
+  for (int i = 0; i < 4; ++i) potential -= c_.gq * std::sin(geo.q[i]);
+  E = kinetic + potential;
+  return ModelStatus::kOk;
+}
+
+}  // namespace veloce

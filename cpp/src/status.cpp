@@ -1,0 +1,28 @@
+#include <veloce/error.hpp>
+#include <veloce/status.hpp>
+
+namespace veloce {
+
+const char* to_string(ModelStatus status) noexcept {
+  switch (status) {
+    case ModelStatus::kOk:
+      return "ok";
+    case ModelStatus::kNotFinite:
+      return "input is not finite (NaN or infinity)";
+    case ModelStatus::kOutOfReach:
+      return "pose is out of reach of the kinematic chains";
+    case ModelStatus::kSerialSingularity:
+      return "serial singularity (an arm is aligned with its forearm)";
+    case ModelStatus::kParallelSingularity:
+      return "parallel singularity (the forearms lose rank)";
+    case ModelStatus::kNotConverged:
+      return "forward kinematics did not converge";
+  }
+  return "unknown status";
+}
+
+void throw_if_error(ModelStatus status, const std::string& what) {
+  if (status != ModelStatus::kOk) throw InvalidArgument(what + ": " + to_string(status));
+}
+
+}  // namespace veloce

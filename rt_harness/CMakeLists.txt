@@ -1,0 +1,1 @@
+# The real-time harness veloce-rt-harness lands with its issue.
