@@ -1,0 +1,203 @@
+//! PlantOptions and Plant: veloce::PlantOptions / veloce::Plant (plant.hpp), the simulated
+//! robot of MODEL.md section 4.
+
+#include <sstream>
+#include <string>
+
+#include <pybind11/pybind11.h>
+
+#include <veloce/error.hpp>
+#include <veloce/plant.hpp>
+
+#include "conversions.hpp"
+#include "fields.hpp"
+#include "wrappers.hpp"
+
+namespace veloce::bindings {
+
+namespace {
+
+const char* velocity_name(VelocityMeasurement v) {
+  switch (v) {
+    case VelocityMeasurement::kExact:
+      return "exact";
+    case VelocityMeasurement::kBackwardDifference:
+      return "backward_difference";
+  }
+  return "unknown";
+}
+
+VelocityMeasurement velocity_from(const py::handle& v) {
+  if (py::isinstance<py::str>(v)) {
+    const std::string s = py::cast<std::string>(v);
+    if (s == "exact") return VelocityMeasurement::kExact;
+    if (s == "backward_difference") return VelocityMeasurement::kBackwardDifference;
+  }
+  throw py::value_error("velocity: expected 'exact' or 'backward_difference', got " +
+                        std::string(py::str(py::repr(v))));
+}
+
+const FieldTable<PlantOptions>& plant_option_fields() {
+  using O = PlantOptions;
+  static const FieldTable<O> table = {
+      real_field("period", &O::period, "control period T_e [s]"),
+      int_field("substeps", &O::substeps, "RK4 steps per period, in [1, 1000]"),
+      real_field("torque_limit", &O::torque_limit, "motor torque limit, symmetric [N m]; inf or None: none",
+                 /*allow_inf=*/true),
+      int_field("encoder_counts_per_rev", &O::encoder_counts_per_rev,
+                "encoder counts per revolution (5000 pulses x4 quadrature); 0: exact position"),
+      Field<O>{"velocity", "'backward_difference' (from the encoder, as the drive does) or 'exact'",
+               [](const O& o) -> py::object { return py::str(velocity_name(o.velocity)); },
+               [](O& o, const py::handle& v) { o.velocity = velocity_from(v); }},
+      real_field("velocity_filter_hz", &O::velocity_filter_hz,
+                 "cut-off of the first-order low pass on the measured velocity [Hz]; 0: off"),
+      vec4_field("coulomb_friction", &O::coulomb_friction, "Coulomb friction per joint, scalar or (4,) [N m]",
+                 /*allow_scalar=*/true),
+      vec4_field("viscous_friction", &O::viscous_friction,
+                 "viscous friction per joint, scalar or (4,) [N m s/rad]", /*allow_scalar=*/true),
+      real_field("friction_smoothing", &O::friction_smoothing, "qd scale of the tanh Coulomb model [rad/s]"),
+      real_field("payload_mass", &O::payload_mass,
+                 "extra mass on the lower plate part that a controller's model may not know [kg]"),
+      bool_field("one_period_delay", &O::one_period_delay, "apply each torque one period late"),
+  };
+  return table;
+}
+
+void validate_options(const PlantOptions& o) {
+  const std::string error = o.validation_error();
+  if (!error.empty()) throw InvalidArgument("plant options: " + error);
+}
+
+PlantOptions options_from(const py::handle& base, const py::dict& kwargs, const char* type_name) {
+  PlantOptions o;
+  if (!base.is_none()) {
+    try {
+      o = py::cast<PlantOptions>(base);
+    } catch (const py::cast_error&) {
+      throw py::value_error("options: expected a PlantOptions or None, got " + std::string(py::str(py::repr(base))));
+    }
+  }
+  apply_kwargs(o, plant_option_fields(), kwargs, type_name, "option");
+  validate_options(o);
+  return o;
+}
+
+std::string step_failure(ModelStatus status, double time) {
+  std::ostringstream msg;
+  msg << "plant state: " << to_string(status) << " during the step from t = " << time
+      << " s; the state is kept at its last good value";
+  return msg.str();
+}
+
+}  // namespace
+
+void wrap_plant(py::module_& m) {
+  // --- PlantOptions ------------------------------------------------------------------
+  py::class_<PlantOptions> options(m, "PlantOptions", R"pbdoc(
+    Options of the plant simulator; the defaults are the project's reference robot
+    (encoders, velocity by backward difference with a low pass, friction, 127 N m limit).
+
+    PlantOptions(**options) replaces the given options and validates (ValueError naming
+    the option); PlantOptions.ideal(**options) starts from every effect off.
+  )pbdoc");
+  options.def(py::init([](const py::kwargs& kwargs) { return options_from(py::none(), kwargs, "PlantOptions"); }),
+              "PlantOptions(**options): the defaults with the given options replaced, validated.");
+  options.def_static(
+      "ideal",
+      [](const py::kwargs& kwargs) {
+        return options_from(py::cast(PlantOptions::ideal()), kwargs, "PlantOptions.ideal");
+      },
+      "Every effect off (exact sensors, no friction, no limit, no delay, no payload), then the given options.");
+  def_fields(options, plant_option_fields(), "PlantOptions");
+  options.def("validate", &validate_options, "Raises ValueError naming the first invalid option.");
+  options.def("validation_error", &PlantOptions::validation_error, "An empty string when valid, else why not.");
+  options.def_property_readonly_static(
+      "field_names",
+      [](const py::object&) {
+        py::list names;
+        for (const auto& f : plant_option_fields()) names.append(f.name);
+        return py::tuple(names);
+      },
+      "Names of the options, in order.");
+
+  // --- Plant ---------------------------------------------------------------------------
+  py::class_<Plant> cls(m, "Plant", R"pbdoc(
+    The simulated VELOCE robot: the model integrated by RK4 with the torque held over each
+    control period, plus saturation, quantizing encoders, velocity by backward difference
+    and a low pass, Coulomb and viscous friction, a payload and an optional one-period
+    delay. Deterministic.
+
+    Plant(params=None, options=None, **options): params a VeloceParams (defaults when
+    None), options a PlantOptions (defaults when None) with the keyword options applied
+    on top, e.g. Plant(substeps=8, velocity="exact"). Plant.ideal(...) starts from every
+    effect off. The plant starts at rest at the home pose.
+  )pbdoc");
+  cls.def(py::init([](const py::object& params, const py::object& opts, const py::kwargs& kwargs) {
+            return Plant(params_from(params), options_from(opts, kwargs, "Plant"));
+          }),
+          py::arg("params") = py::none(), py::arg("options") = py::none());
+  cls.def_static(
+      "ideal",
+      [](const py::object& params, const py::kwargs& kwargs) {
+        return Plant(params_from(params), options_from(py::cast(PlantOptions::ideal()), kwargs, "Plant.ideal"));
+      },
+      py::arg("params") = py::none(), "A plant with every effect off (then the keyword options): the model exactly.");
+  cls.def(
+      "reset",
+      [](Plant& plant, const py::object& X_obj, const py::object& Xd_obj) {
+        const Vec4 X = to_vec4(X_obj, "X");
+        const Vec4 Xd = Xd_obj.is_none() ? Vec4::Zero() : to_vec4(Xd_obj, "Xd");
+        plant.reset(X, Xd);
+      },
+      py::arg("X"), py::arg("Xd") = py::none(),
+      "Puts the plate at pose X with velocity Xd (at rest when None), time 0. ValueError when X is unreachable or "
+      "singular.");
+  cls.def(
+      "step",
+      [](Plant& plant, const py::object& tau_obj) {
+        const Vec4 tau = to_vec4(tau_obj, "tau");
+        const double t = plant.time();
+        const PlantStepInfo info = plant.step(tau);
+        if (info.status != ModelStatus::kOk) throw py::value_error(step_failure(info.status, t));
+        return to_numpy(info.applied_torque);
+      },
+      py::arg("tau"),
+      "Advances one period under the commanded torque; returns the torque that reached the joints (after delay and "
+      "saturation). ValueError when the state becomes invalid (it is kept at its last good value).");
+  cls.def(
+      "try_step",
+      [](Plant& plant, const py::object& tau_obj) {
+        const Vec4 tau = to_vec4(tau_obj, "tau");
+        const PlantStepInfo info = plant.step(tau);
+        return py::make_tuple(info.status, to_numpy(info.applied_torque));
+      },
+      py::arg("tau"), "(ModelStatus, applied torque): like step, but reports a failed step instead of raising.");
+  cls.def_property_readonly(
+      "q", [](const Plant& p) { return to_numpy(p.measured_position()); }, "measured (encoder) joint angles [rad]");
+  cls.def_property_readonly(
+      "qd", [](const Plant& p) { return to_numpy(p.measured_velocity()); }, "measured joint velocities [rad/s]");
+  cls.def_property_readonly(
+      "q_true", [](const Plant& p) { return to_numpy(p.joint_position()); }, "true joint angles [rad]");
+  cls.def_property_readonly(
+      "qd_true", [](const Plant& p) { return to_numpy(p.joint_velocity()); }, "true joint velocities [rad/s]");
+  cls.def_property_readonly(
+      "X", [](const Plant& p) { return to_numpy(p.pose()); }, "true pose (x, y, z, alpha) [m, rad]");
+  cls.def_property_readonly(
+      "Xd", [](const Plant& p) { return to_numpy(p.pose_velocity()); }, "true pose velocity [m/s, rad/s]");
+  cls.def_property_readonly("time", &Plant::time, "simulated time since the last reset [s]");
+  cls.def_property_readonly(
+      "period", [](const Plant& p) { return p.options().period; }, "control period [s]");
+  cls.def_property_readonly(
+      "model", [](const Plant& p) { return p.model(); },
+      "A copy of the true robot model (a Veloce; its payload includes the plant's payload_mass).");
+  cls.def_property_readonly(
+      "options", [](const Plant& p) { return p.options(); }, "A copy of the PlantOptions.");
+  cls.def("__repr__", [](const Plant& p) {
+    std::ostringstream s;
+    s << "<Plant t=" << p.time() << " s, X=" << std::string(py::str(py::repr(to_numpy(p.pose()).attr("tolist")())))
+      << ">";
+    return s.str();
+  });
+}
+
+}  // namespace veloce::bindings

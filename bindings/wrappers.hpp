@@ -1,0 +1,19 @@
+#pragma once
+//! One wrap_<concept>() per concept file of the C++ library; module.cpp calls them all in
+//! dependency order (a class must be registered before a signature that uses it).
+//! To bind a new concept: add wrap_<concept>.cpp, declare it here, list it in
+//! bindings/CMakeLists.txt and call it from module.cpp.
+
+#include <pybind11/pybind11.h>
+
+namespace veloce::bindings {
+
+namespace py = pybind11;
+
+void wrap_error(py::module_& m);   //!< veloce::InvalidArgument -> ValueError
+void wrap_status(py::module_& m);  //!< ModelStatus
+void wrap_params(py::module_& m);  //!< VeloceParams
+void wrap_model(py::module_& m);   //!< Veloce (the model), ForwardKinematics*, JointDynamics
+void wrap_plant(py::module_& m);   //!< PlantOptions, Plant
+
+}  // namespace veloce::bindings

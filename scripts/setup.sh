@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Installs everything veloce-rt needs on a Debian 12 machine, idempotently:
+#   1. Debian packages (only those missing; apt-get needs root),
+#   2. a virtual environment .venv at the repository root with the Python tools,
+#   3. the package itself: pip install --no-build-isolation . (builds veloce_rt._core).
+# Sourced or run by scripts/run_main.sh and scripts/run_tests.sh; safe to run again.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+APT_PACKAGES=(
+  ca-certificates python3 python3-venv python3-dev g++ make git
+  libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind
+)
+PIP_PACKAGES=(
+  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli
+)
+
+log() { printf '[setup] %s\n' "$*"; }
+
+# --- 1. Debian packages ---------------------------------------------------------------
+missing=()
+for pkg in "${APT_PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$pkg")
+  fi
+done
+if ((${#missing[@]} > 0)); then
+  log "installing Debian packages: ${missing[*]}"
+  SUDO=()
+  if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${SUDO[@]}" apt-get update -q
+  "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  log "Debian packages: all present"
+fi
+
+# --- 2. virtual environment -------------------------------------------------------------
+VENV="$ROOT/.venv"
+if [[ ! -x "$VENV/bin/python" ]]; then
+  log "creating $VENV"
+  python3 -m venv "$VENV"
+fi
+PY="$VENV/bin/python"
+STAMP="$VENV/.veloce-pip-packages"
+if [[ ! -f "$STAMP" || "$(cat "$STAMP")" != "${PIP_PACKAGES[*]}" ]]; then
+  log "installing Python packages into .venv: ${PIP_PACKAGES[*]}"
+  "$PY" -m pip install -q "${PIP_PACKAGES[@]}"
+  printf '%s' "${PIP_PACKAGES[*]}" > "$STAMP"
+else
+  log "Python packages: installed (remove $STAMP to reinstall)"
+fi
+
+# --- 3. the package -------------------------------------------------------------------
+# scikit-build-core builds incrementally in build/{wheel_tag} (pyproject.toml).
+log "building and installing veloce-rt into .venv"
+PATH="$VENV/bin:$PATH" "$PY" -m pip install -q --no-build-isolation "$ROOT"
+"$PY" -c 'import veloce_rt; print("[setup] veloce_rt", veloce_rt.__version__, "ready:", veloce_rt.__file__)'
