@@ -3,6 +3,14 @@ add_library(veloce
   src/status.cpp
   src/model.cpp
   src/plant.cpp
+  src/trajectory.cpp
+  src/pd_controller.cpp
+  src/parameterization.cpp
+  src/fast_gradient_solver.cpp
+  src/nmpc_problem.cpp
+  src/ex_fast_nmpc_pd.cpp
+  src/simulation.cpp
+  src/state_observer.cpp
 )
 add_library(veloce::veloce ALIAS veloce)
 target_compile_features(veloce PUBLIC cxx_std_17)

@@ -30,7 +30,7 @@ struct PlantOptions {
   double torque_limit = 127.0;          //!< motor peak torque, symmetric [N m]; inf: none
   int encoder_counts_per_rev = 20000;   //!< 5000 pulses/rev x4 quadrature; 0: exact position
   VelocityMeasurement velocity = VelocityMeasurement::kBackwardDifference;
-  double velocity_filter_hz = 1000.0;   //!< first-order low pass on measured q̇ [Hz]; 0: off
+  double velocity_filter_hz = 100.0;    //!< first-order low pass on measured q̇ [Hz]; 0: off
   Vec4 coulomb_friction = Vec4::Constant(0.02);   //!< [N m]
   Vec4 viscous_friction = Vec4::Constant(0.005);  //!< [N m s/rad]
   double friction_smoothing = 1e-3;     //!< q̇ scale of the tanh Coulomb model [rad/s]

@@ -1,0 +1,56 @@
+#pragma once
+//! The interface every controller of veloce-rt implements, so that the closed-loop
+//! simulation, the benchmarks and the real-time harness can run any of them.
+
+#include <veloce/reference.hpp>
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! What the drives report at the start of a control period.
+struct Measurement {
+  Vec4 q = Vec4::Zero();   //!< joint angles [rad]
+  Vec4 qd = Vec4::Zero();  //!< joint velocities [rad/s]
+};
+
+//! Outcome of one control step.
+enum class ControllerStatus {
+  kOk = 0,            //!< torque computed; an optimizer, if any, met its tolerance
+  kMaxIterations,     //!< optimizer stopped at its iteration cap: torque valid, not optimal
+  kTimeLimit,         //!< optimizer stopped at its time budget: torque valid, not optimal
+  kSolverFailure,     //!< optimizer failed; the controller fell back to a safe value (see docs)
+  kFault,             //!< bad measurement or model failure: safe torque (zero), latched until reset()
+};
+
+const char* to_string(ControllerStatus status) noexcept;
+
+//! Per-step information record.
+struct StepInfo {
+  ControllerStatus status = ControllerStatus::kOk;
+  int iterations = 0;                  //!< optimizer iterations (0 without optimizer)
+  double cost = 0.0;                   //!< optimal cost reached (0 without optimizer)
+  double projected_gradient_norm = 0;  //!< first-order optimality at the returned point
+  double compute_us = 0.0;             //!< wall time of the step [µs]
+};
+
+//! A torque controller running at a fixed period. step() is the real-time path:
+//! noexcept, allocation-free, lock-free, with a bounded amount of work.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+
+  //! Computes the torque for the period starting at time t [s].
+  virtual StepInfo step(const Measurement& measurement, const Reference& reference, double t,
+                        Vec4& torque) noexcept = 0;
+
+  //! Forgets warm starts, filters and a latched fault, before a new run.
+  virtual void reset() noexcept = 0;
+
+  //! A short identifier, e.g. "pd", "exfast".
+  virtual const char* name() const noexcept = 0;
+
+  //! True while a fault is latched.
+  virtual bool faulted() const noexcept = 0;
+};
+
+}  // namespace veloce

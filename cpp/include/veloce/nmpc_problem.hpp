@@ -1,0 +1,130 @@
+#pragma once
+//! The parameterized NMPC problem of seed eq. (3)–(5) (MODEL.md §5, docs/controllers.md):
+//!
+//!   J(p) = Σ_{i=1..N_p} ‖X̂(i) − Y_f(i)‖²_W + λ_J (‖X̂(N_p) − Y_f(N_p)‖²_{W_p} + ‖Ẋ̂(N_p) − Ẏ_f(N_p)‖²_{W_v})
+//!   Y_f(i) = Y_d(k+i) + e^{−3 h i / t_r} (Y(k) − Y_d(k))                       (eq. 5)
+//!
+//! plus the move suppression ρ ‖p‖² (ρ = move_weight × the mean Gauss–Newton curvature of the
+//! first move, so the setting is scale-free), which keeps the decision at "hold" wherever the
+//! torque has no effect on the prediction (saturation), so the NMPC torque cannot wind up.
+//!
+//! The prediction integrates the Cartesian model from the measured state with step h = m T_e,
+//! exact for a constant acceleration over the step (X⁺ = X + hẊ + ½h²Ẍ, Ẋ⁺ = Ẋ + hẌ), under
+//! the torque Sat(Γ_NMPC(k+i) + Γ_PD(i)) of eq. (13). Γ_PD is evaluated on the predicted joint
+//! state (closed-loop prediction) unless pd_in_prediction is off; Sat is the PD settings' limit.
+//!
+//! Gradients are exact: the first step (from the measured state) is affine in the decision and
+//! handled in closed form; later steps use forward-mode automatic differentiation with a
+//! fixed-capacity derivative vector. Through saturation the derivative is the one-sided one of
+//! the active branch (zero when saturated).
+
+#include <array>
+#include <string>
+
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+#include <veloce/parameterization.hpp>
+#include <veloce/fast_gradient_solver.hpp>
+#include <veloce/pd_controller.hpp>
+
+namespace veloce {
+
+//! Cost and prediction settings. Weights are per coordinate (x, y, z, α); the α entries carry
+//! a length scale so that radians weigh against metres (docs/controllers.md).
+struct NmpcCostSettings {
+  int horizon = 1;                   //!< N_p, prediction steps (Table II: 1)
+  int prediction_step_periods = 1;   //!< h = this × T_e; > 1 makes long horizons cheaper
+  double settling_time = 0.054;      //!< t_r of the reference filter, eq. (5) [s]
+  Vec4 pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);             //!< W [1/m², 1/rad²]
+  double terminal_weight = 1.0;                               //!< λ_J
+  Vec4 terminal_pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);    //!< W_p
+  Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
+  double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
+  bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
+
+  std::string validation_error() const;
+};
+
+//! The problem a solver minimizes at one control step. prepare() once per step, then any
+//! number of evaluate() calls; both are noexcept and allocation-free.
+class ParameterizedNmpcProblem final : public BoxProblem {
+ public:
+  using AdScalar = Eigen::AutoDiffScalar<DecisionVector>;
+
+  //! Throws InvalidArgument on invalid settings.
+  ParameterizedNmpcProblem(const Model& model, const ExponentialParameterization& parameterization,
+                           const NmpcCostSettings& cost, const PdSettings& pd);
+
+  //! Sets the measured state (X, Ẋ) [from forward kinematics] and joint measurement, samples
+  //! the reference over the horizon from time t, and records the last NMPC torque Γ(k−1).
+  //! acceleration_offset is added to the model's Ẍ over the whole prediction (the observer's
+  //! disturbance estimate: offset-free prediction).
+  ModelStatus prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
+                      const Reference& reference, double t, const Vec4& last_torque,
+                      const Vec4& acceleration_offset = Vec4::Zero()) noexcept;
+
+  int dimension() const noexcept override { return parameterization_.dimension(); }
+  //! p ∈ [−1, 1] narrowed so that the first move keeps |Γ(k)| within the limit of eq. (7):
+  //! Γ(k) = Γ(k−1) + p δ_max makes that bound a box on p, so the first torque never has to be
+  //! clipped (a clipped first torque has no gradient and would stick at the limit).
+  void bounds(DecisionVector& lower, DecisionVector& upper) const noexcept override;
+  double evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept override;
+  //! λ_max bound of the Gauss–Newton Hessian: for N_p = 1 a bound over the whole box
+  //! (the problem is a masked quadratic); for N_p > 1 its value at p.
+  double lipschitz(const DecisionVector& p) noexcept override;
+
+  //! Cost alone (derivative-free solvers, tests).
+  double cost(const DecisionVector& p) noexcept;
+
+  //! Γ_NMPC(k) = Sat(Γ(T_e)) for a decision: the torque the controller applies at k.
+  Vec4 first_torque(const DecisionVector& p) const noexcept;
+
+  //! Ẍ of the prepared state under a joint torque: the model the observer propagates with.
+  //! Without the acceleration offset: the observer adds its own.
+  Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ - offset_ + B0_ * torque; }
+
+  //! The torque Γ_PD(k) of the measured state (zero when pd_in_prediction is off).
+  const Vec4& pd_torque() const noexcept { return pd0_; }
+
+  //! The reference sampled at the step's time t (joint and Cartesian parts).
+  const ReferenceSample& reference_now() const noexcept { return reference_now_; }
+
+  const NmpcCostSettings& cost_settings() const noexcept { return cost_; }
+  const ExponentialParameterization& parameterization() const noexcept { return parameterization_; }
+  const Model& model() const noexcept { return model_; }
+  double prediction_step() const noexcept { return h_; }
+
+ private:
+  // Shared body of evaluate/cost/lipschitz. hessian, when given, receives the Gauss–Newton
+  // Hessian; force_unsaturated evaluates the step-0 Jacobian as if no bound were active.
+  using HessianMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDecision, kMaxDecision>;
+  double evaluate_impl(const DecisionVector& p, DecisionVector* gradient, HessianMatrix* hessian,
+                       bool force_unsaturated) noexcept;
+  double move_cost(const DecisionVector& p) const noexcept;
+  void add_move_gradient(const DecisionVector& p, DecisionVector& gradient) const noexcept;
+  void add_move_hessian(HessianMatrix& hessian) const noexcept;
+
+  Model model_;
+  ExponentialParameterization parameterization_;
+  NmpcCostSettings cost_;
+  PdSettings pd_;
+  double h_ = 0.0;
+  int n_ = 1;
+
+  // Per step (prepare)
+  Vec4 X0_, Xd0_, last_, pd0_;
+  ReferenceSample reference_now_;
+  double move_scale_ = 0.0;  // ρ
+  Vec4 offset_ = Vec4::Zero();  // acceleration offset
+  Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
+  Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T
+  std::array<ExponentialBasis, kMaxHorizon> basis_{};
+  std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i), i = 1..N
+  Vec4 velocity_target_ = Vec4::Zero();                // Ẏ_f(N)
+  std::array<Vec4, kMaxHorizon> ref_q_{}, ref_qd_{};   // joint reference at i = 1..N-1 (PD)
+};
+
+}  // namespace veloce

@@ -1,0 +1,50 @@
+#pragma once
+//! The standard joint-space PD of the seed (Table II), the paper's baseline.
+
+#include <string>
+
+#include <veloce/controller.hpp>
+
+namespace veloce {
+
+//! Settings of the joint-space PD. Defaults: Table II of the seed.
+struct PdSettings {
+  double kp = 4000.0;         //!< proportional gain [N m/rad]
+  double kd = 110.0;          //!< derivative gain [N m s/rad]
+  double torque_limit = 8.0;  //!< symmetric saturation of the output [N m]
+  double max_joint_angle = 3.2;       //!< |q| beyond this is a bad measurement [rad]
+  double max_joint_velocity = 200.0;  //!< |q̇| beyond this is a bad measurement [rad/s]
+
+  //! Empty when valid, otherwise a message naming the field.
+  std::string validation_error() const;
+};
+
+//! Γ = Sat(Kp (q_d − q) + Kd (q̇_d − q̇)).
+class PdController final : public Controller {
+ public:
+  //! Throws InvalidArgument when the settings are invalid.
+  explicit PdController(const PdSettings& settings = PdSettings{});
+
+  StepInfo step(const Measurement& measurement, const Reference& reference, double t,
+                Vec4& torque) noexcept override;
+  void reset() noexcept override { faulted_ = false; }
+  const char* name() const noexcept override { return "pd"; }
+  bool faulted() const noexcept override { return faulted_; }
+
+  const PdSettings& settings() const noexcept { return settings_; }
+
+ private:
+  PdSettings settings_;
+  bool faulted_ = false;
+};
+
+//! The unsaturated PD law Kp (q_d − q) + Kd (q̇_d − q̇), shared with the Ex-Fast NMPC-PD.
+inline Vec4 pd_law(const PdSettings& s, const Vec4& q, const Vec4& qd, const Vec4& q_des,
+                   const Vec4& qd_des) noexcept {
+  return s.kp * (q_des - q) + s.kd * (qd_des - qd);
+}
+
+//! True when a measurement is finite and inside the plausible joint range.
+bool measurement_plausible(const Measurement& m, double max_angle, double max_velocity) noexcept;
+
+}  // namespace veloce

@@ -1,0 +1,62 @@
+#pragma once
+//! Model-based Cartesian state observer for the Ex-Fast NMPC-PD (docs/controllers.md).
+//!
+//! Encoders of 20 000 counts/rev sampled at 10 kHz give a joint velocity that is either noisy
+//! (backward difference: one count per period is 3.1 rad/s) or late (low-pass filtered). A
+//! controller that predicts with a model can do better: it knows the torque it applies, so it
+//! predicts the next state with the model and corrects the prediction with the measured pose,
+//!   X̂⁻(k+1) = X̂ + T_e Ẋ̂ + ½T_e² Ẍ(X̂, Ẋ̂, Γ(k)),   Ẋ̂⁻(k+1) = Ẋ̂ + T_e Ẍ
+//!   e = X_meas − X̂⁻,   X̂ = X̂⁻ + l₁ e,   Ẋ̂ = Ẋ̂⁻ + (l₂ / T_e) e
+//! With estimate_disturbance (the default) the observer also estimates a constant acceleration
+//! offset d that the model misses (payload, friction, parameter errors), Ẍ = Ẍ_model + d,
+//! corrected by d += (l₃ / T_e²) e, with gains (l₁, l₂, l₃) = (3ωT_e, 3(ωT_e)², (ωT_e)³) that put
+//! the three error poles at ω; the NMPC adds d to its prediction, which makes it offset-free.
+//! Without it, (l₁, l₂) = (2ζωT_e, (ωT_e)²). The measured velocity enters only at initialization.
+
+#include <string>
+
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! Settings of the observer.
+struct ObserverSettings {
+  bool enabled = true;          //!< false: use the raw measurement (FK of q, J_m^-1 q̇)
+  double bandwidth_hz = 40.0;   //!< ω / 2π of the estimation error dynamics [Hz]
+  double damping = 1.0;         //!< ζ (second-order observer only)
+  bool estimate_disturbance = true;  //!< third state: constant acceleration offset d
+  double period = 1e-4;         //!< T_e [s]
+
+  std::string validation_error() const;
+};
+
+//! The observer state; update() and predict() are noexcept and allocation-free.
+class StateObserver {
+ public:
+  explicit StateObserver(const ObserverSettings& settings = {});
+
+  //! Forgets the estimate; the next update() initializes from the measurement.
+  void reset() noexcept { initialized_ = false; }
+
+  //! Fuses the measured pose (and, at initialization only, the measured velocity).
+  void update(const Vec4& X_measured, const Vec4& Xd_measured) noexcept;
+
+  //! Propagates the estimate over one period under the model acceleration Ẍ of the torque
+  //! that is being applied.
+  void predict(const Vec4& Xdd) noexcept;
+
+  const Vec4& pose() const noexcept { return X_; }
+  const Vec4& velocity() const noexcept { return Xd_; }
+  //! Estimated acceleration the model misses (zero without estimate_disturbance).
+  const Vec4& disturbance() const noexcept { return d_; }
+  bool initialized() const noexcept { return initialized_; }
+  const ObserverSettings& settings() const noexcept { return settings_; }
+
+ private:
+  ObserverSettings settings_;
+  double l1_ = 0.0, l2_ = 0.0, l3_ = 0.0;
+  Vec4 X_ = Vec4::Zero(), Xd_ = Vec4::Zero(), d_ = Vec4::Zero();
+  bool initialized_ = false;
+};
+
+}  // namespace veloce

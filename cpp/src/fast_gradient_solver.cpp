@@ -1,0 +1,105 @@
+#include <veloce/fast_gradient_solver.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+namespace {
+
+void project(DecisionVector& p, const DecisionVector& lower, const DecisionVector& upper) noexcept {
+  p = p.cwiseMax(lower).cwiseMin(upper);
+}
+
+bool finite(double cost, const DecisionVector& g) noexcept { return std::isfinite(cost) && g.allFinite(); }
+
+}  // namespace
+
+const char* to_string(SolverStatus status) noexcept {
+  switch (status) {
+    case SolverStatus::kConverged:
+      return "converged";
+    case SolverStatus::kMaxIterations:
+      return "max_iterations";
+    case SolverStatus::kNotFinite:
+      return "not_finite";
+  }
+  return "unknown";
+}
+
+std::string FastGradientSettings::validation_error() const {
+  std::ostringstream msg;
+  if (max_iterations < 1 || max_iterations > 100000) {
+    msg << "max_iterations must lie in [1, 100000], got " << max_iterations;
+  } else if (!(std::isfinite(tolerance) && tolerance >= 0.0)) {
+    msg << "tolerance must be >= 0 and finite, got " << tolerance;
+  } else if (!(beta >= 0.0 && beta < 1.0)) {
+    msg << "beta must lie in [0, 1), got " << beta;
+  } else if (!(std::isfinite(lipschitz_safety) && lipschitz_safety > 0.0)) {
+    msg << "lipschitz_safety must be positive and finite, got " << lipschitz_safety;
+  }
+  return msg.str();
+}
+
+FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings) : settings_(settings) {
+  const std::string error = settings_.validation_error();
+  if (!error.empty()) throw InvalidArgument("fast gradient solver: " + error);
+}
+
+FastGradientInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) const noexcept {
+  FastGradientInfo info;
+  const int n = problem.dimension();
+  DecisionVector lower(n), upper(n);
+  problem.bounds(lower, upper);
+  project(p, lower, upper);
+  DecisionVector gradient(n), y = p, x = p, x_previous = p;
+
+  const double L0 = problem.lipschitz(p) * settings_.lipschitz_safety;
+  // A vanishing estimate means a flat cost: any positive L is then safe.
+  const double L = (std::isfinite(L0) && L0 > 0.0) ? L0 : 1.0;
+  info.lipschitz = L;
+
+  double t = 1.0;
+  info.status = SolverStatus::kMaxIterations;
+  for (int k = 0; k < settings_.max_iterations; ++k) {
+    const double cost_y = problem.evaluate(y, gradient);
+    if (!finite(cost_y, gradient)) {
+      info.status = SolverStatus::kNotFinite;
+      info.cost = cost_y;
+      return info;
+    }
+    // Algorithm 1, line 2: the projected gradient step from the extrapolated point.
+    x = y - gradient / L;
+    project(x, lower, upper);
+    const double step = (x - y).cwiseAbs().maxCoeff();
+    info.projected_gradient_norm = L * step;
+    ++info.iterations;
+    if (step <= settings_.tolerance) {
+      info.status = SolverStatus::kConverged;
+      break;
+    }
+    // Algorithm 1, line 3: extrapolation. The gradient restart scheme drops the momentum
+    // when it points uphill, which keeps the iteration monotone in practice.
+    if (settings_.restart && gradient.dot(x - x_previous) > 0.0) {
+      t = 1.0;
+      y = x;
+    } else {
+      double beta = settings_.beta;
+      if (settings_.momentum == MomentumRule::kNesterov) {
+        const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+        beta = (t - 1.0) / t_next;
+        t = t_next;
+      }
+      y = x + beta * (x - x_previous);
+    }
+    x_previous = x;
+  }
+  p = x;
+  info.cost = problem.evaluate(p, gradient);
+  if (!finite(info.cost, gradient)) info.status = SolverStatus::kNotFinite;
+  return info;
+}
+
+}  // namespace veloce

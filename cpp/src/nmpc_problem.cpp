@@ -1,0 +1,307 @@
+#include <veloce/nmpc_problem.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+namespace {
+
+using AdScalar = ParameterizedNmpcProblem::AdScalar;
+using HessianMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDecision, kMaxDecision>;
+using JacobianRows = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxDecision>;
+
+bool weights_ok(const Vec4& w) { return w.allFinite() && (w.array() >= 0.0).all(); }
+
+// Upper bound on λ_max of a symmetric positive semi-definite matrix: min of the
+// Gershgorin bound and the Frobenius norm, both valid, both cheap.
+double lambda_max_bound(const HessianMatrix& H) {
+  const double gershgorin = H.cwiseAbs().rowwise().sum().maxCoeff();
+  return std::min(gershgorin, H.norm());
+}
+
+// Adds w r² to the cost and, when asked, 2 w ∇r ∇rᵀ to the Gauss–Newton Hessian.
+void add_residual(const AdScalar& r, double w, AdScalar& cost, HessianMatrix* hessian) {
+  if (w == 0.0) return;
+  cost += w * r * r;
+  if (hessian != nullptr && r.derivatives().size() > 0) {
+    hessian->noalias() += (2.0 * w) * r.derivatives() * r.derivatives().transpose();
+  }
+}
+
+AdScalar saturate(const AdScalar& x, double limit) {
+  if (x.value() > limit) return AdScalar(limit);
+  if (x.value() < -limit) return AdScalar(-limit);
+  return x;
+}
+
+}  // namespace
+
+std::string NmpcCostSettings::validation_error() const {
+  std::ostringstream msg;
+  if (horizon < 1 || horizon > kMaxHorizon) {
+    msg << "horizon must lie in [1, " << kMaxHorizon << "], got " << horizon;
+  } else if (prediction_step_periods < 1 || prediction_step_periods > 1000) {
+    msg << "prediction_step_periods must lie in [1, 1000], got " << prediction_step_periods;
+  } else if (!(std::isfinite(settling_time) && settling_time > 0.0)) {
+    msg << "settling_time must be positive and finite, got " << settling_time;
+  } else if (!weights_ok(pose_weight)) {
+    msg << "pose_weight must be finite and >= 0";
+  } else if (!(std::isfinite(terminal_weight) && terminal_weight >= 0.0)) {
+    msg << "terminal_weight must be >= 0 and finite, got " << terminal_weight;
+  } else if (!weights_ok(terminal_pose_weight)) {
+    msg << "terminal_pose_weight must be finite and >= 0";
+  } else if (!(std::isfinite(move_weight) && move_weight >= 0.0)) {
+    msg << "move_weight must be >= 0 and finite, got " << move_weight;
+  } else if (!weights_ok(terminal_velocity_weight)) {
+    msg << "terminal_velocity_weight must be finite and >= 0";
+  } else if (pose_weight.sum() + terminal_weight * (terminal_pose_weight.sum() + terminal_velocity_weight.sum()) <= 0.0) {
+    msg << "the weights are all zero: the cost would not depend on the decision";
+  }
+  return msg.str();
+}
+
+ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
+                                                   const ExponentialParameterization& parameterization,
+                                                   const NmpcCostSettings& cost, const PdSettings& pd)
+    : model_(model), parameterization_(parameterization), cost_(cost), pd_(pd) {
+  const std::string error = cost_.validation_error();
+  if (!error.empty()) throw InvalidArgument("nmpc cost: " + error);
+  const std::string pd_error = pd_.validation_error();
+  if (!pd_error.empty()) throw InvalidArgument("pd settings: " + pd_error);
+  n_ = cost_.horizon;
+  const double Te = parameterization_.settings().period;
+  h_ = cost_.prediction_step_periods * Te;
+  // Torque on prediction interval i is Γ(τ) at its start, τ = T_e + i h after k−1.
+  for (int i = 0; i < n_; ++i) basis_[i] = parameterization_.basis(Te + i * h_);
+  X0_.setZero();
+  Xd0_.setZero();
+  last_.setZero();
+  pd0_.setZero();
+  a0_.setZero();
+  B0_.setZero();
+}
+
+ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
+                                              const Reference& reference, double t,
+                                              const Vec4& last_torque, const Vec4& acceleration_offset) noexcept {
+  if (!X.allFinite() || !Xd.allFinite() || !last_torque.allFinite() || !acceleration_offset.allFinite()) {
+    return ModelStatus::kNotFinite;
+  }
+  offset_ = acceleration_offset;
+  X0_ = X;
+  Xd0_ = Xd;
+  last_ = last_torque;
+
+  detail::ChainGeometry<double> geo;
+  ModelStatus s = detail::chain_geometry(model_.constants(), X, geo);
+  if (s != ModelStatus::kOk) return s;
+  detail::CartesianTerms<double> terms;
+  s = detail::cartesian_terms(model_.constants(), geo, Xd, terms);
+  if (s != ModelStatus::kOk) return s;
+  // Ẍ = M_c^-1 (J_m^T Γ + h): keep the drift and the input matrix of the measured state.
+  a0_ = terms.h;
+  detail::cholesky4_solve(terms.L, a0_);
+  a0_ += offset_;
+  for (int j = 0; j < 4; ++j) {
+    Vec4 column = terms.Jm.row(j).transpose();
+    detail::cholesky4_solve(terms.L, column);
+    B0_.col(j) = column;
+  }
+
+  reference_now_ = reference.sample(t);
+  const ReferenceSample& now = reference_now_;
+
+  // Move suppression, scale-free: a fraction of the mean curvature the first move has on the
+  // cost through step 1 (the Gauss–Newton diagonal of the N_p = 1 problem).
+  {
+    const double hh = 0.5 * h_ * h_;
+    const Vec4 curvature = (hh * hh) * (cost_.pose_weight + cost_.terminal_weight * cost_.terminal_pose_weight) +
+                           (h_ * h_ * cost_.terminal_weight) * cost_.terminal_velocity_weight;
+    const Vec4& delta = parameterization_.settings().delta_max;
+    const double a = basis_[0].a;
+    double trace = 0.0;
+    for (int j = 0; j < 4; ++j) trace += a * a * delta[j] * delta[j] * curvature.dot(B0_.col(j).cwiseAbs2());
+    move_scale_ = cost_.move_weight * trace / 4.0;
+  }
+  pd0_.setZero();
+  if (cost_.pd_in_prediction) {
+    pd0_ = pd_law(pd_, measurement.q, measurement.qd, now.q, now.qd);
+  }
+  // Eq. (5): the filtered reference starts at the measured pose and joins Y_d at rate 3/t_r.
+  const Vec4 pose_error = X - now.X;
+  const Vec4 velocity_error = Xd - now.Xd;
+  for (int i = 1; i <= n_; ++i) {
+    const double decay = std::exp(-3.0 * i * h_ / cost_.settling_time);
+    // The joint part is only needed where the predicted PD term uses it.
+    const bool need_joint = cost_.pd_in_prediction && i < n_;
+    const ReferenceSample r = need_joint ? reference.sample(t + i * h_) : reference.sample_cartesian(t + i * h_);
+    if (need_joint) {
+      ref_q_[i] = r.q;
+      ref_qd_[i] = r.qd;
+    }
+    pose_target_[i] = r.X + decay * pose_error;
+    if (i == n_) velocity_target_ = r.Xd + decay * velocity_error;
+  }
+  return ModelStatus::kOk;
+}
+
+void ParameterizedNmpcProblem::bounds(DecisionVector& lower, DecisionVector& upper) const noexcept {
+  const int d = dimension();
+  lower = DecisionVector::Constant(d, -1.0);
+  upper = DecisionVector::Constant(d, 1.0);
+  const ParameterizationSettings& ps = parameterization_.settings();
+  for (int j = 0; j < 4; ++j) {
+    const double lo = (-ps.torque_limit - last_[j]) / ps.delta_max[j];
+    const double hi = (ps.torque_limit - last_[j]) / ps.delta_max[j];
+    // If Γ(k−1) lies outside the limit (a setting changed), move towards it as fast as allowed.
+    lower[j] = std::min(std::max(lower[j], lo), 1.0);
+    upper[j] = std::max(std::min(upper[j], hi), -1.0);
+    if (lower[j] > upper[j]) lower[j] = upper[j];
+  }
+}
+
+double ParameterizedNmpcProblem::move_cost(const DecisionVector& p) const noexcept {
+  return move_scale_ * p.head<4>().squaredNorm();
+}
+
+void ParameterizedNmpcProblem::add_move_gradient(const DecisionVector& p, DecisionVector& gradient) const noexcept {
+  gradient.head<4>() += (2.0 * move_scale_) * p.head<4>();
+}
+
+void ParameterizedNmpcProblem::add_move_hessian(HessianMatrix& hessian) const noexcept {
+  for (int j = 0; j < 4; ++j) hessian(j, j) += 2.0 * move_scale_;
+}
+
+Vec4 ParameterizedNmpcProblem::first_torque(const DecisionVector& p) const noexcept {
+  return parameterization_.saturate(parameterization_.torque(p, last_, basis_[0]));
+}
+
+double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept {
+  return evaluate_impl(p, &gradient, nullptr, false);
+}
+
+double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
+  return evaluate_impl(p, nullptr, nullptr, false);
+}
+
+double ParameterizedNmpcProblem::lipschitz(const DecisionVector& p) noexcept {
+  HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
+  const double c = evaluate_impl(p, nullptr, &H, n_ == 1);
+  if (!std::isfinite(c)) return std::numeric_limits<double>::quiet_NaN();
+  return lambda_max_bound(H);
+}
+
+double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, DecisionVector* gradient,
+                                               HessianMatrix* hessian, bool force_unsaturated) noexcept {
+  const int d = dimension();
+  const ParameterizationSettings& ps = parameterization_.settings();
+  const double lim_nmpc = ps.torque_limit, lim_total = pd_.torque_limit;
+  const double h = h_, half_h2 = 0.5 * h_ * h_;
+
+  // --- Step 0, from the measured state: affine in the decision, in closed form. ---
+  const ExponentialBasis& b0 = basis_[0];
+  const Vec4 gamma = parameterization_.torque(p, last_, b0);
+  JacobianRows dtau = JacobianRows::Zero(4, d);  // ∂Γ_total(k)/∂p, diagonal blocks
+  Vec4 tau;
+  for (int j = 0; j < 4; ++j) {
+    const double gn = std::clamp(gamma[j], -lim_nmpc, lim_nmpc);
+    const double total = gn + pd0_[j];
+    tau[j] = std::clamp(total, -lim_total, lim_total);
+    const bool active = force_unsaturated || (std::abs(gamma[j]) < lim_nmpc && std::abs(total) < lim_total);
+    if (active) {
+      dtau(j, j) = b0.a * ps.delta_max[j];
+      if (d == 8) dtau(j, 4 + j) = b0.b * ps.torque_limit;
+    }
+  }
+  const Vec4 Xdd = a0_ + B0_ * tau;
+  const JacobianRows dXdd = B0_ * dtau;
+  const Vec4 X1 = X0_ + h * Xd0_ + half_h2 * Xdd;
+  const Vec4 V1 = Xd0_ + h * Xdd;
+
+  const Vec4& W = cost_.pose_weight;
+  const double lam = cost_.terminal_weight;
+  const Vec4& Wp = cost_.terminal_pose_weight;
+  const Vec4& Wv = cost_.terminal_velocity_weight;
+
+  if (n_ == 1) {
+    // Stage and terminal terms both sit on step 1: a masked quadratic in the decision.
+    const Vec4 wx = W + lam * Wp, wv = lam * Wv;
+    const Vec4 rX = X1 - pose_target_[1], rV = V1 - velocity_target_;
+    const double c = (wx.array() * rX.array().square()).sum() + (wv.array() * rV.array().square()).sum() +
+                     move_cost(p);
+    if (gradient != nullptr) {
+      // ∇J = 2 (∂Ẍ/∂p)ᵀ (½h² W_x r_X + h W_v r_V) + ∇(move suppression)
+      const Vec4 force = half_h2 * wx.cwiseProduct(rX) + h * wv.cwiseProduct(rV);
+      gradient->resize(d);
+      gradient->noalias() = 2.0 * dXdd.transpose() * force;
+      add_move_gradient(p, *gradient);
+    }
+    if (hessian != nullptr) {
+      Vec4 curvature = (half_h2 * half_h2) * wx + (h * h) * wv;
+      hessian->noalias() = 2.0 * dXdd.transpose() * curvature.asDiagonal() * dXdd;
+      add_move_hessian(*hessian);
+    }
+    return c;
+  }
+
+  // --- Steps 1..N−1: forward-mode AD, seeded with the closed-form sensitivities. ---
+  Vec4T<AdScalar> Xs, Vs;
+  for (int r = 0; r < 4; ++r) {
+    Xs[r] = AdScalar(X1[r], (half_h2 * dXdd.row(r)).transpose());
+    Vs[r] = AdScalar(V1[r], (h * dXdd.row(r)).transpose());
+  }
+  AdScalar cost(0.0, DecisionVector::Zero(d));
+  for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[1][r], W[r], cost, hessian);
+
+  const ModelConstants& mc = model_.constants();
+  detail::ChainGeometry<AdScalar> geo;
+  detail::CartesianTerms<AdScalar> terms;
+  Vec4T<AdScalar> tau_s, acc;
+  for (int i = 1; i < n_; ++i) {
+    if (detail::chain_geometry(mc, Xs, geo) != ModelStatus::kOk) return std::numeric_limits<double>::quiet_NaN();
+    if (detail::cartesian_terms(mc, geo, Vs, terms) != ModelStatus::kOk) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const ExponentialBasis& bi = basis_[i];
+    for (int j = 0; j < 4; ++j) {
+      DecisionVector dg = DecisionVector::Zero(d);
+      dg[j] = bi.a * ps.delta_max[j];
+      if (d == 8) dg[4 + j] = bi.b * ps.torque_limit;
+      const double value = bi.base_scale * last_[j] + dg.dot(p);
+      AdScalar gn = saturate(AdScalar(value, dg), lim_nmpc);
+      if (cost_.pd_in_prediction) {
+        gn += pd_.kp * (ref_q_[i][j] - geo.q[j]) + pd_.kd * (ref_qd_[i][j] - terms.qd[j]);
+      }
+      tau_s[j] = saturate(gn, lim_total);
+    }
+    detail::cartesian_acceleration(terms, tau_s, acc);
+    for (int r = 0; r < 4; ++r) acc[r] += offset_[r];
+    for (int r = 0; r < 4; ++r) {
+      Xs[r] += h * Vs[r] + half_h2 * acc[r];
+      Vs[r] += h * acc[r];
+    }
+    for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[i + 1][r], W[r], cost, hessian);
+  }
+  for (int r = 0; r < 4; ++r) {
+    add_residual(Xs[r] - pose_target_[n_][r], lam * Wp[r], cost, hessian);
+    add_residual(Vs[r] - velocity_target_[r], lam * Wv[r], cost, hessian);
+  }
+  if (gradient != nullptr) {
+    gradient->resize(d);
+    if (cost.derivatives().size() == d) {
+      *gradient = cost.derivatives();
+    } else {
+      gradient->setZero();
+    }
+    add_move_gradient(p, *gradient);
+  }
+  if (hessian != nullptr) add_move_hessian(*hessian);
+  return cost.value() + move_cost(p);
+}
+
+}  // namespace veloce

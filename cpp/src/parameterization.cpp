@@ -1,0 +1,81 @@
+#include <veloce/parameterization.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+std::string ParameterizationSettings::validation_error() const {
+  std::ostringstream msg;
+  if (!(std::isfinite(lambda) && lambda > 0.0)) {
+    msg << "lambda must be positive and finite, got " << lambda;
+  } else if (q < 1) {
+    msg << "q must be 1 or an integer >= 2, got " << q;
+  } else if (!(std::isfinite(period) && period > 0.0)) {
+    msg << "period must be positive and finite, got " << period;
+  } else if (!delta_max.allFinite() || (delta_max.array() <= 0.0).any()) {
+    msg << "delta_max must be positive and finite for every joint";
+  } else if (!(std::isfinite(torque_limit) && torque_limit > 0.0)) {
+    msg << "torque_limit must be positive and finite, got " << torque_limit;
+  } else if (lambda * period > 50.0) {
+    msg << "lambda * period must be <= 50 (the exponentials vanish in one period), got "
+        << lambda * period;
+  }
+  return msg.str();
+}
+
+ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings)
+    : settings_(settings) {
+  const std::string error = settings_.validation_error();
+  if (!error.empty()) throw InvalidArgument("parameterization: " + error);
+  e1_ = std::expm1(-settings_.lambda * settings_.period);
+  e2_ = std::expm1(-settings_.q * settings_.lambda * settings_.period);
+}
+
+ExponentialBasis ExponentialParameterization::basis(double tau) const noexcept {
+  ExponentialBasis out;
+  const double lam = settings_.lambda;
+  if (settings_.q == 1) {
+    // Γ = Γ(k−1) + p δ (1 − e^{−λτ}) / (1 − e^{−λT_e})
+    out.base_scale = 1.0;
+    out.a = std::expm1(-lam * tau) / e1_;
+    out.b = 0.0;
+  } else {
+    // α₁ = (E₂ (Γ(k−1) − Γ*) − pδ) / (E₂ − E₁),  α₂ = (pδ − E₁ (Γ(k−1) − Γ*)) / (E₂ − E₁)
+    const double x1 = std::exp(-lam * tau), x2 = std::exp(-settings_.q * lam * tau);
+    const double det = e2_ - e1_;
+    out.base_scale = (e2_ * x1 - e1_ * x2) / det;
+    out.a = (x2 - x1) / det;
+    out.b = 1.0 - out.base_scale;
+  }
+  return out;
+}
+
+Vec4 ExponentialParameterization::torque(const DecisionVector& decision, const Vec4& last,
+                                         const ExponentialBasis& basis) const noexcept {
+  Vec4 out;
+  for (int j = 0; j < 4; ++j) {
+    out[j] = basis.base_scale * last[j] + basis.a * settings_.delta_max[j] * decision[j];
+    if (settings_.q != 1) out[j] += basis.b * settings_.torque_limit * decision[4 + j];
+  }
+  return out;
+}
+
+void ExponentialParameterization::coefficients(double p, double s, double last, double& alpha1,
+                                               double& alpha2, double& gamma_star) const noexcept {
+  const double pd = p * settings_.delta_max[0];
+  if (settings_.q == 1) {
+    gamma_star = last - pd / e1_;
+    alpha1 = last - gamma_star;
+    alpha2 = 0.0;
+  } else {
+    gamma_star = s * settings_.torque_limit;
+    const double det = e2_ - e1_;
+    alpha1 = (e2_ * (last - gamma_star) - pd) / det;
+    alpha2 = (pd - e1_ * (last - gamma_star)) / det;
+  }
+}
+
+}  // namespace veloce

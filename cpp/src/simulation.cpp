@@ -1,0 +1,93 @@
+#include <veloce/simulation.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
+                       const SimulationOptions& options) {
+  const double duration = options.duration > 0.0 ? options.duration : reference.duration();
+  if (!std::isfinite(duration) || duration <= 0.0) {
+    throw InvalidArgument("duration: must be positive and finite");
+  }
+  const double period = plant.options().period;
+  const long n_long = std::lround(duration / period);
+  if (n_long < 1 || n_long > 100000000) throw InvalidArgument("duration: gives no or too many steps");
+  const int n = static_cast<int>(n_long);
+
+  SimulationLog log;
+  log.period = period;
+  log.t.resize(n);
+  for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d, &log.qd, &log.tau,
+                       &log.tau_applied}) {
+    m->resize(n, 4);
+  }
+  log.iterations.resize(n);
+  log.compute_us.resize(n);
+  log.cost.resize(n);
+  log.status.resize(n);
+
+  if (options.reset_plant) plant.reset(reference.sample(0.0).X, Vec4::Zero());
+  controller.reset();
+  const Model& model = plant.model();
+  Vec4 X_meas = plant.pose();
+  for (int k = 0; k < n; ++k) {
+    const double t = k * period;
+    const Measurement measurement{plant.measured_position(), plant.measured_velocity()};
+    Vec4 torque;
+    const StepInfo info = controller.step(measurement, reference, t, torque);
+    const ReferenceSample ref = reference.sample(t);
+    // The measured pose as the paper's criteria see it: FK of the encoder readings.
+    Vec4 X_fk;
+    if (model.forward_kinematics(measurement.q, X_meas, X_fk).status == ModelStatus::kOk) X_meas = X_fk;
+    log.t[k] = t;
+    log.X.row(k) = X_meas.transpose();
+    log.X_true.row(k) = plant.pose().transpose();
+    log.X_d.row(k) = ref.X.transpose();
+    log.q.row(k) = measurement.q.transpose();
+    log.q_true.row(k) = plant.joint_position().transpose();
+    log.q_d.row(k) = ref.q.transpose();
+    log.qd.row(k) = measurement.qd.transpose();
+    log.tau.row(k) = torque.transpose();
+    log.iterations[k] = info.iterations;
+    log.compute_us[k] = info.compute_us;
+    log.cost[k] = info.cost;
+    log.status[k] = static_cast<int>(info.status);
+    const PlantStepInfo step = plant.step(torque);
+    log.tau_applied.row(k) = step.applied_torque.transpose();
+    log.steps = k + 1;
+    if (step.status != ModelStatus::kOk) {
+      std::ostringstream msg;
+      msg << "plant stopped at t = " << t << " s: " << to_string(step.status);
+      log.error = msg.str();
+      break;
+    }
+  }
+  return log;
+}
+
+TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state) {
+  TrackingMetrics m;
+  const int n = log.steps;
+  if (n <= 0) throw InvalidArgument("log: has no samples");
+  const LogMatrix& X = use_true_state ? log.X_true : log.X;
+  const LogMatrix& q = use_true_state ? log.q_true : log.q;
+  double tra = 0, rot = 0, joint = 0;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::RowVector4d e = log.X_d.row(k) - X.row(k);
+    tra += e.head<3>().squaredNorm();
+    rot += e[3] * e[3];
+    joint += (log.q_d.row(k) - q.row(k)).squaredNorm();
+    m.max_abs_torque = std::max(m.max_abs_torque, log.tau_applied.row(k).cwiseAbs().maxCoeff());
+  }
+  constexpr double kDeg = 180.0 / M_PI;
+  m.rmse_tra_mm = 1e3 * std::sqrt(tra / n);
+  m.rmse_rot_deg = kDeg * std::sqrt(rot / n);
+  m.rmse_q_deg = kDeg * std::sqrt(joint / n);
+  return m;
+}
+
+}  // namespace veloce

@@ -1,0 +1,62 @@
+#include <veloce/state_observer.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+std::string ObserverSettings::validation_error() const {
+  std::ostringstream msg;
+  if (!(std::isfinite(period) && period > 0.0)) {
+    msg << "period must be positive and finite, got " << period;
+  } else if (!(std::isfinite(bandwidth_hz) && bandwidth_hz > 0.0)) {
+    msg << "bandwidth_hz must be positive and finite, got " << bandwidth_hz;
+  } else if (!(std::isfinite(damping) && damping > 0.0)) {
+    msg << "damping must be positive and finite, got " << damping;
+  } else if (2.0 * M_PI * bandwidth_hz * period * std::max(damping, 1.5) > 0.5) {
+    msg << "bandwidth_hz is too high for the period: max(2ζ, 3) ω T_e must be <= 1, got "
+        << 2.0 * M_PI * bandwidth_hz * period * std::max(2.0 * damping, 3.0);
+  }
+  return msg.str();
+}
+
+StateObserver::StateObserver(const ObserverSettings& settings) : settings_(settings) {
+  const std::string error = settings_.validation_error();
+  if (!error.empty()) throw InvalidArgument("observer: " + error);
+  const double wT = 2.0 * M_PI * settings_.bandwidth_hz * settings_.period;
+  if (settings_.estimate_disturbance) {
+    l1_ = 3.0 * wT;
+    l2_ = 3.0 * wT * wT;
+    l3_ = wT * wT * wT;
+  } else {
+    l1_ = 2.0 * settings_.damping * wT;
+    l2_ = wT * wT;
+  }
+}
+
+void StateObserver::update(const Vec4& X_measured, const Vec4& Xd_measured) noexcept {
+  if (!settings_.enabled || !initialized_) {
+    X_ = X_measured;
+    Xd_ = Xd_measured;
+    d_.setZero();
+    initialized_ = true;
+    return;
+  }
+  const Vec4 innovation = X_measured - X_;
+  X_ += l1_ * innovation;
+  Xd_ += (l2_ / settings_.period) * innovation;
+  d_ += (l3_ / (settings_.period * settings_.period)) * innovation;
+}
+
+void StateObserver::predict(const Vec4& Xdd) noexcept {
+  if (!settings_.enabled) return;
+  const double T = settings_.period;
+  const Vec4 acc = Xdd + d_;
+  X_ += T * Xd_ + 0.5 * T * T * acc;
+  Xd_ += T * acc;
+}
+
+}  // namespace veloce
