@@ -8,6 +8,7 @@ add_library(veloce
   src/parameterization.cpp
   src/fast_gradient_solver.cpp
   src/nmpc_problem.cpp
+  src/parameterized_nmpc_pd.cpp
   src/ex_fast_nmpc_pd.cpp
   src/simulation.cpp
   src/state_observer.cpp

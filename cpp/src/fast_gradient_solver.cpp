@@ -23,8 +23,12 @@ const char* to_string(SolverStatus status) noexcept {
       return "converged";
     case SolverStatus::kMaxIterations:
       return "max_iterations";
+    case SolverStatus::kTimeLimit:
+      return "time_limit";
     case SolverStatus::kNotFinite:
       return "not_finite";
+    case SolverStatus::kFailure:
+      return "failure";
   }
   return "unknown";
 }
@@ -48,8 +52,8 @@ FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings) : s
   if (!error.empty()) throw InvalidArgument("fast gradient solver: " + error);
 }
 
-FastGradientInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) const noexcept {
-  FastGradientInfo info;
+SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noexcept {
+  SolveInfo info;
   const int n = problem.dimension();
   DecisionVector lower(n), upper(n);
   problem.bounds(lower, upper);

@@ -10,25 +10,10 @@
 
 #include <string>
 
+#include <veloce/box_solver.hpp>
 #include <veloce/parameterization.hpp>
 
 namespace veloce {
-
-//! A smooth cost on a box inside [−1, 1]^n, with its gradient and a Lipschitz estimate.
-class BoxProblem {
- public:
-  virtual ~BoxProblem() = default;
-  virtual int dimension() const noexcept = 0;
-  //! The box; the default is [−1, 1]^n. lower <= upper holds componentwise.
-  virtual void bounds(DecisionVector& lower, DecisionVector& upper) const noexcept {
-    lower = DecisionVector::Constant(dimension(), -1.0);
-    upper = DecisionVector::Constant(dimension(), 1.0);
-  }
-  //! Cost at p; writes ∇J(p) into gradient. A non-finite result means the prediction failed.
-  virtual double evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept = 0;
-  //! An upper estimate of the Lipschitz constant of ∇J near p (> 0).
-  virtual double lipschitz(const DecisionVector& p) noexcept = 0;
-};
 
 //! How β is chosen.
 enum class MomentumRule {
@@ -48,26 +33,8 @@ struct FastGradientSettings {
   std::string validation_error() const;
 };
 
-//! Outcome of a solve.
-enum class SolverStatus {
-  kConverged = 0,   //!< tolerance met
-  kMaxIterations,   //!< cap reached; the iterate is feasible and no worse than the start
-  kNotFinite,       //!< the problem returned a non-finite cost or gradient
-};
-
-const char* to_string(SolverStatus status) noexcept;
-
-//! Per-solve information record.
-struct FastGradientInfo {
-  SolverStatus status = SolverStatus::kMaxIterations;
-  int iterations = 0;                   //!< gradient steps taken
-  double cost = 0.0;                    //!< J at the returned point
-  double projected_gradient_norm = 0;   //!< L max |p − Proj(p − ∇J/L)| at the last step
-  double lipschitz = 0.0;               //!< L used
-};
-
 //! Stateless solver; warm starting is the caller's choice of the initial point.
-class FastGradientSolver {
+class FastGradientSolver final : public BoxSolver {
  public:
   //! Throws InvalidArgument when the settings are invalid.
   explicit FastGradientSolver(const FastGradientSettings& settings = {});
@@ -75,7 +42,8 @@ class FastGradientSolver {
   const FastGradientSettings& settings() const noexcept { return settings_; }
 
   //! Minimizes problem over its box from p (projected first); the solution replaces p.
-  FastGradientInfo solve(BoxProblem& problem, DecisionVector& p) const noexcept;
+  SolveInfo solve(BoxProblem& problem, DecisionVector& p) noexcept override;
+  const char* name() const noexcept override { return "fast_gradient"; }
 
  private:
   FastGradientSettings settings_;

@@ -1,6 +1,7 @@
 #pragma once
 //! Umbrella header of veloce-rt.
 
+#include <veloce/box_solver.hpp>
 #include <veloce/controller.hpp>
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
@@ -8,11 +9,13 @@
 #include <veloce/model.hpp>
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/parameterization.hpp>
+#include <veloce/parameterized_nmpc_pd.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/params.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
 #include <veloce/simulation.hpp>
+#include <veloce/state_observer.hpp>
 #include <veloce/status.hpp>
 #include <veloce/trajectory.hpp>
 #include <veloce/types.hpp>

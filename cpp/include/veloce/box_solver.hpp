@@ -1,0 +1,58 @@
+#pragma once
+//! Box-constrained problems on the decision vector and the solvers that minimize them: the
+//! fast gradient solver (the paper's) and the NLopt backends share this interface, so the
+//! same parameterized NMPC runs with either.
+
+#include <veloce/parameterization.hpp>
+
+namespace veloce {
+
+//! A smooth cost on a box inside [−1, 1]^n, with its gradient and a Lipschitz estimate.
+class BoxProblem {
+ public:
+  virtual ~BoxProblem() = default;
+  virtual int dimension() const noexcept = 0;
+  //! The box; the default is [−1, 1]^n. lower <= upper holds componentwise.
+  virtual void bounds(DecisionVector& lower, DecisionVector& upper) const noexcept {
+    lower = DecisionVector::Constant(dimension(), -1.0);
+    upper = DecisionVector::Constant(dimension(), 1.0);
+  }
+  //! Cost at p; writes ∇J(p) into gradient. A non-finite result means the prediction failed.
+  virtual double evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept = 0;
+  //! An upper estimate of the Lipschitz constant of ∇J near p (> 0).
+  virtual double lipschitz(const DecisionVector& p) noexcept = 0;
+};
+
+//! Outcome of a solve.
+enum class SolverStatus {
+  kConverged = 0,   //!< tolerance met
+  kMaxIterations,   //!< iteration or evaluation cap reached; the iterate is feasible
+  kTimeLimit,       //!< time budget reached; the iterate is feasible
+  kNotFinite,       //!< the problem returned a non-finite cost or gradient
+  kFailure,         //!< the solver itself failed (e.g. an NLopt error or roundoff)
+};
+
+const char* to_string(SolverStatus status) noexcept;
+
+//! Per-solve information record.
+struct SolveInfo {
+  SolverStatus status = SolverStatus::kMaxIterations;
+  int iterations = 0;                   //!< gradient steps taken
+  double cost = 0.0;                    //!< J at the returned point
+  double projected_gradient_norm = 0;   //!< L max |p − Proj(p − ∇J/L)| at the last step
+  double lipschitz = 0.0;               //!< L used (gradient methods), else 0
+};
+
+//! A solver of BoxProblems. solve() is on the real-time path of the controllers that use it:
+//! noexcept and bounded; whether it allocates is the implementation's promise (the fast
+//! gradient solver does not).
+class BoxSolver {
+ public:
+  virtual ~BoxSolver() = default;
+  //! Minimizes problem over its box from p (a warm start); the solution replaces p.
+  virtual SolveInfo solve(BoxProblem& problem, DecisionVector& p) noexcept = 0;
+  //! A short identifier, e.g. "fast_gradient", "LD_SLSQP".
+  virtual const char* name() const noexcept = 0;
+};
+
+}  // namespace veloce

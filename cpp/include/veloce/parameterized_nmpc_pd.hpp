@@ -1,0 +1,85 @@
+#pragma once
+//! The parameterized NMPC-PD law of seed eq. (13), Γ = Sat(Γ_NMPC + Γ_PD), with the solver of
+//! the parameterized problem left open: the fast gradient solver makes it the Ex-Fast NMPC-PD
+//! (ex_fast_nmpc_pd.hpp); NLopt makes it the paper's slower alternative (nlopt_*.hpp).
+//!
+//! One step: pose by forward kinematics of the encoders (warm-started), the model-based observer
+//! (state_observer.hpp), the problem prepared at the estimate, the solver from the last
+//! decision, Γ_NMPC(k) = Sat(Γ(k−1) + p δ_max) (eq. 7, 9), the PD term, Sat (eq. 13), and the
+//! observer's prediction under the torque applied.
+
+#include <memory>
+#include <string>
+
+#include <veloce/box_solver.hpp>
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+#include <veloce/nmpc_problem.hpp>
+#include <veloce/parameterization.hpp>
+#include <veloce/pd_controller.hpp>
+#include <veloce/state_observer.hpp>
+
+namespace veloce {
+
+//! Settings shared by every parameterized NMPC-PD. Defaults: Table II and docs/controllers.md.
+struct ParameterizedNmpcPdSettings {
+  PdSettings pd;                              //!< the PD term (Kp 4000, Kd 110) and output limit
+  ParameterizationSettings parameterization;  //!< λ 180, q 1, T_e 0.1 ms, δ_max, Γ ∈ [−8, 8]
+  NmpcCostSettings cost;                      //!< N_p 1, t_r 0.054 s, weights
+  ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
+  ObserverSettings observer;                  //!< model-based state estimate for the prediction
+  bool pd_uses_observer = true;               //!< the PD term's q̇ from the observer, not the drive
+
+  //! Empty when valid, otherwise a message naming the field.
+  std::string validation_error() const;
+};
+
+//! The combined law with a pluggable solver. Model and settings are copied at construction
+//! (which validates and may throw); step() is noexcept, and allocation-free when the solver is.
+class ParameterizedNmpcPd : public Controller {
+ public:
+  ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
+                      std::unique_ptr<BoxSolver> solver, std::string name);
+
+  StepInfo step(const Measurement& measurement, const Reference& reference, double t,
+                Vec4& torque) noexcept override;
+  void reset() noexcept override;
+  const char* name() const noexcept override { return name_.c_str(); }
+  bool faulted() const noexcept override { return faulted_; }
+
+  const ParameterizedNmpcPdSettings& nmpc_settings() const noexcept { return settings_; }
+  const Model& model() const noexcept { return model_; }
+  BoxSolver& solver() noexcept { return *solver_; }
+
+  //! Γ_NMPC applied at the last step (Γ(k−1) of the next one).
+  const Vec4& nmpc_torque() const noexcept { return nmpc_torque_; }
+  //! Γ_PD of the last step.
+  const Vec4& pd_torque() const noexcept { return pd_torque_; }
+  //! The measured pose from forward kinematics at the last step.
+  const Vec4& measured_pose() const noexcept { return X_; }
+  //! The state estimate of the last step.
+  const StateObserver& observer() const noexcept { return observer_; }
+  //! The decision of the last step (the next warm start).
+  const DecisionVector& decision() const noexcept { return p_; }
+  //! The subproblem of the last step, as prepared: to compare solvers on the same problem.
+  ParameterizedNmpcProblem& problem() noexcept { return problem_; }
+
+ private:
+  ParameterizedNmpcPdSettings settings_;
+  Model model_;
+  ExponentialParameterization parameterization_;
+  ParameterizedNmpcProblem problem_;
+  std::unique_ptr<BoxSolver> solver_;
+  StateObserver observer_;
+  std::string name_;
+  Vec4 X_, Xd_;
+  Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
+  DecisionVector p_;
+  bool pose_known_ = false;
+  bool faulted_ = false;
+};
+
+//! Maps a solver outcome to the controller status of the step.
+ControllerStatus controller_status(SolverStatus status) noexcept;
+
+}  // namespace veloce

@@ -1,0 +1,139 @@
+#include <veloce/parameterized_nmpc_pd.hpp>
+
+#include <cmath>
+
+#include <veloce/clock.hpp>
+#include <veloce/error.hpp>
+
+namespace veloce {
+
+namespace {
+
+const ParameterizedNmpcPdSettings& validated(const ParameterizedNmpcPdSettings& s) {
+  const std::string error = s.validation_error();
+  if (!error.empty()) throw InvalidArgument("nmpc settings: " + error);
+  return s;
+}
+
+}  // namespace
+
+ControllerStatus controller_status(SolverStatus s) noexcept {
+  switch (s) {
+    case SolverStatus::kConverged:
+      return ControllerStatus::kOk;
+    case SolverStatus::kMaxIterations:
+      return ControllerStatus::kMaxIterations;
+    case SolverStatus::kTimeLimit:
+      return ControllerStatus::kTimeLimit;
+    case SolverStatus::kNotFinite:
+    case SolverStatus::kFailure:
+      return ControllerStatus::kSolverFailure;
+  }
+  return ControllerStatus::kSolverFailure;
+}
+
+std::string ParameterizedNmpcPdSettings::validation_error() const {
+  struct Part {
+    const char* name;
+    std::string error;
+  };
+  const Part parts[] = {
+      {"pd", pd.validation_error()},
+      {"parameterization", parameterization.validation_error()},
+      {"cost", cost.validation_error()},
+      {"observer", observer.validation_error()},
+  };
+  for (const Part& part : parts) {
+    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
+  }
+  if (forward_kinematics.max_iterations < 1 || forward_kinematics.max_iterations > 100) {
+    return "forward_kinematics.max_iterations must lie in [1, 100]";
+  }
+  if (!(forward_kinematics.tolerance > 0.0)) return "forward_kinematics.tolerance must be positive";
+  if (std::abs(observer.period - parameterization.period) > 1e-12 * parameterization.period) {
+    return "observer.period must equal parameterization.period (the control period T_e)";
+  }
+  return {};
+}
+
+ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
+                                         std::unique_ptr<BoxSolver> solver, std::string name)
+    : settings_(validated(settings)),
+      model_(model),
+      parameterization_(settings_.parameterization),
+      problem_(model_, parameterization_, settings_.cost, settings_.pd),
+      solver_(std::move(solver)),
+      observer_(settings_.observer),
+      name_(std::move(name)) {
+  if (!solver_) throw InvalidArgument("solver: must not be null");
+  reset();
+}
+
+void ParameterizedNmpcPd::reset() noexcept {
+  X_ = model_.home_pose();
+  Xd_.setZero();
+  nmpc_torque_.setZero();
+  pd_torque_.setZero();
+  p_ = DecisionVector::Zero(parameterization_.dimension());
+  pose_known_ = false;
+  faulted_ = false;
+  observer_.reset();
+}
+
+StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Reference& reference, double t,
+                            Vec4& torque) noexcept {
+  const double start = monotonic_us();
+  StepInfo info;
+  const PdSettings& pd = settings_.pd;
+  bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
+
+  // Measured pose and velocity: forward kinematics warm-started from the last pose.
+  Vec4 X = X_, Xd = Xd_;
+  if (!fault) {
+    const ForwardKinematicsInfo fk = model_.forward_kinematics(
+        measurement.q, pose_known_ ? X_ : model_.home_pose(), X, settings_.forward_kinematics);
+    fault = fk.status != ModelStatus::kOk || model_.cartesian_velocity(X, measurement.qd, Xd) != ModelStatus::kOk;
+  }
+  Measurement estimate = measurement;
+  if (!fault) {
+    observer_.update(X, Xd);
+    Mat4 Jm;
+    fault = model_.jacobian(observer_.pose(), Jm) != ModelStatus::kOk;
+    if (!fault && settings_.pd_uses_observer) estimate.qd.noalias() = Jm * observer_.velocity();
+  }
+  if (!fault) {
+    fault = problem_.prepare(observer_.pose(), observer_.velocity(), estimate, reference, t, nmpc_torque_,
+                             observer_.disturbance()) != ModelStatus::kOk;
+  }
+  if (fault) {
+    // Safe torque off, latched until reset(): see docs/controllers.md.
+    faulted_ = true;
+    torque.setZero();
+    info.status = ControllerStatus::kFault;
+    info.compute_us = monotonic_us() - start;
+    return info;
+  }
+  X_ = X;
+  Xd_ = Xd;
+  pose_known_ = true;
+
+  const SolveInfo solution = solver_->solve(problem_, p_);
+  info.status = controller_status(solution.status);
+  info.iterations = solution.iterations;
+  info.cost = solution.cost;
+  info.projected_gradient_norm = solution.projected_gradient_norm;
+  if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {
+    // The prediction left the model's domain: hold the NMPC torque, restart cold next time.
+    p_.setZero();
+  } else {
+    nmpc_torque_ = problem_.first_torque(p_);
+  }
+  const ReferenceSample& ref = problem_.reference_now();
+  pd_torque_ = pd_law(pd, estimate.q, estimate.qd, ref.q, ref.qd);
+  torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
+  observer_.predict(problem_.acceleration(torque));
+  info.compute_us = monotonic_us() - start;
+  return info;
+}
+
+}  // namespace veloce
