@@ -21,4 +21,7 @@ PYBIND11_MODULE(_core, m) {
   wrap_params(m);
   wrap_model(m);
   wrap_plant(m);
+  wrap_trajectory(m);
+  wrap_controllers(m);
+  wrap_simulation(m);
 }

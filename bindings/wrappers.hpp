@@ -15,5 +15,8 @@ void wrap_status(py::module_& m);  //!< ModelStatus
 void wrap_params(py::module_& m);  //!< VeloceParams
 void wrap_model(py::module_& m);   //!< Veloce (the model), ForwardKinematics*, JointDynamics
 void wrap_plant(py::module_& m);   //!< PlantOptions, Plant
+void wrap_trajectory(py::module_& m);   //!< Reference, Trajectory, paper_scenario
+void wrap_controllers(py::module_& m);  //!< Controller, PD, ExFastNmpcPd and their settings
+void wrap_simulation(py::module_& m);   //!< simulate, SimResult
 
 }  // namespace veloce::bindings

@@ -7,6 +7,18 @@ Bad arguments raise ``ValueError`` naming the argument.
 """
 
 from ._core import (
+    Controller,
+    ControllerStatus,
+    ExFastNmpcPd,
+    ExFastSettings,
+    PD,
+    PdSettings,
+    Reference,
+    SimResult,
+    Trajectory,
+    paper_scenario,
+    paper_scenario_waypoints,
+    simulate,
     ForwardKinematicsInfo,
     ForwardKinematicsSettings,
     JointDynamics,
@@ -20,6 +32,18 @@ from ._core import (
 )
 
 __all__ = [
+    "Controller",
+    "ControllerStatus",
+    "ExFastNmpcPd",
+    "ExFastSettings",
+    "PD",
+    "PdSettings",
+    "Reference",
+    "SimResult",
+    "Trajectory",
+    "paper_scenario",
+    "paper_scenario_waypoints",
+    "simulate",
     "ForwardKinematicsInfo",
     "ForwardKinematicsSettings",
     "JointDynamics",

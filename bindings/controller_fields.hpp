@@ -1,0 +1,172 @@
+#pragma once
+//! Flat field tables of the controller settings: nested C++ settings structs (pd, cost,
+//! parameterization, solver, observer) appear to Python as one level of keywords.
+
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/pd_controller.hpp>
+
+#include "conversions.hpp"
+#include "fields.hpp"
+
+namespace veloce::bindings {
+
+//! A 4-vector of shape (4,) whose values may be NaN or infinite: measurements handed to a
+//! controller on purpose (fault injection), so only the shape is checked.
+inline Vec4 to_vec4_unchecked(const py::handle& obj, const char* name) {
+  const DoubleArray a = as_double_array(obj, name);
+  if (a.ndim() != 1 || a.shape(0) != 4) {
+    throw py::value_error(std::string(name) + ": expected shape (4,), got " + shape_string(a));
+  }
+  return Vec4(a.data()[0], a.data()[1], a.data()[2], a.data()[3]);
+}
+
+//! A decision vector as a numpy array of its length.
+inline py::array_t<double> to_numpy_vector(const DecisionVector& v) {
+  py::array_t<double> out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.mutable_data()[i] = v[i];
+  return out;
+}
+
+//! Field<Owner> over a member reached by access(owner) -> T&.
+template <class Owner, class Access>
+Field<Owner> nested_real(const char* name, Access access, const char* doc) {
+  return {name, doc, [access](const Owner& o) -> py::object { return py::float_(access(const_cast<Owner&>(o))); },
+          [access, name](Owner& o, const py::handle& v) { access(o) = to_double(v, name); }};
+}
+template <class Owner, class Access>
+Field<Owner> nested_int(const char* name, Access access, const char* doc) {
+  return {name, doc, [access](const Owner& o) -> py::object { return py::int_(access(const_cast<Owner&>(o))); },
+          [access, name](Owner& o, const py::handle& v) {
+            const long long x = to_int(v, name);
+            if (x < -1000000000LL || x > 1000000000LL) throw py::value_error(std::string(name) + ": integer out of range");
+            access(o) = static_cast<int>(x);
+          }};
+}
+template <class Owner, class Access>
+Field<Owner> nested_bool(const char* name, Access access, const char* doc) {
+  return {name, doc, [access](const Owner& o) -> py::object { return py::bool_(access(const_cast<Owner&>(o))); },
+          [access, name](Owner& o, const py::handle& v) { access(o) = to_bool(v, name); }};
+}
+template <class Owner, class Access>
+Field<Owner> nested_vec4(const char* name, Access access, const char* doc) {
+  return {name, doc, [access](const Owner& o) -> py::object { return to_numpy(access(const_cast<Owner&>(o))); },
+          [access, name](Owner& o, const py::handle& v) { access(o) = to_vec4_or_scalar(v, name); }};
+}
+
+//! The PD settings fields, reachable through access(owner) -> PdSettings&.
+template <class Owner, class Access>
+void add_pd_fields(FieldTable<Owner>& t, Access pd) {
+  t.push_back(nested_real<Owner>("kp", [pd](Owner& o) -> double& { return pd(o).kp; }, "proportional gain [N m/rad]"));
+  t.push_back(nested_real<Owner>("kd", [pd](Owner& o) -> double& { return pd(o).kd; }, "derivative gain [N m s/rad]"));
+  t.push_back(nested_real<Owner>("torque_limit", [pd](Owner& o) -> double& { return pd(o).torque_limit; },
+                                 "saturation of the output torque [N m]"));
+  t.push_back(nested_real<Owner>("max_joint_angle", [pd](Owner& o) -> double& { return pd(o).max_joint_angle; },
+                                 "|q| beyond this is a bad measurement (fault) [rad]"));
+  t.push_back(nested_real<Owner>("max_joint_velocity",
+                                 [pd](Owner& o) -> double& { return pd(o).max_joint_velocity; },
+                                 "|qd| beyond this is a bad measurement (fault) [rad/s]"));
+}
+
+inline const FieldTable<PdSettings>& pd_setting_fields() {
+  static const FieldTable<PdSettings> table = [] {
+    FieldTable<PdSettings> t;
+    add_pd_fields(t, [](PdSettings& s) -> PdSettings& { return s; });
+    return t;
+  }();
+  return table;
+}
+
+inline const char* momentum_name(MomentumRule r) { return r == MomentumRule::kNesterov ? "nesterov" : "constant"; }
+
+//! The parameterized-NMPC settings shared by every NMPC-PD (everything but the solver).
+template <class Owner>
+void add_nmpc_fields(FieldTable<Owner>& t) {
+  using O = Owner;
+  add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
+  t.push_back(nested_real<O>("lambda_", [](O& o) -> double& { return o.parameterization.lambda; },
+                             "λ, decay rate of the exponential parameterization [1/s] (Table II: 180)"));
+  t.push_back(nested_int<O>("q", [](O& o) -> int& { return o.parameterization.q; },
+                            "ratio of the second exponential's rate: 1 (Table II) or >= 2"));
+  t.push_back(Field<O>{"period", "control period T_e [s] (parameterization and observer)",
+                       [](const O& o) -> py::object { return py::float_(o.parameterization.period); },
+                       [](O& o, const py::handle& v) {
+                         o.parameterization.period = to_double(v, "period");
+                         o.observer.period = o.parameterization.period;
+                       }});
+  t.push_back(nested_vec4<O>("delta_max", [](O& o) -> Vec4& { return o.parameterization.delta_max; },
+                             "largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]"));
+  t.push_back(nested_real<O>("nmpc_torque_limit", [](O& o) -> double& { return o.parameterization.torque_limit; },
+                             "bound on the NMPC torque sequence, eq. (7) [N m]"));
+  t.push_back(nested_int<O>("horizon", [](O& o) -> int& { return o.cost.horizon; }, "N_p, prediction steps"));
+  t.push_back(nested_int<O>("prediction_step_periods", [](O& o) -> int& { return o.cost.prediction_step_periods; },
+                            "prediction step h in control periods"));
+  t.push_back(nested_real<O>("settling_time", [](O& o) -> double& { return o.cost.settling_time; },
+                             "t_r of the reference filter, eq. (5) [s]"));
+  t.push_back(nested_vec4<O>("pose_weight", [](O& o) -> Vec4& { return o.cost.pose_weight; },
+                             "stage weight W on the pose error (x, y, z, alpha)"));
+  t.push_back(nested_real<O>("terminal_weight", [](O& o) -> double& { return o.cost.terminal_weight; },
+                             "λ_J, weight of the terminal term"));
+  t.push_back(nested_vec4<O>("terminal_pose_weight", [](O& o) -> Vec4& { return o.cost.terminal_pose_weight; },
+                             "terminal weight W_p on the pose"));
+  t.push_back(nested_vec4<O>("terminal_velocity_weight",
+                             [](O& o) -> Vec4& { return o.cost.terminal_velocity_weight; },
+                             "terminal weight W_v on the velocity"));
+  t.push_back(nested_real<O>("move_weight", [](O& o) -> double& { return o.cost.move_weight; },
+                             "move suppression, relative to the first move's curvature"));
+  t.push_back(nested_bool<O>("pd_in_prediction", [](O& o) -> bool& { return o.cost.pd_in_prediction; },
+                             "predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
+  t.push_back(nested_int<O>("fk_max_iterations", [](O& o) -> int& { return o.forward_kinematics.max_iterations; },
+                            "Newton cap of the measured pose's forward kinematics"));
+  t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },
+                             "forward kinematics tolerance [rad]"));
+  t.push_back(nested_bool<O>("observer", [](O& o) -> bool& { return o.observer.enabled; },
+                             "model-based state observer on (True) or the raw measurement"));
+  t.push_back(nested_real<O>("observer_bandwidth_hz", [](O& o) -> double& { return o.observer.bandwidth_hz; },
+                             "observer error-dynamics bandwidth [Hz]"));
+  t.push_back(nested_real<O>("observer_damping", [](O& o) -> double& { return o.observer.damping; },
+                             "observer damping (second-order observer only)"));
+  t.push_back(nested_bool<O>("estimate_disturbance", [](O& o) -> bool& { return o.observer.estimate_disturbance; },
+                             "observer estimates an acceleration offset (offset-free prediction)"));
+  t.push_back(nested_bool<O>("pd_uses_observer", [](O& o) -> bool& { return o.pd_uses_observer; },
+                             "the PD term's velocity from the observer (True) or the drive"));
+}
+
+inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
+  static const FieldTable<ExFastNmpcPdSettings> table = [] {
+    using O = ExFastNmpcPdSettings;
+    FieldTable<O> t;
+    add_nmpc_fields(t);
+    t.push_back(nested_int<O>("max_iterations", [](O& o) -> int& { return o.solver.max_iterations; },
+                              "fast gradient iteration cap"));
+    t.push_back(nested_real<O>("tolerance", [](O& o) -> double& { return o.solver.tolerance; },
+                               "fast gradient tolerance on the projected step"));
+    t.push_back(Field<O>{"momentum", "'nesterov' (default) or 'constant' (uses beta)",
+                         [](const O& o) -> py::object { return py::str(momentum_name(o.solver.momentum)); },
+                         [](O& o, const py::handle& v) {
+                           const std::string s = py::isinstance<py::str>(v) ? py::cast<std::string>(v) : "";
+                           if (s == "nesterov") {
+                             o.solver.momentum = MomentumRule::kNesterov;
+                           } else if (s == "constant") {
+                             o.solver.momentum = MomentumRule::kConstant;
+                           } else {
+                             throw py::value_error("momentum: expected 'nesterov' or 'constant', got " +
+                                                   std::string(py::str(py::repr(v))));
+                           }
+                         }});
+    t.push_back(nested_real<O>("beta", [](O& o) -> double& { return o.solver.beta; },
+                               "constant momentum β in [0, 1) (momentum='constant')"));
+    t.push_back(nested_real<O>("lipschitz_safety", [](O& o) -> double& { return o.solver.lipschitz_safety; },
+                               "factor on the Lipschitz estimate"));
+    t.push_back(nested_bool<O>("restart", [](O& o) -> bool& { return o.solver.restart; },
+                               "gradient restart of the momentum"));
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace veloce::bindings

@@ -1,0 +1,150 @@
+//! Controllers: veloce::Controller and its implementations (controller.hpp, pd_controller.hpp,
+//! ex_fast_nmpc_pd.hpp), with their settings as flat keyword fields:
+//!   PD(kp=4000, kd=110, torque_limit=8), ExFastNmpcPd(horizon=5, delta_max=0.02, ...).
+//! Settings objects (PdSettings, ExFastSettings) take the same keywords.
+
+#include <string>
+
+#include <pybind11/pybind11.h>
+
+#include <veloce/error.hpp>
+#include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/pd_controller.hpp>
+
+#include "conversions.hpp"
+#include "controller_fields.hpp"
+#include "fields.hpp"
+#include "wrappers.hpp"
+
+namespace veloce::bindings {
+
+namespace {
+
+template <class Settings>
+Settings settings_from(const py::handle& base, const py::dict& kwargs, const FieldTable<Settings>& table,
+                       const char* type_name) {
+  Settings s;
+  if (!base.is_none()) {
+    try {
+      s = py::cast<Settings>(base);
+    } catch (const py::cast_error&) {
+      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
+                            std::string(py::str(py::repr(base))));
+    }
+  }
+  apply_kwargs(s, table, kwargs, type_name, "setting");
+  const std::string error = s.validation_error();
+  if (!error.empty()) throw py::value_error(error);
+  return s;
+}
+
+template <class Settings, class PyClass>
+void def_settings_class(PyClass& cls, const FieldTable<Settings>& table, const char* type_name) {
+  cls.def(py::init([&table, type_name](const py::kwargs& kwargs) {
+            return settings_from<Settings>(py::none(), kwargs, table, type_name);
+          }),
+          "Defaults with the given settings replaced, validated (ValueError naming the setting).");
+  def_fields(cls, table, type_name);
+  cls.def("validation_error", &Settings::validation_error, "An empty string when valid, else why not.");
+  cls.def_property_readonly_static(
+      "field_names",
+      [&table](const py::object&) {
+        py::list names;
+        for (const auto& f : table) names.append(f.name);
+        return py::tuple(names);
+      },
+      "Names of the settings, in order.");
+}
+
+}  // namespace
+
+py::dict step_info_dict(const StepInfo& info) {
+  py::dict d;
+  d["status"] = py::str(to_string(info.status));
+  d["iterations"] = info.iterations;
+  d["cost"] = info.cost;
+  d["projected_gradient_norm"] = info.projected_gradient_norm;
+  d["compute_us"] = info.compute_us;
+  return d;
+}
+
+void wrap_controllers(py::module_& m) {
+  py::enum_<ControllerStatus>(m, "ControllerStatus", "Outcome of one control step.")
+      .value("OK", ControllerStatus::kOk)
+      .value("MAX_ITERATIONS", ControllerStatus::kMaxIterations)
+      .value("TIME_LIMIT", ControllerStatus::kTimeLimit)
+      .value("SOLVER_FAILURE", ControllerStatus::kSolverFailure)
+      .value("FAULT", ControllerStatus::kFault);
+
+  py::class_<Controller> base(m, "Controller", R"pbdoc(
+    A torque controller at a fixed period (the C++ real-time interface). step() computes one
+    torque from a joint measurement, a reference and the time; simulate() and the real-time
+    harness run any Controller.
+  )pbdoc");
+  base.def(
+      "step",
+      [](Controller& c, const py::object& q, const py::object& qd, const Reference& reference, double t) {
+        const Measurement meas{to_vec4_unchecked(q, "q"), to_vec4_unchecked(qd, "qd")};
+        Vec4 torque;
+        const StepInfo info = c.step(meas, reference, t, torque);
+        return py::make_tuple(to_numpy(torque), step_info_dict(info));
+      },
+      py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("t"),
+      "(torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted "
+      "on purpose and put the controller in its latched fault state (zero torque), as on the robot.");
+  base.def("reset", &Controller::reset, "Forgets warm starts, filters and a latched fault.");
+  base.def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); });
+  base.def_property_readonly("faulted", &Controller::faulted, "True while a fault is latched.");
+
+  // --- PD ---------------------------------------------------------------------------------
+  py::class_<PdSettings> pd_settings(m, "PdSettings", "Settings of the joint-space PD (Table II defaults).");
+  def_settings_class(pd_settings, pd_setting_fields(), "PdSettings");
+
+  py::class_<PdController, Controller> pd(m, "PD", R"pbdoc(
+    The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
+
+    PD(settings=None, **settings), e.g. PD(kp=4000, kd=110, torque_limit=8).
+  )pbdoc");
+  pd.def(py::init([](const py::object& settings, const py::kwargs& kwargs) {
+           return PdController(settings_from<PdSettings>(settings, kwargs, pd_setting_fields(), "PD"));
+         }),
+         py::arg("settings") = py::none());
+  pd.def_property_readonly("settings", [](const PdController& c) { return c.settings(); });
+
+  // --- Ex-Fast NMPC-PD --------------------------------------------------------------------
+  py::class_<ExFastNmpcPdSettings> ex_settings(m, "ExFastSettings", R"pbdoc(
+    Settings of the Ex-Fast NMPC-PD, flat: the PD term, the exponential parameterization,
+    the cost, the fast gradient solver and the observer (see docs/controllers.md).
+  )pbdoc");
+  def_settings_class(ex_settings, exfast_setting_fields(), "ExFastSettings");
+
+  py::class_<ExFastNmpcPd, Controller> ex(m, "ExFastNmpcPd", R"pbdoc(
+    The paper's Ex-Fast NMPC-PD (eq. 13): the exponentially parameterized NMPC solved by the
+    fast gradient solver, plus the PD term, saturated.
+
+    ExFastNmpcPd(settings=None, params=None, **settings): params the VeloceParams of the
+    controller's model (the nominal robot when None), e.g. ExFastNmpcPd(horizon=5).
+  )pbdoc");
+  ex.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
+           const ExFastNmpcPdSettings s =
+               settings_from<ExFastNmpcPdSettings>(settings, kwargs, exfast_setting_fields(), "ExFastNmpcPd");
+           return ExFastNmpcPd(Model(params_from(params)), s);
+         }),
+         py::arg("settings") = py::none(), py::arg("params") = py::none());
+  ex.def_property_readonly("settings", [](const ExFastNmpcPd& c) { return c.settings(); });
+  ex.def_property_readonly(
+      "nmpc_torque", [](const ExFastNmpcPd& c) { return to_numpy(c.nmpc_torque()); }, "Γ_NMPC of the last step");
+  ex.def_property_readonly(
+      "pd_torque", [](const ExFastNmpcPd& c) { return to_numpy(c.pd_torque()); }, "Γ_PD of the last step");
+  ex.def_property_readonly(
+      "estimated_pose", [](const ExFastNmpcPd& c) { return to_numpy(c.observer().pose()); },
+      "the observer's pose estimate of the last step");
+  ex.def_property_readonly(
+      "estimated_velocity", [](const ExFastNmpcPd& c) { return to_numpy(c.observer().velocity()); },
+      "the observer's velocity estimate of the last step");
+  ex.def_property_readonly(
+      "decision", [](const ExFastNmpcPd& c) { return to_numpy_vector(c.decision()); },
+      "the decision p (and s for q >= 2) of the last step");
+}
+
+}  // namespace veloce::bindings

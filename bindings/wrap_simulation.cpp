@@ -1,0 +1,101 @@
+//! simulate() and SimResult: the closed loop of simulation.hpp, run entirely in C++ (the GIL
+//! is released), and the RMSE criteria of seed eq. (14)-(16).
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <veloce/simulation.hpp>
+
+#include "conversions.hpp"
+#include "wrappers.hpp"
+
+namespace veloce::bindings {
+
+namespace {
+
+py::array_t<double> rows(const LogMatrix& m, int n) {
+  py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{4}});
+  std::copy(m.data(), m.data() + 4 * n, out.mutable_data());
+  return out;
+}
+
+template <class Vector, class T>
+py::array_t<T> column(const Vector& v, int n) {
+  py::array_t<T> out(static_cast<py::ssize_t>(n));
+  std::copy(v.data(), v.data() + n, out.mutable_data());
+  return out;
+}
+
+py::dict metrics_dict(const TrackingMetrics& m) {
+  py::dict d;
+  d["rmse_tra_mm"] = m.rmse_tra_mm;
+  d["rmse_rot_deg"] = m.rmse_rot_deg;
+  d["rmse_q_deg"] = m.rmse_q_deg;
+  d["max_abs_torque"] = m.max_abs_torque;
+  return d;
+}
+
+}  // namespace
+
+void wrap_simulation(py::module_& m) {
+  py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
+    The log of a closed-loop run, one row per control period (the state at its start).
+    Arrays: t, X (measured: forward kinematics of the encoders), X_true, X_d, q (encoders),
+    q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
+  )pbdoc");
+  log.def_property_readonly("steps", [](const SimulationLog& l) { return l.steps; });
+  log.def_property_readonly("period", [](const SimulationLog& l) { return l.period; });
+  log.def_property_readonly("error", [](const SimulationLog& l) { return l.error; },
+                            "why the run stopped early; empty when it ran to the end");
+  log.def_property_readonly("t", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.t, l.steps); });
+  log.def_property_readonly("X", [](const SimulationLog& l) { return rows(l.X, l.steps); });
+  log.def_property_readonly("X_true", [](const SimulationLog& l) { return rows(l.X_true, l.steps); });
+  log.def_property_readonly("X_d", [](const SimulationLog& l) { return rows(l.X_d, l.steps); });
+  log.def_property_readonly("q", [](const SimulationLog& l) { return rows(l.q, l.steps); });
+  log.def_property_readonly("q_true", [](const SimulationLog& l) { return rows(l.q_true, l.steps); });
+  log.def_property_readonly("q_d", [](const SimulationLog& l) { return rows(l.q_d, l.steps); });
+  log.def_property_readonly("qd", [](const SimulationLog& l) { return rows(l.qd, l.steps); });
+  log.def_property_readonly("tau", [](const SimulationLog& l) { return rows(l.tau, l.steps); });
+  log.def_property_readonly("tau_applied", [](const SimulationLog& l) { return rows(l.tau_applied, l.steps); });
+  log.def_property_readonly("iterations",
+                            [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.iterations, l.steps); });
+  log.def_property_readonly("compute_us",
+                            [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.compute_us, l.steps); });
+  log.def_property_readonly("cost", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.cost, l.steps); });
+  log.def_property_readonly("status",
+                            [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.status, l.steps); },
+                            "ControllerStatus per step, as int");
+  log.def(
+      "rmse", [](const SimulationLog& l, bool use_true_state) { return metrics_dict(tracking_metrics(l, use_true_state)); },
+      py::arg("use_true_state") = false,
+      "{'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured "
+      "(or desired - true).");
+
+  m.def(
+      "simulate",
+      [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration) {
+        double d = 0.0;
+        if (!duration.is_none()) {
+          d = to_double(duration, "duration");
+          if (!(d > 0.0)) throw py::value_error("duration: must be positive, got " + std::to_string(d));
+        }
+        SimulationOptions options;
+        options.duration = d;
+        Plant fresh;
+        Plant* plant = &fresh;
+        if (!plant_obj.is_none()) {
+          try {
+            plant = &py::cast<Plant&>(plant_obj);
+          } catch (const py::cast_error&) {
+            throw py::value_error("plant: expected a Plant or None, got " + std::string(py::str(py::repr(plant_obj))));
+          }
+        }
+        py::gil_scoped_release release;
+        return simulate(controller, reference, *plant, options);
+      },
+      py::arg("controller"), py::arg("trajectory"), py::arg("plant") = py::none(), py::arg("duration") = py::none(),
+      "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
+      "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None).");
+}
+
+}  // namespace veloce::bindings
