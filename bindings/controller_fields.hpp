@@ -132,6 +132,8 @@ void add_nmpc_fields(FieldTable<Owner>& t) {
                              "observer damping (second-order observer only)"));
   t.push_back(nested_bool<O>("estimate_disturbance", [](O& o) -> bool& { return o.observer.estimate_disturbance; },
                              "observer estimates an acceleration offset (offset-free prediction)"));
+  t.push_back(nested_bool<O>("nmpc", [](O& o) -> bool& { return o.nmpc_enabled; },
+                             "False: no NMPC term (the ablation 'PD on the observer's velocity')"));
   t.push_back(nested_bool<O>("pd_uses_observer", [](O& o) -> bool& { return o.pd_uses_observer; },
                              "the PD term's velocity from the observer (True) or the drive"));
 }

@@ -117,16 +117,18 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   Xd_ = Xd;
   pose_known_ = true;
 
-  const SolveInfo solution = solver_->solve(problem_, p_);
-  info.status = controller_status(solution.status);
-  info.iterations = solution.iterations;
-  info.cost = solution.cost;
-  info.projected_gradient_norm = solution.projected_gradient_norm;
-  if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {
-    // The prediction left the model's domain: hold the NMPC torque, restart cold next time.
-    p_.setZero();
-  } else {
-    nmpc_torque_ = problem_.first_torque(p_);
+  if (settings_.nmpc_enabled) {
+    const SolveInfo solution = solver_->solve(problem_, p_);
+    info.status = controller_status(solution.status);
+    info.iterations = solution.iterations;
+    info.cost = solution.cost;
+    info.projected_gradient_norm = solution.projected_gradient_norm;
+    if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {
+      // The prediction left the model's domain: hold the NMPC torque, restart cold next time.
+      p_.setZero();
+    } else {
+      nmpc_torque_ = problem_.first_torque(p_);
+    }
   }
   const ReferenceSample& ref = problem_.reference_now();
   pd_torque_ = pd_law(pd, estimate.q, estimate.qd, ref.q, ref.qd);

@@ -29,6 +29,7 @@ struct ParameterizedNmpcPdSettings {
   ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
   ObserverSettings observer;                  //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;               //!< the PD term's q̇ from the observer, not the drive
+  bool nmpc_enabled = true;                   //!< false: Γ_NMPC = 0, the ablation "PD on the observer"
 
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
