@@ -6,8 +6,8 @@ fails at collection instead of being skipped.
 Random samples come from the test workspace of the issue (|x|, |y| <= 0.15 m,
 z in [-0.72, -0.52] m, |alpha| <= 45 deg). A test that takes a ``pose`` (or ``state``,
 a (pose, velocity) pair) argument is parametrized over ``--samples`` of them (default 25,
-more on demand: ``pytest --samples 1000``), seeded by the test's name so that every run
-sees the same samples.
+more on demand: ``pytest --samples 1000``), seeded by ``--seed`` (default 0) and the
+test's name, so that every run sees the same samples unless asked otherwise.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import veloce_rt  # noqa: F401  (a failing import must fail the run, never skip 
 
 def pytest_addoption(parser):
     parser.addoption("--samples", type=int, default=25, help="random workspace samples per test (default 25)")
+    parser.addoption("--seed", type=int, default=0, help="seed of the random workspace samples (default 0)")
 
 
 def random_pose(rng: np.random.Generator) -> np.ndarray:
@@ -41,7 +42,8 @@ def random_velocity(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
 
 def pytest_generate_tests(metafunc):
     count = metafunc.config.getoption("samples")
-    rng = np.random.default_rng(zlib.crc32(metafunc.function.__name__.encode()))
+    seed = metafunc.config.getoption("seed")
+    rng = np.random.default_rng([seed, zlib.crc32(metafunc.function.__name__.encode())])
     if "pose" in metafunc.fixturenames:
         metafunc.parametrize("pose", [random_pose(rng) for _ in range(count)], ids=[f"pose{i}" for i in range(count)])
     elif "state" in metafunc.fixturenames:
