@@ -19,7 +19,7 @@ COUNT = 2 * math.pi / 20000  # one encoder count [rad]
 def test_default_options_are_the_reference_robot():
     o = PlantOptions()
     assert (o.period, o.substeps, o.torque_limit, o.encoder_counts_per_rev) == (1e-4, 4, 127.0, 20000)
-    assert (o.velocity, o.velocity_filter_hz, o.friction_smoothing) == ("backward_difference", 1000.0, 1e-3)
+    assert (o.velocity, o.velocity_filter_hz, o.friction_smoothing) == ("backward_difference", 100.0, 1e-3)
     np.testing.assert_array_equal(o.coulomb_friction, np.full(4, 0.02))
     np.testing.assert_array_equal(o.viscous_friction, np.full(4, 0.005))
     assert (o.payload_mass, o.one_period_delay) == (0.0, False)
