@@ -41,6 +41,320 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return run(duration=args.duration, print_every=args.print_every)
 
 
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def int_list(text: str) -> list:
+    """argparse type: '1,5,10' -> [1, 5, 10], each >= 1."""
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected integers separated by commas, got {text!r}") from None
+    if not values or any(v < 1 for v in values):
+        raise argparse.ArgumentTypeError(f"expected integers >= 1 separated by commas, got {text!r}")
+    return values
+
+
+# --- shared options of the experiment commands ----------------------------------------------
+
+
+def _args_common(parser: argparse.ArgumentParser, out_default: Optional[str] = None, config: bool = True) -> None:
+    if config:
+        parser.add_argument("--config", metavar="FILE", help="TOML file of settings (docs/experiments.md); options given here override it")
+    parser.add_argument("--seed", type=non_negative_int, default=None, help="random seed (Monte Carlo sampling; recorded in the outputs) (default 0)")
+    parser.add_argument(
+        "--out", metavar="DIR", default=out_default,
+        help=f"directory for logs, tables and figures (default {out_default})" if out_default else "directory for logs, tables and figures (default: print only)",
+    )  # fmt: skip
+    parser.add_argument("--workers", type=positive_int, default=None, help="parallel runs (default: the number of cores, at most 4)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def _args_scenario(parser: argparse.ArgumentParser, default: str) -> None:
+    g = parser.add_argument_group("scenario")
+    g.add_argument("--scenario", choices=("paper", "short"), default=None,
+                   help=f"paper: MODEL.md section 6 (13 s); short: S0, W1, W3, W1 (3 s) (default {default})")  # fmt: skip
+    g.add_argument("--waypoints", metavar="'X,Y,Z,A; ...'", default=None,
+                   help="custom waypoints: x, y, z [mm] and alpha [deg], rows separated by ';'")  # fmt: skip
+    g.add_argument("--move-time", type=positive_float, default=None, help="duration of each motion [s] (default 0.5)")
+    g.add_argument("--dwell", type=positive_float, default=None, help="rest after each motion [s] (default 0.5)")
+    g.add_argument("--duration", type=positive_float, default=None, help="closed-loop run time [s] (default: the whole trajectory)")
+
+
+def _args_plant(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("plant (the simulated robot)")
+    g.add_argument("--plant", action="append", metavar="NAME=VALUE", default=[],
+                   help="a PlantOptions field, e.g. payload_mass=0.1, encoder_counts_per_rev=0, one_period_delay=true (repeatable)")  # fmt: skip
+    g.add_argument("--robot", action="append", metavar="NAME=VALUE", default=[],
+                   help="a VeloceParams field of the true robot (the controllers keep the nominal model) (repeatable)")  # fmt: skip
+    g.add_argument("--robot-error", action="append", metavar="NAME=FRACTION", default=[],
+                   help="relative error of a true-robot VeloceParams field, e.g. actuator_inertia=0.1 for +10 %% (repeatable)")  # fmt: skip
+    g.add_argument("--ideal-plant", action="store_true", help="start from PlantOptions.ideal(): the controllers' model exactly")
+    g.add_argument("--ideal-sensors", action="store_true", help="exact joint angles and velocities (no encoder, no filter)")
+
+
+def _progress(args: argparse.Namespace) -> bool:
+    return not getattr(args, "no_progress", False)
+
+
+def _experiment_config(args: argparse.Namespace, default_scenario: str):
+    """The TOML file (if any) with the command-line options on top."""
+    from .config import IDEAL_SENSORS, ExperimentConfig, PlantSpec, ScenarioSpec, load_toml, parse_assignments, parse_waypoints
+
+    cfg = load_toml(args.config) if getattr(args, "config", None) else ExperimentConfig(scenario=ScenarioSpec(default_scenario))
+    if getattr(args, "config", None) and "scenario" not in cfg.given:
+        cfg.scenario = ScenarioSpec(default_scenario)
+    sc = cfg.scenario
+    if any(getattr(args, k, None) is not None for k in ("scenario", "waypoints", "move_time", "dwell", "duration")):
+        if args.waypoints:
+            preset, waypoints = "custom", parse_waypoints(args.waypoints)
+        elif args.scenario:
+            preset, waypoints = args.scenario, None
+        else:
+            preset, waypoints = sc.preset, (sc.waypoints_mm_deg if sc.preset == "custom" else None)
+        cfg.scenario = ScenarioSpec(
+            preset,
+            waypoints,
+            args.move_time if args.move_time is not None else sc.move_time,
+            args.dwell if args.dwell is not None else sc.dwell,
+            args.duration if args.duration is not None else sc.duration,
+        )
+    if hasattr(args, "plant"):
+        p = cfg.plant
+        options = {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **parse_assignments(args.plant, "--plant")}
+        cfg.plant = PlantSpec(
+            p.ideal or args.ideal_plant,
+            options,
+            {**p.robot, **parse_assignments(args.robot, "--robot")},
+            {**p.robot_error, **parse_assignments(args.robot_error, "--robot-error")},
+            p.label,
+        )
+        cfg.plant.build()  # a bad option fails here, with its name
+    if args.seed is not None:
+        cfg.seed = args.seed
+    return cfg
+
+
+# --- reproduce ------------------------------------------------------------------------------
+
+
+def _args_reproduce(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", metavar="DIR", default="results", help="output directory (default results)")
+    parser.add_argument("--quick", action="store_true",
+                        help="the short scenario (3 s) and the shortest timing and harness runs: a smoke test in well under a minute")  # fmt: skip
+    parser.add_argument("--no-harness", action="store_true", help="skip the real-time harness run")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="recorded in the manifest (every run is deterministic) (default 0)")
+    parser.add_argument("--workers", type=positive_int, default=None, help="parallel closed-loop runs (default: cores, at most 4)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    import time
+
+    from .experiments import reproduce
+
+    start = time.perf_counter()
+    manifest = reproduce(args.out, quick=args.quick, progress=_progress(args), harness=not args.no_harness, workers=args.workers, seed=args.seed)
+    from pathlib import Path
+
+    table = (Path(args.out) / "table3.md").read_text().split("\n## ")[0]
+    print(table)
+    print(f"reproduce: wrote {args.out}/: table3.json, table3.md, timing.json, timing.md, harness.json, manifest.json, "
+          f"report.html, {len(manifest['figures'])} figures and {len(manifest['runs'])} logs in {time.perf_counter() - start:.1f} s")  # fmt: skip
+    return 0
+
+
+# --- simulate -------------------------------------------------------------------------------
+
+
+def _args_simulate(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("controller")
+    g.add_argument("--controller", metavar="KIND[:NAME=VALUE,...]", default=None,
+                   help="pd, exfast, pd_observer (the ablation: no NMPC term), nlopt, classical; settings inline, "
+                        "e.g. exfast:horizon=5,lambda_=100 (default exfast)")  # fmt: skip
+    g.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="a controller setting (repeatable), e.g. --set horizon=5")
+    g.add_argument("--model", action="append", metavar="NAME=VALUE", default=[], help="a VeloceParams field of the controller's model (repeatable)")
+    _args_scenario(parser, "paper")
+    _args_plant(parser)
+    _args_common(parser)
+    parser.add_argument("--no-figures", action="store_true", help="with --out: write the log and tables only")
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .config import ControllerSpec, parse_assignments, parse_controller
+    from .experiments import compare
+
+    cfg = _experiment_config(args, "paper")
+    base = parse_controller(args.controller) if args.controller else (cfg.controllers[0] if cfg.controllers else ControllerSpec("exfast"))
+    spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
+                          {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
+    result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
+                     progress=_progress(args), workers=1, figures=not args.no_figures)  # fmt: skip
+    return 3 if result["logs"][0].meta["error"] else 0
+
+
+# --- compare --------------------------------------------------------------------------------
+
+
+def _args_compare(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("controllers", nargs="*", metavar="KIND[:NAME=VALUE,...]",
+                        help="controllers side by side, the first the reference of the improvements "
+                             "(default: pd exfast pd_observer), e.g. pd exfast exfast:horizon=5,label='N_p 5'")  # fmt: skip
+    _args_scenario(parser, "paper")
+    _args_plant(parser)
+    _args_common(parser)
+    parser.add_argument("--no-figures", action="store_true", help="with --out: write the logs and tables only")
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .config import ControllerSpec, parse_controller
+    from .experiments import compare
+
+    cfg = _experiment_config(args, "paper")
+    if args.controllers:
+        specs = [parse_controller(c) for c in args.controllers]
+    elif cfg.controllers:
+        specs = cfg.controllers
+    else:
+        specs = [ControllerSpec("pd"), ControllerSpec("exfast"), ControllerSpec("pd_observer")]
+    result = compare(specs, cfg.plant, cfg.scenario, args.out, command="compare", seed=cfg.seed,
+                     progress=_progress(args), workers=args.workers, figures=not args.no_figures)  # fmt: skip
+    return 3 if any(lg.meta["error"] for lg in result["logs"]) else 0
+
+
+# --- bench ----------------------------------------------------------------------------------
+
+
+def _args_bench(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--horizons", type=int_list, default=[1, 5, 10, 20], help="N_p values of Ex-Fast NMPC-PD (default 1,5,10,20)")
+    parser.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="an Ex-Fast NMPC-PD setting (repeatable)")
+    _args_scenario(parser, "short, 2 s")
+    _args_plant(parser)
+    _args_common(parser)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from .config import ScenarioSpec, _plain, parse_assignments
+    from .experiments import bench, bench_markdown
+
+    if not any(getattr(args, k) is not None for k in ("scenario", "waypoints", "duration")):
+        args.scenario, args.duration = "short", 2.0
+    cfg = _experiment_config(args, "short")
+    b = bench(args.horizons, cfg.scenario, cfg.plant, parse_assignments(args.set, "--set"), progress=_progress(args),
+              workers=args.workers or 1)  # fmt: skip
+    md = bench_markdown(b)
+    print(f"bench: per-step computation time on the {cfg.scenario.describe()}; plant: {cfg.plant.describe()}\n")
+    print(md)
+    print(f"Note: {b['note']}")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "bench.json").write_text(json.dumps(_plain(b), indent=2) + "\n")
+        (out / "bench.md").write_text(f"# veloce-rt bench\n\n{md}\n{b['note']}\n")
+        print(f"bench: wrote {out}/bench.json and bench.md")
+    return 0
+
+
+# --- plot -----------------------------------------------------------------------------------
+
+
+def _args_plot(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("dir", metavar="DIR", help="a directory written by reproduce, compare, simulate or sweep")
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .experiments import redraw
+
+    out = Path(args.dir)
+    if out.is_dir() and (out / "sweep.json").exists() and not (out / "logs").is_dir():
+        import json
+
+        from .sweep import plot_results
+
+        paths = plot_results(json.loads((out / "sweep.json").read_text()), out)
+        print(f"plot: redrew {len(paths)} figures in {out}")
+        return 0
+    redraw(out)
+    return 0
+
+
+# --- sweep ----------------------------------------------------------------------------------
+
+
+def _args_sweep(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--param", action="append", metavar="NAME=VALUES", default=[],
+                        help="a swept parameter (repeatable): plant.X, robot.X, error.X, controller.X, candidate.X, "
+                             "reference.X or scenario.X; grid 'a,b,c' or 'start:stop:count', Monte Carlo 'uniform(lo,hi)', "
+                             "'loguniform(lo,hi)', 'normal(mean,sd)', 'choice(a,b)'")  # fmt: skip
+    parser.add_argument("--samples", type=non_negative_int, default=None, help="Monte Carlo samples (default 0: the full grid)")
+    parser.add_argument("--reference", metavar="KIND[:NAME=VALUE,...]", default=None, help="the baseline (default pd)")
+    parser.add_argument("--candidate", metavar="KIND[:NAME=VALUE,...]", default=None, help="the compared controller (default exfast)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on a Dask distributed cluster (e.g. tcp://10.0.0.1:8786) instead of a local process pool")  # fmt: skip
+    _args_scenario(parser, "short")
+    _args_plant(parser)
+    _args_common(parser, out_default="sweep-results")
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    import time
+
+    from .config import ControllerSpec, parse_controller
+    from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_config, write_results
+
+    cfg = _experiment_config(args, "short")
+    from_file = spec_from_config(cfg.sweep) if cfg.sweep else {"axes": []}
+    axes = {a.name: a for a in from_file["axes"]}
+    for text in args.param:
+        a = parse_axis(text)
+        axes[a.name] = a
+    ref = parse_controller(args.reference) if args.reference else from_file.get("reference", ControllerSpec("pd"))
+    cand = parse_controller(args.candidate) if args.candidate else from_file.get("candidate", ControllerSpec("exfast"))
+    samples = args.samples if args.samples is not None else from_file.get("samples", 0)
+    spec = SweepSpec(list(axes.values()), samples, cfg.seed, ref, cand, cfg.plant, cfg.scenario)
+    n = len(spec.points())
+    where = f"the Dask cluster at {args.scheduler}" if args.scheduler else f"{args.workers or 'all'} local worker process(es)"
+    print(f"sweep: {n} point(s) x 2 controllers on {where}; {cfg.scenario.describe()}")
+    start = time.perf_counter()
+    with executor_for(args.scheduler, args.workers) as executor:
+        result = run_sweep(spec, executor, progress=_progress(args))
+    paths = write_results(result, args.out)
+    from .experiments import _pct
+
+    for r in result["rows"][:20]:
+        values = ", ".join(f"{a.name}={r[a.name]}" for a in spec.axes)
+        print(f"  {values}: RMSE_tra {r['ref_rmse_tra_mm']:.4f} -> {r['cand_rmse_tra_mm']:.4f} mm "
+              f"({_pct(r['improvement_tra_pct'])}), RMSE_q improvement {_pct(r['improvement_q_pct'])}")  # fmt: skip
+    if len(result["rows"]) > 20:
+        print(f"  ... {len(result['rows']) - 20} more rows in {args.out}/sweep.csv")
+    print(f"sweep: {result['runs']} runs in {time.perf_counter() - start:.1f} s; wrote {', '.join(p.name for p in paths)} in {args.out}")
+    return 0
+
+
 # --- registry -------------------------------------------------------------------------
 
 
@@ -53,6 +367,24 @@ class Subcommand(NamedTuple):
 
 SUBCOMMANDS = [
     Subcommand("demo", "print the model at home and run a brief plant simulation", _args_demo, cmd_demo),
+    Subcommand(
+        "reproduce",
+        "the paper's experiment end to end: Table III, Fig. 4-12, timing, harness run, report.html",
+        _args_reproduce,
+        cmd_reproduce,
+    ),
+    Subcommand("simulate", "one controller on one scenario and plant, any settings", _args_simulate, cmd_simulate),
+    Subcommand("compare", "several controllers side by side on one scenario and plant", _args_compare, cmd_compare),
+    Subcommand(
+        "bench", "per-step computation times of PD and Ex-Fast NMPC-PD at several N_p (median, p99, max)", _args_bench, cmd_bench
+    ),
+    Subcommand("plot", "re-draw every figure of a result directory from its saved logs, without re-running", _args_plot, cmd_plot),
+    Subcommand(
+        "sweep",
+        "grid or Monte Carlo sweep (plant mismatch, sensors, delay, controller settings) on a process pool or Dask",
+        _args_sweep,
+        cmd_sweep,
+    ),
 ]
 
 
@@ -68,7 +400,24 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(command.name, help=command.help, description=command.help)
         command.add_arguments(p)
         p.set_defaults(_run=command.run)
+    _add_harness(sub)
     return parser
+
+
+def _add_harness(sub: "argparse._SubParsersAction") -> None:
+    """``veloce-rt harness``, from veloce_rt.harness when it is there; else a command that says so."""
+    try:
+        from .harness import add_cli
+    except ImportError as e:
+        reason = str(e)
+
+        def unavailable(args: argparse.Namespace) -> int:
+            raise ValueError(f"the real-time harness is not available in this build ({reason})")
+
+        p = sub.add_parser("harness", help="the real-time harness run (not available in this build)")
+        p.set_defaults(_run=unavailable)
+        return
+    add_cli(sub)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -80,9 +429,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     try:
         return int(args._run(args))
-    except ValueError as e:  # bad input found by the library: a message, not a traceback
+    except (ValueError, FileNotFoundError, PermissionError) as e:  # bad input: a message, not a traceback
         print(f"veloce-rt {args.command}: error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"veloce-rt {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,0 +1,570 @@
+"""Experiment settings: which controller, which plant, which scenario.
+
+Three plain specs, each a dataclass of JSON-friendly values that builds its C++ object on
+demand, so a spec can be stored in a log, sent to a worker process or a Dask cluster, and
+rebuilt identically:
+
+- ``ControllerSpec(kind, settings, model)``: ``kind`` one of ``CONTROLLER_KINDS``, ``settings``
+  the controller's flat keyword settings (``ExFastSettings.field_names``), ``model`` the
+  ``VeloceParams`` overrides of the controller's *model* of the robot.
+- ``PlantSpec(ideal, options, robot, robot_error)``: the simulated robot. ``options`` are
+  ``PlantOptions`` fields on top of the defaults (or of ``PlantOptions.ideal()``), ``robot``
+  the true robot's ``VeloceParams`` and ``robot_error`` relative errors of them against the
+  nominal robot (0.1: the true value is 10 % larger than the controller's model assumes).
+- ``ScenarioSpec(preset, waypoints, move_time, dwell, duration)``: the reference motion.
+
+They come from the command line (``KIND:key=value,...``, ``key=value``) or a TOML file
+(``load_toml``; the format is in docs/experiments.md). Every bad name or value raises
+``ValueError`` with a one-line message naming it.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
+
+import veloce_rt as vr
+
+# --- controllers ----------------------------------------------------------------------
+
+#: Controller kinds: name -> (label, class name in veloce_rt, fixed settings).
+CONTROLLER_KINDS: Dict[str, tuple] = {
+    "pd": ("Standard PD", "PD", {}),
+    "exfast": ("Ex-Fast NMPC-PD", "ExFastNmpcPd", {}),
+    "pd_observer": ("PD on observer (no NMPC)", "ExFastNmpcPd", {"nmpc": False}),
+    "nlopt": ("NLopt parameterized NMPC-PD", "NloptParameterizedNmpc", {}),
+    "classical": ("Classical NMPC", "ClassicalNmpc", {}),
+}
+
+#: Other spellings accepted for a kind.
+KIND_ALIASES = {
+    "ablation": "pd_observer",
+    "pd-observer": "pd_observer",
+    "ex-fast": "exfast",
+    "ex_fast": "exfast",
+    "exfastnmpcpd": "exfast",
+    "classical_nmpc": "classical",
+}
+
+
+def _class_of(kind: str):
+    cls = getattr(vr, CONTROLLER_KINDS[kind][1], None)
+    if cls is None:
+        raise ValueError(
+            f"controller {kind!r}: veloce_rt.{CONTROLLER_KINDS[kind][1]} is not available in this build"
+        )
+    return cls
+
+
+def available_kinds() -> List[str]:
+    """Kinds whose class exists in this build of the extension."""
+    return [k for k, (_, cls, _) in CONTROLLER_KINDS.items() if hasattr(vr, cls)]
+
+
+def canonical_kind(kind: str) -> str:
+    k = str(kind).strip().lower()
+    k = KIND_ALIASES.get(k, k)
+    if k not in CONTROLLER_KINDS:
+        raise ValueError(f"controller: unknown kind {kind!r}; expected one of {', '.join(CONTROLLER_KINDS)}")
+    return k
+
+
+def setting_names(kind: str) -> tuple:
+    """The keyword settings a controller kind accepts."""
+    kind = canonical_kind(kind)
+    cls = _class_of(kind)
+    settings_cls = {"PD": getattr(vr, "PdSettings", None), "ExFastNmpcPd": getattr(vr, "ExFastSettings", None)}.get(
+        CONTROLLER_KINDS[kind][1]
+    )
+    if settings_cls is None:  # a controller bound later: its settings class, if it says which
+        settings_cls = getattr(cls, "settings_class", None) or getattr(
+            vr, CONTROLLER_KINDS[kind][1].replace("Nmpc", "") + "Settings", None
+        )
+    names = getattr(settings_cls, "field_names", None)
+    return tuple(names) if names is not None else ()
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-friendly copy: numpy arrays and scalars become lists and Python numbers."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+def _check_names(given: Mapping[str, Any], valid: Sequence[str], what: str) -> None:
+    for name in given:
+        if valid and name not in valid:
+            raise ValueError(f"{what}: unknown name {name!r}; valid names: {' '.join(valid)}")
+
+
+def _construct(what: str, make):
+    """Calls make(); the bindings' TypeError for an unknown keyword becomes a ValueError."""
+    try:
+        return make()
+    except TypeError as e:
+        raise ValueError(f"{what}: {e}") from None
+
+
+def _params(overrides: Mapping[str, Any], what: str) -> Optional["vr.VeloceParams"]:
+    if not overrides:
+        return None
+    _check_names(overrides, vr.VeloceParams.field_names, what)
+    return _construct(what, lambda: vr.VeloceParams(**dict(overrides)))
+
+
+@dataclass
+class ControllerSpec:
+    """A controller: its kind, keyword settings and the VeloceParams of its model."""
+
+    kind: str = "exfast"
+    settings: Dict[str, Any] = field(default_factory=dict)
+    model: Dict[str, Any] = field(default_factory=dict)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        self.kind = canonical_kind(self.kind)
+        self.settings = _plain(dict(self.settings))
+        self.model = _plain(dict(self.model))
+
+    @property
+    def display_label(self) -> str:
+        return self.label or CONTROLLER_KINDS[self.kind][0]
+
+    def all_settings(self) -> Dict[str, Any]:
+        """The settings passed to the constructor: the kind's fixed ones, then the user's."""
+        return {**CONTROLLER_KINDS[self.kind][2], **self.settings}
+
+    def build(self) -> "vr.Controller":
+        cls = _class_of(self.kind)
+        settings = self.all_settings()
+        names = setting_names(self.kind)
+        _check_names(settings, names, f"controller {self.kind} setting")
+        what = f"controller {self.kind}"
+        if self.kind == "pd":
+            if self.model:
+                raise ValueError("controller pd: has no model (it is model-free); remove its [model] settings")
+            return _construct(what, lambda: cls(**settings))
+        params = _params(self.model, f"controller {self.kind} model")
+        if params is None:
+            return _construct(what, lambda: cls(**settings))
+        return _construct(what, lambda: cls(params=params, **settings))
+
+    def resolved_settings(self) -> Dict[str, Any]:
+        """Every setting of the built controller (defaults included), for the logs."""
+        controller = self.build()
+        s = getattr(controller, "settings", None)
+        names = setting_names(self.kind)
+        if s is None or not names:
+            return dict(self.all_settings())
+        return {n: _plain(getattr(s, n)) for n in names}
+
+    def with_settings(self, **settings: Any) -> "ControllerSpec":
+        return ControllerSpec(self.kind, {**self.settings, **settings}, dict(self.model), self.label)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"kind": self.kind, "label": self.display_label, "settings": dict(self.settings), "model": dict(self.model)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ControllerSpec":
+        return cls(d.get("kind", "exfast"), dict(d.get("settings", {})), dict(d.get("model", {})), d.get("label", ""))
+
+
+# --- plant ------------------------------------------------------------------------------
+
+#: PlantOptions of "ideal sensors": exact joint angles and velocities, every other effect kept.
+IDEAL_SENSORS = {"encoder_counts_per_rev": 0, "velocity": "exact", "velocity_filter_hz": 0.0}
+
+
+@dataclass
+class PlantSpec:
+    """The simulated robot: PlantOptions on top of the defaults (or of ideal()), and the true
+    robot's VeloceParams (absolute overrides, then relative errors against the nominal)."""
+
+    ideal: bool = False
+    options: Dict[str, Any] = field(default_factory=dict)
+    robot: Dict[str, Any] = field(default_factory=dict)
+    robot_error: Dict[str, Any] = field(default_factory=dict)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        self.ideal = bool(self.ideal)
+        self.options = _plain(dict(self.options))
+        self.robot = _plain(dict(self.robot))
+        self.robot_error = _plain(dict(self.robot_error))
+
+    def true_params(self) -> Optional["vr.VeloceParams"]:
+        """The plant's VeloceParams, or None for the nominal robot."""
+        if not self.robot and not self.robot_error:
+            return None
+        values = dict(self.robot)
+        _check_names(self.robot_error, vr.VeloceParams.field_names, "plant robot_error")
+        nominal = vr.VeloceParams()
+        for name, err in self.robot_error.items():
+            base = values.get(name, _plain(getattr(nominal, name)))
+            if isinstance(base, bool) or not isinstance(base, (int, float, list)):
+                raise ValueError(f"plant robot_error: {name!r} is not a numeric parameter")
+            try:
+                e = float(err)
+            except (TypeError, ValueError):
+                raise ValueError(f"plant robot_error: {name}: expected a number, got {err!r}") from None
+            values[name] = [b * (1.0 + e) for b in base] if isinstance(base, list) else base * (1.0 + e)
+        return _params(values, "plant robot")
+
+    def build(self) -> "vr.Plant":
+        _check_names(self.options, vr.PlantOptions.field_names, "plant option")
+        params = self.true_params()
+        opts = dict(self.options)
+        if self.ideal:
+            return _construct("plant", lambda: vr.Plant.ideal(params=params, **opts))
+        return _construct("plant", lambda: vr.Plant(params=params, **opts))
+
+    def describe(self) -> str:
+        if self.label:
+            return self.label
+        parts = ["ideal plant" if self.ideal else "default plant"]
+        parts += [f"{k}={v}" for k, v in self.options.items()]
+        parts += [f"robot.{k}={v}" for k, v in self.robot.items()]
+        parts += [f"robot.{k} error {float(v) * 100:+g} %" for k, v in self.robot_error.items()]
+        return ", ".join(parts)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {
+            "ideal": self.ideal,
+            "options": dict(self.options),
+            "robot": dict(self.robot),
+            "robot_error": dict(self.robot_error),
+            "label": self.label,
+            "description": self.describe(),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PlantSpec":
+        return cls(
+            bool(d.get("ideal", False)),
+            dict(d.get("options", {})),
+            dict(d.get("robot", {})),
+            dict(d.get("robot_error", {})),
+            str(d.get("label", "")),
+        )
+
+
+# --- scenario ---------------------------------------------------------------------------
+
+#: The short scenario of tests and quick runs: S0 -> W1 -> W3 -> W1 of MODEL.md section 6
+#: (a rest-to-rest descent, then a translation with a 30 degree rotation and back; 3 s).
+SHORT_WAYPOINTS_MM_DEG = ((0.0, 0.0, -580.0, 0.0), (0.0, 0.0, -625.0, 0.0), (100.0, 100.0, -575.0, 30.0), (0.0, 0.0, -625.0, 0.0))
+
+SCENARIO_PRESETS = ("paper", "short", "custom")
+
+
+def mm_deg_to_si(points: Any) -> np.ndarray:
+    """Waypoints (n, 4) in mm and degrees -> metres and radians."""
+    try:
+        a = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("waypoints: expected rows of 4 numbers (x, y, z [mm], alpha [deg])") from None
+    if a.ndim != 2 or a.shape[1] != 4 or a.shape[0] < 2:
+        raise ValueError(f"waypoints: expected at least 2 rows of 4 numbers (x, y, z [mm], alpha [deg]), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError("waypoints: every value must be finite")
+    return a * np.array([1e-3, 1e-3, 1e-3, math.pi / 180.0])
+
+
+def si_to_mm_deg(points: Any) -> np.ndarray:
+    return np.asarray(points, dtype=float) * np.array([1e3, 1e3, 1e3, 180.0 / math.pi])
+
+
+@dataclass
+class ScenarioSpec:
+    """The reference motion: a preset or custom waypoints (mm, deg), the timing, and how
+    long the closed loop runs (None: the trajectory's whole duration)."""
+
+    preset: str = "paper"
+    waypoints_mm_deg: Optional[List[List[float]]] = None
+    move_time: float = 0.5
+    dwell: float = 0.5
+    duration: Optional[float] = None
+
+    def __post_init__(self) -> None:
+        if self.waypoints_mm_deg is not None:
+            mm_deg_to_si(self.waypoints_mm_deg)  # validates
+            self.waypoints_mm_deg = _plain(np.asarray(self.waypoints_mm_deg, dtype=float))
+            self.preset = "custom"
+        if self.preset not in SCENARIO_PRESETS:
+            raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {', '.join(SCENARIO_PRESETS[:2])}")
+        if self.preset == "custom" and self.waypoints_mm_deg is None:
+            raise ValueError("scenario: preset 'custom' needs waypoints")
+        for name in ("move_time", "dwell"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not (0.0 < float(v) < math.inf):
+                raise ValueError(f"scenario: {name} must be a positive number of seconds, got {v!r}")
+            setattr(self, name, float(v))
+        if self.duration is not None:
+            d = self.duration
+            if not isinstance(d, (int, float)) or isinstance(d, bool) or not (0.0 < float(d) < math.inf):
+                raise ValueError(f"scenario: duration must be a positive number of seconds, got {d!r}")
+            self.duration = float(d)
+
+    def waypoints(self) -> np.ndarray:
+        """Waypoints in SI units (m, rad)."""
+        if self.preset == "paper":
+            return np.asarray(vr.paper_scenario_waypoints())
+        if self.preset == "short":
+            return mm_deg_to_si(SHORT_WAYPOINTS_MM_DEG)
+        return mm_deg_to_si(self.waypoints_mm_deg)
+
+    def build(self) -> "vr.Trajectory":
+        if self.preset == "paper" and self.move_time == 0.5 and self.dwell == 0.5:
+            return vr.paper_scenario()
+        return vr.Trajectory.point_to_point(self.waypoints(), move_time=self.move_time, dwell=self.dwell)
+
+    def run_duration(self) -> float:
+        full = self.build().duration
+        return full if self.duration is None else self.duration
+
+    def describe(self) -> str:
+        n = len(self.waypoints())
+        name = {"paper": "paper scenario (MODEL.md section 6)", "short": "short scenario (S0, W1, W3, W1)"}.get(
+            self.preset, f"custom scenario ({n} waypoints)"
+        )
+        text = f"{name}: {n - 1} motions of {self.move_time:g} s, {self.dwell:g} s dwell"
+        if self.duration is not None:
+            text += f", run for {self.duration:g} s"
+        return text
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {
+            "preset": self.preset,
+            "waypoints_mm_deg": _plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
+            "move_time": self.move_time,
+            "dwell": self.dwell,
+            "duration": self.duration,
+            "description": self.describe(),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ScenarioSpec":
+        preset = d.get("preset", "paper")
+        wps = d.get("waypoints_mm_deg") if preset == "custom" else None
+        return cls(preset, wps, d.get("move_time", 0.5), d.get("dwell", 0.5), d.get("duration"))
+
+
+# --- values from text -------------------------------------------------------------------
+
+
+def parse_value(text: str) -> Any:
+    """A value written on the command line: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "s"),
+    and anything else as a plain string (so ``momentum=constant`` works)."""
+    text = text.strip()
+    if text == "":
+        raise ValueError("empty value")
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def split_top_level(text: str, sep: str = ",") -> List[str]:
+    """Splits on sep outside brackets and quotes: 'a=1,b=[1,2]' -> ['a=1', 'b=[1,2]']."""
+    parts, depth, quote, cur = [], 0, "", []
+    for ch in text:
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[({":
+            depth += 1
+        elif ch in "])}":
+            depth -= 1
+        if ch == sep and depth == 0 and not quote:
+            parts.append("".join(cur))
+            cur = []
+        else:
+            cur.append(ch)
+    parts.append("".join(cur))
+    return [p.strip() for p in parts if p.strip()]
+
+
+def parse_assignment(text: str, what: str = "setting") -> tuple:
+    """'name=value' -> (name, value)."""
+    if "=" not in text:
+        raise ValueError(f"{what} {text!r}: expected NAME=VALUE")
+    name, value = text.split("=", 1)
+    name = name.strip()
+    if not name:
+        raise ValueError(f"{what} {text!r}: expected NAME=VALUE")
+    try:
+        return name, parse_value(value)
+    except ValueError as e:
+        raise ValueError(f"{what} {text!r}: {e}") from None
+
+
+def parse_assignments(items: Optional[Sequence[str]], what: str = "setting") -> Dict[str, Any]:
+    out: Dict[str, Any] = {}
+    for item in items or ():
+        for part in split_top_level(item):
+            name, value = parse_assignment(part, what)
+            out[name] = value
+    return out
+
+
+def parse_controller(text: str) -> ControllerSpec:
+    """'KIND[:name=value,...]' -> ControllerSpec, e.g. 'exfast:horizon=5,lambda_=100'.
+    A 'label=...' entry names the controller in tables and legends."""
+    kind, _, rest = text.partition(":")
+    settings = parse_assignments([rest], f"controller {kind.strip()} setting") if rest.strip() else {}
+    label = str(settings.pop("label", ""))
+    spec = ControllerSpec(kind.strip(), settings, {}, label)
+    _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
+    return spec
+
+
+def parse_waypoints(text: str) -> List[List[float]]:
+    """'x,y,z,a; x,y,z,a; ...' in mm and degrees -> rows."""
+    rows = []
+    for chunk in text.split(";"):
+        if not chunk.strip():
+            continue
+        try:
+            rows.append([float(v) for v in chunk.replace(" ", ",").split(",") if v.strip()])
+        except ValueError:
+            raise ValueError(f"waypoints: cannot read {chunk.strip()!r} as x,y,z,alpha (mm, deg)") from None
+    mm_deg_to_si(rows)
+    return rows
+
+
+# --- TOML -------------------------------------------------------------------------------
+
+
+@dataclass
+class ExperimentConfig:
+    """Everything a command runs: controllers (the first is the reference of improvements),
+    the plant, the scenario, the seed and an optional sweep table (read by sweep.py)."""
+
+    controllers: List[ControllerSpec] = field(default_factory=list)
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    scenario: ScenarioSpec = field(default_factory=ScenarioSpec)
+    seed: int = 0
+    sweep: Dict[str, Any] = field(default_factory=dict)
+    source: str = ""
+    #: The top-level keys the TOML file gave (the rest are defaults).
+    given: frozenset = frozenset()
+
+    def copy(self) -> "ExperimentConfig":
+        return copy.deepcopy(self)
+
+
+TOP_LEVEL_KEYS = ("seed", "scenario", "plant", "controller", "controllers", "sweep")
+SCENARIO_KEYS = ("preset", "waypoints_mm_deg", "move_time", "dwell", "duration")
+
+
+def _table(value: Any, where: str) -> Dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}: expected a table, got {type(value).__name__}")
+    return dict(value)
+
+
+def _controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
+    t = _table(table, where)
+    kind = t.pop("kind", "exfast")
+    label = t.pop("label", "")
+    model = _table(t.pop("model", {}), f"{where}.model")
+    try:
+        spec = ControllerSpec(kind, t, model, str(label))
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+    try:
+        _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
+        _check_names(spec.model, vr.VeloceParams.field_names, "model parameter")
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+    return spec
+
+
+def _plant_from_table(table: Mapping[str, Any], where: str = "[plant]") -> PlantSpec:
+    t = _table(table, where)
+    ideal = t.pop("ideal", False)
+    if not isinstance(ideal, bool):
+        raise ValueError(f"{where}: ideal must be true or false, got {ideal!r}")
+    robot = _table(t.pop("robot", {}), f"{where[:-1]}.robot]")
+    robot_error = _table(t.pop("robot_error", {}), f"{where[:-1]}.robot_error]")
+    label = str(t.pop("label", ""))
+    try:
+        _check_names(t, vr.PlantOptions.field_names, "plant option")
+        _check_names(robot, vr.VeloceParams.field_names, "robot parameter")
+        _check_names(robot_error, vr.VeloceParams.field_names, "robot_error parameter")
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+    return PlantSpec(ideal, t, robot, robot_error, label)
+
+
+def _scenario_from_table(table: Mapping[str, Any], where: str = "[scenario]") -> ScenarioSpec:
+    t = _table(table, where)
+    _check_names(t, SCENARIO_KEYS, f"{where} key")
+    try:
+        return ScenarioSpec(
+            t.get("preset", "paper"), t.get("waypoints_mm_deg"), t.get("move_time", 0.5), t.get("dwell", 0.5),
+            t.get("duration"),
+        )
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+
+
+def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentConfig:
+    """An ExperimentConfig from parsed TOML (see docs/experiments.md for the format)."""
+    data = dict(data)
+    _check_names(data, TOP_LEVEL_KEYS, "top-level key")
+    cfg = ExperimentConfig(source=source, given=frozenset(data))
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    cfg.seed = seed
+    if "controller" in data and "controllers" in data:
+        raise ValueError("give either [controller] or [[controllers]], not both")
+    if "controller" in data:
+        cfg.controllers = [_controller_from_table(data["controller"], "[controller]")]
+    if "controllers" in data:
+        if not isinstance(data["controllers"], list) or not data["controllers"]:
+            raise ValueError("[[controllers]]: expected an array of tables")
+        cfg.controllers = [_controller_from_table(t, f"[[controllers]] #{i + 1}") for i, t in enumerate(data["controllers"])]
+    if "plant" in data:
+        cfg.plant = _plant_from_table(data["plant"])
+    if "scenario" in data:
+        cfg.scenario = _scenario_from_table(data["scenario"])
+    if "sweep" in data:
+        cfg.sweep = _table(data["sweep"], "[sweep]")
+    return cfg
+
+
+def load_toml(path: Any) -> ExperimentConfig:
+    """Reads a TOML experiment file; ValueError (with the file name) on any problem."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ValueError(f"config {p}: cannot read: {e.strerror or e}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"config {p}: not valid TOML: {e}") from None
+    try:
+        return config_from_dict(data, source=str(p))
+    except ValueError as e:
+        raise ValueError(f"config {p}: {e}") from None

@@ -1,0 +1,391 @@
+"""The figures, drawn from saved run logs and JSON only (matplotlib, Agg backend).
+
+The paper's figures: Fig. 5 (desired trajectory in 3D), Fig. 6 (Cartesian and joint
+tracking), Fig. 7-8 (Cartesian and joint errors), Fig. 9-10 (their zoom on [7.5, 12] s),
+Fig. 11 (torques of each controller) and Fig. 4 (computation time); plus Fig. 12, the
+extra rows of Table III (ablation and robustness) as bars.
+
+Every function takes logs (``experiments.RunLog``) or plain dicts and a path, writes one PNG
+and returns its path. Long series are drawn through a min/max envelope so that a 13 s run
+at 10 kHz keeps its peaks without drawing 130 000 points per line.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+DPI = 110
+#: Colours per controller kind; other runs take the next colours of the cycle.
+COLORS = {"pd": "tab:orange", "exfast": "tab:blue", "pd_observer": "tab:green", "nlopt": "tab:purple", "classical": "tab:brown"}
+CYCLE = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
+#: The zoom window of the paper's Fig. 9 and 10 [s], within its 13 s scenario.
+ZOOM = (7.5, 12.0)
+PAPER_DURATION = 13.0
+MAX_POINTS = 12000
+
+CART_NAMES = ("x [mm]", "y [mm]", "z [mm]", "alpha [deg]")
+CART_ERR_NAMES = ("e_x [mm]", "e_y [mm]", "e_z [mm]", "e_alpha [deg]")
+TO_MM_DEG = np.array([1e3, 1e3, 1e3, 180.0 / math.pi])
+
+plt.rcParams.update(
+    {
+        "figure.dpi": DPI,
+        "axes.grid": True,
+        "grid.alpha": 0.3,
+        "axes.titlesize": 11,
+        "axes.labelsize": 9,
+        "xtick.labelsize": 8,
+        "ytick.labelsize": 8,
+        "legend.fontsize": 8,
+        "lines.linewidth": 1.0,
+    }
+)
+
+
+def _colors(logs: Sequence[Any]) -> List[str]:
+    out, used = [], set()
+    for lg in logs:
+        c = COLORS.get(lg.meta.get("controller", {}).get("kind", ""))
+        if c is None or c in used:
+            c = next(x for x in CYCLE if x not in used) if len(used) < len(CYCLE) else "black"
+        used.add(c)
+        out.append(c)
+    return out
+
+
+def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> Tuple[np.ndarray, np.ndarray]:
+    """At most ~max_points samples of (t, y) keeping each bucket's min and max, in order."""
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    k = int(math.ceil(2.0 * n / max_points))
+    m = n // k
+    tb = t[: m * k].reshape(m, k)
+    yb = y[: m * k].reshape(m, k)
+    i_min = yb.argmin(axis=1)
+    i_max = yb.argmax(axis=1)
+    lo, hi = np.minimum(i_min, i_max), np.maximum(i_min, i_max)
+    rows = np.arange(m)
+    tt = np.column_stack([tb[rows, lo], tb[rows, hi]]).ravel()
+    yy = np.column_stack([yb[rows, lo], yb[rows, hi]]).ravel()
+    return np.concatenate([tt, t[m * k :]]), np.concatenate([yy, y[m * k :]])
+
+
+def zoom_window(logs: Sequence[Any]) -> Tuple[float, float]:
+    """[7.5, 12] s on runs that reach 12 s; the same fraction of a shorter run otherwise."""
+    t_end = max(float(lg["t"][-1]) for lg in logs)
+    if t_end >= ZOOM[1]:
+        return ZOOM
+    return (ZOOM[0] / PAPER_DURATION * t_end, ZOOM[1] / PAPER_DURATION * t_end)
+
+
+def _mask(t: np.ndarray, window: Optional[Tuple[float, float]]) -> np.ndarray:
+    if window is None:
+        return np.ones_like(t, dtype=bool)
+    return (t >= window[0]) & (t <= window[1])
+
+
+def _save(fig: "plt.Figure", path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def _scenario_caption(logs: Sequence[Any]) -> str:
+    sc = logs[0].meta.get("scenario", {})
+    plant = logs[0].meta.get("plant", {}).get("description", "")
+    return f"{sc.get('description', '')}; {plant}"
+
+
+# --- Fig. 5 -----------------------------------------------------------------------------
+
+
+def fig5_desired_trajectory(log: Any, path: Path) -> Path:
+    """The desired Cartesian trajectory in 3D, coloured by the rotation alpha, with its waypoints."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
+
+    Xd = log["X_d"] * TO_MM_DEG
+    fig = plt.figure(figsize=(7.5, 6.2))
+    ax = fig.add_subplot(111, projection="3d")
+    ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
+    step = max(1, len(Xd) // 1500)
+    sc = ax.scatter(Xd[::step, 0], Xd[::step, 1], Xd[::step, 2], c=Xd[::step, 3], cmap="viridis", s=4, zorder=2)
+    wps = np.asarray(log.meta.get("scenario", {}).get("waypoints_mm_deg", []), dtype=float)
+    preset = log.meta.get("scenario", {}).get("preset", "")
+    if wps.size:
+        seen: Dict[tuple, str] = {}
+        for i, w in enumerate(wps):
+            key = tuple(np.round(w, 6))
+            if key in seen:
+                continue
+            name = ("S0" if i == 0 else f"W{i}") if preset == "paper" else f"P{i}"
+            if preset == "short":
+                name = ["S0", "W1", "W3", "W1"][i] if i < 4 else f"P{i}"
+            seen[key] = name
+            ax.scatter([w[0]], [w[1]], [w[2]], color="red", s=25, depthshade=False, zorder=3)
+            ax.text(w[0], w[1], w[2] + 6, f"{name} ({w[3]:g} deg)", fontsize=8)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_zlabel("z [mm]")
+    ax.set_title("Fig. 5: desired trajectory in Cartesian space (point-to-point)")
+    cb = fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.1)
+    cb.set_label("alpha [deg]")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# --- Fig. 6 -----------------------------------------------------------------------------
+
+
+def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
+    """Desired and measured Cartesian pose (left) and joint angles (right) against time."""
+    colors = _colors(logs)
+    fig, axes = plt.subplots(4, 2, figsize=(12, 9), sharex=True)
+    ref = logs[0]
+    t = ref["t"]
+    Xd = ref["X_d"] * TO_MM_DEG
+    qd = np.degrees(ref["q_d"])
+    for j in range(4):
+        ax = axes[j, 0]
+        ax.plot(*envelope(t, Xd[:, j]), "k--", lw=1.4, label="desired")
+        ax.set_ylabel(CART_NAMES[j])
+        ax2 = axes[j, 1]
+        ax2.plot(*envelope(t, qd[:, j]), "k--", lw=1.4, label="desired")
+        ax2.set_ylabel(f"q{j + 1} [deg]")
+        for lg, c in zip(logs, colors):
+            X = lg["X"] * TO_MM_DEG
+            q = np.degrees(lg["q"])
+            ax.plot(*envelope(lg["t"], X[:, j]), color=c, lw=0.9, label=lg.label)
+            ax2.plot(*envelope(lg["t"], q[:, j]), color=c, lw=0.9, label=lg.label)
+    axes[0, 0].set_title("Cartesian space (measured: forward kinematics of the encoders)")
+    axes[0, 1].set_title("Joint space (measured: encoders)")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper right", ncol=len(logs) + 1)
+    fig.suptitle(f"Fig. 6: trajectory tracking versus time\n{_scenario_caption(logs)}", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# --- Fig. 7-10 --------------------------------------------------------------------------
+
+
+def _errors(lg: Any, joint: bool) -> np.ndarray:
+    if joint:
+        return np.degrees(lg["q_d"] - lg["q"])
+    return (lg["X_d"] - lg["X"]) * TO_MM_DEG
+
+
+def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: Optional[Tuple[float, float]], title: str) -> Path:
+    colors = _colors(logs)
+    fig, axes = plt.subplots(4, 1, figsize=(13, 9), sharex=True)
+    names = [f"e_q{j + 1} [deg]" for j in range(4)] if joint else CART_ERR_NAMES
+    for j in range(4):
+        ax = axes[j]
+        for lg, c in zip(logs, colors):
+            m = _mask(lg["t"], window)
+            e = _errors(lg, joint)[m, j]
+            rms = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+            ax.plot(*envelope(lg["t"][m], e), color=c, lw=0.8, label=f"{lg.label} (RMS {rms:.3g})")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_ylabel(names[j])
+        ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), title="RMS over the window", title_fontsize=7)
+    axes[-1].set_xlabel("time [s]")
+    if window is not None:
+        axes[-1].set_xlim(*window)
+    fig.suptitle(f"{title}\n{_scenario_caption(logs)}; error = desired - measured", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig7_cartesian_errors(logs: Sequence[Any], path: Path) -> Path:
+    return _error_figure(logs, path, False, None, "Fig. 7: Cartesian tracking errors versus time")
+
+
+def fig8_joint_errors(logs: Sequence[Any], path: Path) -> Path:
+    return _error_figure(logs, path, True, None, "Fig. 8: joint tracking errors versus time")
+
+
+def fig9_cartesian_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
+    w = zoom_window(logs)
+    return _error_figure(logs, path, False, w, f"Fig. 9: Cartesian tracking errors, zoom on [{w[0]:.3g}, {w[1]:.3g}] s")
+
+
+def fig10_joint_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
+    w = zoom_window(logs)
+    return _error_figure(logs, path, True, w, f"Fig. 10: joint tracking errors, zoom on [{w[0]:.3g}, {w[1]:.3g}] s")
+
+
+# --- Fig. 11 ----------------------------------------------------------------------------
+
+
+def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving mean over `window` samples (shorter at the ends)."""
+    if window <= 1 or len(y) < window:
+        return y
+    c = np.cumsum(np.concatenate([[0.0], y]))
+    half = window // 2
+    lo = np.clip(np.arange(len(y)) - half, 0, len(y))
+    hi = np.clip(np.arange(len(y)) + window - half, 0, len(y))
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+#: Window of the bold moving mean of Fig. 11 [s].
+TORQUE_MEAN_WINDOW = 0.002
+
+
+def fig11_torques(logs: Sequence[Any], path: Path) -> Path:
+    """The commanded torques, one column per controller and one row per joint: every sample
+    (light, min/max envelope) and their 2 ms moving mean (bold), with the saturation."""
+    n = len(logs)
+    fig, axes = plt.subplots(4, n, figsize=(6.0 * n, 9.5), sharex=True, sharey=True, squeeze=False)
+    joint_colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
+    for col, lg in enumerate(logs):
+        tau = lg["tau"]
+        t = lg["t"]
+        period = float(lg.meta.get("period", t[1] - t[0] if len(t) > 1 else 1e-4))
+        window = max(1, int(round(TORQUE_MEAN_WINDOW / period)))
+        limit = lg.meta.get("controller_settings", {}).get("torque_limit")
+        for j in range(4):
+            ax = axes[j, col]
+            ax.plot(*envelope(t, tau[:, j]), color=joint_colors[j], lw=0.5, alpha=0.3, label="every sample")
+            ax.plot(*envelope(t, moving_mean(tau[:, j], window)), color=joint_colors[j], lw=1.1, label=f"{TORQUE_MEAN_WINDOW * 1e3:g} ms mean")
+            if isinstance(limit, (int, float)) and math.isfinite(limit):
+                for sgn in (-1, 1):
+                    ax.axhline(sgn * limit, color="k", ls=":", lw=1.0)
+            if col == 0:
+                ax.set_ylabel(f"tau{j + 1} [N m]")
+            if j == 0:
+                ax.set_title(f"{lg.label}: max |tau| = {np.max(np.abs(tau)):.2f} N m")
+                ax.legend(loc="lower right", ncol=2)
+        axes[-1, col].set_xlabel("time [s]")
+    limits = [lg.meta.get("controller_settings", {}).get("torque_limit") for lg in logs]
+    lim_text = f"; dotted: the controllers' saturation +/-{limits[0]:g} N m" if isinstance(limits[0], (int, float)) else ""
+    fig.suptitle(f"Fig. 11: control inputs (commanded torques){lim_text}\n{_scenario_caption(logs)}", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# --- Fig. 12: the extra rows of Table III -----------------------------------------------------
+
+
+def fig12_variants(table: Mapping[str, Any], path: Path) -> Path:
+    """Grouped bars (log scale): each plant variant, each controller, the three RMSE figures."""
+    variants = table["variants"]
+    keys = list(variants)
+    kinds: List[str] = []
+    for v in variants.values():
+        for kind in v["controllers"]:
+            if kind not in kinds:
+                kinds.append(kind)
+    metrics = (("rmse_tra_mm", "RMSE_tra [mm]"), ("rmse_rot_deg", "RMSE_rot [deg]"), ("rmse_q_deg", "RMSE_q [deg]"))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.2))
+    width = 0.8 / max(1, len(kinds))
+    x = np.arange(len(keys))
+    for ax, (metric, label) in zip(axes, metrics):
+        for i, kind in enumerate(kinds):
+            vals = [variants[k]["controllers"].get(kind, {}).get(metric, np.nan) for k in keys]
+            vals = [v if v is not None else np.nan for v in vals]
+            lbl = next((variants[k]["controllers"][kind]["label"] for k in keys if kind in variants[k]["controllers"]), kind)
+            ax.bar(x + (i - (len(kinds) - 1) / 2) * width, vals, width, label=lbl, color=COLORS.get(kind, CYCLE[i % len(CYCLE)]))
+        ax.set_yscale("log")
+        ax.set_xticks(x)
+        ax.set_xticklabels([k.replace("_", " ") for k in keys], rotation=15)
+        ax.set_ylabel(label + " (log scale)")
+        ax.set_title(label)
+    axes[0].legend(loc="upper right")
+    fig.suptitle("Fig. 12: Table III's extra rows: ablation (PD on observer) and robustness variants", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# --- Fig. 4 -----------------------------------------------------------------------------
+
+
+def fig4_timing_fallback(data: Mapping[str, Any], path: Path) -> Path:
+    """Per-step computation time (median bar, p99 and max marks, log scale) from bench rows."""
+    rows = data["rows"]
+    labels = [r["controller"] + (f"\nN_p={r['horizon']}" if r.get("horizon") else "") for r in rows]
+    med = np.array([r["median_us"] for r in rows])
+    p99 = np.array([r["p99_us"] for r in rows])
+    mx = np.array([r["max_us"] for r in rows])
+    fig, ax = plt.subplots(figsize=(9, 5))
+    x = np.arange(len(rows))
+    colors = [COLORS.get(r.get("kind", ""), "tab:gray") for r in rows]
+    ax.bar(x, med, 0.6, color=colors, label="median")
+    ax.scatter(x, p99, marker="_", s=400, color="k", label="p99", zorder=3)
+    ax.scatter(x, mx, marker="x", color="tab:red", label="max", zorder=3)
+    ax.axhline(100.0, color="k", ls="--", lw=1.0)
+    ax.text(x[-1] + 0.35, 100.0, "period 100 us", va="bottom", ha="right", fontsize=8)
+    ax.axhspan(4.7, 5.9, color="tab:blue", alpha=0.12, label="paper: Ex-Fast 4.7-5.9 us")
+    ax.set_yscale("log")
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels, fontsize=8)
+    ax.set_ylabel("computation time per control step [us] (log scale)")
+    ax.set_title("Fig. 4: computation time per control step\n(paper: classical NMPC > 117 s per step, not shown)")
+    ax.legend(loc="upper left")
+    note = data.get("fallback_reason") or data.get("note", "")
+    if note:
+        import textwrap
+
+        fig.text(0.01, 0.01, "\n".join(textwrap.wrap(note, 150)), fontsize=7, color="0.3", va="bottom")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    return _save(fig, path)
+
+
+def fig4_timing_generic(data: Mapping[str, Any], path: Path) -> Path:
+    """Fig. 4 from a timing.json whose rows carry a median (any schema with 'rows' or 'results')."""
+    rows = data.get("rows") or data.get("results") or []
+    rows = [r for r in rows if isinstance(r, Mapping) and any(k in r for k in ("median_us", "median"))]
+    if not rows:
+        fig, ax = plt.subplots(figsize=(8, 3))
+        ax.axis("off")
+        ax.text(0.5, 0.5, "timing.json has no rows with a median to draw", ha="center")
+        return _save(fig, path)
+    norm = []
+    for r in rows:
+        name = str(r.get("controller") or r.get("name") or r.get("algorithm") or "?")
+        if r.get("algorithm") and r.get("algorithm") not in name:
+            name += f" {r['algorithm']}"
+        norm.append(
+            {
+                "controller": name,
+                "horizon": r.get("horizon"),
+                "kind": r.get("kind", ""),
+                "median_us": float(r.get("median_us", r.get("median", np.nan))),
+                "p99_us": float(r.get("p99_us", r.get("p99", np.nan))),
+                "max_us": float(r.get("max_us", r.get("max", np.nan))),
+            }
+        )
+    return fig4_timing_fallback({"rows": norm, "note": data.get("note", "")}, path)
+
+
+# --- all of them --------------------------------------------------------------------------
+
+
+def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[str, Any]] = None) -> List[Path]:
+    """Fig. 5-11 from the given runs (the paper compares two: PD and Ex-Fast NMPC-PD), and
+    Fig. 12 when a Table III with variants is given. Returns the paths."""
+    out = Path(out_dir)
+    paths = [
+        fig5_desired_trajectory(logs[0], out / "fig5_desired_trajectory.png"),
+        fig6_tracking(logs, out / "fig6_tracking.png"),
+        fig7_cartesian_errors(logs, out / "fig7_cartesian_errors.png"),
+        fig8_joint_errors(logs, out / "fig8_joint_errors.png"),
+        fig9_cartesian_errors_zoom(logs, out / "fig9_cartesian_errors_zoom.png"),
+        fig10_joint_errors_zoom(logs, out / "fig10_joint_errors_zoom.png"),
+        fig11_torques(logs, out / "fig11_torques.png"),
+    ]
+    if table is not None and len(table.get("variants", {})) > 0:
+        paths.append(fig12_variants(table, out / "fig12_variants.png"))
+    return paths

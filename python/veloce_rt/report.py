@@ -1,0 +1,211 @@
+"""report.html: one self-contained page (tables, and figures embedded as base64 PNG) that
+puts a ``veloce-rt reproduce`` directory together; it opens offline, with nothing beside it.
+
+It is rebuilt from the files of the directory only (table3.md/json, timing.md/json,
+harness.json, manifest.json, the PNGs), so ``veloce-rt plot DIR`` can redo it.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from pathlib import Path
+from typing import Any, Dict, List, Mapping
+
+#: Figures in the order of the page, with captions.
+FIGURES = (
+    ("fig5_desired_trajectory.png", "Fig. 5: desired trajectory in Cartesian space (3D point-to-point)."),
+    ("fig6_tracking.png", "Fig. 6: trajectory tracking versus time; left Cartesian space, right joint space."),
+    ("fig7_cartesian_errors.png", "Fig. 7: Cartesian tracking errors versus time."),
+    ("fig8_joint_errors.png", "Fig. 8: joint tracking errors versus time."),
+    ("fig9_cartesian_errors_zoom.png", "Fig. 9: zoom of the Cartesian tracking errors."),
+    ("fig10_joint_errors_zoom.png", "Fig. 10: zoom of the joint tracking errors."),
+    ("fig11_torques.png", "Fig. 11: control inputs of both controllers."),
+    ("fig12_variants.png", "Fig. 12 (not in the paper): ablation and robustness rows of Table III."),
+    ("fig4_timing.png", "Fig. 4: computation time per control step."),
+)
+
+CSS = """
+body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; max-width: 1200px; margin: 2em auto;
+       padding: 0 1em; color: #222; line-height: 1.45; }
+h1 { border-bottom: 2px solid #ccc; padding-bottom: .2em; }
+h2 { border-bottom: 1px solid #ddd; padding-bottom: .1em; margin-top: 1.8em; }
+table { border-collapse: collapse; margin: .8em 0; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: .25em .6em; }
+th { background: #f3f3f3; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+figure { margin: 1.2em 0; }
+figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { font-size: 0.9em; color: #555; }
+.note { background: #fff8e1; border-left: 4px solid #f0c040; padding: .4em .8em; }
+code, pre { background: #f6f6f6; }
+pre { padding: .6em; overflow-x: auto; font-size: 0.85em; }
+"""
+
+
+def _inline(text: str) -> str:
+    t = html.escape(text)
+    t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
+    t = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", t)
+    return t
+
+
+def markdown_to_html(md: str, heading_offset: int = 1) -> str:
+    """The small Markdown subset of our .md files: headings, pipe tables, bullets, paragraphs."""
+    out: List[str] = []
+    lines = md.splitlines()
+    i = 0
+    while i < len(lines):
+        line = lines[i].rstrip()
+        if not line.strip():
+            i += 1
+            continue
+        m = re.match(r"^(#+)\s+(.*)$", line)
+        if m:
+            level = min(6, len(m.group(1)) + heading_offset)
+            out.append(f"<h{level}>{_inline(m.group(2))}</h{level}>")
+            i += 1
+            continue
+        if line.lstrip().startswith("|"):
+            rows = []
+            while i < len(lines) and lines[i].lstrip().startswith("|"):
+                rows.append([c.strip() for c in lines[i].strip().strip("|").split("|")])
+                i += 1
+            aligns = []
+            if len(rows) > 1 and all(re.fullmatch(r":?-+:?", c) for c in rows[1]):
+                aligns = ["num" if c.endswith(":") else "" for c in rows[1]]
+                rows = [rows[0]] + rows[2:]
+            t = ["<table>", "<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in rows[0]) + "</tr>"]
+            for r in rows[1:]:
+                cells = []
+                for j, c in enumerate(r):
+                    cls = f' class="{aligns[j]}"' if j < len(aligns) and aligns[j] else ""
+                    cells.append(f"<td{cls}>{_inline(c)}</td>")
+                t.append("<tr>" + "".join(cells) + "</tr>")
+            t.append("</table>")
+            out.append("\n".join(t))
+            continue
+        if re.match(r"^\s*[-*]\s+", line):
+            items = []
+            while i < len(lines) and re.match(r"^\s*[-*]\s+", lines[i]):
+                items.append(re.sub(r"^\s*[-*]\s+", "", lines[i]).strip())
+                i += 1
+            out.append("<ul>" + "".join(f"<li>{_inline(x)}</li>" for x in items) + "</ul>")
+            continue
+        para = []
+        while i < len(lines) and lines[i].strip() and not re.match(r"^(#+\s|\s*\||\s*[-*]\s)", lines[i]):
+            para.append(lines[i].strip())
+            i += 1
+        out.append(f"<p>{_inline(' '.join(para))}</p>")
+    return "\n".join(out)
+
+
+def _image(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
+
+
+def _flatten(d: Any, prefix: str = "", out: Dict[str, Any] = None, depth: int = 0) -> Dict[str, Any]:
+    out = {} if out is None else out
+    if isinstance(d, Mapping) and depth < 3:
+        for k, v in d.items():
+            _flatten(v, f"{prefix}.{k}" if prefix else str(k), out, depth + 1)
+    elif isinstance(d, (str, int, float, bool)) or d is None:
+        out[prefix] = d
+    return out
+
+
+def _harness_section(h: Mapping[str, Any]) -> str:
+    if not h.get("ran"):
+        return f'<p class="note">{_inline(h.get("note") or "no harness run")}</p>'
+    rep = h.get("report", {})
+    flat = _flatten(rep)
+    keep = [k for k in flat if re.search(r"(tet|latency|jitter|miss|overrun|policy|priority|cycles|kernel|preempt|util)", k, re.I)]
+    rows = keep[:60] if keep else list(flat)[:60]
+    body = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(str(flat[k]))}</td></tr>" for k in rows)
+    return (
+        f"<p>A {h.get('duration_s', '?')} s run of Ex-Fast NMPC-PD in the real-time harness "
+        "(<code>veloce_rt.harness.run</code>); the whole report is in <code>harness.json</code>.</p>"
+        f"<table><tr><th>entry</th><th>value</th></tr>{body}</table>"
+    )
+
+
+def build_report(out_dir: Any) -> str:
+    """The page as a string."""
+    out = Path(out_dir)
+    manifest = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").exists() else {}
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>veloce-rt: reproduction of the Ex-Fast NMPC-PD experiment</title>",
+        f"<style>{CSS}</style></head><body>",
+        "<h1>veloce-rt: Ex-Fast NMPC-PD vs standard PD on the VELOCE robot</h1>",
+        "<p>Reproduction of Kouki, Chemori, Bouani, <i>A New Fast NMPC Scheme for Parallel Kinematic "
+        "Manipulators</i>, on the simulated robot of MODEL.md (the C++ model and plant of this project), "
+        "with the controller settings of the paper's Table II.</p>",
+    ]
+    m = manifest.get("machine", {})
+    meta_rows = [
+        ("created", manifest.get("created", "")),
+        ("veloce_rt", m.get("veloce_rt", "")),
+        ("git commit", manifest.get("git_commit", "")),
+        ("machine", f"{m.get('cpu', '')}, {m.get('cores', '')} cores, {m.get('platform', '')}"),
+        ("quick run", str(manifest.get("quick", False))),
+        ("scenario", manifest.get("scenario", {}).get("description", "")),
+        ("wall time", f"{manifest.get('stages', {}).get('total_s', float('nan')):.1f} s"),
+    ]
+    parts.append("<table>" + "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>" for k, v in meta_rows) + "</table>")
+
+    if (out / "table3.md").exists():
+        parts.append('<h2 id="table3">Tracking performance (Table III)</h2>')
+        parts.append(markdown_to_html((out / "table3.md").read_text(), heading_offset=2))
+
+    parts.append('<h2 id="figures">Figures</h2>')
+    for name, caption in FIGURES:
+        p = out / name
+        if p.exists():
+            parts.append(f"<figure>{_image(p)}<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+    parts.append('<h2 id="timing">Computation time (Fig. 4)</h2>')
+    if (out / "timing.md").exists():
+        parts.append(markdown_to_html((out / "timing.md").read_text(), heading_offset=2))
+    else:
+        parts.append('<p class="note">timing.md is missing.</p>')
+    note = manifest.get("timing", {}).get("note")
+    if note:
+        parts.append(f'<p class="note">{_inline(note)}</p>')
+
+    parts.append('<h2 id="harness">Real-time harness</h2>')
+    h = json.loads((out / "harness.json").read_text()) if (out / "harness.json").exists() else {"ran": False, "note": "harness.json is missing"}
+    parts.append(_harness_section(h))
+
+    runs = manifest.get("runs", [])
+    if runs:
+        parts.append('<h2 id="runs">Runs and logs</h2>')
+        parts.append(
+            "<p>Each run's arrays (t, X, X_true, X_d, q, q_true, q_d, qd, tau, tau_applied, iterations, "
+            "compute_us, cost, status) and its specs are in <code>logs/&lt;name&gt;.npz</code>; "
+            "<code>veloce-rt plot DIR</code> redraws every figure from them.</p>"
+        )
+        rows = "".join(
+            f"<tr><td><code>{html.escape(r['file'])}</code></td><td>{html.escape(str(r.get('variant', '')))}</td>"
+            f"<td>{html.escape(r['label'])}</td><td class=\"num\">{r['metrics']['rmse_tra_mm']:.4f}</td>"
+            f"<td class=\"num\">{r.get('wall_s', float('nan')):.2f}</td></tr>"
+            for r in runs
+        )
+        parts.append(f"<table><tr><th>log</th><th>plant</th><th>controller</th><th>RMSE_tra [mm]</th><th>wall [s]</th></tr>{rows}</table>")
+        stages = manifest.get("stages", {})
+        if stages:
+            parts.append(
+                "<p>Stages: " + ", ".join(f"{html.escape(k[:-2])} {v:.1f} s" for k, v in stages.items() if isinstance(v, (int, float))) + ".</p>"
+            )
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_report(out_dir: Any) -> Path:
+    p = Path(out_dir) / "report.html"
+    p.write_text(build_report(out_dir), encoding="utf-8")
+    return p

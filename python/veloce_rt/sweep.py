@@ -1,0 +1,480 @@
+"""Sweeps: a reference controller (the standard PD) against a candidate (Ex-Fast NMPC-PD) over a
+grid or a Monte Carlo sample of plant mismatch, sensors and controller settings.
+
+A parameter is ``NAMESPACE.NAME``:
+
+==================  =====================================================================
+``plant.X``         a ``PlantOptions`` field of the simulated robot: ``payload_mass``,
+                    ``coulomb_friction``, ``viscous_friction``, ``encoder_counts_per_rev``,
+                    ``velocity_filter_hz``, ``one_period_delay``, ...
+``robot.X``         a ``VeloceParams`` field of the *true* robot (the controllers keep the
+                    nominal model): a mismatch in absolute terms
+``error.X``         the relative error of a ``VeloceParams`` field of the true robot against
+                    the nominal one (0.1: 10 % more than the model assumes)
+``controller.X``    a setting of the candidate, and of the reference too when it has that
+                    setting (the PD gains ``kp``, ``kd``, ``torque_limit``)
+``candidate.X``     (or ``exfast.X``) the candidate only: ``lambda_``, ``settling_time``,
+                    ``delta_max``, ``horizon``, ...
+``reference.X``     (or ``pd.X``) the reference only
+``scenario.X``      ``move_time`` or ``dwell`` of the point-to-point motions
+==================  =====================================================================
+
+Values: a grid (``a,b,c`` or ``start:stop:count``) or, with ``samples > 0`` (Monte Carlo), a
+distribution: ``uniform(lo,hi)``, ``loguniform(lo,hi)``, ``normal(mean,sd)``, ``choice(a,b,...)``
+(a grid list is sampled as a choice). Samples are drawn in this process from
+``numpy.random.default_rng(seed)`` before anything runs, and each run is deterministic, so
+identical seeds give identical results on any executor.
+
+Runs go to any ``concurrent.futures.Executor``: ``executor_for()`` makes a local process
+pool, or a Dask cluster's executor (``dask.distributed.Client(address).get_executor()``).
+Identical runs (e.g. the PD baseline when only the candidate's settings change) run once.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import re
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .config import ControllerSpec, PlantSpec, ScenarioSpec, _plain, parse_value, setting_names, split_top_level
+
+NAMESPACES = ("plant", "robot", "error", "controller", "candidate", "reference", "scenario")
+NAMESPACE_ALIASES = {"exfast": "candidate", "pd": "reference", "options": "plant"}
+SCENARIO_FIELDS = ("move_time", "dwell")
+DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
+METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
+SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
+
+
+# --- parameters -------------------------------------------------------------------------
+
+
+def _split_name(name: str) -> Tuple[str, str]:
+    ns, dot, field_name = name.partition(".")
+    ns = NAMESPACE_ALIASES.get(ns, ns)
+    if not dot or not field_name or ns not in NAMESPACES:
+        raise ValueError(
+            f"sweep parameter {name!r}: expected NAMESPACE.NAME with NAMESPACE one of {', '.join(NAMESPACES)} "
+            "(e.g. plant.payload_mass, error.actuator_inertia, candidate.lambda_)"
+        )
+    return ns, field_name
+
+
+@dataclass
+class Axis:
+    """One swept parameter: grid values, or a distribution for Monte Carlo."""
+
+    name: str
+    values: Optional[List[Any]] = None
+    distribution: Optional[Tuple[str, List[Any]]] = None
+
+    def __post_init__(self) -> None:
+        _split_name(self.name)
+        if (self.values is None) == (self.distribution is None):
+            raise ValueError(f"sweep parameter {self.name}: give either grid values or a distribution")
+        if self.values is not None:
+            self.values = [_plain(v) for v in self.values]
+            if not self.values:
+                raise ValueError(f"sweep parameter {self.name}: no values")
+        if self.distribution is not None:
+            kind, args = self.distribution
+            if kind not in DISTRIBUTIONS:
+                raise ValueError(f"sweep parameter {self.name}: unknown distribution {kind!r}; expected one of {', '.join(DISTRIBUTIONS)}")
+            args = [_plain(a) for a in args]
+            if kind == "choice":
+                if not args:
+                    raise ValueError(f"sweep parameter {self.name}: choice() needs values")
+            else:
+                if len(args) != 2 or not all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args):
+                    raise ValueError(f"sweep parameter {self.name}: {kind}() needs two numbers")
+                lo, hi = float(args[0]), float(args[1])
+                if kind in ("uniform", "loguniform") and not lo < hi:
+                    raise ValueError(f"sweep parameter {self.name}: {kind}(lo, hi) needs lo < hi")
+                if kind == "loguniform" and lo <= 0.0:
+                    raise ValueError(f"sweep parameter {self.name}: loguniform() needs positive bounds")
+                if kind == "normal" and hi < 0.0:
+                    raise ValueError(f"sweep parameter {self.name}: normal(mean, sd) needs sd >= 0")
+                args = [lo, hi]
+            self.distribution = (kind, args)
+
+    def sample(self, rng: np.random.Generator) -> Any:
+        kind, args = self.distribution if self.distribution else ("choice", self.values)
+        if kind == "uniform":
+            return float(rng.uniform(args[0], args[1]))
+        if kind == "loguniform":
+            return float(math.exp(rng.uniform(math.log(args[0]), math.log(args[1]))))
+        if kind == "normal":
+            return float(rng.normal(args[0], args[1]))
+        return _plain(args[int(rng.integers(len(args)))])
+
+    def to_dict(self) -> Dict[str, Any]:
+        if self.values is not None:
+            return {"name": self.name, "values": self.values}
+        return {"name": self.name, "distribution": self.distribution[0], "args": self.distribution[1]}
+
+
+def _linspace(name: str, text: str) -> List[Any]:
+    parts = text.split(":")
+    try:
+        start, stop = parse_value(parts[0]), parse_value(parts[1])
+        count = int(parts[2])
+    except (ValueError, IndexError):
+        raise ValueError(f"sweep parameter {name}: expected START:STOP:COUNT, got {text!r}") from None
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (start, stop)) or count < 1:
+        raise ValueError(f"sweep parameter {name}: expected START:STOP:COUNT with numbers and COUNT >= 1, got {text!r}")
+    values = np.linspace(float(start), float(stop), count)
+    if isinstance(start, int) and isinstance(stop, int) and np.allclose(values, np.round(values)):
+        return [int(round(v)) for v in values]
+    return [float(v) for v in values]
+
+
+def parse_axis(text: str) -> Axis:
+    """'NAME=a,b,c', 'NAME=start:stop:count' or 'NAME=uniform(lo,hi)' (normal, loguniform, choice)."""
+    if "=" not in text:
+        raise ValueError(f"sweep parameter {text!r}: expected NAME=VALUES (e.g. plant.payload_mass=0,0.05,0.1)")
+    name, spec = (s.strip() for s in text.split("=", 1))
+    _split_name(name)
+    m = re.fullmatch(r"(\w+)\((.*)\)", spec)
+    if m and m.group(1) in DISTRIBUTIONS:
+        args = [parse_value(a) for a in split_top_level(m.group(2))]
+        return Axis(name, distribution=(m.group(1), args))
+    if m:
+        raise ValueError(f"sweep parameter {name}: unknown distribution {m.group(1)!r}; expected one of {', '.join(DISTRIBUTIONS)}")
+    if re.fullmatch(r"[^,\[\]]+:[^,\[\]]+:\s*\d+", spec):
+        return Axis(name, values=_linspace(name, spec))
+    try:
+        values = [parse_value(v) for v in split_top_level(spec)]
+    except ValueError as e:
+        raise ValueError(f"sweep parameter {name}: {e}") from None
+    return Axis(name, values=values)
+
+
+def axis_from_toml(name: str, value: Any) -> Axis:
+    """[sweep.params] entries: a list (grid), {linspace = [a, b, n]}, {uniform = [lo, hi]}, ..."""
+    if isinstance(value, list):
+        return Axis(name, values=value)
+    if isinstance(value, dict) and len(value) == 1:
+        (kind, args), = value.items()
+        if kind == "linspace":
+            if not isinstance(args, list) or len(args) != 3:
+                raise ValueError(f"sweep parameter {name}: linspace = [start, stop, count]")
+            return Axis(name, values=_linspace(name, ":".join(str(a) for a in args)))
+        return Axis(name, distribution=(kind, args if isinstance(args, list) else [args]))
+    raise ValueError(
+        f"sweep parameter {name}: expected a list of values or a table like {{uniform = [lo, hi]}}, got {value!r}"
+    )
+
+
+# --- the sweep --------------------------------------------------------------------------
+
+
+@dataclass
+class SweepSpec:
+    """What to sweep and what to compare (see the module's doc)."""
+
+    axes: List[Axis]
+    samples: int = 0
+    seed: int = 0
+    reference: ControllerSpec = field(default_factory=lambda: ControllerSpec("pd"))
+    candidate: ControllerSpec = field(default_factory=lambda: ControllerSpec("exfast"))
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    scenario: ScenarioSpec = field(default_factory=lambda: ScenarioSpec("short"))
+
+    def __post_init__(self) -> None:
+        if not self.axes:
+            raise ValueError("sweep: no parameters (give at least one --param NAME=VALUES)")
+        names = [a.name for a in self.axes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"sweep: a parameter is given twice: {names}")
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 0:
+            raise ValueError(f"sweep: samples must be a non-negative integer, got {self.samples!r}")
+        if self.samples == 0:
+            for a in self.axes:
+                if a.distribution is not None:
+                    raise ValueError(f"sweep parameter {a.name}: a distribution needs Monte Carlo samples (--samples N)")
+
+    def points(self) -> List[Dict[str, Any]]:
+        """The parameter values of every point: the grid's product, or Monte Carlo samples."""
+        if self.samples == 0:
+            combos = itertools.product(*(a.values for a in self.axes))
+            return [dict(zip((a.name for a in self.axes), c)) for c in combos]
+        rng = np.random.default_rng(self.seed)
+        return [{a.name: a.sample(rng) for a in self.axes} for _ in range(self.samples)]
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {
+            "axes": [a.to_dict() for a in self.axes],
+            "samples": self.samples,
+            "seed": self.seed,
+            "reference": self.reference.to_dict(),
+            "candidate": self.candidate.to_dict(),
+            "plant": self.plant.to_dict(),
+            "scenario": self.scenario.to_dict(),
+        }
+
+
+def apply_point(spec: SweepSpec, point: Mapping[str, Any]) -> Tuple[ControllerSpec, ControllerSpec, PlantSpec, ScenarioSpec]:
+    """The reference, candidate, plant and scenario of one point."""
+    ref = ControllerSpec.from_dict(spec.reference.to_dict())
+    cand = ControllerSpec.from_dict(spec.candidate.to_dict())
+    plant = PlantSpec.from_dict(spec.plant.to_dict())
+    sc = spec.scenario.to_dict()
+    for name, value in point.items():
+        ns, f = _split_name(name)
+        if ns == "plant":
+            plant.options[f] = value
+        elif ns == "robot":
+            plant.robot[f] = value
+        elif ns == "error":
+            plant.robot_error[f] = value
+        elif ns == "candidate":
+            cand.settings[f] = value
+        elif ns == "reference":
+            ref.settings[f] = value
+        elif ns == "controller":
+            cand.settings[f] = value
+            if f in setting_names(ref.kind):
+                ref.settings[f] = value
+        elif ns == "scenario":
+            if f not in SCENARIO_FIELDS:
+                raise ValueError(f"sweep parameter {name}: scenario parameters are {', '.join(SCENARIO_FIELDS)}")
+            sc[f] = value
+    return ref, cand, plant, ScenarioSpec.from_dict(sc)
+
+
+def _task(controller: ControllerSpec, plant: PlantSpec, scenario: ScenarioSpec) -> Dict[str, Any]:
+    return {"controller": controller.to_dict(), "plant": plant.to_dict(), "scenario": scenario.to_dict()}
+
+
+def run_task(task: Mapping[str, Any]) -> Dict[str, Any]:
+    """One closed-loop run from plain dicts (what a worker process or a Dask worker executes)."""
+    from .experiments import run
+
+    log = run(
+        ControllerSpec.from_dict(task["controller"]),
+        PlantSpec.from_dict(task["plant"]),
+        ScenarioSpec.from_dict(task["scenario"]),
+    )
+    return {
+        "metrics": log.metrics,
+        "metrics_true": log.meta["metrics_true"],
+        "error": log.meta["error"],
+        "compute": log.meta["compute"],
+        "mean_iterations": log.meta["mean_iterations"],
+    }
+
+
+def _check_buildable(task: Mapping[str, Any]) -> None:
+    ControllerSpec.from_dict(task["controller"]).build()
+    PlantSpec.from_dict(task["plant"]).build()
+    ScenarioSpec.from_dict(task["scenario"]).build()
+
+
+def _improvement(ref: float, other: float) -> Optional[float]:
+    from .experiments import improvement_pct
+
+    value = improvement_pct(ref, other)
+    return value if math.isfinite(value) else None
+
+
+def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bool = True) -> Dict[str, Any]:
+    """Runs every point (reference and candidate) on the executor (in this process when None).
+
+    Returns {'spec', 'rows', 'timing'}: one row per point, in point order, with the swept
+    values, both controllers' RMSE figures, the improvements in % and any run error; 'timing'
+    holds the per-step computation times, which (unlike the rows) depend on the machine."""
+    from tqdm.auto import tqdm
+
+    points = spec.points()
+    keys: Dict[str, int] = {}
+    tasks: List[Dict[str, Any]] = []
+    pairs: List[Tuple[int, int]] = []
+    for point in points:
+        ref, cand, plant, sc = apply_point(spec, point)
+        idx = []
+        for c in (ref, cand):
+            t = _task(c, plant, sc)
+            k = json.dumps(t, sort_keys=True)
+            if k not in keys:
+                keys[k] = len(tasks)
+                tasks.append(t)
+            idx.append(keys[k])
+        pairs.append((idx[0], idx[1]))
+    for t in tasks:  # every bad name or value fails here, before anything is dispatched
+        _check_buildable(t)
+
+    results: List[Optional[Dict[str, Any]]] = [None] * len(tasks)
+    bar = tqdm(total=len(tasks), desc="sweep runs", unit="run", disable=not progress or None)
+    try:
+        if executor is None:
+            for i, t in enumerate(tasks):
+                results[i] = run_task(t)
+                bar.update(1)
+        else:
+            futures = {executor.submit(run_task, t): i for i, t in enumerate(tasks)}
+            for f in as_completed(futures):
+                results[futures[f]] = f.result()
+                bar.update(1)
+    finally:
+        bar.close()
+
+    rows, timing = [], []
+    for i, (point, (ri, ci)) in enumerate(zip(points, pairs)):
+        r, c = results[ri], results[ci]
+        row: Dict[str, Any] = {"point": i, **point}
+        for k in METRICS:
+            row[f"ref_{k}"] = r["metrics"][k]
+        for k in METRICS:
+            row[f"cand_{k}"] = c["metrics"][k]
+        for k in METRICS:
+            row[f"improvement_{SHORT[k]}_pct"] = _improvement(r["metrics"][k], c["metrics"][k])
+        row["ref_max_abs_torque"] = r["metrics"].get("max_abs_torque")
+        row["cand_max_abs_torque"] = c["metrics"].get("max_abs_torque")
+        row["ref_error"] = r["error"]
+        row["cand_error"] = c["error"]
+        rows.append(row)
+        timing.append(
+            {
+                "point": i,
+                "ref_median_us": r["compute"]["median_us"],
+                "cand_median_us": c["compute"]["median_us"],
+                "cand_p99_us": c["compute"]["p99_us"],
+                "cand_mean_iterations": c["mean_iterations"],
+            }
+        )
+    return {"spec": spec.to_dict(), "rows": rows, "timing": timing, "runs": len(tasks)}
+
+
+@contextmanager
+def executor_for(scheduler: Optional[str] = None, workers: Optional[int] = None) -> Iterator[Optional[Executor]]:
+    """An executor: a Dask cluster's when ``scheduler`` is an address (tcp://host:8786), else a
+    local process pool of ``workers`` processes (all cores by default); None for workers == 1
+    (everything in this process)."""
+    if scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ValueError("--scheduler needs dask.distributed: pip install 'veloce-rt[cluster]'") from None
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise ValueError(f"cannot connect to the Dask scheduler at {scheduler}: {e}") from None
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    if n == 1:
+        yield None
+        return
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield pool
+
+
+# --- output -----------------------------------------------------------------------------
+
+
+def write_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
+    """sweep.json (everything), sweep.csv (the rows) and the plots; returns the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "sweep.json").write_text(json.dumps(_plain(result), indent=2) + "\n")
+    rows = result["rows"]
+    with open(out / "sweep.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: json.dumps(v) if isinstance(v, (list, dict)) else v for k, v in r.items()})
+    return [out / "sweep.json", out / "sweep.csv"] + plot_results(result, out)
+
+
+def _numeric(values: Sequence[Any]) -> Tuple[np.ndarray, Optional[List[str]]]:
+    """Values on an axis: numbers as they are, anything else as categories 0, 1, ..."""
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        return np.asarray(values, dtype=float), None
+    if all(isinstance(v, list) for v in values):  # a vector setting: plot its first entry
+        return np.asarray([float(v[0]) for v in values]), None
+    cats = []
+    for v in values:
+        if json.dumps(v) not in cats:
+            cats.append(json.dumps(v))
+    return np.asarray([cats.index(json.dumps(v)) for v in values], dtype=float), cats
+
+
+def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
+    """Per swept parameter, sweep_<name>.png: both controllers' RMSE and the improvements."""
+    from . import plots  # noqa: F401  (sets the Agg backend and the style)
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    rows = result["rows"]
+    spec = result["spec"]
+    axes_names = [a["name"] for a in spec["axes"]]
+    grid_1d = spec["samples"] == 0 and len(axes_names) == 1
+    ref_label = spec["reference"]["label"]
+    cand_label = spec["candidate"]["label"]
+    paths = []
+    for name in axes_names:
+        x, cats = _numeric([r[name] for r in rows])
+        order = np.argsort(x, kind="stable")
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
+        style = dict(marker="o", ms=4, ls="-" if grid_1d else "none")
+        for prefix, label, color in (("ref", ref_label, "tab:orange"), ("cand", cand_label, "tab:blue")):
+            y = np.array([r[f"{prefix}_rmse_tra_mm"] for r in rows], dtype=float)
+            a1.plot(x[order], y[order], color=color, label=label, **style)
+        a1.set_ylabel("RMSE_tra [mm]")
+        a1.set_title("Translation RMSE")
+        a1.legend()
+        for k, color in zip(METRICS, ("tab:blue", "tab:green", "tab:red")):
+            y = np.array([np.nan if r[f"improvement_{SHORT[k]}_pct"] is None else r[f"improvement_{SHORT[k]}_pct"] for r in rows], dtype=float)
+            a2.plot(x[order], y[order], color=color, label=f"improvement {SHORT[k]}", **style)
+        a2.axhline(0.0, color="k", lw=0.6)
+        a2.set_ylabel(f"improvement over {ref_label} [%]")
+        a2.set_title("(reference - candidate) / reference")
+        a2.legend()
+        for ax in (a1, a2):
+            ax.set_xlabel(name)
+            if cats is not None:
+                ax.set_xticks(range(len(cats)))
+                ax.set_xticklabels(cats)
+        kind = "grid" if spec["samples"] == 0 else f"Monte Carlo, {spec['samples']} samples, seed {spec['seed']}"
+        fig.suptitle(f"Sweep of {name} ({kind}): {cand_label} vs {ref_label}\n{spec['scenario']['description']}", fontsize=11)
+        fig.tight_layout()
+        p = out / f"sweep_{re.sub(r'[^A-Za-z0-9_.-]', '_', name)}.png"
+        fig.savefig(p)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def spec_from_config(sweep_table: Mapping[str, Any], base: Any = None) -> Dict[str, Any]:
+    """The pieces of a SweepSpec from a TOML [sweep] table: {'axes', 'samples', 'reference', 'candidate'}."""
+    t = dict(sweep_table)
+    allowed = ("params", "samples", "reference", "candidate")
+    for k in t:
+        if k not in allowed:
+            raise ValueError(f"[sweep]: unknown key {k!r}; valid keys: {' '.join(allowed)}")
+    params = t.get("params", {})
+    if not isinstance(params, dict):
+        raise ValueError("[sweep.params]: expected a table of NAME = values")
+    out: Dict[str, Any] = {"axes": [axis_from_toml(n, v) for n, v in params.items()]}
+    if "samples" in t:
+        out["samples"] = t["samples"]
+    from .config import _controller_from_table
+
+    for role in ("reference", "candidate"):
+        if role in t:
+            out[role] = _controller_from_table(t[role], f"[sweep.{role}]")
+    return out
