@@ -1,0 +1,261 @@
+"""The real-time harness ``veloce-rt-harness`` from Python.
+
+The harness is a C++ binary (``rt_harness/``, docs/harness.md): it runs a controller against
+the plant simulator in a periodic SCHED_FIFO loop and writes a JSON report of wake-up
+latency, execution time (TET), jitter and deadline misses. :func:`run` calls it and returns
+that report as a dict; :func:`add_cli` registers ``veloce-rt harness``.
+
+The binary is looked for, in order: ``bin/`` inside this package (where ``pip install .``
+puts it), ``$VELOCE_RT_HARNESS``, ``PATH``, and the ``build/*/rt_harness/`` directories of a
+source checkout.
+
+Bad arguments raise ``ValueError``; a refused SCHED_FIFO or mlockall under
+``require_rt=True`` raises ``PermissionError``; any other failure of the binary raises
+:class:`HarnessError`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence
+
+__all__ = ["BINARY_NAME", "CONTROLLERS", "HarnessError", "add_cli", "build_args", "find_binary", "run"]
+
+BINARY_NAME = "veloce-rt-harness"
+CONTROLLERS = ("none", "pd", "exfast")  #: none: the baseline (empty controller, no plant)
+OVERRUN_POLICIES = ("skip", "catchup")
+FAULT_REACTIONS = ("continue", "halt")
+
+# Exit codes of the binary (rt_harness/include/veloce/harness/errors.hpp).
+EXIT_OK = 0
+EXIT_RUNTIME_ERROR = 1
+EXIT_BAD_ARGUMENTS = 2
+EXIT_REALTIME_REFUSED = 3
+EXIT_HALTED = 4  # the loop ran and was halted: the report says why
+
+
+class HarnessError(RuntimeError):
+    """The binary failed for a reason other than bad arguments or refused real time."""
+
+    def __init__(self, message: str, returncode: int, stderr: str):
+        super().__init__(message)
+        self.returncode = returncode
+        self.stderr = stderr
+
+
+def _executable(path: Path) -> bool:
+    return path.is_file() and os.access(path, os.X_OK)
+
+
+def find_binary() -> Path:
+    """The path of ``veloce-rt-harness``; raises FileNotFoundError naming every place tried."""
+    tried: List[str] = []
+    packaged = Path(__file__).resolve().parent / "bin" / BINARY_NAME
+    if _executable(packaged):
+        return packaged
+    tried.append(str(packaged))
+    env = os.environ.get("VELOCE_RT_HARNESS")
+    if env:
+        if _executable(Path(env)):
+            return Path(env)
+        tried.append(f"$VELOCE_RT_HARNESS={env}")
+    on_path = shutil.which(BINARY_NAME)
+    if on_path:
+        return Path(on_path)
+    tried.append("PATH")
+    # A source checkout: python/veloce_rt/harness.py -> the repository root, or the cwd.
+    roots = [Path(__file__).resolve().parents[2], Path.cwd()]
+    candidates = [p for root in roots for p in root.glob(f"build/*/rt_harness/{BINARY_NAME}") if _executable(p)]
+    if candidates:
+        return max(candidates, key=lambda p: p.stat().st_mtime)
+    tried.extend(str(root / "build" / "*" / "rt_harness" / BINARY_NAME) for root in roots)
+    raise FileNotFoundError(f"{BINARY_NAME} not found; tried: " + ", ".join(tried))
+
+
+def _whole(name: str, value: Any, lo: int, hi: Optional[int] = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{name} must be a whole number, got {value!r}")
+    if value < lo or (hi is not None and value > hi):
+        bound = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+        raise ValueError(f"{name} must be {bound}, got {value}")
+    return value
+
+
+def build_args(
+    controller: str = "exfast",
+    duration_s: Optional[float] = 1.0,
+    period_us: int = 100,
+    priority: int = 80,
+    cpu: Optional[int] = None,
+    require_rt: bool = False,
+    extra_args: Sequence[str] = (),
+    *,
+    cycles: Optional[int] = None,
+    policy_overrun: str = "skip",
+    ignore_first: int = 0,
+    halt_after_misses: int = 0,
+    on_fault: str = "continue",
+    cpu_dma_latency_us: Optional[int] = None,
+    json_path: Optional[os.PathLike] = None,
+    dump: Optional[os.PathLike] = None,
+) -> List[str]:
+    """The command line :func:`run` passes to the binary (without the binary); ValueError
+    names the first bad argument. The binary validates again, extra_args included."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
+    args = ["--controller", controller]
+    if cycles is not None:
+        args += ["--cycles", str(_whole("cycles", cycles, 1))]
+    else:
+        if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
+            raise ValueError(f"duration_s must be a number of seconds, got {duration_s!r}")
+        if not (math.isfinite(duration_s) and duration_s > 0):
+            raise ValueError(f"duration_s must be positive and finite, got {duration_s!r}")
+        args += ["--duration-s", repr(float(duration_s))]
+    args += ["--period-us", str(_whole("period_us", period_us, 10, 1_000_000))]
+    args += ["--priority", str(_whole("priority", priority, 0, 99))]
+    if cpu is not None:
+        args += ["--cpu", str(_whole("cpu", cpu, 0, 1023))]
+    if not isinstance(require_rt, bool):
+        raise ValueError(f"require_rt must be True or False, got {require_rt!r}")
+    if require_rt:
+        if priority == 0:
+            raise ValueError("require_rt needs a SCHED_FIFO priority in [1, 99], got priority=0")
+        args.append("--require-rt")
+    if policy_overrun not in OVERRUN_POLICIES:
+        raise ValueError(f"policy_overrun must be one of {', '.join(OVERRUN_POLICIES)}, got {policy_overrun!r}")
+    args += ["--policy-overrun", policy_overrun]
+    args += ["--ignore-first", str(_whole("ignore_first", ignore_first, 0))]
+    args += ["--halt-after-misses", str(_whole("halt_after_misses", halt_after_misses, 0))]
+    if on_fault not in FAULT_REACTIONS:
+        raise ValueError(f"on_fault must be one of {', '.join(FAULT_REACTIONS)}, got {on_fault!r}")
+    args += ["--on-fault", on_fault]
+    if cpu_dma_latency_us is not None:
+        args += ["--cpu-dma-latency", str(_whole("cpu_dma_latency_us", cpu_dma_latency_us, -1, 1_000_000))]
+    if json_path is not None:
+        args += ["--json", os.fspath(json_path)]
+    if dump is not None:
+        if not str(dump).endswith((".csv", ".npy")):
+            raise ValueError(f"dump must name a .csv or .npy file, got {os.fspath(dump)!r}")
+        args += ["--dump", os.fspath(dump)]
+    if isinstance(extra_args, (str, bytes)) or not all(isinstance(a, str) for a in extra_args):
+        raise ValueError(f"extra_args must be a sequence of strings, got {extra_args!r}")
+    return args + list(extra_args)
+
+
+def _message(stderr: str) -> str:
+    lines = [line.removeprefix(f"{BINARY_NAME}: ") for line in stderr.strip().splitlines()]
+    return "\n".join(lines) or "(no message)"
+
+
+def run(
+    controller: str = "exfast",
+    duration_s: Optional[float] = 1.0,
+    period_us: int = 100,
+    priority: int = 80,
+    cpu: Optional[int] = None,
+    require_rt: bool = False,
+    extra_args: Sequence[str] = (),
+    *,
+    cycles: Optional[int] = None,
+    policy_overrun: str = "skip",
+    ignore_first: int = 0,
+    halt_after_misses: int = 0,
+    on_fault: str = "continue",
+    cpu_dma_latency_us: Optional[int] = None,
+    json_path: Optional[os.PathLike] = None,
+    dump: Optional[os.PathLike] = None,
+    binary: Optional[os.PathLike] = None,
+    timeout: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
+
+    priority=0 runs under SCHED_OTHER (no privileges needed); a refused SCHED_FIFO or
+    mlockall is a warning in ``report["realtime"]["warnings"]`` unless require_rt is set.
+    extra_args go to the binary as they are (e.g. ``("--inject-nan-at-s", "0.5")``).
+    A run halted by halt_after_misses or on_fault="halt" still returns its report
+    (``report["cycles"]["halted"]``). timeout defaults to the run's length plus a minute.
+    """
+    args = build_args(
+        controller, duration_s, period_us, priority, cpu, require_rt, extra_args,
+        cycles=cycles, policy_overrun=policy_overrun, ignore_first=ignore_first,
+        halt_after_misses=halt_after_misses, on_fault=on_fault, cpu_dma_latency_us=cpu_dma_latency_us,
+        dump=dump,
+    )  # fmt: skip
+    exe = Path(binary) if binary is not None else find_binary()
+    run_s = cycles * period_us * 1e-6 if cycles is not None else float(duration_s)  # type: ignore[arg-type]
+    with tempfile.TemporaryDirectory(prefix="veloce-harness-") as tmp:
+        report_path = Path(json_path) if json_path is not None else Path(tmp) / "report.json"
+        command = [str(exe), *args, "--json", str(report_path), "--quiet"]
+        proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout or run_s + 60.0)
+        if proc.returncode == EXIT_BAD_ARGUMENTS:
+            raise ValueError(_message(proc.stderr))
+        if proc.returncode == EXIT_REALTIME_REFUSED:
+            raise PermissionError(_message(proc.stderr))
+        if proc.returncode not in (EXIT_OK, EXIT_HALTED):
+            raise HarnessError(
+                f"{BINARY_NAME} exited with {proc.returncode}: {_message(proc.stderr)}", proc.returncode, proc.stderr
+            )
+        with open(report_path, encoding="utf-8") as f:
+            return json.load(f)
+
+
+# --- veloce-rt harness ------------------------------------------------------------------
+
+CLI_HELP = "run a controller in the real-time loop of veloce-rt-harness and report its timing"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt harness``; anything after ``--`` goes to the binary."""
+    parser.add_argument("--controller", choices=CONTROLLERS, default="exfast", help="default exfast; none: baseline")
+    parser.add_argument("--duration-s", type=float, default=1.0, help="run time [s] (default 1)")
+    parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s")
+    parser.add_argument("--period-us", type=int, default=100, help="control period [us] (default 100)")
+    parser.add_argument("--priority", type=int, default=80, help="SCHED_FIFO priority (default 80); 0: SCHED_OTHER")
+    parser.add_argument("--cpu", type=int, default=None, help="pin the loop to this CPU")
+    parser.add_argument("--require-rt", action="store_true", help="a refused SCHED_FIFO or mlockall is an error")
+    parser.add_argument("--json", dest="json_path", default=None, help="write the JSON report here")
+    parser.add_argument("--dump", default=None, help="write every cycle here (.csv or .npy)")
+    parser.add_argument("extra", nargs="*", help="after --: more options of veloce-rt-harness (see its --help)")
+
+
+def cmd_harness(args: argparse.Namespace) -> int:
+    """Runs the binary with its summary on stdout; returns its exit code."""
+    argv = build_args(
+        args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
+        cycles=args.cycles, json_path=args.json_path, dump=args.dump,
+    )  # fmt: skip
+    try:
+        exe = find_binary()
+    except FileNotFoundError as e:
+        print(f"veloce-rt harness: error: {e}", file=sys.stderr)
+        return EXIT_RUNTIME_ERROR
+    sys.stdout.flush()
+    return subprocess.run([str(exe), *argv]).returncode
+
+
+def add_cli(subparsers: "argparse._SubParsersAction") -> argparse.ArgumentParser:
+    """Registers ``harness`` on an argparse subparsers object; the command runs
+    ``args._run(args)`` as veloce_rt.cli dispatches."""
+    parser = subparsers.add_parser("harness", help=CLI_HELP, description=CLI_HELP)
+    add_arguments(parser)
+    parser.set_defaults(_run=cmd_harness)
+    return parser
+
+
+if __name__ == "__main__":
+    _parser = argparse.ArgumentParser(prog="python -m veloce_rt.harness", description=CLI_HELP)
+    add_arguments(_parser)
+    try:
+        sys.exit(cmd_harness(_parser.parse_args()))
+    except ValueError as e:
+        print(f"{_parser.prog}: error: {e}", file=sys.stderr)
+        sys.exit(2)

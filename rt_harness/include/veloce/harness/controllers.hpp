@@ -1,0 +1,39 @@
+#pragma once
+//! The controllers the harness can run, built from a ControllerKind, and their settings as
+//! JSON for the report. NullController is the baseline's empty controller.
+
+#include <memory>
+#include <string>
+
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+
+#include <veloce/harness/options.hpp>
+
+namespace veloce::harness {
+
+//! The baseline: zero torque, no work, never faults. Its TET is the cost of a virtual call
+//! between two clock reads, the floor under every other controller's TET.
+class NullController final : public Controller {
+ public:
+  StepInfo step(const Measurement&, const Reference&, double, Vec4& torque) noexcept override {
+    torque.setZero();
+    return StepInfo{};
+  }
+  void reset() noexcept override {}
+  const char* name() const noexcept override { return "none"; }
+  bool faulted() const noexcept override { return false; }
+};
+
+//! A controller with its description.
+struct ControllerSetup {
+  std::unique_ptr<Controller> controller;
+  std::string settings_json;   //!< a JSON object with every setting
+  bool uses_plant = true;      //!< false for the baseline: no plant is stepped
+};
+
+//! Builds the controller of `kind` on `model` with its default settings (the paper's Table II),
+//! the control period T_e [s] set to period_s.
+ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s);
+
+}  // namespace veloce::harness

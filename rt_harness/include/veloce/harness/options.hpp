@@ -1,0 +1,84 @@
+#pragma once
+//! The command line of veloce-rt-harness: every option, its default, and the parser that
+//! rejects anything it does not understand with a message naming the option.
+
+#include <cstdint>
+#include <string>
+
+namespace veloce::harness {
+
+//! Which controller the loop runs.
+enum class ControllerKind {
+  kNone,    //!< baseline: an empty controller and no plant, the OS floor of the loop
+  kPd,      //!< the joint-space PD (pd_controller.hpp)
+  kExFast,  //!< the Ex-Fast NMPC-PD with the paper's Table II settings
+};
+
+//! What the loop does when a cycle ends after the next release time.
+enum class OverrunPolicy {
+  kSkip,     //!< drop the periods already past and wait for the next release on the grid
+  kCatchUp,  //!< keep every release: run the late cycles back to back until on time again
+};
+
+//! What the loop does when the controller reports kFault.
+enum class FaultReaction {
+  kContinue,  //!< keep running: the controller holds its safe torque off (zero) until reset
+  kHalt,      //!< stop the loop after the faulted cycle (an emergency stop)
+};
+
+const char* to_string(ControllerKind kind) noexcept;
+const char* to_string(OverrunPolicy policy) noexcept;
+const char* to_string(FaultReaction reaction) noexcept;
+
+constexpr long kMaxCycles = 36'000'000;  //!< 1 h at 10 kHz; 72 B per record: 2.6 GB locked
+
+//! Every option of the harness. Times are in the unit their name carries.
+struct HarnessOptions {
+  ControllerKind controller = ControllerKind::kExFast;  //!< --controller
+  double duration_s = 1.0;    //!< --duration-s; ignored when cycles > 0
+  long cycles = 0;            //!< --cycles; 0: duration_s / period
+  int period_us = 100;        //!< --period-us: T_e [µs]
+  int priority = 80;          //!< --priority: SCHED_FIFO priority; 0 runs under SCHED_OTHER
+  int cpu = -1;               //!< --cpu: pin the loop to this CPU; -1: no affinity
+  OverrunPolicy overrun_policy = OverrunPolicy::kSkip;  //!< --policy-overrun
+  long ignore_first = 0;      //!< --ignore-first: warm-up cycles left out of the statistics
+  long halt_after_misses = 0; //!< --halt-after-misses: consecutive misses that stop the loop; 0: never
+  FaultReaction on_fault = FaultReaction::kContinue;  //!< --on-fault
+  bool require_rt = false;    //!< --require-rt: a refused SCHED_FIFO or mlockall is an error
+  int cpu_dma_latency_us = 0; //!< --cpu-dma-latency: PM QoS limit held during the run [µs]; -1: none
+  std::string json_path;      //!< --json: write the report here
+  std::string dump_path;      //!< --dump: per-cycle records, .csv or .npy
+  double inject_nan_at_s = -1.0;    //!< --inject-nan-at-s: NaN in one measured angle at this time; < 0: off
+  double inject_spike_at_s = -1.0;  //!< --inject-spike-at-s: add spike_value to one measured angle; < 0: off
+  double spike_value = 0.5;         //!< --spike-value [rad]
+  long inject_overrun_at_cycle = -1;  //!< --inject-overrun-at-cycle: busy wait in that cycle; < 0: off
+  double overrun_us = 500.0;        //!< --overrun-us: length of the injected busy wait [µs]
+  int inject_joint = -1;      //!< --inject-joint: the joint the NaN/spike hits; -1: chosen by the seed
+  double payload_kg = 0.0;    //!< --payload: extra plate mass the controller does not know [kg]
+  std::uint64_t seed = 1;     //!< --seed: picks the injected joint when --inject-joint is not given
+  int histogram_bins = 400;   //!< --histogram-us: 1 µs latency bins, as cyclictest -h
+  bool quiet = false;         //!< --quiet: no human summary on stdout
+
+  //! Control periods the loop runs: cycles, or duration_s / period rounded.
+  long total_cycles() const noexcept;
+  //! The cycle a time [s] falls in (for the injections).
+  long cycle_at(double t_s) const noexcept;
+  //! Empty when the options are consistent, otherwise a message naming the option.
+  std::string validation_error() const;
+};
+
+//! Outcome of parsing a command line.
+struct ParseResult {
+  HarnessOptions options;
+  bool help = false;   //!< --help was given: print usage() and exit 0
+  std::string error;   //!< non-empty: the command line is bad (message names the option)
+  bool ok() const noexcept { return error.empty(); }
+};
+
+//! Parses argv[1..argc-1]: "--name value" or "--name=value"; flags take no value.
+ParseResult parse_options(int argc, const char* const* argv);
+
+//! The --help text.
+std::string usage();
+
+}  // namespace veloce::harness

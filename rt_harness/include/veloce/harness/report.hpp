@@ -1,0 +1,43 @@
+#pragma once
+//! The report of a run: the JSON document (schema in docs/harness.md) and the human summary.
+
+#include <ostream>
+#include <string>
+
+#include <veloce/harness/fault_injection.hpp>
+#include <veloce/harness/loop.hpp>
+#include <veloce/harness/options.hpp>
+#include <veloce/harness/realtime.hpp>
+#include <veloce/harness/statistics.hpp>
+#include <veloce/harness/system_info.hpp>
+
+namespace veloce::harness {
+
+constexpr const char* kReportSchema = "veloce-rt-harness/1";  //!< "schema" of the JSON report
+
+//! Everything a run produced.
+struct Report {
+  std::string version;            //!< veloce-rt's version (VELOCE_VERSION_STRING)
+  std::string command_line;       //!< argv joined by spaces
+  HarnessOptions options;
+  SystemInfo system;
+  RealtimeState realtime;
+  std::string controller_name;
+  std::string controller_settings_json = "{}";  //!< a JSON object
+  std::string plant_json = "null";              //!< the plant's options, or null (baseline)
+  std::string reference;                        //!< what the controller tracks
+  FaultPlan faults;
+  LoopResult loop;
+  LoopStatistics stats;
+
+  //! The harness's reaction to faults and overruns, one sentence each, for the report.
+  std::string reaction() const;
+};
+
+//! The JSON document.
+void write_json(const Report& report, std::ostream& out);
+
+//! A cyclictest-like human summary.
+void write_summary(const Report& report, std::ostream& out);
+
+}  // namespace veloce::harness

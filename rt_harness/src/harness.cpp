@@ -1,0 +1,214 @@
+#include <veloce/harness/harness.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <veloce/error.hpp>
+#include <veloce/model.hpp>
+#include <veloce/plant.hpp>
+
+#include <veloce/harness/controllers.hpp>
+#include <veloce/harness/dump.hpp>
+#include <veloce/harness/errors.hpp>
+#include <veloce/harness/json_writer.hpp>
+#include <veloce/harness/loop.hpp>
+#include <veloce/harness/scenario.hpp>
+#include <veloce/harness/statistics.hpp>
+#include <veloce/harness/system_info.hpp>
+
+#ifndef VELOCE_VERSION_STRING
+#define VELOCE_VERSION_STRING "unknown"
+#endif
+
+namespace veloce::harness {
+
+namespace {
+
+std::string plant_json(const PlantOptions& p) {
+  std::ostringstream s;
+  JsonWriter w(s, 0);
+  w.begin_object()
+      .field("model", "reference robot of docs/model.md")
+      .field("period_s", p.period)
+      .field("substeps", p.substeps)
+      .field("torque_limit_nm", p.torque_limit)
+      .field("encoder_counts_per_rev", p.encoder_counts_per_rev)
+      .field("velocity", p.velocity == VelocityMeasurement::kExact ? "exact" : "backward_difference")
+      .field("velocity_filter_hz", p.velocity_filter_hz)
+      .field("payload_kg", p.payload_mass)
+      .field("one_period_delay", p.one_period_delay)
+      .end_object();
+  return s.str();
+}
+
+FaultPlan fault_plan(const HarnessOptions& o) {
+  FaultPlan f;
+  f.joint = o.inject_joint >= 0 ? o.inject_joint : joint_from_seed(o.seed);
+  if (o.inject_nan_at_s >= 0.0) f.nan_cycle = o.cycle_at(o.inject_nan_at_s);
+  if (o.inject_spike_at_s >= 0.0) {
+    f.spike_cycle = o.cycle_at(o.inject_spike_at_s);
+    f.spike_value = o.spike_value;
+  }
+  if (o.inject_overrun_at_cycle >= 0) {
+    f.overrun_cycle = o.inject_overrun_at_cycle;
+    f.overrun_ns = static_cast<std::int64_t>(std::llround(o.overrun_us * 1e3));
+  }
+  return f;
+}
+
+void refuse_if_required(const HarnessOptions& o, RealtimeState& state, const SystemCalls& calls) {
+  if (!o.require_rt || !state.refused()) return;
+  leave_realtime(state, calls);
+  std::string why;
+  for (const std::string& warning : state.warnings) why += "\n  " + warning;
+  throw HarnessError(ExitCode::kRealtimeRefused, "--require-rt: real-time setup refused:" + why);
+}
+
+}  // namespace
+
+HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, const SystemCalls& calls,
+                       const std::string& command_line) {
+  const std::string invalid = options.validation_error();
+  if (!invalid.empty()) throw HarnessError(ExitCode::kBadArguments, invalid);
+
+  HarnessRun run;
+  Report& report = run.report;
+  report.version = VELOCE_VERSION_STRING;
+  report.command_line = command_line;
+  report.options = options;
+  report.system = read_system_info();
+  report.faults = fault_plan(options);
+
+  // Everything the loop touches is built and allocated here, before the memory is locked.
+  const long cycles = options.total_cycles();
+  const double period_s = options.period_us * 1e-6;
+  const Model model;  // the controller's model: nominal, without the payload
+  PlantOptions plant_options;
+  plant_options.period = period_s;
+  plant_options.payload_mass = options.payload_kg;
+  ControllerSetup setup;
+  try {
+    setup = make_controller(options.controller, model, period_s);
+  } catch (const InvalidArgument& e) {
+    throw HarnessError(ExitCode::kBadArguments, std::string("controller: ") + e.what());
+  }
+  const PointToPointTrajectory reference = harness_scenario(model, static_cast<double>(cycles) * period_s);
+  Plant plant(Params{}, plant_options);
+  plant.reset(reference.sample(0.0).X, Vec4::Zero());
+  setup.controller->reset();
+  report.controller_name = setup.controller->name();
+  report.controller_settings_json = setup.settings_json;
+  if (setup.uses_plant) {
+    report.plant_json = plant_json(plant_options);
+    std::ostringstream ref;
+    ref << "the paper's scenario (MODEL.md section 6), its loop W1 -> W6 -> W1 repeated: "
+        << reference.waypoints().size() - 1 << " moves of 0.5 s plus 0.5 s dwell, " << reference.duration() << " s";
+    report.reference = ref.str();
+  } else {
+    report.reference = "none (baseline)";
+  }
+
+  run.records.assign(static_cast<std::size_t>(cycles), CycleRecord{});
+
+  LoopConfig config;
+  config.period_ns = static_cast<std::int64_t>(options.period_us) * 1000;
+  config.cycles = cycles;
+  config.overrun_policy = options.overrun_policy;
+  config.ignore_first = options.ignore_first;
+  config.halt_after_misses = options.halt_after_misses;
+  config.on_fault = options.on_fault;
+  config.faults = report.faults;
+  LoopParts parts;
+  parts.controller = setup.controller.get();
+  parts.plant = setup.uses_plant ? &plant : nullptr;
+  parts.reference = &reference;
+
+  RealtimeRequest request;
+  request.priority = options.priority;
+  request.cpu = options.cpu;
+  request.cpu_dma_latency_us = options.cpu_dma_latency_us;
+  RealtimeState state = prepare_realtime(request, calls);
+  refuse_if_required(options, state, calls);
+  prefault(run.records.data(), run.records.size() * sizeof(CycleRecord));
+  enter_realtime(request, state, calls);
+  refuse_if_required(options, state, calls);
+  for (const std::string& warning : state.warnings) warnings << "veloce-rt-harness: warning: " << warning << "\n";
+  warnings.flush();
+
+  report.loop = run_loop(config, parts, run.records.data());
+
+  leave_realtime(state, calls);
+  report.realtime = state;
+  run.records.resize(static_cast<std::size_t>(report.loop.executed));
+  report.stats = compute_statistics(run.records.data(), report.loop.executed, options.ignore_first, config.period_ns,
+                                    options.histogram_bins, setup.uses_plant ? &reference : nullptr);
+  return run;
+}
+
+namespace {
+
+std::string join_command_line(int argc, const char* const* argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) {
+    if (i > 0) s += ' ';
+    const std::string a = argv[i] ? argv[i] : "";
+    s += a.find_first_of(" \t'\"") == std::string::npos && !a.empty() ? a : "'" + a + "'";
+  }
+  return s;
+}
+
+}  // namespace
+
+int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  const ParseResult parsed = parse_options(argc, argv);
+  if (parsed.help) {
+    out << usage();
+    return static_cast<int>(ExitCode::kOk);
+  }
+  if (!parsed.ok()) {
+    err << "veloce-rt-harness: error: " << parsed.error << "\n";
+    return static_cast<int>(ExitCode::kBadArguments);
+  }
+  const HarnessOptions& o = parsed.options;
+  try {
+    // Open the outputs first: a run must not end in an unwritable file.
+    std::ofstream json, dump;
+    if (!o.json_path.empty()) {
+      json.open(o.json_path, std::ios::out | std::ios::trunc);
+      if (!json) throw HarnessError(ExitCode::kRuntimeError, "--json " + o.json_path + ": cannot write this file");
+    }
+    DumpFormat format = DumpFormat::kCsv;
+    if (!o.dump_path.empty()) {
+      dump_format_for(o.dump_path, format);
+      dump.open(o.dump_path, std::ios::out | std::ios::trunc | std::ios::binary);
+      if (!dump) throw HarnessError(ExitCode::kRuntimeError, "--dump " + o.dump_path + ": cannot write this file");
+    }
+    const HarnessRun run = run_harness(o, err, SystemCalls::os(), join_command_line(argc, argv));
+    if (json.is_open()) {
+      write_json(run.report, json);
+      json.close();
+      if (!json) throw HarnessError(ExitCode::kRuntimeError, "--json " + o.json_path + ": write failed");
+    }
+    if (dump.is_open()) {
+      const long n = static_cast<long>(run.records.size());
+      if (format == DumpFormat::kNpy) {
+        write_dump_npy(run.records.data(), n, dump);
+      } else {
+        write_dump_csv(run.records.data(), n, dump);
+      }
+      dump.close();
+      if (!dump) throw HarnessError(ExitCode::kRuntimeError, "--dump " + o.dump_path + ": write failed");
+    }
+    if (!o.quiet) write_summary(run.report, out);
+    return static_cast<int>(run.report.loop.halt_reason == HaltReason::kNone ? ExitCode::kOk : ExitCode::kHalted);
+  } catch (const HarnessError& e) {
+    err << "veloce-rt-harness: error: " << e.what() << "\n";
+    return static_cast<int>(e.code());
+  } catch (const std::exception& e) {
+    err << "veloce-rt-harness: error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kRuntimeError);
+  }
+}
+
+}  // namespace veloce::harness
