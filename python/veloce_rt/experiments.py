@@ -439,7 +439,7 @@ def computation_time(out_dir: Path, quick: bool, progress: bool = True) -> Dict[
             reason = "veloce_rt.timing.compare did not write timing.json and fig4_timing.png"
         except Exception as e:  # another module's failure must not stop the experiment
             reason = f"veloce_rt.timing.compare failed ({type(e).__name__}: {e}); Fig. 4 shows PD and Ex-Fast NMPC-PD only"
-    b = bench(horizons, ScenarioSpec("short", duration=1.0 if quick else 3.0), progress=progress)
+    b = bench(horizons, ScenarioSpec("short", duration=1.0 if quick else 2.0), progress=progress)
     data = {"source": "veloce_rt.experiments.bench (fallback)", "fallback_reason": reason, **b}
     (out_dir / "timing.json").write_text(json.dumps(_plain(data), indent=2) + "\n")
     md = ["# Computation time per control step (Fig. 4)", "", f"Note: {reason}.", "", bench_markdown(b), b["note"]]
@@ -465,6 +465,23 @@ def harness_run(out_dir: Path, quick: bool) -> Dict[str, Any]:
             result = {"ran": False, "note": f"no harness run: {type(e).__name__}: {e}"}
     (out_dir / "harness.json").write_text(json.dumps(_plain(result), indent=2, default=str) + "\n")
     return result
+
+
+def harness_summary(report: Any) -> Dict[str, Any]:
+    """A few figures of a harness report (schema veloce-rt-harness/1), {} for anything else."""
+    if not isinstance(report, Mapping):
+        return {}
+    try:
+        return {
+            "policy": report["realtime"]["policy"],
+            "tet_p50_us": report["tet_us"]["p50"],
+            "tet_p99_9_us": report["tet_us"]["p99_9"],
+            "tet_max_us": report["tet_us"]["max"],
+            "latency_p99_us": report["latency_us"]["p99"],
+            "deadline_miss_rate": report["deadline"]["miss_rate"],
+        }
+    except (KeyError, TypeError):
+        return {}
 
 
 # --- reproduce ---------------------------------------------------------------------------
@@ -607,7 +624,7 @@ def reproduce(
         "main_runs": main_runs,
         "figures": [p.name for p in figures] + ["fig4_timing.png"],
         "timing": {"source": timing["source"], "note": timing["note"]},
-        "harness": {"ran": h["ran"], "note": h["note"]},
+        "harness": {"ran": h["ran"], "note": h["note"], **harness_summary(h.get("report"))},
         "stages": stages,
     }
     stages["total_s"] = time.perf_counter() - t_all
@@ -700,8 +717,9 @@ def comparison_markdown(rows: Sequence[Mapping[str, Any]], reference_label: str)
             f"{imp[0]} | {imp[1]} | {imp[2]} | {_fmt(r['max_abs_torque'], 2)} | {_fmt(c.get('median_us'), 2)} | "
             f"{_fmt(c.get('p99_us'), 2)} | {_fmt(r['mean_iterations'], 2)} |"
         )
-    lines.append("")
-    lines.append(f"Improvements are over {reference_label}, (reference - other) / reference.")
+    if len(rows) > 1:
+        lines.append("")
+        lines.append(f"Improvements are over {reference_label}, (reference - other) / reference.")
     return "\n".join(lines) + "\n"
 
 

@@ -134,6 +134,7 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
             seen[key] = name
             ax.scatter([w[0]], [w[1]], [w[2]], color="red", s=25, depthshade=False, zorder=3)
             ax.text(w[0], w[1], w[2] + 6, f"{name} ({w[3]:g} deg)", fontsize=8)
+    ax.view_init(elev=24, azim=-35)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")
@@ -241,12 +242,12 @@ def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
 
 
 #: Window of the bold moving mean of Fig. 11 [s].
-TORQUE_MEAN_WINDOW = 0.002
+TORQUE_MEAN_WINDOW = 0.010
 
 
 def fig11_torques(logs: Sequence[Any], path: Path) -> Path:
     """The commanded torques, one column per controller and one row per joint: every sample
-    (light, min/max envelope) and their 2 ms moving mean (bold), with the saturation."""
+    (light, min/max envelope) and their 10 ms moving mean (bold), with the saturation."""
     n = len(logs)
     fig, axes = plt.subplots(4, n, figsize=(6.0 * n, 9.5), sharex=True, sharey=True, squeeze=False)
     joint_colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]

@@ -117,19 +117,59 @@ def _flatten(d: Any, prefix: str = "", out: Dict[str, Any] = None, depth: int = 
     return out
 
 
+HARNESS_STATS = (
+    ("latency_us", "wake-up latency"),
+    ("tet_us", "controller execution time (TET)"),
+    ("plant_us", "plant simulation time"),
+    ("response_us", "response time (latency + TET)"),
+    ("jitter_us", "period jitter"),
+)
+
+
+def _num(x: Any, digits: int = 2) -> str:
+    return f"{x:.{digits}f}" if isinstance(x, (int, float)) and not isinstance(x, bool) else html.escape(str(x))
+
+
 def _harness_section(h: Mapping[str, Any]) -> str:
     if not h.get("ran"):
         return f'<p class="note">{_inline(h.get("note") or "no harness run")}</p>'
     rep = h.get("report", {})
+    parts = [
+        f"<p>A {h.get('duration_s', '?')} s run of Ex-Fast NMPC-PD against the plant in the real-time harness "
+        "(<code>veloce_rt.harness.run</code>, period 100 us); the whole report is in <code>harness.json</code>.</p>"
+    ]
+    if all(k in rep for k, _ in HARNESS_STATS):
+        cols = ("min", "p50", "p99", "p99_9", "p99_99", "max")
+        head = "".join(f"<th>{c.replace('_', '.')} [us]</th>" for c in cols)
+        body = "".join(
+            f"<tr><td>{html.escape(label)}</td>" + "".join(f'<td class="num">{_num(rep[k].get(c))}</td>' for c in cols) + "</tr>"
+            for k, label in HARNESS_STATS
+        )
+        parts.append(f"<table><tr><th>quantity</th>{head}</tr>{body}</table>")
+        rt = rep.get("realtime", {})
+        dl = rep.get("deadline", {})
+        sysinfo = rep.get("system", {})
+        facts = [
+            ("scheduling", f"{rt.get('policy', '?')} priority {rt.get('priority', '?')}, mlockall "
+                           f"{'ok' if rt.get('mlockall', {}).get('ok') else 'refused'}"),
+            ("warnings", "; ".join(rt.get("warnings", [])) or "none"),
+            ("kernel", f"{sysinfo.get('kernel', {}).get('release', '?')} ({sysinfo.get('preemption_model', '?')})"),
+            ("CPU", f"{sysinfo.get('cpu_model', '?')}, {sysinfo.get('online_cpus', '?')} online"),
+            ("cycles", str(rep.get("cycles", {}).get("executed", "?"))),
+            ("deadline misses", f"{dl.get('misses', '?')} (rate {_num(dl.get('miss_rate'), 4)}, longest run "
+                                f"{dl.get('longest_miss_run', '?')}), overruns {dl.get('overruns', '?')}"),
+        ]  # fmt: skip
+        parts.append("<table>" + "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in facts) + "</table>")
+        parts.append(
+            "<p>This is a VM shared with other work, not an xPC target: the tails of latency and jitter are the "
+            "machine's, the TET is the controller's.</p>"
+        )
+        return "\n".join(parts)
     flat = _flatten(rep)
-    keep = [k for k in flat if re.search(r"(tet|latency|jitter|miss|overrun|policy|priority|cycles|kernel|preempt|util)", k, re.I)]
-    rows = keep[:60] if keep else list(flat)[:60]
+    rows = list(flat)[:60]
     body = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(str(flat[k]))}</td></tr>" for k in rows)
-    return (
-        f"<p>A {h.get('duration_s', '?')} s run of Ex-Fast NMPC-PD in the real-time harness "
-        "(<code>veloce_rt.harness.run</code>); the whole report is in <code>harness.json</code>.</p>"
-        f"<table><tr><th>entry</th><th>value</th></tr>{body}</table>"
-    )
+    parts.append(f"<table><tr><th>entry</th><th>value</th></tr>{body}</table>")
+    return "\n".join(parts)
 
 
 def build_report(out_dir: Any) -> str:

@@ -400,6 +400,24 @@ def write_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
     return [out / "sweep.json", out / "sweep.csv"] + plot_results(result, out)
 
 
+#: Units of the usual swept fields, for axis labels.
+UNITS = {
+    "payload_mass": "kg", "coulomb_friction": "N m", "viscous_friction": "N m s/rad", "velocity_filter_hz": "Hz",
+    "encoder_counts_per_rev": "counts/rev", "torque_limit": "N m", "lambda_": "1/s", "settling_time": "s",
+    "delta_max": "N m", "kp": "N m/rad", "kd": "N m s/rad", "horizon": "steps", "move_time": "s", "dwell": "s",
+    "plate_mass": "kg", "forearm_mass": "kg", "actuator_inertia": "kg m^2", "arm_inertia": "kg m^2",
+    "observer_bandwidth_hz": "Hz", "period": "s",
+}  # fmt: skip
+
+
+def axis_label(name: str) -> str:
+    ns, f = _split_name(name)
+    if ns == "error":
+        return f"{name} (relative error of the true robot's {f}, 0.1 = +10 %)"
+    unit = UNITS.get(f)
+    return f"{name} [{unit}]" if unit else name
+
+
 def _numeric(values: Sequence[Any]) -> Tuple[np.ndarray, Optional[List[str]]]:
     """Values on an axis: numbers as they are, anything else as categories 0, 1, ..."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
@@ -445,7 +463,7 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
         a2.set_title("(reference - candidate) / reference")
         a2.legend()
         for ax in (a1, a2):
-            ax.set_xlabel(name)
+            ax.set_xlabel(axis_label(name))
             if cats is not None:
                 ax.set_xticks(range(len(cats)))
                 ax.set_xticklabels(cats)
