@@ -12,12 +12,18 @@ add_library(veloce
   src/ex_fast_nmpc_pd.cpp
   src/simulation.cpp
   src/state_observer.cpp
+  src/nlopt_solver.cpp
+  src/nlopt_parameterized_nmpc.cpp
+  src/nmpc_state_estimator.cpp
+  src/classical_nmpc_problem.cpp
+  src/classical_nmpc.cpp
+  src/solver_comparison.cpp
 )
 add_library(veloce::veloce ALIAS veloce)
 target_compile_features(veloce PUBLIC cxx_std_17)
 target_include_directories(veloce PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(veloce PUBLIC Eigen3::Eigen PRIVATE veloce_warnings)
+target_link_libraries(veloce PUBLIC Eigen3::Eigen PRIVATE veloce_warnings NLopt::nlopt_cxx)
 target_compile_definitions(veloce PUBLIC VELOCE_VERSION_STRING="${PROJECT_VERSION}")
 
 if(VELOCE_BUILD_TESTS)

@@ -1,1 +1,6 @@
-# Google Benchmark binaries (controllers issue).
+# Google Benchmark binaries (Debian's libbenchmark-dev). Speed is measured here, never
+# asserted in tests.
+find_package(benchmark REQUIRED)
+
+add_executable(bench_controllers bench_controllers.cpp)
+target_link_libraries(bench_controllers PRIVATE veloce benchmark::benchmark veloce_warnings)

@@ -88,13 +88,58 @@ ModelStatus Model::jdot_xdot(const Vec4& X, const Vec4& Xd, Vec4& out) const noe
 
 ForwardKinematicsInfo Model::forward_kinematics(const Vec4& q, const Vec4& guess, Vec4& X,
                                                 const ForwardKinematicsSettings& settings) const noexcept {
+  detail::ChainGeometry<double> geo;
+  return newton(q, guess, X, geo, settings);
+}
+
+ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, const Vec4& guess, Vec4& X, Vec4& Xd,
+                                            const ForwardKinematicsSettings& settings) const noexcept {
+  if (!qd.allFinite()) {
+    ForwardKinematicsInfo info;
+    info.status = ModelStatus::kNotFinite;
+    return info;
+  }
+  detail::ChainGeometry<double> geo;
+  Vec4 x;
+  ForwardKinematicsInfo info = newton(q, guess, x, geo, settings);
+  if (info.status != ModelStatus::kOk) return info;
+  // A Ẋ = B q̇ at the converged pose, whose geometry Newton already holds.
+  const Vec4 xd = geo.A.partialPivLu().solve(geo.b.cwiseProduct(qd));
+  if (!xd.allFinite()) {
+    info.status = ModelStatus::kParallelSingularity;
+    return info;
+  }
+  X = x;
+  Xd = xd;
+  return info;
+}
+
+ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,
+                                Vec4& qdd) const noexcept {
+  if (!Xd.allFinite() || !Xdd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  Mat4 Jm;
+  detail::jacobian_from(geo, Jm);
+  const Vec4 v = Jm * Xd;
+  Vec4 jdx;
+  detail::jdot_xdot_from(c_, geo, Xd, v, jdx);
+  q = geo.q;
+  qd = v;
+  qdd.noalias() = Jm * Xdd;
+  qdd += jdx;
+  return ModelStatus::kOk;
+}
+
+ForwardKinematicsInfo Model::newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
+                                    const ForwardKinematicsSettings& settings) const noexcept {
   ForwardKinematicsInfo info;
   if (!q.allFinite() || !guess.allFinite()) {
     info.status = ModelStatus::kNotFinite;
     return info;
   }
   Vec4 x = guess;
-  detail::ChainGeometry<double> geo;
   ModelStatus s = geometry(x, geo);
   if (s != ModelStatus::kOk) {
     // A guess outside the workspace: restart from home, which is always regular.
@@ -186,7 +231,7 @@ ModelStatus Model::joint_dynamics(const Vec4& X, const Vec4& Xd, JointDynamics& 
   out.M.diagonal().array() += c_.I_tot;
   out.Nqd.noalias() = -(Jinv.transpose() * (c_.M_tot * (Jinv * jdx)));
   out.G.noalias() = Jinv.transpose() * c_.G_X;
-  for (int i = 0; i < 4; ++i) out.G[i] -= c_.gq * std::cos(geo.q[i]);
+  for (int i = 0; i < 4; ++i) out.G[i] -= c_.gq * geo.cos_q[i];
   if (!out.M.allFinite() || !out.Nqd.allFinite() || !out.G.allFinite()) {
     return ModelStatus::kParallelSingularity;
   }
@@ -209,7 +254,7 @@ ModelStatus Model::inverse_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& X
   const Vec4 reflected = Jm.transpose().partialPivLu().solve(plate_force);
   const Vec4 qdd = Jm * Xdd + jdx;
   for (int i = 0; i < 4; ++i) {
-    tau[i] = c_.I_tot * qdd[i] - c_.gq * std::cos(geo.q[i]) + reflected[i];
+    tau[i] = c_.I_tot * qdd[i] - c_.gq * geo.cos_q[i] + reflected[i];
   }
   return tau.allFinite() ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
 }
@@ -225,7 +270,7 @@ ModelStatus Model::energy(const Vec4& X, const Vec4& Xd, double& E) const noexce
   const double kinetic = 0.5 * Xd.dot(c_.M_tot * Xd) + 0.5 * c_.I_tot * qd.squaredNorm();
   double potential = c_.g * (c_.m_sum * X[2] + c_.m_up * (c_.h0 + c_.k * X[3]));
   // Elbow masses and arm centres of mass sit at height -L_a sin q_i (resp. -r_G sin q_i).
-  for (int i = 0; i < 4; ++i) potential -= c_.gq * std::sin(geo.q[i]);
+  for (int i = 0; i < 4; ++i) potential -= c_.gq * geo.sin_q[i];
   E = kinetic + potential;
   return ModelStatus::kOk;
 }

@@ -78,6 +78,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   h_ = cost_.prediction_step_periods * Te;
   // Torque on prediction interval i is Γ(τ) at its start, τ = T_e + i h after k−1.
   for (int i = 0; i < n_; ++i) basis_[i] = parameterization_.basis(Te + i * h_);
+  for (int i = 0; i <= n_; ++i) decay_[i] = std::exp(-3.0 * i * h_ / cost_.settling_time);
   X0_.setZero();
   Xd0_.setZero();
   last_.setZero();
@@ -88,7 +89,8 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
 
 ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
                                               const Reference& reference, double t,
-                                              const Vec4& last_torque, const Vec4& acceleration_offset) noexcept {
+                                              const Vec4& last_torque, const Vec4& acceleration_offset,
+                                              PdVelocity pd_velocity) noexcept {
   if (!X.allFinite() || !Xd.allFinite() || !last_torque.allFinite() || !acceleration_offset.allFinite()) {
     return ModelStatus::kNotFinite;
   }
@@ -128,15 +130,14 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     for (int j = 0; j < 4; ++j) trace += a * a * delta[j] * delta[j] * curvature.dot(B0_.col(j).cwiseAbs2());
     move_scale_ = cost_.move_weight * trace / 4.0;
   }
+  pd_qd_ = pd_velocity == PdVelocity::kFromState ? terms.qd : measurement.qd;
   pd0_.setZero();
-  if (cost_.pd_in_prediction) {
-    pd0_ = pd_law(pd_, measurement.q, measurement.qd, now.q, now.qd);
-  }
+  if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, now.q, now.qd);
   // Eq. (5): the filtered reference starts at the measured pose and joins Y_d at rate 3/t_r.
   const Vec4 pose_error = X - now.X;
   const Vec4 velocity_error = Xd - now.Xd;
   for (int i = 1; i <= n_; ++i) {
-    const double decay = std::exp(-3.0 * i * h_ / cost_.settling_time);
+    const double decay = decay_[i];
     // The joint part is only needed where the predicted PD term uses it.
     const bool need_joint = cost_.pd_in_prediction && i < n_;
     const ReferenceSample r = need_joint ? reference.sample(t + i * h_) : reference.sample_cartesian(t + i * h_);
@@ -144,9 +145,12 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
       ref_q_[i] = r.q;
       ref_qd_[i] = r.qd;
     }
-    pose_target_[i] = r.X + decay * pose_error;
+    // Stored relative to X(k): the prediction moves the pose by ~h²Ẍ, far below the pose
+    // itself, so working with displacements keeps the cost free of cancellation.
+    pose_target_[i] = (r.X - X) + decay * pose_error;
     if (i == n_) velocity_target_ = r.Xd + decay * velocity_error;
   }
+  form_quadratic();
   return ModelStatus::kOk;
 }
 
@@ -181,7 +185,40 @@ Vec4 ParameterizedNmpcProblem::first_torque(const DecisionVector& p) const noexc
   return parameterization_.saturate(parameterization_.torque(p, last_, basis_[0]));
 }
 
+void ParameterizedNmpcProblem::form_quadratic() noexcept {
+  quadratic_ = n_ == 1 && dimension() == 4;
+  if (!quadratic_) return;
+  const ExponentialBasis& b0 = basis_[0];
+  const Vec4& delta = parameterization_.settings().delta_max;
+  quad_tau_base_ = b0.base_scale * last_ + pd0_;
+  quad_slope_ = b0.a * delta;
+  const Mat4 G = B0_ * quad_slope_.asDiagonal();  // ∂Ẍ/∂p
+  const Vec4 acc = a0_ + B0_ * quad_tau_base_;
+  const double h = h_, hh = 0.5 * h_ * h_;
+  const Vec4 cX = h * Xd0_ + hh * acc - pose_target_[1];
+  const Vec4 cV = Xd0_ + h * acc - velocity_target_;
+  const Vec4 wx = cost_.pose_weight + cost_.terminal_weight * cost_.terminal_pose_weight;
+  const Vec4 wv = cost_.terminal_weight * cost_.terminal_velocity_weight;
+  const Vec4 curvature = (hh * hh) * wx + (h * h) * wv;
+  quad_H_.noalias() = 2.0 * G.transpose() * curvature.asDiagonal() * G;
+  quad_H_.diagonal().array() += 2.0 * move_scale_;
+  quad_g_.noalias() = 2.0 * G.transpose() * (hh * wx.cwiseProduct(cX) + h * wv.cwiseProduct(cV));
+  quad_c_ = (wx.array() * cX.array().square()).sum() + (wv.array() * cV.array().square()).sum();
+  HessianMatrix H = quad_H_;
+  quad_L_ = lambda_max_bound(H);
+}
+
 double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept {
+  if (quadratic_) {
+    const Vec4 x = p.head<4>();
+    const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
+    if (tau.cwiseAbs().maxCoeff() < pd_.torque_limit) {
+      const Vec4 Hx = quad_H_ * x;
+      gradient.resize(4);
+      gradient = quad_g_ + Hx;
+      return quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
+    }
+  }
   return evaluate_impl(p, &gradient, nullptr, false);
 }
 
@@ -190,6 +227,7 @@ double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
 }
 
 double ParameterizedNmpcProblem::lipschitz(const DecisionVector& p) noexcept {
+  if (quadratic_) return quad_L_;
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
   const double c = evaluate_impl(p, nullptr, &H, n_ == 1);
   if (!std::isfinite(c)) return std::numeric_limits<double>::quiet_NaN();
@@ -220,7 +258,7 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
   }
   const Vec4 Xdd = a0_ + B0_ * tau;
   const JacobianRows dXdd = B0_ * dtau;
-  const Vec4 X1 = X0_ + h * Xd0_ + half_h2 * Xdd;
+  const Vec4 X1 = h * Xd0_ + half_h2 * Xdd;  // displacement from X(k)
   const Vec4 V1 = Xd0_ + h * Xdd;
 
   const Vec4& W = cost_.pose_weight;
@@ -250,7 +288,7 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
   }
 
   // --- Steps 1..N−1: forward-mode AD, seeded with the closed-form sensitivities. ---
-  Vec4T<AdScalar> Xs, Vs;
+  Vec4T<AdScalar> Xs, Vs, X_abs;  // Xs: displacement from X(k); X_abs = X(k) + Xs
   for (int r = 0; r < 4; ++r) {
     Xs[r] = AdScalar(X1[r], (half_h2 * dXdd.row(r)).transpose());
     Vs[r] = AdScalar(V1[r], (h * dXdd.row(r)).transpose());
@@ -263,7 +301,8 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
   detail::CartesianTerms<AdScalar> terms;
   Vec4T<AdScalar> tau_s, acc;
   for (int i = 1; i < n_; ++i) {
-    if (detail::chain_geometry(mc, Xs, geo) != ModelStatus::kOk) return std::numeric_limits<double>::quiet_NaN();
+    for (int r = 0; r < 4; ++r) X_abs[r] = Xs[r] + X0_[r];
+    if (detail::chain_geometry(mc, X_abs, geo) != ModelStatus::kOk) return std::numeric_limits<double>::quiet_NaN();
     if (detail::cartesian_terms(mc, geo, Vs, terms) != ModelStatus::kOk) {
       return std::numeric_limits<double>::quiet_NaN();
     }

@@ -90,20 +90,15 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   // Measured pose and velocity: forward kinematics warm-started from the last pose.
   Vec4 X = X_, Xd = Xd_;
   if (!fault) {
-    const ForwardKinematicsInfo fk = model_.forward_kinematics(
-        measurement.q, pose_known_ ? X_ : model_.home_pose(), X, settings_.forward_kinematics);
-    fault = fk.status != ModelStatus::kOk || model_.cartesian_velocity(X, measurement.qd, Xd) != ModelStatus::kOk;
+    fault = model_.measured_state(measurement.q, measurement.qd, pose_known_ ? X_ : model_.home_pose(), X, Xd,
+                                  settings_.forward_kinematics)
+                .status != ModelStatus::kOk;
   }
-  Measurement estimate = measurement;
   if (!fault) {
     observer_.update(X, Xd);
-    Mat4 Jm;
-    fault = model_.jacobian(observer_.pose(), Jm) != ModelStatus::kOk;
-    if (!fault && settings_.pd_uses_observer) estimate.qd.noalias() = Jm * observer_.velocity();
-  }
-  if (!fault) {
-    fault = problem_.prepare(observer_.pose(), observer_.velocity(), estimate, reference, t, nmpc_torque_,
-                             observer_.disturbance()) != ModelStatus::kOk;
+    const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
+    fault = problem_.prepare(observer_.pose(), observer_.velocity(), measurement, reference, t, nmpc_torque_,
+                             observer_.disturbance(), pd_velocity) != ModelStatus::kOk;
   }
   if (fault) {
     // Safe torque off, latched until reset(): see docs/controllers.md.
@@ -131,7 +126,7 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
     }
   }
   const ReferenceSample& ref = problem_.reference_now();
-  pd_torque_ = pd_law(pd, estimate.q, estimate.qd, ref.q, ref.qd);
+  pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
   torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
   observer_.predict(problem_.acceleration(torque));
   info.compute_us = monotonic_us() - start;

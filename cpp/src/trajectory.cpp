@@ -87,16 +87,13 @@ ReferenceSample PointToPointTrajectory::sample_cartesian(double t) const noexcep
 
 ReferenceSample PointToPointTrajectory::sample(double t) const noexcept {
   ReferenceSample out = sample_cartesian(t);
-  // Every point was checked at construction, so these succeed; on the impossible failure
+  // Every point was checked at construction, so this succeeds; on the impossible failure
   // the joint part stays zero rather than NaN.
-  Mat4 Jm;
-  Vec4 jdx;
-  if (model_.inverse_kinematics(out.X, out.q) == ModelStatus::kOk &&
-      model_.jacobian(out.X, Jm) == ModelStatus::kOk &&
-      model_.jdot_xdot(out.X, out.Xd, jdx) == ModelStatus::kOk) {
-    out.qd.noalias() = Jm * out.Xd;
-    out.qdd.noalias() = Jm * out.Xdd;
-    out.qdd += jdx;
+  Vec4 q, qd, qdd;
+  if (model_.joint_motion(out.X, out.Xd, out.Xdd, q, qd, qdd) == ModelStatus::kOk) {
+    out.q = q;
+    out.qd = qd;
+    out.qdd = qdd;
   }
   return out;
 }

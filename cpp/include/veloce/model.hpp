@@ -57,6 +57,15 @@ class Model {
   ForwardKinematicsInfo forward_kinematics(const Vec4& q, const Vec4& guess, Vec4& X,
                                            const ForwardKinematicsSettings& settings = {}) const noexcept;
 
+  //! Forward kinematics of q and Ẋ = J_m^-1 q̇ at the result, sharing one geometry evaluation:
+  //! the measured state of a controller. X and Xd are written only when the status is kOk.
+  ForwardKinematicsInfo measured_state(const Vec4& q, const Vec4& qd, const Vec4& guess, Vec4& X, Vec4& Xd,
+                                       const ForwardKinematicsSettings& settings = {}) const noexcept;
+
+  //! q, q̇ = J_m Ẋ and q̈ = J_m Ẍ + J̇_m Ẋ of a Cartesian motion in one pass (trajectories).
+  ModelStatus joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,
+                           Vec4& qdd) const noexcept;
+
   //! Ẋ = J_m^-1 q̇ at pose X.
   ModelStatus cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) const noexcept;
 
@@ -75,6 +84,8 @@ class Model {
  private:
   // Geometry plus singularity checks, shared by every public call.
   ModelStatus geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept;
+  ForwardKinematicsInfo newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
+                               const ForwardKinematicsSettings& settings) const noexcept;
 
   Params params_;
   ModelConstants c_;

@@ -48,6 +48,12 @@ struct NmpcCostSettings {
   std::string validation_error() const;
 };
 
+//! Where the PD term's joint velocity comes from.
+enum class PdVelocity {
+  kMeasured,   //!< the drive's q̇ of the measurement
+  kFromState,  //!< J_m(X) Ẋ of the state the prediction starts from (e.g. the observer's)
+};
+
 //! The problem a solver minimizes at one control step. prepare() once per step, then any
 //! number of evaluate() calls; both are noexcept and allocation-free.
 class ParameterizedNmpcProblem final : public BoxProblem {
@@ -64,7 +70,8 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! disturbance estimate: offset-free prediction).
   ModelStatus prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
                       const Reference& reference, double t, const Vec4& last_torque,
-                      const Vec4& acceleration_offset = Vec4::Zero()) noexcept;
+                      const Vec4& acceleration_offset = Vec4::Zero(),
+                      PdVelocity pd_velocity = PdVelocity::kMeasured) noexcept;
 
   int dimension() const noexcept override { return parameterization_.dimension(); }
   //! p ∈ [−1, 1] narrowed so that the first move keeps |Γ(k)| within the limit of eq. (7):
@@ -86,8 +93,8 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! Without the acceleration offset: the observer adds its own.
   Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ - offset_ + B0_ * torque; }
 
-  //! The torque Γ_PD(k) of the measured state (zero when pd_in_prediction is off).
-  const Vec4& pd_torque() const noexcept { return pd0_; }
+  //! The joint velocity the PD term uses at step 0 (see PdVelocity).
+  const Vec4& pd_velocity() const noexcept { return pd_qd_; }
 
   //! The reference sampled at the step's time t (joint and Cartesian parts).
   const ReferenceSample& reference_now() const noexcept { return reference_now_; }
@@ -115,14 +122,23 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   int n_ = 1;
 
   // Per step (prepare)
-  Vec4 X0_, Xd0_, last_, pd0_;
+  Vec4 X0_, Xd0_, last_, pd0_, pd_qd_;
   ReferenceSample reference_now_;
   double move_scale_ = 0.0;  // ρ
+  std::array<double, kMaxHorizon + 1> decay_{};  // e^{−3 h i / t_r}
+
+  // N_p = 1, q = 1: while no bound is active the cost is the quadratic
+  // J(p) = c + gᵀp + ½ pᵀHp, formed once per step in prepare() (the fast path).
+  void form_quadratic() noexcept;
+  bool quadratic_ = false;
+  Mat4 quad_H_ = Mat4::Zero();
+  Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
+  double quad_c_ = 0.0, quad_L_ = 0.0;
   Vec4 offset_ = Vec4::Zero();  // acceleration offset
   Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
   Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T
   std::array<ExponentialBasis, kMaxHorizon> basis_{};
-  std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i), i = 1..N
+  std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i) − X(k), i = 1..N
   Vec4 velocity_target_ = Vec4::Zero();                // Ẏ_f(N)
   std::array<Vec4, kMaxHorizon> ref_q_{}, ref_qd_{};   // joint reference at i = 1..N-1 (PD)
 };

@@ -26,7 +26,8 @@ struct ParameterizedNmpcPdSettings {
   PdSettings pd;                              //!< the PD term (Kp 4000, Kd 110) and output limit
   ParameterizationSettings parameterization;  //!< λ 180, q 1, T_e 0.1 ms, δ_max, Γ ∈ [−8, 8]
   NmpcCostSettings cost;                      //!< N_p 1, t_r 0.054 s, weights
-  ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
+  //! Measured pose from q; 1e-9 rad is 5 orders below one encoder count (3.1e-4 rad).
+  ForwardKinematicsSettings forward_kinematics{10, 1e-9};
   ObserverSettings observer;                  //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;               //!< the PD term's q̇ from the observer, not the drive
   bool nmpc_enabled = true;                   //!< false: Γ_NMPC = 0, the ablation "PD on the observer"

@@ -15,6 +15,11 @@
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
 
+namespace Eigen {
+template <typename DerivativeType>
+class AutoDiffScalar;
+}  // namespace Eigen
+
 namespace veloce {
 
 //! Numbers derived once from Params; everything a kernel needs, in plain doubles.
@@ -49,11 +54,22 @@ double value_of(const S& x) {
   return x.value();
 }
 
+// atan2 for both scalars. Eigen's own AutoDiffScalar atan2 returns a heap-allocated
+// dynamic derivative, so the AD overload here keeps the caller's fixed-capacity type.
+inline double atan2_of(double y, double x) { return std::atan2(y, x); }
+template <class Der>
+Eigen::AutoDiffScalar<Der> atan2_of(const Eigen::AutoDiffScalar<Der>& y, const Eigen::AutoDiffScalar<Der>& x) {
+  const double vy = y.value(), vx = x.value();
+  const double inv = 1.0 / (vx * vx + vy * vy);
+  return Eigen::AutoDiffScalar<Der>(std::atan2(vy, vx), (vx * inv) * y.derivatives() - (vy * inv) * x.derivatives());
+}
+
 //! Per-chain geometry at a pose X: joint angles, rows of A, diagonal of B, and the vectors
 //! both the Jacobian and its derivative are built from.
 template <class S>
 struct ChainGeometry {
   Vec4T<S> q;                     //!< joint angles (inverse kinematics)
+  Vec4T<S> cos_q, sin_q;          //!< cos q_i, sin q_i
   Mat4T<S> A;                     //!< A row i = n_i^T S_i
   Vec4T<S> b;                     //!< B_ii = n_i^T dB_i/dq_i
   std::array<Vec3T<S>, 4> n;      //!< n_i = C_i - B_i (forearm vector)
@@ -64,10 +80,6 @@ struct ChainGeometry {
 //! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2).
 template <class S>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
-  using std::acos;
-  using std::atan2;
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   for (int i = 0; i < 4; ++i) {
     if (!std::isfinite(value_of(X[i]))) return ModelStatus::kNotFinite;
@@ -86,9 +98,17 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     const S rho = sqrt(E * E + F * F);
     const double rho_v = value_of(rho);
     if (!(rho_v > 0.0) || std::abs(value_of(G)) >= rho_v) return ModelStatus::kOutOfReach;
-    const S qi = atan2(F, E) + acos(-G / rho);
-    out.q[i] = qi;
-    const S cq = cos(qi), sq = sin(qi);
+    // q = φ + ψ with φ = atan2(F, E), ψ = acos(−G/ρ). Its cosine and sine follow from the
+    // angle-sum identities, and q itself from one atan2 of them: one transcendental call
+    // per chain instead of four (atan2, acos, sin, cos). q ∈ (−π, π] holds on this branch.
+    const S cpsi = -G / rho;
+    const S spsi = sqrt(1.0 - cpsi * cpsi);
+    const S cphi = E / rho, sphi = F / rho;
+    const S cq = cphi * cpsi - sphi * spsi;
+    const S sq = sphi * cpsi + cphi * spsi;
+    out.q[i] = atan2_of(sq, cq);
+    out.cos_q[i] = cq;
+    out.sin_q[i] = sq;
     // B_i = A_i + La (cos q w - sin q e_z); n_i = C_i - B_i = D_i - La (cos q w - sin q e_z)
     Vec3T<S>& n = out.n[i];
     n[0] = D[0] - c.La * cq * cw;
@@ -191,7 +211,6 @@ struct CartesianTerms {
 template <class S>
 ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo,
                             const Vec4T<S>& Xd, CartesianTerms<S>& t) {
-  using std::cos;
   jacobian_from(geo, t.Jm);
   t.qd.noalias() = t.Jm * Xd;
   jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
@@ -200,7 +219,7 @@ ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo
   Mc += c.M_tot.template cast<S>();
   if (!cholesky4(Mc, t.L)) return ModelStatus::kParallelSingularity;
   Vec4T<S> joint_bias;
-  for (int i = 0; i < 4; ++i) joint_bias[i] = c.I_tot * t.jdot_xd[i] - c.gq * cos(geo.q[i]);
+  for (int i = 0; i < 4; ++i) joint_bias[i] = c.I_tot * t.jdot_xd[i] - c.gq * geo.cos_q[i];
   t.h.noalias() = -(t.Jm.transpose() * joint_bias);
   t.h -= c.G_X.template cast<S>();
   return ModelStatus::kOk;

@@ -1,0 +1,99 @@
+// One control step of the PD and the Ex-Fast NMPC-PD at N_p ∈ {1, 5, 10, 20}.
+//
+// The controllers are driven through measurements recorded from a closed-loop run of the paper
+// scenario on the default plant, so warm starts, observer and solver see what they see in
+// operation. Each benchmark iteration is one step() call timed on its own; besides Google
+// Benchmark's mean, the per-step median and p99 [ns] are reported as counters.
+//
+//   build/dev/cpp/bench/bench_controllers --benchmark_counters_tabular=true
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include <veloce/clock.hpp>
+#include <veloce/veloce.hpp>
+
+namespace {
+
+using namespace veloce;
+
+struct Recorded {
+  Measurement measurement;
+  double t;
+};
+
+// Measurements of a closed-loop run of the Ex-Fast NMPC-PD (the default one) over the first
+// `seconds` of the paper scenario, which include motions and a dwell.
+const std::vector<Recorded>& recording() {
+  static const std::vector<Recorded> data = [] {
+    const Model model;
+    const PointToPointTrajectory traj = paper_scenario(model);
+    Plant plant;
+    plant.reset(traj.sample(0.0).X);
+    ExFastNmpcPd controller(model);
+    std::vector<Recorded> out;
+    const int steps = 20000;  // 2 s
+    out.reserve(steps);
+    for (int k = 0; k < steps; ++k) {
+      const double t = k * plant.options().period;
+      const Measurement m{plant.measured_position(), plant.measured_velocity()};
+      out.push_back({m, t});
+      Vec4 torque;
+      controller.step(m, traj, t, torque);
+      plant.step(torque);
+    }
+    return out;
+  }();
+  return data;
+}
+
+void run(benchmark::State& state, Controller& controller) {
+  static const PointToPointTrajectory traj = paper_scenario(Model{});
+  const std::vector<Recorded>& rec = recording();
+  std::vector<double> ns;
+  ns.reserve(1 << 20);
+  std::size_t k = 0;
+  controller.reset();
+  for (auto _ : state) {
+    const Recorded& r = rec[k];
+    Vec4 torque;
+    const double start = monotonic_us();
+    const StepInfo info = controller.step(r.measurement, traj, r.t, torque);
+    const double elapsed = monotonic_us() - start;
+    benchmark::DoNotOptimize(torque);
+    benchmark::DoNotOptimize(info);
+    state.SetIterationTime(elapsed * 1e-6);
+    if (ns.size() < ns.capacity()) ns.push_back(elapsed * 1e3);
+    if (++k == rec.size()) {
+      k = 0;
+      controller.reset();
+    }
+  }
+  std::sort(ns.begin(), ns.end());
+  if (!ns.empty()) {
+    state.counters["p50_ns"] = ns[ns.size() / 2];
+    state.counters["p99_ns"] = ns[std::min(ns.size() - 1, ns.size() * 99 / 100)];
+    state.counters["max_ns"] = ns.back();
+  }
+}
+
+void BM_PdStep(benchmark::State& state) {
+  PdController pd;
+  run(state, pd);
+}
+
+void BM_ExFastStep(benchmark::State& state) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = static_cast<int>(state.range(0));
+  ExFastNmpcPd controller(Model{}, s);
+  run(state, controller);
+}
+
+}  // namespace
+
+BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_ExFastStep)->Arg(1)->Arg(5)->Arg(10)->Arg(20)->UseManualTime()->MinTime(1.0);
+
+BENCHMARK_MAIN();

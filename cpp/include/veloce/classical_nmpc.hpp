@@ -1,0 +1,81 @@
+#pragma once
+//! The classical NMPC (MODEL.md §5, docs/nlopt.md): at every step the whole torque sequence over
+//! the horizon (4·N_p variables in units of Γ_max, box Γ ∈ [−8, 8] N m, optional rate bounds) is
+//! optimized to convergence by NLopt, on the cost of eq. (4)–(5) with the same prediction model
+//! as the parameterized NMPC (classical_nmpc_problem.hpp). The paper's reference point for "a
+//! general NMPC is orders of magnitude too slow for 10 kHz".
+//!
+//! One step: measured pose and observer (nmpc_state_estimator.hpp, as in ParameterizedNmpcPd),
+//! the problem prepared at the estimate, the warm start (the last solution shifted by one
+//! interval, its last entry repeated), NLopt, Γ_NMPC(k) = Γ_max u(0), the optional PD term,
+//! Sat (eq. 13), and the observer's prediction under the torque applied. When the solve fails
+//! (kFailure, kNotFinite) the NMPC torque is held and the warm start restarts from "hold".
+
+#include <string>
+
+#include <veloce/classical_nmpc_problem.hpp>
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+#include <veloce/nlopt_solver.hpp>
+#include <veloce/nmpc_problem.hpp>
+#include <veloce/nmpc_state_estimator.hpp>
+#include <veloce/pd_controller.hpp>
+#include <veloce/state_observer.hpp>
+
+namespace veloce {
+
+//! Every setting of the classical NMPC. Defaults: those of the Ex-Fast NMPC-PD where shared.
+struct ClassicalNmpcSettings {
+  PdSettings pd;                   //!< the PD term and the output limit of eq. (13)
+  bool pd_term = true;             //!< add Γ_PD (eq. 13); false: Γ = Sat(Γ_NMPC) (then cost.pd_in_prediction must be off)
+  NmpcCostSettings cost;           //!< N_p, t_r, weights: the cost of the parameterized NMPC
+  TorqueSequenceSettings sequence; //!< T_e, Γ_max, rate limit, δ of the move suppression
+  ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
+  ObserverSettings observer;       //!< model-based state estimate for the prediction
+  bool pd_uses_observer = true;    //!< the PD term's q̇ from the observer, not the drive
+  NloptSettings solver;            //!< algorithm and tolerances ("to convergence")
+
+  //! Empty when valid, otherwise a message naming the field.
+  std::string validation_error() const;
+};
+
+//! The classical NMPC controller. step() is noexcept; NLopt allocates inside it.
+class ClassicalNmpc final : public Controller {
+ public:
+  //! Throws InvalidArgument when the settings are invalid (an unknown algorithm lists the valid
+  //! ones; a rate limit with N_p > 1 needs an algorithm with inequality constraints).
+  explicit ClassicalNmpc(const Model& model = Model{}, const ClassicalNmpcSettings& settings = {});
+
+  StepInfo step(const Measurement& measurement, const Reference& reference, double t,
+                Vec4& torque) noexcept override;
+  void reset() noexcept override;
+  const char* name() const noexcept override { return name_.c_str(); }
+  bool faulted() const noexcept override { return faulted_; }
+
+  const ClassicalNmpcSettings& settings() const noexcept { return settings_; }
+  //! Γ_NMPC applied at the last step (Γ(k−1) of the next one) [N m].
+  const Vec4& nmpc_torque() const noexcept { return nmpc_torque_; }
+  //! Γ_PD of the last step [N m].
+  const Vec4& pd_torque() const noexcept { return pd_torque_; }
+  const StateObserver& observer() const noexcept { return estimator_.observer(); }
+  //! The solution of the last step, u in units of Γ_max (the next warm start, before the shift).
+  const SequenceVector& decision() const noexcept { return u_; }
+  //! The subproblem of the last step, as prepared.
+  ClassicalNmpcProblem& problem() noexcept { return problem_; }
+  //! NLopt's result code of the last solve (diagnostics).
+  int last_nlopt_code() const noexcept { return last_code_; }
+
+ private:
+  ClassicalNmpcSettings settings_;
+  Model model_;
+  ClassicalNmpcProblem problem_;
+  NloptOptimizer optimizer_;
+  NmpcStateEstimator estimator_;
+  std::string name_;
+  SequenceVector u_, lower_, upper_;
+  Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
+  bool faulted_ = false;
+  int last_code_ = 0;
+};
+
+}  // namespace veloce

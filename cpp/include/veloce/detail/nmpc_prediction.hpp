@@ -1,0 +1,134 @@
+#pragma once
+//! Pieces every NMPC problem of veloce-rt shares (MODEL.md §5, docs/nlopt.md): the filtered
+//! reference of eq. (5) on the prediction grid, the input-affine acceleration at the measured
+//! state, the scale of the move suppression, and one prediction step of the Cartesian model
+//! under Sat(Γ_NMPC + Γ_PD) (eq. 13), generic in the scalar so that it runs on doubles and on
+//! forward-mode automatic-differentiation scalars alike.
+//!
+//! ParameterizedNmpcProblem (nmpc_problem.cpp) computes the same quantities inline; the
+//! classical NMPC (classical_nmpc_problem.cpp) uses these. Both read the same NmpcCostSettings.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <veloce/detail/model_kernels.hpp>
+#include <veloce/nmpc_problem.hpp>
+#include <veloce/parameterization.hpp>
+#include <veloce/pd_controller.hpp>
+#include <veloce/reference.hpp>
+#include <veloce/types.hpp>
+
+namespace veloce::detail {
+
+//! The reference over the horizon as the cost sees it (eq. 5), sampled once per step.
+struct NmpcTargets {
+  ReferenceSample now;                              //!< the reference at the step's time t
+  std::array<Vec4, kMaxHorizon + 1> pose{};         //!< Y_f(i), i = 1..N_p
+  Vec4 velocity = Vec4::Zero();                     //!< Ẏ_f(N_p)
+  std::array<Vec4, kMaxHorizon> ref_q{}, ref_qd{};  //!< joint reference at i = 1..N_p−1 (predicted PD)
+};
+
+//! Eq. (5): Y_f(i) = Y_d(t + i h) + e^{−3 h i / t_r} (Y(k) − Y_d(k)) for the pose, and the same
+//! filter on the velocity at N_p. The joint reference is sampled only where the predicted PD
+//! term uses it (pd_in_prediction, i < N_p).
+inline void sample_targets(const NmpcCostSettings& cost, double h, const Vec4& X, const Vec4& Xd,
+                           const Reference& reference, double t, NmpcTargets& out) noexcept {
+  out.now = reference.sample(t);
+  const int n = cost.horizon;
+  const Vec4 pose_error = X - out.now.X;
+  const Vec4 velocity_error = Xd - out.now.Xd;
+  for (int i = 1; i <= n; ++i) {
+    const double decay = std::exp(-3.0 * i * h / cost.settling_time);
+    const bool need_joint = cost.pd_in_prediction && i < n;
+    const ReferenceSample r = need_joint ? reference.sample(t + i * h) : reference.sample_cartesian(t + i * h);
+    if (need_joint) {
+      out.ref_q[i] = r.q;
+      out.ref_qd[i] = r.qd;
+    }
+    out.pose[i] = r.X + decay * pose_error;
+    if (i == n) out.velocity = r.Xd + decay * velocity_error;
+  }
+}
+
+//! Ẍ = a + B Γ at (X, Ẋ): a = M_c⁻¹ h (drift, without any offset), B = M_c⁻¹ J_mᵀ.
+inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec4& X, const Vec4& Xd, Vec4& a,
+                                             Mat4& B) noexcept {
+  ChainGeometry<double> geo;
+  ModelStatus s = chain_geometry(mc, X, geo);
+  if (s != ModelStatus::kOk) return s;
+  CartesianTerms<double> terms;
+  s = cartesian_terms(mc, geo, Xd, terms);
+  if (s != ModelStatus::kOk) return s;
+  a = terms.h;
+  cholesky4_solve(terms.L, a);
+  for (int j = 0; j < 4; ++j) {
+    Vec4 column = terms.Jm.row(j).transpose();
+    cholesky4_solve(terms.L, column);
+    B.col(j) = column;
+  }
+  return ModelStatus::kOk;
+}
+
+//! Curvature per joint of the step-1 cost in the first torque, c_j = Σ_r w_r B_rj² with the
+//! Gauss–Newton weights of a pose residual (½h²)² (W + λ_J W_p) and a velocity residual h² λ_J W_v.
+inline Vec4 first_move_curvature(const NmpcCostSettings& cost, double h, const Mat4& B) noexcept {
+  const double hh = 0.5 * h * h;
+  const Vec4 weights = (hh * hh) * (cost.pose_weight + cost.terminal_weight * cost.terminal_pose_weight) +
+                       (h * h * cost.terminal_weight) * cost.terminal_velocity_weight;
+  Vec4 c;
+  for (int j = 0; j < 4; ++j) c[j] = weights.dot(B.col(j).cwiseAbs2());
+  return c;
+}
+
+//! ρ of the move suppression ρ Σ_j (ΔΓ_j / δ_j)²: move_weight × the mean over the joints of
+//! δ_j² c_j, so that the setting is scale-free (the definition of nmpc_problem.cpp).
+inline double move_suppression_scale(const NmpcCostSettings& cost, double h, const Mat4& B,
+                                     const Vec4& delta) noexcept {
+  const Vec4 c = first_move_curvature(cost, h, B);
+  double trace = 0.0;
+  for (int j = 0; j < 4; ++j) trace += delta[j] * delta[j] * c[j];
+  return cost.move_weight * trace / 4.0;
+}
+
+//! Sat to [−limit, limit]; a saturated value carries no derivative (the one-sided derivative of
+//! the active branch, as in nmpc_problem.cpp).
+template <class S>
+S saturate_scalar(const S& x, double limit) {
+  if (value_of(x) > limit) return S(limit);
+  if (value_of(x) < -limit) return S(-limit);
+  return x;
+}
+
+//! One prediction step of length h from (X, V) under the NMPC torque gamma (within its own
+//! bound): the joint torque is Sat(Γ_NMPC + Γ_PD(predicted joint state)) (eq. 13; Γ_PD only when
+//! pd_in_prediction), Ẍ = M_c⁻¹ (J_mᵀ Γ + h) + offset, and
+//!   X⁺ = X + h V + ½h² Ẍ,   V⁺ = V + h Ẍ   (exact for a constant acceleration over the step).
+template <class S>
+ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd_in_prediction, const Vec4& ref_q,
+                         const Vec4& ref_qd, const Vec4& offset, double h, const Vec4T<S>& gamma, Vec4T<S>& X,
+                         Vec4T<S>& V) {
+  ChainGeometry<S> geo;
+  ModelStatus s = chain_geometry(mc, X, geo);
+  if (s != ModelStatus::kOk) return s;
+  CartesianTerms<S> terms;
+  s = cartesian_terms(mc, geo, V, terms);
+  if (s != ModelStatus::kOk) return s;
+  Vec4T<S> tau;
+  for (int j = 0; j < 4; ++j) {
+    S total = gamma[j];
+    if (pd_in_prediction) total += pd.kp * (ref_q[j] - geo.q[j]) + pd.kd * (ref_qd[j] - terms.qd[j]);
+    tau[j] = saturate_scalar(total, pd.torque_limit);
+  }
+  Vec4T<S> acc;
+  cartesian_acceleration(terms, tau, acc);
+  const double half_h2 = 0.5 * h * h;
+  for (int r = 0; r < 4; ++r) {
+    acc[r] += offset[r];
+    X[r] += h * V[r] + half_h2 * acc[r];
+    V[r] += h * acc[r];
+  }
+  return ModelStatus::kOk;
+}
+
+}  // namespace veloce::detail

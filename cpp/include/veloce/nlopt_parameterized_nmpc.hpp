@@ -1,0 +1,37 @@
+#pragma once
+//! The parameterized NMPC-PD of eq. (13) with NLopt as its solver: the same problem, cost and
+//! exact gradients as the Ex-Fast NMPC-PD (nmpc_problem.hpp), the same warm start (the last
+//! decision), solved by a general-purpose algorithm chosen by name (nlopt_solver.hpp). The
+//! paper's slower alternative; docs/nlopt.md has the measured comparison.
+
+#include <string>
+
+#include <veloce/nlopt_solver.hpp>
+#include <veloce/parameterized_nmpc_pd.hpp>
+
+namespace veloce {
+
+//! Every setting of the NLopt-solved parameterized NMPC-PD.
+struct NloptParameterizedNmpcSettings : ParameterizedNmpcPdSettings {
+  NloptSettings solver;  //!< algorithm, tolerances, maxeval, maxtime
+
+  //! Empty when valid, otherwise a message naming the field.
+  std::string validation_error() const;
+};
+
+//! ParameterizedNmpcPd with an NloptBoxSolver. step() is noexcept; it allocates inside NLopt.
+class NloptParameterizedNmpc final : public ParameterizedNmpcPd {
+ public:
+  //! Throws InvalidArgument when the settings are invalid (an unknown algorithm lists the valid ones).
+  explicit NloptParameterizedNmpc(const Model& model = Model{}, const NloptParameterizedNmpcSettings& settings = {});
+
+  const NloptParameterizedNmpcSettings& settings() const noexcept { return settings_; }
+  //! NLopt's result code of the last step's solve (diagnostics).
+  int last_nlopt_code() const noexcept { return nlopt_solver_->last_nlopt_code(); }
+
+ private:
+  NloptParameterizedNmpcSettings settings_;
+  const NloptBoxSolver* nlopt_solver_;  // owned by the base
+};
+
+}  // namespace veloce

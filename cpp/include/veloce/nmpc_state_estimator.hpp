@@ -1,0 +1,43 @@
+#pragma once
+//! The measurement front end of an NMPC controller (docs/controllers.md): the measured pose by
+//! forward kinematics of the encoders, warm-started from the last pose; Ẋ = J_m⁻¹ q̇; the
+//! model-based observer (state_observer.hpp); and the joint measurement the PD term sees (q̇
+//! from the observer's Ẋ when pd_uses_observer). ParameterizedNmpcPd does the same inline; the
+//! classical NMPC uses this class.
+
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+#include <veloce/state_observer.hpp>
+
+namespace veloce {
+
+//! FK + observer. update() and predict() are noexcept and allocation-free.
+class NmpcStateEstimator {
+ public:
+  //! Throws InvalidArgument on invalid observer settings.
+  NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
+                     const ObserverSettings& observer);
+
+  //! Fuses a (plausible) measurement; writes what the PD term sees into estimate. False when the
+  //! forward kinematics or the Jacobian fails (the caller faults); then nothing is updated.
+  bool update(const Measurement& measurement, bool pd_uses_observer, Measurement& estimate) noexcept;
+
+  //! Propagates the observer over one period under the model acceleration of the applied torque.
+  void predict(const Vec4& Xdd) noexcept { observer_.predict(Xdd); }
+
+  //! Forgets the pose warm start and the observer state.
+  void reset() noexcept;
+
+  const StateObserver& observer() const noexcept { return observer_; }
+  //! The measured pose (forward kinematics) of the last successful update.
+  const Vec4& measured_pose() const noexcept { return X_; }
+
+ private:
+  Model model_;
+  ForwardKinematicsSettings fk_;
+  StateObserver observer_;
+  Vec4 X_, Xd_;
+  bool pose_known_ = false;
+};
+
+}  // namespace veloce

@@ -1,0 +1,127 @@
+#include <veloce/classical_nmpc.hpp>
+
+#include <cmath>
+
+#include <veloce/clock.hpp>
+#include <veloce/error.hpp>
+#include <veloce/parameterized_nmpc_pd.hpp>
+
+namespace veloce {
+
+namespace {
+
+const ClassicalNmpcSettings& validated(const ClassicalNmpcSettings& s) {
+  const std::string error = s.validation_error();
+  if (!error.empty()) throw InvalidArgument("classical nmpc settings: " + error);
+  return s;
+}
+
+}  // namespace
+
+std::string ClassicalNmpcSettings::validation_error() const {
+  struct Part {
+    const char* name;
+    std::string error;
+  };
+  const Part parts[] = {
+      {"pd", pd.validation_error()},
+      {"cost", cost.validation_error()},
+      {"sequence", sequence.validation_error()},
+      {"observer", observer.validation_error()},
+      {"solver", solver.validation_error()},
+  };
+  for (const Part& part : parts) {
+    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
+  }
+  if (forward_kinematics.max_iterations < 1 || forward_kinematics.max_iterations > 100) {
+    return "forward_kinematics.max_iterations must lie in [1, 100]";
+  }
+  if (!(forward_kinematics.tolerance > 0.0)) return "forward_kinematics.tolerance must be positive";
+  if (std::abs(observer.period - sequence.period) > 1e-12 * sequence.period) {
+    return "observer.period must equal sequence.period (the control period T_e)";
+  }
+  if (!pd_term && cost.pd_in_prediction) {
+    return "cost.pd_in_prediction must be off without the PD term (pd_term = false): the prediction "
+           "would assume a PD torque that is never applied";
+  }
+  if (std::isfinite(sequence.rate_limit) && cost.horizon > 1 && !nlopt_algorithm_supports_constraints(solver.algorithm)) {
+    return "sequence.rate_limit with horizon > 1 needs inequality constraints, which " + solver.algorithm +
+           " does not support; use LD_SLSQP, LD_MMA, LD_CCSAQ or LN_COBYLA, or rate_limit = inf";
+  }
+  return {};
+}
+
+ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
+    : settings_(validated(settings)),
+      model_(model),
+      problem_(model_, settings_.cost, settings_.sequence, settings_.pd),
+      optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count()),
+      estimator_(model_, settings_.forward_kinematics, settings_.observer),
+      name_("classical_" + settings_.solver.algorithm) {
+  u_ = SequenceVector::Zero(problem_.dimension());
+  lower_ = SequenceVector::Constant(problem_.dimension(), -1.0);
+  upper_ = SequenceVector::Constant(problem_.dimension(), 1.0);
+  reset();
+}
+
+void ClassicalNmpc::reset() noexcept {
+  u_.setZero();
+  nmpc_torque_.setZero();
+  pd_torque_.setZero();
+  faulted_ = false;
+  last_code_ = 0;
+  estimator_.reset();
+}
+
+StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& reference, double t,
+                             Vec4& torque) noexcept {
+  const double start = monotonic_us();
+  StepInfo info;
+  const PdSettings& pd = settings_.pd;
+  bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
+  Measurement estimate = measurement;
+  if (!fault) fault = !estimator_.update(measurement, settings_.pd_uses_observer, estimate);
+  const StateObserver& observer = estimator_.observer();
+  if (!fault) {
+    fault = problem_.prepare(observer.pose(), observer.velocity(), estimate, reference, t, nmpc_torque_,
+                             observer.disturbance()) != ModelStatus::kOk;
+  }
+  if (fault) {
+    // Safe torque off, latched until reset(), as in ParameterizedNmpcPd.
+    faulted_ = true;
+    torque.setZero();
+    info.status = ControllerStatus::kFault;
+    info.compute_us = monotonic_us() - start;
+    return info;
+  }
+
+  // Warm start: the last solution shifted by one interval, its last torque repeated.
+  const int n = problem_.horizon();
+  for (int i = 0; i + 1 < n; ++i) u_.segment<4>(4 * i) = u_.segment<4>(4 * (i + 1));
+  problem_.bounds(lower_, upper_);
+  const NloptResult r =
+      optimizer_.minimize(problem_, u_.data(), lower_.data(), upper_.data(),
+                          settings_.solver.scale_cost ? problem_.cost_scale() : 1.0);
+  last_code_ = r.nlopt_code;
+  info.status = controller_status(r.status);
+  info.iterations = r.evaluations;
+  info.cost = r.cost;
+  info.projected_gradient_norm = r.projected_gradient_norm;
+  if (r.status == SolverStatus::kNotFinite || r.status == SolverStatus::kFailure) {
+    // Hold the NMPC torque; restart the warm start from "hold".
+    for (int i = 0; i < n; ++i) u_.segment<4>(4 * i) = nmpc_torque_ / settings_.sequence.torque_limit;
+  } else {
+    nmpc_torque_ = problem_.first_torque(u_);
+  }
+  pd_torque_.setZero();
+  if (settings_.pd_term) {
+    const ReferenceSample& ref = problem_.reference_now();
+    pd_torque_ = pd_law(pd, estimate.q, estimate.qd, ref.q, ref.qd);
+  }
+  torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
+  estimator_.predict(problem_.acceleration(torque));
+  info.compute_us = monotonic_us() - start;
+  return info;
+}
+
+}  // namespace veloce
