@@ -140,6 +140,8 @@ void write_json(const Report& r, std::ostream& out) {
       .begin_object()
       .field("controller", to_string(o.controller))
       .field("period_us", o.period_us)
+      .field("priority", o.priority)
+      .field("cpu", o.cpu)
       .field("cycles", o.total_cycles())
       .field("duration_s", static_cast<double>(o.total_cycles()) * o.period_us * 1e-6)
       .field("overrun_policy", to_string(o.overrun_policy))

@@ -1,0 +1,199 @@
+"""veloce_rt.harness: the installed veloce-rt-harness binary, run briefly under SCHED_OTHER.
+
+Mirrors rt_harness/tests: reports must be consistent whatever the machine's timing (no
+assertion on how fast anything is), injected faults must show, bad arguments must raise.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import veloce_rt
+from veloce_rt import cli, harness
+
+# Unprivileged and machine-neutral: SCHED_OTHER, no PM QoS request on /dev/cpu_dma_latency.
+QUIET = dict(priority=0, cpu_dma_latency_us=-1)
+SUMMARIES = ("latency_us", "tet_us", "plant_us", "response_us", "jitter_us")
+
+
+def assert_consistent(report: dict) -> None:
+    cycles = report["cycles"]
+    assert report["schema"] == "veloce-rt-harness/1"
+    assert report["version"] == veloce_rt.__version__
+    assert cycles["counted"] == cycles["executed"] - cycles["ignored"]
+    hist = report["histogram"]
+    assert hist["bin_us"] == 1 and len(hist["counts"]) == hist["bins"]
+    assert sum(hist["counts"]) + hist["overflow"] == hist["total"] == cycles["counted"]
+    for name in SUMMARIES:
+        s = report[name]
+        assert s["min"] <= s["p50"] <= s["p99"] <= s["p99_9"] <= s["p99_99"] <= s["max"], name
+        assert s["min"] <= s["mean"] <= s["max"], name
+    for name in SUMMARIES[:4]:
+        assert report[name]["count"] == cycles["counted"], name
+    assert report["tet_us"]["min"] > 0
+    assert report["response_us"]["min"] >= report["latency_us"]["min"]
+    assert sum(report["controller_stats"]["status_counts"].values()) == cycles["counted"]
+    deadline = report["deadline"]
+    assert 0 <= deadline["misses"] <= deadline["overruns"] <= cycles["counted"]
+    assert deadline["longest_miss_run"] <= deadline["misses"]
+    assert math.isclose(deadline["miss_rate"], deadline["misses"] / cycles["counted"])
+    assert report["faults"]["torques_finite"] is True
+    for key in ("minor_faults", "major_faults", "voluntary_context_switches", "involuntary_context_switches"):
+        assert report["rusage"][key] >= 0
+    system = report["system"]
+    assert system["kernel"]["sysname"] == "Linux" and system["preemption_model"] and system["online_cpus"] >= 1
+    rt = report["realtime"]
+    assert rt["priority_requested"] == report["config"]["priority"]
+    assert isinstance(rt["mlockall"]["ok"], bool)
+
+
+def test_the_installed_package_ships_the_binary():
+    packaged = Path(veloce_rt.__file__).resolve().parent / "bin" / harness.BINARY_NAME
+    assert packaged.is_file(), "pip install . must put veloce-rt-harness into veloce_rt/bin"
+    assert harness.find_binary() == packaged
+
+
+@pytest.mark.parametrize("controller", harness.CONTROLLERS)
+def test_a_short_run_gives_a_consistent_report(controller):
+    report = harness.run(controller, duration_s=0.3, ignore_first=50, **QUIET)
+    assert report["controller"]["name"] == controller
+    assert report["cycles"]["executed"] == report["cycles"]["requested"] == 3000
+    assert report["cycles"]["ignored"] == 50
+    assert report["cycles"]["halted"] is False
+    assert report["realtime"]["policy"] == "SCHED_OTHER"
+    assert report["config"]["period_us"] == 100
+    assert_consistent(report)
+    assert report["faults"]["fault_cycles"] == 0
+    if controller == "none":
+        assert report["plant"] is None
+    else:
+        assert report["plant"]["period_s"] == pytest.approx(1e-4)
+        assert report["tracking"]["max_abs_torque_nm"] > 0
+    if controller == "exfast":
+        settings = report["controller"]["settings"]
+        assert settings["pd"]["kp"] == 4000 and settings["pd"]["kd"] == 110
+        assert settings["parameterization"]["lambda"] == 180
+        assert report["controller_stats"]["iterations"]["max"] > 0
+
+
+@pytest.mark.parametrize("controller", ["pd", "exfast"])
+def test_an_injected_nan_latches_the_fault_with_zero_finite_torques(controller, tmp_path):
+    dump = tmp_path / "cycles.npy"
+    report = harness.run(controller, duration_s=0.3, extra_args=("--inject-nan-at-s", "0.1", "--inject-joint", "2"), dump=dump, **QUIET)
+    faults = report["faults"]
+    assert faults["injections"] == [{"kind": "nan", "cycle": 1000, "time_s": pytest.approx(0.1), "joint": 2}]
+    assert faults["first_fault_cycle"] == 1000
+    assert faults["fault_cycles"] == 2000
+    assert faults["controller_faulted_at_end"] is True
+    assert faults["torques_finite"] is True and faults["max_abs_torque_while_faulted_nm"] == 0
+    assert "latched kFault at cycle 1000" in faults["reaction"]
+    assert report["controller_stats"]["status_counts"]["fault"] == 2000
+    assert_consistent(report)
+    cycles = np.load(dump)
+    assert cycles.shape == (3000,)
+    assert np.isnan(cycles["q"][1000, 2]) and np.all(np.isfinite(cycles["q"][:1000]))
+    assert np.all(cycles["torque"][1000:] == 0) and np.all(np.isfinite(cycles["torque"]))
+    assert np.all(cycles["status"][1000:] == 4) and np.all(cycles["status"][:1000] != 4)
+
+
+def test_the_dump_matches_the_report(tmp_path):
+    dump = tmp_path / "cycles.npy"
+    report = harness.run("exfast", duration_s=0.2, dump=dump, **QUIET)
+    cycles = np.load(dump)
+    assert len(cycles) == report["cycles"]["executed"]
+    assert cycles["latency_ns"].min() * 1e-3 == pytest.approx(report["latency_us"]["min"])
+    assert cycles["tet_ns"].max() * 1e-3 == pytest.approx(report["tet_us"]["max"])
+    assert int(np.count_nonzero(cycles["flags"] & 1)) == report["deadline"]["misses"]
+    assert int(cycles["skipped"].sum()) == report["deadline"]["skipped_periods"]
+    assert np.all(np.diff(cycles["release_ns"]) >= 100_000)
+    assert np.all(cycles["response_ns"] >= cycles["latency_ns"] + cycles["tet_ns"])
+
+
+def test_an_injected_overrun_is_a_miss_and_can_halt_the_loop():
+    extra = ("--inject-overrun-at-cycle", "500", "--overrun-us", "500")
+    report = harness.run("pd", duration_s=0.2, extra_args=extra, **QUIET)
+    assert report["deadline"]["misses"] >= 1 and report["deadline"]["skipped_periods"] >= 4
+    assert report["tet_us"]["max"] >= 500
+    assert report["faults"]["injections"][0]["kind"] == "overrun"
+    halted = harness.run("none", duration_s=0.2, halt_after_misses=1, extra_args=extra, **QUIET)
+    assert halted["cycles"]["halted"] is True
+    assert halted["cycles"]["halt_reason"] == "consecutive_deadline_misses"
+    assert halted["cycles"]["executed"] == halted["cycles"]["halt_cycle"] + 1 <= 501
+    assert_consistent(halted)
+
+
+def test_require_rt_either_gets_real_time_or_refuses():
+    try:
+        report = harness.run("none", duration_s=0.05, priority=80, require_rt=True, cpu_dma_latency_us=-1)
+    except PermissionError as e:  # an unprivileged machine
+        assert "--require-rt" in str(e)
+    else:  # a privileged one: what was asked is what ran
+        assert report["realtime"]["policy"] == "SCHED_FIFO" and report["realtime"]["priority"] == 80
+        assert report["realtime"]["mlockall"]["ok"] is True and report["realtime"]["warnings"] == []
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(controller="mpc"), "controller must be one of"),
+        (dict(duration_s=-1.0), "duration_s must be positive"),
+        (dict(duration_s=float("nan")), "duration_s must be positive"),
+        (dict(duration_s="1"), "duration_s must be a number"),
+        (dict(cycles=0), "cycles must be >= 1"),
+        (dict(period_us=0), r"period_us must be in \[10, 1000000\]"),
+        (dict(period_us=12.5), "period_us must be a whole number"),
+        (dict(priority=100), r"priority must be in \[0, 99\]"),
+        (dict(priority=True), "priority must be a whole number"),
+        (dict(cpu=-1), "cpu must be in"),
+        (dict(priority=0, require_rt=True), "require_rt needs a SCHED_FIFO priority"),
+        (dict(policy_overrun="drop"), "policy_overrun must be one of"),
+        (dict(ignore_first=-1), "ignore_first must be >= 0"),
+        (dict(dump="cycles.txt"), "dump must name a .csv or .npy file"),
+        (dict(extra_args="--quiet"), "extra_args must be a sequence of strings"),
+        (dict(extra_args=("--bogus",)), "unknown option --bogus"),  # found by the binary
+        (dict(extra_args=("--inject-nan-at-s", "9")), "past the end of the run"),
+        (dict(duration_s=0.1, ignore_first=5000), "--ignore-first must lie in"),
+    ],
+)
+def test_bad_arguments_raise_value_error(kwargs, message):
+    args = dict(duration_s=0.05, **QUIET)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message):
+        harness.run(**args)
+
+
+@pytest.mark.parametrize("argv", [["--period-us", "x"], ["--controller"], ["--bogus"], ["--cycles", "0"], ["stray"]])
+def test_the_binary_exits_two_with_a_message_on_bad_arguments(argv):
+    r = subprocess.run([str(harness.find_binary()), *argv], capture_output=True, text=True, timeout=60)
+    assert r.returncode == harness.EXIT_BAD_ARGUMENTS
+    assert r.stderr.startswith("veloce-rt-harness: error: ")
+    assert r.stdout == ""
+
+
+def test_the_binary_prints_help():
+    r = subprocess.run([str(harness.find_binary()), "--help"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "--inject-nan-at-s" in r.stdout
+
+
+def test_the_cli_subcommand_runs_the_harness(tmp_path, capfd):
+    report = tmp_path / "report.json"
+    argv = ["harness", "--controller", "none", "--cycles", "500", "--priority", "0", "--json", str(report)]
+    assert cli.main([*argv, "--", "--cpu-dma-latency", "-1"]) == 0
+    out = capfd.readouterr().out
+    assert "controller none, 500 of 500 cycles" in out and "deadline misses" in out
+    assert report.stat().st_size > 0
+
+
+@pytest.mark.parametrize("argv", [["harness", "--period-us", "0"], ["harness", "--controller", "x"], ["harness", "--", "--bogus"]])
+def test_the_cli_subcommand_rejects_bad_arguments(argv, capfd):
+    try:
+        code = cli.main(argv)
+    except SystemExit as e:  # argparse's own rejections
+        code = e.code
+    assert code != 0
+    assert "error" in capfd.readouterr().err
