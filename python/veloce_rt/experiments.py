@@ -21,6 +21,7 @@ import os
 import platform
 import subprocess
 import time
+import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -102,7 +103,13 @@ class RunLog:
     def save(self, path: Any) -> Path:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(p, _meta=np.array(json.dumps(_plain(self.meta))), **self.arrays)
+        # An .npz written as np.savez_compressed does, at zlib level 1: the float noise of a
+        # run hardly compresses, and level 1 is the fastest at the same size.
+        items = {"_meta": np.array(json.dumps(_plain(self.meta))), **self.arrays}
+        with zipfile.ZipFile(p, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+            for key, value in items.items():
+                with zf.open(f"{key}.npy", "w", force_zip64=True) as f:
+                    np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
         return p
 
     @classmethod
