@@ -136,10 +136,15 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   for (const std::string& warning : state.warnings) warnings << "veloce-rt-harness: warning: " << warning << "\n";
   warnings.flush();
 
+  const std::vector<double> steal_before = read_steal_ms();
   report.loop = run_loop(config, parts, run.records.data());
+  const std::vector<double> steal_after = read_steal_ms();
 
   leave_realtime(state, calls);
   report.realtime = state;
+  if (steal_before.size() == steal_after.size()) {
+    for (std::size_t i = 0; i < steal_after.size(); ++i) report.steal_ms.push_back(steal_after[i] - steal_before[i]);
+  }
   run.records.resize(static_cast<std::size_t>(report.loop.executed));
   report.stats = compute_statistics(run.records.data(), report.loop.executed, options.ignore_first, config.period_ns,
                                     options.histogram_bins, setup.uses_plant ? &reference : nullptr);

@@ -98,6 +98,7 @@ void write_json(const Report& r, std::ostream& out) {
       .end_object();
   w.field("hostname", sys.nodename)
       .field("preemption_model", sys.preemption_model)
+      .field("preemption_source", sys.preemption_source)
       .field("realtime_kernel", sys.realtime_kernel)
       .field("cpu_model", sys.cpu_model)
       .field("online_cpus", sys.online_cpus)
@@ -260,6 +261,15 @@ void write_json(const Report& r, std::ostream& out) {
       .field("involuntary_context_switches", u.involuntary_switches)
       .end_object();
 
+  double steal_total = 0;
+  w.key("host_steal_ms").begin_object().field("scope", "/proc/stat steal time during the loop, per CPU");
+  w.key("per_cpu").begin_array(true);
+  for (double ms : r.steal_ms) {
+    w.value(ms);
+    steal_total += ms;
+  }
+  w.end_array().field("total", steal_total).end_object();
+
   const LatencyHistogram& h = st.histogram;
   w.key("histogram").begin_object().field("quantity", "latency").field("bin_us", 1).field("bins", h.bins());
   w.key("counts").begin_array(true);
@@ -325,6 +335,11 @@ void write_summary(const Report& r, std::ostream& out) {
   const ResourceUsage& u = r.loop.usage;
   out << "  during the loop: " << u.minor_faults << " minor / " << u.major_faults << " major page faults, "
       << u.voluntary_switches << " voluntary / " << u.involuntary_switches << " involuntary context switches\n";
+  if (!r.steal_ms.empty()) {
+    out << "  hypervisor steal time during the loop [ms]:";
+    for (double ms : r.steal_ms) out << ' ' << ms;
+    out << "\n";
+  }
   out << "  latency histogram: " << st.histogram.bins() << " bins of 1 us, overflow " << st.histogram.overflow();
   if (st.histogram.overflow() > 0) out << " (max " << st.histogram.max_overflow_us() << " us)";
   out << "\n  reaction: " << r.reaction() << "\n";

@@ -91,15 +91,33 @@ TEST(Realtime, SchedOtherAsAskedIsNoRefusal) {
   vh::leave_realtime(state, accepting_calls());
 }
 
+namespace {
+std::string model_of(const char* realtime, const char* debugfs, const char* cmdline, const char* boot_log,
+                     const char* uname_v, std::string* source = nullptr) {
+  vh::PreemptionSources s;
+  s.sys_kernel_realtime = realtime;
+  s.debugfs_preempt = debugfs;
+  s.kernel_cmdline = cmdline;
+  s.boot_log_mode = boot_log;
+  s.uname_version = uname_v;
+  return vh::preemption_model(s, source);
+}
+}  // namespace
+
 TEST(SystemInfo, PreemptionModelFromItsSources) {
-  EXPECT_EQ(vh::preemption_model("1\n", "", "#1 SMP PREEMPT_DYNAMIC"), "PREEMPT_RT");
-  EXPECT_EQ(vh::preemption_model("", "", "#1 SMP PREEMPT_RT Tue"), "PREEMPT_RT");
-  EXPECT_EQ(vh::preemption_model("", "none voluntary (full) lazy\n", "#1 SMP PREEMPT_DYNAMIC @0"),
-            "PREEMPT_DYNAMIC (full)");
-  EXPECT_EQ(vh::preemption_model("", "", "#1 SMP PREEMPT_DYNAMIC @0").rfind("PREEMPT_DYNAMIC (current mode unknown", 0),
-            0u);
-  EXPECT_EQ(vh::preemption_model("", "", "#1 SMP PREEMPT Thu"), "PREEMPT");
-  EXPECT_EQ(vh::preemption_model("0", "", "#1 SMP Debian"), "none or voluntary (no PREEMPT in uname -v)");
+  const char* dyn = "#1 SMP PREEMPT_DYNAMIC @0";
+  EXPECT_EQ(model_of("1\n", "", "", "", dyn), "PREEMPT_RT");
+  EXPECT_EQ(model_of("", "", "", "", "#1 SMP PREEMPT_RT Tue"), "PREEMPT_RT");
+  std::string source;
+  EXPECT_EQ(model_of("", "none voluntary (full) lazy\n", "preempt=none", "none", dyn, &source), "PREEMPT_DYNAMIC (full)");
+  EXPECT_NE(source.find("current mode"), std::string::npos);
+  EXPECT_EQ(model_of("", "", "quiet preempt=voluntary", "none", dyn, &source), "PREEMPT_DYNAMIC (voluntary)");
+  EXPECT_NE(source.find("/proc/cmdline"), std::string::npos);
+  EXPECT_EQ(model_of("", "", "quiet", "none\n", dyn, &source), "PREEMPT_DYNAMIC (none)");
+  EXPECT_NE(source.find("kernel log"), std::string::npos);
+  EXPECT_EQ(model_of("", "", "", "", dyn), "PREEMPT_DYNAMIC (mode unknown)");
+  EXPECT_EQ(model_of("", "", "", "", "#1 SMP PREEMPT Thu"), "PREEMPT");
+  EXPECT_EQ(model_of("0", "", "", "", "#1 SMP Debian"), "none or voluntary (no PREEMPT in uname -v)");
 }
 
 TEST(SystemInfo, ReadsThisMachine) {
@@ -107,5 +125,7 @@ TEST(SystemInfo, ReadsThisMachine) {
   EXPECT_EQ(info.sysname, "Linux");
   EXPECT_FALSE(info.release.empty());
   EXPECT_FALSE(info.preemption_model.empty());
+  EXPECT_FALSE(info.preemption_source.empty());
+  EXPECT_EQ(static_cast<int>(vh::read_steal_ms().size()), info.online_cpus);
   EXPECT_GE(info.online_cpus, 1);
 }

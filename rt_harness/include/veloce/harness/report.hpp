@@ -3,6 +3,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <veloce/harness/fault_injection.hpp>
 #include <veloce/harness/loop.hpp>
@@ -29,6 +30,7 @@ struct Report {
   FaultPlan faults;
   LoopResult loop;
   LoopStatistics stats;
+  std::vector<double> steal_ms;  //!< hypervisor steal time per CPU during the loop [ms]
 
   //! The harness's reaction to faults and overruns, one sentence each, for the report.
   std::string reaction() const;

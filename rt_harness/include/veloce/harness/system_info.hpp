@@ -2,6 +2,7 @@
 //! What the report says about the machine: kernel, preemption model, CPU, clock source.
 
 #include <string>
+#include <vector>
 
 namespace veloce::harness {
 
@@ -9,6 +10,7 @@ namespace veloce::harness {
 struct SystemInfo {
   std::string sysname, nodename, release, version, machine;  //!< uname(2)
   std::string preemption_model;   //!< "PREEMPT_RT", "PREEMPT_DYNAMIC (full)", "PREEMPT", ...
+  std::string preemption_source;  //!< where the mode in parentheses came from
   bool realtime_kernel = false;   //!< /sys/kernel/realtime reads 1 (PREEMPT_RT)
   std::string cpu_model;          //!< "model name" of /proc/cpuinfo
   int online_cpus = 0;            //!< sysconf(_SC_NPROCESSORS_ONLN)
@@ -21,9 +23,20 @@ struct SystemInfo {
 //! Reads it (files that are missing leave their field empty or zero).
 SystemInfo read_system_info();
 
-//! The preemption model from its sources: /sys/kernel/realtime, the debugfs
-//! sched/preempt line ("none voluntary (full)" marks the current one), and uname -v.
-std::string preemption_model(const std::string& sys_kernel_realtime, const std::string& debugfs_preempt,
-                             const std::string& uname_version);
+//! Where a PREEMPT_DYNAMIC kernel's mode can be read, best first.
+struct PreemptionSources {
+  std::string sys_kernel_realtime;  //!< /sys/kernel/realtime ("1" on PREEMPT_RT)
+  std::string debugfs_preempt;      //!< /sys/kernel/debug/sched/preempt: "none voluntary (full)", the current mode
+  std::string kernel_cmdline;       //!< /proc/cmdline: preempt=<mode> chooses the boot mode
+  std::string boot_log_mode;        //!< "Dynamic Preempt: <mode>" of the kernel log (/dev/kmsg, root only)
+  std::string uname_version;        //!< uname -v: "... PREEMPT_DYNAMIC ..." or "PREEMPT_RT" or "PREEMPT"
+};
+
+//! The preemption model, and in `source` where its mode came from.
+std::string preemption_model(const PreemptionSources& sources, std::string* source = nullptr);
+
+//! Steal time per CPU from /proc/stat [ms]: time the hypervisor ran something else while
+//! this virtual CPU wanted to run. Empty when unreadable.
+std::vector<double> read_steal_ms();
 
 }  // namespace veloce::harness
