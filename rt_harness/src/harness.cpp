@@ -82,7 +82,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
 
   // Everything the loop touches is built and allocated here, before the memory is locked.
   const long cycles = options.total_cycles();
-  const double period_s = options.period_us * 1e-6;
+  const double period_s = options.period_us / 1e6;
   const Model model;  // the controller's model: nominal, without the payload
   PlantOptions plant_options;
   plant_options.period = period_s;

@@ -78,6 +78,9 @@ LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecor
 
   Vec4 torque = Vec4::Zero();
   long consecutive_misses = 0;
+  // The vDSO's clock data pages are special mappings that mlockall does not populate: read
+  // the clock once so their first-touch fault falls before the loop, not in cycle 0.
+  monotonic_ns();
   const ResourceUsage usage_before = usage_now();
   // The first release lies a little ahead so that cycle 0 sleeps like every other cycle.
   const std::int64_t first_release = monotonic_ns() + config.start_delay_ns;

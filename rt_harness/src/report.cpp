@@ -38,7 +38,7 @@ void optional_string(JsonWriter& w, const char* name, const std::string& s) {
   }
 }
 
-double cycle_time_s(const Report& r, long cycle) { return static_cast<double>(cycle) * r.options.period_us * 1e-6; }
+double cycle_time_s(const Report& r, long cycle) { return static_cast<double>(cycle) * r.options.period_us / 1e6; }
 
 }  // namespace
 
@@ -144,7 +144,7 @@ void write_json(const Report& r, std::ostream& out) {
       .field("priority", o.priority)
       .field("cpu", o.cpu)
       .field("cycles", o.total_cycles())
-      .field("duration_s", static_cast<double>(o.total_cycles()) * o.period_us * 1e-6)
+      .field("duration_s", static_cast<double>(o.total_cycles()) * o.period_us / 1e6)
       .field("overrun_policy", to_string(o.overrun_policy))
       .field("ignore_first", o.ignore_first)
       .field("halt_after_misses", o.halt_after_misses)
