@@ -60,10 +60,15 @@ SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noex
   project(p, lower, upper);
   DecisionVector gradient(n), y = p, x = p, x_previous = p;
 
-  const double L0 = problem.lipschitz(p) * settings_.lipschitz_safety;
-  // A vanishing estimate means a flat cost: any positive L is then safe.
-  const double L = (std::isfinite(L0) && L0 > 0.0) ? L0 : 1.0;
-  info.lipschitz = L;
+  DecisionVector step_scale(n);  // D (or L in every coordinate): the step is ∇J ./ D
+  if (!(settings_.diagonal_scaling && problem.curvature_diagonal(p, step_scale) && step_scale.size() == n &&
+        step_scale.allFinite() && (step_scale.array() > 0.0).all())) {
+    const double L0 = problem.lipschitz(p);
+    // A vanishing estimate means a flat cost: any positive L is then safe.
+    step_scale.setConstant(n, (std::isfinite(L0) && L0 > 0.0) ? L0 : 1.0);
+  }
+  step_scale *= settings_.lipschitz_safety;
+  info.lipschitz = step_scale.maxCoeff();
 
   double t = 1.0;
   info.status = SolverStatus::kMaxIterations;
@@ -75,10 +80,10 @@ SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noex
       return info;
     }
     // Algorithm 1, line 2: the projected gradient step from the extrapolated point.
-    x = y - gradient / L;
+    x = y - gradient.cwiseQuotient(step_scale);
     project(x, lower, upper);
     const double step = (x - y).cwiseAbs().maxCoeff();
-    info.projected_gradient_norm = L * step;
+    info.projected_gradient_norm = (x - y).cwiseProduct(step_scale).cwiseAbs().maxCoeff();
     ++info.iterations;
     if (step <= settings_.tolerance) {
       info.status = SolverStatus::kConverged;

@@ -206,6 +206,18 @@ void ParameterizedNmpcProblem::form_quadratic() noexcept {
   quad_c_ = (wx.array() * cX.array().square()).sum() + (wv.array() * cV.array().square()).sum();
   HessianMatrix H = quad_H_;
   quad_L_ = lambda_max_bound(H);
+  quad_D_ = quad_H_.cwiseAbs().rowwise().sum();
+}
+
+bool ParameterizedNmpcProblem::curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept {
+  if (quadratic_) {
+    D = quad_D_;
+    return true;
+  }
+  HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
+  if (!std::isfinite(evaluate_impl(p, nullptr, &H, n_ == 1))) return false;
+  D = H.cwiseAbs().rowwise().sum();
+  return true;
 }
 
 double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept {

@@ -21,6 +21,13 @@ class BoxProblem {
   virtual double evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept = 0;
   //! An upper estimate of the Lipschitz constant of ∇J near p (> 0).
   virtual double lipschitz(const DecisionVector& p) noexcept = 0;
+  //! Optionally a diagonal majorizer D of the Hessian near p (∇²J ≼ diag(D), D > 0), for a
+  //! diagonally scaled gradient step. false: not available, use lipschitz().
+  virtual bool curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept {
+    (void)p;
+    (void)D;
+    return false;
+  }
 };
 
 //! Outcome of a solve.

@@ -82,6 +82,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! λ_max bound of the Gauss–Newton Hessian: for N_p = 1 a bound over the whole box
   //! (the problem is a masked quadratic); for N_p > 1 its value at p.
   double lipschitz(const DecisionVector& p) noexcept override;
+  //! Row sums of |H| of the same Gauss–Newton Hessian: diag(row sums) ≽ H (diagonal
+  //! dominance), a bound over the whole box for N_p = 1 like lipschitz().
+  bool curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept override;
 
   //! Cost alone (derivative-free solvers, tests).
   double cost(const DecisionVector& p) noexcept;
@@ -134,6 +137,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   Mat4 quad_H_ = Mat4::Zero();
   Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
   double quad_c_ = 0.0, quad_L_ = 0.0;
+  Vec4 quad_D_ = Vec4::Zero();
   Vec4 offset_ = Vec4::Zero();  // acceleration offset
   Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
   Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T

@@ -1,0 +1,258 @@
+// The PD and the Ex-Fast NMPC-PD as controllers: the closed loop, faults, the real-time
+// promises (no allocation, bounded iterations, determinism), warm start, and the optimality
+// of the fast gradient result against a reference solver on the same subproblems.
+#include <cmath>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include <veloce/error.hpp>
+#include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/pd_controller.hpp>
+#include <veloce/plant.hpp>
+#include <veloce/simulation.hpp>
+#include <veloce/trajectory.hpp>
+
+#include "alloc_counter.hpp"
+#include "eigen_testing.hpp"
+
+namespace veloce {
+namespace {
+
+const Model& model() {
+  static const Model m;
+  return m;
+}
+
+const PointToPointTrajectory& scenario() {
+  static const PointToPointTrajectory t = paper_scenario(model());
+  return t;
+}
+
+TEST(PdController, IsTheSaturatedLawOfTableII) {
+  PdController pd;
+  const ReferenceSample r = scenario().sample(0.7);
+  const Measurement m{r.q + Vec4(1e-3, -2e-3, 0.0, 5e-4), r.qd + Vec4(0.01, 0.0, -0.02, 0.0)};
+  Vec4 torque;
+  const StepInfo info = pd.step(m, scenario(), 0.7, torque);
+  EXPECT_EQ(info.status, ControllerStatus::kOk);
+  const Vec4 expected = 4000.0 * (r.q - m.q) + 110.0 * (r.qd - m.qd);
+  EXPECT_EIGEN_NEAR(torque, expected.cwiseMax(-8.0).cwiseMin(8.0), 1e-12);
+  EXPECT_NEAR(torque[1], 8.0, 1e-12);  // 4000 * 2e-3 = 8: at the limit
+}
+
+TEST(PdController, RejectsInvalidSettings) {
+  PdSettings s;
+  s.kp = -1;
+  EXPECT_THROW(PdController{s}, InvalidArgument);
+  s = PdSettings{};
+  s.torque_limit = 0.0;
+  EXPECT_NE(s.validation_error().find("torque_limit"), std::string::npos);
+}
+
+class Faults : public ::testing::TestWithParam<int> {};
+
+std::unique_ptr<Controller> make(int which) {
+  if (which == 0) return std::make_unique<PdController>();
+  ExFastNmpcPdSettings s;
+  if (which == 2) s.cost.horizon = 5;
+  return std::make_unique<ExFastNmpcPd>(model(), s);
+}
+
+TEST_P(Faults, BadMeasurementsGiveSafeTorqueOffLatchedUntilReset) {
+  std::unique_ptr<Controller> c = make(GetParam());
+  const ReferenceSample r = scenario().sample(0.0);
+  const Measurement good{r.q, Vec4::Zero()};
+  Vec4 torque;
+  ASSERT_NE(c->step(good, scenario(), 0.0, torque).status, ControllerStatus::kFault);
+  for (const Measurement& bad : {Measurement{Vec4(NAN, 0, 0, 0), Vec4::Zero()},
+                                 Measurement{r.q, Vec4(0, INFINITY, 0, 0)},
+                                 Measurement{Vec4(0, 0, 4.0, 0), Vec4::Zero()},     // |q| > max_joint_angle
+                                 Measurement{r.q, Vec4(0, 0, 0, 1e3)}}) {           // |q̇| > max_joint_velocity
+    c->reset();
+    ASSERT_FALSE(c->faulted());
+    EXPECT_EQ(c->step(bad, scenario(), 1e-4, torque).status, ControllerStatus::kFault);
+    EXPECT_TRUE(torque.allFinite());
+    EXPECT_EIGEN_NEAR(torque, Vec4::Zero(), 0.0);
+    EXPECT_TRUE(c->faulted());
+    // Latched: a good measurement afterwards still gets the safe torque.
+    EXPECT_EQ(c->step(good, scenario(), 2e-4, torque).status, ControllerStatus::kFault);
+    EXPECT_EIGEN_NEAR(torque, Vec4::Zero(), 0.0);
+  }
+  c->reset();
+  EXPECT_NE(c->step(good, scenario(), 0.0, torque).status, ControllerStatus::kFault);
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, Faults, ::testing::Values(0, 1, 2));
+
+TEST(ExFastNmpcPd, AnUnreachableMeasurementIsAFault) {
+  ExFastNmpcPd c(model());
+  Vec4 torque = Vec4::Constant(3.0);
+  // Joint angles no pose can produce (forward kinematics fails), but inside the plausible range.
+  const Measurement m{Vec4(3.0, -3.0, 3.0, -3.0), Vec4::Zero()};
+  EXPECT_EQ(c.step(m, scenario(), 0.0, torque).status, ControllerStatus::kFault);
+  EXPECT_EIGEN_NEAR(torque, Vec4::Zero(), 0.0);
+}
+
+TEST(ExFastNmpcPd, RejectsInvalidSettings) {
+  struct Case {
+    const char* field;
+    void (*spoil)(ExFastNmpcPdSettings&);
+  };
+  const Case cases[] = {
+      {"kp", [](ExFastNmpcPdSettings& s) { s.pd.kp = -1; }},
+      {"lambda", [](ExFastNmpcPdSettings& s) { s.parameterization.lambda = 0; }},
+      {"horizon", [](ExFastNmpcPdSettings& s) { s.cost.horizon = 0; }},
+      {"max_iterations", [](ExFastNmpcPdSettings& s) { s.solver.max_iterations = 0; }},
+      {"bandwidth_hz", [](ExFastNmpcPdSettings& s) { s.observer.bandwidth_hz = -5; }},
+      {"observer.period", [](ExFastNmpcPdSettings& s) { s.observer.period = 2e-4; }},
+      {"forward_kinematics", [](ExFastNmpcPdSettings& s) { s.forward_kinematics.max_iterations = 0; }},
+  };
+  for (const Case& c : cases) {
+    ExFastNmpcPdSettings s;
+    c.spoil(s);
+    EXPECT_NE(s.validation_error().find(c.field), std::string::npos) << s.validation_error();
+    EXPECT_THROW(ExFastNmpcPd(model(), s), InvalidArgument) << c.field;
+  }
+}
+
+// Runs n steps of controller + default plant on the scenario, calling f after each step.
+template <class F>
+void closed_loop(Controller& c, int n, F&& f, const PlantOptions& options = PlantOptions{}) {
+  Plant plant(Params{}, options);
+  plant.reset(scenario().sample(0.0).X);
+  c.reset();
+  for (int k = 0; k < n; ++k) {
+    const double t = k * plant.options().period;
+    const Measurement m{plant.measured_position(), plant.measured_velocity()};
+    Vec4 torque;
+    const StepInfo info = c.step(m, scenario(), t, torque);
+    f(k, m, info, torque);
+    ASSERT_EQ(plant.step(torque).status, ModelStatus::kOk);
+  }
+}
+
+TEST(ExFastNmpcPd, StepDoesNotAllocate) {
+  for (int which : {0, 1, 2}) {
+    std::unique_ptr<Controller> c = make(which);
+    long allocations = 0;
+    closed_loop(*c, 300, [&](int, const Measurement& m, const StepInfo&, const Vec4&) {
+      // Step once more at the same state inside the counter (the loop's own vectors aside).
+      Vec4 torque;
+      testing::AllocationCounter counter;
+      c->step(m, scenario(), 0.01, torque);
+      allocations += counter.count();
+    });
+    EXPECT_EQ(allocations, 0) << c->name() << " " << which;
+  }
+}
+
+TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
+  ExFastNmpcPdSettings s;
+  s.solver.max_iterations = 3;
+  s.solver.tolerance = 0.0;  // stops early only on an exactly stationary point
+  ExFastNmpcPd c(model(), s);
+  int worst = 0, capped = 0;
+  closed_loop(c, 2000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    worst = std::max(worst, info.iterations);
+    capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
+  });
+  EXPECT_EQ(worst, 3);
+  EXPECT_GT(capped, 1000);
+}
+
+TEST(ExFastNmpcPd, IsDeterministic) {
+  ExFastNmpcPd a(model()), b(model());
+  Plant pa, pb;
+  SimulationOptions o;
+  o.duration = 0.5;
+  const SimulationLog la = simulate(a, scenario(), pa, o), lb = simulate(b, scenario(), pb, o);
+  ASSERT_EQ(la.steps, lb.steps);
+  EXPECT_EQ(la.tau, lb.tau);
+  EXPECT_EQ(la.X_true, lb.X_true);
+  EXPECT_EQ(la.iterations, lb.iterations);
+}
+
+TEST(ExFastNmpcPd, TorquesStayWithinTheLimit) {
+  ExFastNmpcPd c(model());
+  closed_loop(c, 5000, [&](int, const Measurement&, const StepInfo&, const Vec4& torque) {
+    EXPECT_LE(torque.cwiseAbs().maxCoeff(), 8.0);
+    EXPECT_LE(c.nmpc_torque().cwiseAbs().maxCoeff(), 8.0);
+  });
+}
+
+// Plain projected gradient descent, run to a tight tolerance: a reference method distinct
+// from the accelerated solver under test.
+double reference_optimum(BoxProblem& problem, DecisionVector p) {
+  const int d = problem.dimension();
+  DecisionVector lo(d), hi(d), g(d);
+  problem.bounds(lo, hi);
+  p = p.cwiseMax(lo).cwiseMin(hi);
+  const double L = problem.lipschitz(p);
+  double J = problem.evaluate(p, g);
+  for (int k = 0; k < 20000; ++k) {
+    const DecisionVector next = (p - g / L).cwiseMax(lo).cwiseMin(hi);
+    if ((next - p).cwiseAbs().maxCoeff() < 1e-13) break;
+    p = next;
+    J = problem.evaluate(p, g);
+  }
+  return J;
+}
+
+TEST(ExFastNmpcPd, FastGradientReachesWithinOnePercentOfTheOptimum) {
+  ExFastNmpcPd c(model());
+  int checked = 0, within = 0;
+  double worst = 0.0;
+  closed_loop(c, 6000, [&](int k, const Measurement&, const StepInfo& info, const Vec4&) {
+    if (k % 20 != 0) return;
+    const double J_ref = reference_optimum(c.problem(), DecisionVector::Zero(c.problem().dimension()));
+    const double gap = (info.cost - J_ref) / std::abs(J_ref);
+    worst = std::max(worst, gap);
+    ++checked;
+    within += gap <= 0.01 ? 1 : 0;
+  });
+  EXPECT_EQ(within, checked) << "worst relative gap " << worst;
+  EXPECT_GT(checked, 250);
+}
+
+TEST(ExFastNmpcPd, WarmStartSavesIterations) {
+  ExFastNmpcPd c(model());
+  FastGradientSolver solver(c.settings().solver);
+  DecisionVector previous = c.decision();
+  long warm = 0, cold = 0;
+  closed_loop(c, 3000, [&](int, const Measurement&, const StepInfo&, const Vec4&) {
+    DecisionVector p = previous;
+    warm += solver.solve(c.problem(), p).iterations;
+    DecisionVector z = DecisionVector::Zero(c.problem().dimension());
+    cold += solver.solve(c.problem(), z).iterations;
+    previous = c.decision();
+  });
+  EXPECT_LT(warm, cold);
+}
+
+TEST(ExFastNmpcPd, BeatsThePdOnAShortRunOfThePaperScenario) {
+  SimulationOptions o;
+  o.duration = 3.0;  // two motions and their dwells
+  PdController pd;
+  ExFastNmpcPd ex(model());
+  Plant p1, p2;
+  const TrackingMetrics a = tracking_metrics(simulate(pd, scenario(), p1, o));
+  const TrackingMetrics b = tracking_metrics(simulate(ex, scenario(), p2, o));
+  EXPECT_LT(b.rmse_tra_mm, 0.8 * a.rmse_tra_mm);
+  EXPECT_LT(b.rmse_rot_deg, 0.8 * a.rmse_rot_deg);
+  EXPECT_LT(b.rmse_q_deg, 0.8 * a.rmse_q_deg);
+  EXPECT_LE(b.max_abs_torque, 8.0);
+}
+
+TEST(ExFastNmpcPd, WithoutTheNmpcTermItIsThePdOnTheObserver) {
+  ExFastNmpcPdSettings s;
+  s.nmpc_enabled = false;
+  ExFastNmpcPd c(model(), s);
+  closed_loop(c, 500, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    EXPECT_EQ(info.iterations, 0);
+    EXPECT_EIGEN_NEAR(c.nmpc_torque(), Vec4::Zero(), 0.0);
+  });
+}
+
+}  // namespace
+}  // namespace veloce
