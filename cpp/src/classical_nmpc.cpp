@@ -79,12 +79,12 @@ StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& re
   StepInfo info;
   const PdSettings& pd = settings_.pd;
   bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
-  Measurement estimate = measurement;
-  if (!fault) fault = !estimator_.update(measurement, settings_.pd_uses_observer, estimate);
+  if (!fault) fault = !estimator_.update(measurement);
   const StateObserver& observer = estimator_.observer();
   if (!fault) {
-    fault = problem_.prepare(observer.pose(), observer.velocity(), estimate, reference, t, nmpc_torque_,
-                             observer.disturbance()) != ModelStatus::kOk;
+    const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
+    fault = problem_.prepare(observer.pose(), observer.velocity(), measurement, reference, t, nmpc_torque_,
+                             observer.disturbance(), pd_velocity) != ModelStatus::kOk;
   }
   if (fault) {
     // Safe torque off, latched until reset(), as in ParameterizedNmpcPd.
@@ -116,7 +116,7 @@ StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& re
   pd_torque_.setZero();
   if (settings_.pd_term) {
     const ReferenceSample& ref = problem_.reference_now();
-    pd_torque_ = pd_law(pd, estimate.q, estimate.qd, ref.q, ref.qd);
+    pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
   }
   torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
   estimator_.predict(problem_.acceleration(torque));

@@ -60,13 +60,13 @@ int ClassicalNmpcProblem::constraint_count() const noexcept {
 
 ModelStatus ClassicalNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
                                           const Reference& reference, double t, const Vec4& last_torque,
-                                          const Vec4& acceleration_offset) noexcept {
+                                          const Vec4& acceleration_offset, PdVelocity pd_velocity) noexcept {
   if (!X.allFinite() || !Xd.allFinite() || !last_torque.allFinite() || !acceleration_offset.allFinite()) {
     return ModelStatus::kNotFinite;
   }
-  Vec4 a;
+  Vec4 a, qd;
   Mat4 B;
-  const ModelStatus s = detail::input_affine_acceleration(model_.constants(), X, Xd, a, B);
+  const ModelStatus s = detail::input_affine_acceleration(model_.constants(), X, Xd, a, B, qd);
   if (s != ModelStatus::kOk) return s;
   X0_ = X;
   Xd0_ = Xd;
@@ -76,8 +76,9 @@ ModelStatus ClassicalNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const M
   B0_ = B;
   rho_ = detail::move_suppression_scale(cost_, h_, B0_, sequence_.move_scale);
   detail::sample_targets(cost_, h_, X, Xd, reference, t, targets_);
+  pd_qd_ = pd_velocity == PdVelocity::kFromState ? qd : measurement.qd;
   pd0_.setZero();
-  if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, measurement.qd, targets_.now.q, targets_.now.qd);
+  if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, targets_.now.q, targets_.now.qd);
   return ModelStatus::kOk;
 }
 
@@ -168,7 +169,7 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
     active0_[j] = std::abs(total) < lim_total ? 1.0 : 0.0;
   }
   const Vec4 acc0 = a0_ + offset_ + B0_ * tau;
-  X_[1] = X0_ + h * Xd0_ + half_h2 * acc0;
+  X_[1] = h * Xd0_ + half_h2 * acc0;  // displacements from X(k), as the targets
   V_[1] = Xd0_ + h * acc0;
 
   // --- Steps 1..N−1: the model; with the gradient, each step's Jacobian by forward-mode AD. ---
@@ -179,7 +180,7 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
       Vec4 X = X_[i], V = V_[i];
       Vec4 gamma;
       for (int j = 0; j < 4; ++j) gamma[j] = G * u[4 * i + j];
-      if (detail::predict_step<double>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, gamma, X, V) !=
+      if (detail::predict_step<double>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, X0_, gamma, X, V) !=
           ModelStatus::kOk) {
         return kNan;
       }
@@ -192,7 +193,8 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
         V[r] = Ad(V_[i][r], 12, 4 + r);
         gamma[r] = Ad(G * u[4 * i + r], 12, 8 + r);
       }
-      if (detail::predict_step<Ad>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, gamma, X, V) != ModelStatus::kOk) {
+      if (detail::predict_step<Ad>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, X0_, gamma, X, V) !=
+          ModelStatus::kOk) {
         return kNan;
       }
       Jacobian& J = jacobian_[i];

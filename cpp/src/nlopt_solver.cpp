@@ -342,6 +342,8 @@ NloptBoxSolver::NloptBoxSolver(const NloptSettings& settings, int dimension) : s
 }
 
 NloptBoxSolver::~NloptBoxSolver() = default;
+NloptBoxSolver::NloptBoxSolver(NloptBoxSolver&&) noexcept = default;
+NloptBoxSolver& NloptBoxSolver::operator=(NloptBoxSolver&&) noexcept = default;
 
 void NloptBoxSolver::prepare(int dimension) {
   if (dimension < 1 || dimension > kMaxDecision) {

@@ -15,24 +15,16 @@ void NmpcStateEstimator::reset() noexcept {
   observer_.reset();
 }
 
-bool NmpcStateEstimator::update(const Measurement& measurement, bool pd_uses_observer,
-                                Measurement& estimate) noexcept {
+bool NmpcStateEstimator::update(const Measurement& measurement) noexcept {
   Vec4 X, Xd;
-  const ForwardKinematicsInfo fk =
-      model_.forward_kinematics(measurement.q, pose_known_ ? X_ : model_.home_pose(), X, fk_);
-  if (fk.status != ModelStatus::kOk || model_.cartesian_velocity(X, measurement.qd, Xd) != ModelStatus::kOk) {
+  if (model_.measured_state(measurement.q, measurement.qd, pose_known_ ? X_ : model_.home_pose(), X, Xd, fk_)
+          .status != ModelStatus::kOk) {
     return false;
   }
-  StateObserver next = observer_;
-  next.update(X, Xd);
-  Mat4 Jm;
-  if (model_.jacobian(next.pose(), Jm) != ModelStatus::kOk) return false;
-  observer_ = next;
+  observer_.update(X, Xd);
   X_ = X;
   Xd_ = Xd;
   pose_known_ = true;
-  estimate = measurement;
-  if (pd_uses_observer) estimate.qd.noalias() = Jm * observer_.velocity();
   return true;
 }
 

@@ -313,6 +313,12 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
     compare_with_exfast(ex_log, ex_run);
     ex_run.cost_gap = parameterized_gap(ex_sampled.snapshots(), s.reference);
     out.runs.push_back(ex_run);
+    // The Ex-Fast NMPC-PD again over the shortened window, right before each slow run: the
+    // paired measurement its speed ratio uses (both see the same machine load).
+    const auto exfast_window = [&] {
+      ExFastNmpcPd paired(model, ex_settings);
+      return run_loop(paired, scenario, s, slow);
+    };
 
     for (const std::string& algorithm : s.algorithms) {
       if (s.run_parameterized) {
@@ -330,9 +336,10 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
           NloptParameterizedNmpc controller(model, ns);
           SampledController<ParameterizedNmpcPd, ParameterizedNmpcProblem, DecisionVector> sampled(
               controller, sample_steps(slow_steps, s.cost_samples));
+          const SimulationLog paired = exfast_window();
           const SimulationLog log = run_loop(sampled, scenario, s, slow);
           fill_from_log(log, run);
-          compare_with_exfast(ex_log, run);
+          compare_with_exfast(paired, run);
           run.cost_gap = parameterized_gap(sampled.snapshots(), s.reference);
         } catch (const std::exception& e) {
           run.error = e.what();
@@ -354,9 +361,10 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
           ClassicalNmpc controller(model, cs);
           SampledController<ClassicalNmpc, ClassicalNmpcProblem, SequenceVector> sampled(
               controller, sample_steps(slow_steps, s.cost_samples));
+          const SimulationLog paired = exfast_window();
           const SimulationLog log = run_loop(sampled, scenario, s, slow);
           fill_from_log(log, run);
-          compare_with_exfast(ex_log, run);
+          compare_with_exfast(paired, run);
           run.cost_gap = classical_gap(sampled.snapshots(), s.reference);
         } catch (const std::exception& e) {
           run.error = e.what();

@@ -64,9 +64,11 @@ class ClassicalNmpcProblem final : public NloptObjective {
                        const PdSettings& pd);
 
   //! As ParameterizedNmpcProblem::prepare: measured state (X, Ẋ), joint measurement (PD term),
-  //! reference from time t, the last NMPC torque Γ(k−1) and the observer's acceleration offset.
+  //! reference from time t, the last NMPC torque Γ(k−1), the observer's acceleration offset and
+  //! where the PD term's joint velocity comes from.
   ModelStatus prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement, const Reference& reference,
-                      double t, const Vec4& last_torque, const Vec4& acceleration_offset = Vec4::Zero()) noexcept;
+                      double t, const Vec4& last_torque, const Vec4& acceleration_offset = Vec4::Zero(),
+                      PdVelocity pd_velocity = PdVelocity::kMeasured) noexcept;
 
   int horizon() const noexcept { return n_; }
   int dimension() const noexcept { return 4 * n_; }
@@ -97,6 +99,8 @@ class ClassicalNmpcProblem final : public NloptObjective {
   Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ + B0_ * torque; }
   //! Γ_PD(k) of the measured state (zero when pd_in_prediction is off).
   const Vec4& pd_torque() const noexcept { return pd0_; }
+  //! The joint velocity the PD term uses at step 0 (see PdVelocity).
+  const Vec4& pd_velocity() const noexcept { return pd_qd_; }
   const ReferenceSample& reference_now() const noexcept { return targets_.now; }
   const Vec4& last_torque() const noexcept { return last_; }
   const NmpcCostSettings& cost_settings() const noexcept { return cost_; }
@@ -118,7 +122,7 @@ class ClassicalNmpcProblem final : public NloptObjective {
   double torque_limit_ = 8.0;
 
   // Per step (prepare)
-  Vec4 X0_, Xd0_, last_, pd0_;
+  Vec4 X0_, Xd0_, last_, pd0_, pd_qd_ = Vec4::Zero();
   Vec4 offset_ = Vec4::Zero();
   Vec4 a0_;  // drift of Ẍ at the measured state, without the offset
   Mat4 B0_;  // ∂Ẍ/∂Γ at the measured state
@@ -126,7 +130,7 @@ class ClassicalNmpcProblem final : public NloptObjective {
   detail::NmpcTargets targets_;
 
   // Per evaluation (forward pass)
-  std::array<Vec4, kMaxHorizon + 1> X_{}, V_{};
+  std::array<Vec4, kMaxHorizon + 1> X_{}, V_{};  // X_: displacement from X(k)
   std::array<Jacobian, kMaxHorizon> jacobian_{};
   Vec4 active0_ = Vec4::Zero();  // 1 where Sat(Γ(k) + Γ_PD(k)) is not saturated
 };

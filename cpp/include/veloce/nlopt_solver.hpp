@@ -116,6 +116,8 @@ class NloptBoxSolver final : public BoxSolver {
   //! Throws InvalidArgument for invalid settings; dimension > 0 creates the NLopt object now.
   explicit NloptBoxSolver(const NloptSettings& settings = {}, int dimension = 0);
   ~NloptBoxSolver() override;
+  NloptBoxSolver(NloptBoxSolver&&) noexcept;
+  NloptBoxSolver& operator=(NloptBoxSolver&&) noexcept;
 
   //! Creates the NLopt object for a dimension (throws InvalidArgument); solve() does it itself,
   //! inside the step, when it meets a dimension it was not prepared for.

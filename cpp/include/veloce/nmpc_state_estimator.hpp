@@ -1,9 +1,8 @@
 #pragma once
-//! The measurement front end of an NMPC controller (docs/controllers.md): the measured pose by
-//! forward kinematics of the encoders, warm-started from the last pose; Ẋ = J_m⁻¹ q̇; the
-//! model-based observer (state_observer.hpp); and the joint measurement the PD term sees (q̇
-//! from the observer's Ẋ when pd_uses_observer). ParameterizedNmpcPd does the same inline; the
-//! classical NMPC uses this class.
+//! The measurement front end of an NMPC controller (docs/controllers.md): the measured state by
+//! forward kinematics of the encoders, warm-started from the last pose, with Ẋ = J_m⁻¹ q̇
+//! (Model::measured_state), fused by the model-based observer (state_observer.hpp).
+//! ParameterizedNmpcPd does the same inline; the classical NMPC uses this class.
 
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
@@ -18,9 +17,9 @@ class NmpcStateEstimator {
   NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
                      const ObserverSettings& observer);
 
-  //! Fuses a (plausible) measurement; writes what the PD term sees into estimate. False when the
-  //! forward kinematics or the Jacobian fails (the caller faults); then nothing is updated.
-  bool update(const Measurement& measurement, bool pd_uses_observer, Measurement& estimate) noexcept;
+  //! Fuses a (plausible) measurement. False when the forward kinematics fails (the caller
+  //! faults); then nothing is updated.
+  bool update(const Measurement& measurement) noexcept;
 
   //! Propagates the observer over one period under the model acceleration of the applied torque.
   void predict(const Vec4& Xdd) noexcept { observer_.predict(Xdd); }

@@ -11,7 +11,9 @@
 //! (outside the timed step), and after the run each copy is re-solved by a tight-tolerance NLopt
 //! reference (LD_SLSQP and LD_MMA from the controller's solution; the best of the three is J*).
 //! The NLopt runs last duration_slow (a shortened run from t = 0); the Ex-Fast runs last
-//! duration_fast, and their speed ratios use the Ex-Fast steps of the same window.
+//! duration_fast. Each slow run is paired with a fresh Ex-Fast run of the same horizon over the
+//! same window, made right before it, and its speed ratios are taken against that pair, so that
+//! both sides of a ratio see the same machine load.
 
 #include <string>
 #include <vector>
@@ -74,13 +76,13 @@ struct ComparisonRun {
   bool shortened = false;  //!< ran duration_slow instead of duration_fast
   int steps = 0;
   TimingStatistics compute_us;    //!< per-step computation time over the run
-  TimingStatistics exfast_window; //!< Ex-Fast at the same N_p over the same steps
+  TimingStatistics exfast_window; //!< the paired Ex-Fast run (same N_p, same window, just before)
   double speed_ratio_median = 0.0;  //!< compute_us.median / exfast_window.median
   double speed_ratio_p99 = 0.0;     //!< compute_us.p99 / exfast_window.p99
   double mean_iterations = 0.0;     //!< solver iterations (NLopt: cost evaluations) per step
   int count_ok = 0, count_max_iterations = 0, count_time_limit = 0, count_solver_failure = 0, count_fault = 0;
   TrackingMetrics tracking;         //!< RMSE over the run (eq. 14–16)
-  TrackingMetrics exfast_tracking_window;  //!< Ex-Fast at the same N_p over the same steps
+  TrackingMetrics exfast_tracking_window;  //!< the paired Ex-Fast run's RMSE
   CostGap cost_gap;
   std::string error;                //!< why the run stopped early or could not be made; else empty
 };

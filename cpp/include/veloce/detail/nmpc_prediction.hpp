@@ -24,14 +24,16 @@ namespace veloce::detail {
 //! The reference over the horizon as the cost sees it (eq. 5), sampled once per step.
 struct NmpcTargets {
   ReferenceSample now;                              //!< the reference at the step's time t
-  std::array<Vec4, kMaxHorizon + 1> pose{};         //!< Y_f(i), i = 1..N_p
+  std::array<Vec4, kMaxHorizon + 1> pose{};         //!< Y_f(i) − X(k), i = 1..N_p (a displacement)
   Vec4 velocity = Vec4::Zero();                     //!< Ẏ_f(N_p)
   std::array<Vec4, kMaxHorizon> ref_q{}, ref_qd{};  //!< joint reference at i = 1..N_p−1 (predicted PD)
 };
 
 //! Eq. (5): Y_f(i) = Y_d(t + i h) + e^{−3 h i / t_r} (Y(k) − Y_d(k)) for the pose, and the same
-//! filter on the velocity at N_p. The joint reference is sampled only where the predicted PD
-//! term uses it (pd_in_prediction, i < N_p).
+//! filter on the velocity at N_p. The pose targets are stored relative to X(k): the prediction
+//! moves the pose by ~h²Ẍ, far below the pose itself, so the cost works on displacements and
+//! stays free of cancellation (as nmpc_problem.cpp does). The joint reference is sampled only
+//! where the predicted PD term uses it (pd_in_prediction, i < N_p).
 inline void sample_targets(const NmpcCostSettings& cost, double h, const Vec4& X, const Vec4& Xd,
                            const Reference& reference, double t, NmpcTargets& out) noexcept {
   out.now = reference.sample(t);
@@ -46,14 +48,15 @@ inline void sample_targets(const NmpcCostSettings& cost, double h, const Vec4& X
       out.ref_q[i] = r.q;
       out.ref_qd[i] = r.qd;
     }
-    out.pose[i] = r.X + decay * pose_error;
+    out.pose[i] = (r.X - X) + decay * pose_error;
     if (i == n) out.velocity = r.Xd + decay * velocity_error;
   }
 }
 
-//! Ẍ = a + B Γ at (X, Ẋ): a = M_c⁻¹ h (drift, without any offset), B = M_c⁻¹ J_mᵀ.
+//! Ẍ = a + B Γ at (X, Ẋ): a = M_c⁻¹ h (drift, without any offset), B = M_c⁻¹ J_mᵀ; and the joint
+//! velocity q̇ = J_m Ẋ of the state.
 inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec4& X, const Vec4& Xd, Vec4& a,
-                                             Mat4& B) noexcept {
+                                             Mat4& B, Vec4& qd) noexcept {
   ChainGeometry<double> geo;
   ModelStatus s = chain_geometry(mc, X, geo);
   if (s != ModelStatus::kOk) return s;
@@ -62,6 +65,7 @@ inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec
   if (s != ModelStatus::kOk) return s;
   a = terms.h;
   cholesky4_solve(terms.L, a);
+  qd = terms.qd;
   for (int j = 0; j < 4; ++j) {
     Vec4 column = terms.Jm.row(j).transpose();
     cholesky4_solve(terms.L, column);
@@ -100,14 +104,17 @@ S saturate_scalar(const S& x, double limit) {
   return x;
 }
 
-//! One prediction step of length h from (X, V) under the NMPC torque gamma (within its own
-//! bound): the joint torque is Sat(Γ_NMPC + Γ_PD(predicted joint state)) (eq. 13; Γ_PD only when
-//! pd_in_prediction), Ẍ = M_c⁻¹ (J_mᵀ Γ + h) + offset, and
-//!   X⁺ = X + h V + ½h² Ẍ,   V⁺ = V + h Ẍ   (exact for a constant acceleration over the step).
+//! One prediction step of length h from (X(k) + D, V) under the NMPC torque gamma (within its own
+//! bound), D the displacement from the pose X(k) the prediction starts at: the joint torque is
+//! Sat(Γ_NMPC + Γ_PD(predicted joint state)) (eq. 13; Γ_PD only when pd_in_prediction),
+//! Ẍ = M_c⁻¹ (J_mᵀ Γ + h) + offset, and
+//!   D⁺ = D + h V + ½h² Ẍ,   V⁺ = V + h Ẍ   (exact for a constant acceleration over the step).
 template <class S>
 ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd_in_prediction, const Vec4& ref_q,
-                         const Vec4& ref_qd, const Vec4& offset, double h, const Vec4T<S>& gamma, Vec4T<S>& X,
-                         Vec4T<S>& V) {
+                         const Vec4& ref_qd, const Vec4& offset, double h, const Vec4& origin,
+                         const Vec4T<S>& gamma, Vec4T<S>& D, Vec4T<S>& V) {
+  Vec4T<S> X;
+  for (int r = 0; r < 4; ++r) X[r] = D[r] + origin[r];
   ChainGeometry<S> geo;
   ModelStatus s = chain_geometry(mc, X, geo);
   if (s != ModelStatus::kOk) return s;
@@ -125,7 +132,7 @@ ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd
   const double half_h2 = 0.5 * h * h;
   for (int r = 0; r < 4; ++r) {
     acc[r] += offset[r];
-    X[r] += h * V[r] + half_h2 * acc[r];
+    D[r] += h * V[r] + half_h2 * acc[r];
     V[r] += h * acc[r];
   }
   return ModelStatus::kOk;
