@@ -7,6 +7,7 @@
 # deadline-miss rate at most 1.2x the baseline's, and its TET p99.9 <= 10 us.
 #
 # usage: scripts/rt_compare.sh [DURATION_S]          (default 60; run as root for SCHED_FIFO)
+#        scripts/rt_compare.sh --report DIR          (only re-print the table of an earlier run)
 # environment: CONTROLLER (exfast), PRIORITY (80), PERIOD_US (100), CPU (unset: no affinity),
 #   OUT (results/rt_compare-<UTC time>), VELOCE_RT_HARNESS (the binary; default: build/harness,
 #   built there if missing).
@@ -15,6 +16,13 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+REPORT_ONLY=0
+if [[ "${1:-}" == "--report" ]]; then
+  [[ -d "${2:-}" ]] || { echo "rt_compare.sh: error: --report needs the directory of an earlier run" >&2; exit 2; }
+  REPORT_ONLY=1
+  OUT="$(cd "$2" && pwd)"
+  set -- 60
+fi
 DURATION="${1:-60}"
 CONTROLLER="${CONTROLLER:-exfast}"
 PRIORITY="${PRIORITY:-80}"
@@ -31,6 +39,8 @@ if ! [[ "$DURATION" =~ ^[0-9]+([.][0-9]+)?$ ]]; then
 fi
 
 HARNESS="${VELOCE_RT_HARNESS:-$ROOT/build/harness/rt_harness/veloce-rt-harness}"
+status=0
+if ((REPORT_ONLY == 0)); then
 if [[ ! -x "$HARNESS" ]]; then
   log "building $HARNESS"
   cmake -S "$ROOT" -B "$ROOT/build/harness" -G Ninja >/dev/null
@@ -62,7 +72,6 @@ run_harness() {  # name controller
   "${cmd[@]}" > "$OUT/$name.txt" 2> "$OUT/$name.err" || { cat "$OUT/$name.err" >&2; return 1; }
 }
 
-status=0
 run_harness baseline none || status=2
 run_harness controller "$CONTROLLER" || status=2
 CT=(cyclictest -m -p "$PRIORITY" -i "$PERIOD_US" -h 400 -D "$DURATION" -q "${CT_AFFINITY[@]}")
@@ -70,6 +79,7 @@ log "cyclictest: $(cut -d' ' -f1-3 /proc/loadavg) load; ${CT[*]}"
 printf '%s\n' "${CT[*]}" > "$OUT/cyclictest.cmd"
 cut -d' ' -f1-3 /proc/loadavg > "$OUT/cyclictest.load"
 "${CT[@]}" > "$OUT/cyclictest.txt" 2> "$OUT/cyclictest.err" || { cat "$OUT/cyclictest.err" >&2; status=2; }
+fi  # REPORT_ONLY
 
 "$PYTHON" - "$OUT" "$PERIOD_US" <<'PY' || status=$((status > 0 ? status : $?))
 import json, math, re, sys
@@ -95,7 +105,9 @@ def cyclictest():
         if m:
             bins[int(m.group(1))] = int(m.group(2))
     field = lambda name: int(m.group(1)) if (m := re.search(rf"# {name}:\s*(\d+)", text)) else None
-    overflow, total = field("Histogram Overflows") or 0, field("Total")
+    # "# Total" counts the samples in the bins only; the overflows come on top.
+    overflow = field("Histogram Overflows") or 0
+    total = sum(bins.values()) + overflow
     if not bins or not total:
         return None
     def pct(p):  # nearest rank; a rank in the overflow is reported as "> last bin"
