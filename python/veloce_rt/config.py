@@ -80,17 +80,20 @@ def canonical_kind(kind: str) -> str:
     return k
 
 
+#: The settings class of each controller class (its field_names are the keyword settings).
+SETTINGS_CLASSES = {
+    "PD": "PdSettings",
+    "ExFastNmpcPd": "ExFastSettings",
+    "NloptParameterizedNmpc": "NloptNmpcSettings",
+    "ClassicalNmpc": "ClassicalNmpcSettings",
+}
+
+
 def setting_names(kind: str) -> tuple:
-    """The keyword settings a controller kind accepts."""
+    """The keyword settings a controller kind accepts (empty when the build does not say)."""
     kind = canonical_kind(kind)
-    cls = _class_of(kind)
-    settings_cls = {"PD": getattr(vr, "PdSettings", None), "ExFastNmpcPd": getattr(vr, "ExFastSettings", None)}.get(
-        CONTROLLER_KINDS[kind][1]
-    )
-    if settings_cls is None:  # a controller bound later: its settings class, if it says which
-        settings_cls = getattr(cls, "settings_class", None) or getattr(
-            vr, CONTROLLER_KINDS[kind][1].replace("Nmpc", "") + "Settings", None
-        )
+    _class_of(kind)
+    settings_cls = getattr(vr, SETTINGS_CLASSES.get(CONTROLLER_KINDS[kind][1], ""), None)
     names = getattr(settings_cls, "field_names", None)
     return tuple(names) if names is not None else ()
 
