@@ -4,3 +4,6 @@ find_package(benchmark REQUIRED)
 
 add_executable(bench_controllers bench_controllers.cpp)
 target_link_libraries(bench_controllers PRIVATE veloce benchmark::benchmark veloce_warnings)
+
+add_executable(controller_sensitivity controller_sensitivity.cpp)
+target_link_libraries(controller_sensitivity PRIVATE veloce veloce_warnings)

@@ -11,9 +11,8 @@ namespace veloce {
 
 namespace {
 
-using AdScalar = ParameterizedNmpcProblem::AdScalar;
 using HessianMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDecision, kMaxDecision>;
-using JacobianRows = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxDecision>;
+using JacobianRows = ParameterizedNmpcProblem::JacobianRows;
 
 bool weights_ok(const Vec4& w) { return w.allFinite() && (w.array() >= 0.0).all(); }
 
@@ -25,7 +24,14 @@ double lambda_max_bound(const HessianMatrix& H) {
 }
 
 // Adds w r² to the cost and, when asked, 2 w ∇r ∇rᵀ to the Gauss–Newton Hessian.
-void add_residual(const AdScalar& r, double w, AdScalar& cost, HessianMatrix* hessian) {
+template <class T>
+struct Identity {
+  using type = T;
+};
+
+// r is not deduced: it is usually an expression (e.g. AutoDiffScalar<const Der&>).
+template <class Ad>
+void add_residual(const typename Identity<Ad>::type& r, double w, Ad& cost, HessianMatrix* hessian) {
   if (w == 0.0) return;
   cost += w * r * r;
   if (hessian != nullptr && r.derivatives().size() > 0) {
@@ -33,9 +39,10 @@ void add_residual(const AdScalar& r, double w, AdScalar& cost, HessianMatrix* he
   }
 }
 
-AdScalar saturate(const AdScalar& x, double limit) {
-  if (x.value() > limit) return AdScalar(limit);
-  if (x.value() < -limit) return AdScalar(-limit);
+template <class Ad>
+Ad saturate(const Ad& x, double limit) {
+  if (x.value() > limit) return Ad(limit);
+  if (x.value() < -limit) return Ad(-limit);
   return x;
 }
 
@@ -299,19 +306,42 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
     return c;
   }
 
-  // --- Steps 1..N−1: forward-mode AD, seeded with the closed-form sensitivities. ---
-  Vec4T<AdScalar> Xs, Vs, X_abs;  // Xs: displacement from X(k); X_abs = X(k) + Xs
+  // --- Steps 1..N−1: forward-mode AD with a fixed-size derivative (4 or 8 entries). ---
+  const double c = d == 4 ? predict_later_steps<Eigen::Matrix<double, 4, 1>>(p, dXdd, X1, V1, gradient, hessian)
+                          : predict_later_steps<Eigen::Matrix<double, 8, 1>>(p, dXdd, X1, V1, gradient, hessian);
+  if (!std::isfinite(c)) return c;
+  if (gradient != nullptr) add_move_gradient(p, *gradient);
+  if (hessian != nullptr) add_move_hessian(*hessian);
+  return c + move_cost(p);
+}
+
+template <class Der>
+double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, const JacobianRows& dXdd,
+                                                     const Vec4& X1, const Vec4& V1, DecisionVector* gradient,
+                                                     HessianMatrix* hessian) noexcept {
+  using Ad = Eigen::AutoDiffScalar<Der>;
+  const int d = dimension();
+  const ParameterizationSettings& ps = parameterization_.settings();
+  const double lim_nmpc = ps.torque_limit, lim_total = pd_.torque_limit;
+  const double h = h_, half_h2 = 0.5 * h_ * h_;
+  const Vec4& W = cost_.pose_weight;
+  const double lam = cost_.terminal_weight;
+  const Vec4& Wp = cost_.terminal_pose_weight;
+  const Vec4& Wv = cost_.terminal_velocity_weight;
+  // Seeded with the closed-form sensitivities of step 1.
+  Vec4T<Ad> Xs, Vs, X_abs;  // Xs: displacement from X(k); X_abs = X(k) + Xs
   for (int r = 0; r < 4; ++r) {
-    Xs[r] = AdScalar(X1[r], (half_h2 * dXdd.row(r)).transpose());
-    Vs[r] = AdScalar(V1[r], (h * dXdd.row(r)).transpose());
+    const Der row = dXdd.row(r).transpose();
+    Xs[r] = Ad(X1[r], half_h2 * row);
+    Vs[r] = Ad(V1[r], h * row);
   }
-  AdScalar cost(0.0, DecisionVector::Zero(d));
+  Ad cost(0.0, Der::Zero());
   for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[1][r], W[r], cost, hessian);
 
   const ModelConstants& mc = model_.constants();
-  detail::ChainGeometry<AdScalar> geo;
-  detail::CartesianTerms<AdScalar> terms;
-  Vec4T<AdScalar> tau_s, acc;
+  detail::ChainGeometry<Ad> geo;
+  detail::CartesianTerms<Ad> terms;
+  Vec4T<Ad> tau_s, acc;
   for (int i = 1; i < n_; ++i) {
     for (int r = 0; r < 4; ++r) X_abs[r] = Xs[r] + X0_[r];
     if (detail::chain_geometry(mc, X_abs, geo) != ModelStatus::kOk) return std::numeric_limits<double>::quiet_NaN();
@@ -320,11 +350,11 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
     }
     const ExponentialBasis& bi = basis_[i];
     for (int j = 0; j < 4; ++j) {
-      DecisionVector dg = DecisionVector::Zero(d);
+      Der dg = Der::Zero();
       dg[j] = bi.a * ps.delta_max[j];
-      if (d == 8) dg[4 + j] = bi.b * ps.torque_limit;
-      const double value = bi.base_scale * last_[j] + dg.dot(p);
-      AdScalar gn = saturate(AdScalar(value, dg), lim_nmpc);
+      if constexpr (Der::RowsAtCompileTime == 8) dg[4 + j] = bi.b * ps.torque_limit;
+      const double value = bi.base_scale * last_[j] + dg.dot(p.head(d));
+      Ad gn = saturate(Ad(value, dg), lim_nmpc);
       if (cost_.pd_in_prediction) {
         gn += pd_.kp * (ref_q_[i][j] - geo.q[j]) + pd_.kd * (ref_qd_[i][j] - terms.qd[j]);
       }
@@ -344,15 +374,9 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
   }
   if (gradient != nullptr) {
     gradient->resize(d);
-    if (cost.derivatives().size() == d) {
-      *gradient = cost.derivatives();
-    } else {
-      gradient->setZero();
-    }
-    add_move_gradient(p, *gradient);
+    *gradient = cost.derivatives();
   }
-  if (hessian != nullptr) add_move_hessian(*hessian);
-  return cost.value() + move_cost(p);
+  return cost.value();
 }
 
 }  // namespace veloce

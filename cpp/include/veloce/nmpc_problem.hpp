@@ -58,7 +58,8 @@ enum class PdVelocity {
 //! number of evaluate() calls; both are noexcept and allocation-free.
 class ParameterizedNmpcProblem final : public BoxProblem {
  public:
-  using AdScalar = Eigen::AutoDiffScalar<DecisionVector>;
+  //! ∂(·)/∂p of a 4-vector, one row per coordinate.
+  using JacobianRows = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxDecision>;
 
   //! Throws InvalidArgument on invalid settings.
   ParameterizedNmpcProblem(const Model& model, const ExponentialParameterization& parameterization,
@@ -113,6 +114,11 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   using HessianMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDecision, kMaxDecision>;
   double evaluate_impl(const DecisionVector& p, DecisionVector* gradient, HessianMatrix* hessian,
                        bool force_unsaturated) noexcept;
+  // Steps 1..N−1 by forward-mode AD with a derivative of fixed size (4 or 8), seeded with
+  // step 1's closed-form sensitivities; cost without the move term, gradient of it.
+  template <class Der>
+  double predict_later_steps(const DecisionVector& p, const JacobianRows& dXdd, const Vec4& X1, const Vec4& V1,
+                             DecisionVector* gradient, HessianMatrix* hessian) noexcept;
   double move_cost(const DecisionVector& p) const noexcept;
   void add_move_gradient(const DecisionVector& p, DecisionVector& gradient) const noexcept;
   void add_move_hessian(HessianMatrix& hessian) const noexcept;
