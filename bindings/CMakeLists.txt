@@ -23,6 +23,7 @@ pybind11_add_module(_core MODULE
   wrap_trajectory.cpp
   wrap_controllers.cpp
   wrap_simulation.cpp
+  wrap_nlopt.cpp
 )
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_core PRIVATE veloce::veloce veloce_warnings)

@@ -24,4 +24,5 @@ PYBIND11_MODULE(_core, m) {
   wrap_trajectory(m);
   wrap_controllers(m);
   wrap_simulation(m);
+  wrap_nlopt(m);
 }

@@ -18,5 +18,6 @@ void wrap_plant(py::module_& m);   //!< PlantOptions, Plant
 void wrap_trajectory(py::module_& m);   //!< Reference, Trajectory, paper_scenario
 void wrap_controllers(py::module_& m);  //!< Controller, PD, ExFastNmpcPd and their settings
 void wrap_simulation(py::module_& m);   //!< simulate, SimResult
+void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNmpc, compare_solvers
 
 }  // namespace veloce::bindings

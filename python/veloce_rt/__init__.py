@@ -7,6 +7,13 @@ Bad arguments raise ``ValueError`` naming the argument.
 """
 
 from ._core import (
+    ClassicalNmpc,
+    ClassicalNmpcSettings,
+    NloptNmpcSettings,
+    NloptParameterizedNmpc,
+    NloptSettings,
+    compare_solvers,
+    nlopt_algorithms,
     Controller,
     ControllerStatus,
     ExFastNmpcPd,
@@ -32,6 +39,13 @@ from ._core import (
 )
 
 __all__ = [
+    "ClassicalNmpc",
+    "ClassicalNmpcSettings",
+    "NloptNmpcSettings",
+    "NloptParameterizedNmpc",
+    "NloptSettings",
+    "compare_solvers",
+    "nlopt_algorithms",
     "Controller",
     "ControllerStatus",
     "ExFastNmpcPd",

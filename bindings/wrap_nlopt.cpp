@@ -1,0 +1,415 @@
+//! The NLopt backends (nlopt_solver.hpp, nlopt_parameterized_nmpc.hpp, classical_nmpc.hpp) and
+//! the solver comparison (solver_comparison.hpp), with their settings as flat keyword fields:
+//!   NloptParameterizedNmpc(algorithm="LD_SLSQP", horizon=5, xtol_rel=1e-6, ...),
+//!   ClassicalNmpc(horizon=5, algorithm="LD_MMA", rate_limit=0.05, ...),
+//!   compare_solvers(horizons=[1, 5], algorithms=["LD_SLSQP"], ...) -> dict.
+//! An unknown algorithm name raises ValueError listing the valid ones.
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <veloce/classical_nmpc.hpp>
+#include <veloce/error.hpp>
+#include <veloce/nlopt_parameterized_nmpc.hpp>
+#include <veloce/nlopt_solver.hpp>
+#include <veloce/solver_comparison.hpp>
+
+#include "controller_fields.hpp"
+#include "conversions.hpp"
+#include "fields.hpp"
+#include "wrappers.hpp"
+
+namespace veloce::bindings {
+
+namespace {
+
+// The same construction path as wrap_controllers.cpp: defaults, an optional settings object,
+// keywords, then validation (ValueError naming the field).
+template <class Settings>
+Settings settings_from(const py::handle& base, const py::dict& kwargs, const FieldTable<Settings>& table,
+                       const char* type_name) {
+  Settings s;
+  if (!base.is_none()) {
+    try {
+      s = py::cast<Settings>(base);
+    } catch (const py::cast_error&) {
+      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
+                            std::string(py::str(py::repr(base))));
+    }
+  }
+  apply_kwargs(s, table, kwargs, type_name, "setting");
+  const std::string error = s.validation_error();
+  if (!error.empty()) throw py::value_error(error);
+  return s;
+}
+
+template <class Settings, class PyClass>
+void def_settings_class(PyClass& cls, const FieldTable<Settings>& table, const char* type_name) {
+  cls.def(py::init([&table, type_name](const py::kwargs& kwargs) {
+            return settings_from<Settings>(py::none(), kwargs, table, type_name);
+          }),
+          "Defaults with the given settings replaced, validated (ValueError naming the setting).");
+  def_fields(cls, table, type_name);
+  cls.def("validation_error", &Settings::validation_error, "An empty string when valid, else why not.");
+  cls.def_property_readonly_static(
+      "field_names",
+      [&table](const py::object&) {
+        py::list names;
+        for (const auto& f : table) names.append(f.name);
+        return py::tuple(names);
+      },
+      "Names of the settings, in order.");
+}
+
+//! The NLopt settings fields, reachable through access(owner) -> NloptSettings&.
+template <class Owner, class Access>
+void add_nlopt_fields(FieldTable<Owner>& t, Access solver) {
+  t.push_back(Field<Owner>{"algorithm", "NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'",
+                           [solver](const Owner& o) -> py::object {
+                             return py::str(solver(const_cast<Owner&>(o)).algorithm);
+                           },
+                           [solver](Owner& o, const py::handle& v) {
+                             if (!py::isinstance<py::str>(v)) {
+                               throw py::value_error("algorithm: expected a name (str), got " +
+                                                     std::string(py::str(py::repr(v))) + "; valid: " +
+                                                     nlopt_algorithm_list());
+                             }
+                             const std::string name = py::cast<std::string>(v);
+                             if (!nlopt_algorithm_known(name)) {
+                               throw py::value_error("algorithm: unknown '" + name + "'; valid: " +
+                                                     nlopt_algorithm_list());
+                             }
+                             solver(o).algorithm = name;
+                           }});
+  t.push_back(nested_real<Owner>("xtol_rel", [solver](Owner& o) -> double& { return solver(o).xtol_rel; },
+                                 "relative tolerance on the decision (0: off)"));
+  t.push_back(nested_real<Owner>("xtol_abs", [solver](Owner& o) -> double& { return solver(o).xtol_abs; },
+                                 "absolute tolerance on the decision, in its normalized units (0: off)"));
+  t.push_back(nested_real<Owner>("ftol_rel", [solver](Owner& o) -> double& { return solver(o).ftol_rel; },
+                                 "relative tolerance on the cost (0: off)"));
+  t.push_back(nested_real<Owner>("ftol_abs", [solver](Owner& o) -> double& { return solver(o).ftol_abs; },
+                                 "absolute tolerance on the scaled cost (0: off)"));
+  t.push_back(nested_int<Owner>("maxeval", [solver](Owner& o) -> int& { return solver(o).maxeval; },
+                                "cost evaluations per solve (0: no cap)"));
+  t.push_back(nested_real<Owner>("maxtime", [solver](Owner& o) -> double& { return solver(o).maxtime; },
+                                 "wall-time budget per solve [s] (0: none)"));
+  t.push_back(nested_real<Owner>("initial_step", [solver](Owner& o) -> double& { return solver(o).initial_step; },
+                                 "first step of derivative-free algorithms (0: NLopt's default)"));
+  t.push_back(nested_real<Owner>("constraint_tolerance",
+                                 [solver](Owner& o) -> double& { return solver(o).constraint_tolerance; },
+                                 "tolerance on inequality (rate) constraints"));
+  t.push_back(nested_bool<Owner>("scale_cost", [solver](Owner& o) -> bool& { return solver(o).scale_cost; },
+                                 "minimize J / L (unit curvature) instead of J"));
+}
+
+const FieldTable<NloptParameterizedNmpcSettings>& nlopt_nmpc_fields() {
+  static const FieldTable<NloptParameterizedNmpcSettings> table = [] {
+    using O = NloptParameterizedNmpcSettings;
+    FieldTable<O> t;
+    add_nmpc_fields(t);
+    add_nlopt_fields(t, [](O& o) -> NloptSettings& { return o.solver; });
+    return t;
+  }();
+  return table;
+}
+
+const FieldTable<ClassicalNmpcSettings>& classical_fields() {
+  static const FieldTable<ClassicalNmpcSettings> table = [] {
+    using O = ClassicalNmpcSettings;
+    FieldTable<O> t;
+    add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
+    t.push_back(nested_bool<O>("pd_term", [](O& o) -> bool& { return o.pd_term; },
+                               "add the PD term (eq. 13); False needs pd_in_prediction=False"));
+    t.push_back(Field<O>{"period", "control period T_e [s] (sequence and observer)",
+                         [](const O& o) -> py::object { return py::float_(o.sequence.period); },
+                         [](O& o, const py::handle& v) {
+                           o.sequence.period = to_double(v, "period");
+                           o.observer.period = o.sequence.period;
+                         }});
+    t.push_back(nested_real<O>("nmpc_torque_limit", [](O& o) -> double& { return o.sequence.torque_limit; },
+                               "Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]"));
+    t.push_back(Field<O>{"rate_limit",
+                         "|Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound",
+                         [](const O& o) -> py::object { return py::float_(o.sequence.rate_limit); },
+                         [](O& o, const py::handle& v) {
+                           o.sequence.rate_limit =
+                               v.is_none() ? std::numeric_limits<double>::infinity() : to_double(v, "rate_limit", true);
+                         }});
+    t.push_back(nested_vec4<O>("move_scale", [](O& o) -> Vec4& { return o.sequence.move_scale; },
+                               "δ of the move suppression, scalar or (4,) [N m]"));
+    t.push_back(nested_int<O>("horizon", [](O& o) -> int& { return o.cost.horizon; }, "N_p, prediction steps"));
+    t.push_back(nested_int<O>("prediction_step_periods", [](O& o) -> int& { return o.cost.prediction_step_periods; },
+                              "prediction step h in control periods"));
+    t.push_back(nested_real<O>("settling_time", [](O& o) -> double& { return o.cost.settling_time; },
+                               "t_r of the reference filter, eq. (5) [s]"));
+    t.push_back(nested_vec4<O>("pose_weight", [](O& o) -> Vec4& { return o.cost.pose_weight; },
+                               "stage weight W on the pose error (x, y, z, alpha)"));
+    t.push_back(nested_real<O>("terminal_weight", [](O& o) -> double& { return o.cost.terminal_weight; },
+                               "λ_J, weight of the terminal term"));
+    t.push_back(nested_vec4<O>("terminal_pose_weight", [](O& o) -> Vec4& { return o.cost.terminal_pose_weight; },
+                               "terminal weight W_p on the pose"));
+    t.push_back(nested_vec4<O>("terminal_velocity_weight",
+                               [](O& o) -> Vec4& { return o.cost.terminal_velocity_weight; },
+                               "terminal weight W_v on the velocity"));
+    t.push_back(nested_real<O>("move_weight", [](O& o) -> double& { return o.cost.move_weight; },
+                               "move suppression, relative to the first move's curvature"));
+    t.push_back(nested_bool<O>("pd_in_prediction", [](O& o) -> bool& { return o.cost.pd_in_prediction; },
+                               "predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
+    t.push_back(nested_int<O>("fk_max_iterations", [](O& o) -> int& { return o.forward_kinematics.max_iterations; },
+                              "Newton cap of the measured pose's forward kinematics"));
+    t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },
+                               "forward kinematics tolerance [rad]"));
+    t.push_back(nested_bool<O>("observer", [](O& o) -> bool& { return o.observer.enabled; },
+                               "model-based state observer on (True) or the raw measurement"));
+    t.push_back(nested_real<O>("observer_bandwidth_hz", [](O& o) -> double& { return o.observer.bandwidth_hz; },
+                               "observer error-dynamics bandwidth [Hz]"));
+    t.push_back(nested_real<O>("observer_damping", [](O& o) -> double& { return o.observer.damping; },
+                               "observer damping (second-order observer only)"));
+    t.push_back(nested_bool<O>("estimate_disturbance", [](O& o) -> bool& { return o.observer.estimate_disturbance; },
+                               "observer estimates an acceleration offset (offset-free prediction)"));
+    t.push_back(nested_bool<O>("pd_uses_observer", [](O& o) -> bool& { return o.pd_uses_observer; },
+                               "the PD term's velocity from the observer (True) or the drive"));
+    add_nlopt_fields(t, [](O& o) -> NloptSettings& { return o.solver; });
+    return t;
+  }();
+  return table;
+}
+
+const FieldTable<NloptSettings>& nlopt_setting_fields() {
+  static const FieldTable<NloptSettings> table = [] {
+    FieldTable<NloptSettings> t;
+    add_nlopt_fields(t, [](NloptSettings& s) -> NloptSettings& { return s; });
+    return t;
+  }();
+  return table;
+}
+
+py::dict timing_dict(const TimingStatistics& t) {
+  py::dict d;
+  d["median"] = t.median;
+  d["p99"] = t.p99;
+  d["max"] = t.max;
+  d["mean"] = t.mean;
+  return d;
+}
+
+py::dict tracking_dict(const TrackingMetrics& m) {
+  py::dict d;
+  d["rmse_tra_mm"] = m.rmse_tra_mm;
+  d["rmse_rot_deg"] = m.rmse_rot_deg;
+  d["rmse_q_deg"] = m.rmse_q_deg;
+  d["max_abs_torque"] = m.max_abs_torque;
+  return d;
+}
+
+py::dict run_dict(const ComparisonRun& r) {
+  py::dict d;
+  d["family"] = r.family;
+  d["solver"] = r.solver;
+  d["horizon"] = r.horizon;
+  d["decision_size"] = r.decision_size;
+  d["duration_s"] = r.duration;
+  d["shortened"] = r.shortened;
+  d["steps"] = r.steps;
+  d["compute_us"] = timing_dict(r.compute_us);
+  d["exfast_window_us"] = timing_dict(r.exfast_window);
+  d["speed_ratio_median"] = r.speed_ratio_median;
+  d["speed_ratio_p99"] = r.speed_ratio_p99;
+  d["mean_iterations"] = r.mean_iterations;
+  py::dict status;
+  status["ok"] = r.count_ok;
+  status["max_iterations"] = r.count_max_iterations;
+  status["time_limit"] = r.count_time_limit;
+  status["solver_failure"] = r.count_solver_failure;
+  status["fault"] = r.count_fault;
+  d["status_counts"] = status;
+  d["tracking"] = tracking_dict(r.tracking);
+  d["exfast_window_tracking"] = tracking_dict(r.exfast_tracking_window);
+  py::dict gap;
+  gap["samples"] = r.cost_gap.samples;
+  gap["relative_median"] = r.cost_gap.relative_median;
+  gap["relative_max"] = r.cost_gap.relative_max;
+  gap["reducible_median"] = r.cost_gap.reducible_median;
+  gap["reducible_max"] = r.cost_gap.reducible_max;
+  gap["absolute_max"] = r.cost_gap.absolute_max;
+  d["cost_gap"] = gap;
+  d["error"] = r.error;
+  return d;
+}
+
+template <class T>
+T cast_or_default(const py::object& obj, const char* name, const char* type_name) {
+  if (obj.is_none()) return T{};
+  try {
+    return py::cast<T>(obj);
+  } catch (const py::cast_error&) {
+    throw py::value_error(std::string(name) + ": expected a " + type_name + " or None, got " +
+                          std::string(py::str(py::repr(obj))));
+  }
+}
+
+template <class Controller_, class PyClass>
+void def_nmpc_properties(PyClass& cls) {
+  cls.def_property_readonly(
+      "nmpc_torque", [](const Controller_& c) { return to_numpy(c.nmpc_torque()); }, "Γ_NMPC of the last step [N m]");
+  cls.def_property_readonly(
+      "pd_torque", [](const Controller_& c) { return to_numpy(c.pd_torque()); }, "Γ_PD of the last step [N m]");
+  cls.def_property_readonly(
+      "estimated_pose", [](const Controller_& c) { return to_numpy(c.observer().pose()); },
+      "the observer's pose estimate of the last step");
+  cls.def_property_readonly(
+      "estimated_velocity", [](const Controller_& c) { return to_numpy(c.observer().velocity()); },
+      "the observer's velocity estimate of the last step");
+  cls.def_property_readonly("last_nlopt_code", &Controller_::last_nlopt_code,
+                            "NLopt's nlopt_result of the last solve (negative: an NLopt failure)");
+}
+
+}  // namespace
+
+void wrap_nlopt(py::module_& m) {
+  m.def(
+      "nlopt_algorithms", [] { return py::tuple(py::cast(nlopt_algorithm_names())); },
+      "The NLopt algorithms the NLopt backends accept (all honour bound constraints).");
+
+  py::class_<NloptSettings> nlopt_settings(m, "NloptSettings", R"pbdoc(
+    Settings of an NLopt solve: algorithm, tolerances (0 switches one off), maxeval, maxtime [s].
+  )pbdoc");
+  def_settings_class(nlopt_settings, nlopt_setting_fields(), "NloptSettings");
+
+  // --- The parameterized NMPC-PD solved by NLopt ------------------------------------------
+  py::class_<NloptParameterizedNmpcSettings> ns(m, "NloptNmpcSettings", R"pbdoc(
+    Settings of NloptParameterizedNmpc, flat: every setting of ExFastSettings but the fast
+    gradient solver's, plus the NLopt ones (algorithm, xtol_rel, xtol_abs, ftol_rel, ftol_abs,
+    maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
+  )pbdoc");
+  def_settings_class(ns, nlopt_nmpc_fields(), "NloptNmpcSettings");
+
+  py::class_<NloptParameterizedNmpc, Controller> nl(m, "NloptParameterizedNmpc", R"pbdoc(
+    The exponentially parameterized NMPC-PD of the Ex-Fast NMPC-PD (same problem, cost, exact
+    gradients and warm start) solved by NLopt: the paper's slower alternative.
+
+    NloptParameterizedNmpc(settings=None, params=None, **settings), e.g.
+    NloptParameterizedNmpc(algorithm="LN_BOBYQA", horizon=5, xtol_rel=1e-8).
+    An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
+  )pbdoc");
+  nl.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
+           const NloptParameterizedNmpcSettings s = settings_from<NloptParameterizedNmpcSettings>(
+               settings, kwargs, nlopt_nmpc_fields(), "NloptParameterizedNmpc");
+           return std::make_unique<NloptParameterizedNmpc>(Model(params_from(params)), s);
+         }),
+         py::arg("settings") = py::none(), py::arg("params") = py::none());
+  nl.def_property_readonly("settings", [](const NloptParameterizedNmpc& c) { return c.settings(); });
+  nl.def_property_readonly("algorithm", [](const NloptParameterizedNmpc& c) { return c.settings().solver.algorithm; });
+  nl.def_property_readonly(
+      "decision", [](const NloptParameterizedNmpc& c) { return to_numpy_vector(c.decision()); },
+      "the decision p (and s for q >= 2) of the last step");
+  def_nmpc_properties<NloptParameterizedNmpc>(nl);
+
+  // --- The classical NMPC -----------------------------------------------------------------
+  py::class_<ClassicalNmpcSettings> cs(m, "ClassicalNmpcSettings", R"pbdoc(
+    Settings of ClassicalNmpc, flat: the PD term (kp, kd, torque_limit, ...), pd_term, the torque
+    sequence (period, nmpc_torque_limit, rate_limit, move_scale), the cost (horizon, weights, ...,
+    as ExFastSettings), forward kinematics, the observer and the NLopt settings.
+  )pbdoc");
+  def_settings_class(cs, classical_fields(), "ClassicalNmpcSettings");
+
+  py::class_<ClassicalNmpc, Controller> cl(m, "ClassicalNmpc", R"pbdoc(
+    The classical NMPC: the whole torque sequence over the horizon (4 N_p variables, in units of
+    the torque bound, box [-8, 8] N m, optional rate bounds) optimized to convergence by NLopt on
+    the cost of the parameterized NMPC, warm-started by shifting the last solution, plus the PD term.
+
+    ClassicalNmpc(settings=None, params=None, **settings), e.g.
+    ClassicalNmpc(horizon=5, algorithm="LD_SLSQP", rate_limit=0.05).
+    An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
+  )pbdoc");
+  cl.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
+           const ClassicalNmpcSettings s =
+               settings_from<ClassicalNmpcSettings>(settings, kwargs, classical_fields(), "ClassicalNmpc");
+           return std::make_unique<ClassicalNmpc>(Model(params_from(params)), s);
+         }),
+         py::arg("settings") = py::none(), py::arg("params") = py::none());
+  cl.def_property_readonly("settings", [](const ClassicalNmpc& c) { return c.settings(); });
+  cl.def_property_readonly("algorithm", [](const ClassicalNmpc& c) { return c.settings().solver.algorithm; });
+  cl.def_property_readonly(
+      "decision",
+      [](const ClassicalNmpc& c) {
+        const SequenceVector& u = c.decision();
+        py::array_t<double> out({static_cast<py::ssize_t>(u.size() / 4), py::ssize_t{4}});
+        for (Eigen::Index i = 0; i < u.size(); ++i) out.mutable_data()[i] = u[i];
+        return out;
+      },
+      "the torque sequence of the last step, shape (N_p, 4), in units of nmpc_torque_limit");
+  def_nmpc_properties<ClassicalNmpc>(cl);
+
+  // --- The comparison ---------------------------------------------------------------------
+  m.def(
+      "compare_solvers",
+      [](const std::vector<int>& horizons, const std::vector<std::string>& algorithms, double duration_fast,
+         double duration_slow, int cost_samples, bool run_parameterized, bool run_classical,
+         const py::object& exfast, const py::object& nlopt, const py::object& classical, const py::object& plant,
+         const py::object& params) {
+        SolverComparisonSettings s;
+        s.horizons = horizons;
+        s.algorithms = algorithms;
+        s.duration_fast = duration_fast;
+        s.duration_slow = duration_slow;
+        s.cost_samples = cost_samples;
+        s.run_parameterized = run_parameterized;
+        s.run_classical = run_classical;
+        if (!exfast.is_none()) s.exfast = cast_or_default<ExFastNmpcPdSettings>(exfast, "exfast", "ExFastSettings");
+        if (!nlopt.is_none()) s.nlopt = cast_or_default<NloptSettings>(nlopt, "nlopt", "NloptSettings");
+        if (!classical.is_none()) {
+          s.classical = cast_or_default<ClassicalNmpcSettings>(classical, "classical", "ClassicalNmpcSettings");
+        }
+        if (!plant.is_none()) s.plant = cast_or_default<PlantOptions>(plant, "plant", "PlantOptions");
+        s.params = params_from(params);
+        const std::string error = s.validation_error();
+        if (!error.empty()) throw py::value_error(error);
+        SolverComparison result;
+        {
+          py::gil_scoped_release release;
+          result = compare_solvers(s);
+        }
+        py::list runs;
+        for (const ComparisonRun& r : result.runs) runs.append(run_dict(r));
+        py::dict out;
+        out["runs"] = runs;
+        out["wall_time_s"] = result.wall_time_s;
+        out["period_s"] = s.plant.period;
+        out["duration_fast_s"] = s.duration_fast;
+        out["duration_slow_s"] = s.duration_slow;
+        out["cost_samples"] = s.cost_samples;
+        py::dict nl_settings;
+        for (const auto& f : nlopt_setting_fields()) nl_settings[py::str(f.name)] = f.get(s.nlopt);
+        out["nlopt_settings"] = nl_settings;
+        py::dict ref_settings;
+        for (const auto& f : nlopt_setting_fields()) ref_settings[py::str(f.name)] = f.get(s.reference);
+        out["reference_settings"] = ref_settings;
+        return out;
+      },
+      py::arg("horizons") = std::vector<int>{1, 5, 10, 20},
+      py::arg("algorithms") = std::vector<std::string>{"LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA"},
+      py::arg("duration_fast") = 13.0, py::arg("duration_slow") = 0.1, py::arg("cost_samples") = 10,
+      py::arg("run_parameterized") = true, py::arg("run_classical") = true, py::arg("exfast") = py::none(),
+      py::arg("nlopt") = py::none(), py::arg("classical") = py::none(), py::arg("plant") = py::none(),
+      py::arg("params") = py::none(),
+      R"pbdoc(
+    The computation-time comparison of the paper's Fig. 4, run in C++ (the GIL is released).
+
+    Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (<= 0:
+    all of it), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
+    duration_slow seconds (a shortened run from t = 0), each paired with a fresh Ex-Fast run over
+    the same window just before it (speed ratios use that pair). exfast, nlopt (tolerances; the
+    algorithm is set per run), classical and plant are settings objects (None: defaults).
+    Returns {'runs': [...], 'wall_time_s', ...}; every run has family, solver, horizon,
+    compute_us {median, p99, max, mean}, speed ratios, status counts, tracking RMSE and the cost
+    gap to a tight-tolerance reference optimum at cost_samples sampled steps.
+  )pbdoc");
+}
+
+}  // namespace veloce::bindings
