@@ -153,7 +153,7 @@ LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecor
       if (config.overrun_policy == OverrunPolicy::kSkip) {
         // The first release on the grid that is not yet past.
         const std::int64_t periods = (done - release + period - 1) / period;
-        skipped = to_record_ns(periods - 1);
+        skipped = saturate_int32(periods - 1);
         next = release + periods * period;
       }
     }

@@ -37,11 +37,14 @@ struct CycleRecord {
 };
 static_assert(sizeof(CycleRecord) == 72, "72 B (4 of padding): 60 s at 10 kHz is 43 MB");
 
-//! Saturating conversion of a nanosecond interval into a record field.
-constexpr std::int32_t to_record_ns(std::int64_t ns) noexcept {
+//! Saturating conversion into an int32 record field.
+constexpr std::int32_t saturate_int32(std::int64_t v) noexcept {
   constexpr std::int64_t hi = std::numeric_limits<std::int32_t>::max();
   constexpr std::int64_t lo = std::numeric_limits<std::int32_t>::min();
-  return static_cast<std::int32_t>(ns > hi ? hi : (ns < lo ? lo : ns));
+  return static_cast<std::int32_t>(v > hi ? hi : (v < lo ? lo : v));
 }
+
+//! A nanosecond interval as a record field (±2.1 s, saturating).
+constexpr std::int32_t to_record_ns(std::int64_t ns) noexcept { return saturate_int32(ns); }
 
 }  // namespace veloce::harness
