@@ -52,13 +52,62 @@ FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings) : s
   if (!error.empty()) throw InvalidArgument("fast gradient solver: " + error);
 }
 
+namespace {
+
+// The iteration of Algorithm 1 on vectors of type V: fixed-size Vec4 for the common 4-dimensional
+// decision (unrolled, no runtime sizes), DecisionVector otherwise. Problem calls convert.
+template <class V>
+void iterate(const FastGradientSettings& settings, BoxProblem& problem, const V& lower, const V& upper,
+             const V& step_scale, V& x, SolveInfo& info) noexcept {
+  DecisionVector point(problem.dimension()), gradient_out(problem.dimension());
+  V y = x, x_previous = x, gradient = x;
+  double t = 1.0;
+  info.status = SolverStatus::kMaxIterations;
+  for (int k = 0; k < settings.max_iterations; ++k) {
+    point = y;
+    const double cost_y = problem.evaluate(point, gradient_out);
+    if (!finite(cost_y, gradient_out)) {
+      info.status = SolverStatus::kNotFinite;
+      info.cost = cost_y;
+      return;
+    }
+    gradient = gradient_out;
+    // Algorithm 1, line 2: the projected gradient step from the extrapolated point.
+    x = (y - gradient.cwiseQuotient(step_scale)).cwiseMax(lower).cwiseMin(upper);
+    const V move = x - y;
+    const double step = move.cwiseAbs().maxCoeff();
+    info.projected_gradient_norm = move.cwiseProduct(step_scale).cwiseAbs().maxCoeff();
+    ++info.iterations;
+    if (step <= settings.tolerance) {
+      info.status = SolverStatus::kConverged;
+      return;
+    }
+    // Algorithm 1, line 3: extrapolation. The gradient restart scheme drops the momentum
+    // when it points uphill, which keeps the iteration monotone in practice.
+    if (settings.restart && gradient.dot(x - x_previous) > 0.0) {
+      t = 1.0;
+      y = x;
+    } else {
+      double beta = settings.beta;
+      if (settings.momentum == MomentumRule::kNesterov) {
+        const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+        beta = (t - 1.0) / t_next;
+        t = t_next;
+      }
+      y = x + beta * (x - x_previous);
+    }
+    x_previous = x;
+  }
+}
+
+}  // namespace
+
 SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noexcept {
   SolveInfo info;
   const int n = problem.dimension();
   DecisionVector lower(n), upper(n);
   problem.bounds(lower, upper);
   project(p, lower, upper);
-  DecisionVector gradient(n), y = p, x = p, x_previous = p;
 
   DecisionVector step_scale(n);  // D (or L in every coordinate): the step is ∇J ./ D
   if (!(settings_.diagonal_scaling && problem.curvature_diagonal(p, step_scale) && step_scale.size() == n &&
@@ -70,42 +119,15 @@ SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noex
   step_scale *= settings_.lipschitz_safety;
   info.lipschitz = step_scale.maxCoeff();
 
-  double t = 1.0;
-  info.status = SolverStatus::kMaxIterations;
-  for (int k = 0; k < settings_.max_iterations; ++k) {
-    const double cost_y = problem.evaluate(y, gradient);
-    if (!finite(cost_y, gradient)) {
-      info.status = SolverStatus::kNotFinite;
-      info.cost = cost_y;
-      return info;
-    }
-    // Algorithm 1, line 2: the projected gradient step from the extrapolated point.
-    x = y - gradient.cwiseQuotient(step_scale);
-    project(x, lower, upper);
-    const double step = (x - y).cwiseAbs().maxCoeff();
-    info.projected_gradient_norm = (x - y).cwiseProduct(step_scale).cwiseAbs().maxCoeff();
-    ++info.iterations;
-    if (step <= settings_.tolerance) {
-      info.status = SolverStatus::kConverged;
-      break;
-    }
-    // Algorithm 1, line 3: extrapolation. The gradient restart scheme drops the momentum
-    // when it points uphill, which keeps the iteration monotone in practice.
-    if (settings_.restart && gradient.dot(x - x_previous) > 0.0) {
-      t = 1.0;
-      y = x;
-    } else {
-      double beta = settings_.beta;
-      if (settings_.momentum == MomentumRule::kNesterov) {
-        const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
-        beta = (t - 1.0) / t_next;
-        t = t_next;
-      }
-      y = x + beta * (x - x_previous);
-    }
-    x_previous = x;
+  if (n == 4) {
+    Vec4 x = p;
+    iterate<Vec4>(settings_, problem, lower, upper, step_scale, x, info);
+    p = x;
+  } else {
+    iterate<DecisionVector>(settings_, problem, lower, upper, step_scale, p, info);
   }
-  p = x;
+  if (info.status == SolverStatus::kNotFinite) return info;
+  DecisionVector gradient(n);
   info.cost = problem.evaluate(p, gradient);
   if (!finite(info.cost, gradient)) info.status = SolverStatus::kNotFinite;
   return info;
