@@ -215,6 +215,7 @@ py::dict run_dict(const ComparisonRun& r) {
   d["decision_size"] = r.decision_size;
   d["duration_s"] = r.duration;
   d["shortened"] = r.shortened;
+  d["budget_limited"] = r.budget_limited;
   d["steps"] = r.steps;
   d["compute_us"] = timing_dict(r.compute_us);
   d["exfast_window_us"] = timing_dict(r.exfast_window);
@@ -350,7 +351,8 @@ void wrap_nlopt(py::module_& m) {
   m.def(
       "compare_solvers",
       [](const std::vector<int>& horizons, const std::vector<std::string>& algorithms, double duration_fast,
-         double duration_slow, int cost_samples, bool run_parameterized, bool run_classical,
+         double duration_slow, int cost_samples, double slow_run_budget_s, int min_slow_steps,
+         bool run_parameterized, bool run_classical,
          const py::object& exfast, const py::object& nlopt, const py::object& classical, const py::object& plant,
          const py::object& params) {
         SolverComparisonSettings s;
@@ -359,6 +361,8 @@ void wrap_nlopt(py::module_& m) {
         s.duration_fast = duration_fast;
         s.duration_slow = duration_slow;
         s.cost_samples = cost_samples;
+        s.slow_run_budget_s = slow_run_budget_s;
+        s.min_slow_steps = min_slow_steps;
         s.run_parameterized = run_parameterized;
         s.run_classical = run_classical;
         if (!exfast.is_none()) s.exfast = cast_or_default<ExFastNmpcPdSettings>(exfast, "exfast", "ExFastSettings");
@@ -384,6 +388,8 @@ void wrap_nlopt(py::module_& m) {
         out["duration_fast_s"] = s.duration_fast;
         out["duration_slow_s"] = s.duration_slow;
         out["cost_samples"] = s.cost_samples;
+        out["slow_run_budget_s"] = s.slow_run_budget_s;
+        out["min_slow_steps"] = s.min_slow_steps;
         py::dict nl_settings;
         for (const auto& f : nlopt_setting_fields()) nl_settings[py::str(f.name)] = f.get(s.nlopt);
         out["nlopt_settings"] = nl_settings;
@@ -395,6 +401,7 @@ void wrap_nlopt(py::module_& m) {
       py::arg("horizons") = std::vector<int>{1, 5, 10, 20},
       py::arg("algorithms") = std::vector<std::string>{"LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA"},
       py::arg("duration_fast") = 13.0, py::arg("duration_slow") = 0.1, py::arg("cost_samples") = 10,
+      py::arg("slow_run_budget_s") = 60.0, py::arg("min_slow_steps") = 20,
       py::arg("run_parameterized") = true, py::arg("run_classical") = true, py::arg("exfast") = py::none(),
       py::arg("nlopt") = py::none(), py::arg("classical") = py::none(), py::arg("plant") = py::none(),
       py::arg("params") = py::none(),
@@ -404,7 +411,9 @@ void wrap_nlopt(py::module_& m) {
     Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (<= 0:
     all of it), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
     duration_slow seconds (a shortened run from t = 0), each paired with a fresh Ex-Fast run over
-    the same window just before it (speed ratios use that pair). exfast, nlopt (tolerances; the
+    the same window just before it (speed ratios use that pair). A slow run that a 5-step probe
+    says would take more than slow_run_budget_s of wall time is shortened further (to no fewer
+    than min_slow_steps steps; 'budget_limited' in its record). exfast, nlopt (tolerances; the
     algorithm is set per run), classical and plant are settings objects (None: defaults).
     Returns {'runs': [...], 'wall_time_s', ...}; every run has family, solver, horizon,
     compute_us {median, p99, max, mean}, speed ratios, status counts, tracking RMSE and the cost

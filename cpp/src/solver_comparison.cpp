@@ -220,6 +220,21 @@ SimulationLog run_loop(Controller& controller, const Reference& reference, const
   return simulate(controller, reference, plant, options);
 }
 
+// Steps of a slow run: duration_slow, unless a probe says the run would exceed the wall budget.
+int slow_run_steps(Controller& controller, const Reference& reference, const SolverComparisonSettings& s,
+                   int slow_steps, bool& budget_limited) {
+  budget_limited = false;
+  if (s.slow_run_budget_s <= 0.0) return slow_steps;
+  const int probe = std::min(s.probe_steps, slow_steps);
+  const double start = monotonic_us();
+  run_loop(controller, reference, s, probe * s.plant.period);
+  const double per_step_s = (monotonic_us() - start) * 1e-6 / probe;
+  if (!(per_step_s > 0.0) || per_step_s * slow_steps <= s.slow_run_budget_s) return slow_steps;
+  budget_limited = true;
+  const double affordable = s.slow_run_budget_s / per_step_s;
+  return std::clamp(static_cast<int>(affordable), std::min(s.min_slow_steps, slow_steps), slow_steps);
+}
+
 }  // namespace
 
 NloptSettings tight_nlopt_settings() {
@@ -266,6 +281,11 @@ std::string SolverComparisonSettings::validation_error() const {
   if (!(std::isfinite(duration_fast))) return "duration_fast must be finite";
   if (!(std::isfinite(duration_slow) && duration_slow > 0.0)) return "duration_slow must be positive and finite";
   if (cost_samples < 0 || cost_samples > 100000) return "cost_samples must lie in [0, 100000]";
+  if (!(std::isfinite(slow_run_budget_s) && slow_run_budget_s >= 0.0)) {
+    return "slow_run_budget_s must be >= 0 and finite (0: none)";
+  }
+  if (probe_steps < 1 || probe_steps > 1000) return "probe_steps must lie in [1, 1000]";
+  if (min_slow_steps < 1) return "min_slow_steps must be >= 1";
   struct Part {
     const char* name;
     std::string error;
@@ -315,9 +335,9 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
     out.runs.push_back(ex_run);
     // The Ex-Fast NMPC-PD again over the shortened window, right before each slow run: the
     // paired measurement its speed ratio uses (both see the same machine load).
-    const auto exfast_window = [&] {
+    const auto exfast_window = [&](int steps) {
       ExFastNmpcPd paired(model, ex_settings);
-      return run_loop(paired, scenario, s, slow);
+      return run_loop(paired, scenario, s, steps * period);
     };
 
     for (const std::string& algorithm : s.algorithms) {
@@ -334,10 +354,11 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
           ns.solver = s.nlopt;
           ns.solver.algorithm = algorithm;
           NloptParameterizedNmpc controller(model, ns);
+          const int steps = slow_run_steps(controller, scenario, s, slow_steps, run.budget_limited);
           SampledController<ParameterizedNmpcPd, ParameterizedNmpcProblem, DecisionVector> sampled(
-              controller, sample_steps(slow_steps, s.cost_samples));
-          const SimulationLog paired = exfast_window();
-          const SimulationLog log = run_loop(sampled, scenario, s, slow);
+              controller, sample_steps(steps, s.cost_samples));
+          const SimulationLog paired = exfast_window(steps);
+          const SimulationLog log = run_loop(sampled, scenario, s, steps * period);
           fill_from_log(log, run);
           compare_with_exfast(paired, run);
           run.cost_gap = parameterized_gap(sampled.snapshots(), s.reference);
@@ -359,10 +380,11 @@ SolverComparison compare_solvers(const SolverComparisonSettings& s) {
           cs.solver = s.nlopt;
           cs.solver.algorithm = algorithm;
           ClassicalNmpc controller(model, cs);
+          const int steps = slow_run_steps(controller, scenario, s, slow_steps, run.budget_limited);
           SampledController<ClassicalNmpc, ClassicalNmpcProblem, SequenceVector> sampled(
-              controller, sample_steps(slow_steps, s.cost_samples));
-          const SimulationLog paired = exfast_window();
-          const SimulationLog log = run_loop(sampled, scenario, s, slow);
+              controller, sample_steps(steps, s.cost_samples));
+          const SimulationLog paired = exfast_window(steps);
+          const SimulationLog log = run_loop(sampled, scenario, s, steps * period);
           fill_from_log(log, run);
           compare_with_exfast(paired, run);
           run.cost_gap = classical_gap(sampled.snapshots(), s.reference);

@@ -657,6 +657,15 @@ TEST(SolverComparison, ASmallRunReportsEveryController) {
     EXPECT_EQ(r.decision_size, r.family == "classical" ? 4 * r.horizon : 4);
   }
   EXPECT_GT(c.wall_time_s, 0.0);
+  // A wall budget no run can meet: every slow run is cut to min_slow_steps and says so.
+  s.horizons = {1};
+  s.algorithms = {"LD_SLSQP"};
+  s.slow_run_budget_s = 1e-9;
+  s.min_slow_steps = 7;
+  for (const ComparisonRun& r : compare_solvers(s).runs) {
+    EXPECT_EQ(r.budget_limited, r.family != "exfast") << r.family;
+    EXPECT_EQ(r.steps, r.family == "exfast" ? 100 : 7) << r.family;
+  }
 }
 
 TEST(SolverComparison, RejectsBadSettings) {

@@ -36,9 +36,10 @@ from . import _core
 DEFAULT_ALGORITHMS = ("LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA")
 DEFAULT_HORIZONS = (1, 5, 10, 20)
 
-#: (duration_fast, duration_slow, cost_samples) [s, s, -] of the full and the quick comparison.
-FULL = (13.0, 0.1, 10)
-QUICK = (0.5, 0.005, 3)
+#: (duration_fast, duration_slow, cost_samples, run_budget_s) [s, s, -, s] of the full and the
+#: quick comparison. run_budget_s caps the wall time of one NLopt run (a 5-step probe decides).
+FULL = (13.0, 0.1, 10, 60.0)
+QUICK = (0.5, 0.005, 3, 2.0)
 
 PERIOD_US = 100.0  # the 10 kHz control period
 
@@ -131,6 +132,8 @@ def markdown(data: Mapping[str, Any]) -> str:
         f"Wall time {data['wall_time_s']:.0f} s. Machine: {data['machine'].get('cpu', '?')}, "
         f"{data['machine'].get('cpu_count', '?')} cores, load {data['machine'].get('load_average', '?')}.",
         "",
+        "Steps marked * were cut below the shortened duration by the wall-time budget of a run.",
+        "",
         "Cost gap: (J - J*) / |J*| at sampled steps, J* the best of the controller's point and a tight NLopt "
         "reference (LD_SLSQP and LD_MMA, xtol_rel 1e-12) from it; 'reducible' divides by J(warm start) - J* instead.",
         "",
@@ -146,7 +149,8 @@ def markdown(data: Mapping[str, Any]) -> str:
         st = r["status_counts"]
         gap = r["cost_gap"]
         lines.append(
-            f"| {r['horizon']} | {r['family']} | {r['solver']} | {r['decision_size']} | {r['steps']} | "
+            f"| {r['horizon']} | {r['family']} | {r['solver']} | {r['decision_size']} | "
+            f"{r['steps']}{'*' if r.get('budget_limited') else ''} | "
             f"{_fmt(r['compute_us']['median'])} | {_fmt(r['compute_us']['p99'])} | {_fmt(r['compute_us']['max'])} | "
             f"{_fmt(r['speed_ratio_median'])} | {_fmt(r['mean_iterations'])} | "
             f"{st['ok']} / {st['max_iterations']} / {st['time_limit']} / {st['solver_failure'] + st['fault']} | "
@@ -189,7 +193,8 @@ def plot(data: Mapping[str, Any], path: Path) -> Path:
         if k not in keys:
             keys.append(k)
     order = {"exfast": 0, "nlopt_parameterized": 1, "classical": 2}
-    keys.sort(key=lambda k: (order.get(k[0], 9), k[1]))
+    algorithms = list(data.get("algorithms") or [])
+    keys.sort(key=lambda k: (order.get(k[0], 9), algorithms.index(k[1]) if k[1] in algorithms else 99, k[1]))
     blues = plt.cm.Blues(np.linspace(0.45, 0.9, max(1, sum(k[0] == "nlopt_parameterized" for k in keys))))
     reds = plt.cm.Oranges(np.linspace(0.45, 0.9, max(1, sum(k[0] == "classical" for k in keys))))
     colors, ib, ir = {}, 0, 0
@@ -203,7 +208,7 @@ def plot(data: Mapping[str, Any], path: Path) -> Path:
             colors[k] = reds[ir]
             ir += 1
     width = 0.8 / max(1, len(keys))
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.2 + 0.35 * len(keys) * len(horizons)), 4.8))
+    fig, ax = plt.subplots(figsize=(max(8.5, 3.2 + 0.3 * len(keys) * len(horizons)), 4.8))
     for i, k in enumerate(keys):
         xs, med, lo, hi = [], [], [], []
         for j, n in enumerate(horizons):
@@ -220,14 +225,13 @@ def plot(data: Mapping[str, Any], path: Path) -> Path:
         ax.bar(xs, med, width=width * 0.95, color=colors[k], label=label,
                hatch="//" if k[0] == "classical" else None, edgecolor="white" if k[0] != "exfast" else "black",
                yerr=[lo, hi], error_kw={"elinewidth": 0.8, "capsize": 1.5, "ecolor": "0.3"})
-    ax.axhline(PERIOD_US, color="crimson", linestyle="--", linewidth=1.0)
-    ax.text(len(horizons) - 0.5, PERIOD_US * 1.15, "T_e = 100 us (10 kHz)", color="crimson", ha="right", fontsize=8)
+    ax.axhline(PERIOD_US, color="crimson", linestyle="--", linewidth=1.0, label="T_e = 100 us (10 kHz)")
     ax.set_yscale("log")
     ax.set_xticks(range(len(horizons)))
     ax.set_xticklabels([f"N_p = {n}" for n in horizons])
     ax.set_ylabel("computation time per step [us] (median, whisker p99)")
     ax.set_title("Computation time per control step (closed loop, paper scenario)")
-    ax.legend(fontsize=7, ncol=2, loc="upper left", framealpha=0.9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
     ax.grid(axis="y", which="both", alpha=0.3)
     fig.tight_layout()
     path = Path(path)
@@ -244,6 +248,8 @@ def compare(
     duration_slow: Optional[float] = None,
     quick: bool = False,
     cost_samples: Optional[int] = None,
+    run_budget_s: Optional[float] = None,
+    min_slow_steps: int = 20,
     parameterized: bool = True,
     classical: bool = True,
     exfast_settings: Any = None,
@@ -255,12 +261,15 @@ def compare(
 ) -> Dict[str, Any]:
     """Runs the comparison and writes timing.json, timing.md and fig4_timing.png into out_dir.
 
-    duration_fast, duration_slow [s] and cost_samples default to (13, 0.1, 10), or with quick to
-    (0.5, 0.005, 3). An unknown algorithm raises ValueError listing the valid ones. Returns the
-    data written to timing.json."""
+    duration_fast, duration_slow [s], cost_samples and run_budget_s [s] default to
+    (13, 0.1, 10, 60), or with quick to (0.5, 0.005, 3, 2): an NLopt run that would take more
+    than run_budget_s of wall time is shortened further (to no fewer than min_slow_steps steps;
+    'budget_limited' in its record). An unknown algorithm raises ValueError listing the valid
+    ones. Returns the data written to timing.json."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    fast, slow, samples = QUICK if quick else FULL
+    fast, slow, samples, budget = QUICK if quick else FULL
+    run_budget_s = budget if run_budget_s is None else float(run_budget_s)
     duration_fast = fast if duration_fast is None else float(duration_fast)
     duration_slow = slow if duration_slow is None else float(duration_slow)
     cost_samples = samples if cost_samples is None else int(cost_samples)
@@ -278,6 +287,8 @@ def compare(
             duration_fast=duration_fast,
             duration_slow=duration_slow,
             cost_samples=cost_samples,
+            slow_run_budget_s=run_budget_s,
+            min_slow_steps=int(min_slow_steps),
             run_parameterized=parameterized,
             run_classical=classical,
             exfast=exfast_settings,
@@ -291,7 +302,8 @@ def compare(
     data["command"] = command or (
         "python -c \"import veloce_rt.timing as t; t.compare("
         f"{str(out)!r}, horizons={tuple(horizons)}, algorithms={tuple(algorithms)}, "
-        f"duration_fast={duration_fast}, duration_slow={duration_slow}, cost_samples={cost_samples}, quick={quick})\""
+        f"duration_fast={duration_fast}, duration_slow={duration_slow}, cost_samples={cost_samples}, "
+        f"run_budget_s={run_budget_s}, min_slow_steps={min_slow_steps}, quick={quick})\""
     )
     data["horizons"] = horizons
     data["algorithms"] = algorithms
@@ -302,8 +314,10 @@ def compare(
     data["notes"] = [
         "compute_us is each controller's own timing of its step (forward kinematics, observer, problem "
         "preparation, solver, PD) inside the C++ closed loop; no real-time scheduling.",
-        f"NLopt runs are shortened to {duration_slow} s from t = 0 (the start of the first motion); the Ex-Fast "
-        f"runs last {duration_fast} s. Speed ratios use a paired Ex-Fast run over the same window.",
+        f"NLopt runs are shortened to {duration_slow} s from t = 0 (the start of the first motion), and further "
+        f"(budget_limited, steps given per run, at least {min_slow_steps}) where a probe says a run would take more "
+        f"than {run_budget_s} s of wall time; the Ex-Fast runs last {duration_fast} s. Speed ratios use a paired "
+        "Ex-Fast run over the same steps.",
         "NLopt allocates inside every solve; the fast gradient solver does not.",
     ]
     data = _plain(data)
@@ -321,12 +335,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
     p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
     p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
+    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
+    p.add_argument("--min-slow-steps", type=int, default=20, help="steps of a budget-limited run, at least")
     p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
     p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
     p.add_argument("--no-classical", action="store_true", help="skip the classical family")
     a = p.parse_args(argv)
     command = "python -m veloce_rt.timing " + " ".join(sys.argv[1:] if argv is None else argv)
     data = compare(a.out, a.horizons, a.algorithms, a.duration_fast, a.duration_slow, a.quick, a.cost_samples,
+                   run_budget_s=a.run_budget, min_slow_steps=a.min_slow_steps,
                    parameterized=not a.no_parameterized, classical=not a.no_classical, command=command)
     print(markdown(data))
     return 0

@@ -38,6 +38,12 @@ struct SolverComparisonSettings {
   bool run_classical = true;      //!< run the classical family
   double duration_fast = 13.0; //!< Ex-Fast run [s]; <= 0: the whole scenario
   double duration_slow = 0.1;  //!< NLopt runs (shortened, from t = 0) [s]
+  //! Wall-time budget of one NLopt run [s]; 0: none. A probe of probe_steps steps estimates the
+  //! time per step, and a run that would exceed the budget is shortened further (to no fewer than
+  //! min_slow_steps steps): the derivative-free classical NMPC takes seconds per step at N_p = 20.
+  double slow_run_budget_s = 60.0;
+  int probe_steps = 5;         //!< steps of the budget probe (not part of the statistics)
+  int min_slow_steps = 20;     //!< a budget-limited run still has this many steps
   int cost_samples = 10;       //!< sampled steps per run for the cost gap; 0: none
   ExFastNmpcPdSettings exfast; //!< base settings of every parameterized controller (horizon set per run)
   NloptSettings nlopt;         //!< tolerances of the NLopt controllers (algorithm set per run)
@@ -74,6 +80,7 @@ struct ComparisonRun {
   int decision_size = 0;   //!< 4 or 8 (parameterized), 4 N_p (classical)
   double duration = 0.0;   //!< simulated [s]
   bool shortened = false;  //!< ran duration_slow instead of duration_fast
+  bool budget_limited = false;  //!< shortened below duration_slow by slow_run_budget_s
   int steps = 0;
   TimingStatistics compute_us;    //!< per-step computation time over the run
   TimingStatistics exfast_window; //!< the paired Ex-Fast run (same N_p, same window, just before)
