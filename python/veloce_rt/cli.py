@@ -162,6 +162,8 @@ def _args_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="the short scenario (3 s) and the shortest timing and harness runs: a smoke test in well under a minute")  # fmt: skip
     parser.add_argument("--no-harness", action="store_true", help="skip the real-time harness run")
+    parser.add_argument("--timing-horizons", type=int_list, default=None,
+                        help="N_p of the computation-time comparison (default 1,5,10; with --quick 1,5)")  # fmt: skip
     parser.add_argument("--seed", type=non_negative_int, default=0, help="recorded in the manifest (every run is deterministic) (default 0)")
     parser.add_argument("--workers", type=positive_int, default=None, help="parallel closed-loop runs (default: cores, at most 4)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -173,7 +175,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from .experiments import reproduce
 
     start = time.perf_counter()
-    manifest = reproduce(args.out, quick=args.quick, progress=_progress(args), harness=not args.no_harness, workers=args.workers, seed=args.seed)
+    manifest = reproduce(args.out, quick=args.quick, progress=_progress(args), harness=not args.no_harness, workers=args.workers,
+                         seed=args.seed, timing_horizons=args.timing_horizons)  # fmt: skip
     from pathlib import Path
 
     table = (Path(args.out) / "table3.md").read_text().split("\n## ")[0]

@@ -424,13 +424,23 @@ def bench_markdown(b: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def computation_time(out_dir: Path, quick: bool, progress: bool = True) -> Dict[str, Any]:
-    """Fig. 4: ``veloce_rt.timing.compare`` (the NLopt comparison) with quick settings; when that
-    module is missing or fails, the PD/Ex-Fast timings of ``bench`` with a note saying so.
+#: N_p of the computation-time comparison inside reproduce (and with --quick). N_p = 20 is left
+#: out by default: the derivative-free classical NMPC takes seconds per step there, minutes for
+#: the comparison's 50 steps; ``--timing-horizons 1,5,10,20`` or ``python -m veloce_rt.timing``
+#: includes it.
+TIMING_HORIZONS = (1, 5, 10)
+TIMING_HORIZONS_QUICK = (1, 5)
+
+
+def computation_time(
+    out_dir: Path, quick: bool, progress: bool = True, horizons: Optional[Sequence[int]] = None
+) -> Dict[str, Any]:
+    """Fig. 4: ``veloce_rt.timing.compare`` (the NLopt comparison) with its quick settings; when
+    that module is missing or fails, the PD/Ex-Fast timings of ``bench`` with a note saying so.
     Always writes timing.json, timing.md and fig4_timing.png. Returns {'source', 'note', 'data'}."""
     from . import plots
 
-    horizons = (1, 5) if quick else (1, 5, 10, 20)
+    horizons = tuple(horizons) if horizons else (TIMING_HORIZONS_QUICK if quick else TIMING_HORIZONS)
     reason = ""
     try:
         from . import timing  # the NLopt issue's module
@@ -442,7 +452,13 @@ def computation_time(out_dir: Path, quick: bool, progress: bool = True) -> Dict[
             kwargs: Dict[str, Any] = {"horizons": horizons, "quick": True}
             data = timing.compare(out_dir, **kwargs)
             if (out_dir / "timing.json").exists() and (out_dir / "fig4_timing.png").exists():
-                return {"source": "veloce_rt.timing.compare", "note": "", "data": data}
+                note = (
+                    f"Fig. 4 from veloce_rt.timing.compare with its quick settings at N_p = {', '.join(map(str, horizons))}: "
+                    f"Ex-Fast runs of {data.get('duration_fast_s', '?')} s, NLopt runs of {data.get('duration_slow_s', '?')} s "
+                    "from t = 0, each against a paired Ex-Fast run; the full comparison is "
+                    "`python -m veloce_rt.timing --out DIR`"
+                )
+                return {"source": "veloce_rt.timing.compare", "note": note, "data": data}
             reason = "veloce_rt.timing.compare did not write timing.json and fig4_timing.png"
         except Exception as e:  # another module's failure must not stop the experiment
             reason = f"veloce_rt.timing.compare failed ({type(e).__name__}: {e}); Fig. 4 shows PD and Ex-Fast NMPC-PD only"
@@ -553,6 +569,7 @@ def reproduce(
     harness: bool = True,
     workers: Optional[int] = None,
     seed: int = 0,
+    timing_horizons: Optional[Sequence[int]] = None,
     log: Callable[[str], None] = print,
 ) -> Dict[str, Any]:
     """The paper's experiment (MODEL.md defaults) end to end; see docs/experiments.md.
@@ -592,9 +609,9 @@ def reproduce(
 
     t0 = time.perf_counter()
     log("reproduce: computation time (Fig. 4)")
-    timing = computation_time(out, quick, progress)
+    timing = computation_time(out, quick, progress, timing_horizons)
     stages["timing_s"] = time.perf_counter() - t0
-    if timing["note"]:
+    if timing["source"] != "veloce_rt.timing.compare":
         log(f"reproduce: note: {timing['note']}")
 
     t0 = time.perf_counter()
