@@ -766,6 +766,10 @@ def compare(
         raise ValueError(f"{command}: no controller given")
     plant = plant or PlantSpec()
     scenario = scenario or ScenarioSpec()
+    for c in controllers:  # a bad setting fails before anything is printed
+        c.build()
+    plant.build()
+    scenario.build()
     names = _unique_names(controllers)
     cases = [Case(n, c, plant, scenario) for n, c in zip(names, controllers)]
     log(f"{command}: {len(cases)} run(s) on the {scenario.describe()}; plant: {plant.describe()}")
