@@ -101,7 +101,32 @@ ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, const
   }
   detail::ChainGeometry<double> geo;
   Vec4 x;
-  ForwardKinematicsInfo info = newton(q, guess, x, geo, settings);
+  const ForwardKinematicsInfo info = newton(q, guess, x, geo, settings);
+  return velocity_at(info, geo, x, qd, X, Xd);
+}
+
+ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, ForwardKinematicsCache& cache, Vec4& X,
+                                            Vec4& Xd, const ForwardKinematicsSettings& settings) const noexcept {
+  if (!qd.allFinite()) {
+    ForwardKinematicsInfo info;
+    info.status = ModelStatus::kNotFinite;
+    return info;
+  }
+  detail::ChainGeometry<double> geo = cache.geometry;
+  Vec4 x;
+  const ForwardKinematicsInfo info = newton(q, cache.valid ? cache.X : home_pose(), x, geo, settings, cache.valid);
+  const ForwardKinematicsInfo out = velocity_at(info, geo, x, qd, X, Xd);
+  if (out.status == ModelStatus::kOk) {
+    cache.geometry = geo;
+    cache.X = x;
+    cache.valid = true;
+  }
+  return out;
+}
+
+ForwardKinematicsInfo Model::velocity_at(const ForwardKinematicsInfo& fk, const detail::ChainGeometry<double>& geo,
+                                         const Vec4& x, const Vec4& qd, Vec4& X, Vec4& Xd) const noexcept {
+  ForwardKinematicsInfo info = fk;
   if (info.status != ModelStatus::kOk) return info;
   // A Ẋ = B q̇ at the converged pose, whose geometry Newton already holds.
   const Vec4 xd = geo.A.partialPivLu().solve(geo.b.cwiseProduct(qd));
@@ -133,14 +158,14 @@ ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, 
 }
 
 ForwardKinematicsInfo Model::newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
-                                    const ForwardKinematicsSettings& settings) const noexcept {
+                                    const ForwardKinematicsSettings& settings, bool geo_at_guess) const noexcept {
   ForwardKinematicsInfo info;
   if (!q.allFinite() || !guess.allFinite()) {
     info.status = ModelStatus::kNotFinite;
     return info;
   }
   Vec4 x = guess;
-  ModelStatus s = geometry(x, geo);
+  ModelStatus s = geo_at_guess ? ModelStatus::kOk : geometry(x, geo);
   if (s != ModelStatus::kOk) {
     // A guess outside the workspace: restart from home, which is always regular.
     x = home_pose();

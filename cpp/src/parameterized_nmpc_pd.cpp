@@ -75,7 +75,7 @@ void ParameterizedNmpcPd::reset() noexcept {
   nmpc_torque_.setZero();
   pd_torque_.setZero();
   p_ = DecisionVector::Zero(parameterization_.dimension());
-  pose_known_ = false;
+  fk_cache_.valid = false;
   faulted_ = false;
   observer_.reset();
 }
@@ -90,8 +90,7 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   // Measured pose and velocity: forward kinematics warm-started from the last pose.
   Vec4 X = X_, Xd = Xd_;
   if (!fault) {
-    fault = model_.measured_state(measurement.q, measurement.qd, pose_known_ ? X_ : model_.home_pose(), X, Xd,
-                                  settings_.forward_kinematics)
+    fault = model_.measured_state(measurement.q, measurement.qd, fk_cache_, X, Xd, settings_.forward_kinematics)
                 .status != ModelStatus::kOk;
   }
   if (!fault) {
@@ -110,7 +109,6 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   }
   X_ = X;
   Xd_ = Xd;
-  pose_known_ = true;
 
   if (settings_.nmpc_enabled) {
     const SolveInfo solution = solver_->solve(problem_, p_);

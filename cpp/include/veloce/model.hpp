@@ -25,6 +25,14 @@ struct ForwardKinematicsSettings {
   double tolerance = 1e-12;    //!< on max |IK(X) - q| [rad]
 };
 
+//! The last converged pose of forward kinematics with its geometry: the next call of a
+//! periodic caller starts from it without evaluating the geometry at the guess again.
+struct ForwardKinematicsCache {
+  detail::ChainGeometry<double> geometry;  //!< at X
+  Vec4 X = Vec4::Zero();
+  bool valid = false;  //!< false: start from home
+};
+
 //! Joint-space dynamics M(q) q̈ + N(q, q̇) q̇ + G(q) = Γ at one state.
 struct JointDynamics {
   Mat4 M;    //!< joint mass matrix I_tot + J_m^-T M_tot J_m^-1 [kg m^2]
@@ -62,6 +70,11 @@ class Model {
   ForwardKinematicsInfo measured_state(const Vec4& q, const Vec4& qd, const Vec4& guess, Vec4& X, Vec4& Xd,
                                        const ForwardKinematicsSettings& settings = {}) const noexcept;
 
+  //! The same, warm-started from the cache (home when it is not valid), which it updates on
+  //! success: one geometry evaluation fewer per call for a periodic caller.
+  ForwardKinematicsInfo measured_state(const Vec4& q, const Vec4& qd, ForwardKinematicsCache& cache, Vec4& X,
+                                       Vec4& Xd, const ForwardKinematicsSettings& settings = {}) const noexcept;
+
   //! q, q̇ = J_m Ẋ and q̈ = J_m Ẍ + J̇_m Ẋ of a Cartesian motion in one pass (trajectories).
   ModelStatus joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,
                            Vec4& qdd) const noexcept;
@@ -84,8 +97,11 @@ class Model {
  private:
   // Geometry plus singularity checks, shared by every public call.
   ModelStatus geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept;
+  // geo_at_guess: geo already holds the (regular) geometry at guess.
   ForwardKinematicsInfo newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
-                               const ForwardKinematicsSettings& settings) const noexcept;
+                               const ForwardKinematicsSettings& settings, bool geo_at_guess = false) const noexcept;
+  ForwardKinematicsInfo velocity_at(const ForwardKinematicsInfo& fk, const detail::ChainGeometry<double>& geo,
+                                    const Vec4& x, const Vec4& qd, Vec4& X, Vec4& Xd) const noexcept;
 
   Params params_;
   ModelConstants c_;

@@ -75,9 +75,9 @@ class ParameterizedNmpcPd : public Controller {
   StateObserver observer_;
   std::string name_;
   Vec4 X_, Xd_;
+  ForwardKinematicsCache fk_cache_;
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   DecisionVector p_;
-  bool pose_known_ = false;
   bool faulted_ = false;
 };
 
