@@ -80,6 +80,16 @@ def machine_info() -> Dict[str, Any]:
         info["load_average"] = list(os.getloadavg())
     except OSError:
         pass
+    try:  # the source the extension was built from, when run from a checkout
+        import subprocess
+
+        here = Path(__file__).resolve().parent
+        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             timeout=5)
+        if rev.returncode == 0:
+            info["git_commit"] = rev.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
     return info
 
 
@@ -130,7 +140,8 @@ def markdown(data: Mapping[str, Any]) -> str:
         f"{data['duration_slow_s']} s, each paired with an Ex-Fast run over the same window just before it "
         f"(ratios = NLopt median / paired Ex-Fast median). Control period {data['period_s'] * 1e6:.0f} us. "
         f"Wall time {data['wall_time_s']:.0f} s. Machine: {data['machine'].get('cpu', '?')}, "
-        f"{data['machine'].get('cpu_count', '?')} cores, load {data['machine'].get('load_average', '?')}.",
+        f"{data['machine'].get('cpu_count', '?')} cores, load average at the end "
+        f"{[round(x, 2) for x in data['machine'].get('load_average', [])]}, commit {data['machine'].get('git_commit', '?')}.",
         "",
         "Steps marked * were cut below the shortened duration by the wall-time budget of a run.",
         "",
@@ -138,13 +149,14 @@ def markdown(data: Mapping[str, Any]) -> str:
         "reference (LD_SLSQP and LD_MMA, xtol_rel 1e-12) from it; 'reducible' divides by J(warm start) - J* instead.",
         "",
         "| N_p | controller | solver | n | steps | median [us] | p99 [us] | max [us] | x Ex-Fast (median) "
-        "| evals/step | ok / max_it / time / fail | RMSE_tra [mm] | RMSE_rot [deg] | gap median | gap max | reducible median |",
-        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|",
+        "| evals/step | ok / max_it / time / fail | RMSE_tra [mm] | paired Ex-Fast RMSE_tra [mm] | RMSE_rot [deg] "
+        "| gap median | gap max | reducible median |",
+        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in runs:
         if r["error"]:
             lines.append(f"| {r['horizon']} | {r['family']} | {r['solver']} | {r['decision_size']} | - | "
-                         f"not run: {r['error']} |||||||||||")
+                         f"not run: {r['error']} ||||||||||||")
             continue
         st = r["status_counts"]
         gap = r["cost_gap"]
@@ -154,7 +166,8 @@ def markdown(data: Mapping[str, Any]) -> str:
             f"{_fmt(r['compute_us']['median'])} | {_fmt(r['compute_us']['p99'])} | {_fmt(r['compute_us']['max'])} | "
             f"{_fmt(r['speed_ratio_median'])} | {_fmt(r['mean_iterations'])} | "
             f"{st['ok']} / {st['max_iterations']} / {st['time_limit']} / {st['solver_failure'] + st['fault']} | "
-            f"{_fmt(r['tracking']['rmse_tra_mm'], 4)} | {_fmt(r['tracking']['rmse_rot_deg'], 4)} | "
+            f"{_fmt(r['tracking']['rmse_tra_mm'], 4)} | {_fmt(r['exfast_window_tracking']['rmse_tra_mm'], 4)} | "
+            f"{_fmt(r['tracking']['rmse_rot_deg'], 4)} | "
             f"{_fmt(gap['relative_median'], 3)} | {_fmt(gap['relative_max'], 3)} | {_fmt(gap['reducible_median'], 3)} |"
         )
     lines += [
@@ -208,7 +221,7 @@ def plot(data: Mapping[str, Any], path: Path) -> Path:
             colors[k] = reds[ir]
             ir += 1
     width = 0.8 / max(1, len(keys))
-    fig, ax = plt.subplots(figsize=(max(8.5, 3.2 + 0.3 * len(keys) * len(horizons)), 4.8))
+    fig, ax = plt.subplots(figsize=(min(13.0, max(8.5, 3.2 + 0.25 * len(keys) * len(horizons))), 4.8))
     for i, k in enumerate(keys):
         xs, med, lo, hi = [], [], [], []
         for j, n in enumerate(horizons):
