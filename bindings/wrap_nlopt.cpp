@@ -351,7 +351,7 @@ void wrap_nlopt(py::module_& m) {
   m.def(
       "compare_solvers",
       [](const std::vector<int>& horizons, const std::vector<std::string>& algorithms, double duration_fast,
-         double duration_slow, int cost_samples, double slow_run_budget_s, int min_slow_steps,
+         double duration_slow, int cost_samples, double slow_run_budget_s, int min_slow_steps, int probe_steps,
          bool run_parameterized, bool run_classical,
          const py::object& exfast, const py::object& nlopt, const py::object& classical, const py::object& plant,
          const py::object& params) {
@@ -363,6 +363,7 @@ void wrap_nlopt(py::module_& m) {
         s.cost_samples = cost_samples;
         s.slow_run_budget_s = slow_run_budget_s;
         s.min_slow_steps = min_slow_steps;
+        s.probe_steps = probe_steps;
         s.run_parameterized = run_parameterized;
         s.run_classical = run_classical;
         if (!exfast.is_none()) s.exfast = cast_or_default<ExFastNmpcPdSettings>(exfast, "exfast", "ExFastSettings");
@@ -401,7 +402,7 @@ void wrap_nlopt(py::module_& m) {
       py::arg("horizons") = std::vector<int>{1, 5, 10, 20},
       py::arg("algorithms") = std::vector<std::string>{"LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA"},
       py::arg("duration_fast") = 13.0, py::arg("duration_slow") = 0.1, py::arg("cost_samples") = 10,
-      py::arg("slow_run_budget_s") = 60.0, py::arg("min_slow_steps") = 20,
+      py::arg("slow_run_budget_s") = 60.0, py::arg("min_slow_steps") = 20, py::arg("probe_steps") = 5,
       py::arg("run_parameterized") = true, py::arg("run_classical") = true, py::arg("exfast") = py::none(),
       py::arg("nlopt") = py::none(), py::arg("classical") = py::none(), py::arg("plant") = py::none(),
       py::arg("params") = py::none(),
@@ -411,7 +412,7 @@ void wrap_nlopt(py::module_& m) {
     Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (<= 0:
     all of it), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
     duration_slow seconds (a shortened run from t = 0), each paired with a fresh Ex-Fast run over
-    the same window just before it (speed ratios use that pair). A slow run that a 5-step probe
+    the same window just before it (speed ratios use that pair). A slow run that a probe_steps probe
     says would take more than slow_run_budget_s of wall time is shortened further (to no fewer
     than min_slow_steps steps; 'budget_limited' in its record). exfast, nlopt (tolerances; the
     algorithm is set per run), classical and plant are settings objects (None: defaults).

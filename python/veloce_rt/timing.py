@@ -36,10 +36,11 @@ from . import _core
 DEFAULT_ALGORITHMS = ("LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA")
 DEFAULT_HORIZONS = (1, 5, 10, 20)
 
-#: (duration_fast, duration_slow, cost_samples, run_budget_s) [s, s, -, s] of the full and the
-#: quick comparison. run_budget_s caps the wall time of one NLopt run (a 5-step probe decides).
-FULL = (13.0, 0.1, 10, 60.0)
-QUICK = (0.5, 0.005, 3, 2.0)
+#: (duration_fast, duration_slow, cost_samples, run_budget_s, min_slow_steps, probe_steps)
+#: [s, s, -, s, -, -] of the full and the quick comparison. run_budget_s caps the wall time of one
+#: NLopt run: a probe of probe_steps steps decides, and a capped run keeps min_slow_steps steps.
+FULL = (13.0, 0.1, 10, 60.0, 20, 5)
+QUICK = (0.5, 0.005, 3, 2.0, 3, 1)
 
 PERIOD_US = 100.0  # the 10 kHz control period
 
@@ -262,7 +263,8 @@ def compare(
     quick: bool = False,
     cost_samples: Optional[int] = None,
     run_budget_s: Optional[float] = None,
-    min_slow_steps: int = 20,
+    min_slow_steps: Optional[int] = None,
+    probe_steps: Optional[int] = None,
     parameterized: bool = True,
     classical: bool = True,
     exfast_settings: Any = None,
@@ -274,15 +276,18 @@ def compare(
 ) -> Dict[str, Any]:
     """Runs the comparison and writes timing.json, timing.md and fig4_timing.png into out_dir.
 
-    duration_fast, duration_slow [s], cost_samples and run_budget_s [s] default to
-    (13, 0.1, 10, 60), or with quick to (0.5, 0.005, 3, 2): an NLopt run that would take more
+    duration_fast, duration_slow [s], cost_samples, run_budget_s [s], min_slow_steps and
+    probe_steps default to FULL = (13, 0.1, 10, 60, 20, 5), or with quick to QUICK =
+    (0.5, 0.005, 3, 2, 3, 1): an NLopt run that a probe of probe_steps steps says would take more
     than run_budget_s of wall time is shortened further (to no fewer than min_slow_steps steps;
     'budget_limited' in its record). An unknown algorithm raises ValueError listing the valid
     ones. Returns the data written to timing.json."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    fast, slow, samples, budget = QUICK if quick else FULL
+    fast, slow, samples, budget, min_steps, probe = QUICK if quick else FULL
     run_budget_s = budget if run_budget_s is None else float(run_budget_s)
+    min_slow_steps = min_steps if min_slow_steps is None else int(min_slow_steps)
+    probe_steps = probe if probe_steps is None else int(probe_steps)
     duration_fast = fast if duration_fast is None else float(duration_fast)
     duration_slow = slow if duration_slow is None else float(duration_slow)
     cost_samples = samples if cost_samples is None else int(cost_samples)
@@ -301,7 +306,8 @@ def compare(
             duration_slow=duration_slow,
             cost_samples=cost_samples,
             slow_run_budget_s=run_budget_s,
-            min_slow_steps=int(min_slow_steps),
+            min_slow_steps=min_slow_steps,
+            probe_steps=probe_steps,
             run_parameterized=parameterized,
             run_classical=classical,
             exfast=exfast_settings,
@@ -316,7 +322,7 @@ def compare(
         "python -c \"import veloce_rt.timing as t; t.compare("
         f"{str(out)!r}, horizons={tuple(horizons)}, algorithms={tuple(algorithms)}, "
         f"duration_fast={duration_fast}, duration_slow={duration_slow}, cost_samples={cost_samples}, "
-        f"run_budget_s={run_budget_s}, min_slow_steps={min_slow_steps}, quick={quick})\""
+        f"run_budget_s={run_budget_s}, min_slow_steps={min_slow_steps}, probe_steps={probe_steps}, quick={quick})\""
     )
     data["horizons"] = horizons
     data["algorithms"] = algorithms
@@ -349,14 +355,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
     p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
     p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
-    p.add_argument("--min-slow-steps", type=int, default=20, help="steps of a budget-limited run, at least")
+    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
+    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
     p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
     p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
     p.add_argument("--no-classical", action="store_true", help="skip the classical family")
     a = p.parse_args(argv)
     command = "python -m veloce_rt.timing " + " ".join(sys.argv[1:] if argv is None else argv)
     data = compare(a.out, a.horizons, a.algorithms, a.duration_fast, a.duration_slow, a.quick, a.cost_samples,
-                   run_budget_s=a.run_budget, min_slow_steps=a.min_slow_steps,
+                   run_budget_s=a.run_budget, min_slow_steps=a.min_slow_steps, probe_steps=a.probe_steps,
                    parameterized=not a.no_parameterized, classical=not a.no_classical, command=command)
     print(markdown(data))
     return 0
