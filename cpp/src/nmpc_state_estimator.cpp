@@ -10,21 +10,17 @@ NmpcStateEstimator::NmpcStateEstimator(const Model& model, const ForwardKinemati
 
 void NmpcStateEstimator::reset() noexcept {
   X_ = model_.home_pose();
-  Xd_.setZero();
-  pose_known_ = false;
+  fk_cache_.valid = false;
   observer_.reset();
 }
 
 bool NmpcStateEstimator::update(const Measurement& measurement) noexcept {
   Vec4 X, Xd;
-  if (model_.measured_state(measurement.q, measurement.qd, pose_known_ ? X_ : model_.home_pose(), X, Xd, fk_)
-          .status != ModelStatus::kOk) {
+  if (model_.measured_state(measurement.q, measurement.qd, fk_cache_, X, Xd, fk_).status != ModelStatus::kOk) {
     return false;
   }
   observer_.update(X, Xd);
   X_ = X;
-  Xd_ = Xd;
-  pose_known_ = true;
   return true;
 }
 

@@ -63,21 +63,18 @@ ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const Parameterized
       parameterization_(settings_.parameterization),
       problem_(model_, parameterization_, settings_.cost, settings_.pd),
       solver_(std::move(solver)),
-      observer_(settings_.observer),
+      estimator_(model_, settings_.forward_kinematics, settings_.observer),
       name_(std::move(name)) {
   if (!solver_) throw InvalidArgument("solver: must not be null");
   reset();
 }
 
 void ParameterizedNmpcPd::reset() noexcept {
-  X_ = model_.home_pose();
-  Xd_.setZero();
   nmpc_torque_.setZero();
   pd_torque_.setZero();
   p_ = DecisionVector::Zero(parameterization_.dimension());
-  fk_cache_.valid = false;
   faulted_ = false;
-  observer_.reset();
+  estimator_.reset();
 }
 
 StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Reference& reference, double t,
@@ -87,17 +84,13 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   const PdSettings& pd = settings_.pd;
   bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
 
-  // Measured pose and velocity: forward kinematics warm-started from the last pose.
-  Vec4 X = X_, Xd = Xd_;
+  // Measured pose and velocity by forward kinematics, fused by the observer.
+  if (!fault) fault = !estimator_.update(measurement);
   if (!fault) {
-    fault = model_.measured_state(measurement.q, measurement.qd, fk_cache_, X, Xd, settings_.forward_kinematics)
-                .status != ModelStatus::kOk;
-  }
-  if (!fault) {
-    observer_.update(X, Xd);
+    const StateObserver& observer = estimator_.observer();
     const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
-    fault = problem_.prepare(observer_.pose(), observer_.velocity(), measurement, reference, t, nmpc_torque_,
-                             observer_.disturbance(), pd_velocity) != ModelStatus::kOk;
+    fault = problem_.prepare(observer.pose(), observer.velocity(), measurement, reference, t, nmpc_torque_,
+                             observer.disturbance(), pd_velocity) != ModelStatus::kOk;
   }
   if (fault) {
     // Safe torque off, latched until reset(): see docs/controllers.md.
@@ -107,8 +100,6 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
     info.compute_us = monotonic_us() - start;
     return info;
   }
-  X_ = X;
-  Xd_ = Xd;
 
   if (settings_.nmpc_enabled) {
     const SolveInfo solution = solver_->solve(problem_, p_);
@@ -126,7 +117,7 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   const ReferenceSample& ref = problem_.reference_now();
   pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
   torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
-  observer_.predict(problem_.acceleration(torque));
+  estimator_.predict(problem_.acceleration(torque));
   info.compute_us = monotonic_us() - start;
   return info;
 }

@@ -2,7 +2,7 @@
 //! The measurement front end of an NMPC controller (docs/controllers.md): the measured state by
 //! forward kinematics of the encoders, warm-started from the last pose, with Ẋ = J_m⁻¹ q̇
 //! (Model::measured_state), fused by the model-based observer (state_observer.hpp).
-//! ParameterizedNmpcPd does the same inline; the classical NMPC uses this class.
+//! Shared by ParameterizedNmpcPd and the classical NMPC.
 
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
@@ -35,8 +35,8 @@ class NmpcStateEstimator {
   Model model_;
   ForwardKinematicsSettings fk_;
   StateObserver observer_;
-  Vec4 X_, Xd_;
-  bool pose_known_ = false;
+  ForwardKinematicsCache fk_cache_;  // warm start of the next forward kinematics
+  Vec4 X_;
 };
 
 }  // namespace veloce

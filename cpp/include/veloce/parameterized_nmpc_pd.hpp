@@ -15,6 +15,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nmpc_problem.hpp>
+#include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
@@ -58,9 +59,9 @@ class ParameterizedNmpcPd : public Controller {
   //! Γ_PD of the last step.
   const Vec4& pd_torque() const noexcept { return pd_torque_; }
   //! The measured pose from forward kinematics at the last step.
-  const Vec4& measured_pose() const noexcept { return X_; }
+  const Vec4& measured_pose() const noexcept { return estimator_.measured_pose(); }
   //! The state estimate of the last step.
-  const StateObserver& observer() const noexcept { return observer_; }
+  const StateObserver& observer() const noexcept { return estimator_.observer(); }
   //! The decision of the last step (the next warm start).
   const DecisionVector& decision() const noexcept { return p_; }
   //! The subproblem of the last step, as prepared: to compare solvers on the same problem.
@@ -72,10 +73,8 @@ class ParameterizedNmpcPd : public Controller {
   ExponentialParameterization parameterization_;
   ParameterizedNmpcProblem problem_;
   std::unique_ptr<BoxSolver> solver_;
-  StateObserver observer_;
+  NmpcStateEstimator estimator_;  // forward kinematics + observer
   std::string name_;
-  Vec4 X_, Xd_;
-  ForwardKinematicsCache fk_cache_;
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   DecisionVector p_;
   bool faulted_ = false;
