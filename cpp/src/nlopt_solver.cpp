@@ -11,7 +11,6 @@
 #include <nlopt.hpp>
 
 #include <veloce/error.hpp>
-#include <veloce/nmpc_problem.hpp>
 
 namespace veloce {
 
@@ -308,16 +307,14 @@ NloptResult NloptOptimizer::minimize(NloptObjective& objective, double* x, const
 
 namespace {
 
-// A BoxProblem seen through raw arrays. The cost-only path of derivative-free algorithms uses
-// ParameterizedNmpcProblem::cost when the problem is one (BoxProblem has no cost-only call).
+// A BoxProblem seen through raw arrays; derivative-free algorithms get the cost-only call.
 class BoxObjective final : public NloptObjective {
  public:
-  BoxObjective(BoxProblem& problem, int n) noexcept
-      : problem_(problem), parameterized_(dynamic_cast<ParameterizedNmpcProblem*>(&problem)), p_(n), g_(n) {}
+  BoxObjective(BoxProblem& problem, int n) noexcept : problem_(problem), p_(n), g_(n) {}
 
   double evaluate(const double* x, double* gradient) noexcept override {
     for (Eigen::Index i = 0; i < p_.size(); ++i) p_[i] = x[i];
-    if (gradient == nullptr && parameterized_ != nullptr) return parameterized_->cost(p_);
+    if (gradient == nullptr) return problem_.cost(p_);
     const double value = problem_.evaluate(p_, g_);
     if (gradient != nullptr) {
       if (g_.size() != p_.size()) return std::numeric_limits<double>::quiet_NaN();
@@ -328,7 +325,6 @@ class BoxObjective final : public NloptObjective {
 
  private:
   BoxProblem& problem_;
-  ParameterizedNmpcProblem* parameterized_;
   DecisionVector p_, g_;
 };
 

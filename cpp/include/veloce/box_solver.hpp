@@ -19,6 +19,12 @@ class BoxProblem {
   }
   //! Cost at p; writes ∇J(p) into gradient. A non-finite result means the prediction failed.
   virtual double evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept = 0;
+  //! The cost alone, for derivative-free solvers; by default evaluate() with the gradient
+  //! discarded (override where the cost is cheaper alone).
+  virtual double cost(const DecisionVector& p) noexcept {
+    DecisionVector gradient(dimension());
+    return evaluate(p, gradient);
+  }
   //! An upper estimate of the Lipschitz constant of ∇J near p (> 0).
   virtual double lipschitz(const DecisionVector& p) noexcept = 0;
   //! Optionally a diagonal majorizer D of the Hessian near p (∇²J ≼ diag(D), D > 0), for a

@@ -110,7 +110,7 @@ class NloptOptimizer {
 };
 
 //! The BoxSolver on NLopt. Derivative-free algorithms evaluate the cost alone where the problem
-//! offers it (ParameterizedNmpcProblem::cost), the gradient-based ones call evaluate().
+//! offers it (BoxProblem::cost), the gradient-based ones call evaluate().
 class NloptBoxSolver final : public BoxSolver {
  public:
   //! Throws InvalidArgument for invalid settings; dimension > 0 creates the NLopt object now.

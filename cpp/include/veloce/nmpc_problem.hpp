@@ -87,8 +87,8 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! dominance), a bound over the whole box for N_p = 1 like lipschitz().
   bool curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept override;
 
-  //! Cost alone (derivative-free solvers, tests).
-  double cost(const DecisionVector& p) noexcept;
+  //! Cost alone (derivative-free solvers, tests), by the general evaluation path.
+  double cost(const DecisionVector& p) noexcept override;
 
   //! Γ_NMPC(k) = Sat(Γ(T_e)) for a decision: the torque the controller applies at k.
   Vec4 first_torque(const DecisionVector& p) const noexcept;
