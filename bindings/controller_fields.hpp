@@ -81,27 +81,51 @@ inline const FieldTable<PdSettings>& pd_setting_fields() {
   return table;
 }
 
+//! Settings from defaults (or a settings object) with keywords applied, then validated: the
+//! construction path of every controller binding (ValueError naming the field).
+template <class Settings>
+Settings settings_from(const py::handle& base, const py::dict& kwargs, const FieldTable<Settings>& table,
+                       const char* type_name) {
+  Settings s;
+  if (!base.is_none()) {
+    try {
+      s = py::cast<Settings>(base);
+    } catch (const py::cast_error&) {
+      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
+                            std::string(py::str(py::repr(base))));
+    }
+  }
+  apply_kwargs(s, table, kwargs, type_name, "setting");
+  const std::string error = s.validation_error();
+  if (!error.empty()) throw py::value_error(error);
+  return s;
+}
+
+//! A settings struct as a Python class: keyword constructor, fields, validation_error, field_names.
+template <class Settings, class PyClass>
+void def_settings_class(PyClass& cls, const FieldTable<Settings>& table, const char* type_name) {
+  cls.def(py::init([&table, type_name](const py::kwargs& kwargs) {
+            return settings_from<Settings>(py::none(), kwargs, table, type_name);
+          }),
+          "Defaults with the given settings replaced, validated (ValueError naming the setting).");
+  def_fields(cls, table, type_name);
+  cls.def("validation_error", &Settings::validation_error, "An empty string when valid, else why not.");
+  cls.def_property_readonly_static(
+      "field_names",
+      [&table](const py::object&) {
+        py::list names;
+        for (const auto& f : table) names.append(f.name);
+        return py::tuple(names);
+      },
+      "Names of the settings, in order.");
+}
+
 inline const char* momentum_name(MomentumRule r) { return r == MomentumRule::kNesterov ? "nesterov" : "constant"; }
 
-//! The parameterized-NMPC settings shared by every NMPC-PD (everything but the solver).
+//! The cost and prediction fields (NmpcCostSettings at owner.cost).
 template <class Owner>
-void add_nmpc_fields(FieldTable<Owner>& t) {
+void add_cost_fields(FieldTable<Owner>& t) {
   using O = Owner;
-  add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
-  t.push_back(nested_real<O>("lambda_", [](O& o) -> double& { return o.parameterization.lambda; },
-                             "λ, decay rate of the exponential parameterization [1/s] (Table II: 180)"));
-  t.push_back(nested_int<O>("q", [](O& o) -> int& { return o.parameterization.q; },
-                            "ratio of the second exponential's rate: 1 (Table II) or >= 2"));
-  t.push_back(Field<O>{"period", "control period T_e [s] (parameterization and observer)",
-                       [](const O& o) -> py::object { return py::float_(o.parameterization.period); },
-                       [](O& o, const py::handle& v) {
-                         o.parameterization.period = to_double(v, "period");
-                         o.observer.period = o.parameterization.period;
-                       }});
-  t.push_back(nested_vec4<O>("delta_max", [](O& o) -> Vec4& { return o.parameterization.delta_max; },
-                             "largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]"));
-  t.push_back(nested_real<O>("nmpc_torque_limit", [](O& o) -> double& { return o.parameterization.torque_limit; },
-                             "bound on the NMPC torque sequence, eq. (7) [N m]"));
   t.push_back(nested_int<O>("horizon", [](O& o) -> int& { return o.cost.horizon; }, "N_p, prediction steps"));
   t.push_back(nested_int<O>("prediction_step_periods", [](O& o) -> int& { return o.cost.prediction_step_periods; },
                             "prediction step h in control periods"));
@@ -124,6 +148,12 @@ void add_nmpc_fields(FieldTable<Owner>& t) {
                             "Newton cap of the measured pose's forward kinematics"));
   t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },
                              "forward kinematics tolerance [rad]"));
+}
+
+//! The measurement front end: forward kinematics, observer, the PD term's velocity source.
+template <class Owner>
+void add_estimator_fields(FieldTable<Owner>& t) {
+  using O = Owner;
   t.push_back(nested_bool<O>("observer", [](O& o) -> bool& { return o.observer.enabled; },
                              "model-based state observer on (True) or the raw measurement"));
   t.push_back(nested_real<O>("observer_bandwidth_hz", [](O& o) -> double& { return o.observer.bandwidth_hz; },
@@ -132,10 +162,33 @@ void add_nmpc_fields(FieldTable<Owner>& t) {
                              "observer damping (second-order observer only)"));
   t.push_back(nested_bool<O>("estimate_disturbance", [](O& o) -> bool& { return o.observer.estimate_disturbance; },
                              "observer estimates an acceleration offset (offset-free prediction)"));
-  t.push_back(nested_bool<O>("nmpc", [](O& o) -> bool& { return o.nmpc_enabled; },
-                             "False: no NMPC term (the ablation 'PD on the observer's velocity')"));
   t.push_back(nested_bool<O>("pd_uses_observer", [](O& o) -> bool& { return o.pd_uses_observer; },
                              "the PD term's velocity from the observer (True) or the drive"));
+}
+
+//! The parameterized-NMPC settings shared by every NMPC-PD (everything but the solver).
+template <class Owner>
+void add_nmpc_fields(FieldTable<Owner>& t) {
+  using O = Owner;
+  add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
+  t.push_back(nested_real<O>("lambda_", [](O& o) -> double& { return o.parameterization.lambda; },
+                             "λ, decay rate of the exponential parameterization [1/s] (Table II: 180)"));
+  t.push_back(nested_int<O>("q", [](O& o) -> int& { return o.parameterization.q; },
+                            "ratio of the second exponential's rate: 1 (Table II) or >= 2"));
+  t.push_back(Field<O>{"period", "control period T_e [s] (parameterization and observer)",
+                       [](const O& o) -> py::object { return py::float_(o.parameterization.period); },
+                       [](O& o, const py::handle& v) {
+                         o.parameterization.period = to_double(v, "period");
+                         o.observer.period = o.parameterization.period;
+                       }});
+  t.push_back(nested_vec4<O>("delta_max", [](O& o) -> Vec4& { return o.parameterization.delta_max; },
+                             "largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]"));
+  t.push_back(nested_real<O>("nmpc_torque_limit", [](O& o) -> double& { return o.parameterization.torque_limit; },
+                             "bound on the NMPC torque sequence, eq. (7) [N m]"));
+  add_cost_fields(t);
+  add_estimator_fields(t);
+  t.push_back(nested_bool<O>("nmpc", [](O& o) -> bool& { return o.nmpc_enabled; },
+                             "False: no NMPC term (the ablation 'PD on the observer's velocity')"));
 }
 
 inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {

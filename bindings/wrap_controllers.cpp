@@ -18,46 +18,6 @@
 
 namespace veloce::bindings {
 
-namespace {
-
-template <class Settings>
-Settings settings_from(const py::handle& base, const py::dict& kwargs, const FieldTable<Settings>& table,
-                       const char* type_name) {
-  Settings s;
-  if (!base.is_none()) {
-    try {
-      s = py::cast<Settings>(base);
-    } catch (const py::cast_error&) {
-      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
-                            std::string(py::str(py::repr(base))));
-    }
-  }
-  apply_kwargs(s, table, kwargs, type_name, "setting");
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw py::value_error(error);
-  return s;
-}
-
-template <class Settings, class PyClass>
-void def_settings_class(PyClass& cls, const FieldTable<Settings>& table, const char* type_name) {
-  cls.def(py::init([&table, type_name](const py::kwargs& kwargs) {
-            return settings_from<Settings>(py::none(), kwargs, table, type_name);
-          }),
-          "Defaults with the given settings replaced, validated (ValueError naming the setting).");
-  def_fields(cls, table, type_name);
-  cls.def("validation_error", &Settings::validation_error, "An empty string when valid, else why not.");
-  cls.def_property_readonly_static(
-      "field_names",
-      [&table](const py::object&) {
-        py::list names;
-        for (const auto& f : table) names.append(f.name);
-        return py::tuple(names);
-      },
-      "Names of the settings, in order.");
-}
-
-}  // namespace
-
 py::dict step_info_dict(const StepInfo& info) {
   py::dict d;
   d["status"] = py::str(to_string(info.status));

@@ -28,44 +28,6 @@ namespace veloce::bindings {
 
 namespace {
 
-// The same construction path as wrap_controllers.cpp: defaults, an optional settings object,
-// keywords, then validation (ValueError naming the field).
-template <class Settings>
-Settings settings_from(const py::handle& base, const py::dict& kwargs, const FieldTable<Settings>& table,
-                       const char* type_name) {
-  Settings s;
-  if (!base.is_none()) {
-    try {
-      s = py::cast<Settings>(base);
-    } catch (const py::cast_error&) {
-      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
-                            std::string(py::str(py::repr(base))));
-    }
-  }
-  apply_kwargs(s, table, kwargs, type_name, "setting");
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw py::value_error(error);
-  return s;
-}
-
-template <class Settings, class PyClass>
-void def_settings_class(PyClass& cls, const FieldTable<Settings>& table, const char* type_name) {
-  cls.def(py::init([&table, type_name](const py::kwargs& kwargs) {
-            return settings_from<Settings>(py::none(), kwargs, table, type_name);
-          }),
-          "Defaults with the given settings replaced, validated (ValueError naming the setting).");
-  def_fields(cls, table, type_name);
-  cls.def("validation_error", &Settings::validation_error, "An empty string when valid, else why not.");
-  cls.def_property_readonly_static(
-      "field_names",
-      [&table](const py::object&) {
-        py::list names;
-        for (const auto& f : table) names.append(f.name);
-        return py::tuple(names);
-      },
-      "Names of the settings, in order.");
-}
-
 //! The NLopt settings fields, reachable through access(owner) -> NloptSettings&.
 template <class Owner, class Access>
 void add_nlopt_fields(FieldTable<Owner>& t, Access solver) {
@@ -142,38 +104,8 @@ const FieldTable<ClassicalNmpcSettings>& classical_fields() {
                          }});
     t.push_back(nested_vec4<O>("move_scale", [](O& o) -> Vec4& { return o.sequence.move_scale; },
                                "δ of the move suppression, scalar or (4,) [N m]"));
-    t.push_back(nested_int<O>("horizon", [](O& o) -> int& { return o.cost.horizon; }, "N_p, prediction steps"));
-    t.push_back(nested_int<O>("prediction_step_periods", [](O& o) -> int& { return o.cost.prediction_step_periods; },
-                              "prediction step h in control periods"));
-    t.push_back(nested_real<O>("settling_time", [](O& o) -> double& { return o.cost.settling_time; },
-                               "t_r of the reference filter, eq. (5) [s]"));
-    t.push_back(nested_vec4<O>("pose_weight", [](O& o) -> Vec4& { return o.cost.pose_weight; },
-                               "stage weight W on the pose error (x, y, z, alpha)"));
-    t.push_back(nested_real<O>("terminal_weight", [](O& o) -> double& { return o.cost.terminal_weight; },
-                               "λ_J, weight of the terminal term"));
-    t.push_back(nested_vec4<O>("terminal_pose_weight", [](O& o) -> Vec4& { return o.cost.terminal_pose_weight; },
-                               "terminal weight W_p on the pose"));
-    t.push_back(nested_vec4<O>("terminal_velocity_weight",
-                               [](O& o) -> Vec4& { return o.cost.terminal_velocity_weight; },
-                               "terminal weight W_v on the velocity"));
-    t.push_back(nested_real<O>("move_weight", [](O& o) -> double& { return o.cost.move_weight; },
-                               "move suppression, relative to the first move's curvature"));
-    t.push_back(nested_bool<O>("pd_in_prediction", [](O& o) -> bool& { return o.cost.pd_in_prediction; },
-                               "predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
-    t.push_back(nested_int<O>("fk_max_iterations", [](O& o) -> int& { return o.forward_kinematics.max_iterations; },
-                              "Newton cap of the measured pose's forward kinematics"));
-    t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },
-                               "forward kinematics tolerance [rad]"));
-    t.push_back(nested_bool<O>("observer", [](O& o) -> bool& { return o.observer.enabled; },
-                               "model-based state observer on (True) or the raw measurement"));
-    t.push_back(nested_real<O>("observer_bandwidth_hz", [](O& o) -> double& { return o.observer.bandwidth_hz; },
-                               "observer error-dynamics bandwidth [Hz]"));
-    t.push_back(nested_real<O>("observer_damping", [](O& o) -> double& { return o.observer.damping; },
-                               "observer damping (second-order observer only)"));
-    t.push_back(nested_bool<O>("estimate_disturbance", [](O& o) -> bool& { return o.observer.estimate_disturbance; },
-                               "observer estimates an acceleration offset (offset-free prediction)"));
-    t.push_back(nested_bool<O>("pd_uses_observer", [](O& o) -> bool& { return o.pd_uses_observer; },
-                               "the PD term's velocity from the observer (True) or the drive"));
+    add_cost_fields(t);
+    add_estimator_fields(t);
     add_nlopt_fields(t, [](O& o) -> NloptSettings& { return o.solver; });
     return t;
   }();
