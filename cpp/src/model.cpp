@@ -38,6 +38,14 @@ ModelConstants ModelConstants::from(const Params& p) {
   return c;
 }
 
+std::string ForwardKinematicsSettings::validation_error() const {
+  if (max_iterations < 1 || max_iterations > 100) {
+    return "max_iterations must lie in [1, 100], got " + std::to_string(max_iterations);
+  }
+  if (!(std::isfinite(tolerance) && tolerance > 0.0)) return "tolerance must be positive and finite";
+  return {};
+}
+
 Model::Model(const Params& params) : params_(params) {
   params_.validate();
   c_ = ModelConstants::from(params_);

@@ -42,14 +42,11 @@ std::string ParameterizedNmpcPdSettings::validation_error() const {
       {"parameterization", parameterization.validation_error()},
       {"cost", cost.validation_error()},
       {"observer", observer.validation_error()},
+      {"forward_kinematics", forward_kinematics.validation_error()},
   };
   for (const Part& part : parts) {
     if (!part.error.empty()) return std::string(part.name) + "." + part.error;
   }
-  if (forward_kinematics.max_iterations < 1 || forward_kinematics.max_iterations > 100) {
-    return "forward_kinematics.max_iterations must lie in [1, 100]";
-  }
-  if (!(forward_kinematics.tolerance > 0.0)) return "forward_kinematics.tolerance must be positive";
   if (std::abs(observer.period - parameterization.period) > 1e-12 * parameterization.period) {
     return "observer.period must equal parameterization.period (the control period T_e)";
   }

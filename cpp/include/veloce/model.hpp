@@ -5,6 +5,8 @@
 //! only written when the status is kOk, so a caller never sees NaN from a failed call.
 //! Pose X = (x, y, z, α) [m, m, m, rad]; joints q [rad]; torques [N m].
 
+#include <string>
+
 #include <veloce/detail/model_kernels.hpp>
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
@@ -23,6 +25,9 @@ struct ForwardKinematicsInfo {
 struct ForwardKinematicsSettings {
   int max_iterations = 20;     //!< hard cap: bounds the real-time cost
   double tolerance = 1e-12;    //!< on max |IK(X) - q| [rad]
+
+  //! Empty when valid (a cap in [1, 100], a positive tolerance), otherwise why not.
+  std::string validation_error() const;
 };
 
 //! The last converged pose of forward kinematics with its geometry: the next call of a
