@@ -61,7 +61,7 @@ def test_the_installed_package_ships_the_binary():
 @pytest.mark.parametrize("controller", harness.CONTROLLERS)
 def test_a_short_run_gives_a_consistent_report(controller):
     report = harness.run(controller, duration_s=0.3, ignore_first=50, **QUIET)
-    assert report["controller"]["name"] == controller
+    assert report["controller"]["name"].startswith(controller)  # e.g. nlopt_LD_SLSQP
     assert report["cycles"]["executed"] == report["cycles"]["requested"] == 3000
     assert report["cycles"]["ignored"] == 50
     assert report["cycles"]["halted"] is False

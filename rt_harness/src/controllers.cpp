@@ -2,7 +2,9 @@
 
 #include <sstream>
 
+#include <veloce/classical_nmpc.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/nlopt_parameterized_nmpc.hpp>
 #include <veloce/pd_controller.hpp>
 
 #include <veloce/harness/json_writer.hpp>
@@ -75,7 +77,8 @@ void exfast_settings(JsonWriter& w, const ExFastNmpcPdSettings& s) {
 
 }  // namespace
 
-ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s) {
+ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
+                                const std::string& algorithm) {
   ControllerSetup setup;
   std::ostringstream json;
   JsonWriter w(json, 0);
@@ -98,6 +101,36 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       auto exfast = std::make_unique<ExFastNmpcPd>(model, settings);
       exfast_settings(w, exfast->settings());
       setup.controller = std::move(exfast);
+      break;
+    }
+    case ControllerKind::kNlopt: {
+      NloptParameterizedNmpcSettings settings;
+      settings.parameterization.period = period_s;
+      settings.observer.period = period_s;
+      settings.solver.algorithm = algorithm;
+      auto nlopt = std::make_unique<NloptParameterizedNmpc>(model, settings);
+      w.begin_object()
+          .field("solver", "nlopt")
+          .field("algorithm", algorithm)
+          .field("horizon", settings.cost.horizon)
+          .field("description", "Ex-Fast NMPC-PD settings, the subproblem solved by NLopt to convergence")
+          .end_object();
+      setup.controller = std::move(nlopt);
+      break;
+    }
+    case ControllerKind::kClassical: {
+      ClassicalNmpcSettings settings;
+      settings.sequence.period = period_s;
+      settings.observer.period = period_s;
+      settings.solver.algorithm = algorithm;
+      auto classical = std::make_unique<ClassicalNmpc>(model, settings);
+      w.begin_object()
+          .field("solver", "nlopt")
+          .field("algorithm", algorithm)
+          .field("horizon", settings.cost.horizon)
+          .field("description", "classical NMPC over the whole torque sequence, solved by NLopt to convergence")
+          .end_object();
+      setup.controller = std::move(classical);
       break;
     }
   }

@@ -1,11 +1,14 @@
 #include <veloce/harness/options.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <sstream>
 #include <vector>
+
+#include <veloce/nlopt_solver.hpp>
 
 #include <veloce/harness/dump.hpp>
 
@@ -19,6 +22,10 @@ const char* to_string(ControllerKind kind) noexcept {
       return "pd";
     case ControllerKind::kExFast:
       return "exfast";
+    case ControllerKind::kNlopt:
+      return "nlopt";
+    case ControllerKind::kClassical:
+      return "classical";
   }
   return "unknown";
 }
@@ -86,7 +93,7 @@ std::string HarnessOptions::validation_error() const {
     msg << "--inject-spike-at-s " << inject_spike_at_s << " is past the end of the run";
   } else if (controller == ControllerKind::kNone && (inject_nan_at_s >= 0.0 || inject_spike_at_s >= 0.0)) {
     msg << "--inject-nan-at-s and --inject-spike-at-s corrupt a measurement: they need a controller "
-           "(--controller pd or exfast), the baseline reads none";
+           "(--controller pd, exfast, nlopt or classical), the baseline reads none";
   } else if (!dump_path.empty()) {
     DumpFormat format;
     if (!dump_format_for(dump_path, format)) msg << "--dump must name a .csv or .npy file, got " << dump_path;
@@ -144,12 +151,21 @@ std::vector<Spec> specs() {
     return [field](const std::string&, HarnessOptions& o) { return (o.*field = true); };
   };
   return {
-      {"controller", true, "one of none, pd, exfast",
+      {"controller", true, "one of none, pd, exfast, nlopt, classical",
        [](const std::string& v, HarnessOptions& o) {
          if (v == "none") o.controller = ControllerKind::kNone;
          else if (v == "pd") o.controller = ControllerKind::kPd;
          else if (v == "exfast") o.controller = ControllerKind::kExFast;
+         else if (v == "nlopt") o.controller = ControllerKind::kNlopt;
+         else if (v == "classical") o.controller = ControllerKind::kClassical;
          else return false;
+         return true;
+       }},
+      {"algorithm", true, "an NLopt algorithm name",
+       [](const std::string& v, HarnessOptions& o) {
+         const std::vector<std::string>& names = nlopt_algorithm_names();
+         if (std::find(names.begin(), names.end(), v) == names.end()) return false;
+         o.algorithm = v;
          return true;
        }},
       {"duration-s", true, "a number of seconds", as_double(&HarnessOptions::duration_s)},
@@ -276,8 +292,12 @@ Runs a controller against the VELOCE plant simulator in a periodic real-time loo
 execution time (TET), jitter and deadline misses, like cyclictest and a TET monitor.
 
 loop
-  --controller none|pd|exfast   controller (default exfast); none: the baseline, an empty
-                                controller and no plant (the OS floor of this loop)
+  --controller none|pd|exfast|nlopt|classical
+                                controller (default exfast); none: the baseline, an empty
+                                controller and no plant (the OS floor of this loop); nlopt: the
+                                parameterized NMPC-PD solved by NLopt; classical: the classical
+                                NMPC (N_p = 1) solved by NLopt; NLopt allocates inside its solves
+  --algorithm NAME              NLopt algorithm of nlopt and classical (default LD_SLSQP)
   --duration-s T                run time [s] (default 1)
   --cycles N                    run N periods instead of --duration-s
   --period-us P                 control period [us] (default 100: 10 kHz)

@@ -111,7 +111,8 @@ TEST_P(ShortRun, UnderSchedOtherGivesAConsistentReport) {
   EXPECT_EQ(r.report.loop.executed, 3000);
   EXPECT_EQ(r.report.loop.halt_reason, vh::HaltReason::kNone);
   EXPECT_EQ(r.report.realtime.policy, "SCHED_OTHER");
-  EXPECT_EQ(r.report.controller_name, vh::to_string(GetParam()));
+  // The controller's own name, e.g. "exfast" or "nlopt_LD_SLSQP", starts with the option's.
+  EXPECT_EQ(r.report.controller_name.rfind(vh::to_string(GetParam()), 0), 0u) << r.report.controller_name;
   expect_consistent(r);
   const vh::LoopStatistics& st = r.report.stats;
   EXPECT_EQ(st.fault_cycles, 0);
@@ -125,13 +126,15 @@ TEST_P(ShortRun, UnderSchedOtherGivesAConsistentReport) {
     EXPECT_GT(st.max_abs_torque, 0.0);  // it holds the plate against gravity
     EXPECT_LT(st.q_error_max, 0.05);    // and tracks the scenario's first move
   }
-  if (GetParam() == vh::ControllerKind::kExFast) {
+  if (GetParam() == vh::ControllerKind::kExFast || GetParam() == vh::ControllerKind::kNlopt ||
+      GetParam() == vh::ControllerKind::kClassical) {
     EXPECT_GT(st.iterations.max, 0.0);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Loop, ShortRun,
-                         ::testing::Values(vh::ControllerKind::kNone, vh::ControllerKind::kPd, vh::ControllerKind::kExFast),
+                         ::testing::Values(vh::ControllerKind::kNone, vh::ControllerKind::kPd, vh::ControllerKind::kExFast,
+                                           vh::ControllerKind::kNlopt, vh::ControllerKind::kClassical),
                          [](const auto& param_info) { return std::string(vh::to_string(param_info.param)); });
 
 class InjectedNan : public ::testing::TestWithParam<vh::ControllerKind> {};

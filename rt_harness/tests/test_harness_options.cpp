@@ -73,6 +73,17 @@ TEST(Options, EveryOptionParsesInBothForms) {
   EXPECT_EQ(o.cpu_dma_latency_us, -1);
 }
 
+TEST(Options, TheNloptControllersTakeAnAlgorithm) {
+  const vh::ParseResult r = parse({"--controller", "classical", "--algorithm", "LD_LBFGS"});
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.options.controller, vh::ControllerKind::kClassical);
+  EXPECT_EQ(r.options.algorithm, "LD_LBFGS");
+  EXPECT_EQ(parse({"--controller", "nlopt"}).options.algorithm, "LD_SLSQP");
+  const vh::ParseResult bad = parse({"--controller", "nlopt", "--algorithm", "LD_FOO"});
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.error.find("algorithm"), std::string::npos) << bad.error;
+}
+
 TEST(Options, CyclesReplaceTheDuration) {
   const vh::ParseResult r = parse({"--cycles", "1234", "--controller", "none", "--priority", "0"});
   ASSERT_TRUE(r.ok()) << r.error;

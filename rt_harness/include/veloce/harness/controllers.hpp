@@ -34,6 +34,7 @@ struct ControllerSetup {
 
 //! Builds the controller of `kind` on `model` with its default settings (the paper's Table II),
 //! the control period T_e [s] set to period_s.
-ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s);
+ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
+                                const std::string& algorithm = "LD_SLSQP");
 
 }  // namespace veloce::harness

@@ -12,6 +12,8 @@ enum class ControllerKind {
   kNone,    //!< baseline: an empty controller and no plant, the OS floor of the loop
   kPd,      //!< the joint-space PD (pd_controller.hpp)
   kExFast,  //!< the Ex-Fast NMPC-PD with the paper's Table II settings
+  kNlopt,   //!< the same parameterized NMPC-PD solved by NLopt (--algorithm, default LD_SLSQP)
+  kClassical,  //!< the classical NMPC over the torque sequence, N_p = 1, solved by NLopt (--algorithm)
 };
 
 //! What the loop does when a cycle ends after the next release time.
@@ -35,6 +37,7 @@ constexpr long kMaxCycles = 36'000'000;  //!< 1 h at 10 kHz; 72 B per record: 2.
 //! Every option of the harness. Times are in the unit their name carries.
 struct HarnessOptions {
   ControllerKind controller = ControllerKind::kExFast;  //!< --controller
+  std::string algorithm = "LD_SLSQP";  //!< --algorithm: NLopt algorithm of nlopt and classical
   double duration_s = 1.0;    //!< --duration-s; ignored when cycles > 0
   long cycles = 0;            //!< --cycles; 0: duration_s / period
   int period_us = 100;        //!< --period-us: T_e [µs]
