@@ -75,6 +75,16 @@ void exfast_settings(JsonWriter& w, const ExFastNmpcPdSettings& s) {
   w.end_object();
 }
 
+// The NLopt-backed controllers: the solver and what differs from the defaults.
+void nlopt_settings(JsonWriter& w, const std::string& algorithm, int horizon, const char* description) {
+  w.begin_object()
+      .field("solver", "nlopt")
+      .field("algorithm", algorithm)
+      .field("horizon", horizon)
+      .field("description", description)
+      .end_object();
+}
+
 }  // namespace
 
 ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
@@ -109,12 +119,8 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       settings.observer.period = period_s;
       settings.solver.algorithm = algorithm;
       auto nlopt = std::make_unique<NloptParameterizedNmpc>(model, settings);
-      w.begin_object()
-          .field("solver", "nlopt")
-          .field("algorithm", algorithm)
-          .field("horizon", settings.cost.horizon)
-          .field("description", "Ex-Fast NMPC-PD settings, the subproblem solved by NLopt to convergence")
-          .end_object();
+      nlopt_settings(w, algorithm, settings.cost.horizon,
+                     "Ex-Fast NMPC-PD settings, the subproblem solved by NLopt to convergence");
       setup.controller = std::move(nlopt);
       break;
     }
@@ -124,12 +130,8 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       settings.observer.period = period_s;
       settings.solver.algorithm = algorithm;
       auto classical = std::make_unique<ClassicalNmpc>(model, settings);
-      w.begin_object()
-          .field("solver", "nlopt")
-          .field("algorithm", algorithm)
-          .field("horizon", settings.cost.horizon)
-          .field("description", "classical NMPC over the whole torque sequence, solved by NLopt to convergence")
-          .end_object();
+      nlopt_settings(w, algorithm, settings.cost.horizon,
+                     "classical NMPC over the whole torque sequence, solved by NLopt to convergence");
       setup.controller = std::move(classical);
       break;
     }
