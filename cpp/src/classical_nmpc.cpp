@@ -19,21 +19,15 @@ const ClassicalNmpcSettings& validated(const ClassicalNmpcSettings& s) {
 }  // namespace
 
 std::string ClassicalNmpcSettings::validation_error() const {
-  struct Part {
-    const char* name;
-    std::string error;
-  };
-  const Part parts[] = {
+  const std::string part_error = first_part_error({
       {"pd", pd.validation_error()},
       {"cost", cost.validation_error()},
       {"sequence", sequence.validation_error()},
       {"observer", observer.validation_error()},
       {"solver", solver.validation_error()},
       {"forward_kinematics", forward_kinematics.validation_error()},
-  };
-  for (const Part& part : parts) {
-    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
-  }
+  });
+  if (!part_error.empty()) return part_error;
   if (std::abs(observer.period - sequence.period) > 1e-12 * sequence.period) {
     return "observer.period must equal sequence.period (the control period T_e)";
   }

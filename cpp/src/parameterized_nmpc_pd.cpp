@@ -33,20 +33,14 @@ ControllerStatus controller_status(SolverStatus s) noexcept {
 }
 
 std::string ParameterizedNmpcPdSettings::validation_error() const {
-  struct Part {
-    const char* name;
-    std::string error;
-  };
-  const Part parts[] = {
+  const std::string part_error = first_part_error({
       {"pd", pd.validation_error()},
       {"parameterization", parameterization.validation_error()},
       {"cost", cost.validation_error()},
       {"observer", observer.validation_error()},
       {"forward_kinematics", forward_kinematics.validation_error()},
-  };
-  for (const Part& part : parts) {
-    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
-  }
+  });
+  if (!part_error.empty()) return part_error;
   if (std::abs(observer.period - parameterization.period) > 1e-12 * parameterization.period) {
     return "observer.period must equal parameterization.period (the control period T_e)";
   }

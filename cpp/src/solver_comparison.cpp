@@ -286,20 +286,14 @@ std::string SolverComparisonSettings::validation_error() const {
   }
   if (probe_steps < 1 || probe_steps > 1000) return "probe_steps must lie in [1, 1000]";
   if (min_slow_steps < 1) return "min_slow_steps must be >= 1";
-  struct Part {
-    const char* name;
-    std::string error;
-  };
   ClassicalNmpcSettings c = classical;
   c.cost.horizon = 1;  // checked per horizon at run time
-  const Part parts[] = {
+  const std::string part_error = first_part_error({
       {"exfast", exfast.validation_error()},  {"nlopt", nlopt.validation_error()},
       {"classical", c.validation_error()},    {"reference", reference.validation_error()},
       {"plant", plant.validation_error()},    {"params", params.validation_error()},
-  };
-  for (const Part& part : parts) {
-    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
-  }
+  });
+  if (!part_error.empty()) return part_error;
   return {};
 }
 

@@ -21,6 +21,13 @@ const char* to_string(ModelStatus status) noexcept {
   return "unknown status";
 }
 
+std::string first_part_error(std::initializer_list<SettingsPart> parts) {
+  for (const SettingsPart& part : parts) {
+    if (!part.error.empty()) return std::string(part.name) + "." + part.error;
+  }
+  return {};
+}
+
 void throw_if_error(ModelStatus status, const std::string& what) {
   if (status != ModelStatus::kOk) throw InvalidArgument(what + ": " + to_string(status));
 }

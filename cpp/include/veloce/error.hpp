@@ -2,6 +2,7 @@
 //! The one exception type of veloce-rt, thrown only outside the real-time path:
 //! construction, validation and the throwing convenience wrappers used by Python.
 
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,16 @@ class InvalidArgument : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+//! One part of a settings struct and its validation_error().
+struct SettingsPart {
+  const char* name;
+  std::string error;
+};
+
+//! "<name>.<error>" of the first part with an error, or empty: how a settings struct made of
+//! settings structs reports the first problem with the field's full path.
+std::string first_part_error(std::initializer_list<SettingsPart> parts);
 
 //! Throws InvalidArgument("<what>: <status text>") unless status is kOk.
 void throw_if_error(ModelStatus status, const std::string& what);
