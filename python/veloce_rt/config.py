@@ -205,8 +205,18 @@ class PlantSpec:
     robot: Dict[str, Any] = field(default_factory=dict)
     robot_error: Dict[str, Any] = field(default_factory=dict)
     label: str = ""
+    #: PlantOptions.realistic(seed): model error, actuator dynamics, Stribeck friction and the
+    #: arm's structural mode, drawn from the seed (docs/model.md); options go on top of it.
+    realistic: bool = False
+    seed: int = 0
 
     def __post_init__(self) -> None:
+        if self.ideal and self.realistic:
+            raise ValueError("plant: ideal and realistic exclude each other")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ValueError(f"plant: seed must be a non-negative integer, got {self.seed!r}")
+        self.seed = int(self.seed)
+        self.realistic = bool(self.realistic)
         self.ideal = bool(self.ideal)
         self.options = _plain(dict(self.options))
         self.robot = _plain(dict(self.robot))
@@ -236,12 +246,17 @@ class PlantSpec:
         opts = dict(self.options)
         if self.ideal:
             return _construct("plant", lambda: vr.Plant.ideal(params=params, **opts))
+        if self.realistic:
+            return _construct("plant", lambda: vr.Plant.realistic(seed=self.seed, params=params, **opts))
         return _construct("plant", lambda: vr.Plant(params=params, **opts))
 
     def describe(self) -> str:
         if self.label:
             return self.label
-        parts = ["ideal plant" if self.ideal else "default plant"]
+        if self.realistic:
+            parts = [f"realistic robot (seed {self.seed})"]
+        else:
+            parts = ["ideal plant" if self.ideal else "default plant"]
         parts += [f"{k}={v}" for k, v in self.options.items()]
         parts += [f"robot.{k}={v}" for k, v in self.robot.items()]
         parts += [f"robot.{k} error {float(v) * 100:+g} %" for k, v in self.robot_error.items()]
@@ -254,6 +269,8 @@ class PlantSpec:
             "robot": dict(self.robot),
             "robot_error": dict(self.robot_error),
             "label": self.label,
+            "realistic": self.realistic,
+            "seed": self.seed,
             "description": self.describe(),
         }
 
@@ -265,6 +282,8 @@ class PlantSpec:
             dict(d.get("robot", {})),
             dict(d.get("robot_error", {})),
             str(d.get("label", "")),
+            bool(d.get("realistic", False)),
+            d.get("seed", 0),
         )
 
 
@@ -274,7 +293,12 @@ class PlantSpec:
 #: (a rest-to-rest descent, then a translation with a 30 degree rotation and back; 3 s).
 SHORT_WAYPOINTS_MM_DEG = ((0.0, 0.0, -580.0, 0.0), (0.0, 0.0, -625.0, 0.0), (100.0, 100.0, -575.0, 30.0), (0.0, 0.0, -625.0, 0.0))
 
-SCENARIO_PRESETS = ("paper", "short", "custom")
+#: Presets: the paper's scenario, the short one, custom waypoints, the pick-and-place cycle
+#: (``vr.pick_and_place``: move_time is its speed) and the sampled contour
+#: (``vr.contour_scenario``, built with ``Trajectory.from_samples``).
+SCENARIO_PRESETS = ("paper", "short", "custom", "pick_and_place", "contour")
+#: Presets that are not point-to-point sequences through waypoints.
+GENERATED_PRESETS = ("pick_and_place", "contour")
 
 
 def mm_deg_to_si(points: Any) -> np.ndarray:
@@ -311,7 +335,8 @@ class ScenarioSpec:
             self.waypoints_mm_deg = _plain(np.asarray(self.waypoints_mm_deg, dtype=float))
             self.preset = "custom"
         if self.preset not in SCENARIO_PRESETS:
-            raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {', '.join(SCENARIO_PRESETS[:2])}")
+            names = ", ".join(p for p in SCENARIO_PRESETS if p != "custom")
+            raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {names}")
         if self.preset == "custom" and self.waypoints_mm_deg is None:
             raise ValueError("scenario: preset 'custom' needs waypoints")
         for name in ("move_time", "dwell"):
@@ -326,7 +351,10 @@ class ScenarioSpec:
             self.duration = float(d)
 
     def waypoints(self) -> np.ndarray:
-        """Waypoints in SI units (m, rad)."""
+        """Waypoints in SI units (m, rad); for a generated preset, its trajectory's samples at
+        the start and end of each segment are not defined: ValueError."""
+        if self.preset in GENERATED_PRESETS:
+            raise ValueError(f"scenario: preset {self.preset!r} has no waypoints")
         if self.preset == "paper":
             return np.asarray(vr.paper_scenario_waypoints())
         if self.preset == "short":
@@ -334,6 +362,10 @@ class ScenarioSpec:
         return mm_deg_to_si(self.waypoints_mm_deg)
 
     def build(self) -> "vr.Trajectory":
+        if self.preset == "pick_and_place":
+            return vr.pick_and_place(move_time=self.move_time, dwell=self.dwell)
+        if self.preset == "contour":
+            return vr.contour_scenario()
         if self.preset == "paper" and self.move_time == 0.5 and self.dwell == 0.5:
             return vr.paper_scenario()
         return vr.Trajectory.point_to_point(self.waypoints(), move_time=self.move_time, dwell=self.dwell)
@@ -343,6 +375,12 @@ class ScenarioSpec:
         return full if self.duration is None else self.duration
 
     def describe(self) -> str:
+        if self.preset == "pick_and_place":
+            text = f"pick-and-place cycle: moves of {self.move_time:g} s, {self.dwell:g} s dwell"
+            return text + (f", run for {self.duration:g} s" if self.duration is not None else "")
+        if self.preset == "contour":
+            return "contour sampled from points (Trajectory.from_samples)" + (
+                f", run for {self.duration:g} s" if self.duration is not None else "")
         n = len(self.waypoints())
         name = {"paper": "paper scenario (MODEL.md section 6)", "short": "short scenario (S0, W1, W3, W1)"}.get(
             self.preset, f"custom scenario ({n} waypoints)"
@@ -355,7 +393,7 @@ class ScenarioSpec:
     def to_dict(self) -> Dict[str, Any]:
         return {
             "preset": self.preset,
-            "waypoints_mm_deg": _plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
+            "waypoints_mm_deg": None if self.preset in GENERATED_PRESETS else _plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
             "move_time": self.move_time,
             "dwell": self.dwell,
             "duration": self.duration,
@@ -509,13 +547,20 @@ def _plant_from_table(table: Mapping[str, Any], where: str = "[plant]") -> Plant
     robot = _table(t.pop("robot", {}), f"{where[:-1]}.robot]")
     robot_error = _table(t.pop("robot_error", {}), f"{where[:-1]}.robot_error]")
     label = str(t.pop("label", ""))
+    realistic = t.pop("realistic", False)
+    if not isinstance(realistic, bool):
+        raise ValueError(f"{where}: realistic must be true or false, got {realistic!r}")
+    seed = t.pop("seed", 0)
     try:
         _check_names(t, vr.PlantOptions.field_names, "plant option")
         _check_names(robot, vr.VeloceParams.field_names, "robot parameter")
         _check_names(robot_error, vr.VeloceParams.field_names, "robot_error parameter")
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
-    return PlantSpec(ideal, t, robot, robot_error, label)
+    try:
+        return PlantSpec(ideal, t, robot, robot_error, label, realistic, seed)
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
 
 
 def _scenario_from_table(table: Mapping[str, Any], where: str = "[scenario]") -> ScenarioSpec:

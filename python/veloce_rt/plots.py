@@ -390,3 +390,78 @@ def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[st
     if table is not None and len(table.get("variants", {})) > 0:
         paths.append(fig12_variants(table, out / "fig12_variants.png"))
     return paths
+
+
+# --- the fair evaluation ------------------------------------------------------------------
+
+FAIR_COLORS = {"pd": "tab:orange", "pd_ff": "tab:green", "exfast": "tab:blue"}
+
+
+def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
+    """Tracking score against torque chatter of every tuning trial, each kind's Pareto front,
+    its selected point and the selection's chatter budget (tuning set)."""
+    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    budget = tuned.get("protocol", {}).get("chatter_budget_nm")
+    labels = {"pd": "PD", "pd_ff": "PD + feedforward", "exfast": "Ex-Fast NMPC-PD"}
+    for kind, label in labels.items():
+        if kind not in tuned:
+            continue
+        t = tuned[kind]
+        c = FAIR_COLORS[kind]
+        trials = t["all_trials"]
+        ok = [not x for x in trials["tripped"]]
+        ax.scatter(np.array(trials["chatter_nm"])[ok], np.array(trials["score"])[ok], s=9, color=c, alpha=0.25)
+        ax.plot(t["front"]["chatter_nm"], t["front"]["score"], "-o", color=c, ms=3.5, label=f"{label}: Pareto front")
+        ax.plot([t["chatter_nm"]], [t["score"]], "*", color=c, ms=14, mec="black", label=f"{label}: selected")
+    if budget:
+        ax.axvline(budget, color="gray", ls="--", lw=1, label=f"chatter budget {budget:g} N m")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("torque chatter: RMS of the torque change per period [N m] (log)")
+    ax.set_ylabel("tracking score (1 = Table II's PD; true-state RMSE) (log)")
+    ax.set_title("Error against chatter of every tuning trial (tuning set, realistic robot)")
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
+    """True-state RMSE_tra of each controller, and the candidate's improvement over each tuned
+    baseline (95 % CI), against the peak acceleration of the pick-and-place cycle."""
+    speeds = table["speed"]
+    g = np.array([s["peak_acceleration_g"] for s in speeds])
+    labels = table["labels"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
+    names = list(speeds[0]["summary"]["controllers"]) if speeds else []
+    for i, n in enumerate(names):
+        y = [s["summary"]["controllers"][n]["true_rmse_tra_mm"]["mean"] for s in speeds]
+        y = [np.nan if v is None else v for v in y]
+        trips = [s["summary"]["controllers"][n]["trips"] for s in speeds]
+        a1.plot(g, y, "-o", color=CYCLE[i % len(CYCLE)], label=labels[n])
+        for gx, yv, tr in zip(g, y, trips):
+            if tr:
+                a1.annotate(f"{tr} trip(s)", (gx, yv if np.isfinite(yv) else 0), fontsize=7, color=CYCLE[i % len(CYCLE)])
+    a1.set_yscale("log")
+    a1.set_xlabel("peak acceleration of the cycle [g]")
+    a1.set_ylabel("true-state RMSE_tra [mm] (log)")
+    a1.set_title("Tracking error against speed")
+    a1.legend()
+    for j, b in enumerate(("pd_tuned", "pd_ff_tuned")):
+        m, lo, hi = [], [], []
+        for s in speeds:
+            c = s["summary"]["improvement_pct"].get(b, {}).get("true_rmse_tra_mm", {})
+            m.append(np.nan if c.get("mean") is None else c["mean"])
+            lo.append(np.nan if c.get("lo") is None else c["lo"])
+            hi.append(np.nan if c.get("hi") is None else c["hi"])
+        m, lo, hi = map(np.array, (m, lo, hi))
+        err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
+        a2.errorbar(g + 0.02 * j, m, yerr=err, fmt="-o", capsize=3, label=f"over {labels[b]}")
+    for b, goal in table.get("goals", {}).items():
+        a2.axhline(goal, color="gray", ls=":", lw=1)
+    a2.axhline(0.0, color="black", lw=0.8)
+    a2.set_xlabel("peak acceleration of the cycle [g]")
+    a2.set_ylabel("improvement of RMSE_tra [%] (95 % CI)")
+    a2.set_title(f"Improvement of {labels[table['candidate']]}")
+    a2.legend()
+    fig.tight_layout()
+    return _save(fig, path)

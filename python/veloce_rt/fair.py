@@ -1,0 +1,325 @@
+"""The fair evaluation: tuned baselines on the realistic robot, on a test set they were not
+tuned on, with confidence intervals over plant seeds (docs/experiments.md).
+
+The controllers are the paper's two with Table II's settings and the three kinds tuned by
+``veloce_rt.tuning`` (same budget, same tuning set, same selection), read from the tuned TOML.
+The test set:
+
+- ``monte_carlo``: the paper's scenario on ``mc_seeds`` realistic robots (model error, actuator
+  dynamics, Stribeck friction, the arm's structural mode, each drawn from its seed);
+- ``speed``: pick-and-place cycles at decreasing move times, up to and past the 8 N m limit,
+  on ``speed_seeds`` robots; each speed's peak acceleration is reported in g;
+- ``contour``: a continuous contour built from sampled points (``Trajectory.from_samples``).
+
+Seeds start at ``TEST_SEED0`` (the tuning set uses 1 and 2). Every improvement is the
+candidate's (the tuned Ex-Fast NMPC-PD) against one baseline, paired per seed, with a 95 %
+Student-t confidence interval over the seeds.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .config import ControllerSpec, ScenarioSpec, _plain
+from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
+
+TEST_SEED0 = 100
+
+#: The candidate and the baselines it is measured against (keys of ``controllers()``).
+CANDIDATE = "exfast_tuned"
+BASELINES = ("pd_tuned", "pd_ff_tuned", "pd", "pd_any", "pd_ff_any")
+
+#: Metrics of the tables, with their labels (SimResult.metrics() keys).
+TABLE_METRICS = (
+    ("true_rmse_tra_mm", "RMSE_tra [mm]"),
+    ("true_rmse_rot_deg", "RMSE_rot [deg]"),
+    ("true_rmse_q_deg", "RMSE_q [deg]"),
+    ("rmse_tra_mm", "measured RMSE_tra [mm]"),
+    ("max_err_tra_mm", "max e_tra [mm]"),
+    ("max_err_q_deg", "max e_q [deg]"),
+    ("chatter_rms_nm", "chatter [N m]"),
+    ("torque_tv_nm_per_s", "TV [N m/s]"),
+    ("saturation_share", "saturated [%]"),
+    ("energy_mech_j", "E_mech [J]"),
+    ("energy_elec_j", "E_elec [J]"),
+)
+#: The figures an improvement is computed for (true state: the primary figures).
+IMPROVEMENT_METRICS = ("true_rmse_tra_mm", "true_rmse_rot_deg", "true_rmse_q_deg")
+
+#: The issue's goals for the candidate: >= 30 % over the tuned PD and >= 10 % over the tuned
+#: PD+FF on true-state RMSE_tra and RMSE_q, at equal or lower chatter, and no extra trips.
+GOALS = {"pd_tuned": 30.0, "pd_ff_tuned": 10.0}
+
+
+@dataclass(frozen=True)
+class TestSet:
+    mc_seeds: int = 30
+    mc_scenario: ScenarioSpec = ScenarioSpec("paper")
+    speed_move_times: Tuple[float, ...] = (0.5, 0.35, 0.25, 0.2, 0.15)
+    speed_seeds: int = 5
+    contour_seeds: int = 5
+
+    @staticmethod
+    def quick() -> "TestSet":
+        return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2)
+
+
+def controllers(tuned: Mapping[str, Any]) -> Dict[str, ControllerSpec]:
+    """Table II's PD and Ex-Fast, and the tuned PD, PD+FF and Ex-Fast."""
+    return {
+        "pd": ControllerSpec("pd", label="Standard PD (Table II)"),
+        "exfast": ControllerSpec("exfast", label="Ex-Fast NMPC-PD (Table II)"),
+        "pd_tuned": tuned_spec("pd", tuned),
+        "pd_ff_tuned": tuned_spec("pd_ff", tuned),
+        "exfast_tuned": tuned_spec("exfast", tuned),
+        "pd_any": tuned_spec("pd", tuned, unconstrained=True),
+        "pd_ff_any": tuned_spec("pd_ff", tuned, unconstrained=True),
+    }
+
+
+def speed_scenario(move_time: float) -> ScenarioSpec:
+    return ScenarioSpec("pick_and_place", move_time=float(move_time), dwell=0.1)
+
+
+def contour_scenario() -> ScenarioSpec:
+    return ScenarioSpec("contour")
+
+
+def mean_ci(values: Sequence[float]) -> Dict[str, Optional[float]]:
+    """Mean and the 95 % Student-t interval of the mean (None for fewer than two values)."""
+    from scipy import stats
+
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return {"mean": None, "lo": None, "hi": None, "n": 0}
+    m = float(v.mean())
+    if v.size < 2:
+        return {"mean": m, "lo": None, "hi": None, "n": int(v.size)}
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return {"mean": m, "lo": m - half, "hi": m + half, "n": int(v.size)}
+
+
+def paired_improvement(candidate: Sequence[Mapping[str, Any]], baseline: Sequence[Mapping[str, Any]], metric: str) -> Dict[str, Any]:
+    """(baseline - candidate) / baseline in %, per seed, over the seeds where neither tripped."""
+    pct = [100.0 * (b[metric] - c[metric]) / b[metric] for c, b in zip(candidate, baseline)
+           if not c["tripped"] and not b["tripped"] and b[metric] > 0]  # fmt: skip
+    return mean_ci(pct)
+
+
+def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
+    """Per controller: mean and CI of every metric (untripped runs), and its trips; the
+    candidate's paired improvements over each baseline."""
+    out: Dict[str, Any] = {"controllers": {}, "improvement_pct": {}}
+    for name, ms in runs.items():
+        ok = [m for m in ms if not m["tripped"]]
+        out["controllers"][name] = {
+            "runs": len(ms),
+            "trips": sum(bool(m["tripped"]) for m in ms),
+            **{k: mean_ci([m[k] for m in ok]) for k, _ in TABLE_METRICS},
+        }
+    if CANDIDATE in runs:
+        for b in BASELINES:
+            if b in runs:
+                out["improvement_pct"][b] = {k: paired_improvement(runs[CANDIDATE], runs[b], k) for k in IMPROVEMENT_METRICS}
+                out["improvement_pct"][b]["extra_trips"] = sum(
+                    bool(c["tripped"]) and not bool(x["tripped"]) for c, x in zip(runs[CANDIDATE], runs[b])
+                )
+    return out
+
+
+def _run_group(
+    specs: Mapping[str, ControllerSpec], scenario: ScenarioSpec, seeds: Sequence[int], pool: ThreadPoolExecutor, tick: Callable[[], None]
+) -> Dict[str, List[Dict[str, Any]]]:
+    jobs = {(name, s): pool.submit(case_metrics, spec, scenario, realistic_plant(s)) for name, spec in specs.items() for s in seeds}
+    out: Dict[str, List[Dict[str, Any]]] = {name: [] for name in specs}
+    for (name, s), f in jobs.items():
+        m = f.result()
+        m["seed"] = s
+        out[name].append(m)
+        tick()
+    return out
+
+
+def evaluate(
+    tuned: Optional[Mapping[str, Any]] = None,
+    test: TestSet = TestSet(),
+    workers: int = 2,
+    progress: bool = True,
+) -> Dict[str, Any]:
+    """Runs the test set (module docstring) and returns the fair table as a plain dict."""
+    import veloce_rt as vr
+    from tqdm.auto import tqdm
+
+    tuned = tuned if tuned is not None else load_tuned()
+    specs = controllers(tuned)
+    for s in specs.values():
+        s.build()  # a bad tuned setting fails here, before any run
+    mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
+    speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
+    contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
+    speed_specs = {k: specs[k] for k in ("pd", *BASELINES[:2], CANDIDATE)}
+    total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
+    total += len(speed_specs) * len(contour_seeds)
+    bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
+    try:
+        with ThreadPoolExecutor(max_workers=max(1, int(workers))) as pool:
+            mc = _run_group(specs, test.mc_scenario, mc_seeds, pool, lambda: bar.update(1))
+            speeds = []
+            for mt in test.speed_move_times:
+                sc = speed_scenario(mt)
+                runs = _run_group(speed_specs, sc, speed_seeds, pool, lambda: bar.update(1))
+                speeds.append({"move_time_s": mt, "peak_acceleration_g": float(vr.peak_acceleration_g(sc.build())),
+                               "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
+            sc = contour_scenario()
+            contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
+    finally:
+        bar.close()
+    return {
+        "title": "Fair Table III: tuned baselines, realistic robot, true-state errors, 95 % confidence intervals",
+        "protocol": dict(tuned.get("protocol", {})),
+        "labels": {k: s.display_label for k, s in specs.items()},
+        "settings": {k: s.settings for k, s in specs.items()},
+        "candidate": CANDIDATE,
+        "goals": GOALS,
+        "monte_carlo": {"scenario": test.mc_scenario.to_dict(), "seeds": mc_seeds, "runs": mc, "summary": summarize(mc)},
+        "speed": speeds,
+        "contour": {"scenario": sc.to_dict(), "seeds": contour_seeds, "runs": contour_runs, "summary": summarize(contour_runs)},
+        "verdict": verdict(summarize(mc), speeds),
+    }
+
+
+def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
+    """The goals checked on the Monte Carlo: each improvement's lower CI bound against its goal,
+    the chatter condition, and trips anywhere in the test set."""
+    out: Dict[str, Any] = {}
+    cand = mc["controllers"].get(CANDIDATE, {})
+    for b, goal in GOALS.items():
+        imp = mc["improvement_pct"].get(b)
+        if imp is None:
+            continue
+        base = mc["controllers"][b]
+        chatter_ok = (cand["chatter_rms_nm"]["mean"] or math.inf) <= (base["chatter_rms_nm"]["mean"] or 0.0)
+        rows = {}
+        for k in ("true_rmse_tra_mm", "true_rmse_q_deg"):
+            lo = imp[k]["lo"] if imp[k]["lo"] is not None else imp[k]["mean"]
+            rows[k] = {"goal_pct": goal, "mean_pct": imp[k]["mean"], "ci_lo_pct": imp[k]["lo"], "met": lo is not None and lo >= goal}
+        out[b] = {**rows, "chatter_not_higher": bool(chatter_ok), "met": bool(chatter_ok and all(r["met"] for r in rows.values()))}
+    extra = mc["improvement_pct"].get("pd_tuned", {}).get("extra_trips", 0)
+    for s in speeds:
+        for b in BASELINES:
+            extra += s["summary"]["improvement_pct"].get(b, {}).get("extra_trips", 0)
+    out["no_extra_trips"] = extra == 0
+    return out
+
+
+# --- Markdown --------------------------------------------------------------------------
+
+
+def _f(x: Any, d: int = 4) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{d}g}"
+
+
+def _ci(c: Mapping[str, Any], d: int = 3, scale: float = 1.0) -> str:
+    if c.get("mean") is None:
+        return "n/a"
+    if c.get("lo") is None:
+        return _f(c["mean"] * scale, d)
+    return f"{_f(c['mean'] * scale, d)} [{_f(c['lo'] * scale, d)}, {_f(c['hi'] * scale, d)}]"
+
+
+def _pct_ci(c: Mapping[str, Any]) -> str:
+    if c.get("mean") is None:
+        return "n/a"
+    if c.get("lo") is None:
+        return f"{c['mean']:.1f} %"
+    return f"{c['mean']:.1f} % [{c['lo']:.1f}, {c['hi']:.1f}]"
+
+
+def markdown(table: Mapping[str, Any]) -> str:
+    labels = table["labels"]
+    mc = table["monte_carlo"]
+    lines = [f"# {table['title']}", ""]
+    lines.append(
+        f"Test set: {mc['scenario']['description']} on {len(mc['seeds'])} realistic robots (plant seeds "
+        f"{mc['seeds'][0]}-{mc['seeds'][-1]}; the tuning used seeds {table['protocol'].get('tuning_plant_seeds', '?')} and "
+        "other motions). Errors are desired - true state. Each cell: mean over seeds [95 % CI of the mean]; "
+        "runs that tripped are left out of the means and counted under trips."
+    )
+    lines += ["", "## Monte Carlo over model error: the paper's scenario", ""]
+    head = "| Controller | " + " | ".join(lbl for _, lbl in TABLE_METRICS) + " | trips |"
+    lines += [head, "|---|" + "---:|" * (len(TABLE_METRICS) + 1)]
+    for name, c in mc["summary"]["controllers"].items():
+        cells = [_ci(c[k], scale=100.0 if k == "saturation_share" else 1.0) for k, _ in TABLE_METRICS]
+        lines.append(f"| {labels[name]} | " + " | ".join(cells) + f" | {c['trips']}/{c['runs']} |")
+    lines += ["", f"Improvement of {labels[CANDIDATE]} (paired per seed, 95 % CI):", ""]
+    lines += ["| over | RMSE_tra | RMSE_rot | RMSE_q | goal (tra, q) | met |", "|---|---:|---:|---:|---:|---|"]
+    for b, imp in mc["summary"]["improvement_pct"].items():
+        goal = GOALS.get(b)
+        v = table["verdict"].get(b, {})
+        met = "-" if goal is None else ("yes" if v.get("met") else "no")
+        lines.append(
+            f"| {labels[b]} | {_pct_ci(imp['true_rmse_tra_mm'])} | {_pct_ci(imp['true_rmse_rot_deg'])} | "
+            f"{_pct_ci(imp['true_rmse_q_deg'])} | {'-' if goal is None else f'>= {goal:g} %'} | {met} |"
+        )
+    lines += ["", "## Speed: pick-and-place cycles, up to and past the torque limit", ""]
+    names = list(table["speed"][0]["summary"]["controllers"]) if table["speed"] else []
+    lines.append("| move time [s] | peak acc. [g] | " + " | ".join(f"{labels[n]}: RMSE_tra [mm] / chatter [N m] / trips" for n in names)
+                 + " | impr. over tuned PD | impr. over tuned PD+FF |")  # fmt: skip
+    lines.append("|---:|---:|" + "---:|" * len(names) + "---:|---:|")
+    for s in table["speed"]:
+        cs = s["summary"]["controllers"]
+        cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']}" for n in names]
+        imp = s["summary"]["improvement_pct"]
+        lines.append(f"| {s['move_time_s']:g} | {s['peak_acceleration_g']:.2f} | " + " | ".join(cells)
+                     + f" | {_pct_ci(imp.get('pd_tuned', {}).get('true_rmse_tra_mm', {}))} | "
+                       f"{_pct_ci(imp.get('pd_ff_tuned', {}).get('true_rmse_tra_mm', {}))} |")  # fmt: skip
+    ct = table["contour"]
+    lines += ["", f"## Contour: {ct['scenario']['description']}", ""]
+    lines += ["| Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | chatter [N m] | trips |", "|---|---:|---:|---:|---:|---:|"]
+    for name, c in ct["summary"]["controllers"].items():
+        lines.append(f"| {labels[name]} | {_ci(c['true_rmse_tra_mm'])} | {_ci(c['true_rmse_rot_deg'])} | {_ci(c['true_rmse_q_deg'])} | "
+                     f"{_ci(c['chatter_rms_nm'])} | {c['trips']}/{c['runs']} |")  # fmt: skip
+    v = table["verdict"]
+    lines += ["", "## Verdict (goals of the fair evaluation)", ""]
+    for b in GOALS:
+        if b in v:
+            r = v[b]
+            lines.append(
+                f"- over {labels[b]}: RMSE_tra {_f(r['true_rmse_tra_mm']['mean_pct'], 3)} % (CI low {_f(r['true_rmse_tra_mm']['ci_lo_pct'], 3)} %), "
+                f"RMSE_q {_f(r['true_rmse_q_deg']['mean_pct'], 3)} % (CI low {_f(r['true_rmse_q_deg']['ci_lo_pct'], 3)} %), goal "
+                f">= {GOALS[b]:g} %; chatter not higher: {'yes' if r['chatter_not_higher'] else 'no'}; "
+                f"**{'met' if r['met'] else 'not met'}**"
+            )
+    lines.append(f"- never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
+    lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
+    for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned"):
+        s = table["settings"][name]
+        lines.append(f"- {labels[name]}: " + ", ".join(f"{k} = {_f(v[0] if isinstance(v, list) else v, 4)}" for k, v in s.items()))
+    return "\n".join(lines) + "\n"
+
+
+def strip_runs(table: Mapping[str, Any]) -> Dict[str, Any]:
+    """The table without the per-run metric lists (for manifests)."""
+    t = dict(table)
+    t["monte_carlo"] = {k: v for k, v in table["monte_carlo"].items() if k != "runs"}
+    t["contour"] = {k: v for k, v in table["contour"].items() if k != "runs"}
+    t["speed"] = [{k: v for k, v in s.items() if k != "runs"} for s in table["speed"]]
+    return _plain(t)
+
+
+def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> List[Path]:
+    """fair_table.json (with every run's metrics), fair_table.md and the two figures."""
+    import json
+
+    from . import plots
+
+    out = Path(out_dir)
+    (out / "fair_table.json").write_text(json.dumps(_plain(table), indent=2) + "\n")
+    (out / "fair_table.md").write_text(markdown(table))
+    return [plots.fig_pareto(tuned, out / "fig13_pareto.png"), plots.fig_speed(table, out / "fig14_speed.png")]
