@@ -83,8 +83,13 @@ def controllers(tuned: Mapping[str, Any]) -> Dict[str, ControllerSpec]:
     }
 
 
+#: Dwell of the test set's pick-and-place cycles [s].
+SPEED_DWELL = 0.1
+
+
 def speed_scenario(move_time: float) -> ScenarioSpec:
-    return ScenarioSpec("pick_and_place", move_time=float(move_time), dwell=0.1)
+    """One pick-and-place cycle (six moves, each followed by SPEED_DWELL) at this move time."""
+    return ScenarioSpec("pick_and_place", move_time=float(move_time), dwell=SPEED_DWELL, duration=6 * (float(move_time) + SPEED_DWELL))
 
 
 def contour_scenario() -> ScenarioSpec:

@@ -82,7 +82,7 @@ SEARCH_SPACES: Dict[str, Tuple[Dimension, ...]] = {
 #: and a fast pick-and-place cycle. The test set (veloce_rt.fair) uses others.
 TUNING_SCENARIOS: Tuple[ScenarioSpec, ...] = (
     ScenarioSpec("short"),
-    ScenarioSpec("pick_and_place", move_time=0.3, dwell=0.1),
+    ScenarioSpec("pick_and_place", move_time=0.3, dwell=0.1, duration=2.4),  # one cycle of six moves
 )
 
 #: Plant seeds of the tuning set (the test set's seeds start at 100).
