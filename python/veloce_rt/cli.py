@@ -392,7 +392,7 @@ SUBCOMMANDS = [
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from . import __version__, tuning
 
     parser = argparse.ArgumentParser(
         prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot."
@@ -404,6 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
         command.add_arguments(p)
         p.set_defaults(_run=command.run)
     _add_harness(sub)
+    tuning.add_cli(sub)
     return parser
 
 
