@@ -13,6 +13,8 @@ between tuning efforts:
   Table II's PD", lower is better) and the torque chatter (RMS of the commanded torque's change
   per period [N m], averaged over the cases). A run that trips its drives' following-error
   limit scores ``TRIP_SCORE``;
+- the same **start**: the first trial of every search is the kind's default (Table II's gains,
+  the Ex-Fast NMPC-PD's documented defaults), so tuning can only improve on the hand tuning;
 - the same **selection**: the Pareto front of the two objectives is kept, and the tuned point
   is the lowest score whose chatter stays within ``chatter_budget_nm`` (the budget is part of
   the protocol and recorded with the result).
@@ -254,6 +256,7 @@ def tune(
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         sampler = optuna.samplers.TPESampler(seed=int(seed), multivariate=True, n_startup_trials=min(10, trials))
         study = optuna.create_study(directions=["minimize", "minimize"], sampler=sampler)
+        study.enqueue_trial(default_point(kind))
         callbacks = []
         bar = None
         if progress:
@@ -285,6 +288,18 @@ def reference_case_metrics(cases: Sequence[Tuple[ScenarioSpec, PlantSpec]], pool
                 "the score needs it as its scale, so choose a slower tuning motion"
             )
     return metrics
+
+
+def default_point(kind: str) -> Dict[str, float]:
+    """The kind's default settings (Table II's for the PD and the Ex-Fast NMPC-PD) as a point of
+    its search space: every search starts from the hand tuning it is meant to improve on."""
+    defaults = ControllerSpec(kind).resolved_settings()
+    point = {}
+    for d in SEARCH_SPACES[kind]:
+        v = defaults[d.name]
+        v = float(v[0] if isinstance(v, list) else v)
+        point[d.name] = min(max(v, d.low), d.high)
+    return point
 
 
 def tune_all(
