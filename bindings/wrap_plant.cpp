@@ -1,6 +1,7 @@
 //! PlantOptions and Plant: veloce::PlantOptions / veloce::Plant (plant.hpp), the simulated
 //! robot of MODEL.md section 4.
 
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -37,6 +38,22 @@ VelocityMeasurement velocity_from(const py::handle& v) {
                         std::string(py::str(py::repr(v))));
 }
 
+std::uint64_t seed_from(const py::handle& v) {
+  // Any integer (Python or numpy), not a bool or a float.
+  py::object i;
+  if (!py::isinstance<py::bool_>(v)) {
+    try {
+      i = py::module_::import("operator").attr("index")(v);
+    } catch (const py::error_already_set&) {
+    }
+  }
+  if (!i) throw py::value_error("seed: expected an integer, got " + std::string(py::str(py::repr(v))));
+  if (i.attr("__lt__")(0).cast<bool>() || i.attr("bit_length")().cast<int>() > 64) {
+    throw py::value_error("seed: must lie in [0, 2**64), got " + std::string(py::str(i)));
+  }
+  return i.cast<std::uint64_t>();
+}
+
 const FieldTable<PlantOptions>& plant_option_fields() {
   using O = PlantOptions;
   static const FieldTable<O> table = {
@@ -59,6 +76,31 @@ const FieldTable<PlantOptions>& plant_option_fields() {
       real_field("payload_mass", &O::payload_mass,
                  "extra mass on the lower plate part that a controller's model may not know [kg]"),
       bool_field("one_period_delay", &O::one_period_delay, "apply each torque one period late"),
+      // The realistic robot (docs/model.md section 6)
+      Field<O>{"seed", "seed of the true robot's draws (model error, ripple phases), an integer in [0, 2**64)",
+               [](const O& o) -> py::object { return py::int_(o.seed); },
+               [](O& o, const py::handle& v) { o.seed = seed_from(v); }},
+      real_field("mass_tolerance", &O::mass_tolerance, "true masses drawn uniformly in nominal * (1 +- tol) [-]"),
+      real_field("inertia_tolerance", &O::inertia_tolerance,
+                 "true inertias drawn uniformly in nominal * (1 +- tol) [-]"),
+      real_field("length_tolerance", &O::length_tolerance, "true lengths drawn uniformly in nominal +- tol [m]"),
+      real_field("torque_bandwidth_hz", &O::torque_bandwidth_hz,
+                 "current loop as a first-order lag of this bandwidth [Hz]; 0: off"),
+      real_field("cogging_torque", &O::cogging_torque, "amplitude of the current-independent cogging torque [N m]"),
+      int_field("cogging_periods_per_rev", &O::cogging_periods_per_rev, "cogging periods per motor revolution"),
+      real_field("torque_ripple", &O::torque_ripple, "relative amplitude of the current-proportional ripple [-]"),
+      int_field("torque_ripple_periods_per_rev", &O::torque_ripple_periods_per_rev,
+                "torque ripple periods per motor revolution"),
+      vec4_field("stribeck_friction", &O::stribeck_friction,
+                 "static minus Coulomb friction F_s - F_c per joint, scalar or (4,) [N m]; 0: none",
+                 /*allow_scalar=*/true),
+      real_field("stribeck_velocity", &O::stribeck_velocity, "qd scale of the Stribeck decay exp(-(qd/v_s)^2) [rad/s]"),
+      real_field("structural_mode_hz", &O::structural_mode_hz,
+                 "first structural mode of the nominal robot at home (rotor-arm compliance) [Hz]; 0: rigid"),
+      real_field("structural_damping", &O::structural_damping, "damping ratio of that mode [-]"),
+      real_field("following_error_limit", &O::following_error_limit,
+                 "following-error trip of simulate(): |q_d - q| per joint [rad]; inf, None or 0: off",
+                 /*allow_inf=*/true),
   };
   return table;
 }
@@ -108,6 +150,15 @@ void wrap_plant(py::module_& m) {
         return options_from(py::cast(PlantOptions::ideal()), kwargs, "PlantOptions.ideal");
       },
       "Every effect off (exact sensors, no friction, no limit, no delay, no payload), then the given options.");
+  options.def_static(
+      "realistic",
+      [](const py::object& seed, const py::kwargs& kwargs) {
+        return options_from(py::cast(PlantOptions::realistic(seed_from(seed))), kwargs, "PlantOptions.realistic");
+      },
+      py::arg("seed") = 0,
+      "The default robot with every effect of a real one on (docs/model.md section 6): the true robot drawn from "
+      "seed, current-loop lag, cogging and ripple, Stribeck friction, the structural mode, the one-period delay and "
+      "the following-error trip; then the given options.");
   def_fields(options, plant_option_fields(), "PlantOptions");
   options.def("validate", &validate_options, "Raises ValueError naming the first invalid option.");
   options.def("validation_error", &PlantOptions::validation_error, "An empty string when valid, else why not.");
@@ -142,6 +193,15 @@ void wrap_plant(py::module_& m) {
         return Plant(params_from(params), options_from(py::cast(PlantOptions::ideal()), kwargs, "Plant.ideal"));
       },
       py::arg("params") = py::none(), "A plant with every effect off (then the keyword options): the model exactly.");
+  cls.def_static(
+      "realistic",
+      [](const py::object& seed, const py::object& params, const py::kwargs& kwargs) {
+        return Plant(params_from(params),
+                     options_from(py::cast(PlantOptions::realistic(seed_from(seed))), kwargs, "Plant.realistic"));
+      },
+      py::arg("seed") = 0, py::arg("params") = py::none(),
+      "A plant of PlantOptions.realistic(seed) (then the keyword options), around the nominal params (defaults "
+      "when None): the true robot is drawn from them.");
   cls.def(
       "reset",
       [](Plant& plant, const py::object& X_obj, const py::object& Xd_obj) {
@@ -180,6 +240,25 @@ void wrap_plant(py::module_& m) {
       "q_true", [](const Plant& p) { return to_numpy(p.joint_position()); }, "true joint angles [rad]");
   cls.def_property_readonly(
       "qd_true", [](const Plant& p) { return to_numpy(p.joint_velocity()); }, "true joint velocities [rad/s]");
+  cls.def_property_readonly(
+      "q_motor", [](const Plant& p) { return to_numpy(p.motor_position()); },
+      "true rotor angles, which the encoders measure (q_true when the chain is rigid) [rad]");
+  cls.def_property_readonly(
+      "qd_motor", [](const Plant& p) { return to_numpy(p.motor_velocity()); }, "true rotor velocities [rad/s]");
+  cls.def_property_readonly(
+      "motor_torque", [](const Plant& p) { return to_numpy(p.motor_torque()); },
+      "electromagnetic torque at the end of the last period (after the current-loop lag, with ripple) [N m]");
+  cls.def_property_readonly(
+      "true_params", [](const Plant& p) { return p.model().params(); },
+      "A copy of the true robot's VeloceParams: the nominal ones with the drawn model error and the payload.");
+  cls.def_property_readonly("joint_stiffness", &Plant::joint_stiffness,
+                            "stiffness k of each rotor-arm spring [N m/rad]; 0 when rigid");
+  cls.def_property_readonly("joint_damping", &Plant::joint_damping,
+                            "damping c of each rotor-arm damper [N m s/rad]; 0 when rigid");
+  cls.def(
+      "friction_torque",
+      [](const Plant& p, const py::object& v) { return to_numpy(p.friction_torque(to_vec4_or_scalar(v, "velocity"))); },
+      py::arg("velocity"), "The actuator friction law at these rotor velocities [N m]: Coulomb, Stribeck, viscous.");
   cls.def_property_readonly(
       "X", [](const Plant& p) { return to_numpy(p.pose()); }, "true pose (x, y, z, alpha) [m, rad]");
   cls.def_property_readonly(

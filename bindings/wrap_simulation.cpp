@@ -47,6 +47,12 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("period", [](const SimulationLog& l) { return l.period; });
   log.def_property_readonly("error", [](const SimulationLog& l) { return l.error; },
                             "why the run stopped early; empty when it ran to the end");
+  log.def_property_readonly("tripped", [](const SimulationLog& l) { return l.tripped; },
+                            "the following-error trip (PlantOptions.following_error_limit) stopped the run");
+  log.def_property_readonly(
+      "trip_time",
+      [](const SimulationLog& l) -> py::object { return l.tripped ? py::object(py::float_(l.trip_time)) : py::none(); },
+      "time of the sample that tripped [s]; None when the run did not trip");
   log.def_property_readonly("t", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.t, l.steps); });
   log.def_property_readonly("X", [](const SimulationLog& l) { return rows(l.X, l.steps); });
   log.def_property_readonly("X_true", [](const SimulationLog& l) { return rows(l.X_true, l.steps); });

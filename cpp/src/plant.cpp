@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <veloce/error.hpp>
 
@@ -10,11 +14,60 @@ namespace veloce {
 
 namespace {
 
-Params with_payload(Params p, const PlantOptions& options) {
+void validate_options(const PlantOptions& options) {
   const std::string error = options.validation_error();
   if (!error.empty()) throw InvalidArgument("plant options: " + error);
+}
+
+// Uniform in [0, 1) from the top 53 bits: the same on every platform (mt19937_64 is fully
+// specified by the standard; std::uniform_real_distribution is not).
+double unit_uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Uniform in [-1, 1).
+double symmetric_uniform(std::mt19937_64& rng) { return 2.0 * unit_uniform(rng) - 1.0; }
+
+// The draws in their fixed order (docs/model.md §6.1): every number is drawn whether its
+// tolerance is zero or not, so switching one tolerance off leaves the others' draws alone.
+struct RobotDraw {
+  Params params;
+  Vec4 cogging_phase = Vec4::Zero(), ripple_phase = Vec4::Zero();
+};
+
+RobotDraw draw_robot(const Params& nominal, const PlantOptions& o) {
+  std::mt19937_64 rng(o.seed);
+  RobotDraw d;
+  d.params = nominal;
+  Params& p = d.params;
+  for (double* m : {&p.plate_mass, &p.forearm_mass}) *m *= 1.0 + o.mass_tolerance * symmetric_uniform(rng);
+  for (double* i : {&p.actuator_inertia, &p.arm_inertia, &p.tool_inertia}) {
+    *i *= 1.0 + o.inertia_tolerance * symmetric_uniform(rng);
+  }
+  for (double* l : {&p.base_radius, &p.arm_length, &p.forearm_length, &p.plate_radius}) {
+    *l += o.length_tolerance * symmetric_uniform(rng);
+  }
+  for (int i = 0; i < 4; ++i) d.cogging_phase[i] = 2.0 * M_PI * unit_uniform(rng);
+  for (int i = 0; i < 4; ++i) d.ripple_phase[i] = 2.0 * M_PI * unit_uniform(rng);
+  return d;
+}
+
+Params with_payload(Params p, const PlantOptions& options) {
   p.payload_mass += options.payload_mass;
   return p;
+}
+
+// Rotor-arm stiffness that puts the lowest flexible mode of the nominal robot at home at
+// f [Hz]. With d = θ - q, gravity's stiffness neglected: d̈ = -k (I_act^-1 + M_L^-1) d, M_L the
+// load-side joint mass matrix, so ω_1^2 = k (1/I_act + 1/μ_max(M_L)) (docs/model.md §6.4).
+double stiffness_for(const Params& nominal, double f_hz) {
+  const Model model(nominal);
+  JointDynamics jd;
+  throw_if_error(model.joint_dynamics(model.home_pose(), Vec4::Zero(), jd), "structural_mode_hz");
+  Mat4 M_load = jd.M;
+  M_load.diagonal().array() -= nominal.actuator_inertia;
+  const Eigen::SelfAdjointEigenSolver<Mat4> eig(M_load, Eigen::EigenvaluesOnly);
+  const double mu_max = eig.eigenvalues().maxCoeff();
+  const double w1 = 2.0 * M_PI * f_hz;
+  return w1 * w1 / (1.0 / nominal.actuator_inertia + 1.0 / mu_max);
 }
 
 }  // namespace
@@ -33,8 +86,28 @@ PlantOptions PlantOptions::ideal() {
   return o;
 }
 
+PlantOptions PlantOptions::realistic(std::uint64_t seed) {
+  // Values and their reasons: docs/model.md §6.
+  PlantOptions o;
+  o.seed = seed;
+  o.one_period_delay = true;
+  o.mass_tolerance = 0.05;
+  o.inertia_tolerance = 0.10;
+  o.length_tolerance = 5e-5;
+  o.torque_bandwidth_hz = 1000.0;
+  o.cogging_torque = 0.1;
+  o.torque_ripple = 0.01;
+  o.stribeck_friction = Vec4::Constant(0.01);
+  o.stribeck_velocity = 0.01;
+  o.structural_mode_hz = 80.0;
+  o.structural_damping = 0.02;
+  o.following_error_limit = 3.0 * M_PI / 180.0;
+  return o;
+}
+
 std::string PlantOptions::validation_error() const {
   std::ostringstream msg;
+  const auto fraction = [](double v) { return std::isfinite(v) && v >= 0.0 && v < 1.0; };
   if (!(std::isfinite(period) && period > 0.0)) {
     msg << "period must be positive and finite, got " << period;
   } else if (substeps < 1 || substeps > 1000) {
@@ -54,12 +127,54 @@ std::string PlantOptions::validation_error() const {
     msg << "friction_smoothing must be positive and finite, got " << friction_smoothing;
   } else if (!(std::isfinite(payload_mass) && payload_mass >= 0.0)) {
     msg << "payload_mass must be >= 0 and finite, got " << payload_mass;
+  } else if (!fraction(mass_tolerance)) {
+    msg << "mass_tolerance must lie in [0, 1), got " << mass_tolerance;
+  } else if (!fraction(inertia_tolerance)) {
+    msg << "inertia_tolerance must lie in [0, 1), got " << inertia_tolerance;
+  } else if (!(std::isfinite(length_tolerance) && length_tolerance >= 0.0 && length_tolerance <= 0.01)) {
+    msg << "length_tolerance must lie in [0, 0.01] m, got " << length_tolerance;
+  } else if (!(std::isfinite(torque_bandwidth_hz) && torque_bandwidth_hz >= 0.0)) {
+    msg << "torque_bandwidth_hz must be >= 0 and finite, got " << torque_bandwidth_hz;
+  } else if (!(std::isfinite(cogging_torque) && cogging_torque >= 0.0)) {
+    msg << "cogging_torque must be >= 0 and finite, got " << cogging_torque;
+  } else if (cogging_periods_per_rev < 1) {
+    msg << "cogging_periods_per_rev must be >= 1, got " << cogging_periods_per_rev;
+  } else if (!fraction(torque_ripple)) {
+    msg << "torque_ripple must lie in [0, 1), got " << torque_ripple;
+  } else if (torque_ripple_periods_per_rev < 1) {
+    msg << "torque_ripple_periods_per_rev must be >= 1, got " << torque_ripple_periods_per_rev;
+  } else if (!stribeck_friction.allFinite() || (stribeck_friction.array() < 0.0).any()) {
+    msg << "stribeck_friction must be finite and >= 0";
+  } else if (!(std::isfinite(stribeck_velocity) && stribeck_velocity > 0.0)) {
+    msg << "stribeck_velocity must be positive and finite, got " << stribeck_velocity;
+  } else if (!(std::isfinite(structural_mode_hz) && structural_mode_hz >= 0.0)) {
+    msg << "structural_mode_hz must be >= 0 and finite (0: rigid), got " << structural_mode_hz;
+  } else if (structural_mode_hz > 0.0 && structural_mode_hz * period > 0.25) {
+    msg << "structural_mode_hz must stay below a quarter of the control rate 1/period, got "
+        << structural_mode_hz;
+  } else if (!(std::isfinite(structural_damping) && structural_damping >= 0.0 && structural_damping < 1.0)) {
+    msg << "structural_damping must lie in [0, 1), got " << structural_damping;
+  } else if (!(following_error_limit >= 0.0)) {
+    msg << "following_error_limit must be >= 0 (0 or inf: off), got " << following_error_limit;
   }
   return msg.str();
 }
 
+Params true_robot_params(const Params& nominal, const PlantOptions& options) {
+  validate_options(options);
+  nominal.validate();
+  const Params p = draw_robot(nominal, options).params;
+  const std::string error = p.validation_error();
+  if (!error.empty()) throw InvalidArgument("the drawn true robot: " + error);
+  return p;
+}
+
 Plant::Plant(const Params& params, const PlantOptions& options)
-    : model_(with_payload(params, options)), options_(options) {
+    : model_(with_payload(true_robot_params(params, options), options)), options_(options) {
+  load_ = model_.constants();
+  const RobotDraw draw = draw_robot(params, options_);
+  cogging_phase_ = draw.cogging_phase;
+  ripple_phase_ = draw.ripple_phase;
   if (options_.encoder_counts_per_rev > 0) {
     encoder_step_ = 2.0 * M_PI / options_.encoder_counts_per_rev;
   }
@@ -68,6 +183,24 @@ Plant::Plant(const Params& params, const PlantOptions& options)
     const double wc_T = 2.0 * M_PI * options_.velocity_filter_hz * options_.period;
     filter_alpha_ = wc_T / (1.0 + wc_T);
   }
+  if (options_.torque_bandwidth_hz > 0.0) {
+    // Exact solution of the lag under the held command over a half and a whole substep.
+    const double wb_h = 2.0 * M_PI * options_.torque_bandwidth_hz * options_.period / options_.substeps;
+    lag_half_ = std::exp(-0.5 * wb_h);
+    lag_full_ = std::exp(-wb_h);
+  }
+  rotor_inertia_ = model_.params().actuator_inertia;
+  if (options_.structural_mode_hz > 0.0) {
+    // The stiffness is the nominal structure's; the true robot's mode moves with its draw.
+    stiffness_ = stiffness_for(params, options_.structural_mode_hz);
+    // c = 2 ζ k / ω_1: modal damping ζ on the first mode (stiffness-proportional).
+    damping_ = 2.0 * options_.structural_damping * stiffness_ / (2.0 * M_PI * options_.structural_mode_hz);
+    load_.I_tot -= rotor_inertia_;  // the rotor is its own body now
+  }
+  has_friction_ = (options_.coulomb_friction.array() != 0.0).any() ||
+                  (options_.viscous_friction.array() != 0.0).any() ||
+                  (options_.stribeck_friction.array() != 0.0).any();
+  has_ripple_ = options_.cogging_torque > 0.0 || options_.torque_ripple > 0.0;
   reset(model_.home_pose(), Vec4::Zero());
 }
 
@@ -80,28 +213,70 @@ void Plant::reset(const Vec4& X, const Vec4& Xd) {
   Xd_ = Xd;
   time_ = 0.0;
   pending_torque_.setZero();
+  current_torque_.setZero();
   throw_if_error(update_joint_state(), "X");
-  q_meas_ = q_;
-  if (encoder_step_ > 0.0) q_meas_ = (q_.array() / encoder_step_).round() * encoder_step_;
+  // The spring starts relaxed, the rotor moving with its arm.
+  theta_ = q_;
+  thetad_ = qd_;
+  motor_torque_ = electromagnetic_torque(current_torque_, theta_);
+  q_meas_ = theta_;
+  if (encoder_step_ > 0.0) q_meas_ = (theta_.array() / encoder_step_).round() * encoder_step_;
   // No velocity history yet: the drive starts from the true velocity.
-  qd_meas_ = qd_;
+  qd_meas_ = thetad_;
 }
 
-ModelStatus Plant::derivative(const Vec4& X, const Vec4& Xd, const Vec4& torque,
-                              Vec4& Xdd) const noexcept {
-  Vec4 joint_torque = torque;
-  if ((options_.coulomb_friction.array() != 0.0).any() ||
-      (options_.viscous_friction.array() != 0.0).any()) {
-    Mat4 Jm;
-    const ModelStatus s = model_.jacobian(X, Jm);
-    if (s != ModelStatus::kOk) return s;
-    const Vec4 qd = Jm * Xd;
-    for (int i = 0; i < 4; ++i) {
-      joint_torque[i] -= options_.coulomb_friction[i] * std::tanh(qd[i] / options_.friction_smoothing) +
-                         options_.viscous_friction[i] * qd[i];
+Vec4 Plant::friction_torque(const Vec4& v) const noexcept {
+  Vec4 f;
+  for (int i = 0; i < 4; ++i) {
+    double level = options_.coulomb_friction[i];
+    if (options_.stribeck_friction[i] != 0.0) {
+      const double r = v[i] / options_.stribeck_velocity;
+      level += options_.stribeck_friction[i] * std::exp(-r * r);
     }
+    f[i] = level * std::tanh(v[i] / options_.friction_smoothing) + options_.viscous_friction[i] * v[i];
   }
-  return model_.forward_dynamics(X, Xd, joint_torque, Xdd);
+  return f;
+}
+
+Vec4 Plant::electromagnetic_torque(const Vec4& current_torque, const Vec4& theta) const noexcept {
+  if (!has_ripple_) return current_torque;
+  Vec4 tau;
+  const double n_cog = options_.cogging_periods_per_rev, n_rip = options_.torque_ripple_periods_per_rev;
+  for (int i = 0; i < 4; ++i) {
+    tau[i] = current_torque[i] * (1.0 + options_.torque_ripple * std::sin(n_rip * theta[i] + ripple_phase_[i])) +
+             options_.cogging_torque * std::sin(n_cog * theta[i] + cogging_phase_[i]);
+  }
+  return tau;
+}
+
+ModelStatus Plant::derivative(const State& s, const Vec4& current_torque, Rate& r) const noexcept {
+  if (!s.Xd.allFinite() || !s.theta.allFinite() || !s.thetad.allFinite()) return ModelStatus::kNotFinite;
+  // One geometry evaluation serves the joint velocity, the friction and the dynamics.
+  detail::ChainGeometry<double> geo;
+  ModelStatus st = detail::chain_geometry(load_, s.X, geo);
+  if (st != ModelStatus::kOk) return st;
+  if (detail::parallel_conditioning(geo.A) < kParallelSingularityTol) return ModelStatus::kParallelSingularity;
+  detail::CartesianTerms<double> terms;
+  st = detail::cartesian_terms(load_, geo, s.Xd, terms);
+  if (st != ModelStatus::kOk) return st;
+  r.Xd = s.Xd;
+  if (stiffness_ > 0.0) {
+    // Two-inertia chain: the rotor drives its arm through the spring-damper.
+    const Vec4 spring = stiffness_ * (s.theta - geo.q) + damping_ * (s.thetad - terms.qd);
+    detail::cartesian_acceleration(terms, spring, r.Xdd);
+    Vec4 rotor = electromagnetic_torque(current_torque, s.theta) - spring;
+    if (has_friction_) rotor -= friction_torque(s.thetad);
+    r.thetad = s.thetad;
+    r.thetadd = rotor / rotor_inertia_;
+  } else {
+    Vec4 joint_torque = electromagnetic_torque(current_torque, geo.q);
+    if (has_friction_) joint_torque -= friction_torque(terms.qd);
+    detail::cartesian_acceleration(terms, joint_torque, r.Xdd);
+    r.thetad.setZero();
+    r.thetadd.setZero();
+  }
+  if (!r.Xdd.allFinite() || !r.thetadd.allFinite()) return ModelStatus::kParallelSingularity;
+  return ModelStatus::kOk;
 }
 
 ModelStatus Plant::update_joint_state() noexcept {
@@ -115,18 +290,29 @@ ModelStatus Plant::update_joint_state() noexcept {
 }
 
 void Plant::measure() noexcept {
+  // The encoder sits on the rotor: θ, which is q when the chain is rigid.
   const Vec4 previous = q_meas_;
   if (encoder_step_ > 0.0) {
-    q_meas_ = (q_.array() / encoder_step_).round() * encoder_step_;
+    q_meas_ = (theta_.array() / encoder_step_).round() * encoder_step_;
   } else {
-    q_meas_ = q_;
+    q_meas_ = theta_;
   }
-  Vec4 raw = qd_;
+  Vec4 raw = thetad_;
   if (options_.velocity == VelocityMeasurement::kBackwardDifference) {
     raw = (q_meas_ - previous) / options_.period;
   }
   qd_meas_ += filter_alpha_ * (raw - qd_meas_);
 }
+
+namespace {
+
+// s + h r, the RK4 stage state.
+template <class State, class Rate>
+State advanced(const State& s, double h, const Rate& r) {
+  return {s.X + h * r.Xd, s.Xd + h * r.Xdd, s.theta + h * r.thetad, s.thetad + h * r.thetadd};
+}
+
+}  // namespace
 
 PlantStepInfo Plant::step(const Vec4& torque_command) noexcept {
   PlantStepInfo info;
@@ -143,36 +329,50 @@ PlantStepInfo Plant::step(const Vec4& torque_command) noexcept {
   info.applied_torque = torque;
 
   const double h = options_.period / options_.substeps;
-  Vec4 X = X_, Xd = Xd_;
-  for (int s = 0; s < options_.substeps; ++s) {
-    // Classical RK4 on (X, Ẋ) with the torque held over the period (zero-order hold).
-    Vec4 a1, a2, a3, a4;
-    ModelStatus st = derivative(X, Xd, torque, a1);
-    const Vec4 v1 = Xd;
-    const Vec4 v2 = Xd + 0.5 * h * a1;
-    if (st == ModelStatus::kOk) st = derivative(X + 0.5 * h * v1, v2, torque, a2);
-    const Vec4 v3 = Xd + 0.5 * h * a2;
-    if (st == ModelStatus::kOk) st = derivative(X + 0.5 * h * v2, v3, torque, a3);
-    const Vec4 v4 = Xd + h * a3;
-    if (st == ModelStatus::kOk) st = derivative(X + h * v3, v4, torque, a4);
+  State s{X_, Xd_, theta_, thetad_};
+  // The current loop's output: exactly u + (i_0 - u) e^{-ω_b t} under the held command u,
+  // evaluated at the RK4 stage times (without the lag: u throughout).
+  Vec4 current = lag_full_ > 0.0 ? current_torque_ : torque;
+  for (int k = 0; k < options_.substeps; ++k) {
+    // Classical RK4 with the command held over the period (zero-order hold).
+    const Vec4 current_mid = torque + lag_half_ * (current - torque);
+    const Vec4 current_end = torque + lag_full_ * (current - torque);
+    Rate r1, r2, r3, r4;
+    ModelStatus st = derivative(s, current, r1);
+    if (st == ModelStatus::kOk) st = derivative(advanced(s, 0.5 * h, r1), current_mid, r2);
+    if (st == ModelStatus::kOk) st = derivative(advanced(s, 0.5 * h, r2), current_mid, r3);
+    if (st == ModelStatus::kOk) st = derivative(advanced(s, h, r3), current_end, r4);
     if (st != ModelStatus::kOk) {
       info.status = st;
       return info;
     }
-    X += (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-    Xd += (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    s.X += (h / 6.0) * (r1.Xd + 2.0 * r2.Xd + 2.0 * r3.Xd + r4.Xd);
+    s.Xd += (h / 6.0) * (r1.Xdd + 2.0 * r2.Xdd + 2.0 * r3.Xdd + r4.Xdd);
+    s.theta += (h / 6.0) * (r1.thetad + 2.0 * r2.thetad + 2.0 * r3.thetad + r4.thetad);
+    s.thetad += (h / 6.0) * (r1.thetadd + 2.0 * r2.thetadd + 2.0 * r3.thetadd + r4.thetadd);
+    current = current_end;
   }
   const Vec4 X_prev = X_, Xd_prev = Xd_;
-  X_ = X;
-  Xd_ = Xd;
+  X_ = s.X;
+  Xd_ = s.Xd;
   const ModelStatus st = update_joint_state();
-  if (st != ModelStatus::kOk) {
+  if (st != ModelStatus::kOk || !s.theta.allFinite() || !s.thetad.allFinite()) {
     X_ = X_prev;
     Xd_ = Xd_prev;
     update_joint_state();
-    info.status = st;
+    info.status = st != ModelStatus::kOk ? st : ModelStatus::kNotFinite;
     return info;
   }
+  if (stiffness_ > 0.0) {
+    theta_ = s.theta;
+    thetad_ = s.thetad;
+  } else {
+    theta_ = q_;
+    thetad_ = qd_;
+  }
+  current_torque_ = current;
+  motor_torque_ = electromagnetic_torque(current_torque_, theta_);
+  info.motor_torque = motor_torque_;
   time_ += options_.period;
   measure();
   return info;

@@ -40,6 +40,19 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     Vec4 torque;
     const StepInfo info = controller.step(measurement, reference, t, torque);
     const ReferenceSample ref = reference.sample(t);
+    if (plant.options().trips()) {
+      Eigen::Index joint = 0;
+      const double following = (ref.q - measurement.q).cwiseAbs().maxCoeff(&joint);
+      if (following > plant.options().following_error_limit) {  // the drives trip: no torque from here on
+        std::ostringstream msg;
+        msg << "following-error trip at t = " << t << " s: joint " << joint + 1 << " |q_d - q| = " << following
+            << " rad > following_error_limit " << plant.options().following_error_limit << " rad";
+        log.error = msg.str();
+        log.tripped = true;
+        log.trip_time = t;
+        break;
+      }
+    }
     // The measured pose as the paper's criteria see it: FK of the encoder readings.
     Vec4 X_fk;
     if (model.forward_kinematics(measurement.q, X_meas, X_fk).status == ModelStatus::kOk) X_meas = X_fk;

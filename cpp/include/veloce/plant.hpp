@@ -3,10 +3,16 @@
 //!
 //! The full model plus what a controller's model lacks, each effect a parameter:
 //! RK4 substeps inside the control period, actuator saturation, quantizing encoders with
-//! backward-difference velocity and an optional low-pass filter, Coulomb and viscous
-//! actuator friction, a payload, and a one-period computation delay. Deterministic.
-//! PlantOptions::ideal() switches every effect off and reproduces the model exactly.
+//! backward-difference velocity and an optional low-pass filter, Coulomb, viscous and
+//! Stribeck actuator friction, a payload, a one-period computation delay, and the effects
+//! of a real robot (docs/model.md §6): the model error of an identified robot, a current
+//! loop of finite bandwidth, cogging and torque ripple, and the first structural mode of
+//! each arm chain. Deterministic: the random draws come from PlantOptions::seed.
+//! PlantOptions::ideal() switches every effect off and reproduces the model exactly;
+//! PlantOptions::realistic(seed) switches them all on.
 
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include <veloce/model.hpp>
@@ -37,8 +43,35 @@ struct PlantOptions {
   double payload_mass = 0.0;            //!< extra mass on the plate the controller may not know [kg]
   bool one_period_delay = false;        //!< apply each torque one period late
 
+  // --- The realistic robot (docs/model.md §6); every default is off. ---
+  std::uint64_t seed = 0;               //!< seed of the true robot's draws (model error, ripple phases)
+  double mass_tolerance = 0.0;          //!< true masses uniform in nominal (1 ± tol) [-]
+  double inertia_tolerance = 0.0;       //!< true inertias uniform in nominal (1 ± tol) [-]
+  double length_tolerance = 0.0;        //!< true lengths uniform in nominal ± tol [m]
+  double torque_bandwidth_hz = 0.0;     //!< current loop as a first-order lag of this bandwidth [Hz]; 0: off
+  double cogging_torque = 0.0;          //!< amplitude of the current-independent cogging torque [N m]
+  int cogging_periods_per_rev = 528;    //!< cogging periods per motor revolution [-]
+  double torque_ripple = 0.0;           //!< relative amplitude of the current-proportional ripple [-]
+  int torque_ripple_periods_per_rev = 132; //!< ripple periods per motor revolution [-]
+  Vec4 stribeck_friction = Vec4::Zero();   //!< static minus Coulomb friction F_s - F_c [N m]; 0: none
+  double stribeck_velocity = 0.01;      //!< q̇ scale of the Stribeck decay exp(-(q̇/v_s)^2) [rad/s]
+  double structural_mode_hz = 0.0;      //!< first structural mode of the nominal robot at home [Hz]; 0: rigid
+  double structural_damping = 0.0;      //!< damping ratio of that mode [-]
+  //! Following-error trip of the drives, |q_d - q_measured| per joint [rad]; inf or 0: off.
+  //! The plant does not see q_d: simulate() checks it every period.
+  double following_error_limit = std::numeric_limits<double>::infinity();
+
   //! Every effect off: the plant integrates the model exactly as the controller sees it.
   static PlantOptions ideal();
+
+  //! The default robot with every effect of a real one on, at the values of docs/model.md §6,
+  //! the true robot drawn from seed, and the one-period delay on.
+  static PlantOptions realistic(std::uint64_t seed = 0);
+
+  //! True when following_error_limit is finite and positive.
+  bool trips() const noexcept {
+    return following_error_limit > 0.0 && following_error_limit < std::numeric_limits<double>::infinity();
+  }
 
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
@@ -47,8 +80,15 @@ struct PlantOptions {
 //! Result of one plant step.
 struct PlantStepInfo {
   ModelStatus status = ModelStatus::kOk;  //!< not kOk: the state is kept at its last good value
-  Vec4 applied_torque = Vec4::Zero();     //!< torque that reached the joints (delay, saturation) [N m]
+  Vec4 applied_torque = Vec4::Zero();     //!< command after delay and saturation: the current loop's input [N m]
+  Vec4 motor_torque = Vec4::Zero();       //!< electromagnetic torque at the end of the period (lag, ripple) [N m]
 };
+
+//! The true robot's parameters: nominal with masses, inertias and lengths drawn uniformly
+//! within the options' tolerances from options.seed (docs/model.md §6). Portable: mt19937_64
+//! bits mapped to [0, 1) here, not by a standard-library distribution. Throws
+//! InvalidArgument when the options are invalid or the drawn robot cannot be built.
+Params true_robot_params(const Params& nominal, const PlantOptions& options);
 
 //! The simulated robot. Construction and reset validate and may throw; step() does not.
 class Plant {
@@ -63,6 +103,9 @@ class Plant {
   //! Advances one control period under the commanded torque. Allocation-free, noexcept.
   PlantStepInfo step(const Vec4& torque_command) noexcept;
 
+  //! Actuator friction at these velocities: Coulomb, Stribeck and viscous [N m].
+  Vec4 friction_torque(const Vec4& velocity) const noexcept;
+
   double time() const noexcept { return time_; }                  //!< [s]
   const Vec4& pose() const noexcept { return X_; }                //!< true X
   const Vec4& pose_velocity() const noexcept { return Xd_; }      //!< true Ẋ
@@ -70,24 +113,51 @@ class Plant {
   const Vec4& joint_velocity() const noexcept { return qd_; }     //!< true q̇
   const Vec4& measured_position() const noexcept { return q_meas_; }   //!< encoder q
   const Vec4& measured_velocity() const noexcept { return qd_meas_; }  //!< drive's q̇ estimate
+  //! Motor rotor angle θ, which the encoder measures; q when the chain is rigid [rad].
+  const Vec4& motor_position() const noexcept { return theta_; }
+  const Vec4& motor_velocity() const noexcept { return thetad_; }  //!< θ̇ [rad/s]
+  //! Electromagnetic torque at the end of the last period (after the lag, with ripple) [N m].
+  const Vec4& motor_torque() const noexcept { return motor_torque_; }
 
-  const Model& model() const noexcept { return model_; }  //!< the true robot (with payload)
+  //! The true robot (drawn parameters, with payload); model().params() are its parameters.
+  const Model& model() const noexcept { return model_; }
   const PlantOptions& options() const noexcept { return options_; }
+  bool compliant() const noexcept { return stiffness_ > 0.0; }  //!< structural mode on
+  double joint_stiffness() const noexcept { return stiffness_; }  //!< k of each rotor-arm spring [N m/rad]
+  double joint_damping() const noexcept { return damping_; }      //!< c of each rotor-arm damper [N m s/rad]
 
  private:
-  ModelStatus derivative(const Vec4& X, const Vec4& Xd, const Vec4& torque, Vec4& Xdd) const noexcept;
+  // The integrated state: the chain (X, Ẋ) and, with the structural mode, the rotors (θ, θ̇).
+  struct State {
+    Vec4 X, Xd, theta, thetad;
+  };
+  struct Rate {
+    Vec4 Xd, Xdd, thetad, thetadd;
+  };
+  // Time derivative under the current loop's output `current_torque` (before ripple).
+  ModelStatus derivative(const State& s, const Vec4& current_torque, Rate& r) const noexcept;
+  Vec4 electromagnetic_torque(const Vec4& current_torque, const Vec4& theta) const noexcept;
   ModelStatus update_joint_state() noexcept;
   void measure() noexcept;
 
   Model model_;
   PlantOptions options_;
+  ModelConstants load_;                 // the true constants with I_act moved to the rotor when compliant
   double time_ = 0.0;
   Vec4 X_ = Vec4::Zero(), Xd_ = Vec4::Zero();
   Vec4 q_ = Vec4::Zero(), qd_ = Vec4::Zero();
+  Vec4 theta_ = Vec4::Zero(), thetad_ = Vec4::Zero();
   Vec4 q_meas_ = Vec4::Zero(), qd_meas_ = Vec4::Zero();
   Vec4 pending_torque_ = Vec4::Zero();  // for the one-period delay
+  Vec4 current_torque_ = Vec4::Zero();  // state of the current-loop lag
+  Vec4 motor_torque_ = Vec4::Zero();
+  Vec4 cogging_phase_ = Vec4::Zero(), ripple_phase_ = Vec4::Zero();  // [rad], drawn per motor
   double encoder_step_ = 0.0;           // rad per count; 0 when exact
   double filter_alpha_ = 1.0;           // low-pass weight of the new sample
+  double lag_half_ = 0.0, lag_full_ = 0.0;  // exp(-ω_b h/2), exp(-ω_b h) of the lag; 0 when off
+  double stiffness_ = 0.0, damping_ = 0.0;
+  double rotor_inertia_ = 0.0;          // I_act of the true robot [kg m^2]
+  bool has_friction_ = false, has_ripple_ = false;
 };
 
 }  // namespace veloce

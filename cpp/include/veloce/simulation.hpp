@@ -2,6 +2,7 @@
 //! Closed-loop simulation entirely in C++: controller + plant + reference, logged into buffers
 //! allocated before the loop. The tracking metrics of seed eq. (14)–(16).
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -39,10 +40,15 @@ struct SimulationLog {
   Eigen::VectorXd cost;
   Eigen::VectorXi status;    //!< ControllerStatus as int
   std::string error;         //!< why the run stopped early; empty when it ran to the end
+  bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
+  double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
 };
 
 //! Runs the loop. Throws InvalidArgument for an invalid duration or start pose; a plant
-//! failure during the run ends it early with log.error set.
+//! failure during the run ends it early with log.error set. With the plant's
+//! following_error_limit on, a sample with |q_d - q_measured| past it on any joint trips the
+//! drives: the run stops there (that sample is neither logged nor torqued), with tripped,
+//! trip_time and error set.
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options = {});
 
