@@ -7,3 +7,6 @@ target_link_libraries(bench_controllers PRIVATE veloce benchmark::benchmark velo
 
 add_executable(controller_sensitivity controller_sensitivity.cpp)
 target_link_libraries(controller_sensitivity PRIVATE veloce veloce_warnings)
+
+add_executable(bench_plant bench_plant.cpp)
+target_link_libraries(bench_plant PRIVATE veloce benchmark::benchmark veloce_warnings)
