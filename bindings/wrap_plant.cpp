@@ -251,6 +251,9 @@ void wrap_plant(py::module_& m) {
   cls.def_property_readonly(
       "true_params", [](const Plant& p) { return p.model().params(); },
       "A copy of the true robot's VeloceParams: the nominal ones with the drawn model error and the payload.");
+  cls.def_property_readonly(
+      "nominal_params", [](const Plant& p) { return p.nominal_model().params(); },
+      "A copy of the nominal VeloceParams the plant was built from (with the payload), before the draw.");
   cls.def_property_readonly("joint_stiffness", &Plant::joint_stiffness,
                             "stiffness k of each rotor-arm spring [N m/rad]; 0 when rigid");
   cls.def_property_readonly("joint_damping", &Plant::joint_damping,

@@ -170,7 +170,9 @@ Params true_robot_params(const Params& nominal, const PlantOptions& options) {
 }
 
 Plant::Plant(const Params& params, const PlantOptions& options)
-    : model_(with_payload(true_robot_params(params, options), options)), options_(options) {
+    : model_(with_payload(true_robot_params(params, options), options)),
+      nominal_(with_payload(params, options)),
+      options_(options) {
   load_ = model_.constants();
   const RobotDraw draw = draw_robot(params, options_);
   cogging_phase_ = draw.cogging_phase;

@@ -32,7 +32,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
 
   if (options.reset_plant) plant.reset(reference.sample(0.0).X, Vec4::Zero());
   controller.reset();
-  const Model& model = plant.model();
+  const Model& model = plant.nominal_model();  // the measured pose uses the identified kinematics
   Vec4 X_meas = plant.pose();
   for (int k = 0; k < n; ++k) {
     const double t = k * period;

@@ -346,6 +346,27 @@ TEST(RealisticPlant, StepDoesNotAllocate) {
   EXPECT_EQ(counter.count(), 0);
 }
 
+TEST(RealisticPlant, MeasuredPoseUsesTheNominalKinematics) {
+  const Model nominal;
+  const PointToPointTrajectory traj = paper_scenario(nominal);
+  PdController pd;
+  Plant plant(Params{}, PlantOptions::realistic(1));
+  EXPECT_EQ(plant.nominal_model().params().arm_length, Params{}.arm_length);
+  EXPECT_NE(plant.model().params().arm_length, Params{}.arm_length);
+  SimulationOptions s;
+  s.duration = 0.05;
+  const SimulationLog log = simulate(pd, traj, plant, s);
+  // The robot's software turns encoder counts into a pose with the model it knows.
+  const int k = log.steps - 1;
+  Vec4 X_nominal, X_true;
+  ASSERT_EQ(nominal.forward_kinematics(log.q.row(k).transpose(), log.X_d.row(k).transpose(), X_nominal).status,
+            ModelStatus::kOk);
+  ASSERT_EQ(plant.model().forward_kinematics(log.q.row(k).transpose(), log.X_d.row(k).transpose(), X_true).status,
+            ModelStatus::kOk);
+  EXPECT_EIGEN_NEAR(log.X.row(k).transpose(), X_nominal, 1e-9);
+  EXPECT_GT((X_true - X_nominal).head<3>().norm(), 1e-6);  // the calibration error is there
+}
+
 TEST(FollowingErrorTrip, FiresWhenTheRobotCannotFollow) {
   const Model model;
   const PointToPointTrajectory traj = paper_scenario(model);

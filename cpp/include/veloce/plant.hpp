@@ -121,6 +121,9 @@ class Plant {
 
   //! The true robot (drawn parameters, with payload); model().params() are its parameters.
   const Model& model() const noexcept { return model_; }
+  //! The robot as identified: the constructor's params without the draw. Its kinematics turn
+  //! the encoder readings into the measured pose, as the robot's own software does.
+  const Model& nominal_model() const noexcept { return nominal_; }
   const PlantOptions& options() const noexcept { return options_; }
   bool compliant() const noexcept { return stiffness_ > 0.0; }  //!< structural mode on
   double joint_stiffness() const noexcept { return stiffness_; }  //!< k of each rotor-arm spring [N m/rad]
@@ -141,6 +144,7 @@ class Plant {
   void measure() noexcept;
 
   Model model_;
+  Model nominal_;
   PlantOptions options_;
   ModelConstants load_;                 // the true constants with I_act moved to the rotor when compliant
   double time_ = 0.0;

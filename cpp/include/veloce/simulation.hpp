@@ -26,7 +26,7 @@ struct SimulationLog {
   int steps = 0;             //!< rows filled
   double period = 0.0;       //!< T_e [s]
   Eigen::VectorXd t;         //!< [s]
-  LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
+  LogMatrix X;               //!< measured pose: forward kinematics (nominal model) of the encoder readings
   LogMatrix X_true;          //!< the plant's true pose
   LogMatrix X_d;             //!< desired pose
   LogMatrix q;               //!< measured joint angles (encoders)
