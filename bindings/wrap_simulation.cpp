@@ -40,7 +40,7 @@ py::dict metrics_dict(const TrackingMetrics& m) {
 void wrap_simulation(py::module_& m) {
   py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
     The log of a closed-loop run, one row per control period (the state at its start).
-    Arrays: t, X (measured: forward kinematics of the encoders), X_true, X_d, q (encoders),
+    Arrays: t, X (measured: forward kinematics of the encoders with the nominal model), X_true, X_d, q (encoders),
     q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
   )pbdoc");
   log.def_property_readonly("steps", [](const SimulationLog& l) { return l.steps; });

@@ -68,6 +68,16 @@ def test_true_params_are_reproducible_per_seed_and_within_tolerance():
     loaded = Plant.realistic(seed=3, payload_mass=0.1)
     assert loaded.true_params.payload_mass == pytest.approx(0.1)
     assert loaded.model.params == loaded.true_params
+    assert loaded.nominal_params == VeloceParams(payload_mass=0.1)
+
+
+def test_measured_pose_uses_the_nominal_kinematics():
+    plant = Plant.realistic(seed=1)
+    run = vr.simulate(vr.PD(), vr.paper_scenario(), plant=plant, duration=0.05)
+    nominal, true = vr.Veloce(), plant.model
+    q, guess = run.q[-1], run.X_d[-1]
+    np.testing.assert_allclose(run.X[-1], nominal.forward_kinematics(q, guess=guess), rtol=0, atol=1e-9)
+    assert np.linalg.norm(true.forward_kinematics(q, guess=guess)[:3] - run.X[-1][:3]) > 1e-6
 
 
 def test_structural_mode_frequency_from_an_fft_of_the_free_response():
@@ -174,3 +184,11 @@ def test_bad_new_option_raises_value_error_naming_it(option, value):
         Plant.realistic(**{option: value})
     with pytest.raises(ValueError, match=option):
         PlantOptions(**{option: value})
+
+
+@pytest.mark.parametrize("make", [vr.PD, vr.ExFastNmpcPd], ids=["pd_table2", "ex_fast"])
+def test_table2_controllers_run_stably_on_the_realistic_robot(make):
+    run = vr.simulate(make(), vr.paper_scenario(), plant=Plant.realistic(seed=2), duration=2.0)
+    assert not run.tripped and run.error == "" and run.steps == 20000
+    m = run.rmse(use_true_state=True)
+    assert m["rmse_q_deg"] < 0.2 and np.all(np.isfinite(run.q_true))
