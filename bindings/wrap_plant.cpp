@@ -140,7 +140,10 @@ void wrap_plant(py::module_& m) {
     (encoders, velocity by backward difference with a low pass, friction, 127 N m limit).
 
     PlantOptions(**options) replaces the given options and validates (ValueError naming
-    the option); PlantOptions.ideal(**options) starts from every effect off.
+    the option); PlantOptions.ideal(**options) starts from every effect off;
+    PlantOptions.realistic(seed=0, **options) from every effect of a real robot on
+    (model error, current loop, cogging and ripple, Stribeck friction, the structural
+    mode, the delay and the following-error trip: docs/model.md section 6).
   )pbdoc");
   options.def(py::init([](const py::kwargs& kwargs) { return options_from(py::none(), kwargs, "PlantOptions"); }),
               "PlantOptions(**options): the defaults with the given options replaced, validated.");
@@ -181,7 +184,9 @@ void wrap_plant(py::module_& m) {
     Plant(params=None, options=None, **options): params a VeloceParams (defaults when
     None), options a PlantOptions (defaults when None) with the keyword options applied
     on top, e.g. Plant(substeps=8, velocity="exact"). Plant.ideal(...) starts from every
-    effect off. The plant starts at rest at the home pose.
+    effect off, Plant.realistic(seed=0, params=None, ...) from the realistic robot, whose
+    true parameters (true_params) are drawn from the nominal ones. The plant starts at rest
+    at the home pose.
   )pbdoc");
   cls.def(py::init([](const py::object& params, const py::object& opts, const py::kwargs& kwargs) {
             return Plant(params_from(params), options_from(opts, kwargs, "Plant"));
