@@ -194,9 +194,14 @@ TEST(Plant, RunawayStateStopsWithAStatusAndKeepsTheLastGoodState) {
 
 TEST(Plant, StepDoesNotAllocate) {
   Plant plant;  // every default effect on
+  Plant realistic(Params{}, PlantOptions::realistic(0));  // and every effect of docs/model.md §6
   plant.reset(kStart);
+  realistic.reset(kStart);
   testing::AllocationCounter counter;
-  for (int k = 0; k < 100; ++k) plant.step(Vec4(0.1, -0.1, 0.2, 0.0));
+  for (int k = 0; k < 100; ++k) {
+    plant.step(Vec4(0.1, -0.1, 0.2, 0.0));
+    realistic.step(Vec4(0.1, -0.1, 0.2, 0.0));
+  }
   EXPECT_EQ(counter.count(), 0);
 }
 
