@@ -40,13 +40,19 @@ py::dict metrics_dict(const TrackingMetrics& m) {
 void wrap_simulation(py::module_& m) {
   py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
     The log of a closed-loop run, one row per control period (the state at its start).
-    Arrays: t, X (measured: forward kinematics of the encoders), X_true, X_d, q (encoders),
+    Arrays: t, X (measured: forward kinematics of the encoders with the nominal model), X_true, X_d, q (encoders),
     q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
   )pbdoc");
   log.def_property_readonly("steps", [](const SimulationLog& l) { return l.steps; });
   log.def_property_readonly("period", [](const SimulationLog& l) { return l.period; });
   log.def_property_readonly("error", [](const SimulationLog& l) { return l.error; },
                             "why the run stopped early; empty when it ran to the end");
+  log.def_property_readonly("tripped", [](const SimulationLog& l) { return l.tripped; },
+                            "the following-error trip (PlantOptions.following_error_limit) stopped the run");
+  log.def_property_readonly(
+      "trip_time",
+      [](const SimulationLog& l) -> py::object { return l.tripped ? py::object(py::float_(l.trip_time)) : py::none(); },
+      "time of the sample that tripped [s]; None when the run did not trip");
   log.def_property_readonly("t", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.t, l.steps); });
   log.def_property_readonly("X", [](const SimulationLog& l) { return rows(l.X, l.steps); });
   log.def_property_readonly("X_true", [](const SimulationLog& l) { return rows(l.X_true, l.steps); });

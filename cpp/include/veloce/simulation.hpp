@@ -2,6 +2,7 @@
 //! Closed-loop simulation entirely in C++: controller + plant + reference, logged into buffers
 //! allocated before the loop. The tracking metrics of seed eq. (14)–(16).
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -25,7 +26,7 @@ struct SimulationLog {
   int steps = 0;             //!< rows filled
   double period = 0.0;       //!< T_e [s]
   Eigen::VectorXd t;         //!< [s]
-  LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
+  LogMatrix X;               //!< measured pose: forward kinematics (nominal model) of the encoder readings
   LogMatrix X_true;          //!< the plant's true pose
   LogMatrix X_d;             //!< desired pose
   LogMatrix q;               //!< measured joint angles (encoders)
@@ -39,10 +40,15 @@ struct SimulationLog {
   Eigen::VectorXd cost;
   Eigen::VectorXi status;    //!< ControllerStatus as int
   std::string error;         //!< why the run stopped early; empty when it ran to the end
+  bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
+  double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
 };
 
 //! Runs the loop. Throws InvalidArgument for an invalid duration or start pose; a plant
-//! failure during the run ends it early with log.error set.
+//! failure during the run ends it early with log.error set. With the plant's
+//! following_error_limit on, a sample with |q_d - q_measured| past it on any joint trips the
+//! drives: the run stops there (that sample is neither logged nor torqued), with tripped,
+//! trip_time and error set.
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options = {});
 
