@@ -4,6 +4,9 @@ add_library(veloce
   src/model.cpp
   src/plant.cpp
   src/trajectory.cpp
+  src/sampled_trajectory.cpp
+  src/pd_feedforward.cpp
+  src/run_metrics.cpp
   src/pd_controller.cpp
   src/parameterization.cpp
   src/fast_gradient_solver.cpp

@@ -8,7 +8,7 @@
 namespace veloce {
 
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
-                       const SimulationOptions& options) {
+                       const SimulationOptions& options, const RunMetricsSettings& metrics_settings) {
   const double duration = options.duration > 0.0 ? options.duration : reference.duration();
   if (!std::isfinite(duration) || duration <= 0.0) {
     throw InvalidArgument("duration: must be positive and finite");
@@ -34,6 +34,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   controller.reset();
   const Model& model = plant.model();
   Vec4 X_meas = plant.pose();
+  RunMetricsAccumulator metrics(period, metrics_settings);
   for (int k = 0; k < n; ++k) {
     const double t = k * period;
     const Measurement measurement{plant.measured_position(), plant.measured_velocity()};
@@ -56,7 +57,11 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     log.compute_us[k] = info.compute_us;
     log.cost[k] = info.cost;
     log.status[k] = static_cast<int>(info.status);
+    RunSample sample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
+                     plant.joint_velocity(), torque, Vec4::Zero()};
     const PlantStepInfo step = plant.step(torque);
+    sample.tau_applied = step.applied_torque;
+    metrics.add(sample);
     log.tau_applied.row(k) = step.applied_torque.transpose();
     log.steps = k + 1;
     if (step.status != ModelStatus::kOk) {
@@ -66,6 +71,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
       break;
     }
   }
+  log.metrics = metrics.result();
   return log;
 }
 

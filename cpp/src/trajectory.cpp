@@ -1,5 +1,6 @@
 #include <veloce/trajectory.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -115,6 +116,90 @@ std::vector<Vec4> paper_scenario_waypoints() {
 
 PointToPointTrajectory paper_scenario(const Model& model) {
   return PointToPointTrajectory(model, paper_scenario_waypoints(), PointToPointTiming{});
+}
+
+std::string PickAndPlaceOptions::validation_error() const {
+  std::ostringstream msg;
+  if (!(std::isfinite(width) && width > 0.0)) {
+    msg << "width must be positive and finite, got " << width;
+  } else if (!(std::isfinite(height) && height > 0.0)) {
+    msg << "height must be positive and finite, got " << height;
+  } else if (!std::isfinite(z)) {
+    msg << "z must be finite, got " << z;
+  } else if (!std::isfinite(rotation)) {
+    msg << "rotation must be finite, got " << rotation;
+  } else if (cycles < 1 || cycles > 1000) {
+    msg << "cycles must lie in [1, 1000], got " << cycles;
+  } else if (!(std::isfinite(dwell) && dwell >= 0.0)) {
+    msg << "dwell must be >= 0 and finite, got " << dwell;
+  }
+  return msg.str();
+}
+
+PointToPointTrajectory pick_and_place(const Model& model, double move_time, const PickAndPlaceOptions& options) {
+  const std::string error = options.validation_error();
+  if (!error.empty()) throw InvalidArgument("pick_and_place options: " + error);
+  const double x = 0.5 * options.width;
+  const double top = options.z + options.height;
+  const Vec4 pick(-x, 0.0, options.z, 0.0), pick_up(-x, 0.0, top, 0.0);
+  const Vec4 place_up(x, 0.0, top, options.rotation), place(x, 0.0, options.z, options.rotation);
+  std::vector<Vec4> points{pick};
+  for (int c = 0; c < options.cycles; ++c) {
+    for (const Vec4& p : {pick_up, place_up, place, place_up, pick_up, pick}) points.push_back(p);
+  }
+  return PointToPointTrajectory(model, std::move(points), PointToPointTiming{move_time, options.dwell});
+}
+
+std::string ContourOptions::validation_error() const {
+  std::ostringstream msg;
+  if (!(std::isfinite(radius_x) && radius_x > 0.0)) {
+    msg << "radius_x must be positive and finite, got " << radius_x;
+  } else if (!(std::isfinite(radius_y) && radius_y > 0.0)) {
+    msg << "radius_y must be positive and finite, got " << radius_y;
+  } else if (!std::isfinite(z_center)) {
+    msg << "z_center must be finite, got " << z_center;
+  } else if (!std::isfinite(z_amplitude)) {
+    msg << "z_amplitude must be finite, got " << z_amplitude;
+  } else if (!std::isfinite(rotation_amplitude)) {
+    msg << "rotation_amplitude must be finite, got " << rotation_amplitude;
+  } else if (laps < 1 || laps > 1000) {
+    msg << "laps must lie in [1, 1000], got " << laps;
+  } else if (!(std::isfinite(lap_time) && lap_time > 0.0)) {
+    msg << "lap_time must be positive and finite, got " << lap_time;
+  } else if (samples_per_lap < 8 || samples_per_lap > 100000) {
+    msg << "samples_per_lap must lie in [8, 100000], got " << samples_per_lap;
+  }
+  return msg.str();
+}
+
+SampledTrajectory contour_scenario(const Model& model, const ContourOptions& o) {
+  const std::string error = o.validation_error();
+  if (!error.empty()) throw InvalidArgument("contour options: " + error);
+  const int n = o.laps * o.samples_per_lap;
+  const double duration = o.laps * o.lap_time;
+  std::vector<double> t(n + 1);
+  std::vector<Vec4> X(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    t[k] = duration * k / n;
+    const double theta = 2.0 * M_PI * o.laps * quintic(static_cast<double>(k) / n).s;
+    X[k] = Vec4(o.radius_x * std::cos(theta), o.radius_y * std::sin(theta),
+                o.z_center + o.z_amplitude * std::sin(2.0 * theta), o.rotation_amplitude * std::sin(theta));
+  }
+  return SampledTrajectory(model, std::move(t), std::move(X), SplineEnd::kRest);
+}
+
+double peak_acceleration_g(const Reference& reference, double step) {
+  const double duration = reference.duration();
+  if (!(std::isfinite(step) && step > 0.0) || duration / step > 1e8) {
+    throw InvalidArgument("step: must be positive and finite and give at most 1e8 samples");
+  }
+  const long n = static_cast<long>(std::ceil(duration / step));
+  double peak = 0.0;
+  for (long k = 0; k <= n; ++k) {
+    const double t = std::min(k * step, duration);
+    peak = std::max(peak, reference.sample_cartesian(t).Xdd.head<3>().norm());
+  }
+  return peak / kStandardGravity;
 }
 
 }  // namespace veloce

@@ -9,6 +9,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
+#include <veloce/run_metrics.hpp>
 
 namespace veloce {
 
@@ -39,12 +40,14 @@ struct SimulationLog {
   Eigen::VectorXd cost;
   Eigen::VectorXi status;    //!< ControllerStatus as int
   std::string error;         //!< why the run stopped early; empty when it ran to the end
+  RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
 };
 
-//! Runs the loop. Throws InvalidArgument for an invalid duration or start pose; a plant
-//! failure during the run ends it early with log.error set.
+//! Runs the loop. Throws InvalidArgument for an invalid duration, start pose or metrics
+//! settings (the saturation torque and motor constant of log.metrics); a plant failure during
+//! the run ends it early with log.error set.
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
-                       const SimulationOptions& options = {});
+                       const SimulationOptions& options = {}, const RunMetricsSettings& metrics = {});
 
 //! RMSE criteria of eq. (14)–(16) over all logged samples [mm, deg, deg].
 struct TrackingMetrics {

@@ -11,9 +11,12 @@
 #include <veloce/parameterization.hpp>
 #include <veloce/parameterized_nmpc_pd.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 #include <veloce/params.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
+#include <veloce/run_metrics.hpp>
+#include <veloce/sampled_trajectory.hpp>
 #include <veloce/simulation.hpp>
 #include <veloce/state_observer.hpp>
 #include <veloce/status.hpp>

@@ -1,0 +1,52 @@
+#pragma once
+//! PD plus the inverse-dynamics feedforward of the desired trajectory: the computed-torque
+//! baseline of industrial robots (docs/controllers.md).
+
+#include <string>
+
+#include <veloce/controller.hpp>
+#include <veloce/model.hpp>
+#include <veloce/pd_controller.hpp>
+
+namespace veloce {
+
+//! Settings of the PD + feedforward controller. The PD part defaults to Table II's gains.
+struct PdFeedforwardSettings {
+  PdSettings pd;                  //!< gains, output saturation and plausibility limits
+  double feedforward_scale = 1.0;  //!< factor on the inverse-dynamics torque [-]; 0: plain PD
+
+  //! Empty when valid, otherwise a message naming the field ("pd.kp: ...").
+  std::string validation_error() const;
+};
+
+//! Γ = Sat(s_ff Γ_ID(X_d, Ẋ_d, Ẍ_d) + Kp (q_d − q) + Kd (q̇_d − q̇)), with Γ_ID the
+//! inverse dynamics of the controller's (nominal) model at the reference sample, i.e.
+//! M(q_d) q̈_d + N(q_d, q̇_d) q̇_d + G(q_d). On a plant that is the model, started on the
+//! trajectory, the feedforward alone tracks it; the PD corrects what the model lacks.
+class PdFeedforwardController final : public Controller {
+ public:
+  //! Throws InvalidArgument when the settings are invalid.
+  explicit PdFeedforwardController(const Model& model = Model{},
+                                   const PdFeedforwardSettings& settings = PdFeedforwardSettings{});
+
+  //! A bad measurement, or a reference sample the model cannot evaluate, latches a fault
+  //! (zero torque) as the PD does.
+  StepInfo step(const Measurement& measurement, const Reference& reference, double t,
+                Vec4& torque) noexcept override;
+  void reset() noexcept override { faulted_ = false; }
+  const char* name() const noexcept override { return "pd_ff"; }
+  bool faulted() const noexcept override { return faulted_; }
+
+  const PdFeedforwardSettings& settings() const noexcept { return settings_; }
+  const Model& model() const noexcept { return model_; }
+  //! Γ_ID s_ff of the last step, before saturation [N m].
+  const Vec4& feedforward_torque() const noexcept { return feedforward_; }
+
+ private:
+  Model model_;
+  PdFeedforwardSettings settings_;
+  Vec4 feedforward_ = Vec4::Zero();
+  bool faulted_ = false;
+};
+
+}  // namespace veloce

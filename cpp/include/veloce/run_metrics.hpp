@@ -1,0 +1,84 @@
+#pragma once
+//! The figures of merit of a closed-loop run, accumulated over every simulated step (not
+//! from a thinned log): tracking errors, torque chatter, saturation and energy
+//! (docs/scenarios.md, "Metrics").
+
+#include <string>
+
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! How the accumulator judges saturation and electrical energy.
+struct RunMetricsSettings {
+  //! The controller's output limit: a step saturates when any |commanded τ_i| reaches it
+  //! (within 1e-9 relative) [N m]. Default: Table II's 8 N m; simulate() in Python takes it
+  //! from the controller's settings.
+  double saturation_torque = 8.0;
+  //! Motor constant k_m = k_t / √R of the direct drives: copper loss τ² / k_m² [N m/√W].
+  double motor_constant = 4.0;
+
+  //! Empty when valid, otherwise a message naming the field.
+  std::string validation_error() const;
+};
+
+//! Metrics of one run. Errors are desired − actual at the start of each period; translation
+//! errors are Euclidean norms of (x, y, z), joint errors Euclidean norms over the 4 joints.
+struct RunMetrics {
+  int steps = 0;                 //!< control periods simulated
+  double duration_s = 0.0;       //!< steps · T_e [s]
+  // The paper's criteria, eq. (14)–(16): against the measured state (FK of the encoders).
+  double rmse_tra_mm = 0.0;      //!< [mm]
+  double rmse_rot_deg = 0.0;     //!< [deg]
+  double rmse_q_deg = 0.0;       //!< [deg]
+  // The primary criteria: against the plant's true state.
+  double true_rmse_tra_mm = 0.0;   //!< [mm]
+  double true_rmse_rot_deg = 0.0;  //!< [deg]
+  double true_rmse_q_deg = 0.0;    //!< [deg]
+  double max_err_tra_mm = 0.0;     //!< max over steps of the true translation error [mm]
+  double max_err_rot_deg = 0.0;    //!< max true |α error| [deg]
+  double max_err_q_deg = 0.0;      //!< max true joint error norm [deg]
+  // The commanded torque τ_k.
+  double chatter_rms_nm = 0.0;      //!< sqrt(mean over k ≥ 1 and joints of (τ_k,i − τ_k−1,i)²) [N m]
+  double torque_tv_nm_per_s = 0.0;  //!< Σ_k Σ_i |τ_k,i − τ_k−1,i| / duration [N m/s]
+  double saturation_share = 0.0;    //!< share of steps with any |τ_k,i| at the saturation torque [-]
+  double max_abs_torque_nm = 0.0;   //!< max |τ_k,i| commanded [N m]
+  // The applied torque τ_a and the true joint velocity q̇ (held over each period).
+  double energy_mech_j = 0.0;  //!< Σ_k Σ_i |τ_a,i q̇_i| T_e [J]
+  double energy_elec_j = 0.0;  //!< Σ_k Σ_i τ_a,i² / k_m² T_e (copper loss) [J]
+};
+
+//! What the accumulator reads at one step.
+struct RunSample {
+  Vec4 X_d, X_measured, X_true;  //!< desired, measured (FK of encoders) and true pose
+  Vec4 q_d, q_measured, q_true;  //!< desired, encoder and true joint angles [rad]
+  Vec4 qd_true;                  //!< true joint velocity [rad/s]
+  Vec4 tau;                      //!< commanded torque [N m]
+  Vec4 tau_applied;              //!< torque that reached the joints [N m]
+};
+
+//! Sums the metrics step by step: add() once per control period (noexcept, allocation-free,
+//! so it may sit in any loop), result() at the end.
+class RunMetricsAccumulator {
+ public:
+  //! Throws InvalidArgument when the settings or the period are invalid.
+  RunMetricsAccumulator(double period, const RunMetricsSettings& settings = RunMetricsSettings{});
+
+  void add(const RunSample& s) noexcept;
+  //! The metrics of the steps added so far (all zero before the first).
+  RunMetrics result() const noexcept;
+
+ private:
+  double period_;
+  RunMetricsSettings settings_;
+  int steps_ = 0;
+  double sq_tra_ = 0, sq_rot_ = 0, sq_q_ = 0;                 // measured
+  double sq_tra_true_ = 0, sq_rot_true_ = 0, sq_q_true_ = 0;  // true
+  double max_tra_ = 0, max_rot_ = 0, max_q_ = 0;
+  double sq_dtau_ = 0, abs_dtau_ = 0, max_tau_ = 0;
+  int saturated_steps_ = 0;
+  double energy_mech_ = 0, energy_elec_ = 0;
+  Vec4 last_tau_ = Vec4::Zero();
+};
+
+}  // namespace veloce
