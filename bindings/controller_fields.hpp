@@ -9,6 +9,7 @@
 
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 
 #include "conversions.hpp"
 #include "fields.hpp"
@@ -76,6 +77,19 @@ inline const FieldTable<PdSettings>& pd_setting_fields() {
   static const FieldTable<PdSettings> table = [] {
     FieldTable<PdSettings> t;
     add_pd_fields(t, [](PdSettings& s) -> PdSettings& { return s; });
+    return t;
+  }();
+  return table;
+}
+
+//! PD + feedforward: the PD fields, then the feedforward's scale.
+inline const FieldTable<PdFeedforwardSettings>& pd_ff_setting_fields() {
+  static const FieldTable<PdFeedforwardSettings> table = [] {
+    using O = PdFeedforwardSettings;
+    FieldTable<O> t;
+    add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
+    t.push_back(nested_real<O>("feedforward_scale", [](O& o) -> double& { return o.feedforward_scale; },
+                               "factor on the inverse-dynamics feedforward (1: full, 0: plain PD)"));
     return t;
   }();
   return table;

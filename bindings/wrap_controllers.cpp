@@ -1,7 +1,8 @@
 //! Controllers: veloce::Controller and its implementations (controller.hpp, pd_controller.hpp,
-//! ex_fast_nmpc_pd.hpp), with their settings as flat keyword fields:
-//!   PD(kp=4000, kd=110, torque_limit=8), ExFastNmpcPd(horizon=5, delta_max=0.02, ...).
-//! Settings objects (PdSettings, ExFastSettings) take the same keywords.
+//! pd_feedforward.hpp, ex_fast_nmpc_pd.hpp), with their settings as flat keyword fields:
+//!   PD(kp=4000, kd=110, torque_limit=8), PDFeedforward(kp=4000, feedforward_scale=1),
+//!   ExFastNmpcPd(horizon=5, delta_max=0.02, ...).
+//! Settings objects (PdSettings, PdFeedforwardSettings, ExFastSettings) take the same keywords.
 
 #include <string>
 
@@ -10,6 +11,7 @@
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 
 #include "conversions.hpp"
 #include "controller_fields.hpp"
@@ -70,6 +72,31 @@ void wrap_controllers(py::module_& m) {
          }),
          py::arg("settings") = py::none());
   pd.def_property_readonly("settings", [](const PdController& c) { return c.settings(); });
+
+  // --- PD + inverse-dynamics feedforward ---------------------------------------------------
+  py::class_<PdFeedforwardSettings> ff_settings(m, "PdFeedforwardSettings",
+                                                "Settings of the PD + feedforward: the PD's (Table II defaults) and "
+                                                "feedforward_scale.");
+  def_settings_class(ff_settings, pd_ff_setting_fields(), "PdFeedforwardSettings");
+
+  py::class_<PdFeedforwardController, Controller> ff(m, "PDFeedforward", R"pbdoc(
+    PD plus the inverse-dynamics feedforward of the desired trajectory (computed torque, the
+    industrial baseline): Sat(s_ff ID(X_d, Xd_d, Xdd_d) + Kp (q_d - q) + Kd (qd_d - qd)), with
+    ID the inverse dynamics of the controller's model at the reference sample.
+
+    PDFeedforward(settings=None, params=None, **settings): params the VeloceParams of the
+    controller's model (the nominal robot when None), e.g. PDFeedforward(kp=4000, kd=110).
+  )pbdoc");
+  ff.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
+           const PdFeedforwardSettings s =
+               settings_from<PdFeedforwardSettings>(settings, kwargs, pd_ff_setting_fields(), "PDFeedforward");
+           return PdFeedforwardController(Model(params_from(params)), s);
+         }),
+         py::arg("settings") = py::none(), py::arg("params") = py::none());
+  ff.def_property_readonly("settings", [](const PdFeedforwardController& c) { return c.settings(); });
+  ff.def_property_readonly(
+      "feedforward_torque", [](const PdFeedforwardController& c) { return to_numpy(c.feedforward_torque()); },
+      "s_ff times the inverse-dynamics torque of the last step, before saturation [N m]");
 
   // --- Ex-Fast NMPC-PD --------------------------------------------------------------------
   py::class_<ExFastNmpcPdSettings> ex_settings(m, "ExFastSettings", R"pbdoc(

@@ -35,6 +35,39 @@ py::dict metrics_dict(const TrackingMetrics& m) {
   return d;
 }
 
+// SimResult.metrics(): stable snake_case keys with the unit in the name (docs/scenarios.md).
+py::dict run_metrics_dict(const RunMetrics& m) {
+  py::dict d;
+  d["steps"] = m.steps;
+  d["duration_s"] = m.duration_s;
+  d["rmse_tra_mm"] = m.rmse_tra_mm;
+  d["rmse_rot_deg"] = m.rmse_rot_deg;
+  d["rmse_q_deg"] = m.rmse_q_deg;
+  d["true_rmse_tra_mm"] = m.true_rmse_tra_mm;
+  d["true_rmse_rot_deg"] = m.true_rmse_rot_deg;
+  d["true_rmse_q_deg"] = m.true_rmse_q_deg;
+  d["max_err_tra_mm"] = m.max_err_tra_mm;
+  d["max_err_rot_deg"] = m.max_err_rot_deg;
+  d["max_err_q_deg"] = m.max_err_q_deg;
+  d["chatter_rms_nm"] = m.chatter_rms_nm;
+  d["torque_tv_nm_per_s"] = m.torque_tv_nm_per_s;
+  d["saturation_share"] = m.saturation_share;
+  d["max_abs_torque_nm"] = m.max_abs_torque_nm;
+  d["energy_mech_j"] = m.energy_mech_j;
+  d["energy_elec_j"] = m.energy_elec_j;
+  return d;
+}
+
+// The saturation torque of the metrics: the caller's, else the controller's output limit
+// (settings.torque_limit of every controller class), else Table II's 8 N m.
+double saturation_torque_of(Controller& controller, const py::object& given) {
+  if (!given.is_none()) return to_double(given, "saturation_torque", true);
+  const py::object self = py::cast(&controller, py::return_value_policy::reference);
+  const py::object settings = py::getattr(self, "settings", py::none());
+  const py::object limit = settings.is_none() ? py::object(py::none()) : py::getattr(settings, "torque_limit", py::none());
+  return limit.is_none() ? RunMetricsSettings{}.saturation_torque : py::cast<double>(limit);
+}
+
 }  // namespace
 
 void wrap_simulation(py::module_& m) {
@@ -70,10 +103,19 @@ void wrap_simulation(py::module_& m) {
       py::arg("use_true_state") = false,
       "{'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured "
       "(or desired - true).");
+  log.def(
+      "metrics", [](const SimulationLog& l) { return run_metrics_dict(l.metrics); },
+      "The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; "
+      "the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, "
+      "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded "
+      "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
+      "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
+      "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).");
 
   m.def(
       "simulate",
-      [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration) {
+      [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration,
+         const py::object& saturation_torque, double motor_constant) {
         double d = 0.0;
         if (!duration.is_none()) {
           d = to_double(duration, "duration");
@@ -90,12 +132,20 @@ void wrap_simulation(py::module_& m) {
             throw py::value_error("plant: expected a Plant or None, got " + std::string(py::str(py::repr(plant_obj))));
           }
         }
+        RunMetricsSettings metrics;
+        metrics.saturation_torque = saturation_torque_of(controller, saturation_torque);
+        metrics.motor_constant = motor_constant;
+        if (const std::string e = metrics.validation_error(); !e.empty()) throw py::value_error(e);
         py::gil_scoped_release release;
-        return simulate(controller, reference, *plant, options);
+        return simulate(controller, reference, *plant, options, metrics);
       },
       py::arg("controller"), py::arg("trajectory"), py::arg("plant") = py::none(), py::arg("duration") = py::none(),
+      py::kw_only(), py::arg("saturation_torque") = py::none(),
+      py::arg("motor_constant") = RunMetricsSettings{}.motor_constant,
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
-      "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None).");
+      "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
+      "saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] "
+      "set how SimResult.metrics() counts saturation and copper loss.");
 }
 
 }  // namespace veloce::bindings

@@ -147,7 +147,11 @@ PointToPointTrajectory pick_and_place(const Model& model, double move_time, cons
   for (int c = 0; c < options.cycles; ++c) {
     for (const Vec4& p : {pick_up, place_up, place, place_up, pick_up, pick}) points.push_back(p);
   }
-  return PointToPointTrajectory(model, std::move(points), PointToPointTiming{move_time, options.dwell});
+  try {
+    return PointToPointTrajectory(model, std::move(points), PointToPointTiming{move_time, options.dwell});
+  } catch (const InvalidArgument& e) {  // say which scenario and which options place the poses
+    throw InvalidArgument(std::string("pick_and_place (move_time, width, height, z, rotation): ") + e.what());
+  }
 }
 
 std::string ContourOptions::validation_error() const {
@@ -185,7 +189,12 @@ SampledTrajectory contour_scenario(const Model& model, const ContourOptions& o) 
     X[k] = Vec4(o.radius_x * std::cos(theta), o.radius_y * std::sin(theta),
                 o.z_center + o.z_amplitude * std::sin(2.0 * theta), o.rotation_amplitude * std::sin(theta));
   }
-  return SampledTrajectory(model, std::move(t), std::move(X), SplineEnd::kRest);
+  try {
+    return SampledTrajectory(model, std::move(t), std::move(X), SplineEnd::kRest);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("contour (radius_x, radius_y, z_center, z_amplitude, rotation_amplitude): ") +
+                          e.what());
+  }
 }
 
 double peak_acceleration_g(const Reference& reference, double step) {

@@ -41,6 +41,7 @@ import veloce_rt as vr
 #: Controller kinds: name -> (label, class name in veloce_rt, fixed settings).
 CONTROLLER_KINDS: Dict[str, tuple] = {
     "pd": ("Standard PD", "PD", {}),
+    "pd_ff": ("PD + feedforward", "PDFeedforward", {}),
     "exfast": ("Ex-Fast NMPC-PD", "ExFastNmpcPd", {}),
     "pd_observer": ("PD on observer (no NMPC)", "ExFastNmpcPd", {"nmpc": False}),
     "nlopt": ("NLopt parameterized NMPC-PD", "NloptParameterizedNmpc", {}),
@@ -55,6 +56,10 @@ KIND_ALIASES = {
     "ex_fast": "exfast",
     "exfastnmpcpd": "exfast",
     "classical_nmpc": "classical",
+    "pd-ff": "pd_ff",
+    "pdff": "pd_ff",
+    "pd_feedforward": "pd_ff",
+    "pdfeedforward": "pd_ff",
 }
 
 
@@ -83,6 +88,7 @@ def canonical_kind(kind: str) -> str:
 #: The settings class of each controller class (its field_names are the keyword settings).
 SETTINGS_CLASSES = {
     "PD": "PdSettings",
+    "PDFeedforward": "PdFeedforwardSettings",
     "ExFastNmpcPd": "ExFastSettings",
     "NloptParameterizedNmpc": "NloptNmpcSettings",
     "ClassicalNmpc": "ClassicalNmpcSettings",
