@@ -261,3 +261,13 @@ def test_metrics_saturation_and_motor_constant_are_settable(scenario):
         vr.simulate(pd, scenario, duration=0.1, motor_constant=0.0)
     with pytest.raises(ValueError, match="saturation_torque"):
         vr.simulate(pd, scenario, duration=0.1, saturation_torque=-1.0)
+
+
+def test_the_harness_runs_pd_ff_and_reports_its_settings():
+    from veloce_rt import harness
+
+    report = harness.run("pd_ff", duration_s=0.2, priority=0, cpu_dma_latency_us=-1)
+    assert report["controller"]["name"] == "pd_ff"
+    settings = report["controller"]["settings"]
+    assert settings["pd"]["kp"] == 4000 and settings["pd"]["kd"] == 110 and settings["feedforward_scale"] == 1
+    assert report["faults"]["fault_cycles"] == 0 and report["tracking"]["max_abs_torque_nm"] > 0

@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Optional, Sequence
 __all__ = ["BINARY_NAME", "CONTROLLERS", "HarnessError", "add_cli", "build_args", "find_binary", "run"]
 
 BINARY_NAME = "veloce-rt-harness"
-CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical")  #: none: the baseline (empty controller, no plant)
+CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical", "pd_ff")  #: none: the baseline (empty controller, no plant)
 OVERRUN_POLICIES = ("skip", "catchup")
 FAULT_REACTIONS = ("continue", "halt")
 

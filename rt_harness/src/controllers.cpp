@@ -6,6 +6,7 @@
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/nlopt_parameterized_nmpc.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 
 #include <veloce/harness/json_writer.hpp>
 
@@ -27,6 +28,14 @@ void pd_settings(JsonWriter& w, const PdSettings& s) {
       .field("max_joint_angle", s.max_joint_angle)
       .field("max_joint_velocity", s.max_joint_velocity)
       .end_object();
+}
+
+void pd_ff_settings(JsonWriter& w, const PdFeedforwardSettings& s) {
+  w.begin_object();
+  w.key("pd");
+  pd_settings(w, s.pd);
+  w.field("feedforward_scale", s.feedforward_scale).field("feedforward", "inverse dynamics of the nominal model");
+  w.end_object();
 }
 
 // Every setting the controller was built with: the report must say what ran.
@@ -102,6 +111,12 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       auto pd = std::make_unique<PdController>();
       pd_settings(w, pd->settings());
       setup.controller = std::move(pd);
+      break;
+    }
+    case ControllerKind::kPdFeedforward: {
+      auto ff = std::make_unique<PdFeedforwardController>(model);
+      pd_ff_settings(w, ff->settings());
+      setup.controller = std::move(ff);
       break;
     }
     case ControllerKind::kExFast: {

@@ -26,6 +26,8 @@ const char* to_string(ControllerKind kind) noexcept {
       return "nlopt";
     case ControllerKind::kClassical:
       return "classical";
+    case ControllerKind::kPdFeedforward:
+      return "pd_ff";
   }
   return "unknown";
 }
@@ -93,7 +95,7 @@ std::string HarnessOptions::validation_error() const {
     msg << "--inject-spike-at-s " << inject_spike_at_s << " is past the end of the run";
   } else if (controller == ControllerKind::kNone && (inject_nan_at_s >= 0.0 || inject_spike_at_s >= 0.0)) {
     msg << "--inject-nan-at-s and --inject-spike-at-s corrupt a measurement: they need a controller "
-           "(--controller pd, exfast, nlopt or classical), the baseline reads none";
+           "(--controller pd, exfast, nlopt, classical or pd_ff), the baseline reads none";
   } else if (!dump_path.empty()) {
     DumpFormat format;
     if (!dump_format_for(dump_path, format)) msg << "--dump must name a .csv or .npy file, got " << dump_path;
@@ -151,13 +153,14 @@ std::vector<Spec> specs() {
     return [field](const std::string&, HarnessOptions& o) { return (o.*field = true); };
   };
   return {
-      {"controller", true, "one of none, pd, exfast, nlopt, classical",
+      {"controller", true, "one of none, pd, exfast, nlopt, classical, pd_ff",
        [](const std::string& v, HarnessOptions& o) {
          if (v == "none") o.controller = ControllerKind::kNone;
          else if (v == "pd") o.controller = ControllerKind::kPd;
          else if (v == "exfast") o.controller = ControllerKind::kExFast;
          else if (v == "nlopt") o.controller = ControllerKind::kNlopt;
          else if (v == "classical") o.controller = ControllerKind::kClassical;
+         else if (v == "pd_ff") o.controller = ControllerKind::kPdFeedforward;
          else return false;
          return true;
        }},
@@ -292,11 +295,12 @@ Runs a controller against the VELOCE plant simulator in a periodic real-time loo
 execution time (TET), jitter and deadline misses, like cyclictest and a TET monitor.
 
 loop
-  --controller none|pd|exfast|nlopt|classical
+  --controller none|pd|exfast|nlopt|classical|pd_ff
                                 controller (default exfast); none: the baseline, an empty
                                 controller and no plant (the OS floor of this loop); nlopt: the
                                 parameterized NMPC-PD solved by NLopt; classical: the classical
-                                NMPC (N_p = 1) solved by NLopt; NLopt allocates inside its solves
+                                NMPC (N_p = 1) solved by NLopt; NLopt allocates inside its solves;
+                                pd_ff: the PD plus the inverse-dynamics feedforward
   --algorithm NAME              NLopt algorithm of nlopt and classical (default LD_SLSQP)
   --duration-s T                run time [s] (default 1)
   --cycles N                    run N periods instead of --duration-s

@@ -134,7 +134,8 @@ TEST_P(ShortRun, UnderSchedOtherGivesAConsistentReport) {
 
 INSTANTIATE_TEST_SUITE_P(Loop, ShortRun,
                          ::testing::Values(vh::ControllerKind::kNone, vh::ControllerKind::kPd, vh::ControllerKind::kExFast,
-                                           vh::ControllerKind::kNlopt, vh::ControllerKind::kClassical),
+                                           vh::ControllerKind::kNlopt, vh::ControllerKind::kClassical,
+                                           vh::ControllerKind::kPdFeedforward),
                          [](const auto& param_info) { return std::string(vh::to_string(param_info.param)); });
 
 class InjectedNan : public ::testing::TestWithParam<vh::ControllerKind> {};
@@ -186,7 +187,9 @@ TEST_P(InjectedNan, HaltsTheLoopUnderOnFaultHalt) {
   EXPECT_NE(r.report.reaction().find("halted the loop"), std::string::npos) << r.report.reaction();
 }
 
-INSTANTIATE_TEST_SUITE_P(Loop, InjectedNan, ::testing::Values(vh::ControllerKind::kPd, vh::ControllerKind::kExFast),
+INSTANTIATE_TEST_SUITE_P(Loop, InjectedNan,
+                         ::testing::Values(vh::ControllerKind::kPd, vh::ControllerKind::kExFast,
+                                           vh::ControllerKind::kPdFeedforward),
                          [](const auto& param_info) { return std::string(vh::to_string(param_info.param)); });
 
 TEST(InjectedSpike, BeyondThePlausibleRangeIsAFault) {

@@ -84,6 +84,13 @@ TEST(Options, TheNloptControllersTakeAnAlgorithm) {
   EXPECT_NE(bad.error.find("algorithm"), std::string::npos) << bad.error;
 }
 
+TEST(Options, PdFeedforwardIsAController) {
+  const vh::ParseResult r = parse({"--controller", "pd_ff"});
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.options.controller, vh::ControllerKind::kPdFeedforward);
+  EXPECT_STREQ(vh::to_string(r.options.controller), "pd_ff");
+}
+
 TEST(Options, CyclesReplaceTheDuration) {
   const vh::ParseResult r = parse({"--cycles", "1234", "--controller", "none", "--priority", "0"});
   ASSERT_TRUE(r.ok()) << r.error;

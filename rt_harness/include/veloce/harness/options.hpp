@@ -14,6 +14,7 @@ enum class ControllerKind {
   kExFast,  //!< the Ex-Fast NMPC-PD with the paper's Table II settings
   kNlopt,   //!< the same parameterized NMPC-PD solved by NLopt (--algorithm, default LD_SLSQP)
   kClassical,  //!< the classical NMPC over the torque sequence, N_p = 1, solved by NLopt (--algorithm)
+  kPdFeedforward,  //!< the PD plus inverse-dynamics feedforward (pd_feedforward.hpp), Table II gains
 };
 
 //! What the loop does when a cycle ends after the next release time.
