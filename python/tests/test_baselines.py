@@ -271,3 +271,12 @@ def test_the_harness_runs_pd_ff_and_reports_its_settings():
     settings = report["controller"]["settings"]
     assert settings["pd"]["kp"] == 4000 and settings["pd"]["kd"] == 110 and settings["feedforward_scale"] == 1
     assert report["faults"]["fault_cycles"] == 0 and report["tracking"]["max_abs_torque_nm"] > 0
+
+
+def test_veloce_rt_simulate_runs_pd_ff(capsys):
+    from veloce_rt import cli
+
+    argv = ["simulate", "--controller", "pd_ff:kp=3000", "--scenario", "short", "--duration", "0.5",
+            "--ideal-plant", "--no-progress", "--no-figures"]
+    assert cli.main(argv) == 0
+    assert "PD + feedforward" in capsys.readouterr().out
