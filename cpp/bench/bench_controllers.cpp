@@ -1,4 +1,4 @@
-// One control step of the PD and the Ex-Fast NMPC-PD at N_p ∈ {1, 5, 10, 20}.
+// One control step of the PD, the PD + feedforward and the Ex-Fast NMPC-PD at N_p ∈ {1, 5, 10, 20}.
 //
 // The controllers are driven through measurements recorded from a closed-loop run of the paper
 // scenario on the default plant, so warm starts, observer and solver see what they see in
@@ -84,6 +84,11 @@ void BM_PdStep(benchmark::State& state) {
   run(state, pd);
 }
 
+void BM_PdFeedforwardStep(benchmark::State& state) {
+  PdFeedforwardController ff(Model{});
+  run(state, ff);
+}
+
 void BM_ExFastStep(benchmark::State& state) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = static_cast<int>(state.range(0));
@@ -94,6 +99,7 @@ void BM_ExFastStep(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_PdFeedforwardStep)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_ExFastStep)->Arg(1)->Arg(5)->Arg(10)->Arg(20)->UseManualTime()->MinTime(1.0);
 
 BENCHMARK_MAIN();
