@@ -124,3 +124,13 @@ def test_fair_evaluation_on_a_tiny_test_set(tmp_path):
     paths = fair.write(tmp_path, table, tuned)
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
     assert (tmp_path / "fair_table.md").read_text() == md
+
+
+@pytest.mark.parametrize("kind", tuning.TUNED_KINDS)
+def test_every_search_starts_from_the_default_setting(kind):
+    r = tuning.tune(kind, trials=1, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False)
+    point = tuning.default_point(kind)
+    got = {k: (v[0] if isinstance(v, list) else v) for k, v in r.trials[0].settings.items()}
+    assert got == pytest.approx(point)
+    if kind in ("pd", "pd_ff"):
+        assert point == {"kp": 4000.0, "kd": 110.0}

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -60,7 +60,7 @@ GOALS = {"pd_tuned": 30.0, "pd_ff_tuned": 10.0}
 @dataclass(frozen=True)
 class TestSet:
     mc_seeds: int = 30
-    mc_scenario: ScenarioSpec = ScenarioSpec("paper")
+    mc_scenario: ScenarioSpec = field(default_factory=lambda: ScenarioSpec("paper"))
     speed_move_times: Tuple[float, ...] = (0.5, 0.35, 0.25, 0.2, 0.15)
     speed_seeds: int = 5
     contour_seeds: int = 5
@@ -153,7 +153,7 @@ def _run_group(
 
 def evaluate(
     tuned: Optional[Mapping[str, Any]] = None,
-    test: TestSet = TestSet(),
+    test: Optional[TestSet] = None,
     workers: int = 2,
     progress: bool = True,
 ) -> Dict[str, Any]:
@@ -162,6 +162,7 @@ def evaluate(
     from tqdm.auto import tqdm
 
     tuned = tuned if tuned is not None else load_tuned()
+    test = test or TestSet()
     specs = controllers(tuned)
     for s in specs.values():
         s.build()  # a bad tuned setting fails here, before any run

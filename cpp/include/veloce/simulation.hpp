@@ -10,6 +10,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
+#include <veloce/run_metrics.hpp>
 
 namespace veloce {
 
@@ -26,7 +27,7 @@ struct SimulationLog {
   int steps = 0;             //!< rows filled
   double period = 0.0;       //!< T_e [s]
   Eigen::VectorXd t;         //!< [s]
-  LogMatrix X;               //!< measured pose: forward kinematics (nominal model) of the encoder readings
+  LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
   LogMatrix X_true;          //!< the plant's true pose
   LogMatrix X_d;             //!< desired pose
   LogMatrix q;               //!< measured joint angles (encoders)
@@ -42,15 +43,16 @@ struct SimulationLog {
   std::string error;         //!< why the run stopped early; empty when it ran to the end
   bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
   double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
+  RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
 };
 
-//! Runs the loop. Throws InvalidArgument for an invalid duration or start pose; a plant
-//! failure during the run ends it early with log.error set. With the plant's
-//! following_error_limit on, a sample with |q_d - q_measured| past it on any joint trips the
-//! drives: the run stops there (that sample is neither logged nor torqued), with tripped,
-//! trip_time and error set.
+//! Runs the loop. Throws InvalidArgument for an invalid duration, start pose or metrics
+//! settings (the saturation torque and motor constant of log.metrics); a plant failure during
+//! the run ends it early with log.error set. With the plant's following_error_limit on, a
+//! sample with |q_d - q_measured| past it on any joint trips the drives: the run stops there
+//! (that sample is neither logged nor torqued), with tripped, trip_time and error set.
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
-                       const SimulationOptions& options = {});
+                       const SimulationOptions& options = {}, const RunMetricsSettings& metrics = {});
 
 //! RMSE criteria of eq. (14)–(16) over all logged samples [mm, deg, deg].
 struct TrackingMetrics {
