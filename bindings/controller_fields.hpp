@@ -189,6 +189,8 @@ void add_nmpc_fields(FieldTable<Owner>& t) {
   add_estimator_fields(t);
   t.push_back(nested_bool<O>("nmpc", [](O& o) -> bool& { return o.nmpc_enabled; },
                              "False: no NMPC term (the ablation 'PD on the observer's velocity')"));
+  t.push_back(nested_bool<O>("shift_warm_start", [](O& o) -> bool& { return o.shift_warm_start; },
+                             "warm start from the last plan shifted by one period (True) or the last decision"));
 }
 
 inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
@@ -219,6 +221,14 @@ inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
                                "factor on the Lipschitz estimate"));
     t.push_back(nested_bool<O>("restart", [](O& o) -> bool& { return o.solver.restart; },
                                "gradient restart of the momentum"));
+    t.push_back(nested_bool<O>("gauss_newton", [](O& o) -> bool& { return o.solver.gauss_newton; },
+                               "projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost"));
+    t.push_back(nested_int<O>("max_linearizations", [](O& o) -> int& { return o.solver.max_linearizations; },
+                              "cap on Gauss-Newton models (evaluations with sensitivities) per step"));
+    t.push_back(nested_int<O>("max_qp_iterations", [](O& o) -> int& { return o.solver.max_qp_iterations; },
+                              "cap on fast gradient iterations per box QP"));
+    t.push_back(nested_real<O>("time_budget_us", [](O& o) -> double& { return o.solver.time_budget_us; },
+                               "solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
     return t;
   }();
   return table;

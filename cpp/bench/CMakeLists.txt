@@ -7,3 +7,6 @@ target_link_libraries(bench_controllers PRIVATE veloce benchmark::benchmark velo
 
 add_executable(controller_sensitivity controller_sensitivity.cpp)
 target_link_libraries(controller_sensitivity PRIVATE veloce veloce_warnings)
+
+add_executable(solver_statistics solver_statistics.cpp)
+target_link_libraries(solver_statistics PRIVATE veloce veloce_warnings)

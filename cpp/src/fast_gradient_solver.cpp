@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <veloce/clock.hpp>
 #include <veloce/error.hpp>
 
 namespace veloce {
@@ -43,11 +44,18 @@ std::string FastGradientSettings::validation_error() const {
     msg << "beta must lie in [0, 1), got " << beta;
   } else if (!(std::isfinite(lipschitz_safety) && lipschitz_safety > 0.0)) {
     msg << "lipschitz_safety must be positive and finite, got " << lipschitz_safety;
+  } else if (max_linearizations < 1 || max_linearizations > 1000) {
+    msg << "max_linearizations must lie in [1, 1000], got " << max_linearizations;
+  } else if (max_qp_iterations < 1 || max_qp_iterations > 1000000) {
+    msg << "max_qp_iterations must lie in [1, 1000000], got " << max_qp_iterations;
+  } else if (!(std::isfinite(time_budget_us) && time_budget_us >= 0.0)) {
+    msg << "time_budget_us must be >= 0 and finite (0: no budget), got " << time_budget_us;
   }
   return msg.str();
 }
 
-FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings) : settings_(settings) {
+FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings)
+    : settings_(settings), clock_(&monotonic_us) {
   const std::string error = settings_.validation_error();
   if (!error.empty()) throw InvalidArgument("fast gradient solver: " + error);
 }
@@ -57,13 +65,19 @@ namespace {
 // The iteration of Algorithm 1 on vectors of type V: fixed-size Vec4 for the common 4-dimensional
 // decision (unrolled, no runtime sizes), DecisionVector otherwise. Problem calls convert.
 template <class V>
-void iterate(const FastGradientSettings& settings, BoxProblem& problem, const V& lower, const V& upper,
-             const V& step_scale, V& x, SolveInfo& info) noexcept {
+void iterate(const FastGradientSettings& settings, SolverClock clock, BoxProblem& problem, const V& lower,
+             const V& upper, const V& step_scale, V& x, SolveInfo& info) noexcept {
   DecisionVector point(problem.dimension()), gradient_out(problem.dimension());
   V y = x, x_previous = x, gradient = x;
   double t = 1.0;
   info.status = SolverStatus::kMaxIterations;
+  const bool budget = settings.time_budget_us > 0.0;
+  const double start = budget ? clock() : 0.0;
   for (int k = 0; k < settings.max_iterations; ++k) {
+    if (budget && k > 0 && clock() - start >= settings.time_budget_us) {
+      info.status = SolverStatus::kTimeLimit;
+      return;
+    }
     point = y;
     const double cost_y = problem.evaluate(point, gradient_out);
     if (!finite(cost_y, gradient_out)) {
@@ -100,7 +114,106 @@ void iterate(const FastGradientSettings& settings, BoxProblem& problem, const V&
   }
 }
 
+// The projected Gauss–Newton loop on fixed-size types V (vector) and M (matrix). best is the
+// evaluated point of least cost; every candidate is the box QP's solution around best, halved
+// towards best while it does not decrease the cost.
+template <class V, class M>
+void gauss_newton_loop(const FastGradientSettings& s, SolverClock clock, double start, BoxProblem& problem,
+                       const V& lower, const V& upper, V& best, double& best_cost, V best_g, M best_H,
+                       SolveInfo& info) noexcept {
+  const int n = static_cast<int>(best.size());
+  const bool budget = s.time_budget_us > 0.0;
+  double now = budget ? clock() : 0.0;
+  double pass_us = now - start;  // duration of the last linearization
+  DecisionVector point(n), g_out(n);
+  DecisionMatrix H_out(n, n);
+  V candidate = best, D = best;
+  info.linearizations = 1;
+  info.iterations = 0;
+  info.iteration_bound = 0;
+  // A budget is "reached" when it is spent or the next linearization would overrun it.
+  const auto out_of_time = [&]() noexcept { return budget && (now - start >= s.time_budget_us || now - start + pass_us > s.time_budget_us); };
+  for (;;) {
+    // The stopping test on the true problem at best, in the metric of its model.
+    D = best_H.cwiseAbs().rowwise().sum();
+    D = D.cwiseMax(1e-300 + 1e-15 * D.maxCoeff());
+    const V move = (best - best_g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper) - best;
+    info.projected_gradient_norm = move.cwiseProduct(D).cwiseAbs().maxCoeff();
+    if (move.cwiseAbs().maxCoeff() <= s.tolerance) {
+      info.status = SolverStatus::kConverged;
+      return;
+    }
+    if (info.linearizations >= s.max_linearizations) {
+      info.status = SolverStatus::kMaxIterations;
+      return;
+    }
+    if (out_of_time()) {
+      info.status = SolverStatus::kTimeLimit;
+      return;
+    }
+    const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations, candidate, D);
+    info.iterations += qp.iterations;
+    info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
+    for (;;) {
+      point = candidate;
+      double c = 0.0;
+      const double before = now;
+      const bool ok = problem.gauss_newton(point, c, g_out, H_out) && finite(c, g_out) && H_out.allFinite();
+      ++info.linearizations;
+      if (budget) {
+        now = clock();
+        pass_us = now - before;
+      }
+      if (ok && c <= best_cost) {
+        best = candidate;
+        best_cost = c;
+        best_g = g_out;
+        best_H = H_out;
+        break;
+      }
+      // The model overpromised (a saturation switched, or the prediction left the domain):
+      // halve the step towards best.
+      if (info.linearizations >= s.max_linearizations) {
+        info.status = SolverStatus::kMaxIterations;
+        return;
+      }
+      if (out_of_time()) {
+        info.status = SolverStatus::kTimeLimit;
+        return;
+      }
+      candidate = best + 0.5 * (candidate - best);
+    }
+  }
+}
+
 }  // namespace
+
+SolveInfo FastGradientSolver::solve_gauss_newton_from(BoxProblem& problem, DecisionVector& p,
+                                                      const DecisionVector& lower, const DecisionVector& upper,
+                                                      double cost, DecisionVector& gradient, DecisionMatrix& hessian,
+                                                      double start_us) noexcept {
+  SolveInfo info;
+  info.cost = cost;
+  info.linearizations = 1;
+  if (!finite(cost, gradient) || !hessian.allFinite()) {
+    info.status = SolverStatus::kNotFinite;
+    return info;
+  }
+  const int n = static_cast<int>(p.size());
+  if (n == 4) {
+    Vec4 best = p;
+    gauss_newton_loop<Vec4, Mat4>(settings_, clock_, start_us, problem, Vec4(lower), Vec4(upper), best, info.cost,
+                                  Vec4(gradient), Mat4(hessian), info);
+    p = best;
+  } else {
+    DecisionVector best = p;
+    gauss_newton_loop<DecisionVector, DecisionMatrix>(settings_, clock_, start_us, problem, lower, upper, best,
+                                                      info.cost, gradient, hessian, info);
+    p = best;
+  }
+  info.lipschitz = 1.0;  // the D-metric: L ≤ 1 (box_qp.hpp)
+  return info;
+}
 
 SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noexcept {
   SolveInfo info;
@@ -108,6 +221,14 @@ SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noex
   DecisionVector lower(n), upper(n);
   problem.bounds(lower, upper);
   project(p, lower, upper);
+  if (settings_.gauss_newton) {
+    const double start = settings_.time_budget_us > 0.0 ? clock_() : 0.0;
+    DecisionMatrix H(n, n);
+    double c = 0.0;
+    DecisionVector g(n);
+    // Probe whether the problem has the model; the evaluation is the first linearization.
+    if (problem.gauss_newton(p, c, g, H)) return solve_gauss_newton_from(problem, p, lower, upper, c, g, H, start);
+  }
 
   DecisionVector step_scale(n);  // D (or L in every coordinate): the step is ∇J ./ D
   if (!(settings_.diagonal_scaling && problem.curvature_diagonal(p, step_scale) && step_scale.size() == n &&
@@ -121,10 +242,10 @@ SolveInfo FastGradientSolver::solve(BoxProblem& problem, DecisionVector& p) noex
 
   if (n == 4) {
     Vec4 x = p;
-    iterate<Vec4>(settings_, problem, lower, upper, step_scale, x, info);
+    iterate<Vec4>(settings_, clock_, problem, lower, upper, step_scale, x, info);
     p = x;
   } else {
-    iterate<DecisionVector>(settings_, problem, lower, upper, step_scale, p, info);
+    iterate<DecisionVector>(settings_, clock_, problem, lower, upper, step_scale, p, info);
   }
   if (info.status == SolverStatus::kNotFinite) return info;
   DecisionVector gradient(n);

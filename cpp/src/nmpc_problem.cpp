@@ -241,6 +241,25 @@ double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVecto
   return evaluate_impl(p, &gradient, nullptr, false);
 }
 
+bool ParameterizedNmpcProblem::gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
+                                            DecisionMatrix& hessian) noexcept {
+  if (quadratic_) {
+    const Vec4 x = p.head<4>();
+    const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
+    if (tau.cwiseAbs().maxCoeff() < pd_.torque_limit) {
+      const Vec4 Hx = quad_H_ * x;
+      gradient.resize(4);
+      gradient = quad_g_ + Hx;
+      hessian = quad_H_;
+      cost = quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
+      return true;
+    }
+  }
+  hessian.setZero(dimension(), dimension());
+  cost = evaluate_impl(p, &gradient, &hessian, false);
+  return true;
+}
+
 double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
   return evaluate_impl(p, nullptr, nullptr, false);
 }

@@ -63,6 +63,25 @@ Vec4 ExponentialParameterization::torque(const DecisionVector& decision, const V
   return out;
 }
 
+DecisionVector ExponentialParameterization::shifted(const DecisionVector& decision, const Vec4& last) const noexcept {
+  DecisionVector out = decision;
+  const double x1 = e1_ + 1.0;  // e^{−λ T_e}
+  if (settings_.q == 1) {
+    out.head<4>() *= x1;
+    return out;
+  }
+  const double x2 = e2_ + 1.0;  // e^{−qλ T_e}
+  const double det = e2_ - e1_;
+  for (int j = 0; j < 4; ++j) {
+    const double pd = decision[j] * settings_.delta_max[j];
+    const double rest = last[j] - decision[4 + j] * settings_.torque_limit;  // Γ(k−1) − Γ*
+    const double alpha1 = (e2_ * rest - pd) / det, alpha2 = (pd - e1_ * rest) / det;
+    // Γ'(T_e) − Γ(k) = α₁ e^{−λT_e} E₁ + α₂ e^{−qλT_e} E₂, E = e^{−·T_e} − 1
+    out[j] = (alpha1 * x1 * e1_ + alpha2 * x2 * e2_) / settings_.delta_max[j];
+  }
+  return out;
+}
+
 void ExponentialParameterization::coefficients(double p, double s, double last, double& alpha1,
                                                double& alpha2, double& gamma_star) const noexcept {
   const double pd = p * settings_.delta_max[0];

@@ -64,6 +64,7 @@ void ParameterizedNmpcPd::reset() noexcept {
   nmpc_torque_.setZero();
   pd_torque_.setZero();
   p_ = DecisionVector::Zero(parameterization_.dimension());
+  solve_last_.setZero();
   faulted_ = false;
   estimator_.reset();
 }
@@ -93,9 +94,12 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   }
 
   if (settings_.nmpc_enabled) {
+    if (settings_.shift_warm_start) p_ = parameterization_.shifted(p_, solve_last_);
+    solve_last_ = nmpc_torque_;
     const SolveInfo solution = solver_->solve(problem_, p_);
     info.status = controller_status(solution.status);
     info.iterations = solution.iterations;
+    info.iteration_bound = solution.iteration_bound;
     info.cost = solution.cost;
     info.projected_gradient_norm = solution.projected_gradient_norm;
     if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {

@@ -3,6 +3,7 @@
 //! fast gradient solver (the paper's) and the NLopt backends share this interface, so the
 //! same parameterized NMPC runs with either.
 
+#include <veloce/box_qp.hpp>
 #include <veloce/parameterization.hpp>
 
 namespace veloce {
@@ -34,6 +35,18 @@ class BoxProblem {
     (void)D;
     return false;
   }
+  //! Optionally the Gauss–Newton model at p: the cost, its gradient and a positive
+  //! semi-definite Hessian approximation H (for a least-squares cost, 2 JᵀWJ plus the exact
+  //! Hessian of any quadratic terms). Solvers that use it minimize the model
+  //! J(p) + ∇J(p)ᵀd + ½ dᵀHd on the box and re-linearize. false: not available.
+  virtual bool gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
+                            DecisionMatrix& hessian) noexcept {
+    (void)p;
+    (void)cost;
+    (void)gradient;
+    (void)hessian;
+    return false;
+  }
 };
 
 //! Outcome of a solve.
@@ -54,6 +67,8 @@ struct SolveInfo {
   double cost = 0.0;                    //!< J at the returned point
   double projected_gradient_norm = 0;   //!< L max |p − Proj(p − ∇J/L)| at the last step
   double lipschitz = 0.0;               //!< L used (gradient methods), else 0
+  int iteration_bound = -1;             //!< a-priori bound on iterations (−1: no certificate)
+  int linearizations = 0;               //!< Gauss–Newton models formed (problem evaluations with H)
 };
 
 //! A solver of BoxProblems. solve() is on the real-time path of the controllers that use it:

@@ -28,6 +28,9 @@ const char* to_string(ControllerStatus status) noexcept;
 struct StepInfo {
   ControllerStatus status = ControllerStatus::kOk;
   int iterations = 0;                  //!< optimizer iterations (0 without optimizer)
+  //! A-priori bound on `iterations` from the problem's conditioning (fast gradient
+  //! certificate, docs/controllers.md); −1: the optimizer gives none; 0 without optimizer.
+  int iteration_bound = 0;
   double cost = 0.0;                   //!< optimal cost reached (0 without optimizer)
   double projected_gradient_norm = 0;  //!< first-order optimality at the returned point
   double compute_us = 0.0;             //!< wall time of the step [µs]

@@ -10,6 +10,15 @@
 //! When the problem provides a diagonal majorizer D of its Hessian (∇²J ≼ diag(D)), the step
 //! is ∇J ./ D instead of ∇J / L: the same method in the D-norm, where the box stays a box, and
 //! far better conditioned when the decision's coordinates have different curvatures.
+//!
+//! When the problem offers its Gauss–Newton model (BoxProblem::gauss_newton, the NMPC problem
+//! does) and gauss_newton is on (the default), the solver is a projected Gauss–Newton method
+//! whose subproblems are solved by the same fast gradient iteration: each linearization costs
+//! one evaluation with sensitivities, the box QP around it is solved by the constant-momentum
+//! fast gradient method in the D-metric (box_qp.hpp) to the tolerance, with an a-priori
+//! iteration certificate (Richter, Jones, Morari 2012), and the next linearization at the
+//! result checks the stopping test on the true problem. The returned point is the evaluated
+//! point of least cost, so it is never worse than the (projected) warm start.
 
 #include <string>
 
@@ -26,16 +35,25 @@ enum class MomentumRule {
 
 //! Settings of the fast gradient solver.
 struct FastGradientSettings {
-  int max_iterations = 20;      //!< hard cap: bounds the real-time cost
+  //! Hard cap on gradient evaluations without the Gauss–Newton model (bounds the real-time
+  //! cost); with it, max_linearizations and max_qp_iterations are the caps.
+  int max_iterations = 20;
   double tolerance = 1e-6;      //!< on max |y − Proj(y − ∇J/L)| in decision units
   MomentumRule momentum = MomentumRule::kNesterov;
   double beta = 0.5;            //!< used with kConstant, in [0, 1)
   double lipschitz_safety = 1.0;  //!< multiplies the problem's L estimate (>= 1 is safe)
   bool restart = true;          //!< gradient restart: drop momentum when ∇J·(x − x_prev) > 0
   bool diagonal_scaling = true;  //!< step ∇J ./ D with the problem's diagonal majorizer when it has one
+  bool gauss_newton = true;     //!< use the problem's Gauss–Newton model when it offers one
+  int max_linearizations = 4;   //!< cap on Gauss–Newton models (evaluations with sensitivities)
+  int max_qp_iterations = 500;  //!< cap on fast gradient iterations per box QP (Gauss–Newton mode)
+  double time_budget_us = 0.0;  //!< solver time per solve [µs]; 0: no budget (status TIME_LIMIT when hit)
 
   std::string validation_error() const;
 };
+
+//! A monotonic clock [µs] for the time budget; injectable so that tests are deterministic.
+using SolverClock = double (*)() noexcept;
 
 //! Stateless solver; warm starting is the caller's choice of the initial point.
 class FastGradientSolver final : public BoxSolver {
@@ -45,12 +63,22 @@ class FastGradientSolver final : public BoxSolver {
 
   const FastGradientSettings& settings() const noexcept { return settings_; }
 
+  //! Replaces the clock of the time budget (default: monotonic_us). Not null.
+  void set_clock(SolverClock clock) noexcept {
+    if (clock != nullptr) clock_ = clock;
+  }
+
   //! Minimizes problem over its box from p (projected first); the solution replaces p.
   SolveInfo solve(BoxProblem& problem, DecisionVector& p) noexcept override;
   const char* name() const noexcept override { return "fast_gradient"; }
 
  private:
+  // The projected Gauss–Newton loop from the first linearization (cost, gradient, hessian at p).
+  SolveInfo solve_gauss_newton_from(BoxProblem& problem, DecisionVector& p, const DecisionVector& lower,
+                                    const DecisionVector& upper, double cost, DecisionVector& gradient,
+                                    DecisionMatrix& hessian, double start_us) noexcept;
   FastGradientSettings settings_;
+  SolverClock clock_;
 };
 
 }  // namespace veloce

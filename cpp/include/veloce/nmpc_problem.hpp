@@ -87,6 +87,11 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! dominance), a bound over the whole box for N_p = 1 like lipschitz().
   bool curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept override;
 
+  //! Cost, gradient and the Gauss–Newton Hessian 2 Σ w ∇r ∇rᵀ (+ the move suppression's 2ρI)
+  //! at p: one evaluation with sensitivities. Saturated torques contribute no curvature.
+  bool gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
+                    DecisionMatrix& hessian) noexcept override;
+
   //! Cost alone (derivative-free solvers, tests), by the general evaluation path.
   double cost(const DecisionVector& p) noexcept override;
 

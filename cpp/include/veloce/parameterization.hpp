@@ -63,6 +63,12 @@ class ExponentialParameterization {
     return torque.cwiseMax(-settings_.torque_limit).cwiseMin(settings_.torque_limit);
   }
 
+  //! The decision that continues a plan one period later (the shifted warm start): the plan
+  //! Γ(τ) of `decision` from Γ(k−1) = `last`, seen from k with Γ(k) = Γ(k−1) + p δ_max, is
+  //! again of the form (6) with the same Γ*, its exponentials decayed by one period. Exact for
+  //! q = 1 (p' = e^{−λT_e} p) and q ≥ 2 while Γ(k) was not saturated.
+  DecisionVector shifted(const DecisionVector& decision, const Vec4& last) const noexcept;
+
   //! (α₁, α₂, Γ*) of eq. (11) for one joint, for tests and documentation.
   void coefficients(double p, double s, double last, double& alpha1, double& alpha2,
                     double& gamma_star) const noexcept;

@@ -32,6 +32,9 @@ struct ParameterizedNmpcPdSettings {
   ObserverSettings observer;                  //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;               //!< the PD term's q̇ from the observer, not the drive
   bool nmpc_enabled = true;                   //!< false: Γ_NMPC = 0, the ablation "PD on the observer"
+  //! Warm start from the last plan shifted by one period (ExponentialParameterization::shifted),
+  //! not the last decision itself.
+  bool shift_warm_start = true;
 
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
@@ -77,6 +80,7 @@ class ParameterizedNmpcPd : public Controller {
   std::string name_;
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   DecisionVector p_;
+  Vec4 solve_last_ = Vec4::Zero();  // Γ(k−1) of the last solve: the plan p_ starts from it
   bool faulted_ = false;
 };
 

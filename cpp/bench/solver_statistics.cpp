@@ -1,0 +1,91 @@
+// Closed-loop statistics of the Ex-Fast NMPC-PD's solver (docs/controllers.md, "Converged and
+// certified"): the share of steps per status, iterations against the certificate, and the cost
+// gap to a tight reference solve of the same subproblem, on the paper scenario and on fast
+// pick-and-place motions (the paper's waypoints with 0.2 s moves), default plant.
+//
+//   build/dev/cpp/bench/solver_statistics [horizon] [prediction_step_periods] [seconds] [paper|fast]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include <veloce/veloce.hpp>
+
+namespace {
+
+using namespace veloce;
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int horizon = argc > 1 ? std::atoi(argv[1]) : 1;
+  const int periods = argc > 2 ? std::atoi(argv[2]) : 1;
+  const double seconds = argc > 3 ? std::atof(argv[3]) : 13.0;
+  const bool fast = argc > 4 && std::strcmp(argv[4], "fast") == 0;
+
+  const Model model;
+  PointToPointTiming timing;
+  if (fast) timing = PointToPointTiming{0.2, 0.1};
+  const PointToPointTrajectory traj(model, paper_scenario_waypoints(), timing);
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = horizon;
+  s.cost.prediction_step_periods = periods;
+  ExFastNmpcPd controller(model, s);
+  // The reference: Algorithm 1 on the true cost (no Gauss–Newton model), run far beyond the
+  // real-time settings, from the controller's solution.
+  FastGradientSettings rs;
+  rs.gauss_newton = false;
+  rs.tolerance = 1e-13;
+  rs.max_iterations = 3000;
+  FastGradientSolver reference(rs);
+
+  Plant plant;
+  plant.reset(traj.sample(0.0).X);
+  const int steps = static_cast<int>(std::min(seconds, traj.duration()) / plant.options().period);
+  int count[5] = {0, 0, 0, 0, 0};
+  int over_bound = 0, no_bound = 0;
+  std::vector<double> iterations, bounds, gaps;
+  double worst_gap = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * plant.options().period;
+    const Measurement m{plant.measured_position(), plant.measured_velocity()};
+    Vec4 torque;
+    const StepInfo info = controller.step(m, traj, t, torque);
+    ++count[static_cast<int>(info.status)];
+    iterations.push_back(info.iterations);
+    if (info.iteration_bound < 0) {
+      ++no_bound;
+    } else {
+      bounds.push_back(info.iteration_bound);
+      if (info.iterations > info.iteration_bound) ++over_bound;
+    }
+    if (k % 50 == 25 && info.status != ControllerStatus::kFault) {
+      DecisionVector p = controller.decision();
+      const double c = controller.problem().cost(p);
+      reference.solve(controller.problem(), p);
+      const double c_ref = controller.problem().cost(p);
+      const double gap = (c - c_ref) / std::max(std::abs(c_ref), 1e-300);
+      gaps.push_back(gap);
+      worst_gap = std::max(worst_gap, gap);
+    }
+    plant.step(torque);
+  }
+  const double n = steps;
+  std::printf("N_p=%d periods=%d scenario=%s steps=%d\n", horizon, periods, fast ? "fast" : "paper", steps);
+  std::printf("  status: ok %.3f %%  max_iterations %.3f %%  time_limit %.3f %%  failure %d  fault %d\n",
+              100.0 * count[0] / n, 100.0 * count[1] / n, 100.0 * count[2] / n, count[3], count[4]);
+  std::printf("  iterations: p50 %.0f  p99 %.0f  max %.0f;  bound: p50 %.0f  max %.0f;  above bound %d, no bound %d\n",
+              percentile(iterations, 0.5), percentile(iterations, 0.99), percentile(iterations, 1.0),
+              percentile(bounds, 0.5), percentile(bounds, 1.0), over_bound, no_bound);
+  std::printf("  relative cost gap to the reference (%zu samples): median %.2e  p99 %.2e  worst %.2e\n", gaps.size(),
+              percentile(gaps, 0.5), percentile(gaps, 0.99), worst_gap);
+  return 0;
+}
