@@ -22,6 +22,7 @@ py::dict step_info_dict(const StepInfo& info) {
   py::dict d;
   d["status"] = py::str(to_string(info.status));
   d["iterations"] = info.iterations;
+  d["iteration_bound"] = info.iteration_bound;
   d["cost"] = info.cost;
   d["projected_gradient_norm"] = info.projected_gradient_norm;
   d["compute_us"] = info.compute_us;

@@ -59,6 +59,10 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("tau_applied", [](const SimulationLog& l) { return rows(l.tau_applied, l.steps); });
   log.def_property_readonly("iterations",
                             [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.iterations, l.steps); });
+  log.def_property_readonly(
+      "iteration_bound",
+      [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.iteration_bound, l.steps); },
+      "the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none)");
   log.def_property_readonly("compute_us",
                             [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.compute_us, l.steps); });
   log.def_property_readonly("cost", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.cost, l.steps); });

@@ -4,6 +4,7 @@
 // pick-and-place motions (the paper's waypoints with 0.2 s moves), default plant.
 //
 //   build/dev/cpp/bench/solver_statistics [horizon] [prediction_step_periods] [seconds] [paper|fast]
+//                                         [max_linearizations]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = horizon;
   s.cost.prediction_step_periods = periods;
+  if (argc > 5) s.solver.max_linearizations = std::atoi(argv[5]);
   ExFastNmpcPd controller(model, s);
   // The reference: Algorithm 1 on the true cost (no Gauss–Newton model), run far beyond the
   // real-time settings, from the controller's solution.

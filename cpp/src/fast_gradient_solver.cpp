@@ -48,6 +48,8 @@ std::string FastGradientSettings::validation_error() const {
     msg << "max_linearizations must lie in [1, 1000], got " << max_linearizations;
   } else if (max_qp_iterations < 1 || max_qp_iterations > 1000000) {
     msg << "max_qp_iterations must lie in [1, 1000000], got " << max_qp_iterations;
+  } else if (!(std::isfinite(cost_tolerance) && cost_tolerance >= 0.0)) {
+    msg << "cost_tolerance must be >= 0 and finite, got " << cost_tolerance;
   } else if (!(std::isfinite(time_budget_us) && time_budget_us >= 0.0)) {
     msg << "time_budget_us must be >= 0 and finite (0: no budget), got " << time_budget_us;
   }
@@ -154,6 +156,15 @@ void gauss_newton_loop(const FastGradientSettings& s, SolverClock clock, double 
     const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations, candidate, D);
     info.iterations += qp.iterations;
     info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
+    // The second stopping test: the model promises no decrease above the cost's rounding
+    // level, so best is optimal to machine precision (the first test can fail there on
+    // gradient noise in a flat coordinate).
+    const V d = candidate - best;
+    const double promised = -(best_g.dot(d) + 0.5 * d.dot(best_H * d));
+    if (promised <= s.cost_tolerance * std::abs(best_cost)) {
+      info.status = SolverStatus::kConverged;
+      return;
+    }
     for (;;) {
       point = candidate;
       double c = 0.0;

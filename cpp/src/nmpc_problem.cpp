@@ -211,14 +211,11 @@ void ParameterizedNmpcProblem::form_quadratic() noexcept {
   quad_H_.diagonal().array() += 2.0 * move_scale_;
   quad_g_.noalias() = 2.0 * G.transpose() * (hh * wx.cwiseProduct(cX) + h * wv.cwiseProduct(cV));
   quad_c_ = (wx.array() * cX.array().square()).sum() + (wv.array() * cV.array().square()).sum();
-  HessianMatrix H = quad_H_;
-  quad_L_ = lambda_max_bound(H);
-  quad_D_ = quad_H_.cwiseAbs().rowwise().sum();
 }
 
 bool ParameterizedNmpcProblem::curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept {
   if (quadratic_) {
-    D = quad_D_;
+    D = quad_H_.cwiseAbs().rowwise().sum();
     return true;
   }
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
@@ -265,7 +262,7 @@ double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
 }
 
 double ParameterizedNmpcProblem::lipschitz(const DecisionVector& p) noexcept {
-  if (quadratic_) return quad_L_;
+  if (quadratic_) return lambda_max_bound(HessianMatrix(quad_H_));
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
   const double c = evaluate_impl(p, nullptr, &H, n_ == 1);
   if (!std::isfinite(c)) return std::numeric_limits<double>::quiet_NaN();

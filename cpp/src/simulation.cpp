@@ -26,6 +26,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     m->resize(n, 4);
   }
   log.iterations.resize(n);
+  log.iteration_bound.resize(n);
   log.compute_us.resize(n);
   log.cost.resize(n);
   log.status.resize(n);
@@ -53,6 +54,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     log.qd.row(k) = measurement.qd.transpose();
     log.tau.row(k) = torque.transpose();
     log.iterations[k] = info.iterations;
+    log.iteration_bound[k] = info.iteration_bound;
     log.compute_us[k] = info.compute_us;
     log.cost[k] = info.cost;
     log.status[k] = static_cast<int>(info.status);

@@ -149,16 +149,73 @@ TEST(ExFastNmpcPd, StepDoesNotAllocate) {
 
 TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
   ExFastNmpcPdSettings s;
-  s.solver.max_iterations = 3;
+  s.solver.max_qp_iterations = 3;
+  s.solver.max_linearizations = 2;
   s.solver.tolerance = 0.0;  // stops early only on an exactly stationary point
+  s.solver.cost_tolerance = 0.0;
   ExFastNmpcPd c(model(), s);
   int worst = 0, capped = 0;
   closed_loop(c, 2000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
     worst = std::max(worst, info.iterations);
     capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
   });
-  EXPECT_EQ(worst, 3);
+  EXPECT_EQ(worst, 3);  // one box QP (two models), three iterations at most
   EXPECT_GT(capped, 1000);
+  // Algorithm 1 on the cost itself (no Gauss–Newton model): the cap counts gradient steps.
+  s.solver.gauss_newton = false;
+  s.solver.max_iterations = 3;
+  ExFastNmpcPd legacy(model(), s);
+  worst = 0;
+  closed_loop(legacy, 1000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    worst = std::max(worst, info.iterations);
+  });
+  EXPECT_EQ(worst, 3);
+}
+
+// The certificate in closed loop: on every step the measured fast gradient iterations stay
+// within the a-priori bound, and the default settings converge on ≥ 99 % of the steps.
+class Certificate : public ::testing::TestWithParam<int> {};
+
+TEST_P(Certificate, MeasuredIterationsNeverExceedTheBound) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = GetParam();
+  ExFastNmpcPd c(model(), s);
+  int steps = 0, converged = 0, with_bound = 0, exercised = 0;
+  closed_loop(c, 4000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    ++steps;
+    converged += info.status == ControllerStatus::kOk ? 1 : 0;
+    if (info.iteration_bound >= 0) {
+      ++with_bound;
+      EXPECT_LE(info.iterations, info.iteration_bound);
+    }
+    exercised += info.iterations > 5 ? 1 : 0;
+  });
+  EXPECT_EQ(with_bound, steps);  // the move suppression makes every QP strongly convex
+  EXPECT_GE(converged, 0.99 * steps);
+  EXPECT_GT(exercised, 10);  // steps with active bounds, where the fast gradient does the work
+}
+
+INSTANTIATE_TEST_SUITE_P(Horizons, Certificate, ::testing::Values(1, 5, 20));
+
+// The time budget in closed loop, with an injected clock that advances 1 µs per reading: a
+// budget of 1.5 µs allows one model per step, so every step that would need a second one
+// stops at the budget, with the warm start's (or a better) decision.
+double g_controller_clock = 0.0;
+double ticking_clock() noexcept { return g_controller_clock += 1.0; }
+
+TEST(ExFastNmpcPd, TimeBudgetStopsTheSolverWithAFakeClock) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = 5;
+  s.solver.time_budget_us = 1.5;
+  ExFastNmpcPd c(model(), s);
+  static_cast<FastGradientSolver&>(c.solver()).set_clock(&ticking_clock);
+  int limited = 0, capped = 0;
+  closed_loop(c, 1500, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    limited += info.status == ControllerStatus::kTimeLimit ? 1 : 0;
+    capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
+  });
+  EXPECT_GT(limited, 100);
+  EXPECT_EQ(capped, 0);
 }
 
 TEST(ExFastNmpcPd, IsDeterministic) {
@@ -171,6 +228,7 @@ TEST(ExFastNmpcPd, IsDeterministic) {
   EXPECT_EQ(la.tau, lb.tau);
   EXPECT_EQ(la.X_true, lb.X_true);
   EXPECT_EQ(la.iterations, lb.iterations);
+  EXPECT_EQ(la.iteration_bound, lb.iteration_bound);
 }
 
 TEST(ExFastNmpcPd, TorquesStayWithinTheLimit) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <veloce/error.hpp>
+#include <veloce/box_qp.hpp>
 #include <veloce/fast_gradient_solver.hpp>
 
 #include "alloc_counter.hpp"
@@ -195,6 +196,206 @@ TEST(FastGradientSolver, RejectsInvalidSettings) {
   s = FastGradientSettings{};
   s.lipschitz_safety = 0;
   EXPECT_NE(s.validation_error().find("lipschitz_safety"), std::string::npos);
+}
+
+// ---- The Gauss–Newton mode and its box QPs (box_qp.hpp) ----
+
+// J(p) = ½ (p − c)ᵀ A (p − c) (+ a quartic term when `quartic`), offering a Gauss–Newton model
+// whose Hessian is `model_scale` × A: exact for a quadratic at scale 1. Each model evaluation
+// advances the fake clock by `eval_us`.
+double g_fake_now = 0.0;
+double fake_clock() noexcept { return g_fake_now; }
+
+class ModelQuadratic final : public BoxProblem {
+ public:
+  ModelQuadratic(const Eigen::Matrix4d& A, const Vec4& c, double model_scale = 1.0, double quartic = 0.0)
+      : A_(A), c_(c), scale_(model_scale), quartic_(quartic) {}
+  int dimension() const noexcept override { return 4; }
+  double evaluate(const DecisionVector& p, DecisionVector& g) noexcept override {
+    g_fake_now += eval_us;
+    return value(p, g);
+  }
+  double lipschitz(const DecisionVector&) noexcept override { return A_.cwiseAbs().rowwise().sum().maxCoeff(); }
+  bool gauss_newton(const DecisionVector& p, double& cost, DecisionVector& g, DecisionMatrix& H) noexcept override {
+    ++models;
+    g_fake_now += eval_us;
+    cost = value(p, g);
+    H = scale_ * A_;
+    return true;
+  }
+  double value(const DecisionVector& p, DecisionVector& g) const noexcept {
+    const Vec4 e = Vec4(p) - c_;
+    g = A_ * e + 4.0 * quartic_ * e.array().cube().matrix();
+    return 0.5 * e.dot(A_ * e) + quartic_ * e.array().pow(4).sum();
+  }
+  int models = 0;
+  double eval_us = 0.0;
+
+ private:
+  Eigen::Matrix4d A_;
+  Vec4 c_;
+  double scale_, quartic_;
+};
+
+// Exact λ_min of D^{-1/2} A D^{-1/2}, D the row sums of |A|.
+double scaled_lambda_min(const Eigen::Matrix4d& A) {
+  const Eigen::Vector4d s = A.cwiseAbs().rowwise().sum().cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix4d S = s.asDiagonal() * A * s.asDiagonal();
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(S).eigenvalues().minCoeff();
+}
+
+double qp_value(const Eigen::Matrix4d& H, const Vec4& g, const Vec4& p, const Vec4& x) {
+  const Vec4 d = x - p;
+  return g.dot(d) + 0.5 * d.dot(H * d);
+}
+
+TEST(BoxQp, MuIsALowerBoundOnTheScaledCurvatureAndNotFarBelowIt) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Matrix4d A = random_spd(4, std::pow(10.0, 1 + trial % 4), rng);
+    const Vec4 D = A.cwiseAbs().rowwise().sum();
+    Mat4 Li;
+    ASSERT_TRUE(scaled_inverse_factor(Mat4(A), Vec4(D.cwiseSqrt().cwiseInverse()), Li));
+    const double mu = mu_lower_bound_from_inverse_factor(Li), exact = scaled_lambda_min(A);
+    EXPECT_LE(mu, exact * (1 + 1e-12));
+    EXPECT_GE(mu, exact / 4.0);  // min(Gershgorin, Frobenius) of a 4×4 is within a factor 2 (√n)
+  }
+}
+
+TEST(BoxQp, ConvergesAtTheConstantMomentumRateWithKnownMuAndL) {
+  // Nesterov (2004), scheme 2.2.19 with constant step: m(x_k) − m* ≤ (1 − √μ)^(k−1) · ½‖p − x*‖²_D
+  // in the D-metric (L ≤ 1), x_1 the first projected step. The optimum lies outside the box,
+  // so the unconstrained shortcut does not apply and every iterate is a fast gradient one.
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Mat4 H = random_spd(4, 1e2, rng);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const Vec4 g = Vec4::NullaryExpr([&] { return 1.5 * u(rng); });
+    const Vec4 lower = Vec4::Constant(-1.0), upper = Vec4::Constant(1.0), p = Vec4::Zero();
+    Vec4 x_star, D;
+    solve_box_qp(H, g, lower, upper, p, 0.0, 20000, x_star, D);
+    const double m_star = qp_value(H, g, p, x_star);
+    const double r2 = (p - x_star).cwiseProduct(D.cwiseSqrt()).squaredNorm();
+    for (int k = 1; k <= 80; ++k) {
+      Vec4 x;
+      const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 0.0, k, x, D);
+      ASSERT_LE(r.iterations, k);  // fewer: the exact optimum was reached (the test met at 0)
+      ASSERT_GT(r.mu, 0.0);
+      EXPECT_LE(qp_value(H, g, p, x) - m_star, std::pow(1.0 - std::sqrt(r.mu), k - 1) * 0.5 * r2 + 1e-14)
+          << "trial " << trial << ", k = " << k;
+    }
+  }
+}
+
+TEST(BoxQp, IterationsNeverExceedTheCertificate) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int with_fast_gradient = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Mat4 H = random_spd(4, std::pow(10.0, 1 + trial % 3), rng);
+    const Vec4 g = Vec4::NullaryExpr([&] { return 2.0 * u(rng); });
+    const Vec4 lower = Vec4::Constant(-0.5) + 0.4 * Vec4::NullaryExpr([&] { return u(rng); });
+    const Vec4 upper = lower + Vec4::Constant(0.3) + 0.5 * Vec4::NullaryExpr([&] { return 1.0 + u(rng); });
+    const Vec4 p = lower + 0.5 * (upper - lower).cwiseProduct(Vec4::NullaryExpr([&] { return 1.0 + u(rng); }));
+    Vec4 x, D;
+    const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 1e-6, 100000, x, D);
+    ASSERT_GT(r.bound, 0);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LE(r.iterations, r.bound) << "trial " << trial;
+    with_fast_gradient += r.iterations > 1 ? 1 : 0;
+  }
+  EXPECT_GT(with_fast_gradient, 100);  // most trials have active bounds: the certificate is exercised
+}
+
+TEST(FastGradientSolver, GaussNewtonSolvesAQuadraticInOneModel) {
+  std::mt19937_64 rng(3);
+  const Eigen::Matrix4d A = random_spd(4, 1e3, rng);
+  ModelQuadratic problem(A, Vec4(0.3, -0.2, 0.5, 2.0));  // one coordinate's optimum outside the box
+  DecisionVector x = DecisionVector::Zero(4);
+  const SolveInfo info = FastGradientSolver().solve(problem, x);
+  EXPECT_EQ(info.status, SolverStatus::kConverged);
+  EXPECT_EQ(info.linearizations, 2);  // the model, and the check at its solution
+  EXPECT_LE(info.iterations, info.iteration_bound);
+  EXPECT_DOUBLE_EQ(x[3], 1.0);
+}
+
+TEST(FastGradientSolver, TimeBudgetReturnsTheBestIterateWithAFakeClock) {
+  std::mt19937_64 rng(4);
+  const Eigen::Matrix4d A = random_spd(4, 1e2, rng);
+  // The model's Hessian is 3× too large: each model step goes a third of the way, so the
+  // solver needs many models, and the budget stops it.
+  ModelQuadratic problem(A, Vec4(0.3, -0.2, 0.5, -0.4), 3.0, 0.5);
+  problem.eval_us = 10.0;
+  FastGradientSettings s;
+  s.max_linearizations = 50;
+  s.time_budget_us = 35.0;
+  FastGradientSolver solver(s);
+  solver.set_clock(&fake_clock);
+  g_fake_now = 1000.0;
+  const DecisionVector warm = DecisionVector::Constant(4, 0.9);
+  DecisionVector g(4);
+  const double warm_cost = problem.value(warm, g);
+  DecisionVector x = warm;
+  const SolveInfo info = solver.solve(problem, x);
+  EXPECT_EQ(info.status, SolverStatus::kTimeLimit);
+  // Models at 10, 20, 30 µs; a fourth would end at 40 > 35: stop after three.
+  EXPECT_EQ(problem.models, 3);
+  EXPECT_EQ(info.linearizations, 3);
+  EXPECT_LE(info.cost, warm_cost);
+  EXPECT_NEAR(info.cost, problem.value(x, g), 1e-15);
+  // Off by default: the same problem runs to convergence.
+  problem.models = 0;
+  FastGradientSettings unlimited = s;
+  unlimited.time_budget_us = 0.0;
+  unlimited.max_linearizations = 1000;
+  FastGradientSolver free_solver(unlimited);
+  free_solver.set_clock(&fake_clock);
+  DecisionVector y = warm;
+  EXPECT_EQ(free_solver.solve(problem, y).status, SolverStatus::kConverged);
+  // Without the Gauss–Newton model, Algorithm 1 honours the budget too.
+  FastGradientSettings legacy = s;
+  legacy.gauss_newton = false;
+  legacy.max_iterations = 1000;
+  legacy.time_budget_us = 5.0;  // one evaluation (10 µs) spends it
+  FastGradientSolver legacy_solver(legacy);
+  legacy_solver.set_clock(&fake_clock);
+  DecisionVector z = warm;
+  const SolveInfo li = legacy_solver.solve(problem, z);
+  EXPECT_EQ(li.status, SolverStatus::kTimeLimit);
+  EXPECT_EQ(li.iterations, 1);
+}
+
+TEST(FastGradientSolver, GaussNewtonNeverReturnsWorseThanTheWarmStart) {
+  // A model that overpromises (Hessian 0.2× the truth, steps 5× too long) is corrected by
+  // halving: the result never costs more than the warm start, whatever the cap.
+  std::mt19937_64 rng(8);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::Matrix4d A = random_spd(4, 1e2, rng);
+    ModelQuadratic problem(A, Vec4(0.3, -0.2, 0.5, -0.4), 0.2, 0.1);
+    for (int cap = 1; cap <= 6; ++cap) {
+      FastGradientSettings s;
+      s.max_linearizations = cap;
+      const DecisionVector warm = DecisionVector::Constant(4, trial % 2 ? 0.9 : -0.7);
+      DecisionVector g(4), x = warm;
+      const double warm_cost = problem.evaluate(warm, g);
+      const SolveInfo info = FastGradientSolver(s).solve(problem, x);
+      EXPECT_LE(info.cost, warm_cost);
+      EXPECT_LE(info.linearizations, cap);
+    }
+  }
+}
+
+TEST(FastGradientSolver, GaussNewtonSolveDoesNotAllocate) {
+  std::mt19937_64 rng(9);
+  const Eigen::Matrix4d A = random_spd(4, 1e2, rng);
+  ModelQuadratic problem(A, Vec4(0.3, -0.2, 0.5, 1.4), 1.5, 0.1);
+  FastGradientSettings s;
+  s.time_budget_us = 1e6;
+  FastGradientSolver solver(s);
+  DecisionVector x = DecisionVector::Constant(4, 0.9);
+  testing::AllocationCounter counter;
+  solver.solve(problem, x);
+  EXPECT_EQ(counter.count(), 0);
 }
 
 }  // namespace

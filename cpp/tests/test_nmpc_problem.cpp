@@ -91,13 +91,28 @@ TEST_P(NmpcGradient, MatchesCentralFiniteDifferences) {
     const double scale = g.cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0.0);
     EXPECT_LE((g - fd).cwiseAbs().maxCoeff(), 1e-4 * scale) << "g = " << g.transpose() << "\nfd = " << fd.transpose();
+    // The Gauss–Newton model the solver uses: the same cost and gradient, H symmetric positive
+    // semi-definite (definite for q = 1 by the move suppression; for q ≥ 2 and N_p = 1 the
+    // final torque s does not reach the prediction: b(T_e) = 0).
+    double J_gn = 0.0;
+    DecisionVector g_gn(d);
+    DecisionMatrix H(d, d);
+    ASSERT_TRUE(f.problem.gauss_newton(p, J_gn, g_gn, H));
+    EXPECT_NEAR(J_gn, J, 1e-12 * std::abs(J));
+    EXPECT_LE((g_gn - g).cwiseAbs().maxCoeff(), 1e-12 * scale);
+    EXPECT_LE((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+    const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H)).eigenvalues();
+    EXPECT_GE(eig.minCoeff(), -1e-10 * eig.maxCoeff());
+    if (d == 4) EXPECT_EQ(Eigen::LLT<DecisionMatrix>(H).info(), Eigen::Success);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, NmpcGradient,
                          ::testing::Values(Variant{1, 1, 1, true}, Variant{1, 1, 1, false}, Variant{1, 2, 1, true},
                                            Variant{3, 1, 1, true}, Variant{3, 2, 1, false}, Variant{5, 1, 10, true},
-                                           Variant{10, 3, 5, true}, Variant{20, 1, 1, false}),
+                                           Variant{10, 3, 5, true}, Variant{20, 1, 1, false}, Variant{5, 1, 1, true},
+                                           Variant{10, 1, 1, true}, Variant{20, 1, 1, true}, Variant{20, 1, 10, true},
+                                           Variant{20, 2, 10, true}),
                          [](const ::testing::TestParamInfo<Variant>& param_info) {
                            std::ostringstream os;
                            os << param_info.param;

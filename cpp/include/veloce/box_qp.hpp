@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <veloce/parameterization.hpp>
@@ -40,22 +39,55 @@ double symmetric_lambda_max_bound(const M& A) noexcept {
   return std::min(A.cwiseAbs().rowwise().sum().maxCoeff(), A.norm());
 }
 
-//! Lower bound on λ_min(D^{−1/2} H D^{−1/2}) for H symmetric positive definite: 1 / (upper
-//! bound on λ_max of the inverse). 0 when the Cholesky factorization fails (H not definite).
+//! The scaled Hessian S = D^{−1/2} H D^{−1/2} = LLᵀ and the inverse factor L⁻¹ (lower
+//! triangular). false when the factorization fails (H not definite). Plain loops on the
+//! fixed capacity: this runs once per box QP, on the real-time path.
 template <class M, class V>
-double scaled_mu_lower_bound(const M& H, const V& D) noexcept {
-  M S = H;
+bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
   const int n = static_cast<int>(H.rows());
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) S(i, j) /= std::sqrt(D[i] * D[j]);
+  M L = M::Zero(n, n);
+  for (int j = 0; j < n; ++j) {
+    double d = H(j, j) * s[j] * s[j];
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > 0.0)) return false;
+    L(j, j) = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double v = H(i, j) * s[i] * s[j];
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / L(j, j);
+    }
   }
-  const Eigen::LLT<M> llt(S);
-  if (llt.info() != Eigen::Success) return 0.0;
-  M inverse = M::Identity(n, n);
-  llt.solveInPlace(inverse);
-  const double lam = symmetric_lambda_max_bound(inverse);
+  Li = M::Zero(n, n);
+  for (int j = 0; j < n; ++j) {
+    Li(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v -= L(i, k) * Li(k, j);
+      Li(i, j) = v / L(i, i);
+    }
+  }
+  return true;
+}
+
+//! Lower bound on λ_min(S) from L⁻¹: 1 / min(Gershgorin, Frobenius) of S⁻¹ = L⁻ᵀL⁻¹, both upper
+//! bounds on λ_max(S⁻¹).
+template <class M>
+double mu_lower_bound_from_inverse_factor(const M& Li) noexcept {
+  const int n = static_cast<int>(Li.rows());
+  double frobenius2 = 0.0, gershgorin = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (int j = 0; j < n; ++j) {
+      double v = 0.0;  // (L⁻ᵀ L⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j)
+      for (int k = std::max(i, j); k < n; ++k) v += Li(k, i) * Li(k, j);
+      frobenius2 += v * v;
+      row += std::abs(v);
+    }
+    gershgorin = std::max(gershgorin, row);
+  }
+  const double lam = std::min(gershgorin, std::sqrt(frobenius2));
   if (!(std::isfinite(lam) && lam > 0.0)) return 0.0;
-  // λ_min ≤ 1 always holds here (the diagonal of S is ≤ 1 since D ≥ |H| row sums).
+  // λ_min ≤ 1 always holds here (the diagonal of S is ≤ 1 since D ≥ the row sums of |H|).
   return std::min(1.0, 1.0 / lam);
 }
 
@@ -82,11 +114,13 @@ template <class V, class M>
 BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper, const V& p, double tolerance,
                          int max_iterations, V& x, V& D) noexcept {
   BoxQpResult out;
-  const int n = static_cast<int>(p.size());
   D = H.cwiseAbs().rowwise().sum();
   const double floor = 1e-300 + 1e-15 * D.maxCoeff();
   D = D.cwiseMax(floor);
-  out.mu = scaled_mu_lower_bound(H, D);
+  const V s = D.cwiseSqrt().cwiseInverse();  // D^{−1/2}
+  M Li;
+  const bool definite = scaled_inverse_factor(H, s, Li);
+  out.mu = definite ? mu_lower_bound_from_inverse_factor(Li) : 0.0;
 
   // The first step: a projected gradient step from the warm start p, where ∇m(p) = g.
   x = (p - g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
@@ -102,6 +136,23 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   out.bound = box_qp_iteration_bound(out.mu, distance2, tolerance, D.minCoeff());
 
   V grad = g + H * (x - p);  // ∇m(x_k)
+  // The unconstrained minimizer p − H⁻¹g (H⁻¹ = D^{−1/2} L⁻ᵀL⁻¹ D^{−1/2}) solves the QP when
+  // it lies in the box, which it does on most steps; it replaces the first iterate then and
+  // the stopping test below confirms it. Otherwise the fast gradient iteration runs from x₀.
+  if (definite) {
+    const V w = Li * g.cwiseProduct(s);
+    const V newton = p - s.cwiseProduct(Li.transpose() * w);
+    if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
+      const V grad_newton = g + H * (newton - p);
+      const double step =
+          (newton - (newton - grad_newton.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
+      if (step <= tolerance) {
+        x = newton;
+        out.converged = true;
+        return out;
+      }
+    }
+  }
   V x_previous = x, grad_previous = grad;
   // Constant momentum for μ > 0; Nesterov's sequence (no certificate) otherwise.
   const double q = std::sqrt(out.mu);
@@ -129,7 +180,6 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
     grad = g + H * (x - p);
     ++out.iterations;
   }
-  (void)n;
 }
 
 }  // namespace veloce

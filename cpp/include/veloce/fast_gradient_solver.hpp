@@ -47,6 +47,9 @@ struct FastGradientSettings {
   bool gauss_newton = true;     //!< use the problem's Gauss–Newton model when it offers one
   int max_linearizations = 4;   //!< cap on Gauss–Newton models (evaluations with sensitivities)
   int max_qp_iterations = 500;  //!< cap on fast gradient iterations per box QP (Gauss–Newton mode)
+  //! Gauss–Newton mode, second stopping test: the model's promised decrease is at most this
+  //! times |J| (the cost is optimal to its rounding level) [-]
+  double cost_tolerance = 1e-13;
   double time_budget_us = 0.0;  //!< solver time per solve [µs]; 0: no budget (status TIME_LIMIT when hit)
 
   std::string validation_error() const;

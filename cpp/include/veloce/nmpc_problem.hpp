@@ -147,8 +147,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   bool quadratic_ = false;
   Mat4 quad_H_ = Mat4::Zero();
   Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
-  double quad_c_ = 0.0, quad_L_ = 0.0;
-  Vec4 quad_D_ = Vec4::Zero();
+  double quad_c_ = 0.0;
   Vec4 offset_ = Vec4::Zero();  // acceleration offset
   Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
   Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T

@@ -35,6 +35,7 @@ struct SimulationLog {
   LogMatrix tau;             //!< torque commanded by the controller
   LogMatrix tau_applied;     //!< torque that reached the joints
   Eigen::VectorXi iterations;
+  Eigen::VectorXi iteration_bound;  //!< the solver's a-priori bound on iterations (−1: none)
   Eigen::VectorXd compute_us;
   Eigen::VectorXd cost;
   Eigen::VectorXi status;    //!< ControllerStatus as int
