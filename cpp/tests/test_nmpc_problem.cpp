@@ -103,7 +103,9 @@ TEST_P(NmpcGradient, MatchesCentralFiniteDifferences) {
     EXPECT_LE((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
     const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H)).eigenvalues();
     EXPECT_GE(eig.minCoeff(), -1e-10 * eig.maxCoeff());
-    if (d == 4) EXPECT_EQ(Eigen::LLT<DecisionMatrix>(H).info(), Eigen::Success);
+    if (d == 4) {
+      EXPECT_EQ(Eigen::LLT<DecisionMatrix>(H).info(), Eigen::Success);
+    }
   }
 }
 
