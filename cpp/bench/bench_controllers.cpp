@@ -1,4 +1,8 @@
-// One control step of the PD and the Ex-Fast NMPC-PD at N_p ∈ {1, 5, 10, 20}.
+// One control step of the PD and the Ex-Fast NMPC-PD at N_p ∈ {1, 5, 10, 20} and a long
+// horizon (N_p = 20 with prediction_step_periods = 10: 20 ms of prediction), with the default
+// solver (projected Gauss–Newton with fast-gradient box QPs) and, as "Legacy", Algorithm 1 on
+// the cost itself with the last decision as warm start (the solver before issue 10), so that
+// both are measured in one run.
 //
 // The controllers are driven through measurements recorded from a closed-loop run of the paper
 // scenario on the default plant, so warm starts, observer and solver see what they see in
@@ -75,6 +79,7 @@ void run(benchmark::State& state, Controller& controller) {
   if (!ns.empty()) {
     state.counters["p50_ns"] = ns[ns.size() / 2];
     state.counters["p99_ns"] = ns[std::min(ns.size() - 1, ns.size() * 99 / 100)];
+    state.counters["p999_ns"] = ns[std::min(ns.size() - 1, ns.size() * 999 / 1000)];
     state.counters["max_ns"] = ns.back();
   }
 }
@@ -84,9 +89,21 @@ void BM_PdStep(benchmark::State& state) {
   run(state, pd);
 }
 
+// range(0): N_p, range(1): prediction_step_periods.
 void BM_ExFastStep(benchmark::State& state) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = static_cast<int>(state.range(0));
+  s.cost.prediction_step_periods = static_cast<int>(state.range(1));
+  ExFastNmpcPd controller(Model{}, s);
+  run(state, controller);
+}
+
+void BM_ExFastLegacyStep(benchmark::State& state) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = static_cast<int>(state.range(0));
+  s.cost.prediction_step_periods = static_cast<int>(state.range(1));
+  s.solver.gauss_newton = false;
+  s.shift_warm_start = false;
   ExFastNmpcPd controller(Model{}, s);
   run(state, controller);
 }
@@ -94,6 +111,21 @@ void BM_ExFastStep(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
-BENCHMARK(BM_ExFastStep)->Arg(1)->Arg(5)->Arg(10)->Arg(20)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_ExFastStep)
+    ->Args({1, 1})
+    ->Args({5, 1})
+    ->Args({10, 1})
+    ->Args({20, 1})
+    ->Args({20, 10})
+    ->UseManualTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_ExFastLegacyStep)
+    ->Args({1, 1})
+    ->Args({5, 1})
+    ->Args({10, 1})
+    ->Args({20, 1})
+    ->Args({20, 10})
+    ->UseManualTime()
+    ->MinTime(0.5);
 
 BENCHMARK_MAIN();

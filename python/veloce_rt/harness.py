@@ -25,9 +25,12 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-__all__ = ["BINARY_NAME", "CONTROLLERS", "HarnessError", "add_cli", "build_args", "find_binary", "run"]
+__all__ = [
+    "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
+    "sweep", "sweep_markdown",
+]  # fmt: skip
 
 BINARY_NAME = "veloce-rt-harness"
 CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical")  #: none: the baseline (empty controller, no plant)
@@ -208,6 +211,127 @@ def run(
             return json.load(f)
 
 
+# --- sweeps: one setting over several values, each in the real-time loop ----------------
+
+#: Settings a sweep can vary, and the binary option each one sets.
+SWEEP_SETTINGS = {"horizon": "--horizon", "time_budget_us": "--time-budget-us"}
+
+
+def _parse_sweep(spec: str) -> Tuple[str, List[str]]:
+    """``"horizon=1,5,10,20"`` -> ("horizon", ["1", "5", "10", "20"])."""
+    if not isinstance(spec, str) or "=" not in spec:
+        raise ValueError(f"sweep: expected SETTING=V1,V2,... (e.g. horizon=1,5,10,20), got {spec!r}")
+    name, _, values = spec.partition("=")
+    name = name.strip().replace("-", "_")
+    if name not in SWEEP_SETTINGS:
+        raise ValueError(f"sweep: setting must be one of {', '.join(SWEEP_SETTINGS)}, got {name!r}")
+    items = [v.strip() for v in values.split(",") if v.strip()]
+    if not items:
+        raise ValueError(f"sweep: no values for {name}")
+    return name, items
+
+
+def _sweep_row(setting: str, value: str, report: Dict[str, Any], baseline: Dict[str, Any]) -> Dict[str, Any]:
+    period = float(report["config"]["period_us"])
+    tet, dl = report["tet_us"], report["deadline"]
+    counts = report.get("controller_stats", {}).get("status_counts", {})
+    iters = report.get("controller_stats", {}).get("iterations", {})
+    counted = max(1, int(report["cycles"]["counted"]))
+    base_misses = int(baseline["deadline"]["misses"])
+    base_rate = base_misses / max(1, int(baseline["cycles"]["counted"]))
+    # Pass: the step fits the period with margin at p99.9 and the loop misses no more deadlines
+    # than the empty loop does on this machine (at the same rate, plus one per thousand).
+    passed = tet["p99_9"] < period and dl["misses"] / counted <= base_rate + 1e-3
+    return {
+        setting: value,
+        "cycles": counted,
+        "tet_p50_us": tet["p50"],
+        "tet_p99_9_us": tet["p99_9"],
+        "tet_max_us": tet["max"],
+        "misses": int(dl["misses"]),
+        "miss_rate": dl["misses"] / counted,
+        "baseline_misses": base_misses,
+        "baseline_miss_rate": base_rate,
+        "iterations_mean": iters.get("mean"),
+        "iterations_max": iters.get("max"),
+        "ok_steps": counts.get("ok", 0),
+        "max_iterations_steps": counts.get("max_iterations", 0),
+        "time_limit_steps": counts.get("time_limit", 0),
+        "period_us": period,
+        "pass": bool(passed),
+    }
+
+
+def sweep(
+    spec: str = "horizon=1,5,10,20",
+    controller: str = "exfast",
+    duration_s: float = 1.0,
+    period_us: int = 100,
+    priority: int = 80,
+    cpu: Optional[int] = None,
+    require_rt: bool = False,
+    out: Optional[os.PathLike] = None,
+    binary: Optional[os.PathLike] = None,
+) -> Dict[str, Any]:
+    """Runs the empty-loop baseline, then ``controller`` once per value of the swept setting,
+    each in the SCHED_FIFO loop, and returns ``{"setting", "baseline", "rows"}``: per value the
+    TET p50/p99.9/max, deadline misses against the baseline's, iterations, the steps per solver
+    status (time_limit counted) and pass/fail against the period. With ``out`` (a directory) it
+    writes ``sweep_<setting>.json`` and ``sweep_<setting>.md`` there."""
+    setting, values = _parse_sweep(spec)
+    if controller not in ("exfast", "nlopt") and setting == "horizon":
+        raise ValueError(f"controller: a horizon sweep needs exfast or nlopt, got {controller!r}")
+    if controller != "exfast" and setting == "time_budget_us":
+        raise ValueError(f"controller: a time_budget_us sweep needs exfast, got {controller!r}")
+    common = dict(duration_s=duration_s, period_us=period_us, priority=priority, cpu=cpu, require_rt=require_rt,
+                  binary=binary)  # fmt: skip
+    baseline = run("none", **common)  # type: ignore[arg-type]
+    rows = []
+    for value in values:
+        report = run(controller, extra_args=(SWEEP_SETTINGS[setting], value), **common)  # type: ignore[arg-type]
+        rows.append(_sweep_row(setting, value, report, baseline))
+    result = {
+        "setting": setting,
+        "controller": controller,
+        "period_us": period_us,
+        "duration_s": duration_s,
+        "baseline": {"tet_us": baseline["tet_us"], "latency_us": baseline["latency_us"], "deadline": baseline["deadline"]},
+        "realtime": baseline.get("realtime", {}),
+        "rows": rows,
+    }
+    if out is not None:
+        out_dir = Path(out)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / f"sweep_{setting}.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
+        (out_dir / f"sweep_{setting}.md").write_text(sweep_markdown(result), encoding="utf-8")
+    return result
+
+
+def sweep_markdown(result: Dict[str, Any]) -> str:
+    """The sweep as a markdown table."""
+    setting = result["setting"]
+    base = result["baseline"]
+    lines = [
+        f"Sweep of {setting} ({result['controller']}, {result['duration_s']} s per setting, period "
+        f"{result['period_us']} us, {result['realtime'].get('policy', '?')}). Empty-loop baseline: latency p99.9 "
+        f"{base['latency_us']['p99_9']:.1f} us, {base['deadline']['misses']} misses.",
+        "",
+        f"| {setting} | TET p50 [us] | TET p99.9 [us] | TET max [us] | misses (baseline) | iterations mean / max "
+        "| ok / max_iter / time_limit steps | pass |",
+        "|---|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in result["rows"]:
+        mean = r["iterations_mean"]
+        lines.append(
+            f"| {r[setting]} | {r['tet_p50_us']:.2f} | {r['tet_p99_9_us']:.2f} | {r['tet_max_us']:.1f} | "
+            f"{r['misses']} ({r['baseline_misses']}) | {mean if mean is None else f'{mean:.2f}'} / {r['iterations_max']} | "
+            f"{r['ok_steps']} / {r['max_iterations_steps']} / {r['time_limit_steps']} | "
+            f"{'pass' if r['pass'] else 'FAIL'} |"
+        )
+    lines += ["", "pass: TET p99.9 below the period and a miss rate at most the baseline's + 0.1 %.", ""]
+    return "\n".join(lines)
+
+
 # --- veloce-rt harness ------------------------------------------------------------------
 
 CLI_HELP = "run a controller in the real-time loop of veloce-rt-harness and report its timing"
@@ -224,11 +348,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--require-rt", action="store_true", help="a refused SCHED_FIFO or mlockall is an error")
     parser.add_argument("--json", dest="json_path", default=None, help="write the JSON report here")
     parser.add_argument("--dump", default=None, help="write every cycle here (.csv or .npy)")
+    parser.add_argument("--sweep", default=None, metavar="SETTING=V1,V2,...",
+                        help="run each value in the loop after an empty-loop baseline, e.g. horizon=1,5,10,20; "
+                             "writes sweep_<setting>.md/.json to --out")  # fmt: skip
+    parser.add_argument("--out", default=".", help="directory of the sweep table (default .)")
     parser.add_argument("extra", nargs="*", help="after --: more options of veloce-rt-harness (see its --help)")
 
 
 def cmd_harness(args: argparse.Namespace) -> int:
     """Runs the binary with its summary on stdout; returns its exit code."""
+    if getattr(args, "sweep", None):
+        result = sweep(
+            args.sweep, controller=args.controller, duration_s=args.duration_s, period_us=args.period_us,
+            priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out,
+        )  # fmt: skip
+        print(sweep_markdown(result))
+        return EXIT_OK  # a measurement: the table says pass or FAIL per setting
     argv = build_args(
         args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
         cycles=args.cycles, json_path=args.json_path, dump=args.dump,

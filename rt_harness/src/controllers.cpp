@@ -61,6 +61,7 @@ void exfast_settings(JsonWriter& w, const ExFastNmpcPdSettings& s) {
       .field("period", o.period)
       .end_object();
   w.field("pd_uses_observer", s.pd_uses_observer).field("nmpc_enabled", s.nmpc_enabled);
+  w.field("shift_warm_start", s.shift_warm_start).field("horizon", s.cost.horizon);
   const FastGradientSettings& g = s.solver;
   w.key("solver")
       .begin_object()
@@ -71,6 +72,11 @@ void exfast_settings(JsonWriter& w, const ExFastNmpcPdSettings& s) {
       .field("beta", g.beta)
       .field("lipschitz_safety", g.lipschitz_safety)
       .field("restart", g.restart)
+      .field("gauss_newton", g.gauss_newton)
+      .field("max_linearizations", g.max_linearizations)
+      .field("max_qp_iterations", g.max_qp_iterations)
+      .field("cost_tolerance", g.cost_tolerance)
+      .field("time_budget_us", g.time_budget_us)
       .end_object();
   w.end_object();
 }
@@ -88,7 +94,7 @@ void nlopt_settings(JsonWriter& w, const std::string& algorithm, int horizon, co
 }  // namespace
 
 ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
-                                const std::string& algorithm) {
+                                const std::string& algorithm, int horizon, double time_budget_us) {
   ControllerSetup setup;
   std::ostringstream json;
   JsonWriter w(json, 0);
@@ -108,6 +114,8 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       ExFastNmpcPdSettings settings;
       settings.parameterization.period = period_s;
       settings.observer.period = period_s;
+      settings.cost.horizon = horizon;
+      settings.solver.time_budget_us = time_budget_us;
       auto exfast = std::make_unique<ExFastNmpcPd>(model, settings);
       exfast_settings(w, exfast->settings());
       setup.controller = std::move(exfast);
@@ -118,6 +126,7 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       settings.parameterization.period = period_s;
       settings.observer.period = period_s;
       settings.solver.algorithm = algorithm;
+      settings.cost.horizon = horizon;
       auto nlopt = std::make_unique<NloptParameterizedNmpc>(model, settings);
       nlopt_settings(w, algorithm, settings.cost.horizon,
                      "Ex-Fast NMPC-PD settings, the subproblem solved by NLopt to convergence");

@@ -89,7 +89,8 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   plant_options.payload_mass = options.payload_kg;
   ControllerSetup setup;
   try {
-    setup = make_controller(options.controller, model, period_s, options.algorithm);
+    setup = make_controller(options.controller, model, period_s, options.algorithm, options.horizon,
+                            options.time_budget_us);
   } catch (const InvalidArgument& e) {
     throw HarnessError(ExitCode::kBadArguments, std::string("controller: ") + e.what());
   }

@@ -168,6 +168,10 @@ std::vector<Spec> specs() {
          o.algorithm = v;
          return true;
        }},
+      {"horizon", true, "a whole number in [1, 64]",
+       [](const std::string& v, HarnessOptions& o) { return parse_int(v, o.horizon) && o.horizon >= 1 && o.horizon <= 64; }},
+      {"time-budget-us", true, "a number of microseconds >= 0",
+       [](const std::string& v, HarnessOptions& o) { return parse_double(v, o.time_budget_us) && o.time_budget_us >= 0.0; }},
       {"duration-s", true, "a number of seconds", as_double(&HarnessOptions::duration_s)},
       {"cycles", true, "a whole number", as_long(&HarnessOptions::cycles)},
       {"period-us", true, "a whole number of microseconds", as_int(&HarnessOptions::period_us)},
@@ -298,6 +302,9 @@ loop
                                 parameterized NMPC-PD solved by NLopt; classical: the classical
                                 NMPC (N_p = 1) solved by NLopt; NLopt allocates inside its solves
   --algorithm NAME              NLopt algorithm of nlopt and classical (default LD_SLSQP)
+  --horizon N                   prediction horizon N_p of exfast and nlopt (default 1, Table II)
+  --time-budget-us U            exfast: solver time budget per step; the step then returns its
+                                best iterate with status time_limit (default 0: none)
   --duration-s T                run time [s] (default 1)
   --cycles N                    run N periods instead of --duration-s
   --period-us P                 control period [us] (default 100: 10 kHz)

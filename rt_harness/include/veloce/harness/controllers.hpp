@@ -33,8 +33,10 @@ struct ControllerSetup {
 };
 
 //! Builds the controller of `kind` on `model` with its default settings (the paper's Table II),
-//! the control period T_e [s] set to period_s.
+//! the control period T_e [s] set to period_s, the horizon N_p of exfast and nlopt to horizon
+//! and the exfast solver's time budget to time_budget_us [µs] (0: none).
 ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
-                                const std::string& algorithm = "LD_SLSQP");
+                                const std::string& algorithm = "LD_SLSQP", int horizon = 1,
+                                double time_budget_us = 0.0);
 
 }  // namespace veloce::harness

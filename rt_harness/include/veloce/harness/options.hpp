@@ -38,6 +38,8 @@ constexpr long kMaxCycles = 36'000'000;  //!< 1 h at 10 kHz; 72 B per record: 2.
 struct HarnessOptions {
   ControllerKind controller = ControllerKind::kExFast;  //!< --controller
   std::string algorithm = "LD_SLSQP";  //!< --algorithm: NLopt algorithm of nlopt and classical
+  int horizon = 1;            //!< --horizon: N_p of exfast and nlopt (Table II: 1)
+  double time_budget_us = 0.0;  //!< --time-budget-us: exfast solver budget per step [µs]; 0: none
   double duration_s = 1.0;    //!< --duration-s; ignored when cycles > 0
   long cycles = 0;            //!< --cycles; 0: duration_s / period
   int period_us = 100;        //!< --period-us: T_e [µs]
