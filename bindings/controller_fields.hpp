@@ -144,6 +144,8 @@ void add_cost_fields(FieldTable<Owner>& t) {
                              "move suppression, relative to the first move's curvature"));
   t.push_back(nested_bool<O>("pd_in_prediction", [](O& o) -> bool& { return o.cost.pd_in_prediction; },
                              "predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
+  t.push_back(nested_bool<O>("reference_feedforward", [](O& o) -> bool& { return o.cost.reference_feedforward; },
+                             "add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)"));
   t.push_back(nested_int<O>("fk_max_iterations", [](O& o) -> int& { return o.forward_kinematics.max_iterations; },
                             "Newton cap of the measured pose's forward kinematics"));
   t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },

@@ -31,6 +31,10 @@ std::string ClassicalNmpcSettings::validation_error() const {
   if (std::abs(observer.period - sequence.period) > 1e-12 * sequence.period) {
     return "observer.period must equal sequence.period (the control period T_e)";
   }
+  if (cost.reference_feedforward) {
+    return "cost.reference_feedforward is a setting of the parameterized NMPC-PD only; the classical NMPC "
+           "optimizes the whole torque sequence, the feedforward included";
+  }
   if (!pd_term && cost.pd_in_prediction) {
     return "cost.pd_in_prediction must be off without the PD term (pd_term = false): the prediction "
            "would assume a PD torque that is never applied";

@@ -92,6 +92,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   pd0_.setZero();
   a0_.setZero();
   B0_.setZero();
+  for (Vec4& f : ff_) f.setZero();  // Eigen leaves fixed-size vectors uninitialized
 }
 
 ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
@@ -138,8 +139,14 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     move_scale_ = cost_.move_weight * trace / 4.0;
   }
   pd_qd_ = pd_velocity == PdVelocity::kFromState ? terms.qd : measurement.qd;
+  // pd0_: every torque added to Γ_NMPC at step 0, the PD term and the reference feedforward.
   pd0_.setZero();
   if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, now.q, now.qd);
+  if (cost_.reference_feedforward) {
+    s = model_.inverse_dynamics(now.X, now.Xd, now.Xdd, ff_[0]);
+    if (s != ModelStatus::kOk) return s;
+    pd0_ += ff_[0];
+  }
   // Eq. (5): the filtered reference starts at the measured pose and joins Y_d at rate 3/t_r.
   const Vec4 pose_error = X - now.X;
   const Vec4 velocity_error = Xd - now.Xd;
@@ -151,6 +158,10 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     if (need_joint) {
       ref_q_[i] = r.q;
       ref_qd_[i] = r.qd;
+    }
+    if (cost_.reference_feedforward && i < n_) {
+      s = model_.inverse_dynamics(r.X, r.Xd, r.Xdd, ff_[i]);
+      if (s != ModelStatus::kOk) return s;
     }
     // Stored relative to X(k): the prediction moves the pose by ~h²Ẍ, far below the pose
     // itself, so working with displacements keeps the cost free of cancellation.
@@ -374,6 +385,7 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
       if (cost_.pd_in_prediction) {
         gn += pd_.kp * (ref_q_[i][j] - geo.q[j]) + pd_.kd * (ref_qd_[i][j] - terms.qd[j]);
       }
+      if (cost_.reference_feedforward) gn += ff_[i][j];
       tau_s[j] = saturate(gn, lim_total);
     }
     detail::cartesian_acceleration(terms, tau_s, acc);

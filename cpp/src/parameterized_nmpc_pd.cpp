@@ -111,7 +111,8 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   }
   const ReferenceSample& ref = problem_.reference_now();
   pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
-  torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
+  // problem_.feedforward() is zero unless cost.reference_feedforward is on.
+  torque = (nmpc_torque_ + pd_torque_ + problem_.feedforward()).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
   estimator_.predict(problem_.acceleration(torque));
   info.compute_us = monotonic_us() - start;
   return info;

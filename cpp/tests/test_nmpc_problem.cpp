@@ -21,10 +21,12 @@ struct Variant {
   int q;
   int step_periods;
   bool pd_in_prediction;
+  bool reference_feedforward = false;
 };
 
 std::ostream& operator<<(std::ostream& os, const Variant& v) {
-  return os << "N" << v.horizon << "_q" << v.q << "_h" << v.step_periods << (v.pd_in_prediction ? "_pd" : "_nopd");
+  return os << "N" << v.horizon << "_q" << v.q << "_h" << v.step_periods << (v.pd_in_prediction ? "_pd" : "_nopd")
+            << (v.reference_feedforward ? "_ff" : "");
 }
 
 struct Fixture {
@@ -45,6 +47,7 @@ struct Fixture {
     s.horizon = v.horizon;
     s.prediction_step_periods = v.step_periods;
     s.pd_in_prediction = v.pd_in_prediction;
+    s.reference_feedforward = v.reference_feedforward;
     return s;
   }
 
@@ -114,7 +117,9 @@ INSTANTIATE_TEST_SUITE_P(Variants, NmpcGradient,
                                            Variant{3, 1, 1, true}, Variant{3, 2, 1, false}, Variant{5, 1, 10, true},
                                            Variant{10, 3, 5, true}, Variant{20, 1, 1, false}, Variant{5, 1, 1, true},
                                            Variant{10, 1, 1, true}, Variant{20, 1, 1, true}, Variant{20, 1, 10, true},
-                                           Variant{20, 2, 10, true}),
+                                           Variant{20, 2, 10, true}, Variant{1, 1, 1, true, true},
+                                           Variant{5, 1, 10, true, true}, Variant{10, 3, 5, false, true},
+                                           Variant{20, 1, 10, true, true}),
                          [](const ::testing::TestParamInfo<Variant>& param_info) {
                            std::ostringstream os;
                            os << param_info.param;
@@ -229,6 +234,38 @@ TEST(NmpcProblem, NonFiniteStateIsAStatus) {
             ModelStatus::kNotFinite);
   EXPECT_EQ(f.problem.prepare(Vec4(0, 0, -3.0, 0), Vec4::Zero(), m, f.traj, 0.0, Vec4::Zero()),
             ModelStatus::kOutOfReach);
+}
+
+}  // namespace
+}  // namespace veloce
+
+namespace veloce {
+namespace {
+
+// The reference feedforward is the nominal model's inverse dynamics of the reference: at the
+// reference state itself, with no NMPC move and no PD error, the predicted acceleration is the
+// reference's, and the feedforward is the problem's feedforward().
+TEST(NmpcProblem, ReferenceFeedforwardIsTheInverseDynamicsOfTheReference) {
+  Model model;
+  PointToPointTrajectory traj = paper_scenario(model);
+  NmpcCostSettings cost;
+  cost.reference_feedforward = true;
+  ExponentialParameterization param{ParameterizationSettings{}};
+  ParameterizedNmpcProblem problem(model, param, cost, PdSettings{});
+  const double t = 0.62;
+  const ReferenceSample r = traj.sample(t);
+  Vec4 tau_id;
+  ASSERT_EQ(model.inverse_dynamics(r.X, r.Xd, r.Xdd, tau_id), ModelStatus::kOk);
+  ASSERT_GT(tau_id.cwiseAbs().maxCoeff(), 0.1);  // a moving part of the scenario
+  const Measurement m{r.q, r.qd};
+  ASSERT_EQ(problem.prepare(r.X, r.Xd, m, traj, t, Vec4::Zero()), ModelStatus::kOk);
+  EXPECT_EIGEN_NEAR(problem.feedforward(), tau_id, 1e-12);
+  EXPECT_EIGEN_NEAR(problem.acceleration(problem.feedforward()), r.Xdd, 1e-9 * (1.0 + r.Xdd.norm()));
+
+  cost.reference_feedforward = false;
+  ParameterizedNmpcProblem plain(model, param, cost, PdSettings{});
+  ASSERT_EQ(plain.prepare(r.X, r.Xd, m, traj, t, Vec4::Zero()), ModelStatus::kOk);
+  EXPECT_EQ(plain.feedforward(), Vec4::Zero());
 }
 
 }  // namespace

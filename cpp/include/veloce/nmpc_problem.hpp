@@ -44,6 +44,10 @@ struct NmpcCostSettings {
   Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
   double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
   bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
+  //! Add the reference's inverse-dynamics torque Γ_ff(i) (the controller's nominal model at
+  //! Y_d(k+i)) to Γ_NMPC + Γ_PD, in the prediction and in the applied torque: the NMPC then
+  //! optimizes the deviation from the computed torque (docs/controllers.md). Off: the paper's law.
+  bool reference_feedforward = false;
 
   std::string validation_error() const;
 };
@@ -102,6 +106,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! Without the acceleration offset: the observer adds its own.
   Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ - offset_ + B0_ * torque; }
 
+  //! Γ_ff(0): the reference feedforward torque of this step (zero unless reference_feedforward).
+  const Vec4& feedforward() const noexcept { return ff_[0]; }
+
   //! The joint velocity the PD term uses at step 0 (see PdVelocity).
   const Vec4& pd_velocity() const noexcept { return pd_qd_; }
 
@@ -155,6 +162,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i) − X(k), i = 1..N
   Vec4 velocity_target_ = Vec4::Zero();                // Ẏ_f(N)
   std::array<Vec4, kMaxHorizon> ref_q_{}, ref_qd_{};   // joint reference at i = 1..N-1 (PD)
+  std::array<Vec4, kMaxHorizon> ff_{};                 // Γ_ff(i), i = 0..N-1 (reference_feedforward)
 };
 
 }  // namespace veloce
