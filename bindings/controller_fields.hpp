@@ -158,6 +158,8 @@ void add_cost_fields(FieldTable<Owner>& t) {
                              "move suppression, relative to the first move's curvature"));
   t.push_back(nested_bool<O>("pd_in_prediction", [](O& o) -> bool& { return o.cost.pd_in_prediction; },
                              "predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
+  t.push_back(nested_bool<O>("reference_feedforward", [](O& o) -> bool& { return o.cost.reference_feedforward; },
+                             "add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)"));
   t.push_back(nested_int<O>("fk_max_iterations", [](O& o) -> int& { return o.forward_kinematics.max_iterations; },
                             "Newton cap of the measured pose's forward kinematics"));
   t.push_back(nested_real<O>("fk_tolerance", [](O& o) -> double& { return o.forward_kinematics.tolerance; },
@@ -203,6 +205,8 @@ void add_nmpc_fields(FieldTable<Owner>& t) {
   add_estimator_fields(t);
   t.push_back(nested_bool<O>("nmpc", [](O& o) -> bool& { return o.nmpc_enabled; },
                              "False: no NMPC term (the ablation 'PD on the observer's velocity')"));
+  t.push_back(nested_bool<O>("shift_warm_start", [](O& o) -> bool& { return o.shift_warm_start; },
+                             "warm start from the last plan shifted by one period (True) or the last decision"));
 }
 
 inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
@@ -233,6 +237,14 @@ inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
                                "factor on the Lipschitz estimate"));
     t.push_back(nested_bool<O>("restart", [](O& o) -> bool& { return o.solver.restart; },
                                "gradient restart of the momentum"));
+    t.push_back(nested_bool<O>("gauss_newton", [](O& o) -> bool& { return o.solver.gauss_newton; },
+                               "projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost"));
+    t.push_back(nested_int<O>("max_linearizations", [](O& o) -> int& { return o.solver.max_linearizations; },
+                              "cap on Gauss-Newton models (evaluations with sensitivities) per step"));
+    t.push_back(nested_int<O>("max_qp_iterations", [](O& o) -> int& { return o.solver.max_qp_iterations; },
+                              "cap on fast gradient iterations per box QP"));
+    t.push_back(nested_real<O>("time_budget_us", [](O& o) -> double& { return o.solver.time_budget_us; },
+                               "solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
     return t;
   }();
   return table;

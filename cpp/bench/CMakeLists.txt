@@ -10,3 +10,6 @@ target_link_libraries(controller_sensitivity PRIVATE veloce veloce_warnings)
 
 add_executable(bench_plant bench_plant.cpp)
 target_link_libraries(bench_plant PRIVATE veloce benchmark::benchmark veloce_warnings)
+
+add_executable(solver_statistics solver_statistics.cpp)
+target_link_libraries(solver_statistics PRIVATE veloce veloce_warnings)

@@ -92,6 +92,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   pd0_.setZero();
   a0_.setZero();
   B0_.setZero();
+  for (Vec4& f : ff_) f.setZero();  // Eigen leaves fixed-size vectors uninitialized
 }
 
 ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
@@ -138,8 +139,14 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     move_scale_ = cost_.move_weight * trace / 4.0;
   }
   pd_qd_ = pd_velocity == PdVelocity::kFromState ? terms.qd : measurement.qd;
+  // pd0_: every torque added to Γ_NMPC at step 0, the PD term and the reference feedforward.
   pd0_.setZero();
   if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, now.q, now.qd);
+  if (cost_.reference_feedforward) {
+    s = model_.inverse_dynamics(now.X, now.Xd, now.Xdd, ff_[0]);
+    if (s != ModelStatus::kOk) return s;
+    pd0_ += ff_[0];
+  }
   // Eq. (5): the filtered reference starts at the measured pose and joins Y_d at rate 3/t_r.
   const Vec4 pose_error = X - now.X;
   const Vec4 velocity_error = Xd - now.Xd;
@@ -151,6 +158,10 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     if (need_joint) {
       ref_q_[i] = r.q;
       ref_qd_[i] = r.qd;
+    }
+    if (cost_.reference_feedforward && i < n_) {
+      s = model_.inverse_dynamics(r.X, r.Xd, r.Xdd, ff_[i]);
+      if (s != ModelStatus::kOk) return s;
     }
     // Stored relative to X(k): the prediction moves the pose by ~h²Ẍ, far below the pose
     // itself, so working with displacements keeps the cost free of cancellation.
@@ -211,14 +222,11 @@ void ParameterizedNmpcProblem::form_quadratic() noexcept {
   quad_H_.diagonal().array() += 2.0 * move_scale_;
   quad_g_.noalias() = 2.0 * G.transpose() * (hh * wx.cwiseProduct(cX) + h * wv.cwiseProduct(cV));
   quad_c_ = (wx.array() * cX.array().square()).sum() + (wv.array() * cV.array().square()).sum();
-  HessianMatrix H = quad_H_;
-  quad_L_ = lambda_max_bound(H);
-  quad_D_ = quad_H_.cwiseAbs().rowwise().sum();
 }
 
 bool ParameterizedNmpcProblem::curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept {
   if (quadratic_) {
-    D = quad_D_;
+    D = quad_H_.cwiseAbs().rowwise().sum();
     return true;
   }
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
@@ -241,12 +249,31 @@ double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVecto
   return evaluate_impl(p, &gradient, nullptr, false);
 }
 
+bool ParameterizedNmpcProblem::gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
+                                            DecisionMatrix& hessian) noexcept {
+  if (quadratic_) {
+    const Vec4 x = p.head<4>();
+    const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
+    if (tau.cwiseAbs().maxCoeff() < pd_.torque_limit) {
+      const Vec4 Hx = quad_H_ * x;
+      gradient.resize(4);
+      gradient = quad_g_ + Hx;
+      hessian = quad_H_;
+      cost = quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
+      return true;
+    }
+  }
+  hessian.setZero(dimension(), dimension());
+  cost = evaluate_impl(p, &gradient, &hessian, false);
+  return true;
+}
+
 double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
   return evaluate_impl(p, nullptr, nullptr, false);
 }
 
 double ParameterizedNmpcProblem::lipschitz(const DecisionVector& p) noexcept {
-  if (quadratic_) return quad_L_;
+  if (quadratic_) return lambda_max_bound(HessianMatrix(quad_H_));
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
   const double c = evaluate_impl(p, nullptr, &H, n_ == 1);
   if (!std::isfinite(c)) return std::numeric_limits<double>::quiet_NaN();
@@ -358,6 +385,7 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
       if (cost_.pd_in_prediction) {
         gn += pd_.kp * (ref_q_[i][j] - geo.q[j]) + pd_.kd * (ref_qd_[i][j] - terms.qd[j]);
       }
+      if (cost_.reference_feedforward) gn += ff_[i][j];
       tau_s[j] = saturate(gn, lim_total);
     }
     detail::cartesian_acceleration(terms, tau_s, acc);

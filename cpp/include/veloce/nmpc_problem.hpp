@@ -44,6 +44,10 @@ struct NmpcCostSettings {
   Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
   double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
   bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
+  //! Add the reference's inverse-dynamics torque Γ_ff(i) (the controller's nominal model at
+  //! Y_d(k+i)) to Γ_NMPC + Γ_PD, in the prediction and in the applied torque: the NMPC then
+  //! optimizes the deviation from the computed torque (docs/controllers.md). Off: the paper's law.
+  bool reference_feedforward = false;
 
   std::string validation_error() const;
 };
@@ -87,6 +91,11 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! dominance), a bound over the whole box for N_p = 1 like lipschitz().
   bool curvature_diagonal(const DecisionVector& p, DecisionVector& D) noexcept override;
 
+  //! Cost, gradient and the Gauss–Newton Hessian 2 Σ w ∇r ∇rᵀ (+ the move suppression's 2ρI)
+  //! at p: one evaluation with sensitivities. Saturated torques contribute no curvature.
+  bool gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
+                    DecisionMatrix& hessian) noexcept override;
+
   //! Cost alone (derivative-free solvers, tests), by the general evaluation path.
   double cost(const DecisionVector& p) noexcept override;
 
@@ -96,6 +105,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! Ẍ of the prepared state under a joint torque: the model the observer propagates with.
   //! Without the acceleration offset: the observer adds its own.
   Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ - offset_ + B0_ * torque; }
+
+  //! Γ_ff(0): the reference feedforward torque of this step (zero unless reference_feedforward).
+  const Vec4& feedforward() const noexcept { return ff_[0]; }
 
   //! The joint velocity the PD term uses at step 0 (see PdVelocity).
   const Vec4& pd_velocity() const noexcept { return pd_qd_; }
@@ -142,8 +154,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   bool quadratic_ = false;
   Mat4 quad_H_ = Mat4::Zero();
   Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
-  double quad_c_ = 0.0, quad_L_ = 0.0;
-  Vec4 quad_D_ = Vec4::Zero();
+  double quad_c_ = 0.0;
   Vec4 offset_ = Vec4::Zero();  // acceleration offset
   Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
   Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T
@@ -151,6 +162,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i) − X(k), i = 1..N
   Vec4 velocity_target_ = Vec4::Zero();                // Ẏ_f(N)
   std::array<Vec4, kMaxHorizon> ref_q_{}, ref_qd_{};   // joint reference at i = 1..N-1 (PD)
+  std::array<Vec4, kMaxHorizon> ff_{};                 // Γ_ff(i), i = 0..N-1 (reference_feedforward)
 };
 
 }  // namespace veloce
