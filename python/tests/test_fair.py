@@ -53,7 +53,7 @@ def test_tune_is_deterministic_for_a_seed(kind):
         for d in tuning.SEARCH_SPACES[kind]:
             v = t.settings[d.name]
             v = v[0] if isinstance(v, list) else v
-            assert d.low <= v <= d.high
+            assert v in d.choices if d.choices else d.low <= v <= d.high
 
 
 def test_tune_rejects_bad_arguments():
@@ -134,3 +134,5 @@ def test_every_search_starts_from_the_default_setting(kind):
     assert got == pytest.approx(point)
     if kind in ("pd", "pd_ff"):
         assert point == {"kp": 4000.0, "kd": 110.0}
+    else:  # Table II's preview: one step of one period
+        assert point["horizon"] == 1 and point["prediction_step_periods"] == 1

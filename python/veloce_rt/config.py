@@ -43,6 +43,7 @@ CONTROLLER_KINDS: Dict[str, tuple] = {
     "pd": ("Standard PD", "PD", {}),
     "pd_ff": ("PD + feedforward", "PDFeedforward", {}),
     "exfast": ("Ex-Fast NMPC-PD", "ExFastNmpcPd", {}),
+    "exfast_ff": ("Ex-Fast NMPC-PD + feedforward", "ExFastNmpcPd", {"reference_feedforward": True}),
     "pd_observer": ("PD on observer (no NMPC)", "ExFastNmpcPd", {"nmpc": False}),
     "nlopt": ("NLopt parameterized NMPC-PD", "NloptParameterizedNmpc", {}),
     "classical": ("Classical NMPC", "ClassicalNmpc", {}),

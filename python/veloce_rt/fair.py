@@ -31,9 +31,11 @@ from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
 
 TEST_SEED0 = 100
 
-#: The candidate and the baselines it is measured against (keys of ``controllers()``).
-CANDIDATE = "exfast_tuned"
-BASELINES = ("pd_tuned", "pd_ff_tuned", "pd", "pd_any", "pd_ff_any")
+#: The candidate and the baselines it is measured against (keys of ``controllers()``): the
+#: Ex-Fast NMPC-PD with the reference feedforward (docs/controllers.md), tuned. The paper's
+#: law, tuned the same way, is a baseline too.
+CANDIDATE = "exfast_ff_tuned"
+BASELINES = ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "pd", "exfast", "pd_any", "pd_ff_any")
 
 #: Metrics of the tables, with their labels (SimResult.metrics() keys).
 TABLE_METRICS = (
@@ -78,6 +80,7 @@ def controllers(tuned: Mapping[str, Any]) -> Dict[str, ControllerSpec]:
         "pd_tuned": tuned_spec("pd", tuned),
         "pd_ff_tuned": tuned_spec("pd_ff", tuned),
         "exfast_tuned": tuned_spec("exfast", tuned),
+        "exfast_ff_tuned": tuned_spec("exfast_ff", tuned),
         "pd_any": tuned_spec("pd", tuned, unconstrained=True),
         "pd_ff_any": tuned_spec("pd_ff", tuned, unconstrained=True),
     }
@@ -169,7 +172,7 @@ def evaluate(
     mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
     speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
     contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
-    speed_specs = {k: specs[k] for k in ("pd", *BASELINES[:2], CANDIDATE)}
+    speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", "exfast_tuned", CANDIDATE)}
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds)
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
@@ -304,7 +307,7 @@ def markdown(table: Mapping[str, Any]) -> str:
             )
     lines.append(f"- never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
     lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
-    for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned"):
+    for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "exfast_ff_tuned"):
         s = table["settings"][name]
         lines.append(f"- {labels[name]}: " + ", ".join(f"{k} = {_f(v[0] if isinstance(v, list) else v, 4)}" for k, v in s.items()))
     return "\n".join(lines) + "\n"

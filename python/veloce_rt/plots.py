@@ -394,7 +394,7 @@ def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[st
 
 # --- the fair evaluation ------------------------------------------------------------------
 
-FAIR_COLORS = {"pd": "tab:orange", "pd_ff": "tab:green", "exfast": "tab:blue"}
+FAIR_COLORS = {"pd": "tab:orange", "pd_ff": "tab:green", "exfast": "tab:blue", "exfast_ff": "tab:purple"}
 
 
 def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
@@ -402,7 +402,7 @@ def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
     its selected point and the selection's chatter budget (tuning set)."""
     fig, ax = plt.subplots(figsize=(8.5, 5.2))
     budget = tuned.get("protocol", {}).get("chatter_budget_nm")
-    labels = {"pd": "PD", "pd_ff": "PD + feedforward", "exfast": "Ex-Fast NMPC-PD"}
+    labels = {"pd": "PD", "pd_ff": "PD + feedforward", "exfast": "Ex-Fast NMPC-PD", "exfast_ff": "Ex-Fast NMPC-PD + feedforward"}
     for kind, label in labels.items():
         if kind not in tuned:
             continue
