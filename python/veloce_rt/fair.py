@@ -332,3 +332,17 @@ def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> L
     (out / "fair_table.json").write_text(json.dumps(_plain(table), indent=2) + "\n")
     (out / "fair_table.md").write_text(markdown(table))
     return [plots.fig_pareto(tuned, out / "fig13_pareto.png"), plots.fig_speed(table, out / "fig14_speed.png")]
+
+
+def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2, progress: bool = True) -> Dict[str, Any]:
+    """The fair evaluation inside ``veloce-rt reproduce``: the test set (TestSet.quick() with
+    --quick), written to ``out_dir``; returns the manifest's entry."""
+    tuned = load_tuned()
+    table = evaluate(tuned, TestSet.quick() if quick else TestSet(), workers=workers, progress=progress)
+    paths = write(out_dir, table, tuned)
+    return {
+        "files": ["fair_table.json", "fair_table.md"] + [p.name for p in paths],
+        "figures": [p.name for p in paths],
+        "verdict": table["verdict"],
+        "quick": quick,
+    }
