@@ -3,6 +3,7 @@
 //! parameterization, solver, observer) appear to Python as one level of keywords.
 
 #include <string>
+#include <utility>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -81,6 +82,45 @@ inline const FieldTable<PdSettings>& pd_setting_fields() {
   return table;
 }
 
+//! The C++ paths of a validation message ("parameterization.lambda must be ...", "cost.horizon
+//! must be ...") rewritten as the Python keywords of the flat field table ("lambda_ must be
+//! ..."), so that every message names what the caller typed. The leading path (up to the first
+//! space or colon) is looked up: a few renamed fields by their C++ path, the rest by the last
+//! path component when that is a field of the table.
+template <class Owner>
+std::string python_names(const std::string& message, const FieldTable<Owner>& table) {
+  static const std::pair<const char*, const char*> renamed[] = {
+      {"parameterization.lambda", "lambda_"},
+      {"parameterization.torque_limit", "nmpc_torque_limit"},
+      {"observer.enabled", "observer"},
+      {"observer.bandwidth_hz", "observer_bandwidth_hz"},
+      {"observer.damping", "observer_damping"},
+      {"observer.period", "period"},
+      {"forward_kinematics.max_iterations", "fk_max_iterations"},
+      {"forward_kinematics.tolerance", "fk_tolerance"},
+      {"lambda", "lambda_"},
+  };
+  const std::size_t end = message.find_first_of(" :");
+  const std::string path = message.substr(0, end);
+  const std::string rest = end == std::string::npos ? std::string() : message.substr(end);
+  const auto is_field = [&table](const std::string& name) {
+    for (const auto& f : table) {
+      if (f.name == name) return true;
+    }
+    return false;
+  };
+  for (const auto& [cpp, python] : renamed) {
+    if (path == cpp && is_field(python)) return python + rest;
+  }
+  const std::size_t dot = path.rfind('.');
+  if (dot != std::string::npos) {
+    const std::string last = path.substr(dot + 1);
+    if (is_field(last)) return last + rest;
+    // e.g. "observer.estimate_disturbance" -> a field of the same name
+  }
+  return message;
+}
+
 //! Settings from defaults (or a settings object) with keywords applied, then validated: the
 //! construction path of every controller binding (ValueError naming the field).
 template <class Settings>
@@ -91,13 +131,15 @@ Settings settings_from(const py::handle& base, const py::dict& kwargs, const Fie
     try {
       s = py::cast<Settings>(base);
     } catch (const py::cast_error&) {
-      throw py::value_error(std::string("settings: expected a ") + type_name + " or None, got " +
+      // The Python name of the settings class (PdSettings), not of the controller (PD).
+      const std::string settings_name = py::str(py::type::of<Settings>().attr("__name__"));
+      throw py::value_error("settings: expected a " + settings_name + " or None, got " +
                             std::string(py::str(py::repr(base))));
     }
   }
   apply_kwargs(s, table, kwargs, type_name, "setting");
   const std::string error = s.validation_error();
-  if (!error.empty()) throw py::value_error(error);
+  if (!error.empty()) throw py::value_error(python_names(error, table));
   return s;
 }
 

@@ -4,7 +4,8 @@
 //! Every array argument goes through these helpers instead of pybind11's implicit Eigen
 //! casters, so that a bad argument raises ValueError with a message naming it:
 //!   "X: expected shape (4,), got (3,)", "tau: contains NaN or infinity".
-//! Results come back as fresh, C-contiguous float64 numpy arrays (never views).
+//! Results come back as fresh, C-contiguous float64 numpy arrays (the simulation log's arrays
+//! are the exception: read-only views of the C++ buffers, wrap_simulation.cpp).
 
 #include <cmath>
 #include <limits>
@@ -37,10 +38,40 @@ inline std::string shape_string(const py::array& a) {
   return s.str();
 }
 
+//! The numpy dtype kind of obj as numpy reads it without casting ('f', 'i', 'u', 'b', 'c',
+//! 'U', 'S', 'O', ...); Python scalars map to the kind of their numpy type.
+inline char natural_kind(const py::handle& obj) {
+  if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::array>(obj).dtype().kind();
+  if (PyBool_Check(obj.ptr())) return 'b';
+  if (PyLong_Check(obj.ptr())) return 'i';
+  if (PyFloat_Check(obj.ptr())) return 'f';
+  if (PyComplex_Check(obj.ptr())) return 'c';
+  if (PyUnicode_Check(obj.ptr())) return 'U';
+  if (PyBytes_Check(obj.ptr())) return 'S';
+  const py::array a = py::array::ensure(obj);  // lists, tuples, numpy scalars, __array__
+  if (!a) {
+    PyErr_Clear();
+    return 'O';
+  }
+  return a.dtype().kind();
+}
+
 //! obj as a float64 array, or ValueError("<name>: expected an array of numbers, got ...").
+//! Strict: only real integer and floating dtypes pass; complex values (whose imaginary part
+//! a cast would drop), strings ('1.5' is not a number here), bools and objects are refused.
 inline DoubleArray as_double_array(const py::handle& obj, const char* name) {
   if (obj.is_none()) {
     throw py::value_error(std::string(name) + ": expected an array of numbers, got None");
+  }
+  const char kind = natural_kind(obj);
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    const char* what = kind == 'c'   ? "complex numbers are not accepted"
+                       : kind == 'b' ? "bools are not numbers here"
+                       : (kind == 'U' || kind == 'S') ? "strings are not numbers here"
+                                                      : "expected real numbers";
+    std::string text = py::str(py::repr(obj));
+    if (text.size() > 80) text = text.substr(0, 77) + "...";
+    throw py::value_error(std::string(name) + ": " + what + ", got " + text);
   }
   DoubleArray a = DoubleArray::ensure(obj);
   if (!a) {
@@ -122,7 +153,7 @@ inline long long to_int(const py::handle& obj, const char* name) {
   return v;
 }
 
-//! A bool (Python bool, numpy bool, or the integers 0 and 1).
+//! A bool (Python bool, numpy bool, or the integers 0 and 1; strings and None are refused).
 inline bool to_bool(const py::handle& obj, const char* name) {
   if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
   const py::module_ np = py::module_::import("numpy");
@@ -163,6 +194,19 @@ inline Params params_from(const py::handle& obj, const char* name = "params") {
                           std::string(py::str(py::repr(obj))));
   }
 }
+
+//! Raises ValueError("<what>: the result is not finite ...") when a computation from finite
+//! inputs overflowed: a result is never a NaN or an infinity handed back silently.
+inline void require_finite_result(const double* data, py::ssize_t n, const char* what) {
+  for (py::ssize_t i = 0; i < n; ++i) {
+    if (!std::isfinite(data[i])) {
+      throw py::value_error(std::string(what) +
+                            ": the result is not finite (an input is too large in magnitude for float64)");
+    }
+  }
+}
+inline void require_finite_result(const Vec4& v, const char* what) { require_finite_result(v.data(), 4, what); }
+inline void require_finite_result(double v, const char* what) { require_finite_result(&v, 1, what); }
 
 //! Raises ValueError("<what>: <status text>") unless status is ok.
 inline void check(ModelStatus status, const char* what) {

@@ -43,7 +43,8 @@ void wrap_controllers(py::module_& m) {
   )pbdoc");
   base.def(
       "step",
-      [](Controller& c, const py::object& q, const py::object& qd, const Reference& reference, double t) {
+      [](Controller& c, const py::object& q, const py::object& qd, const Reference& reference, const py::object& t_obj) {
+        const double t = to_double(t_obj, "t");  // NaN or inf time: ValueError here (a fault inside step())
         const Measurement meas{to_vec4_unchecked(q, "q"), to_vec4_unchecked(qd, "qd")};
         Vec4 torque;
         const StepInfo info = c.step(meas, reference, t, torque);
@@ -51,14 +52,15 @@ void wrap_controllers(py::module_& m) {
       },
       py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("t"),
       "(torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted "
-      "on purpose and put the controller in its latched fault state (zero torque), as on the robot.");
+      "on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be "
+      "a finite number [s] (ValueError otherwise).");
   base.def("reset", &Controller::reset, "Forgets warm starts, filters and a latched fault.");
   base.def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); });
   base.def_property_readonly("faulted", &Controller::faulted, "True while a fault is latched.");
 
   // --- PD ---------------------------------------------------------------------------------
   py::class_<PdSettings> pd_settings(m, "PdSettings", "Settings of the joint-space PD (Table II defaults).");
-  def_settings_class(pd_settings, pd_setting_fields(), "PdSettings");
+  def_settings_class(pd_settings, pd_setting_fields(), "PD");
 
   py::class_<PdController, Controller> pd(m, "PD", R"pbdoc(
     The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
@@ -76,7 +78,7 @@ void wrap_controllers(py::module_& m) {
     Settings of the Ex-Fast NMPC-PD, flat: the PD term, the exponential parameterization,
     the cost, the fast gradient solver and the observer (see docs/controllers.md).
   )pbdoc");
-  def_settings_class(ex_settings, exfast_setting_fields(), "ExFastSettings");
+  def_settings_class(ex_settings, exfast_setting_fields(), "ExFastNmpcPd");
 
   py::class_<ExFastNmpcPd, Controller> ex(m, "ExFastNmpcPd", R"pbdoc(
     The paper's Ex-Fast NMPC-PD (eq. 13): the exponentially parameterized NMPC solved by the

@@ -282,22 +282,33 @@ void wrap_nlopt(py::module_& m) {
   // --- The comparison ---------------------------------------------------------------------
   m.def(
       "compare_solvers",
-      [](const std::vector<int>& horizons, const std::vector<std::string>& algorithms, double duration_fast,
-         double duration_slow, int cost_samples, double slow_run_budget_s, int min_slow_steps, int probe_steps,
-         bool run_parameterized, bool run_classical,
+      [](const std::vector<int>& horizons, const std::vector<std::string>& algorithms, const py::object& duration_fast,
+         const py::object& duration_slow, const py::object& cost_samples, const py::object& slow_run_budget_s,
+         const py::object& min_slow_steps, const py::object& probe_steps, const py::object& run_parameterized,
+         const py::object& run_classical,
          const py::object& exfast, const py::object& nlopt, const py::object& classical, const py::object& plant,
          const py::object& params) {
         SolverComparisonSettings s;
         s.horizons = horizons;
         s.algorithms = algorithms;
-        s.duration_fast = duration_fast;
-        s.duration_slow = duration_slow;
-        s.cost_samples = cost_samples;
-        s.slow_run_budget_s = slow_run_budget_s;
-        s.min_slow_steps = min_slow_steps;
-        s.probe_steps = probe_steps;
-        s.run_parameterized = run_parameterized;
-        s.run_classical = run_classical;
+        // Strict scalars (no bools or strings as numbers), each error naming the Python keyword.
+        s.duration_fast = to_double(duration_fast, "duration_fast");
+        if (s.duration_fast < 0.0) {
+          throw py::value_error("duration_fast: must be >= 0 (0: the whole scenario), got " +
+                                std::string(py::str(py::repr(duration_fast))));
+        }
+        s.duration_slow = to_double(duration_slow, "duration_slow");
+        const auto small_int = [](const py::object& v, const char* name) {
+          const long long x = to_int(v, name);
+          if (x < -1000000000LL || x > 1000000000LL) throw py::value_error(std::string(name) + ": integer out of range");
+          return static_cast<int>(x);
+        };
+        s.cost_samples = small_int(cost_samples, "cost_samples");
+        s.slow_run_budget_s = to_double(slow_run_budget_s, "slow_run_budget_s");
+        s.min_slow_steps = small_int(min_slow_steps, "min_slow_steps");
+        s.probe_steps = small_int(probe_steps, "probe_steps");
+        s.run_parameterized = to_bool(run_parameterized, "run_parameterized");
+        s.run_classical = to_bool(run_classical, "run_classical");
         if (!exfast.is_none()) s.exfast = cast_or_default<ExFastNmpcPdSettings>(exfast, "exfast", "ExFastSettings");
         if (!nlopt.is_none()) s.nlopt = cast_or_default<NloptSettings>(nlopt, "nlopt", "NloptSettings");
         if (!classical.is_none()) {
@@ -341,8 +352,8 @@ void wrap_nlopt(py::module_& m) {
       R"pbdoc(
     The computation-time comparison of the paper's Fig. 4, run in C++ (the GIL is released).
 
-    Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (<= 0:
-    all of it), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
+    Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (0:
+    all of it; negative is a ValueError), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
     duration_slow seconds (a shortened run from t = 0), each paired with a fresh Ex-Fast run over
     the same window just before it (speed ratios use that pair). A slow run that a probe_steps probe
     says would take more than slow_run_budget_s of wall time is shortened further (to no fewer

@@ -1,6 +1,8 @@
 //! simulate() and SimResult: the closed loop of simulation.hpp, run entirely in C++ (the GIL
 //! is released), and the RMSE criteria of seed eq. (14)-(16).
 
+#include <vector>
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -13,17 +15,30 @@ namespace veloce::bindings {
 
 namespace {
 
-py::array_t<double> rows(const LogMatrix& m, int n) {
-  py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{4}});
-  std::copy(m.data(), m.data() + 4 * n, out.mutable_data());
+// The log's arrays are read-only numpy views of the C++ buffers with the SimResult as their
+// base object (it lives as long as any view does): converting a log to numpy costs no copy.
+template <class T>
+py::array view(const py::object& self, const T* data, std::vector<py::ssize_t> shape) {
+  std::vector<py::ssize_t> strides;
+  if (shape.size() == 2) {
+    strides = {static_cast<py::ssize_t>(4 * sizeof(T)), static_cast<py::ssize_t>(sizeof(T))};
+  } else {
+    strides = {static_cast<py::ssize_t>(sizeof(T))};
+  }
+  py::array out(py::dtype::of<T>(), shape, strides, data, self);
+  out.attr("flags").attr("writeable") = false;
   return out;
 }
 
-template <class Vector, class T>
-py::array_t<T> column(const Vector& v, int n) {
-  py::array_t<T> out(static_cast<py::ssize_t>(n));
-  std::copy(v.data(), v.data() + n, out.mutable_data());
-  return out;
+py::array rows(const py::object& self, LogMatrix SimulationLog::*member) {
+  const SimulationLog& l = self.cast<const SimulationLog&>();
+  return view(self, (l.*member).data(), {static_cast<py::ssize_t>(l.steps), py::ssize_t{4}});
+}
+
+template <class Vector>
+py::array column(const py::object& self, Vector SimulationLog::*member) {
+  const SimulationLog& l = self.cast<const SimulationLog&>();
+  return view(self, (l.*member).data(), {static_cast<py::ssize_t>(l.steps)});
 }
 
 py::dict metrics_dict(const TrackingMetrics& m) {
@@ -47,23 +62,25 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("period", [](const SimulationLog& l) { return l.period; });
   log.def_property_readonly("error", [](const SimulationLog& l) { return l.error; },
                             "why the run stopped early; empty when it ran to the end");
-  log.def_property_readonly("t", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.t, l.steps); });
-  log.def_property_readonly("X", [](const SimulationLog& l) { return rows(l.X, l.steps); });
-  log.def_property_readonly("X_true", [](const SimulationLog& l) { return rows(l.X_true, l.steps); });
-  log.def_property_readonly("X_d", [](const SimulationLog& l) { return rows(l.X_d, l.steps); });
-  log.def_property_readonly("q", [](const SimulationLog& l) { return rows(l.q, l.steps); });
-  log.def_property_readonly("q_true", [](const SimulationLog& l) { return rows(l.q_true, l.steps); });
-  log.def_property_readonly("q_d", [](const SimulationLog& l) { return rows(l.q_d, l.steps); });
-  log.def_property_readonly("qd", [](const SimulationLog& l) { return rows(l.qd, l.steps); });
-  log.def_property_readonly("tau", [](const SimulationLog& l) { return rows(l.tau, l.steps); });
-  log.def_property_readonly("tau_applied", [](const SimulationLog& l) { return rows(l.tau_applied, l.steps); });
-  log.def_property_readonly("iterations",
-                            [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.iterations, l.steps); });
-  log.def_property_readonly("compute_us",
-                            [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.compute_us, l.steps); });
-  log.def_property_readonly("cost", [](const SimulationLog& l) { return column<Eigen::VectorXd, double>(l.cost, l.steps); });
-  log.def_property_readonly("status",
-                            [](const SimulationLog& l) { return column<Eigen::VectorXi, int>(l.status, l.steps); },
+  log.def_property_readonly("simulated_steps", [](const SimulationLog& l) { return l.simulated_steps; },
+                            "control periods simulated (steps is the number of logged rows)");
+  log.def_property_readonly("log_every", [](const SimulationLog& l) { return l.log_every; },
+                            "the rows are the periods k = 0, log_every, 2 log_every, ...");
+  // Every array is a read-only view of the C++ log (no copy); np.array(result.X) copies.
+  log.def_property_readonly("t", [](const py::object& s) { return column(s, &SimulationLog::t); });
+  log.def_property_readonly("X", [](const py::object& s) { return rows(s, &SimulationLog::X); });
+  log.def_property_readonly("X_true", [](const py::object& s) { return rows(s, &SimulationLog::X_true); });
+  log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); });
+  log.def_property_readonly("q", [](const py::object& s) { return rows(s, &SimulationLog::q); });
+  log.def_property_readonly("q_true", [](const py::object& s) { return rows(s, &SimulationLog::q_true); });
+  log.def_property_readonly("q_d", [](const py::object& s) { return rows(s, &SimulationLog::q_d); });
+  log.def_property_readonly("qd", [](const py::object& s) { return rows(s, &SimulationLog::qd); });
+  log.def_property_readonly("tau", [](const py::object& s) { return rows(s, &SimulationLog::tau); });
+  log.def_property_readonly("tau_applied", [](const py::object& s) { return rows(s, &SimulationLog::tau_applied); });
+  log.def_property_readonly("iterations", [](const py::object& s) { return column(s, &SimulationLog::iterations); });
+  log.def_property_readonly("compute_us", [](const py::object& s) { return column(s, &SimulationLog::compute_us); });
+  log.def_property_readonly("cost", [](const py::object& s) { return column(s, &SimulationLog::cost); });
+  log.def_property_readonly("status", [](const py::object& s) { return column(s, &SimulationLog::status); },
                             "ControllerStatus per step, as int");
   log.def(
       "rmse", [](const SimulationLog& l, bool use_true_state) { return metrics_dict(tracking_metrics(l, use_true_state)); },
@@ -73,14 +90,20 @@ void wrap_simulation(py::module_& m) {
 
   m.def(
       "simulate",
-      [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration) {
+      [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration,
+         const py::object& log_every) {
         double d = 0.0;
         if (!duration.is_none()) {
           d = to_double(duration, "duration");
           if (!(d > 0.0)) throw py::value_error("duration: must be positive, got " + std::to_string(d));
         }
+        const long long every = to_int(log_every, "log_every");
+        if (every < 1 || every > 1000000000LL) {
+          throw py::value_error("log_every: expected an integer >= 1, got " + std::to_string(every));
+        }
         SimulationOptions options;
         options.duration = d;
+        options.log_every = static_cast<int>(every);
         Plant fresh;
         Plant* plant = &fresh;
         if (!plant_obj.is_none()) {
@@ -94,8 +117,10 @@ void wrap_simulation(py::module_& m) {
         return simulate(controller, reference, *plant, options);
       },
       py::arg("controller"), py::arg("trajectory"), py::arg("plant") = py::none(), py::arg("duration") = py::none(),
+      py::arg("log_every") = 1,
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
-      "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None).");
+      "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
+      "The log keeps every `log_every`-th control period (memory: about 320 B per kept row).");
 }
 
 }  // namespace veloce::bindings

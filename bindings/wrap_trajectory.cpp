@@ -46,7 +46,8 @@ std::vector<Vec4> waypoints_from(const py::handle& obj) {
 void wrap_trajectory(py::module_& m) {
   py::class_<Reference> ref(m, "Reference", "A desired motion a controller tracks; sample(t) at any time.");
   ref.def(
-      "sample", [](const Reference& r, double t) { return sample_dict(r.sample(t)); }, py::arg("t"),
+      "sample", [](const Reference& r, const py::object& t) { return sample_dict(r.sample(to_double(t, "t"))); },
+      py::arg("t"),
       "Desired X, Xd, Xdd (Cartesian) and q, qd, qdd (joint) at time t [s] as a dict of arrays.");
   ref.def_property_readonly("duration", &Reference::duration, "[s]");
 
@@ -56,9 +57,9 @@ void wrap_trajectory(py::module_& m) {
   )pbdoc");
   traj.def_static(
       "point_to_point",
-      [](const py::object& waypoints, double move_time, double dwell, const py::object& params) {
+      [](const py::object& waypoints, const py::object& move_time, const py::object& dwell, const py::object& params) {
         return PointToPointTrajectory(Model(params_from(params)), waypoints_from(waypoints),
-                                      PointToPointTiming{move_time, dwell});
+                                      PointToPointTiming{to_double(move_time, "move_time"), to_double(dwell, "dwell")});
       },
       py::arg("waypoints"), py::arg("move_time") = 0.5, py::arg("dwell") = 0.5, py::arg("params") = py::none(),
       "Trajectory through waypoints (shape (n, 4): x, y, z [m], alpha [rad]), starting at rest at waypoints[0]. "

@@ -14,6 +14,7 @@ add_library(veloce_harness STATIC
   src/dump.cpp
   src/report.cpp
   src/harness.cpp
+  src/atomic_file.cpp
 )
 add_library(veloce::harness ALIAS veloce_harness)
 target_compile_features(veloce_harness PUBLIC cxx_std_17)

@@ -69,7 +69,7 @@ StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& re
   const double start = monotonic_us();
   StepInfo info;
   const PdSettings& pd = settings_.pd;
-  bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
+  bool fault = faulted_ || !std::isfinite(t) || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
   if (!fault) fault = !estimator_.update(measurement);
   const StateObserver& observer = estimator_.observer();
   if (!fault) {

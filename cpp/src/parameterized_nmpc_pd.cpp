@@ -73,7 +73,7 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
   const double start = monotonic_us();
   StepInfo info;
   const PdSettings& pd = settings_.pd;
-  bool fault = faulted_ || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
+  bool fault = faulted_ || !std::isfinite(t) || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
 
   // Measured pose and velocity by forward kinematics, fused by the observer.
   if (!fault) fault = !estimator_.update(measurement);

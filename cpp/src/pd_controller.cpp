@@ -54,7 +54,7 @@ StepInfo PdController::step(const Measurement& measurement, const Reference& ref
                             Vec4& torque) noexcept {
   const double start = monotonic_us();
   StepInfo info;
-  if (faulted_ ||
+  if (faulted_ || !std::isfinite(t) ||  // a NaN or infinite time is a fault like a NaN measurement
       !measurement_plausible(measurement, settings_.max_joint_angle, settings_.max_joint_velocity)) {
     faulted_ = true;
     torque.setZero();  // safe torque off: see docs/controllers.md

@@ -17,18 +17,22 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   const long n_long = std::lround(duration / period);
   if (n_long < 1 || n_long > 100000000) throw InvalidArgument("duration: gives no or too many steps");
   const int n = static_cast<int>(n_long);
+  if (options.log_every < 1) throw InvalidArgument("log_every: must be an integer >= 1");
+  const int every = options.log_every;
+  const int rows = (n - 1) / every + 1;  // the periods k = 0, every, 2 every, ... below n
 
   SimulationLog log;
   log.period = period;
-  log.t.resize(n);
+  log.log_every = every;
+  log.t.resize(rows);
   for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d, &log.qd, &log.tau,
                        &log.tau_applied}) {
-    m->resize(n, 4);
+    m->resize(rows, 4);
   }
-  log.iterations.resize(n);
-  log.compute_us.resize(n);
-  log.cost.resize(n);
-  log.status.resize(n);
+  log.iterations.resize(rows);
+  log.compute_us.resize(rows);
+  log.cost.resize(rows);
+  log.status.resize(rows);
 
   if (options.reset_plant) plant.reset(reference.sample(0.0).X, Vec4::Zero());
   controller.reset();
@@ -43,22 +47,29 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     // The measured pose as the paper's criteria see it: FK of the encoder readings.
     Vec4 X_fk;
     if (model.forward_kinematics(measurement.q, X_meas, X_fk).status == ModelStatus::kOk) X_meas = X_fk;
-    log.t[k] = t;
-    log.X.row(k) = X_meas.transpose();
-    log.X_true.row(k) = plant.pose().transpose();
-    log.X_d.row(k) = ref.X.transpose();
-    log.q.row(k) = measurement.q.transpose();
-    log.q_true.row(k) = plant.joint_position().transpose();
-    log.q_d.row(k) = ref.q.transpose();
-    log.qd.row(k) = measurement.qd.transpose();
-    log.tau.row(k) = torque.transpose();
-    log.iterations[k] = info.iterations;
-    log.compute_us[k] = info.compute_us;
-    log.cost[k] = info.cost;
-    log.status[k] = static_cast<int>(info.status);
+    const bool keep = k % every == 0;  // the decimation of the logged rows
+    const int r = k / every;
+    if (keep) {
+      log.t[r] = t;
+      log.X.row(r) = X_meas.transpose();
+      log.X_true.row(r) = plant.pose().transpose();
+      log.X_d.row(r) = ref.X.transpose();
+      log.q.row(r) = measurement.q.transpose();
+      log.q_true.row(r) = plant.joint_position().transpose();
+      log.q_d.row(r) = ref.q.transpose();
+      log.qd.row(r) = measurement.qd.transpose();
+      log.tau.row(r) = torque.transpose();
+      log.iterations[r] = info.iterations;
+      log.compute_us[r] = info.compute_us;
+      log.cost[r] = info.cost;
+      log.status[r] = static_cast<int>(info.status);
+    }
     const PlantStepInfo step = plant.step(torque);
-    log.tau_applied.row(k) = step.applied_torque.transpose();
-    log.steps = k + 1;
+    if (keep) {
+      log.tau_applied.row(r) = step.applied_torque.transpose();
+      log.steps = r + 1;
+    }
+    log.simulated_steps = k + 1;
     if (step.status != ModelStatus::kOk) {
       std::ostringstream msg;
       msg << "plant stopped at t = " << t << " s: " << to_string(step.status);

@@ -131,7 +131,10 @@ def test_run_log_round_trip(tmp_path):
     assert back.meta["metrics"] == log.meta["metrics"]
     assert back.meta["controller_settings"]["horizon"] == 2
     for key in experiments.LOG_ARRAYS:
-        np.testing.assert_array_equal(back[key], log[key])
+        if key in experiments.LOG_FLOAT32:  # stored as float32: exact up to that rounding
+            np.testing.assert_array_equal(back[key], np.asarray(log[key]).astype(np.float32))
+        else:
+            np.testing.assert_array_equal(back[key], log[key])
 
 
 def test_runs_are_deterministic():

@@ -112,6 +112,12 @@ def _args_plant(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--ideal-sensors", action="store_true", help="exact joint angles and velocities (no encoder, no filter)")
 
 
+def _args_log_every(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--log-every", type=positive_int, default=1, metavar="N",
+                        help="keep every N-th control period in the log (bounded memory for long runs; the RMSE "
+                             "figures are those of the kept rows) (default 1: every period)")  # fmt: skip
+
+
 def _progress(args: argparse.Namespace) -> bool:
     return not getattr(args, "no_progress", False)
 
@@ -200,6 +206,7 @@ def _args_simulate(parser: argparse.ArgumentParser) -> None:
     _args_plant(parser)
     _args_common(parser)
     parser.add_argument("--no-figures", action="store_true", help="with --out: write the log and tables only")
+    _args_log_every(parser)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -211,7 +218,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
                           {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
     result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
-                     progress=_progress(args), workers=1, figures=not args.no_figures)  # fmt: skip
+                     progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every)  # fmt: skip
     return 3 if result["logs"][0].meta["error"] else 0
 
 
@@ -226,6 +233,7 @@ def _args_compare(parser: argparse.ArgumentParser) -> None:
     _args_plant(parser)
     _args_common(parser)
     parser.add_argument("--no-figures", action="store_true", help="with --out: write the logs and tables only")
+    _args_log_every(parser)
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -240,7 +248,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     else:
         specs = [ControllerSpec("pd"), ControllerSpec("exfast"), ControllerSpec("pd_observer")]
     result = compare(specs, cfg.plant, cfg.scenario, args.out, command="compare", seed=cfg.seed,
-                     progress=_progress(args), workers=args.workers, figures=not args.no_figures)  # fmt: skip
+                     progress=_progress(args), workers=args.workers, figures=not args.no_figures,
+                     log_every=args.log_every)  # fmt: skip
     return 3 if any(lg.meta["error"] for lg in result["logs"]) else 0
 
 
@@ -272,10 +281,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(md)
     print(f"Note: {b['note']}")
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "bench.json").write_text(json.dumps(_plain(b), indent=2) + "\n")
-        (out / "bench.md").write_text(f"# veloce-rt bench\n\n{md}\n{b['note']}\n")
+        from .atomic import write_json, write_text
+        from .experiments import _write_or_mark, prepare_out_dir, write_manifest
+
+        out = prepare_out_dir(args.out)
+
+        def write() -> None:
+            write_json(out / "bench.json", _plain(b))
+            write_text(out / "bench.md", f"# veloce-rt bench\n\n{md}\n{b['note']}\n")
+            write_manifest(out, {"command": "bench", "files": ["bench.json", "bench.md"]})
+
+        _write_or_mark(out, write)
         print(f"bench: wrote {out}/bench.json and bench.md")
     return 0
 
@@ -294,11 +310,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     out = Path(args.dir)
     if out.is_dir() and (out / "sweep.json").exists() and not (out / "logs").is_dir():
-        import json
-
+        from .experiments import _read_json, check_complete
         from .sweep import plot_results
 
-        paths = plot_results(json.loads((out / "sweep.json").read_text()), out)
+        check_complete(out, "plot")
+        paths = plot_results(_read_json(out / "sweep.json", "plot"), out)
         print(f"plot: redrew {len(paths)} figures in {out}")
         return 0
     redraw(out)
@@ -398,10 +414,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot."
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error instead of one line")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for command in SUBCOMMANDS:
         p = sub.add_parser(command.name, help=command.help, description=command.help)
         command.add_arguments(p)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the Python traceback of an error instead of one line")  # fmt: skip
         p.set_defaults(_run=command.run)
     _add_harness(sub)
     return parser
@@ -423,21 +442,72 @@ def _add_harness(sub: "argparse._SubParsersAction") -> None:
     add_cli(sub)
 
 
+#: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
+EXIT_OK = 0
+EXIT_ERROR = 1  #: bad input: an option, a setting, a configuration file, a result directory
+EXIT_USAGE = 2  #: the command line itself (argparse)
+EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
+EXIT_OUTPUT = 4  #: the output could not be written: disk full, read-only, permission, not a directory
+EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
+EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
+
+
+def _output_hint(e: OSError) -> str:
+    import errno
+
+    hints = {
+        errno.ENOSPC: "free some space or choose another --out",
+        errno.EDQUOT: "free some space or choose another --out",
+        errno.EROFS: "the file system is read-only: choose another --out",
+        errno.EACCES: "no permission: choose another --out or fix the permissions",
+        errno.EPERM: "no permission: choose another --out or fix the permissions",
+        errno.ENOTDIR: "a path component is a file, not a directory: choose another --out",
+        errno.EEXIST: "a file of that name exists: remove it or choose another --out",
+        errno.EISDIR: "that path is a directory, not a file",
+        errno.ENAMETOOLONG: "choose a shorter path",
+    }
+    return hints.get(e.errno or 0, "check the path and the disk")
+
+
+def describe_error(e: BaseException) -> "tuple[int, str]":
+    """(exit code, one-line message) of an exception escaping a command."""
+    import zipfile
+
+    if isinstance(e, FileNotFoundError):
+        where = f"{e.filename}: " if e.filename else ""
+        return EXIT_ERROR, f"{where}no such file or directory"
+    if isinstance(e, (ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError)) and not isinstance(e, OSError):
+        text = str(e) or type(e).__name__
+        if isinstance(e, (zipfile.BadZipFile, EOFError)):
+            text = f"a file is truncated or not what it should be ({type(e).__name__}: {text}); run the command again"
+        return EXIT_ERROR, text
+    if isinstance(e, OSError):
+        where = f"{e.filename}: " if e.filename else ""
+        reason = e.strerror or str(e)
+        return EXIT_OUTPUT, f"{where}{reason}; {_output_hint(e)}"
+    return EXIT_INTERNAL, f"internal error ({type(e).__name__}: {e}); run again with --debug for the traceback and report it"
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_usage(sys.stderr)
         print("veloce-rt: error: a command is required", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     try:
         return int(args._run(args))
-    except (ValueError, FileNotFoundError, PermissionError) as e:  # bad input: a message, not a traceback
-        print(f"veloce-rt {args.command}: error: {e}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
-        print(f"veloce-rt {args.command}: interrupted", file=sys.stderr)
-        return 130
+        if getattr(args, "debug", False):
+            raise
+        print(f"veloce-rt {args.command}: interrupted; partial output removed or marked INCOMPLETE", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as e:  # one line, not a traceback (unless --debug)
+        if getattr(args, "debug", False):
+            raise
+        code, message = describe_error(e)
+        print(f"veloce-rt {args.command}: error: {' '.join(message.split())}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ import numpy as np
 
 import veloce_rt as vr
 
+from . import atomic
 from .config import IDEAL_SENSORS, ControllerSpec, PlantSpec, ScenarioSpec, _plain
 
 #: The SimResult arrays kept in every log.
@@ -38,6 +39,21 @@ LOG_ARRAYS = (
     "t", "X", "X_true", "X_d", "q", "q_true", "q_d", "qd", "tau", "tau_applied",
     "iterations", "compute_us", "cost", "status",
 )  # fmt: skip
+
+#: Arrays stored as float32 in the .npz logs (docs/experiments.md, "Logs"): signals whose own
+#: resolution is far coarser than float32's relative 6e-8 (the filtered velocity, torques,
+#: timings, costs). Times and every pose and joint angle stay float64: the tracking errors of
+#: Table III are differences of those at the micrometre level, and the logs must reproduce the
+#: table exactly.
+LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost")
+
+#: reproduce logs every REPRODUCE_LOG_EVERY-th control period (1 kHz at the 10 kHz loop): the
+#: figures need no more, and the twelve logs fit in a few tens of MB. Table III is the RMSE over
+#: these samples (docs/experiments.md).
+REPRODUCE_LOG_EVERY = 10
+
+#: Name of the marker file of an interrupted or failed run's directory.
+INCOMPLETE = "INCOMPLETE"
 
 #: The three criteria of seed eq. (14)-(16), in Table III's order, and their short names.
 METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
@@ -101,26 +117,32 @@ class RunLog:
         return self.arrays[key]
 
     def save(self, path: Any) -> Path:
+        """Writes the log as a compressed .npz (what np.savez_compressed writes, at zlib level
+        1: the float noise of a run hardly compresses further at higher levels), the arrays of
+        LOG_FLOAT32 as float32, atomically (a temporary file renamed)."""
         p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        # An .npz written as np.savez_compressed does, at zlib level 1: the float noise of a
-        # run hardly compresses, and level 1 is the fastest at the same size.
         items = {"_meta": np.array(json.dumps(_plain(self.meta))), **self.arrays}
-        with zipfile.ZipFile(p, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
-            for key, value in items.items():
-                with zf.open(f"{key}.npy", "w", force_zip64=True) as f:
-                    np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
+        with atomic.atomic_path(p) as tmp:
+            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+                for key, value in items.items():
+                    a = np.asanyarray(value)
+                    if key in LOG_FLOAT32 and a.dtype == np.float64:
+                        a = a.astype(np.float32)
+                    with zf.open(f"{key}.npy", "w", force_zip64=True) as f:
+                        np.lib.format.write_array(f, a, allow_pickle=False)
         return p
 
     @classmethod
     def load(cls, path: Any) -> "RunLog":
         p = Path(path)
+        if not p.is_file():
+            raise ValueError(f"{p}: no such run log")
         try:
             with np.load(p, allow_pickle=False) as data:
                 meta = json.loads(str(data["_meta"]))
                 arrays = {k: data[k] for k in data.files if k != "_meta"}
-        except (OSError, KeyError, ValueError) as e:
-            raise ValueError(f"{p}: not a veloce-rt run log ({e})") from None
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile) as e:
+            raise ValueError(f"{p}: not a veloce-rt run log, or a truncated one ({type(e).__name__}: {e}); run the command again") from None
         return cls(meta.get("name", p.stem), meta, arrays)
 
 
@@ -143,17 +165,19 @@ def run(
     scenario: Optional[ScenarioSpec] = None,
     name: Optional[str] = None,
     extra: Optional[Mapping[str, Any]] = None,
+    log_every: int = 1,
 ) -> RunLog:
-    """Runs one controller in closed loop with the plant on the scenario (in C++)."""
+    """Runs one controller in closed loop with the plant on the scenario (in C++); the log
+    keeps every ``log_every``-th control period (the metrics are those of the kept rows)."""
     plant = plant or PlantSpec()
     scenario = scenario or ScenarioSpec()
     ctrl = controller.build()
     sim_plant = plant.build()
     trajectory = scenario.build()
     start = time.perf_counter()
-    result = vr.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration)
+    result = vr.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
     wall = time.perf_counter() - start
-    arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}
+    arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}  # views of the C++ log, no copy
     iters = arrays["iterations"]
     status = arrays["status"]
     meta = {
@@ -164,6 +188,8 @@ def run(
         "plant": plant.to_dict(),
         "scenario": scenario.to_dict(),
         "steps": int(result.steps),
+        "simulated_steps": int(result.simulated_steps),
+        "log_every": int(result.log_every),
         "period": float(result.period),
         "error": str(result.error),
         "metrics": {k: float(v) for k, v in result.rmse().items()},
@@ -186,6 +212,7 @@ class Case:
     plant: PlantSpec = field(default_factory=PlantSpec)
     scenario: ScenarioSpec = field(default_factory=ScenarioSpec)
     extra: Dict[str, Any] = field(default_factory=dict)
+    log_every: int = 1
 
 
 def default_workers() -> int:
@@ -206,7 +233,9 @@ def run_many(cases: Sequence[Case], workers: Optional[int] = None, progress: boo
     bar = tqdm(total=len(cases), desc=desc, unit="run", disable=not progress or None)
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra): i for i, c in enumerate(cases)}
+            futures = {
+                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every): i for i, c in enumerate(cases)
+            }
             from concurrent.futures import as_completed
 
             for f in as_completed(futures):
@@ -464,9 +493,9 @@ def computation_time(
             reason = f"veloce_rt.timing.compare failed ({type(e).__name__}: {e}); Fig. 4 shows PD and Ex-Fast NMPC-PD only"
     b = bench(horizons, ScenarioSpec("short", duration=1.0 if quick else 2.0), progress=progress)
     data = {"source": "veloce_rt.experiments.bench (fallback)", "fallback_reason": reason, **b}
-    (out_dir / "timing.json").write_text(json.dumps(_plain(data), indent=2) + "\n")
+    atomic.write_json(out_dir / "timing.json", _plain(data))
     md = ["# Computation time per control step (Fig. 4)", "", f"Note: {reason}.", "", bench_markdown(b), b["note"]]
-    (out_dir / "timing.md").write_text("\n".join(md) + "\n")
+    atomic.write_text(out_dir / "timing.md", "\n".join(md) + "\n")
     plots.fig4_timing_fallback(data, out_dir / "fig4_timing.png")
     return {"source": data["source"], "note": reason, "data": data}
 
@@ -486,7 +515,7 @@ def harness_run(out_dir: Path, quick: bool) -> Dict[str, Any]:
             result = {"ran": True, "note": "", "duration_s": duration, "report": report}
         except Exception as e:  # a missing binary or a refused scheduler: say so, keep going
             result = {"ran": False, "note": f"no harness run: {type(e).__name__}: {e}"}
-    (out_dir / "harness.json").write_text(json.dumps(_plain(result), indent=2, default=str) + "\n")
+    atomic.write_json(out_dir / "harness.json", _plain(result), default=str)
     return result
 
 
@@ -540,16 +569,19 @@ def _git_commit() -> str:
         return ""
 
 
-def reproduce_cases(scenario: ScenarioSpec) -> List[Case]:
+def reproduce_cases(scenario: ScenarioSpec, log_every: int = REPRODUCE_LOG_EVERY) -> List[Case]:
     cases = []
     for key, description, plant in REPRODUCE_VARIANTS:
         for c in REPRODUCE_CONTROLLERS:
-            cases.append(Case(f"{key}_{c.kind}", c, plant, scenario, {"variant": key, "variant_description": description}))
+            extra = {"variant": key, "variant_description": description}
+            cases.append(Case(f"{key}_{c.kind}", c, plant, scenario, extra, log_every=log_every))
     return cases
 
 
 def write_manifest(out_dir: Path, manifest: Mapping[str, Any]) -> None:
-    (out_dir / "manifest.json").write_text(json.dumps(_plain(manifest), indent=2) + "\n")
+    """Writes manifest.json atomically: the last file of a result directory, whose presence
+    says the directory is complete."""
+    atomic.write_json(Path(out_dir) / "manifest.json", _plain(manifest))
 
 
 def read_manifest(out_dir: Path) -> Dict[str, Any]:
@@ -558,8 +590,70 @@ def read_manifest(out_dir: Path) -> Dict[str, Any]:
         return {}
     try:
         return json.loads(p.read_text())
-    except json.JSONDecodeError as e:
-        raise ValueError(f"{p}: not valid JSON: {e}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{p}: not valid JSON ({e}); the directory is corrupted: run the command again") from None
+
+
+def prepare_out_dir(out_dir: Any, option: str = "--out") -> Path:
+    """The output directory, created, checked writable-as-a-directory, and marked as not yet
+    complete: a stale manifest.json of an earlier run is removed (the new one is written last)
+    and so is an earlier INCOMPLETE marker. ValueError when the path is a file."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{option} {out}: is a file, not a directory; remove it or choose another {option}")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise ValueError(f"{option} {out}: {parent} is a file, not a directory; choose another {option}")
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("manifest.json", INCOMPLETE):
+        try:
+            (out / stale).unlink()
+        except FileNotFoundError:
+            pass
+    return out
+
+
+def mark_incomplete(out_dir: Path, reason: str) -> None:
+    """Leaves an INCOMPLETE file saying why (plot and report refuse the directory); quiet when
+    even that cannot be written (a full disk)."""
+    try:
+        atomic.write_text(Path(out_dir) / INCOMPLETE, f"This directory is incomplete: {reason}\nRun the command again.\n")
+    except OSError:
+        pass
+
+
+def check_complete(out_dir: Any, command: str = "plot") -> Dict[str, Any]:
+    """The manifest of a complete result directory, or ValueError (one line) saying why the
+    directory is not one: missing, interrupted (INCOMPLETE or no manifest.json), corrupted
+    manifest, or a listed log missing."""
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise ValueError(f"{command}: {out} is not a directory")
+    marker = out / INCOMPLETE
+    if marker.exists():
+        first = marker.read_text(errors="replace").strip().splitlines()
+        raise ValueError(f"{command}: {out} is incomplete ({first[0] if first else 'INCOMPLETE'}); run the command again")
+    if not (out / "manifest.json").exists():
+        raise ValueError(
+            f"{command}: {out} has no manifest.json: not a result directory, or its run was interrupted; run the command again"
+        )
+    manifest = read_manifest(out)
+    if not isinstance(manifest, dict):
+        raise ValueError(f"{command}: {out}/manifest.json is not a manifest; the directory is corrupted: run the command again")
+    missing = [r["file"] for r in manifest.get("runs", []) if isinstance(r, dict) and "file" in r and not (out / r["file"]).is_file()]
+    if missing:
+        raise ValueError(f"{command}: {out} is missing {missing[0]} (listed in manifest.json); run the command again")
+    return manifest
+
+
+def _write_or_mark(out: Path, body: Callable[[], Any]) -> Any:
+    """Runs body; on any failure (Ctrl-C included) marks the directory INCOMPLETE and re-raises."""
+    try:
+        return body()
+    except BaseException as e:
+        what = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
+        mark_incomplete(out, " ".join(what.split()))
+        raise
 
 
 def reproduce(
@@ -575,11 +669,26 @@ def reproduce(
     """The paper's experiment (MODEL.md defaults) end to end; see docs/experiments.md.
 
     quick: the short scenario (3 s) instead of the 13 s one, the shortest timing settings and
-    a brief harness run, for tests and smoke runs. Returns the manifest."""
+    a brief harness run, for tests and smoke runs. Returns the manifest.
+
+    Every file is written atomically and manifest.json last; an interrupted or failed run
+    leaves an INCOMPLETE file instead of a manifest (``veloce-rt plot`` refuses it)."""
+    out = prepare_out_dir(out_dir)
+    return _write_or_mark(out, lambda: _reproduce(out, quick, progress, harness, workers, seed, timing_horizons, log))
+
+
+def _reproduce(
+    out: Path,
+    quick: bool,
+    progress: bool,
+    harness: bool,
+    workers: Optional[int],
+    seed: int,
+    timing_horizons: Optional[Sequence[int]],
+    log: Callable[[str], None],
+) -> Dict[str, Any]:
     from . import plots, report
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)
     stages: Dict[str, float] = {}
     t_all = time.perf_counter()
@@ -597,8 +706,8 @@ def reproduce(
     stages["save_logs_s"] = time.perf_counter() - t0
 
     table = table3(logs)
-    (out / "table3.json").write_text(json.dumps(_plain(table), indent=2) + "\n")
-    (out / "table3.md").write_text(table3_markdown(table))
+    atomic.write_json(out / "table3.json", _plain(table))
+    atomic.write_text(out / "table3.md", table3_markdown(table))
     main_runs = ["nominal_pd", "nominal_exfast"]
 
     t0 = time.perf_counter()
@@ -620,7 +729,7 @@ def reproduce(
         h = harness_run(out, quick)
     else:
         h = {"ran": False, "note": "no harness run: skipped on request (--no-harness)"}
-        (out / "harness.json").write_text(json.dumps(h, indent=2) + "\n")
+        atomic.write_json(out / "harness.json", h)
     if h["note"]:
         log(f"reproduce: note: {h['note']}")
     stages["harness_s"] = time.perf_counter() - t0
@@ -652,11 +761,17 @@ def reproduce(
         "stages": stages,
     }
     stages["total_s"] = time.perf_counter() - t_all
-    write_manifest(out, manifest)
-    report.write_report(out)
+    report.write_report(out, manifest)
     stages["total_s"] = time.perf_counter() - t_all
-    write_manifest(out, manifest)
+    write_manifest(out, manifest)  # last: the directory is complete
     return manifest
+
+
+def _read_json(path: Path, command: str) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{command}: {path} is not valid JSON ({e}); the directory is corrupted: run the command again") from None
 
 
 def load_logs(out_dir: Path, names: Optional[Iterable[str]] = None) -> List[RunLog]:
@@ -672,18 +787,16 @@ def redraw(out_dir: Any, log: Callable[[str], None] = print) -> List[Path]:
     from . import plots, report
 
     out = Path(out_dir)
-    if not out.is_dir():
-        raise ValueError(f"plot: {out} is not a directory")
-    manifest = read_manifest(out)
+    manifest = check_complete(out, "plot")
     if not (out / "logs").is_dir() or not any((out / "logs").glob("*.npz")):
         raise ValueError(f"plot: {out} has no logs/*.npz (the output of veloce-rt reproduce, compare or simulate)")
     main = manifest.get("main_runs")
     logs = load_logs(out, main) if main else load_logs(out)
-    table = json.loads((out / "table3.json").read_text()) if (out / "table3.json").exists() else None
+    table = _read_json(out / "table3.json", "plot") if (out / "table3.json").exists() else None
     figures = plots.paper_figures(logs, out, table=table)
     tj = out / "timing.json"
     if tj.exists():
-        data = json.loads(tj.read_text())
+        data = _read_json(tj, "plot")
         if str(data.get("source", "")).startswith("veloce_rt.experiments"):
             figures.append(plots.fig4_timing_fallback(data, out / "fig4_timing.png"))
         else:
@@ -702,7 +815,7 @@ def redraw(out_dir: Any, log: Callable[[str], None] = print) -> List[Path]:
     if sweep_json.exists():
         from . import sweep
 
-        figures += sweep.plot_results(json.loads(sweep_json.read_text()), out)
+        figures += sweep.plot_results(_read_json(sweep_json, "plot"), out)
     if manifest.get("command") == "reproduce":
         report.write_report(out)
     log(f"plot: redrew {len(figures)} figures in {out}")
@@ -758,6 +871,7 @@ def compare(
     workers: Optional[int] = None,
     figures: bool = True,
     log: Callable[[str], None] = print,
+    log_every: int = 1,
 ) -> Dict[str, Any]:
     """Runs the controllers side by side on one plant and scenario and prints the table; with
     out_dir, writes logs/*.npz, <command>.json, <command>.md, the figures and manifest.json
@@ -770,39 +884,55 @@ def compare(
         c.build()
     plant.build()
     scenario.build()
+    out = prepare_out_dir(out_dir) if out_dir is not None else None  # a bad --out fails before the runs
     names = _unique_names(controllers)
-    cases = [Case(n, c, plant, scenario) for n, c in zip(names, controllers)]
+    cases = [Case(n, c, plant, scenario, log_every=log_every) for n, c in zip(names, controllers)]
     log(f"{command}: {len(cases)} run(s) on the {scenario.describe()}; plant: {plant.describe()}")
-    logs = run_many(cases, workers=workers, progress=progress, desc=command)
+    logs = run_many(cases, workers=workers, progress=progress, desc=command) if out is None else (
+        _write_or_mark(out, lambda: run_many(cases, workers=workers, progress=progress, desc=command)))  # fmt: skip
     rows = comparison_rows(logs)
     md = comparison_markdown(rows, logs[0].label)
     log(md)
     for lg in logs:
         if lg.meta["error"]:
             log(f"{command}: warning: the run of {lg.label} stopped early: {lg.meta['error']}")
-    if out_dir is not None:
-        from . import plots
-
-        out = Path(out_dir)
-        (out / "logs").mkdir(parents=True, exist_ok=True)
-        for lg in logs:
-            lg.save(out / "logs" / f"{lg.name}.npz")
-        doc = {"scenario": scenario.to_dict(), "plant": plant.to_dict(), "seed": seed, "rows": rows}
-        (out / f"{command}.json").write_text(json.dumps(_plain(doc), indent=2) + "\n")
-        (out / f"{command}.md").write_text(f"# veloce-rt {command}\n\n{scenario.describe()}; plant: {plant.describe()}.\n\n{md}")
-        paths = plots.paper_figures(logs, out) if figures else []
-        write_manifest(
-            out,
-            {
-                "command": command,
-                "seed": seed,
-                "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                "machine": machine_info(),
-                "scenario": scenario.to_dict(),
-                "runs": [{"name": lg.name, "file": f"logs/{lg.name}.npz", "label": lg.label, "metrics": lg.metrics} for lg in logs],
-                "main_runs": [lg.name for lg in logs],
-                "figures": [p.name for p in paths],
-            },
-        )
-        log(f"{command}: wrote {out}/logs, {command}.json, {command}.md" + (f" and {len(paths)} figures" if paths else ""))
+    if out is not None:
+        _write_or_mark(out, lambda: _write_comparison(out, command, logs, rows, md, scenario, plant, seed, figures, log))
     return {"rows": rows, "logs": logs, "markdown": md}
+
+
+def _write_comparison(
+    out: Path,
+    command: str,
+    logs: Sequence[RunLog],
+    rows: Sequence[Mapping[str, Any]],
+    md: str,
+    scenario: ScenarioSpec,
+    plant: PlantSpec,
+    seed: int,
+    figures: bool,
+    log: Callable[[str], None],
+) -> None:
+    from . import plots
+
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    for lg in logs:
+        lg.save(out / "logs" / f"{lg.name}.npz")
+    doc = {"scenario": scenario.to_dict(), "plant": plant.to_dict(), "seed": seed, "rows": rows}
+    atomic.write_json(out / f"{command}.json", _plain(doc))
+    atomic.write_text(out / f"{command}.md", f"# veloce-rt {command}\n\n{scenario.describe()}; plant: {plant.describe()}.\n\n{md}")
+    paths = plots.paper_figures(logs, out) if figures else []
+    write_manifest(
+        out,
+        {
+            "command": command,
+            "seed": seed,
+            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "machine": machine_info(),
+            "scenario": scenario.to_dict(),
+            "runs": [{"name": lg.name, "file": f"logs/{lg.name}.npz", "label": lg.label, "metrics": lg.metrics} for lg in logs],
+            "main_runs": [lg.name for lg in logs],
+            "figures": [p.name for p in paths],
+        },
+    )
+    log(f"{command}: wrote {out}/logs, {command}.json, {command}.md" + (f" and {len(paths)} figures" if paths else ""))

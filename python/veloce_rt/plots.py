@@ -94,10 +94,14 @@ def _mask(t: np.ndarray, window: Optional[Tuple[float, float]]) -> np.ndarray:
 
 
 def _save(fig: "plt.Figure", path: Path) -> Path:
+    from .atomic import atomic_path
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=DPI, format=path.suffix.lstrip(".") or "png")
+    finally:
+        plt.close(fig)
     return path
 
 

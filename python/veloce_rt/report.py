@@ -12,7 +12,7 @@ import html
 import json
 import re
 from pathlib import Path
-from typing import Any, Dict, List, Mapping
+from typing import Any, Dict, List, Mapping, Optional
 
 #: Figures in the order of the page, with captions.
 FIGURES = (
@@ -172,10 +172,21 @@ def _harness_section(h: Mapping[str, Any]) -> str:
     return "\n".join(parts)
 
 
-def build_report(out_dir: Any) -> str:
-    """The page as a string."""
+def _load_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"report: {path} is not valid JSON ({e}); the directory is corrupted: run the command again") from None
+
+
+def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> str:
+    """The page as a string. ``manifest``: that of a run being written (its manifest.json
+    comes last); None reads manifest.json of a complete directory (ValueError otherwise)."""
     out = Path(out_dir)
-    manifest = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").exists() else {}
+    if manifest is None:
+        from .experiments import check_complete
+
+        manifest = check_complete(out, "report")
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -218,7 +229,7 @@ def build_report(out_dir: Any) -> str:
         parts.append(f'<p class="note">{_inline(note)}</p>')
 
     parts.append('<h2 id="harness">Real-time harness</h2>')
-    h = json.loads((out / "harness.json").read_text()) if (out / "harness.json").exists() else {"ran": False, "note": "harness.json is missing"}
+    h = _load_json(out / "harness.json") if (out / "harness.json").exists() else {"ran": False, "note": "harness.json is missing"}
     parts.append(_harness_section(h))
 
     runs = manifest.get("runs", [])
@@ -245,7 +256,8 @@ def build_report(out_dir: Any) -> str:
     return "\n".join(parts) + "\n"
 
 
-def write_report(out_dir: Any) -> Path:
-    p = Path(out_dir) / "report.html"
-    p.write_text(build_report(out_dir), encoding="utf-8")
-    return p
+def write_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> Path:
+    """Writes report.html atomically; see build_report for ``manifest``."""
+    from .atomic import write_text
+
+    return write_text(Path(out_dir) / "report.html", build_report(out_dir, manifest))

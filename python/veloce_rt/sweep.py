@@ -387,17 +387,29 @@ def executor_for(scheduler: Optional[str] = None, workers: Optional[int] = None)
 
 
 def write_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
-    """sweep.json (everything), sweep.csv (the rows) and the plots; returns the paths."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "sweep.json").write_text(json.dumps(_plain(result), indent=2) + "\n")
-    rows = result["rows"]
-    with open(out / "sweep.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+    """sweep.json (everything), sweep.csv (the rows) and the plots, each written atomically,
+    then manifest.json last (the directory is complete); returns the paths."""
+    import io
+
+    from .atomic import write_json, write_text
+    from .experiments import _write_or_mark, prepare_out_dir, write_manifest
+
+    out = prepare_out_dir(out_dir)
+
+    def write() -> List[Path]:
+        write_json(out / "sweep.json", _plain(result))
+        rows = result["rows"]
+        buf = io.StringIO(newline="")
+        w = csv.DictWriter(buf, fieldnames=list(rows[0].keys()))
         w.writeheader()
         for r in rows:
             w.writerow({k: json.dumps(v) if isinstance(v, (list, dict)) else v for k, v in r.items()})
-    return [out / "sweep.json", out / "sweep.csv"] + plot_results(result, out)
+        write_text(out / "sweep.csv", buf.getvalue())
+        paths = [out / "sweep.json", out / "sweep.csv"] + plot_results(result, out)
+        write_manifest(out, {"command": "sweep", "files": [p.name for p in paths]})
+        return paths
+
+    return _write_or_mark(out, write)
 
 
 #: Units of the usual swept fields, for axis labels.
@@ -471,7 +483,10 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
         fig.suptitle(f"Sweep of {name} ({kind}): {cand_label} vs {ref_label}\n{spec['scenario']['description']}", fontsize=11)
         fig.tight_layout()
         p = out / f"sweep_{re.sub(r'[^A-Za-z0-9_.-]', '_', name)}.png"
-        fig.savefig(p)
+        from .atomic import atomic_path
+
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, format="png")
         plt.close(fig)
         paths.append(p)
     return paths

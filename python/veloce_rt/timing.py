@@ -249,7 +249,10 @@ def plot(data: Mapping[str, Any], path: Path) -> Path:
     ax.grid(axis="y", which="both", alpha=0.3)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=150)
+    from .atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
     return path
 
@@ -340,8 +343,10 @@ def compare(
         "NLopt allocates inside every solve; the fast gradient solver does not.",
     ]
     data = _plain(data)
-    (out / "timing.json").write_text(json.dumps(data, indent=2) + "\n")
-    (out / "timing.md").write_text(markdown(data))
+    from .atomic import write_json, write_text
+
+    write_json(out / "timing.json", data)
+    write_text(out / "timing.md", markdown(data))
     plot(data, out / "fig4_timing.png")
     return data
 

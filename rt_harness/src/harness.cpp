@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <veloce/error.hpp>
 #include <veloce/model.hpp>
 #include <veloce/plant.hpp>
 
+#include <veloce/harness/atomic_file.hpp>
 #include <veloce/harness/controllers.hpp>
 #include <veloce/harness/dump.hpp>
 #include <veloce/harness/errors.hpp>
@@ -177,33 +179,29 @@ int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostr
   }
   const HarnessOptions& o = parsed.options;
   try {
-    // Open the outputs first: a run must not end in an unwritable file.
-    std::ofstream json, dump;
-    if (!o.json_path.empty()) {
-      json.open(o.json_path, std::ios::out | std::ios::trunc);
-      if (!json) throw HarnessError(ExitCode::kRuntimeError, "--json " + o.json_path + ": cannot write this file");
-    }
+    // Open the outputs first (temporary files beside them): a run must not end in an
+    // unwritable place. They are renamed into place only once complete, so a failed run
+    // (--require-rt refused, a full disk) leaves no file and an earlier file untouched.
+    std::unique_ptr<AtomicFile> json, dump;
+    if (!o.json_path.empty()) json = std::make_unique<AtomicFile>(o.json_path, "--json");
     DumpFormat format = DumpFormat::kCsv;
     if (!o.dump_path.empty()) {
       dump_format_for(o.dump_path, format);
-      dump.open(o.dump_path, std::ios::out | std::ios::trunc | std::ios::binary);
-      if (!dump) throw HarnessError(ExitCode::kRuntimeError, "--dump " + o.dump_path + ": cannot write this file");
+      dump = std::make_unique<AtomicFile>(o.dump_path, "--dump", std::ios::out | std::ios::binary);
     }
     const HarnessRun run = run_harness(o, err, SystemCalls::os(), join_command_line(argc, argv));
-    if (json.is_open()) {
-      write_json(run.report, json);
-      json.close();
-      if (!json) throw HarnessError(ExitCode::kRuntimeError, "--json " + o.json_path + ": write failed");
+    if (json) {
+      write_json(run.report, json->stream());
+      json->commit();
     }
-    if (dump.is_open()) {
+    if (dump) {
       const long n = static_cast<long>(run.records.size());
       if (format == DumpFormat::kNpy) {
-        write_dump_npy(run.records.data(), n, dump);
+        write_dump_npy(run.records.data(), n, dump->stream());
       } else {
-        write_dump_csv(run.records.data(), n, dump);
+        write_dump_csv(run.records.data(), n, dump->stream());
       }
-      dump.close();
-      if (!dump) throw HarnessError(ExitCode::kRuntimeError, "--dump " + o.dump_path + ": write failed");
+      dump->commit();
     }
     if (!o.quiet) write_summary(run.report, out);
     return static_cast<int>(run.report.loop.halt_reason == HaltReason::kNone ? ExitCode::kOk : ExitCode::kHalted);

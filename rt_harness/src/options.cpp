@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <iomanip>
 #include <sstream>
 #include <vector>
 
@@ -62,7 +63,10 @@ std::string HarnessOptions::validation_error() const {
   } else if (n < 1) {
     msg << "--duration-s " << duration_s << " is shorter than one period of " << period_us << " us";
   } else if (n > kMaxCycles) {
-    msg << "the run would take " << n << " cycles; at most " << kMaxCycles << " fit in locked memory";
+    // total_cycles() saturates at kMaxCycles + 1; the message gives the true count.
+    const double wanted = cycles > 0 ? static_cast<double>(cycles) : std::round(duration_s * 1e6 / period_us);
+    msg << "the run would take " << std::fixed << std::setprecision(0) << wanted << " cycles; at most " << kMaxCycles
+        << " fit in locked memory";
   } else if (priority < 0 || priority > 99) {
     msg << "--priority must lie in [0, 99] (0: SCHED_OTHER), got " << priority;
   } else if (require_rt && priority == 0) {
@@ -144,6 +148,10 @@ std::vector<Spec> specs() {
   auto as_int = [](int HarnessOptions::*field) {
     return [field](const std::string& v, HarnessOptions& o) { return parse_int(v, o.*field); };
   };
+  // -1 is the internal "none" of these fields, never a value to type: a negative is refused.
+  auto as_non_negative_int = [](int HarnessOptions::*field) {
+    return [field](const std::string& v, HarnessOptions& o) { return parse_int(v, o.*field) && o.*field >= 0; };
+  };
   auto as_double = [](double HarnessOptions::*field) {
     return [field](const std::string& v, HarnessOptions& o) { return parse_double(v, o.*field); };
   };
@@ -172,7 +180,7 @@ std::vector<Spec> specs() {
       {"cycles", true, "a whole number", as_long(&HarnessOptions::cycles)},
       {"period-us", true, "a whole number of microseconds", as_int(&HarnessOptions::period_us)},
       {"priority", true, "a whole number", as_int(&HarnessOptions::priority)},
-      {"cpu", true, "a CPU number", as_int(&HarnessOptions::cpu)},
+      {"cpu", true, "a CPU number >= 0", as_non_negative_int(&HarnessOptions::cpu)},
       {"cpu-dma-latency", true, "a whole number of microseconds, or -1", as_int(&HarnessOptions::cpu_dma_latency_us)},
       {"policy-overrun", true, "skip or catchup",
        [](const std::string& v, HarnessOptions& o) {
@@ -205,7 +213,7 @@ std::vector<Spec> specs() {
          return parse_long(v, o.inject_overrun_at_cycle) && o.inject_overrun_at_cycle >= 0;
        }},
       {"overrun-us", true, "a number of microseconds", as_double(&HarnessOptions::overrun_us)},
-      {"inject-joint", true, "a joint number 0..3", as_int(&HarnessOptions::inject_joint)},
+      {"inject-joint", true, "a joint number 0..3", as_non_negative_int(&HarnessOptions::inject_joint)},
       {"payload", true, "a mass in kg", as_double(&HarnessOptions::payload_kg)},
       {"seed", true, "a whole number >= 0",
        [](const std::string& v, HarnessOptions& o) {

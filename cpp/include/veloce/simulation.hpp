@@ -18,11 +18,16 @@ using LogMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
 struct SimulationOptions {
   double duration = 0.0;     //!< [s]; <= 0 runs the reference's duration
   bool reset_plant = true;   //!< start the plant at rest at the reference's initial pose
+  //! Keep every log_every-th control period in the log (k = 0, N, 2N, ...), >= 1; the log is
+  //! preallocated to the kept rows, so memory is bounded by duration / (period * log_every).
+  int log_every = 1;
 };
 
 //! Everything a run records, one row per control period k (state at the start of the period).
 struct SimulationLog {
   int steps = 0;             //!< rows filled
+  int simulated_steps = 0;   //!< control periods simulated (steps * log_every, about)
+  int log_every = 1;         //!< rows are the periods k = 0, log_every, 2 log_every, ...
   double period = 0.0;       //!< T_e [s]
   Eigen::VectorXd t;         //!< [s]
   LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
@@ -41,7 +46,7 @@ struct SimulationLog {
   std::string error;         //!< why the run stopped early; empty when it ran to the end
 };
 
-//! Runs the loop. Throws InvalidArgument for an invalid duration or start pose; a plant
+//! Runs the loop. Throws InvalidArgument for an invalid duration, log_every or start pose; a plant
 //! failure during the run ends it early with log.error set.
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options = {});

@@ -1,0 +1,441 @@
+"""Reliability (issue 12): one-line CLI errors with documented exit codes, atomic outputs and
+complete result directories, strict input at the bindings, bounded simulation logs.
+
+Every "Found" case of the issue is a test here (or in test_properties.py / the C++ suites)."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import veloce_rt as vr
+from veloce_rt import atomic, cli, experiments
+
+FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
+
+
+def _run(argv):
+    try:
+        return cli.main(argv)
+    except SystemExit as e:
+        return int(e.code)
+
+
+def _one_line_error(capsys):
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert "Traceback" not in err, err
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def complete_dir(tmp_path_factory):
+    """A complete simulate directory (log, tables, manifest; no figures)."""
+    out = tmp_path_factory.mktemp("sim") / "out"
+    assert cli.main(["simulate", *FAST, "--out", str(out), "--no-figures"]) == 0
+    return out
+
+
+def _copy(src: Path, dst: Path) -> Path:
+    import shutil
+
+    shutil.copytree(src, dst)
+    return dst
+
+
+# --- 1. CLI: one line, a documented exit code, no traceback ------------------------------------
+
+
+@pytest.mark.parametrize("command", ["simulate", "compare", "reproduce"])
+def test_out_naming_an_existing_file_is_one_line(command, tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("keep me")
+    argv = {
+        "simulate": ["simulate", *FAST, "--out", str(f)],
+        "compare": ["compare", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress", "--out", str(f)],
+        "reproduce": ["reproduce", "--quick", "--no-harness", "--no-progress", "--out", str(f)],
+    }[command]
+    assert _run(argv) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert "is a file, not a directory" in line and "--out" in line
+    assert f.read_text() == "keep me"
+
+
+def test_out_below_an_existing_file_is_one_line(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert _run(["simulate", *FAST, "--out", str(f / "sub")]) == cli.EXIT_ERROR
+    assert "is a file, not a directory" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("content", [b"", b"PK\x03\x04garbage"])
+def test_plot_on_a_zero_byte_or_truncated_log_is_one_line(content, complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "d")
+    log = next((out / "logs").glob("*.npz"))
+    log.write_bytes(content if content else b"")
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert log.name in line and "run the command again" in line
+
+
+def test_plot_on_a_log_cut_in_half_is_one_line(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "d")
+    log = next((out / "logs").glob("*.npz"))
+    data = log.read_bytes()
+    log.write_bytes(data[: len(data) // 2])
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "not a veloce-rt run log, or a truncated one" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("code, word", [(errno.ENOSPC, "space"), (errno.EROFS, "read-only"), (errno.EACCES, "permission")])
+def test_full_or_read_only_disk_is_one_line_and_leaves_no_partial_file(code, word, tmp_path, capsys, monkeypatch):
+    out = tmp_path / "out"
+    real_replace = os.replace
+
+    def failing_replace(src, dst):
+        if str(dst).endswith(".npz"):
+            raise OSError(code, os.strerror(code), str(dst))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", failing_replace)
+    assert _run(["simulate", *FAST, "--out", str(out), "--no-figures"]) == cli.EXIT_OUTPUT
+    line = _one_line_error(capsys)
+    assert os.strerror(code) in line and word in line.lower()
+    # Nothing half-written: no log, no temporary file, no manifest; the directory says why.
+    assert not list(out.rglob("*.npz")) and not list(out.rglob("*.tmp"))
+    assert not (out / "manifest.json").exists()
+    assert (out / experiments.INCOMPLETE).exists()
+
+
+def test_a_write_that_fails_midway_keeps_the_previous_file(tmp_path, monkeypatch):
+    p = tmp_path / "table.json"
+    atomic.write_json(p, {"old": 1})
+
+    class Full(OSError):
+        pass
+
+    real_open = open
+
+    def open_then_fail(file, mode="r", *a, **k):
+        f = real_open(file, mode, *a, **k)
+        if "w" in mode and str(file).endswith(".tmp"):
+            f.write(b"{\"half")
+            f.close()
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return f
+
+    monkeypatch.setattr("builtins.open", open_then_fail)
+    with pytest.raises(OSError):
+        atomic.write_json(p, {"new": 2})
+    monkeypatch.undo()
+    assert json.loads(p.read_text()) == {"old": 1}
+    assert [q.name for q in tmp_path.iterdir()] == ["table.json"]
+
+
+def test_atomic_files_get_the_usual_permissions(tmp_path):
+    p = atomic.write_text(tmp_path / "a.txt", "x")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert p.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_an_unexpected_exception_is_one_line_with_exit_70_and_debug_shows_it(tmp_path, capsys, monkeypatch):
+    def boom(*a, **k):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(experiments, "run_many", boom)
+    assert _run(["simulate", *FAST]) == cli.EXIT_INTERNAL
+    line = _one_line_error(capsys)
+    assert "internal error" in line and "kaboom" in line and "--debug" in line
+    with pytest.raises(RuntimeError, match="kaboom"):
+        cli.main(["--debug", "simulate", *FAST])
+    with pytest.raises(RuntimeError, match="kaboom"):
+        cli.main(["simulate", *FAST, "--debug"])
+
+
+def test_exit_codes_are_documented():
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "experiments.md").read_text()
+    section = doc.split("## Exit codes", 1)[1].split("\n## ", 1)[0]
+    for code in (cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_INTERNAL,
+                 cli.EXIT_INTERRUPTED):  # fmt: skip
+        assert f"| {code} |" in section, code
+
+
+def test_a_subprocess_error_has_no_traceback(tmp_path):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    r = subprocess.run([sys.executable, "-m", "veloce_rt.cli", "simulate", *FAST, "--out", str(f)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == cli.EXIT_ERROR
+    assert "Traceback" not in r.stderr and r.stderr.strip().count("\n") == 0, r.stderr
+
+
+# --- 2. Atomic outputs, complete directories ---------------------------------------------------
+
+
+def test_a_complete_directory_has_its_manifest_and_no_temporary_files(complete_dir):
+    assert (complete_dir / "manifest.json").exists()
+    assert not (complete_dir / experiments.INCOMPLETE).exists()
+    assert not list(complete_dir.rglob("*.tmp"))
+    experiments.check_complete(complete_dir)
+
+
+def test_plot_refuses_a_directory_without_manifest(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "d")
+    (out / "manifest.json").unlink()
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "no manifest.json" in _one_line_error(capsys)
+
+
+def test_plot_refuses_a_corrupted_manifest(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "d")
+    (out / "manifest.json").write_text('{"command": "simu')
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "manifest.json" in _one_line_error(capsys)
+
+
+def test_plot_refuses_a_directory_missing_a_listed_log(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "d")
+    next((out / "logs").glob("*.npz")).unlink()
+    assert _run(["plot", str(out)]) != 0
+    assert "run the command again" in _one_line_error(capsys)
+
+
+def test_report_refuses_an_incomplete_directory(complete_dir, tmp_path):
+    from veloce_rt import report
+
+    out = _copy(complete_dir, tmp_path / "d")
+    (out / "manifest.json").unlink()
+    with pytest.raises(ValueError, match="no manifest.json"):
+        report.write_report(out)
+    assert not (out / "report.html").exists()
+
+
+def test_ctrl_c_during_reproduce_marks_the_directory_and_plot_refuses_it(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "manifest.json").write_text('{"command": "reproduce"}')  # a stale one from an earlier run
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    from veloce_rt import plots
+
+    monkeypatch.setattr(plots, "paper_figures", interrupted)
+    monkeypatch.setattr(experiments, "REPRODUCE_VARIANTS", experiments.REPRODUCE_VARIANTS[:1])
+    monkeypatch.setattr(experiments, "ScenarioSpec", lambda *a, **k: vr_scenario_short())
+    assert _run(["reproduce", "--quick", "--no-harness", "--no-progress", "--out", str(out)]) == cli.EXIT_INTERRUPTED
+    err = capsys.readouterr().err
+    assert "interrupted" in err and "Traceback" not in err
+    assert not (out / "manifest.json").exists(), "the stale manifest must not make the directory look complete"
+    assert "interrupted" in (out / experiments.INCOMPLETE).read_text()
+    assert list((out / "logs").glob("*.npz")), "the logs written before Ctrl-C are there, marked incomplete"
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "incomplete" in _one_line_error(capsys)
+
+
+def vr_scenario_short():
+    from veloce_rt.config import ScenarioSpec
+
+    return ScenarioSpec("short", duration=0.05)
+
+
+def test_a_new_run_into_an_old_directory_replaces_the_marker(complete_dir, tmp_path):
+    out = _copy(complete_dir, tmp_path / "d")
+    experiments.mark_incomplete(out, "test")
+    assert cli.main(["simulate", *FAST, "--out", str(out), "--no-figures"]) == 0
+    assert not (out / experiments.INCOMPLETE).exists()
+    experiments.check_complete(out)
+
+
+def test_bench_and_sweep_outputs_end_with_a_manifest(tmp_path):
+    from veloce_rt import sweep
+
+    result = {"rows": [{"a": 1, "b": [1, 2]}], "spec": {"axes": []}}
+    monkey_plots = sweep.plot_results
+    try:
+        sweep.plot_results = lambda r, out: []
+        paths = sweep.write_results(result, tmp_path / "s")
+    finally:
+        sweep.plot_results = monkey_plots
+    assert {p.name for p in paths} == {"sweep.json", "sweep.csv"}
+    assert json.loads((tmp_path / "s" / "manifest.json").read_text())["command"] == "sweep"
+
+
+# --- 4. Bounded memory: log_every, views, compressed float32 logs ------------------------------
+
+
+def test_log_every_keeps_every_nth_row_of_the_same_run():
+    traj = vr.paper_scenario()
+    full = vr.simulate(vr.PD(), traj, duration=0.05)
+    kept = vr.simulate(vr.PD(), traj, duration=0.05, log_every=10)
+    assert full.steps == 500 and kept.steps == 50
+    assert kept.simulated_steps == 500 and kept.log_every == 10
+    np.testing.assert_array_equal(kept.t, full.t[::10])
+    np.testing.assert_array_equal(kept.X_true, full.X_true[::10])
+    np.testing.assert_array_equal(kept.tau_applied, full.tau_applied[::10])
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, "2", True, None])
+def test_log_every_must_be_a_positive_integer(bad):
+    with pytest.raises(ValueError, match="log_every"):
+        vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, log_every=bad)
+
+
+def test_the_log_converts_to_numpy_without_a_copy():
+    r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.02)
+    for name in experiments.LOG_ARRAYS:
+        a, b = getattr(r, name), getattr(r, name)
+        assert np.shares_memory(a, b), name  # both views of the same C++ buffer
+        assert not a.flags.writeable, name
+        assert a.base is not None, name
+    X = r.X
+    del r  # the view keeps the SimResult alive
+    assert X.shape == (200, 4) and np.isfinite(X).all()
+
+
+def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
+    p = lg.save(tmp_path / "a.npz")
+    with zipfile.ZipFile(p) as zf:
+        assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in zf.infolist())
+    back = experiments.RunLog.load(p)
+    for k in experiments.LOG_FLOAT32:
+        assert back[k].dtype == np.float32, k
+        np.testing.assert_allclose(back[k], lg[k], rtol=1e-6, atol=1e-6 * (np.abs(lg[k]).max() + 1e-30))
+    for k in ("t", "X", "X_d", "X_true", "q", "q_d", "q_true", "iterations", "status"):
+        assert back[k].dtype == np.float64, k
+        np.testing.assert_array_equal(back[k], lg[k])
+    raw = sum(np.asarray(lg[k]).nbytes for k in experiments.LOG_ARRAYS)
+    assert p.stat().st_size < 0.6 * raw
+
+
+def test_cli_log_every(tmp_path):
+    out = tmp_path / "o"
+    assert cli.main(["simulate", *FAST, "--log-every", "5", "--out", str(out), "--no-figures"]) == 0
+    lg = experiments.RunLog.load(next((out / "logs").glob("*.npz")))
+    assert lg.meta["log_every"] == 5 and lg["t"].shape == (100,)
+    assert lg.meta["simulated_steps"] == 500
+
+
+# --- 3. Strict input (the cases the issue found; the fuzzing is in test_properties.py) --------
+
+X0 = vr.Veloce().home_pose()
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda m: m.inverse_kinematics(X0 + 1j),
+        lambda m: m.jacobian(X0.astype(complex)),
+        lambda m: m.forward_kinematics(m.inverse_kinematics(X0) + 0j),
+        lambda m: m.energy(X0, np.zeros(4, complex)),
+        lambda m: m.forward_dynamics(X0, np.zeros(4), np.zeros(4) + 1j),
+    ],
+)
+def test_complex_arrays_are_refused(call):
+    with pytest.raises(ValueError, match="complex"):
+        call(vr.Veloce())
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: vr.Veloce().inverse_kinematics(["0.1", "0", "-0.6", "0"]), "X"),
+        (lambda: vr.Veloce().inverse_kinematics(np.array([0, 0, -0.6, 0], dtype=object)), "X"),
+        (lambda: vr.Veloce().inverse_kinematics([True, False, False, False]), "X"),
+        (lambda: vr.PdSettings(kp="1.5"), "kp"),
+        (lambda: vr.PdSettings(kp=True), "kp"),
+        (lambda: vr.ExFastNmpcPd(lambda_="180"), "lambda_"),
+        (lambda: vr.simulate(vr.PD(), vr.paper_scenario(), duration="1"), "duration"),
+        (lambda: vr.simulate(vr.PD(), vr.paper_scenario(), duration=True), "duration"),
+        (lambda: vr.paper_scenario().sample("0.5"), "t"),
+        (lambda: vr.Trajectory.point_to_point(vr.paper_scenario_waypoints()[:2], move_time="0.5"), "move_time"),
+    ],
+)
+def test_strings_objects_and_bools_are_not_numbers(call, name):
+    with pytest.raises((ValueError, TypeError)) as e:
+        call()
+    assert str(e.value).startswith(f"{name}:"), str(e.value)
+
+
+def test_bools_still_work_where_a_bool_is_meant():
+    s = vr.ExFastSettings(observer=False, restart=True)
+    assert s.observer is False and s.restart is True
+
+
+@pytest.mark.parametrize("function", ["jdot_xdot", "energy", "joint_coriolis", "inverse_dynamics", "joint_dynamics"])
+def test_a_finite_input_with_a_non_finite_result_is_an_error(function):
+    m = vr.Veloce()
+    args = {"inverse_dynamics": (X0, np.full(4, 1e300), np.zeros(4))}.get(function, (X0, np.full(4, 1e300)))
+    with pytest.raises(ValueError, match="not finite"):
+        getattr(m, function)(*args)
+
+
+@pytest.mark.parametrize("make", [vr.PD, vr.ExFastNmpcPd, vr.NloptParameterizedNmpc, vr.ClassicalNmpc])
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), -float("inf")])
+def test_a_non_finite_time_in_step_is_a_value_error(make, t):
+    c = make()
+    traj = vr.paper_scenario()
+    q = traj.sample(0.0)["q"]
+    with pytest.raises(ValueError, match="^t:"):
+        c.step(q, np.zeros(4), traj, t)
+    assert not c.faulted
+
+
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), "1"])
+def test_trajectory_sample_refuses_a_non_finite_time(t):
+    with pytest.raises(ValueError, match="^t:"):
+        vr.paper_scenario().sample(t)
+
+
+def test_compare_solvers_refuses_a_negative_duration():
+    with pytest.raises(ValueError, match="duration_fast"):
+        vr.compare_solvers(horizons=[1], algorithms=["LD_SLSQP"], duration_fast=-1)
+    with pytest.raises(ValueError, match="run_classical"):
+        vr.compare_solvers(horizons=[1], algorithms=["LD_SLSQP"], run_classical="yes")
+
+
+def test_pd_of_a_string_says_it_expects_pd_settings():
+    with pytest.raises(ValueError, match="expected a PdSettings"):
+        vr.PD("x")
+    with pytest.raises(ValueError, match="expected a ExFastSettings"):
+        vr.ExFastNmpcPd("x")
+
+
+BAD_VALUES = (-1, 0, -1e9, 1e12)
+
+
+@pytest.mark.parametrize("cls", [vr.ExFastSettings, vr.PdSettings, vr.NloptParameterizedNmpcSettings, vr.ClassicalNmpcSettings])
+def test_every_validation_message_names_the_python_keyword(cls):
+    """The issue counted 139 messages naming the C++ field (parameterization.lambda); each
+    rejected keyword's message must start with the keyword itself."""
+    names = set(cls.field_names)
+    checked = 0
+    for name in cls.field_names:
+        current = getattr(cls(), name)
+        if isinstance(current, (bool, str)):
+            continue
+        for bad in BAD_VALUES:
+            value = np.full(4, float(bad)) if isinstance(current, np.ndarray) else (int(bad) if isinstance(current, int) else float(bad))
+            try:
+                cls(**{name: value})
+            except ValueError as e:
+                first = str(e).split(" ", 1)[0].rstrip(":")
+                assert first in names, f"{cls.__name__}({name}={value!r}): {e}"
+                assert "." not in first, str(e)
+                checked += 1
+    assert checked >= 10
+    with pytest.raises(ValueError, match=r"^lambda_ must"):
+        vr.ExFastNmpcPd(lambda_=-1)
