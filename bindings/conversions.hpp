@@ -65,13 +65,13 @@ inline DoubleArray as_double_array(const py::handle& obj, const char* name) {
   }
   const char kind = natural_kind(obj);
   if (kind != 'f' && kind != 'i' && kind != 'u') {
-    const char* what = kind == 'c'   ? "complex numbers are not accepted"
-                       : kind == 'b' ? "bools are not numbers here"
-                       : (kind == 'U' || kind == 'S') ? "strings are not numbers here"
-                                                      : "expected real numbers";
+    const char* what = kind == 'c'   ? "complex values"
+                       : kind == 'b' ? "bools"
+                       : (kind == 'U' || kind == 'S') ? "strings"
+                                                      : "objects";
     std::string text = py::str(py::repr(obj));
     if (text.size() > 80) text = text.substr(0, 77) + "...";
-    throw py::value_error(std::string(name) + ": " + what + ", got " + text);
+    throw py::value_error(std::string(name) + ": expected an array of numbers (real, not " + what + "), got " + text);
   }
   DoubleArray a = DoubleArray::ensure(obj);
   if (!a) {
@@ -146,7 +146,10 @@ inline long long to_int(const py::handle& obj, const char* name) {
     throw py::value_error(std::string(name) + ": expected an integer, got " + std::string(py::str(py::repr(obj))));
   }
   const py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(obj.ptr()));
-  if (!i) throw py::error_already_set();
+  if (!i) {  // e.g. a float or a non-scalar numpy array, whose type has __index__
+    PyErr_Clear();
+    throw py::value_error(std::string(name) + ": expected an integer, got " + std::string(py::str(py::repr(obj))));
+  }
   int overflow = 0;
   const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
   if (overflow != 0) throw py::value_error(std::string(name) + ": integer out of range");
@@ -195,18 +198,23 @@ inline Params params_from(const py::handle& obj, const char* name = "params") {
   }
 }
 
-//! Raises ValueError("<what>: the result is not finite ...") when a computation from finite
-//! inputs overflowed: a result is never a NaN or an infinity handed back silently.
-inline void require_finite_result(const double* data, py::ssize_t n, const char* what) {
+//! Raises ValueError("<args>: too large in magnitude: <function> is not finite in float64")
+//! when a computation from finite inputs overflowed: a result is never a NaN or an infinity
+//! handed back silently. `args` names the argument(s) that can cause it, as Python spells them.
+inline void require_finite_result(const double* data, py::ssize_t n, const char* args, const char* function) {
   for (py::ssize_t i = 0; i < n; ++i) {
     if (!std::isfinite(data[i])) {
-      throw py::value_error(std::string(what) +
-                            ": the result is not finite (an input is too large in magnitude for float64)");
+      throw py::value_error(std::string(args) + ": too large in magnitude: the result of " + function +
+                            " is not finite in float64");
     }
   }
 }
-inline void require_finite_result(const Vec4& v, const char* what) { require_finite_result(v.data(), 4, what); }
-inline void require_finite_result(double v, const char* what) { require_finite_result(&v, 1, what); }
+inline void require_finite_result(const Vec4& v, const char* args, const char* function) {
+  require_finite_result(v.data(), 4, args, function);
+}
+inline void require_finite_result(double v, const char* args, const char* function) {
+  require_finite_result(&v, 1, args, function);
+}
 
 //! Raises ValueError("<what>: <status text>") unless status is ok.
 inline void check(ModelStatus status, const char* what) {

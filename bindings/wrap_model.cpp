@@ -69,9 +69,9 @@ std::pair<py::object, ForwardKinematicsInfo> fk(const Model& model, const py::ha
 JointDynamics joint_dynamics(const Model& model, const Vec4& X, const Vec4& Xd) {
   JointDynamics jd;
   check(model.joint_dynamics(X, Xd, jd), "X");
-  require_finite_result(jd.M.data(), 16, "joint_dynamics");
-  require_finite_result(jd.Nqd, "joint_dynamics");
-  require_finite_result(jd.G, "joint_dynamics");
+  require_finite_result(jd.M.data(), 16, "X", "joint_dynamics");
+  require_finite_result(jd.Nqd, "Xd", "joint_dynamics");
+  require_finite_result(jd.G, "X", "joint_dynamics");
   return jd;
 }
 
@@ -187,7 +187,7 @@ void wrap_model(py::module_& m) {
         const Vec4 X = to_vec4(X_obj, "X");
         Mat4 Jm;
         check(model.jacobian(X, Jm), "X");
-        require_finite_result(Jm.data(), 16, "jacobian");
+        require_finite_result(Jm.data(), 16, "X", "jacobian");
         return to_numpy(Jm);
       },
       py::arg("X"), "Inverse Jacobian J_m (4, 4) with qd = J_m Xd.");
@@ -198,7 +198,7 @@ void wrap_model(py::module_& m) {
         const Vec4 Xd = to_vec4(Xd_obj, "Xd");
         Vec4 out;
         check(model.jdot_xdot(X, Xd, out), "X");
-        require_finite_result(out, "jdot_xdot");
+        require_finite_result(out, "Xd", "jdot_xdot");
         return to_numpy(out);
       },
       py::arg("X"), py::arg("Xd"), "J_m_dot Xd, the velocity product of qdd = J_m Xdd + J_m_dot Xd.");
@@ -209,7 +209,7 @@ void wrap_model(py::module_& m) {
         const Vec4 qd = to_vec4(qd_obj, "qd");
         Vec4 Xd;
         check(model.cartesian_velocity(X, qd, Xd), "X");
-        require_finite_result(Xd, "cartesian_velocity");
+        require_finite_result(Xd, "qd", "cartesian_velocity");
         return to_numpy(Xd);
       },
       py::arg("X"), py::arg("qd"), "Xd = J_m^-1 qd at pose X.");
@@ -221,7 +221,7 @@ void wrap_model(py::module_& m) {
         Mat4 Jm;
         check(model.jacobian(X, Jm), "X");
         const Vec4 qd = Jm * Xd;
-        require_finite_result(qd, "joint_velocity");
+        require_finite_result(qd, "Xd", "joint_velocity");
         return to_numpy(qd);
       },
       py::arg("X"), py::arg("Xd"), "qd = J_m Xd at pose X.");
@@ -233,7 +233,7 @@ void wrap_model(py::module_& m) {
         const Vec4 tau = to_vec4(tau_obj, "tau");
         Vec4 Xdd;
         check(model.forward_dynamics(X, Xd, tau, Xdd), "X");
-        require_finite_result(Xdd, "forward_dynamics");
+        require_finite_result(Xdd, "Xd or tau", "forward_dynamics");
         return to_numpy(Xdd);
       },
       py::arg("X"), py::arg("Xd"), py::arg("tau"),
@@ -269,7 +269,7 @@ void wrap_model(py::module_& m) {
         const Vec4 Xdd = to_vec4(Xdd_obj, "Xdd");
         Vec4 tau;
         check(model.inverse_dynamics(X, Xd, Xdd, tau), "X");
-        require_finite_result(tau, "inverse_dynamics");
+        require_finite_result(tau, "Xd or Xdd", "inverse_dynamics");
         return to_numpy(tau);
       },
       py::arg("X"), py::arg("Xd"), py::arg("Xdd"), "The torque tau that produces Xdd at (X, Xd) [N m].");
@@ -280,7 +280,7 @@ void wrap_model(py::module_& m) {
         const Vec4 Xd = to_vec4(Xd_obj, "Xd");
         double E = 0.0;
         check(model.energy(X, Xd, E), "X");
-        require_finite_result(E, "energy");
+        require_finite_result(E, "Xd", "energy");
         return E;
       },
       py::arg("X"), py::arg("Xd"), "Total mechanical energy, kinetic + potential [J].");

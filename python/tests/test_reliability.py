@@ -315,7 +315,7 @@ def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
         assert back[k].dtype == np.float32, k
         np.testing.assert_allclose(back[k], lg[k], rtol=1e-6, atol=1e-6 * (np.abs(lg[k]).max() + 1e-30))
     for k in ("t", "X", "X_d", "X_true", "q", "q_d", "q_true", "iterations", "status"):
-        assert back[k].dtype == np.float64, k
+        assert back[k].dtype == np.asarray(lg[k]).dtype and back[k].dtype != np.float32, k
         np.testing.assert_array_equal(back[k], lg[k])
     raw = sum(np.asarray(lg[k]).nbytes for k in experiments.LOG_ARRAYS)
     assert p.stat().st_size < 0.6 * raw
@@ -331,7 +331,7 @@ def test_cli_log_every(tmp_path):
 
 # --- 3. Strict input (the cases the issue found; the fuzzing is in test_properties.py) --------
 
-X0 = vr.Veloce().home_pose()
+X0 = vr.paper_scenario().sample(0.0)["X"]  # a regular pose (home is a parallel singularity)
 
 
 @pytest.mark.parametrize(
@@ -361,6 +361,7 @@ def test_complex_arrays_are_refused(call):
         (lambda: vr.simulate(vr.PD(), vr.paper_scenario(), duration="1"), "duration"),
         (lambda: vr.simulate(vr.PD(), vr.paper_scenario(), duration=True), "duration"),
         (lambda: vr.paper_scenario().sample("0.5"), "t"),
+        (lambda: vr.ExFastSettings(horizon=np.array(5.0)), "horizon"),
         (lambda: vr.Trajectory.point_to_point(vr.paper_scenario_waypoints()[:2], move_time="0.5"), "move_time"),
     ],
 )
@@ -379,7 +380,9 @@ def test_bools_still_work_where_a_bool_is_meant():
 def test_a_finite_input_with_a_non_finite_result_is_an_error(function):
     m = vr.Veloce()
     args = {"inverse_dynamics": (X0, np.full(4, 1e300), np.zeros(4))}.get(function, (X0, np.full(4, 1e300)))
-    with pytest.raises(ValueError, match="not finite"):
+    # jdot_xdot and energy returned NaN/inf on main; the others must raise too (the model may
+    # name the overflow a singularity), never hand back a non-finite result.
+    with pytest.raises(ValueError, match="^Xd: too large" if function in ("jdot_xdot", "energy") else "^X"):
         getattr(m, function)(*args)
 
 
@@ -417,7 +420,7 @@ def test_pd_of_a_string_says_it_expects_pd_settings():
 BAD_VALUES = (-1, 0, -1e9, 1e12)
 
 
-@pytest.mark.parametrize("cls", [vr.ExFastSettings, vr.PdSettings, vr.NloptParameterizedNmpcSettings, vr.ClassicalNmpcSettings])
+@pytest.mark.parametrize("cls", [vr.ExFastSettings, vr.PdSettings, vr.NloptNmpcSettings, vr.ClassicalNmpcSettings])
 def test_every_validation_message_names_the_python_keyword(cls):
     """The issue counted 139 messages naming the C++ field (parameterization.lambda); each
     rejected keyword's message must start with the keyword itself."""

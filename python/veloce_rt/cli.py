@@ -473,9 +473,10 @@ def describe_error(e: BaseException) -> "tuple[int, str]":
     """(exit code, one-line message) of an exception escaping a command."""
     import zipfile
 
+    if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
+        return EXIT_ERROR, str(e) or type(e).__name__
     if isinstance(e, FileNotFoundError):
-        where = f"{e.filename}: " if e.filename else ""
-        return EXIT_ERROR, f"{where}no such file or directory"
+        return EXIT_ERROR, f"{e.filename}: no such file or directory" if e.filename else str(e)
     if isinstance(e, (ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError)) and not isinstance(e, OSError):
         text = str(e) or type(e).__name__
         if isinstance(e, (zipfile.BadZipFile, EOFError)):

@@ -143,7 +143,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{{"--inject-overrun-at-cycle", "10000"}, "past the last cycle"},
                       BadCase{{"--inject-overrun-at-cycle", "3", "--overrun-us", "0"}, "--overrun-us must lie in"},
                       BadCase{{"--inject-joint", "4"}, "--inject-joint must lie in [0, 3]"},
-                      BadCase{{"--quiet=1"}, "--quiet takes no value"}, BadCase{{"--cpu", "-5"}, "--cpu must be"},
+                      BadCase{{"--quiet=1"}, "--quiet takes no value"}, BadCase{{"--cpu", "-5"}, "--cpu: expected a CPU number >= 0, got '-5'"},
                       BadCase{{"--cpu", "4096"}, "--cpu must be"}, BadCase{{"--seed", "-1"}, "--seed: expected"},
                       BadCase{{"--payload", "-1"}, "--payload must lie in"},
                       BadCase{{"--histogram-us", "0"}, "--histogram-us must lie in"},

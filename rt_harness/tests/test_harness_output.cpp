@@ -84,8 +84,8 @@ TEST(OptionsReliability, TheTooLongMessageGivesTheTrueCycleCount) {
 }
 
 TEST(OptionsReliability, NegativeJointsAndCpusAreRefused) {
-  for (const std::string& option : {"--inject-joint", "--cpu"}) {
-    for (const std::string& value : {"-1", "-2"}) {
+  for (const std::string option : {"--inject-joint", "--cpu"}) {
+    for (const std::string value : {"-1", "-2"}) {
       std::vector<std::string> args = {option, value};
       if (option == "--inject-joint") args = {"--inject-nan-at-s", "0.5", option, value};
       const vh::ParseResult r = parse(args);
