@@ -63,7 +63,8 @@ while time.monotonic() - start < total_s:
     runs += 1
     samples.append((round(time.monotonic() - start, 1), round(rss_mb(), 2)))
     del r, c
-warm = samples[min(len(samples) - 1, max(1, len(samples) // 10))][1] if samples else float("nan")
+# The warm-up: the first quarter of the runs (the allocator reaches its high-water mark).
+warm = samples[min(len(samples) - 1, max(1, len(samples) // 4))][1] if samples else float("nan")
 doc = {
     "runs": runs,
     "simulated_s": runs * 1.0,
