@@ -26,7 +26,10 @@
 #endif
 
 #ifdef VELOCE_ALLOC_COUNTER_ASAN
-#include <sanitizer/allocator_interface.h>
+// The sanitizer runtime's hook API (<sanitizer/allocator_interface.h>, which Debian's g++ does
+// not install): called on every allocation and deallocation of its allocator.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 #endif
 
 namespace {
