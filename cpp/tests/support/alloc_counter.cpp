@@ -51,12 +51,19 @@ inline void note_deallocation() noexcept {
 #ifdef VELOCE_ALLOC_COUNTER_ASAN
 
 namespace {
-void* raw_malloc(std::size_t size) noexcept { return std::malloc(size); }
+// Called through volatile pointers: the compiler knows malloc and free touch none of our
+// variables and would otherwise move the in_operator guard's increment past them (or drop it),
+// so that the hook would count operator new/delete's allocation a second time.
+void* (*volatile asan_malloc)(std::size_t) = &std::malloc;
+int (*volatile asan_memalign)(void**, std::size_t, std::size_t) = &posix_memalign;
+void (*volatile asan_free)(void*) = &std::free;
+
+void* raw_malloc(std::size_t size) noexcept { return asan_malloc(size); }
 void* raw_aligned(std::size_t alignment, std::size_t size) noexcept {
   void* p = nullptr;
-  return posix_memalign(&p, alignment < sizeof(void*) ? sizeof(void*) : alignment, size) == 0 ? p : nullptr;
+  return asan_memalign(&p, alignment < sizeof(void*) ? sizeof(void*) : alignment, size) == 0 ? p : nullptr;
 }
-void raw_free(void* p) noexcept { std::free(p); }
+void raw_free(void* p) noexcept { asan_free(p); }
 
 void malloc_hook(const volatile void*, std::size_t) {
   if (in_operator == 0) note_allocation();
