@@ -4,7 +4,8 @@
 //! Every array argument goes through these helpers instead of pybind11's implicit Eigen
 //! casters, so that a bad argument raises ValueError with a message naming it:
 //!   "X: expected shape (4,), got (3,)", "tau: contains NaN or infinity".
-//! Results come back as fresh, C-contiguous float64 numpy arrays (never views).
+//! Results come back as fresh, C-contiguous float64 numpy arrays (the simulation log's arrays
+//! are the exception: read-only views of the C++ buffers, wrap_simulation.cpp).
 
 #include <cmath>
 #include <limits>
@@ -37,10 +38,40 @@ inline std::string shape_string(const py::array& a) {
   return s.str();
 }
 
+//! The numpy dtype kind of obj as numpy reads it without casting ('f', 'i', 'u', 'b', 'c',
+//! 'U', 'S', 'O', ...); Python scalars map to the kind of their numpy type.
+inline char natural_kind(const py::handle& obj) {
+  if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::array>(obj).dtype().kind();
+  if (PyBool_Check(obj.ptr())) return 'b';
+  if (PyLong_Check(obj.ptr())) return 'i';
+  if (PyFloat_Check(obj.ptr())) return 'f';
+  if (PyComplex_Check(obj.ptr())) return 'c';
+  if (PyUnicode_Check(obj.ptr())) return 'U';
+  if (PyBytes_Check(obj.ptr())) return 'S';
+  const py::array a = py::array::ensure(obj);  // lists, tuples, numpy scalars, __array__
+  if (!a) {
+    PyErr_Clear();
+    return 'O';
+  }
+  return a.dtype().kind();
+}
+
 //! obj as a float64 array, or ValueError("<name>: expected an array of numbers, got ...").
+//! Strict: only real integer and floating dtypes pass; complex values (whose imaginary part
+//! a cast would drop), strings ('1.5' is not a number here), bools and objects are refused.
 inline DoubleArray as_double_array(const py::handle& obj, const char* name) {
   if (obj.is_none()) {
     throw py::value_error(std::string(name) + ": expected an array of numbers, got None");
+  }
+  const char kind = natural_kind(obj);
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    const char* what = kind == 'c'   ? "complex values"
+                       : kind == 'b' ? "bools"
+                       : (kind == 'U' || kind == 'S') ? "strings"
+                                                      : "objects";
+    std::string text = py::str(py::repr(obj));
+    if (text.size() > 80) text = text.substr(0, 77) + "...";
+    throw py::value_error(std::string(name) + ": expected an array of numbers (real, not " + what + "), got " + text);
   }
   DoubleArray a = DoubleArray::ensure(obj);
   if (!a) {
@@ -115,14 +146,17 @@ inline long long to_int(const py::handle& obj, const char* name) {
     throw py::value_error(std::string(name) + ": expected an integer, got " + std::string(py::str(py::repr(obj))));
   }
   const py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(obj.ptr()));
-  if (!i) throw py::error_already_set();
+  if (!i) {  // e.g. a float or a non-scalar numpy array, whose type has __index__
+    PyErr_Clear();
+    throw py::value_error(std::string(name) + ": expected an integer, got " + std::string(py::str(py::repr(obj))));
+  }
   int overflow = 0;
   const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
   if (overflow != 0) throw py::value_error(std::string(name) + ": integer out of range");
   return v;
 }
 
-//! A bool (Python bool, numpy bool, or the integers 0 and 1).
+//! A bool (Python bool, numpy bool, or the integers 0 and 1; strings and None are refused).
 inline bool to_bool(const py::handle& obj, const char* name) {
   if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
   const py::module_ np = py::module_::import("numpy");
@@ -162,6 +196,24 @@ inline Params params_from(const py::handle& obj, const char* name = "params") {
     throw py::value_error(std::string(name) + ": expected a VeloceParams or None, got " +
                           std::string(py::str(py::repr(obj))));
   }
+}
+
+//! Raises ValueError("<args>: too large in magnitude: <function> is not finite in float64")
+//! when a computation from finite inputs overflowed: a result is never a NaN or an infinity
+//! handed back silently. `args` names the argument(s) that can cause it, as Python spells them.
+inline void require_finite_result(const double* data, py::ssize_t n, const char* args, const char* function) {
+  for (py::ssize_t i = 0; i < n; ++i) {
+    if (!std::isfinite(data[i])) {
+      throw py::value_error(std::string(args) + ": too large in magnitude: the result of " + function +
+                            " is not finite in float64");
+    }
+  }
+}
+inline void require_finite_result(const Vec4& v, const char* args, const char* function) {
+  require_finite_result(v.data(), 4, args, function);
+}
+inline void require_finite_result(double v, const char* args, const char* function) {
+  require_finite_result(&v, 1, args, function);
 }
 
 //! Raises ValueError("<what>: <status text>") unless status is ok.

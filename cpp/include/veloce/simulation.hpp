@@ -20,11 +20,16 @@ using LogMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
 struct SimulationOptions {
   double duration = 0.0;     //!< [s]; <= 0 runs the reference's duration
   bool reset_plant = true;   //!< start the plant at rest at the reference's initial pose
+  //! Keep every log_every-th control period in the log (k = 0, N, 2N, ...), >= 1; the log is
+  //! preallocated to the kept rows, so memory is bounded by duration / (period * log_every).
+  int log_every = 1;
 };
 
 //! Everything a run records, one row per control period k (state at the start of the period).
 struct SimulationLog {
   int steps = 0;             //!< rows filled
+  int simulated_steps = 0;   //!< control periods simulated (steps * log_every, about)
+  int log_every = 1;         //!< rows are the periods k = 0, log_every, 2 log_every, ...
   double period = 0.0;       //!< T_e [s]
   Eigen::VectorXd t;         //!< [s]
   LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
@@ -47,7 +52,7 @@ struct SimulationLog {
   RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
 };
 
-//! Runs the loop. Throws InvalidArgument for an invalid duration, start pose or metrics
+//! Runs the loop. Throws InvalidArgument for an invalid duration, log_every, start pose or metrics
 //! settings (the saturation torque and motor constant of log.metrics); a plant failure during
 //! the run ends it early with log.error set. With the plant's following_error_limit on, a
 //! sample with |q_d - q_measured| past it on any joint trips the drives: the run stops there
