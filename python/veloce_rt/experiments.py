@@ -31,7 +31,7 @@ import numpy as np
 
 import veloce_rt as vr
 
-from . import atomic
+from . import atomic, fair
 from .config import IDEAL_SENSORS, ControllerSpec, PlantSpec, ScenarioSpec, _plain
 
 #: The SimResult arrays kept in every log.
@@ -177,6 +177,7 @@ def run(
     start = time.perf_counter()
     result = vr.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
     wall = time.perf_counter() - start
+    full = {k: float(v) for k, v in result.metrics().items()}
     arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}  # views of the C++ log, no copy
     iters = arrays["iterations"]
     status = arrays["status"]
@@ -192,8 +193,12 @@ def run(
         "log_every": int(result.log_every),
         "period": float(result.period),
         "error": str(result.error),
-        "metrics": {k: float(v) for k, v in result.rmse().items()},
-        "metrics_true": {k: float(v) for k, v in result.rmse(use_true_state=True).items()},
+        # Over every simulated period (SimResult.metrics()), whatever log_every kept in the log.
+        "metrics": {**{k: float(full[k]) for k in METRICS}, "max_abs_torque": float(full["max_abs_torque_nm"])},
+        "metrics_true": {k: float(full[f"true_{k}"]) for k in METRICS},
+        "run_metrics": full,
+        "tripped": bool(result.tripped),
+        "trip_time": result.trip_time,
         "compute": compute_stats(arrays["compute_us"]),
         "mean_iterations": float(iters.mean()) if iters.size else 0.0,
         "status_counts": {str(vr.ControllerStatus(int(s)).name): int(n) for s, n in zip(*np.unique(status, return_counts=True))},
@@ -261,6 +266,8 @@ REPRODUCE_VARIANTS = (
     ("payload_0.1kg", "0.1 kg payload unknown to the controllers", PlantSpec(options={"payload_mass": 0.1})),
     ("ideal_sensors", "ideal sensors: exact q and qd (friction kept)", PlantSpec(options=dict(IDEAL_SENSORS))),
     ("ideal_plant", "ideal plant: the controllers' model exactly (no friction, sensors exact)", PlantSpec(ideal=True)),
+    ("realistic", "realistic robot, seed 0 (model error, actuator dynamics, Stribeck friction, structural mode; docs/model.md)",
+     PlantSpec(realistic=True, seed=0)),
 )
 
 
@@ -724,6 +731,11 @@ def _reproduce(
         log(f"reproduce: note: {timing['note']}")
 
     t0 = time.perf_counter()
+    log("reproduce: the fair evaluation (tuned baselines, realistic robot, test set)")
+    fair_entry = fair.reproduce_stage(out, quick, workers=workers or default_workers(), progress=progress)
+    stages["fair_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
     if harness:
         log("reproduce: real-time harness run")
         h = harness_run(out, quick)
@@ -755,7 +767,8 @@ def _reproduce(
             for lg in logs
         ],
         "main_runs": main_runs,
-        "figures": [p.name for p in figures] + ["fig4_timing.png"],
+        "figures": [p.name for p in figures] + ["fig4_timing.png"] + fair_entry["figures"],
+        "fair": fair_entry,
         "timing": {"source": timing["source"], "note": timing["note"]},
         "harness": {"ran": h["ran"], "note": h["note"], **harness_summary(h.get("report"))},
         "stages": stages,

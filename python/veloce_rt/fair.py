@@ -324,13 +324,11 @@ def strip_runs(table: Mapping[str, Any]) -> Dict[str, Any]:
 
 def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> List[Path]:
     """fair_table.json (with every run's metrics), fair_table.md and the two figures."""
-    import json
-
-    from . import plots
+    from . import atomic, plots
 
     out = Path(out_dir)
-    (out / "fair_table.json").write_text(json.dumps(_plain(table), indent=2) + "\n")
-    (out / "fair_table.md").write_text(markdown(table))
+    atomic.write_json(out / "fair_table.json", _plain(table))
+    atomic.write_text(out / "fair_table.md", markdown(table))
     return [plots.fig_pareto(tuned, out / "fig13_pareto.png"), plots.fig_speed(table, out / "fig14_speed.png")]
 
 
