@@ -117,7 +117,10 @@ def test_fair_evaluation_on_a_tiny_test_set(tmp_path):
     mc = table["monte_carlo"]["summary"]
     assert set(mc["controllers"]) == set(fair.controllers(tuned))
     assert mc["controllers"]["exfast_tuned"]["runs"] == 2
-    assert set(mc["improvement_pct"]) == set(fair.BASELINES)
+    assert set(mc["improvement_pct"]) == set(fair.CANDIDATES)
+    for cand in fair.CANDIDATES:
+        assert set(mc["improvement_pct"][cand]) == set(fair.BASELINES)
+        assert set(table["verdict"][cand]) == set(fair.GOALS) | {"no_extra_trips"}
     assert table["speed"][0]["peak_acceleration_g"] > 0
     md = fair.markdown(table)
     assert "Monte Carlo over model error" in md and "Verdict" in md

@@ -48,8 +48,8 @@ LOG_ARRAYS = (
 LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost")
 
 #: reproduce logs every REPRODUCE_LOG_EVERY-th control period (1 kHz at the 10 kHz loop): the
-#: figures need no more, and the twelve logs fit in a few tens of MB. Table III is the RMSE over
-#: these samples (docs/experiments.md).
+#: figures need no more, and the logs fit in a few tens of MB. Table III is the RMSE over every
+#: simulated period all the same (SimResult.metrics(), accumulated in C++; docs/experiments.md).
 REPRODUCE_LOG_EVERY = 10
 
 #: Name of the marker file of an interrupted or failed run's directory.

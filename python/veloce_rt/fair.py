@@ -31,11 +31,11 @@ from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
 
 TEST_SEED0 = 100
 
-#: The candidate and the baselines it is measured against (keys of ``controllers()``): the
-#: Ex-Fast NMPC-PD with the reference feedforward (docs/controllers.md), tuned. The paper's
-#: law, tuned the same way, is a baseline too.
-CANDIDATE = "exfast_ff_tuned"
-BASELINES = ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "pd", "exfast", "pd_any", "pd_ff_any")
+#: The candidates (keys of ``controllers()``): the paper's law, tuned, and the extension with
+#: the reference feedforward (docs/controllers.md), tuned the same way; each is measured
+#: against every baseline and has its own verdict.
+CANDIDATES = ("exfast_tuned", "exfast_ff_tuned")
+BASELINES = ("pd_tuned", "pd_ff_tuned", "pd", "exfast", "pd_any", "pd_ff_any")
 
 #: Metrics of the tables, with their labels (SimResult.metrics() keys).
 TABLE_METRICS = (
@@ -131,13 +131,14 @@ def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]
             "trips": sum(bool(m["tripped"]) for m in ms),
             **{k: mean_ci([m[k] for m in ok]) for k, _ in TABLE_METRICS},
         }
-    if CANDIDATE in runs:
+    for cand in CANDIDATES:
+        if cand not in runs:
+            continue
+        imps = out["improvement_pct"][cand] = {}
         for b in BASELINES:
             if b in runs:
-                out["improvement_pct"][b] = {k: paired_improvement(runs[CANDIDATE], runs[b], k) for k in IMPROVEMENT_METRICS}
-                out["improvement_pct"][b]["extra_trips"] = sum(
-                    bool(c["tripped"]) and not bool(x["tripped"]) for c, x in zip(runs[CANDIDATE], runs[b])
-                )
+                imps[b] = {k: paired_improvement(runs[cand], runs[b], k) for k in IMPROVEMENT_METRICS}
+                imps[b]["extra_trips"] = sum(bool(c["tripped"]) and not bool(x["tripped"]) for c, x in zip(runs[cand], runs[b]))
     return out
 
 
@@ -172,7 +173,7 @@ def evaluate(
     mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
     speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
     contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
-    speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", "exfast_tuned", CANDIDATE)}
+    speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES)}
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds)
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
@@ -194,7 +195,7 @@ def evaluate(
         "protocol": dict(tuned.get("protocol", {})),
         "labels": {k: s.display_label for k, s in specs.items()},
         "settings": {k: s.settings for k, s in specs.items()},
-        "candidate": CANDIDATE,
+        "candidates": list(CANDIDATES),
         "goals": GOALS,
         "monte_carlo": {"scenario": test.mc_scenario.to_dict(), "seeds": mc_seeds, "runs": mc, "summary": summarize(mc)},
         "speed": speeds,
@@ -204,26 +205,31 @@ def evaluate(
 
 
 def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
-    """The goals checked on the Monte Carlo: each improvement's lower CI bound against its goal,
-    the chatter condition, and trips anywhere in the test set."""
+    """The goals checked on the Monte Carlo, per candidate: each improvement's lower CI bound
+    against its goal, the chatter condition, and trips anywhere in the test set."""
     out: Dict[str, Any] = {}
-    cand = mc["controllers"].get(CANDIDATE, {})
-    for b, goal in GOALS.items():
-        imp = mc["improvement_pct"].get(b)
-        if imp is None:
+    for cand in CANDIDATES:
+        imps = mc["improvement_pct"].get(cand)
+        if imps is None:
             continue
-        base = mc["controllers"][b]
-        chatter_ok = (cand["chatter_rms_nm"]["mean"] or math.inf) <= (base["chatter_rms_nm"]["mean"] or 0.0)
-        rows = {}
-        for k in ("true_rmse_tra_mm", "true_rmse_q_deg"):
-            lo = imp[k]["lo"] if imp[k]["lo"] is not None else imp[k]["mean"]
-            rows[k] = {"goal_pct": goal, "mean_pct": imp[k]["mean"], "ci_lo_pct": imp[k]["lo"], "met": lo is not None and lo >= goal}
-        out[b] = {**rows, "chatter_not_higher": bool(chatter_ok), "met": bool(chatter_ok and all(r["met"] for r in rows.values()))}
-    extra = mc["improvement_pct"].get("pd_tuned", {}).get("extra_trips", 0)
-    for s in speeds:
-        for b in BASELINES:
-            extra += s["summary"]["improvement_pct"].get(b, {}).get("extra_trips", 0)
-    out["no_extra_trips"] = extra == 0
+        c = mc["controllers"][cand]
+        v: Dict[str, Any] = {}
+        for b, goal in GOALS.items():
+            if b not in imps:
+                continue
+            base = mc["controllers"][b]
+            chatter_ok = (c["chatter_rms_nm"]["mean"] or math.inf) <= (base["chatter_rms_nm"]["mean"] or 0.0)
+            rows = {}
+            for k in ("true_rmse_tra_mm", "true_rmse_q_deg"):
+                imp = imps[b][k]
+                lo = imp["lo"] if imp["lo"] is not None else imp["mean"]
+                rows[k] = {"goal_pct": goal, "mean_pct": imp["mean"], "ci_lo_pct": imp["lo"], "met": lo is not None and lo >= goal}
+            v[b] = {**rows, "chatter_not_higher": bool(chatter_ok), "met": bool(chatter_ok and all(r["met"] for r in rows.values()))}
+        extra = sum(imps[b]["extra_trips"] for b in imps)
+        for sp in speeds:
+            extra += sum(x["extra_trips"] for x in sp["summary"]["improvement_pct"].get(cand, {}).values())
+        v["no_extra_trips"] = extra == 0
+        out[cand] = v
     return out
 
 
@@ -260,52 +266,54 @@ def markdown(table: Mapping[str, Any]) -> str:
         "other motions). Errors are desired - true state. Each cell: mean over seeds [95 % CI of the mean]; "
         "runs that tripped are left out of the means and counted under trips."
     )
-    lines += ["", "## Monte Carlo over model error: the paper's scenario", ""]
+    lines += ["", f"## Monte Carlo over model error: {mc['scenario']['description']}", ""]
     head = "| Controller | " + " | ".join(lbl for _, lbl in TABLE_METRICS) + " | trips |"
     lines += [head, "|---|" + "---:|" * (len(TABLE_METRICS) + 1)]
     for name, c in mc["summary"]["controllers"].items():
         cells = [_ci(c[k], scale=100.0 if k == "saturation_share" else 1.0) for k, _ in TABLE_METRICS]
         lines.append(f"| {labels[name]} | " + " | ".join(cells) + f" | {c['trips']}/{c['runs']} |")
-    lines += ["", f"Improvement of {labels[CANDIDATE]} (paired per seed, 95 % CI):", ""]
-    lines += ["| over | RMSE_tra | RMSE_rot | RMSE_q | goal (tra, q) | met |", "|---|---:|---:|---:|---:|---|"]
-    for b, imp in mc["summary"]["improvement_pct"].items():
-        goal = GOALS.get(b)
-        v = table["verdict"].get(b, {})
-        met = "-" if goal is None else ("yes" if v.get("met") else "no")
-        lines.append(
-            f"| {labels[b]} | {_pct_ci(imp['true_rmse_tra_mm'])} | {_pct_ci(imp['true_rmse_rot_deg'])} | "
-            f"{_pct_ci(imp['true_rmse_q_deg'])} | {'-' if goal is None else f'>= {goal:g} %'} | {met} |"
-        )
+    for cand, imps in mc["summary"]["improvement_pct"].items():
+        lines += ["", f"Improvement of {labels[cand]} (paired per seed, 95 % CI):", ""]
+        lines += ["| over | RMSE_tra | RMSE_rot | RMSE_q | goal (tra, q) | met |", "|---|---:|---:|---:|---:|---|"]
+        for b, imp in imps.items():
+            goal = GOALS.get(b)
+            met = "-" if goal is None else ("yes" if table["verdict"][cand].get(b, {}).get("met") else "no")
+            lines.append(
+                f"| {labels[b]} | {_pct_ci(imp['true_rmse_tra_mm'])} | {_pct_ci(imp['true_rmse_rot_deg'])} | "
+                f"{_pct_ci(imp['true_rmse_q_deg'])} | {'-' if goal is None else f'>= {goal:g} %'} | {met} |"
+            )
     lines += ["", "## Speed: pick-and-place cycles, up to and past the torque limit", ""]
     names = list(table["speed"][0]["summary"]["controllers"]) if table["speed"] else []
     lines.append("| move time [s] | peak acc. [g] | " + " | ".join(f"{labels[n]}: RMSE_tra [mm] / chatter [N m] / trips" for n in names)
                  + " | impr. over tuned PD | impr. over tuned PD+FF |")  # fmt: skip
     lines.append("|---:|---:|" + "---:|" * len(names) + "---:|---:|")
-    for s in table["speed"]:
-        cs = s["summary"]["controllers"]
+    first = CANDIDATES[-1]
+    for sp in table["speed"]:
+        cs = sp["summary"]["controllers"]
         cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']}" for n in names]
-        imp = s["summary"]["improvement_pct"]
-        lines.append(f"| {s['move_time_s']:g} | {s['peak_acceleration_g']:.2f} | " + " | ".join(cells)
+        imp = sp["summary"]["improvement_pct"].get(first, {})
+        lines.append(f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | " + " | ".join(cells)
                      + f" | {_pct_ci(imp.get('pd_tuned', {}).get('true_rmse_tra_mm', {}))} | "
                        f"{_pct_ci(imp.get('pd_ff_tuned', {}).get('true_rmse_tra_mm', {}))} |")  # fmt: skip
+    lines += ["", f"The two improvement columns are those of {labels[first]} (RMSE_tra, paired per seed)."]
     ct = table["contour"]
     lines += ["", f"## Contour: {ct['scenario']['description']}", ""]
     lines += ["| Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | chatter [N m] | trips |", "|---|---:|---:|---:|---:|---:|"]
     for name, c in ct["summary"]["controllers"].items():
         lines.append(f"| {labels[name]} | {_ci(c['true_rmse_tra_mm'])} | {_ci(c['true_rmse_rot_deg'])} | {_ci(c['true_rmse_q_deg'])} | "
                      f"{_ci(c['chatter_rms_nm'])} | {c['trips']}/{c['runs']} |")  # fmt: skip
-    v = table["verdict"]
-    lines += ["", "## Verdict (goals of the fair evaluation)", ""]
-    for b in GOALS:
-        if b in v:
-            r = v[b]
-            lines.append(
-                f"- over {labels[b]}: RMSE_tra {_f(r['true_rmse_tra_mm']['mean_pct'], 3)} % (CI low {_f(r['true_rmse_tra_mm']['ci_lo_pct'], 3)} %), "
-                f"RMSE_q {_f(r['true_rmse_q_deg']['mean_pct'], 3)} % (CI low {_f(r['true_rmse_q_deg']['ci_lo_pct'], 3)} %), goal "
-                f">= {GOALS[b]:g} %; chatter not higher: {'yes' if r['chatter_not_higher'] else 'no'}; "
-                f"**{'met' if r['met'] else 'not met'}**"
-            )
-    lines.append(f"- never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
+    lines += ["", "## Verdict (goals of the fair evaluation, on the Monte Carlo)", ""]
+    for cand, v in table["verdict"].items():
+        for b in GOALS:
+            if b in v:
+                r = v[b]
+                lines.append(
+                    f"- {labels[cand]} over {labels[b]}: RMSE_tra {_f(r['true_rmse_tra_mm']['mean_pct'], 3)} % (CI low "
+                    f"{_f(r['true_rmse_tra_mm']['ci_lo_pct'], 3)} %), RMSE_q {_f(r['true_rmse_q_deg']['mean_pct'], 3)} % (CI low "
+                    f"{_f(r['true_rmse_q_deg']['ci_lo_pct'], 3)} %), goal >= {GOALS[b]:g} % on the CI's low end; chatter not "
+                    f"higher: {'yes' if r['chatter_not_higher'] else 'no'}; **{'met' if r['met'] else 'not met'}**"
+                )
+        lines.append(f"- {labels[cand]} never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
     lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
     for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "exfast_ff_tuned"):
         s = table["settings"][name]

@@ -450,22 +450,23 @@ def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     a1.set_ylabel("true-state RMSE_tra [mm] (log)")
     a1.set_title("Tracking error against speed")
     a1.legend()
-    for j, b in enumerate(("pd_tuned", "pd_ff_tuned")):
+    series = [(c, b) for c in table["candidates"] for b in ("pd_tuned", "pd_ff_tuned")]
+    for j, (cand, b) in enumerate(series):
         m, lo, hi = [], [], []
         for s in speeds:
-            c = s["summary"]["improvement_pct"].get(b, {}).get("true_rmse_tra_mm", {})
+            c = s["summary"]["improvement_pct"].get(cand, {}).get(b, {}).get("true_rmse_tra_mm", {})
             m.append(np.nan if c.get("mean") is None else c["mean"])
             lo.append(np.nan if c.get("lo") is None else c["lo"])
             hi.append(np.nan if c.get("hi") is None else c["hi"])
         m, lo, hi = map(np.array, (m, lo, hi))
         err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
-        a2.errorbar(g + 0.02 * j, m, yerr=err, fmt="-o", capsize=3, label=f"over {labels[b]}")
+        a2.errorbar(g + 0.02 * j, m, yerr=err, fmt="-o", capsize=3, label=f"{labels[cand]} over {labels[b]}")
     for b, goal in table.get("goals", {}).items():
         a2.axhline(goal, color="gray", ls=":", lw=1)
     a2.axhline(0.0, color="black", lw=0.8)
     a2.set_xlabel("peak acceleration of the cycle [g]")
     a2.set_ylabel("improvement of RMSE_tra [%] (95 % CI)")
-    a2.set_title(f"Improvement of {labels[table['candidate']]}")
+    a2.set_title("Improvement of the tuned Ex-Fast NMPC-PD (paired per seed)")
     a2.legend()
     fig.tight_layout()
     return _save(fig, path)
