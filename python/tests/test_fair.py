@@ -139,3 +139,19 @@ def test_every_search_starts_from_the_default_setting(kind):
         assert point == {"kp": 4000.0, "kd": 110.0}
     else:  # Table II's preview: one step of one period
         assert point["horizon"] == 1 and point["prediction_step_periods"] == 1
+
+
+def test_tune_is_exported_at_the_package_level():
+    assert vr.tune is tuning.tune
+
+
+def test_cli_simulates_on_the_realistic_robot_and_the_generated_scenarios():
+    from veloce_rt import cli
+
+    assert cli.main(["simulate", "--controller", "exfast_ff", "--scenario", "pick_and_place", "--move-time", "0.3",
+                     "--duration", "0.2", "--realistic", "--plant-seed", "3", "--no-progress"]) == 0  # fmt: skip
+    args = cli.build_parser().parse_args(["simulate", "--realistic", "--plant-seed", "3", "--scenario", "contour"])
+    cfg = cli._experiment_config(args, "paper")
+    assert cfg.plant.realistic and cfg.plant.seed == 3
+    assert cfg.scenario.preset == "contour"
+    assert cfg.plant.describe().startswith("realistic robot (seed 3)")

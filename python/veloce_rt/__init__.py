@@ -80,4 +80,9 @@ __all__ = [
     "Veloce",
     "VeloceParams",
     "__version__",
+    "tune",
 ]
+
+# The tuning protocol of the fair evaluation (veloce_rt.tuning; docs/experiments.md). Imported
+# after the extension: tuning's settings specs use the classes above.
+from .tuning import tune  # noqa: E402

@@ -91,8 +91,9 @@ def _args_common(parser: argparse.ArgumentParser, out_default: Optional[str] = N
 
 def _args_scenario(parser: argparse.ArgumentParser, default: str) -> None:
     g = parser.add_argument_group("scenario")
-    g.add_argument("--scenario", choices=("paper", "short"), default=None,
-                   help=f"paper: MODEL.md section 6 (13 s); short: S0, W1, W3, W1 (3 s) (default {default})")  # fmt: skip
+    g.add_argument("--scenario", choices=("paper", "short", "pick_and_place", "contour"), default=None,
+                   help=f"paper: docs/model.md's scenario (13 s); short: S0, W1, W3, W1 (3 s); pick_and_place: the "
+                        f"cycles of vr.pick_and_place at --move-time; contour: vr.contour_scenario (default {default})")  # fmt: skip
     g.add_argument("--waypoints", metavar="'X,Y,Z,A; ...'", default=None,
                    help="custom waypoints: x, y, z [mm] and alpha [deg], rows separated by ';'")  # fmt: skip
     g.add_argument("--move-time", type=positive_float, default=None, help="duration of each motion [s] (default 0.5)")
@@ -110,12 +111,16 @@ def _args_plant(parser: argparse.ArgumentParser) -> None:
                    help="relative error of a true-robot VeloceParams field, e.g. actuator_inertia=0.1 for +10 %% (repeatable)")  # fmt: skip
     g.add_argument("--ideal-plant", action="store_true", help="start from PlantOptions.ideal(): the controllers' model exactly")
     g.add_argument("--ideal-sensors", action="store_true", help="exact joint angles and velocities (no encoder, no filter)")
+    g.add_argument("--realistic", action="store_true",
+                   help="start from PlantOptions.realistic(seed): model error, actuator dynamics, Stribeck friction, "
+                        "the arm's structural mode, the following-error trip (docs/model.md)")  # fmt: skip
+    g.add_argument("--plant-seed", type=non_negative_int, default=None, help="seed of the realistic robot's draw (default 0)")
 
 
 def _args_log_every(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-every", type=positive_int, default=1, metavar="N",
-                        help="keep every N-th control period in the log (bounded memory for long runs; the RMSE "
-                             "figures are those of the kept rows) (default 1: every period)")  # fmt: skip
+                        help="keep every N-th control period in the log (bounded memory for long runs; the metrics "
+                             "still cover every period) (default 1: every period)")  # fmt: skip
 
 
 def _progress(args: argparse.Namespace) -> bool:
@@ -153,6 +158,8 @@ def _experiment_config(args: argparse.Namespace, default_scenario: str):
             {**p.robot, **parse_assignments(args.robot, "--robot")},
             {**p.robot_error, **parse_assignments(args.robot_error, "--robot-error")},
             p.label,
+            p.realistic or args.realistic,
+            args.plant_seed if args.plant_seed is not None else p.seed,
         )
         cfg.plant.build()  # a bad option fails here, with its name
     if args.seed is not None:
