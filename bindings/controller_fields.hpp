@@ -227,6 +227,8 @@ inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
                               "cap on Gauss-Newton models (evaluations with sensitivities) per step"));
     t.push_back(nested_int<O>("max_qp_iterations", [](O& o) -> int& { return o.solver.max_qp_iterations; },
                               "cap on fast gradient iterations per box QP"));
+    t.push_back(nested_real<O>("cost_tolerance", [](O& o) -> double& { return o.solver.cost_tolerance; },
+                               "second stopping test: model decrease at most this times |J| [-]"));
     t.push_back(nested_real<O>("time_budget_us", [](O& o) -> double& { return o.solver.time_budget_us; },
                                "solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
     return t;

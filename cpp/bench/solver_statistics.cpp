@@ -4,7 +4,8 @@
 // pick-and-place motions (the paper's waypoints with 0.2 s moves), default plant.
 //
 //   build/dev/cpp/bench/solver_statistics [horizon] [prediction_step_periods] [seconds] [paper|fast]
-//                                         [max_linearizations]
+//                                         [max_linearizations] [legacy]
+// legacy: Algorithm 1 on the cost with the last decision as warm start (the solver before).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +41,10 @@ int main(int argc, char** argv) {
   s.cost.horizon = horizon;
   s.cost.prediction_step_periods = periods;
   if (argc > 5) s.solver.max_linearizations = std::atoi(argv[5]);
+  if (argc > 6 && std::strcmp(argv[6], "legacy") == 0) {
+    s.solver.gauss_newton = false;
+    s.shift_warm_start = false;
+  }
   ExFastNmpcPd controller(model, s);
   // The reference: Algorithm 1 on the true cost (no Gauss–Newton model), run far beyond the
   // real-time settings, from the controller's solution.

@@ -57,7 +57,13 @@ def test_sim_result_arrays_and_rmse(paper_runs):
     for name in ("X", "X_true", "X_d", "q", "q_true", "q_d", "qd", "tau", "tau_applied"):
         assert getattr(ex, name).shape == (n, 4), name
     assert ex.t.shape == (n,) and ex.iterations.shape == (n,) and ex.compute_us.shape == (n,)
-    assert np.all(ex.iterations <= vr.ExFastSettings().max_iterations)
+    settings = vr.ExFastSettings()
+    assert np.all(ex.iterations <= (settings.max_linearizations - 1) * settings.max_qp_iterations)
+    # The fast gradient certificate (docs/controllers.md) holds on every step, and exists on every step.
+    assert ex.iteration_bound.shape == (n,)
+    assert np.all(ex.iteration_bound >= 0)
+    assert np.all(ex.iterations <= ex.iteration_bound)
+    assert np.mean(ex.status == 0) >= 0.99  # converged (status OK) on >= 99 % of the steps
     assert np.all(pd.iterations == 0)
     r = ex.rmse()
     e = ex.X_d - ex.X

@@ -6,6 +6,7 @@ assertion on how fast anything is), injected faults must show, bad arguments mus
 
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 from pathlib import Path
@@ -197,3 +198,42 @@ def test_the_cli_subcommand_rejects_bad_arguments(argv, capfd):
         code = e.code
     assert code != 0
     assert "error" in capfd.readouterr().err
+
+
+def test_a_horizon_sweep_writes_a_table_against_the_baseline(tmp_path):
+    result = harness.sweep("horizon=1,5", duration_s=0.1, out=tmp_path, **QUIET)
+    assert result["setting"] == "horizon"
+    rows = result["rows"]
+    assert [r["horizon"] for r in rows] == ["1", "5"]
+    assert [r["applied"] for r in rows] == [1, 5]  # the controller ran with the swept horizon
+    for r in rows:
+        assert r["cycles"] == 1000
+        assert 0 < r["tet_p50_us"] <= r["tet_p99_9_us"] <= r["tet_max_us"]
+        assert r["ok_steps"] + r["max_iterations_steps"] + r["time_limit_steps"] <= r["cycles"]
+        assert isinstance(r["pass"], bool)
+        assert r["pass"] == (r["tet_p99_9_us"] < 100 and r["miss_rate"] <= r["baseline_miss_rate"] + 1e-3)
+    saved = json.loads((tmp_path / "sweep_horizon.json").read_text())
+    assert saved["rows"] == rows
+    md = (tmp_path / "sweep_horizon.md").read_text()
+    assert "| horizon | TET p50 [us]" in md and md.count("\n| 5 |") == 1
+
+
+def test_a_time_budget_stops_steps_and_the_harness_counts_them():
+    report = harness.run("exfast", duration_s=0.1, extra_args=("--horizon", "5", "--time-budget-us", "1"), **QUIET)
+    assert report["controller"]["settings"]["solver"]["time_budget_us"] == 1.0
+    assert report["controller_stats"]["status_counts"]["time_limit"] > 0
+    assert_consistent(report)
+
+
+@pytest.mark.parametrize("spec", ["horizon", "speed=1,2", "horizon="])
+def test_a_bad_sweep_spec_raises_value_error(spec):
+    with pytest.raises(ValueError, match="sweep"):
+        harness.sweep(spec, duration_s=0.01, **QUIET)
+
+
+def test_the_cli_sweeps_the_horizon(tmp_path, capfd):
+    code = cli.main(["harness", "--sweep", "horizon=1,5", "--duration-s", "0.05", "--priority", "0",
+                     "--out", str(tmp_path)])  # fmt: skip
+    assert code == 0
+    assert "| horizon |" in capfd.readouterr().out
+    assert (tmp_path / "sweep_horizon.md").is_file()

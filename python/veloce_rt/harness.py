@@ -242,8 +242,12 @@ def _sweep_row(setting: str, value: str, report: Dict[str, Any], baseline: Dict[
     # Pass: the step fits the period with margin at p99.9 and the loop misses no more deadlines
     # than the empty loop does on this machine (at the same rate, plus one per thousand).
     passed = tet["p99_9"] < period and dl["misses"] / counted <= base_rate + 1e-3
+    settings = report.get("controller", {}).get("settings", {})
+    solver = settings.get("solver", {}) if isinstance(settings.get("solver"), dict) else {}
+    applied = settings.get("horizon") if setting == "horizon" else solver.get("time_budget_us")
     return {
         setting: value,
+        "applied": applied,
         "cycles": counted,
         "tet_p50_us": tet["p50"],
         "tet_p99_9_us": tet["p99_9"],
@@ -272,6 +276,7 @@ def sweep(
     require_rt: bool = False,
     out: Optional[os.PathLike] = None,
     binary: Optional[os.PathLike] = None,
+    cpu_dma_latency_us: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Runs the empty-loop baseline, then ``controller`` once per value of the swept setting,
     each in the SCHED_FIFO loop, and returns ``{"setting", "baseline", "rows"}``: per value the
@@ -284,7 +289,7 @@ def sweep(
     if controller != "exfast" and setting == "time_budget_us":
         raise ValueError(f"controller: a time_budget_us sweep needs exfast, got {controller!r}")
     common = dict(duration_s=duration_s, period_us=period_us, priority=priority, cpu=cpu, require_rt=require_rt,
-                  binary=binary)  # fmt: skip
+                  binary=binary, cpu_dma_latency_us=cpu_dma_latency_us)  # fmt: skip
     baseline = run("none", **common)  # type: ignore[arg-type]
     rows = []
     for value in values:

@@ -120,25 +120,24 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   const V s = D.cwiseSqrt().cwiseInverse();  // D^{−1/2}
   M Li;
   const bool definite = scaled_inverse_factor(H, s, Li);
-  out.mu = definite ? mu_lower_bound_from_inverse_factor(Li) : 0.0;
 
   // The first step: a projected gradient step from the warm start p, where ∇m(p) = g.
   x = (p - g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
   out.iterations = 1;
   // Initial distance ‖p − x*‖_D: the box diameter, or 2 ‖G(p)‖/μ (strong convexity; G the
   // gradient mapping in the scaled metric), whichever is smaller.
-  const V diameter = (upper - lower).cwiseProduct(D.cwiseSqrt());
-  double distance2 = diameter.squaredNorm();
-  if (out.mu > 0.0) {
-    const double gmap = (p - x).cwiseProduct(D.cwiseSqrt()).norm();
-    distance2 = std::min(distance2, 4.0 * gmap * gmap / (out.mu * out.mu));
-  }
-  out.bound = box_qp_iteration_bound(out.mu, distance2, tolerance, D.minCoeff());
+  const double diameter2 = (upper - lower).cwiseProduct(D.cwiseSqrt()).squaredNorm();
+  const double gmap = (p - x).cwiseProduct(D.cwiseSqrt()).norm();
+  const auto certify = [&](double mu) noexcept {
+    out.mu = mu;
+    const double distance2 = mu > 0.0 ? std::min(diameter2, 4.0 * gmap * gmap / (mu * mu)) : diameter2;
+    out.bound = box_qp_iteration_bound(mu, distance2, tolerance, D.minCoeff());
+  };
 
-  V grad = g + H * (x - p);  // ∇m(x_k)
   // The unconstrained minimizer p − H⁻¹g (H⁻¹ = D^{−1/2} L⁻ᵀL⁻¹ D^{−1/2}) solves the QP when
   // it lies in the box, which it does on most steps; it replaces the first iterate then and
-  // the stopping test below confirms it. Otherwise the fast gradient iteration runs from x₀.
+  // the stopping test confirms it. The certificate is then the one of the cheaper bound
+  // μ ≥ 1 / trace(S⁻¹) = 1 / ‖L⁻¹‖²_F (still valid, and still a bound on this one iteration).
   if (definite) {
     const V w = Li * g.cwiseProduct(s);
     const V newton = p - s.cwiseProduct(Li.transpose() * w);
@@ -147,12 +146,17 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
       const double step =
           (newton - (newton - grad_newton.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
       if (step <= tolerance) {
+        const double trace = Li.squaredNorm();
+        certify(trace > 0.0 && std::isfinite(trace) ? std::min(1.0, 1.0 / trace) : 0.0);
         x = newton;
         out.converged = true;
         return out;
       }
     }
   }
+  certify(definite ? mu_lower_bound_from_inverse_factor(Li) : 0.0);
+
+  V grad = g + H * (x - p);  // ∇m(x_k)
   V x_previous = x, grad_previous = grad;
   // Constant momentum for μ > 0; Nesterov's sequence (no certificate) otherwise.
   const double q = std::sqrt(out.mu);
