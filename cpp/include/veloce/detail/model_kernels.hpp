@@ -214,22 +214,36 @@ ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo
   jacobian_from(geo, t.Jm);
   t.qd.noalias() = t.Jm * Xd;
   jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
-  Mat4T<S> Mc = t.Jm.transpose() * t.Jm;
-  Mc *= c.I_tot;
-  Mc += c.M_tot.template cast<S>();
+  // Plain loops rather than Eigen products: on AD scalars the expression templates cost more
+  // than the arithmetic, and M_c is symmetric (10 entries, not 16).
+  Mat4T<S> Mc;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      S v = t.Jm(0, i) * t.Jm(0, j);
+      for (int k = 1; k < 4; ++k) v += t.Jm(k, i) * t.Jm(k, j);
+      Mc(i, j) = c.I_tot * v + c.M_tot(i, j);
+      if (j < i) Mc(j, i) = Mc(i, j);
+    }
+  }
   if (!cholesky4(Mc, t.L)) return ModelStatus::kParallelSingularity;
   Vec4T<S> joint_bias;
   for (int i = 0; i < 4; ++i) joint_bias[i] = c.I_tot * t.jdot_xd[i] - c.gq * geo.cos_q[i];
-  t.h.noalias() = -(t.Jm.transpose() * joint_bias);
-  t.h -= c.G_X.template cast<S>();
+  for (int j = 0; j < 4; ++j) {
+    S v = t.Jm(0, j) * joint_bias[0];
+    for (int k = 1; k < 4; ++k) v += t.Jm(k, j) * joint_bias[k];
+    t.h[j] = -v - c.G_X[j];
+  }
   return ModelStatus::kOk;
 }
 
 //! Ẍ from the terms and a joint torque Γ.
 template <class S, class TauVec>
 void cartesian_acceleration(const CartesianTerms<S>& t, const TauVec& tau, Vec4T<S>& Xdd) {
-  Xdd.noalias() = t.Jm.transpose() * tau;
-  Xdd += t.h;
+  for (int j = 0; j < 4; ++j) {
+    S v = t.h[j] + t.Jm(0, j) * tau[0];
+    for (int k = 1; k < 4; ++k) v += t.Jm(k, j) * tau[k];
+    Xdd[j] = v;
+  }
   cholesky4_solve(t.L, Xdd);
 }
 
