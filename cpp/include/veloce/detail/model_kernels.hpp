@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/LU>
 
@@ -214,6 +215,18 @@ ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo
   jacobian_from(geo, t.Jm);
   t.qd.noalias() = t.Jm * Xd;
   jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
+  if constexpr (std::is_same_v<S, double>) {
+    // On doubles Eigen's fixed-size products vectorize.
+    Mat4 Mc = t.Jm.transpose() * t.Jm;
+    Mc *= c.I_tot;
+    Mc += c.M_tot;
+    if (!cholesky4(Mc, t.L)) return ModelStatus::kParallelSingularity;
+    Vec4 joint_bias;
+    for (int i = 0; i < 4; ++i) joint_bias[i] = c.I_tot * t.jdot_xd[i] - c.gq * geo.cos_q[i];
+    t.h.noalias() = -(t.Jm.transpose() * joint_bias);
+    t.h -= c.G_X;
+    return ModelStatus::kOk;
+  }
   // Plain loops rather than Eigen products: on AD scalars the expression templates cost more
   // than the arithmetic, and M_c is symmetric (10 entries, not 16).
   Mat4T<S> Mc;
@@ -239,6 +252,12 @@ ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo
 //! Ẍ from the terms and a joint torque Γ.
 template <class S, class TauVec>
 void cartesian_acceleration(const CartesianTerms<S>& t, const TauVec& tau, Vec4T<S>& Xdd) {
+  if constexpr (std::is_same_v<S, double>) {
+    Xdd.noalias() = t.Jm.transpose() * tau;
+    Xdd += t.h;
+    cholesky4_solve(t.L, Xdd);
+    return;
+  }
   for (int j = 0; j < 4; ++j) {
     S v = t.h[j] + t.Jm(0, j) * tau[0];
     for (int k = 1; k < 4; ++k) v += t.Jm(k, j) * tau[k];
