@@ -62,7 +62,7 @@ def test_table3_json_has_every_controller_with_the_expected_keys(reproduced):
         assert pd[f"improvement_{short}_pct"] == 0.0
         assert table["improvement_pct"][metric] == pytest.approx(expected)
     assert table["paper"]["improvement_pct"] == {"rmse_tra_mm": 35.81, "rmse_rot_deg": 32.68, "rmse_q_deg": 32.36}
-    assert set(table["variants"]) == {"nominal", "payload_0.1kg", "ideal_sensors", "ideal_plant"}
+    assert set(table["variants"]) == {"nominal", "payload_0.1kg", "ideal_sensors", "ideal_plant", "realistic"}
     for v in table["variants"].values():
         assert set(v["controllers"]) == {"pd", "exfast", "pd_observer"}
     assert set(table["gain_split"]) == {"rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg"}
@@ -290,3 +290,14 @@ def test_toml_config_bad(tmp_path, text, message):
 def test_toml_config_missing_file(tmp_path):
     with pytest.raises(ValueError, match="cannot read"):
         config.load_toml(tmp_path / "missing.toml")
+
+
+def test_reproduce_writes_the_fair_table_in_quick_mode(reproduced):
+    manifest = json.loads((reproduced / "manifest.json").read_text())
+    assert manifest["fair"]["quick"] is True
+    for name in manifest["fair"]["files"]:
+        assert (reproduced / name).stat().st_size > 0
+    fair_table = json.loads((reproduced / "fair_table.json").read_text())
+    assert set(fair_table["verdict"]) == {"exfast_tuned", "exfast_ff_tuned"}
+    assert "## Verdict" in (reproduced / "fair_table.md").read_text()
+    assert set(fair_table["monte_carlo"]["summary"]["controllers"]) >= {"pd_tuned", "pd_ff_tuned", "exfast_tuned"}

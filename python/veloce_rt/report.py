@@ -1,7 +1,7 @@
 """report.html: one self-contained page (tables, and figures embedded as base64 PNG) that
 puts a ``veloce-rt reproduce`` directory together; it opens offline, with nothing beside it.
 
-It is rebuilt from the files of the directory only (table3.md/json, timing.md/json,
+It is rebuilt from the files of the directory only (table3.md/json, fair_table.md, timing.md/json,
 harness.json, manifest.json, the PNGs), so ``veloce-rt plot DIR`` can redo it.
 """
 
@@ -15,6 +15,12 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional
 
 #: Figures in the order of the page, with captions.
+#: The fair evaluation's figures (veloce_rt.fair), shown with its table.
+FAIR_FIGURES = (
+    ("fig13_pareto.png", "Fig. 13: tracking score against torque chatter of every tuning trial, each controller's Pareto front and its selected point."),
+    ("fig14_speed.png", "Fig. 14: tracking error and improvement against the pick-and-place cycle's peak acceleration (95 % CI)."),
+)
+
 FIGURES = (
     ("fig5_desired_trajectory.png", "Fig. 5: desired trajectory in Cartesian space (3D point-to-point)."),
     ("fig6_tracking.png", "Fig. 6: trajectory tracking versus time; left Cartesian space, right joint space."),
@@ -32,7 +38,7 @@ body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; max
        padding: 0 1em; color: #222; line-height: 1.45; }
 h1 { border-bottom: 2px solid #ccc; padding-bottom: .2em; }
 h2 { border-bottom: 1px solid #ddd; padding-bottom: .1em; margin-top: 1.8em; }
-table { border-collapse: collapse; margin: .8em 0; font-size: 0.9em; }
+table { border-collapse: collapse; margin: .8em 0; font-size: 0.9em; display: block; overflow-x: auto; max-width: 100%; }
 th, td { border: 1px solid #ccc; padding: .25em .6em; }
 th { background: #f3f3f3; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
@@ -212,6 +218,13 @@ def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> 
     if (out / "table3.md").exists():
         parts.append('<h2 id="table3">Tracking performance (Table III)</h2>')
         parts.append(markdown_to_html((out / "table3.md").read_text(), heading_offset=2))
+
+    if (out / "fair_table.md").exists():
+        parts.append('<h2 id="fair">The fair evaluation: tuned baselines, realistic robot</h2>')
+        parts.append(markdown_to_html((out / "fair_table.md").read_text(), heading_offset=2))
+        for name, caption in FAIR_FIGURES:
+            if (out / name).exists():
+                parts.append(f"<figure>{_image(out / name)}<figcaption>{html.escape(caption)}</figcaption></figure>")
 
     parts.append('<h2 id="figures">Figures</h2>')
     for name, caption in FIGURES:
