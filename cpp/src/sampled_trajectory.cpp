@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <veloce/error.hpp>
+#include <veloce/trajectory.hpp>  // with_joint_part
 
 namespace veloce {
 
@@ -117,16 +118,8 @@ ReferenceSample SampledTrajectory::sample_cartesian(double t) const noexcept {
 }
 
 ReferenceSample SampledTrajectory::sample(double t) const noexcept {
-  ReferenceSample out = sample_cartesian(t);
-  // The samples and the spline between them were checked at construction; on a failure
-  // between the checked points the joint part stays zero rather than NaN.
-  Vec4 q, qd, qdd;
-  if (model_.joint_motion(out.X, out.Xd, out.Xdd, q, qd, qdd) == ModelStatus::kOk) {
-    out.q = q;
-    out.qd = qd;
-    out.qdd = qdd;
-  }
-  return out;
+  // The samples and the spline between them (16 points an interval) were checked at construction.
+  return with_joint_part(model_, sample_cartesian(t));
 }
 
 }  // namespace veloce

@@ -86,17 +86,18 @@ ReferenceSample PointToPointTrajectory::sample_cartesian(double t) const noexcep
   return out;
 }
 
-ReferenceSample PointToPointTrajectory::sample(double t) const noexcept {
-  ReferenceSample out = sample_cartesian(t);
-  // Every point was checked at construction, so this succeeds; on the impossible failure
-  // the joint part stays zero rather than NaN.
+ReferenceSample with_joint_part(const Model& model, ReferenceSample sample) noexcept {
   Vec4 q, qd, qdd;
-  if (model_.joint_motion(out.X, out.Xd, out.Xdd, q, qd, qdd) == ModelStatus::kOk) {
-    out.q = q;
-    out.qd = qd;
-    out.qdd = qdd;
+  if (model.joint_motion(sample.X, sample.Xd, sample.Xdd, q, qd, qdd) == ModelStatus::kOk) {
+    sample.q = q;
+    sample.qd = qd;
+    sample.qdd = qdd;
   }
-  return out;
+  return sample;
+}
+
+ReferenceSample PointToPointTrajectory::sample(double t) const noexcept {
+  return with_joint_part(model_, sample_cartesian(t));
 }
 
 std::vector<Vec4> paper_scenario_waypoints() {

@@ -18,6 +18,11 @@ struct PointToPointTiming {
   double dwell = 0.5;      //!< rest after each motion [s]
 };
 
+//! The joint part of a Cartesian sample by the model: q = IK(X), q̇ = J_m Ẋ, q̈ = J_m Ẍ + J̇_m Ẋ.
+//! A trajectory checks its points at construction, so this succeeds on them; on a failure the
+//! joint part stays zero rather than NaN.
+ReferenceSample with_joint_part(const Model& model, ReferenceSample sample) noexcept;
+
 //! Straight-line Cartesian motions through waypoints[0] → waypoints[1] → …, each with the
 //! quintic profile s(u) = 10u³ − 15u⁴ + 6u⁵ (zero velocity and acceleration at both ends),
 //! followed by a dwell. Joint-space samples come from the model: q = IK(X), q̇ = J_m Ẋ,
