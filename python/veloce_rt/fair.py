@@ -25,6 +25,9 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from tqdm.auto import tqdm
+
+import veloce_rt as vr
 
 from .config import ControllerSpec, ScenarioSpec, _plain
 from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
@@ -162,9 +165,6 @@ def evaluate(
     progress: bool = True,
 ) -> Dict[str, Any]:
     """Runs the test set (module docstring) and returns the fair table as a plain dict."""
-    import veloce_rt as vr
-    from tqdm.auto import tqdm
-
     tuned = tuned if tuned is not None else load_tuned()
     test = test or TestSet()
     specs = controllers(tuned)
@@ -190,6 +190,7 @@ def evaluate(
             contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
     finally:
         bar.close()
+    mc_summary = summarize(mc)
     return {
         "title": "Fair Table III: tuned baselines, realistic robot, true-state errors, 95 % confidence intervals",
         "protocol": dict(tuned.get("protocol", {})),
@@ -197,10 +198,10 @@ def evaluate(
         "settings": {k: s.settings for k, s in specs.items()},
         "candidates": list(CANDIDATES),
         "goals": GOALS,
-        "monte_carlo": {"scenario": test.mc_scenario.to_dict(), "seeds": mc_seeds, "runs": mc, "summary": summarize(mc)},
+        "monte_carlo": {"scenario": test.mc_scenario.to_dict(), "seeds": mc_seeds, "runs": mc, "summary": mc_summary},
         "speed": speeds,
         "contour": {"scenario": sc.to_dict(), "seeds": contour_seeds, "runs": contour_runs, "summary": summarize(contour_runs)},
-        "verdict": verdict(summarize(mc), speeds),
+        "verdict": verdict(mc_summary, speeds),
     }
 
 
