@@ -358,8 +358,8 @@ class ScenarioSpec:
             self.duration = float(d)
 
     def waypoints(self) -> np.ndarray:
-        """Waypoints in SI units (m, rad); for a generated preset, its trajectory's samples at
-        the start and end of each segment are not defined: ValueError."""
+        """Waypoints in SI units (m, rad); a generated preset (pick_and_place, contour) has
+        none: ValueError."""
         if self.preset in GENERATED_PRESETS:
             raise ValueError(f"scenario: preset {self.preset!r} has no waypoints")
         if self.preset == "paper":
@@ -382,20 +382,16 @@ class ScenarioSpec:
         return full if self.duration is None else self.duration
 
     def describe(self) -> str:
+        run = f", run for {self.duration:g} s" if self.duration is not None else ""
         if self.preset == "pick_and_place":
-            text = f"pick-and-place cycle: moves of {self.move_time:g} s, {self.dwell:g} s dwell"
-            return text + (f", run for {self.duration:g} s" if self.duration is not None else "")
+            return f"pick-and-place cycle: moves of {self.move_time:g} s, {self.dwell:g} s dwell{run}"
         if self.preset == "contour":
-            return "contour sampled from points (Trajectory.from_samples)" + (
-                f", run for {self.duration:g} s" if self.duration is not None else "")
+            return f"contour sampled from points (Trajectory.from_samples){run}"
         n = len(self.waypoints())
         name = {"paper": "paper scenario (MODEL.md section 6)", "short": "short scenario (S0, W1, W3, W1)"}.get(
             self.preset, f"custom scenario ({n} waypoints)"
         )
-        text = f"{name}: {n - 1} motions of {self.move_time:g} s, {self.dwell:g} s dwell"
-        if self.duration is not None:
-            text += f", run for {self.duration:g} s"
-        return text
+        return f"{name}: {n - 1} motions of {self.move_time:g} s, {self.dwell:g} s dwell{run}"
 
     def to_dict(self) -> Dict[str, Any]:
         return {
