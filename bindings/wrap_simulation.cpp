@@ -30,7 +30,8 @@ py::array view(const py::object& self, const T* data, std::vector<py::ssize_t> s
   return out;
 }
 
-py::array rows(const py::object& self, LogMatrix SimulationLog::*member) {
+template <class Matrix>
+py::array rows(const py::object& self, Matrix SimulationLog::*member) {
   const SimulationLog& l = self.cast<const SimulationLog&>();
   return view(self, (l.*member).data(), {static_cast<py::ssize_t>(l.steps), py::ssize_t{4}});
 }
@@ -174,7 +175,7 @@ void wrap_simulation(py::module_& m) {
       py::arg("motor_constant") = RunMetricsSettings{}.motor_constant,
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
       "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
-      "The log keeps every `log_every`-th control period (memory: about 320 B per kept row); SimResult.metrics() "
+      "The log keeps every `log_every`-th control period (memory: 276 B per kept row; qd, tau and tau_applied are float32); SimResult.metrics() "
       "covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and "
       "motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.");
 }

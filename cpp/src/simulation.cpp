@@ -25,10 +25,8 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   log.period = period;
   log.log_every = every;
   log.t.resize(rows);
-  for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d, &log.qd, &log.tau,
-                       &log.tau_applied}) {
-    m->resize(rows, 4);
-  }
+  for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d}) m->resize(rows, 4);
+  for (LogMatrixF* m : {&log.qd, &log.tau, &log.tau_applied}) m->resize(rows, 4);
   log.iterations.resize(rows);
   log.iteration_bound.resize(rows);
   log.compute_us.resize(rows);
@@ -72,8 +70,8 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
       log.q.row(r) = measurement.q.transpose();
       log.q_true.row(r) = plant.joint_position().transpose();
       log.q_d.row(r) = ref.q.transpose();
-      log.qd.row(r) = measurement.qd.transpose();
-      log.tau.row(r) = torque.transpose();
+      log.qd.row(r) = measurement.qd.transpose().cast<float>();
+      log.tau.row(r) = torque.transpose().cast<float>();
       log.iterations[r] = info.iterations;
       log.iteration_bound[r] = info.iteration_bound;
       log.compute_us[r] = info.compute_us;
@@ -87,7 +85,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     sample.tau_applied = step.applied_torque;
     metrics.add(sample);
     if (keep) {
-      log.tau_applied.row(r) = step.applied_torque.transpose();
+      log.tau_applied.row(r) = step.applied_torque.transpose().cast<float>();
       log.steps = r + 1;
     }
     log.simulated_steps = k + 1;
@@ -114,7 +112,7 @@ TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state) 
     tra += e.head<3>().squaredNorm();
     rot += e[3] * e[3];
     joint += (log.q_d.row(k) - q.row(k)).squaredNorm();
-    m.max_abs_torque = std::max(m.max_abs_torque, log.tau_applied.row(k).cwiseAbs().maxCoeff());
+    m.max_abs_torque = std::max(m.max_abs_torque, static_cast<double>(log.tau_applied.row(k).cwiseAbs().maxCoeff()));
   }
   constexpr double kDeg = 180.0 / M_PI;
   m.rmse_tra_mm = 1e3 * std::sqrt(tra / n);

@@ -120,21 +120,28 @@ TEST(RunMetrics, SimulateAgreesWithItsFullLog) {
     int sat = 0;
     for (int k = 0; k < log.steps; ++k) {
       if (k > 0) {
-        sq += (log.tau.row(k) - log.tau.row(k - 1)).squaredNorm();
-        tv += (log.tau.row(k) - log.tau.row(k - 1)).cwiseAbs().sum();
+        const Eigen::RowVector4d d = (log.tau.row(k) - log.tau.row(k - 1)).cast<double>();
+        sq += d.squaredNorm();
+        tv += d.cwiseAbs().sum();
       }
-      if (log.tau.row(k).cwiseAbs().maxCoeff() >= 8.0 * (1 - 1e-9)) ++sat;
-      mech += log.tau_applied.row(k).cwiseProduct(log.qd.row(k)).cwiseAbs().sum() * log.period;
-      elec += log.tau_applied.row(k).squaredNorm() / 16.0 * log.period;
+      const Eigen::RowVector4d tau = log.tau.row(k).cast<double>(), applied = log.tau_applied.row(k).cast<double>();
+      if (tau.cwiseAbs().maxCoeff() >= 8.0 * (1 - 1e-9)) ++sat;
+      mech += applied.cwiseProduct(log.qd.row(k).cast<double>()).cwiseAbs().sum() * log.period;
+      elec += applied.squaredNorm() / 16.0 * log.period;
       max_tra = std::max(max_tra, (log.X_d.row(k) - log.X_true.row(k)).head<3>().norm());
     }
-    EXPECT_NEAR(m.chatter_rms_nm, std::sqrt(sq / (4.0 * (log.steps - 1))), 1e-9);
-    EXPECT_NEAR(m.torque_tv_nm_per_s, tv / (log.steps * log.period), 1e-6);
+    // The log keeps q̇ and the torques as float (LogMatrixF): the torque figures agree with it to
+    // float's relative resolution (6e-8 per value), the pose figures above to double's.
+    const double kFloatLog = 1e-6;
+    const double chatter = std::sqrt(sq / (4.0 * (log.steps - 1)));
+    EXPECT_NEAR(m.chatter_rms_nm, chatter, kFloatLog * chatter);
+    const double tv_rate = tv / (log.steps * log.period);
+    EXPECT_NEAR(m.torque_tv_nm_per_s, tv_rate, kFloatLog * tv_rate);
     EXPECT_NEAR(m.saturation_share, static_cast<double>(sat) / log.steps, 1e-12);
     EXPECT_NEAR(m.max_err_tra_mm, 1e3 * max_tra, 1e-9);
-    EXPECT_NEAR(m.energy_elec_j, elec, 1e-9 * elec);
+    EXPECT_NEAR(m.energy_elec_j, elec, kFloatLog * elec);
     if (ideal_sensors) {
-      EXPECT_NEAR(m.energy_mech_j, mech, 1e-9 * mech);
+      EXPECT_NEAR(m.energy_mech_j, mech, kFloatLog * mech);
     }
     EXPECT_GT(m.chatter_rms_nm, 0.0);
     EXPECT_GT(m.energy_mech_j, 0.0);

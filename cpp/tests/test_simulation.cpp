@@ -38,7 +38,7 @@ TEST(Simulation, MetricsAreEq14To16) {
   log.q = LogMatrix::Zero(2, 4);
   log.X_d = LogMatrix::Zero(2, 4);
   log.q_d = LogMatrix::Zero(2, 4);
-  log.tau_applied = LogMatrix::Zero(2, 4);
+  log.tau_applied = LogMatrixF::Zero(2, 4);
   log.X << 3e-3, 0, 4e-3, 0.01, 0, 0, 0, -0.01;  // errors: 5 mm then 0; α ±0.01 rad
   log.q << 0.02, 0, 0, 0, 0, 0, 0, 0.02;
   log.X_true = log.X;

@@ -215,7 +215,8 @@ def numpy_metrics(r, limit=8.0, km=4.0):
     dt = r.period
     e = r.X_d - r.X_true
     em = r.X_d - r.X
-    dtau = np.diff(r.tau, axis=0)
+    tau, tau_applied, qd = (np.asarray(a, dtype=np.float64) for a in (r.tau, r.tau_applied, r.qd))
+    dtau = np.diff(tau, axis=0)
     deg = 180 / math.pi
     return {
         "steps": r.steps,
@@ -228,10 +229,10 @@ def numpy_metrics(r, limit=8.0, km=4.0):
         "max_err_q_deg": deg * np.max(np.linalg.norm(r.q_d - r.q_true, axis=1)),
         "chatter_rms_nm": np.sqrt(np.mean(dtau**2)),
         "torque_tv_nm_per_s": np.sum(np.abs(dtau)) / (r.steps * dt),
-        "saturation_share": np.mean(np.max(np.abs(r.tau), axis=1) >= limit * (1 - 1e-9)),
-        "max_abs_torque_nm": np.max(np.abs(r.tau)),
-        "energy_mech_j": np.sum(np.abs(r.tau_applied * r.qd)) * dt,
-        "energy_elec_j": np.sum(r.tau_applied**2) / km**2 * dt,
+        "saturation_share": np.mean(np.max(np.abs(tau), axis=1) >= limit * (1 - 1e-9)),
+        "max_abs_torque_nm": np.max(np.abs(tau)),
+        "energy_mech_j": np.sum(np.abs(tau_applied * qd)) * dt,
+        "energy_elec_j": np.sum(tau_applied**2) / km**2 * dt,
     }
 
 
@@ -241,8 +242,12 @@ def test_metrics_agree_with_numpy_over_the_full_log(scenario, kind):
     r = vr.simulate(config.ControllerSpec(kind).build(), scenario, plant, duration=1.5)
     m = r.metrics()
     expected = numpy_metrics(r)
+    # The log keeps q̇ and the torques as float32 (docs/scenarios.md): the torque figures agree
+    # with it to float32's resolution, the pose figures to double's.
+    torque_keys = {"chatter_rms_nm", "torque_tv_nm_per_s", "max_abs_torque_nm", "energy_mech_j", "energy_elec_j"}
     for key, value in expected.items():
-        assert m[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        rel = 1e-6 if key in torque_keys else 1e-9
+        assert m[key] == pytest.approx(value, rel=rel, abs=1e-12), key
     assert m["duration_s"] == pytest.approx(1.5)
     assert set(r.rmse()) == {"rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg", "max_abs_torque"}
     assert r.rmse()["rmse_tra_mm"] == pytest.approx(m["rmse_tra_mm"], rel=1e-9)

@@ -442,3 +442,13 @@ def test_every_validation_message_names_the_python_keyword(cls):
     assert checked >= 10
     with pytest.raises(ValueError, match=r"^lambda_ must"):
         vr.ExFastNmpcPd(lambda_=-1)
+
+
+def test_the_log_keeps_velocity_and_torques_as_float32_and_poses_as_float64():
+    # 276 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
+    r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01)
+    for name in ("qd", "tau", "tau_applied"):
+        assert getattr(r, name).dtype == np.float32, name
+    for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d", "compute_us", "cost"):
+        assert getattr(r, name).dtype == np.float64, name
+    assert r.metrics()["max_abs_torque_nm"] == pytest.approx(float(np.max(np.abs(r.tau))), rel=1e-6)

@@ -15,6 +15,10 @@
 namespace veloce {
 
 using LogMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
+//! The log's float columns: the measured velocity and the torques, whose own resolution (an
+//! encoder difference, a torque command) is far coarser than float's 6e-8 relative step; the
+//! metrics never read them (they are accumulated in double inside the loop). Half the memory.
+using LogMatrixF = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
 
 //! Options of a closed-loop run.
 struct SimulationOptions {
@@ -38,9 +42,9 @@ struct SimulationLog {
   LogMatrix q;               //!< measured joint angles (encoders)
   LogMatrix q_true;          //!< true joint angles
   LogMatrix q_d;             //!< desired joint angles
-  LogMatrix qd;              //!< measured joint velocities
-  LogMatrix tau;             //!< torque commanded by the controller
-  LogMatrix tau_applied;     //!< torque that reached the joints
+  LogMatrixF qd;             //!< measured joint velocities (float)
+  LogMatrixF tau;            //!< torque commanded by the controller (float)
+  LogMatrixF tau_applied;    //!< torque that reached the joints (float)
   Eigen::VectorXi iterations;
   Eigen::VectorXi iteration_bound;  //!< the solver's a-priori bound on iterations (−1: none)
   Eigen::VectorXd compute_us;
