@@ -15,19 +15,13 @@
 
 #include "alloc_counter.hpp"
 #include "eigen_testing.hpp"
+#include "paper_fixtures.hpp"
 
 namespace veloce {
 namespace {
 
-const Model& model() {
-  static const Model m;
-  return m;
-}
-
-const PointToPointTrajectory& scenario() {
-  static const PointToPointTrajectory t = paper_scenario(model());
-  return t;
-}
+using testing::model;
+using testing::scenario;
 
 TEST(PdController, IsTheSaturatedLawOfTableII) {
   PdController pd;

@@ -18,19 +18,13 @@
 
 #include "alloc_counter.hpp"
 #include "eigen_testing.hpp"
+#include "paper_fixtures.hpp"
 
 namespace veloce {
 namespace {
 
-const Model& model() {
-  static const Model m;
-  return m;
-}
-
-const PointToPointTrajectory& scenario() {
-  static const PointToPointTrajectory s = paper_scenario(model());
-  return s;
-}
+using testing::model;
+using testing::scenario;
 
 std::unique_ptr<Controller> make(const std::string& kind) {
   if (kind == "pd") return std::make_unique<PdController>();
