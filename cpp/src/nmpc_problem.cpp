@@ -238,33 +238,30 @@ bool ParameterizedNmpcProblem::curvature_diagonal(const DecisionVector& p, Decis
   return true;
 }
 
+bool ParameterizedNmpcProblem::evaluate_quadratic(const DecisionVector& p, double& cost,
+                                                   DecisionVector& gradient) const noexcept {
+  if (!quadratic_) return false;
+  const Vec4 x = p.head<4>();
+  const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
+  if (!(tau.cwiseAbs().maxCoeff() < pd_.torque_limit)) return false;  // a bound is active: not the quadratic
+  const Vec4 Hx = quad_H_ * x;
+  gradient.resize(4);
+  gradient = quad_g_ + Hx;
+  cost = quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
+  return true;
+}
+
 double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVector& gradient) noexcept {
-  if (quadratic_) {
-    const Vec4 x = p.head<4>();
-    const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
-    if (tau.cwiseAbs().maxCoeff() < pd_.torque_limit) {
-      const Vec4 Hx = quad_H_ * x;
-      gradient.resize(4);
-      gradient = quad_g_ + Hx;
-      return quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
-    }
-  }
+  double J = 0.0;
+  if (evaluate_quadratic(p, J, gradient)) return J;
   return evaluate_impl(p, &gradient, nullptr, false);
 }
 
 bool ParameterizedNmpcProblem::gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
                                             DecisionMatrix& hessian) noexcept {
-  if (quadratic_) {
-    const Vec4 x = p.head<4>();
-    const Vec4 tau = quad_tau_base_ + quad_slope_.cwiseProduct(x);
-    if (tau.cwiseAbs().maxCoeff() < pd_.torque_limit) {
-      const Vec4 Hx = quad_H_ * x;
-      gradient.resize(4);
-      gradient = quad_g_ + Hx;
-      hessian = quad_H_;
-      cost = quad_c_ + quad_g_.dot(x) + 0.5 * x.dot(Hx);
-      return true;
-    }
+  if (evaluate_quadratic(p, cost, gradient)) {
+    hessian = quad_H_;
+    return true;
   }
   hessian.setZero(dimension(), dimension());
   cost = evaluate_impl(p, &gradient, &hessian, false);

@@ -151,6 +151,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   // N_p = 1, q = 1: while no bound is active the cost is the quadratic
   // J(p) = c + gᵀp + ½ pᵀHp, formed once per step in prepare() (the fast path).
   void form_quadratic() noexcept;
+  // The fast path's cost and gradient at p; false where it does not apply (N_p > 1, or a
+  // torque bound active at p), and then the general path must be taken.
+  bool evaluate_quadratic(const DecisionVector& p, double& cost, DecisionVector& gradient) const noexcept;
   bool quadratic_ = false;
   Mat4 quad_H_ = Mat4::Zero();
   Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
