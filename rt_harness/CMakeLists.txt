@@ -21,7 +21,10 @@ target_compile_features(veloce_harness PUBLIC cxx_std_17)
 target_include_directories(veloce_harness PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 find_package(Threads REQUIRED)
-target_link_libraries(veloce_harness PUBLIC veloce::veloce Threads::Threads PRIVATE veloce_warnings)
+# toml++ (Debian libtomlplusplus-dev): the --config files and the values of --controller specs.
+find_package(tomlplusplus REQUIRED)
+target_link_libraries(veloce_harness PUBLIC veloce::veloce Threads::Threads tomlplusplus::tomlplusplus
+                      PRIVATE veloce_warnings)
 
 add_executable(veloce-rt-harness main.cpp)
 target_link_libraries(veloce-rt-harness PRIVATE veloce_harness veloce_warnings)

@@ -11,10 +11,10 @@ cd "$ROOT"
 
 APT_PACKAGES=(
   ca-certificates python3 python3-venv python3-dev g++ make git
-  libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind
+  libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind libtomlplusplus-dev
 )
 PIP_PACKAGES=(
-  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w
+  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w pydantic
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -1,167 +1,279 @@
 #include <veloce/harness/controllers.hpp>
 
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <veloce/classical_nmpc.hpp>
+#include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/nlopt_parameterized_nmpc.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/pd_feedforward.hpp>
 
 #include <veloce/harness/json_writer.hpp>
+#include <veloce/harness/settings_io.hpp>
 
 namespace veloce::harness {
 
+std::vector<std::string> split_assignments(const std::string& text) {
+  std::vector<std::string> parts;
+  std::string cur;
+  int depth = 0;
+  char quote = 0;
+  for (char c : text) {
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{' || c == '(') {
+      ++depth;
+    } else if (c == ']' || c == '}' || c == ')') {
+      --depth;
+    }
+    if (c == ',' && depth == 0 && quote == 0) {
+      parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  parts.push_back(cur);
+  std::vector<std::string> out;
+  for (std::string& p : parts) {
+    const std::size_t b = p.find_first_not_of(" \t");
+    if (b == std::string::npos) continue;
+    const std::size_t e = p.find_last_not_of(" \t");
+    out.push_back(p.substr(b, e - b + 1));
+  }
+  return out;
+}
+
 namespace {
 
-void vec4(JsonWriter& w, const char* name, const Vec4& v) {
-  w.key(name).begin_array(true);
-  for (int i = 0; i < 4; ++i) w.value(v[i]);
-  w.end_array();
+void check(const std::string& error, const std::string& where) {
+  if (!error.empty()) throw InvalidArgument(where + ": " + error);
 }
 
-void pd_settings(JsonWriter& w, const PdSettings& s) {
-  w.begin_object()
-      .field("kp", s.kp)
-      .field("kd", s.kd)
-      .field("torque_limit", s.torque_limit)
-      .field("max_joint_angle", s.max_joint_angle)
-      .field("max_joint_velocity", s.max_joint_velocity)
-      .end_object();
+// The parsed --config file (an empty table when none is given).
+toml::table read_config(const std::string& path) {
+  if (path.empty()) return {};
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << "--config " << path << ": " << e.description() << " (line " << e.source().begin.line << ")";
+    throw InvalidArgument(msg.str());
+  }
 }
 
-void pd_ff_settings(JsonWriter& w, const PdFeedforwardSettings& s) {
-  w.begin_object();
-  w.key("pd");
-  pd_settings(w, s.pd);
-  w.field("feedforward_scale", s.feedforward_scale).field("feedforward", "inverse dynamics of the nominal model");
-  w.end_object();
+// The table of the controller's settings in the config: [controller] (its kind must be ours),
+// or [KIND.settings] of a tuned file; nullptr when the file has none for this kind.
+const toml::table* controller_table(const toml::table& config, const HarnessOptions& o) {
+  const std::string where = "--config " + o.config_path;
+  if (config.contains("controllers")) {
+    throw InvalidArgument(where + ": [[controllers]] lists several controllers; the harness runs one: "
+                          "give a [controller] table");
+  }
+  if (const toml::table* t = config["controller"].as_table()) {
+    const std::string kind = t->contains("kind") ? (*t)["kind"].value_or(std::string("?")) : std::string("exfast");
+    const ControllerKindInfo* info = find_controller_kind(kind);
+    if (info == nullptr) {
+      throw InvalidArgument(where + ": [controller] kind '" + kind + "' is unknown; expected one of " +
+                            controller_kind_list());
+    }
+    if (info->name != o.controller_kind) {
+      throw InvalidArgument(where + ": [controller] is a " + info->name + ", --controller a " + o.controller_kind);
+    }
+    return t;
+  }
+  if (const toml::table* t = config[o.controller_kind]["settings"].as_table()) return t;
+  return nullptr;
 }
 
-// Every setting the controller was built with: the report must say what ran.
-void exfast_settings(JsonWriter& w, const ExFastNmpcPdSettings& s) {
-  w.begin_object();
-  w.key("pd");
-  pd_settings(w, s.pd);
-  const ParameterizationSettings& p = s.parameterization;
-  w.key("parameterization").begin_object().field("lambda", p.lambda).field("q", p.q).field("period", p.period);
-  vec4(w, "delta_max", p.delta_max);
-  w.field("torque_limit", p.torque_limit).end_object();
-  const NmpcCostSettings& c = s.cost;
-  w.key("cost").begin_object().field("horizon", c.horizon).field("prediction_step_periods", c.prediction_step_periods);
-  w.field("settling_time", c.settling_time);
-  vec4(w, "pose_weight", c.pose_weight);
-  w.field("terminal_weight", c.terminal_weight);
-  vec4(w, "terminal_pose_weight", c.terminal_pose_weight);
-  vec4(w, "terminal_velocity_weight", c.terminal_velocity_weight);
-  w.field("move_weight", c.move_weight).field("pd_in_prediction", c.pd_in_prediction).end_object();
-  w.key("forward_kinematics")
-      .begin_object()
-      .field("max_iterations", s.forward_kinematics.max_iterations)
-      .field("tolerance", s.forward_kinematics.tolerance)
-      .end_object();
-  const ObserverSettings& o = s.observer;
-  w.key("observer")
-      .begin_object()
-      .field("enabled", o.enabled)
-      .field("bandwidth_hz", o.bandwidth_hz)
-      .field("damping", o.damping)
-      .field("estimate_disturbance", o.estimate_disturbance)
-      .field("period", o.period)
-      .end_object();
-  w.field("pd_uses_observer", s.pd_uses_observer).field("nmpc_enabled", s.nmpc_enabled);
-  w.field("shift_warm_start", s.shift_warm_start).field("horizon", s.cost.horizon);
-  const FastGradientSettings& g = s.solver;
-  w.key("solver")
-      .begin_object()
-      .field("name", "fast_gradient")
-      .field("max_iterations", g.max_iterations)
-      .field("tolerance", g.tolerance)
-      .field("momentum", g.momentum == MomentumRule::kNesterov ? "nesterov" : "constant")
-      .field("beta", g.beta)
-      .field("lipschitz_safety", g.lipschitz_safety)
-      .field("restart", g.restart)
-      .field("gauss_newton", g.gauss_newton)
-      .field("max_linearizations", g.max_linearizations)
-      .field("max_qp_iterations", g.max_qp_iterations)
-      .field("cost_tolerance", g.cost_tolerance)
-      .field("time_budget_us", g.time_budget_us)
-      .end_object();
-  w.end_object();
+template <class Settings>
+void apply_period(Settings& s, double period_s, const std::string& where) {
+  bool has_period = false;
+  for_each_leaf(s, [&has_period](const LeafField& leaf, const auto&) { has_period |= leaf.flat == "period"; });
+  if (!has_period) return;
+  toml::value<double> v(period_s);
+  check(assign_setting(s, "period", v), where);
 }
 
-// The NLopt-backed controllers: the solver and what differs from the defaults.
-void nlopt_settings(JsonWriter& w, const std::string& algorithm, int horizon, const char* description) {
-  w.begin_object()
-      .field("solver", "nlopt")
-      .field("algorithm", algorithm)
-      .field("horizon", horizon)
-      .field("description", description)
-      .end_object();
+// The settings of a controller: defaults, the period, the kind's, the config's, the legacy
+// options, the spec's. The period must stay the loop's.
+template <class Settings>
+Settings build_settings(const HarnessOptions& o, const toml::table* config_table, bool takes_horizon,
+                        bool takes_budget, TypedKeys& typed) {
+  Settings s;
+  const double period_s = o.period_us / 1e6;
+  apply_period(s, period_s, "period");
+  const ControllerKindInfo* info = find_controller_kind(o.controller_kind);
+  if (info != nullptr) check(apply_assignments(s, info->fixed_settings), o.controller_kind);
+  if (config_table != nullptr) {
+    check(apply_table(s, *config_table, {"kind", "label", "model"}, "", &typed), "--config " + o.config_path);
+  }
+  if (o.algorithm_given) check(assign_setting(s, "solver.algorithm", toml::value<std::string>(o.algorithm), &typed), "--algorithm");
+  if (o.horizon_given && takes_horizon) check(assign_setting(s, "cost.horizon", toml::value<int64_t>(o.horizon), &typed), "--horizon");
+  if (o.time_budget_given && takes_budget) {
+    check(assign_setting(s, "solver.time_budget_us", toml::value<double>(o.time_budget_us), &typed),
+          "--time-budget-us");
+  }
+  check(apply_assignments(s, o.controller_settings, &typed), "--controller " + o.controller_kind);
+  for_each_leaf(s, [&](const LeafField& leaf, const auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, double>) {
+      if (leaf.flat == "period" && member != period_s) {
+        throw InvalidArgument("--controller " + o.controller_kind + ": " + leaf.path + " = " + json_number(member) +
+                              " s differs from the loop's period (--period-us " + std::to_string(o.period_us) + ")");
+      }
+    }
+  });
+  return s;
+}
+
+Model controller_model(const toml::table* config_table, const HarnessOptions& o) {
+  Params params;
+  if (config_table != nullptr) {
+    if (const toml::table* m = (*config_table)["model"].as_table()) {
+      check(apply_table(params, *m), "--config " + o.config_path + ": [controller.model]");
+    }
+  }
+  return Model(params);  // validates
+}
+
+template <class C>
+ControllerSetup setup_of(std::unique_ptr<C> c);
+
+// The settings, validated once: by the controller's constructor. Its message names the C++
+// path; the user reads the key typed.
+template <class C, class Settings, class... Model_>
+ControllerSetup build(const HarnessOptions& o, const toml::table* ct, bool takes_horizon, bool takes_budget,
+                      const Model_&... model) {
+  TypedKeys typed;
+  const Settings s = build_settings<Settings>(o, ct, takes_horizon, takes_budget, typed);
+  std::unique_ptr<C> c;
+  try {
+    c = std::make_unique<C>(model..., s);
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    const std::size_t colon = what.find(": ");  // "exfast settings: cost.horizon must ..."
+    const std::string body = colon == std::string::npos ? what : what.substr(colon + 2);
+    throw InvalidArgument("--controller " + o.controller_kind + ": " + name_as_typed(body, s, typed));
+  }
+  return setup_of(std::move(c));
+}
+
+template <class C>
+ControllerSetup setup_of(std::unique_ptr<C> c) {
+  ControllerSetup setup;
+  setup.settings_json = fields_json(c->settings());
+  setup.controller = std::move(c);
+  return setup;
 }
 
 }  // namespace
 
+RunSetup make_run_setup(const HarnessOptions& o) {
+  const toml::table config = read_config(o.config_path);
+  const std::string where = "--config " + o.config_path;
+  const toml::table* ct = o.config_path.empty() ? nullptr : controller_table(config, o);
+  if (!o.config_path.empty() && ct == nullptr && o.controller != ControllerKind::kNone) {
+    throw InvalidArgument(where + ": no [controller] table and no [" + o.controller_kind + ".settings] table");
+  }
+  RunSetup run;
+  const double period_s = o.period_us / 1e6;
+  switch (o.controller) {
+    case ControllerKind::kNone: {
+      run.controller.controller = std::make_unique<NullController>();
+      run.controller.uses_plant = false;
+      run.controller.settings_json = R"json({"description":"empty controller: zero torque, no plant (the OS floor)"})json";
+      break;
+    }
+    case ControllerKind::kPd:
+      if (ct != nullptr && ct->contains("model")) throw InvalidArgument(where + ": pd has no model (it is model-free)");
+      run.controller = build<PdController, PdSettings>(o, ct, false, false);
+      break;
+    case ControllerKind::kPdFeedforward:
+      run.controller = build<PdFeedforwardController, PdFeedforwardSettings>(o, ct, false, false, controller_model(ct, o));
+      break;
+    case ControllerKind::kExFast:
+      run.controller = build<ExFastNmpcPd, ExFastNmpcPdSettings>(o, ct, true, true, controller_model(ct, o));
+      break;
+    case ControllerKind::kNlopt:
+      run.controller = build<NloptParameterizedNmpc, NloptParameterizedNmpcSettings>(o, ct, true, false,
+                                                                                     controller_model(ct, o));
+      break;
+    case ControllerKind::kClassical:
+      run.controller = build<ClassicalNmpc, ClassicalNmpcSettings>(o, ct, false, false, controller_model(ct, o));
+      break;
+  }
+
+  // The plant: [plant] of the config (PlantOptions fields; ideal / realistic + seed as in
+  // veloce_rt.config.PlantSpec), then --payload; the period is the loop's.
+  PlantOptions& p = run.plant_options;
+  if (const toml::table* pt = config["plant"].as_table()) {
+    const std::string pw = where + ": [plant]";
+    const bool ideal = (*pt)["ideal"].value_or(false), realistic = (*pt)["realistic"].value_or(false);
+    if (ideal && realistic) throw InvalidArgument(pw + ": ideal and realistic exclude each other");
+    if (ideal) p = PlantOptions::ideal();
+    if (realistic) p = PlantOptions::realistic();
+    for (const char* unsupported : {"robot", "robot_error"}) {
+      if (pt->contains(unsupported)) {
+        throw InvalidArgument(pw + ": " + unsupported + " is not supported by the harness (it runs the nominal robot)");
+      }
+    }
+    check(apply_table(p, *pt, {"ideal", "realistic", "label"}), pw);
+  }
+  if (o.payload_given) p.payload_mass = o.payload_kg;
+  p.period = period_s;
+  const Params true_params = true_robot_params(run.plant_params, p);  // validates the options
+  std::ostringstream plant;
+  JsonWriter w(plant, 0);
+  w.begin_object().field("model", "reference robot of docs/model.md").key("options");
+  write_fields(w, p);
+  w.key("true_params");
+  write_fields(w, true_params);
+  w.end_object();
+  run.plant_json = plant.str();
+  return run;
+}
+
 ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
                                 const std::string& algorithm, int horizon, double time_budget_us) {
-  ControllerSetup setup;
-  std::ostringstream json;
-  JsonWriter w(json, 0);
   switch (kind) {
-    case ControllerKind::kNone:
+    case ControllerKind::kNone: {
+      ControllerSetup setup;
       setup.controller = std::make_unique<NullController>();
       setup.uses_plant = false;
-      w.begin_object().field("description", "empty controller: zero torque, no plant (the OS floor)").end_object();
-      break;
-    case ControllerKind::kPd: {
-      auto pd = std::make_unique<PdController>();
-      pd_settings(w, pd->settings());
-      setup.controller = std::move(pd);
-      break;
+      setup.settings_json = R"json({"description":"empty controller: zero torque, no plant (the OS floor)"})json";
+      return setup;
     }
-    case ControllerKind::kPdFeedforward: {
-      auto ff = std::make_unique<PdFeedforwardController>(model);
-      pd_ff_settings(w, ff->settings());
-      setup.controller = std::move(ff);
-      break;
-    }
+    case ControllerKind::kPd:
+      return setup_of(std::make_unique<PdController>());
+    case ControllerKind::kPdFeedforward:
+      return setup_of(std::make_unique<PdFeedforwardController>(model));
     case ControllerKind::kExFast: {
-      ExFastNmpcPdSettings settings;
-      settings.parameterization.period = period_s;
-      settings.observer.period = period_s;
-      settings.cost.horizon = horizon;
-      settings.solver.time_budget_us = time_budget_us;
-      auto exfast = std::make_unique<ExFastNmpcPd>(model, settings);
-      exfast_settings(w, exfast->settings());
-      setup.controller = std::move(exfast);
-      break;
+      ExFastNmpcPdSettings s;
+      s.parameterization.period = s.observer.period = period_s;
+      s.cost.horizon = horizon;
+      s.solver.time_budget_us = time_budget_us;
+      return setup_of(std::make_unique<ExFastNmpcPd>(model, s));
     }
     case ControllerKind::kNlopt: {
-      NloptParameterizedNmpcSettings settings;
-      settings.parameterization.period = period_s;
-      settings.observer.period = period_s;
-      settings.solver.algorithm = algorithm;
-      settings.cost.horizon = horizon;
-      auto nlopt = std::make_unique<NloptParameterizedNmpc>(model, settings);
-      nlopt_settings(w, algorithm, settings.cost.horizon,
-                     "Ex-Fast NMPC-PD settings, the subproblem solved by NLopt to convergence");
-      setup.controller = std::move(nlopt);
-      break;
+      NloptParameterizedNmpcSettings s;
+      s.parameterization.period = s.observer.period = period_s;
+      s.solver.algorithm = algorithm;
+      s.cost.horizon = horizon;
+      return setup_of(std::make_unique<NloptParameterizedNmpc>(model, s));
     }
     case ControllerKind::kClassical: {
-      ClassicalNmpcSettings settings;
-      settings.sequence.period = period_s;
-      settings.observer.period = period_s;
-      settings.solver.algorithm = algorithm;
-      auto classical = std::make_unique<ClassicalNmpc>(model, settings);
-      nlopt_settings(w, algorithm, settings.cost.horizon,
-                     "classical NMPC over the whole torque sequence, solved by NLopt to convergence");
-      setup.controller = std::move(classical);
-      break;
+      ClassicalNmpcSettings s;
+      s.sequence.period = s.observer.period = period_s;
+      s.solver.algorithm = algorithm;
+      return setup_of(std::make_unique<ClassicalNmpc>(model, s));
     }
   }
-  setup.settings_json = json.str();
-  return setup;
+  throw InvalidArgument("controller: unknown kind");
 }
 
 }  // namespace veloce::harness

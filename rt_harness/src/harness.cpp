@@ -27,23 +27,6 @@ namespace veloce::harness {
 
 namespace {
 
-std::string plant_json(const PlantOptions& p) {
-  std::ostringstream s;
-  JsonWriter w(s, 0);
-  w.begin_object()
-      .field("model", "reference robot of docs/model.md")
-      .field("period_s", p.period)
-      .field("substeps", p.substeps)
-      .field("torque_limit_nm", p.torque_limit)
-      .field("encoder_counts_per_rev", p.encoder_counts_per_rev)
-      .field("velocity", p.velocity == VelocityMeasurement::kExact ? "exact" : "backward_difference")
-      .field("velocity_filter_hz", p.velocity_filter_hz)
-      .field("payload_kg", p.payload_mass)
-      .field("one_period_delay", p.one_period_delay)
-      .end_object();
-  return s.str();
-}
-
 FaultPlan fault_plan(const HarnessOptions& o) {
   FaultPlan f;
   f.joint = o.inject_joint >= 0 ? o.inject_joint : joint_from_seed(o.seed);
@@ -86,24 +69,22 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   const long cycles = options.total_cycles();
   const double period_s = options.period_us / 1e6;
   const Model model;  // the controller's model: nominal, without the payload
-  PlantOptions plant_options;
-  plant_options.period = period_s;
-  plant_options.payload_mass = options.payload_kg;
-  ControllerSetup setup;
+  RunSetup built;
   try {
-    setup = make_controller(options.controller, model, period_s, options.algorithm, options.horizon,
-                            options.time_budget_us);
+    built = make_run_setup(options);
   } catch (const InvalidArgument& e) {
-    throw HarnessError(ExitCode::kBadArguments, std::string("controller: ") + e.what());
+    throw HarnessError(ExitCode::kBadArguments, e.what());
   }
+  ControllerSetup& setup = built.controller;
   const PointToPointTrajectory reference = harness_scenario(model, static_cast<double>(cycles) * period_s);
-  Plant plant(Params{}, plant_options);
+  Plant plant(built.plant_params, built.plant_options);
   plant.reset(reference.sample(0.0).X, Vec4::Zero());
   setup.controller->reset();
   report.controller_name = setup.controller->name();
+  report.controller_kind = options.controller_kind;
   report.controller_settings_json = setup.settings_json;
   if (setup.uses_plant) {
-    report.plant_json = plant_json(plant_options);
+    report.plant_json = built.plant_json;
     std::ostringstream ref;
     ref << "the paper's scenario (MODEL.md section 6), its loop W1 -> W6 -> W1 repeated: "
         << reference.waypoints().size() - 1 << " moves of 0.5 s plus 0.5 s dwell, " << reference.duration() << " s";

@@ -1,6 +1,7 @@
 #include <veloce/harness/options.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -31,6 +32,45 @@ const char* to_string(ControllerKind kind) noexcept {
       return "pd_ff";
   }
   return "unknown";
+}
+
+const std::vector<ControllerKindInfo>& controller_kinds() {
+  using K = ControllerKind;
+  static const std::vector<ControllerKindInfo> kinds = {
+      {"none", K::kNone, ""},
+      {"pd", K::kPd, ""},
+      {"pd_ff", K::kPdFeedforward, ""},
+      {"exfast", K::kExFast, ""},
+      {"exfast_ff", K::kExFast, "reference_feedforward=true"},
+      {"pd_observer", K::kExFast, "nmpc=false"},
+      {"nlopt", K::kNlopt, ""},
+      {"classical", K::kClassical, ""},
+  };
+  return kinds;
+}
+
+const ControllerKindInfo* find_controller_kind(const std::string& name) {
+  std::string k;
+  for (char c : name) k += c == '-' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  // The other spellings veloce_rt.config.KIND_ALIASES accepts.
+  static const std::pair<const char*, const char*> aliases[] = {
+      {"ablation", "pd_observer"}, {"ex_fast", "exfast"}, {"exfastnmpcpd", "exfast"},
+      {"classical_nmpc", "classical"}, {"pdff", "pd_ff"}, {"pd_feedforward", "pd_ff"},
+      {"pdfeedforward", "pd_ff"},
+  };
+  for (const auto& [alias, canonical] : aliases) {
+    if (k == alias) k = canonical;
+  }
+  for (const ControllerKindInfo& info : controller_kinds()) {
+    if (k == info.name) return &info;
+  }
+  return nullptr;
+}
+
+std::string controller_kind_list() {
+  std::string s;
+  for (const ControllerKindInfo& info : controller_kinds()) s += (s.empty() ? "" : ", ") + std::string(info.name);
+  return s;
 }
 
 const char* to_string(OverrunPolicy policy) noexcept {
@@ -161,28 +201,37 @@ std::vector<Spec> specs() {
     return [field](const std::string&, HarnessOptions& o) { return (o.*field = true); };
   };
   return {
-      {"controller", true, "one of none, pd, exfast, nlopt, classical, pd_ff",
+      {"controller", true, "KIND[:name=value,...] with KIND one of none, pd, pd_ff, exfast, exfast_ff, "
+                           "pd_observer, nlopt, classical",
        [](const std::string& v, HarnessOptions& o) {
-         if (v == "none") o.controller = ControllerKind::kNone;
-         else if (v == "pd") o.controller = ControllerKind::kPd;
-         else if (v == "exfast") o.controller = ControllerKind::kExFast;
-         else if (v == "nlopt") o.controller = ControllerKind::kNlopt;
-         else if (v == "classical") o.controller = ControllerKind::kClassical;
-         else if (v == "pd_ff") o.controller = ControllerKind::kPdFeedforward;
-         else return false;
+         const std::size_t colon = v.find(':');
+         const ControllerKindInfo* info = find_controller_kind(v.substr(0, colon));
+         if (info == nullptr) return false;
+         o.controller = info->kind;
+         o.controller_kind = info->name;
+         o.controller_settings = colon == std::string::npos ? "" : v.substr(colon + 1);
          return true;
        }},
+      {"config", true, "a TOML file",
+       [](const std::string& v, HarnessOptions& o) { return !(o.config_path = v).empty(); }},
       {"algorithm", true, "an NLopt algorithm name",
        [](const std::string& v, HarnessOptions& o) {
          const std::vector<std::string>& names = nlopt_algorithm_names();
          if (std::find(names.begin(), names.end(), v) == names.end()) return false;
          o.algorithm = v;
+         o.algorithm_given = true;
          return true;
        }},
       {"horizon", true, "a whole number in [1, 64]",
-       [](const std::string& v, HarnessOptions& o) { return parse_int(v, o.horizon) && o.horizon >= 1 && o.horizon <= 64; }},
+       [](const std::string& v, HarnessOptions& o) {
+         o.horizon_given = true;
+         return parse_int(v, o.horizon) && o.horizon >= 1 && o.horizon <= 64;
+       }},
       {"time-budget-us", true, "a number of microseconds >= 0",
-       [](const std::string& v, HarnessOptions& o) { return parse_double(v, o.time_budget_us) && o.time_budget_us >= 0.0; }},
+       [](const std::string& v, HarnessOptions& o) {
+         o.time_budget_given = true;
+         return parse_double(v, o.time_budget_us) && o.time_budget_us >= 0.0;
+       }},
       {"duration-s", true, "a number of seconds", as_double(&HarnessOptions::duration_s)},
       {"cycles", true, "a whole number", as_long(&HarnessOptions::cycles)},
       {"period-us", true, "a whole number of microseconds", as_int(&HarnessOptions::period_us)},
@@ -221,7 +270,8 @@ std::vector<Spec> specs() {
        }},
       {"overrun-us", true, "a number of microseconds", as_double(&HarnessOptions::overrun_us)},
       {"inject-joint", true, "a joint number 0..3", as_non_negative_int(&HarnessOptions::inject_joint)},
-      {"payload", true, "a mass in kg", as_double(&HarnessOptions::payload_kg)},
+      {"payload", true, "a mass in kg",
+       [](const std::string& v, HarnessOptions& o) { return (o.payload_given = true) && parse_double(v, o.payload_kg); }},
       {"seed", true, "a whole number >= 0",
        [](const std::string& v, HarnessOptions& o) {
          long s = 0;
@@ -307,12 +357,21 @@ Runs a controller against the VELOCE plant simulator in a periodic real-time loo
 execution time (TET), jitter and deadline misses, like cyclictest and a TET monitor.
 
 loop
-  --controller none|pd|exfast|nlopt|classical|pd_ff
-                                controller (default exfast); none: the baseline, an empty
-                                controller and no plant (the OS floor of this loop); nlopt: the
-                                parameterized NMPC-PD solved by NLopt; classical: the classical
-                                NMPC (N_p = 1) solved by NLopt; NLopt allocates inside its solves;
-                                pd_ff: the PD plus the inverse-dynamics feedforward
+  --controller KIND[:NAME=VALUE,...]
+                                controller (default exfast), with settings in the spec language
+                                of the Python CLI, e.g. exfast:horizon=5,delta_max=0.02 (flat
+                                keywords or C++ paths such as solver.diagonal_scaling=false).
+                                KIND: none (the baseline, an empty controller and no plant: the
+                                OS floor of this loop), pd, pd_ff (PD plus inverse-dynamics
+                                feedforward), exfast, exfast_ff (with the reference feedforward),
+                                pd_observer (exfast without the NMPC term), nlopt (the
+                                parameterized NMPC-PD solved by NLopt), classical (the classical
+                                NMPC solved by NLopt); NLopt allocates inside its solves
+  --config FILE.toml            settings from a TOML file in the layout of veloce-rt's
+                                experiment files ([controller] with kind and settings, [plant])
+                                or of its tuned file ([KIND.settings], e.g. the package's
+                                tuned.toml with --controller exfast); --controller's settings,
+                                --horizon, --time-budget-us and --payload go on top
   --algorithm NAME              NLopt algorithm of nlopt and classical (default LD_SLSQP)
   --horizon N                   prediction horizon N_p of exfast and nlopt (default 1, Table II)
   --time-budget-us U            exfast: solver time budget per step; the step then returns its

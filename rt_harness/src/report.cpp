@@ -139,7 +139,9 @@ void write_json(const Report& r, std::ostream& out) {
 
   w.key("config")
       .begin_object()
-      .field("controller", to_string(o.controller))
+      .field("controller", o.controller_kind)
+      .field("controller_settings", o.controller_settings)
+      .field("config", o.config_path)
       .field("period_us", o.period_us)
       .field("priority", o.priority)
       .field("cpu", o.cpu)
@@ -158,7 +160,8 @@ void write_json(const Report& r, std::ostream& out) {
   optional_string(w, "dump", o.dump_path);
   w.end_object();
 
-  w.key("controller").begin_object().field("name", r.controller_name).key("settings").raw(r.controller_settings_json);
+  w.key("controller").begin_object().field("name", r.controller_name).field("kind", r.controller_kind);
+  w.key("settings").raw(r.controller_settings_json);
   w.end_object();
   w.key("plant").raw(r.plant_json);
   w.field("reference", r.reference);

@@ -21,6 +21,7 @@
 #include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -38,6 +39,21 @@ struct ClassicalNmpcSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The field list of ClassicalNmpcSettings (field_list.hpp). sequence.period and
+//! observer.period share the flat keyword "period", which sets both.
+template <class S, class V, field_list_for<S, ClassicalNmpcSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("pd", s.pd, field_doc("the PD term and the output limit"));
+  v("pd_term", s.pd_term, field_doc("add the PD term (eq. 13); False needs pd_in_prediction=False"));
+  v("cost", s.cost, field_doc("cost and prediction"));
+  v("sequence", s.sequence, field_doc("the torque sequence: T_e, Γ_max, rate limit, move scale"));
+  v("forward_kinematics", s.forward_kinematics, field_doc("measured pose from q"));
+  v("observer", s.observer, field_doc("model-based state estimate for the prediction"));
+  v("pd_uses_observer", s.pd_uses_observer,
+    field_doc("the PD term's velocity from the observer (True) or the drive"));
+  v("solver", s.solver, field_doc("the NLopt solve"));
+}
 
 //! The classical NMPC controller. step() is noexcept; NLopt allocates inside it.
 class ClassicalNmpc final : public Controller {

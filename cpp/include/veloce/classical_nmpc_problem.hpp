@@ -37,6 +37,7 @@
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -54,6 +55,17 @@ struct TorqueSequenceSettings {
 
   std::string validation_error() const;
 };
+
+//! The field list of TorqueSequenceSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, TorqueSequenceSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("period", s.period, field_doc("control period T_e [s]"));
+  v("torque_limit", s.torque_limit,
+    field_doc("Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]").flat_name("nmpc_torque_limit"));
+  v("rate_limit", s.rate_limit,
+    field_doc("|Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound").allow_infinity());
+  v("move_scale", s.move_scale, field_doc("δ of the move suppression, scalar or (4,) [N m]"));
+}
 
 //! The problem a solver minimizes at one step of the classical NMPC. prepare() once per step;
 //! evaluate()/cost() any number of times; both noexcept and allocation-free.

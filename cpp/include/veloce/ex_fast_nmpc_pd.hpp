@@ -7,6 +7,7 @@
 
 #include <veloce/fast_gradient_solver.hpp>
 #include <veloce/parameterized_nmpc_pd.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -17,6 +18,13 @@ struct ExFastNmpcPdSettings : ParameterizedNmpcPdSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The field list of ExFastNmpcPdSettings: the base's, then the solver (field_list.hpp).
+template <class S, class V, field_list_for<S, ExFastNmpcPdSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  visit_fields(static_cast<like_t<S, ParameterizedNmpcPdSettings>&>(s), v);
+  v("solver", s.solver, field_doc("the fast gradient solver"));
+}
 
 //! The paper's controller. step() is noexcept and allocation-free (a test proves it).
 class ExFastNmpcPd final : public ParameterizedNmpcPd {

@@ -24,6 +24,7 @@
 
 #include <veloce/box_solver.hpp>
 #include <veloce/parameterization.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -54,6 +55,32 @@ struct FastGradientSettings {
 
   std::string validation_error() const;
 };
+
+//! The spellings of MomentumRule (field_list.hpp).
+constexpr std::array<EnumName<MomentumRule>, 2> enum_names(MomentumRule) {
+  return {{{"nesterov", MomentumRule::kNesterov}, {"constant", MomentumRule::kConstant}}};
+}
+
+//! The field list of FastGradientSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, FastGradientSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("max_iterations", s.max_iterations, field_doc("fast gradient iteration cap"));
+  v("tolerance", s.tolerance, field_doc("fast gradient tolerance on the projected step [decision units]"));
+  v("momentum", s.momentum, field_doc("'nesterov' (default) or 'constant' (uses beta)"));
+  v("beta", s.beta, field_doc("constant momentum β in [0, 1) (momentum='constant')"));
+  v("lipschitz_safety", s.lipschitz_safety, field_doc("factor on the Lipschitz estimate [-]"));
+  v("restart", s.restart, field_doc("gradient restart of the momentum"));
+  v("diagonal_scaling", s.diagonal_scaling,
+    field_doc("step along the gradient divided by the problem's diagonal majorizer when it has one"));
+  v("gauss_newton", s.gauss_newton,
+    field_doc("projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost"));
+  v("max_linearizations", s.max_linearizations,
+    field_doc("cap on Gauss-Newton models (evaluations with sensitivities) per step"));
+  v("max_qp_iterations", s.max_qp_iterations, field_doc("cap on fast gradient iterations per box QP"));
+  v("cost_tolerance", s.cost_tolerance, field_doc("second stopping test: model decrease at most this times |J| [-]"));
+  v("time_budget_us", s.time_budget_us,
+    field_doc("solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
+}
 
 //! A monotonic clock [µs] for the time budget; injectable so that tests are deterministic.
 using SolverClock = double (*)() noexcept;

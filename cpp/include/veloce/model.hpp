@@ -11,6 +11,7 @@
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -29,6 +30,14 @@ struct ForwardKinematicsSettings {
   //! Empty when valid (a cap in [1, 100], a positive tolerance), otherwise why not.
   std::string validation_error() const;
 };
+
+//! The field list of ForwardKinematicsSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, ForwardKinematicsSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("max_iterations", s.max_iterations,
+    field_doc("Newton cap of the forward kinematics").flat_name("fk_max_iterations"));
+  v("tolerance", s.tolerance, field_doc("forward kinematics tolerance [rad]").flat_name("fk_tolerance"));
+}
 
 //! The last converged pose of forward kinematics with its geometry: the next call of a
 //! periodic caller starts from it without evaluating the geometry at the guess again.

@@ -8,6 +8,7 @@
 
 #include <veloce/nlopt_solver.hpp>
 #include <veloce/parameterized_nmpc_pd.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -18,6 +19,13 @@ struct NloptParameterizedNmpcSettings : ParameterizedNmpcPdSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The field list of NloptParameterizedNmpcSettings: the base's, then the solver (field_list.hpp).
+template <class S, class V, field_list_for<S, NloptParameterizedNmpcSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  visit_fields(static_cast<like_t<S, ParameterizedNmpcPdSettings>&>(s), v);
+  v("solver", s.solver, field_doc("the NLopt solve"));
+}
 
 //! ParameterizedNmpcPd with an NloptBoxSolver. step() is noexcept; it allocates inside NLopt.
 class NloptParameterizedNmpc final : public ParameterizedNmpcPd {

@@ -23,6 +23,7 @@
 
 #include <veloce/box_solver.hpp>
 #include <veloce/parameterization.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -45,6 +46,22 @@ struct NloptSettings {
   //! Empty when valid, otherwise a message naming the field; an unknown algorithm lists the valid ones.
   std::string validation_error() const;
 };
+
+//! The field list of NloptSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, NloptSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("algorithm", s.algorithm,
+    field_doc("NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'"));
+  v("xtol_rel", s.xtol_rel, field_doc("relative tolerance on the decision (0: off) [-]"));
+  v("xtol_abs", s.xtol_abs, field_doc("absolute tolerance on the decision, in its normalized units (0: off)"));
+  v("ftol_rel", s.ftol_rel, field_doc("relative tolerance on the cost (0: off) [-]"));
+  v("ftol_abs", s.ftol_abs, field_doc("absolute tolerance on the scaled cost (0: off)"));
+  v("maxeval", s.maxeval, field_doc("cost evaluations per solve (0: no cap)"));
+  v("maxtime", s.maxtime, field_doc("wall-time budget per solve [s] (0: none)"));
+  v("initial_step", s.initial_step, field_doc("first step of derivative-free algorithms (0: NLopt's default)"));
+  v("constraint_tolerance", s.constraint_tolerance, field_doc("tolerance on inequality (rate) constraints"));
+  v("scale_cost", s.scale_cost, field_doc("minimize J / L (unit curvature) instead of J"));
+}
 
 //! The algorithms offered, e.g. "LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA".
 const std::vector<std::string>& nlopt_algorithm_names();

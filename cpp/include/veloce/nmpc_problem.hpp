@@ -29,6 +29,7 @@
 #include <veloce/parameterization.hpp>
 #include <veloce/fast_gradient_solver.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -51,6 +52,23 @@ struct NmpcCostSettings {
 
   std::string validation_error() const;
 };
+
+//! The field list of NmpcCostSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, NmpcCostSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("horizon", s.horizon, field_doc("N_p, prediction steps"));
+  v("prediction_step_periods", s.prediction_step_periods, field_doc("prediction step h in control periods"));
+  v("settling_time", s.settling_time, field_doc("t_r of the reference filter, eq. (5) [s]"));
+  v("pose_weight", s.pose_weight, field_doc("stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²]"));
+  v("terminal_weight", s.terminal_weight, field_doc("λ_J, weight of the terminal term [-]"));
+  v("terminal_pose_weight", s.terminal_pose_weight, field_doc("terminal weight W_p on the pose"));
+  v("terminal_velocity_weight", s.terminal_velocity_weight,
+    field_doc("terminal weight W_v on the velocity [s²/m², s²/rad²]"));
+  v("move_weight", s.move_weight, field_doc("move suppression, relative to the first move's curvature [-]"));
+  v("pd_in_prediction", s.pd_in_prediction, field_doc("predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
+  v("reference_feedforward", s.reference_feedforward,
+    field_doc("add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)"));
+}
 
 //! Where the PD term's joint velocity comes from.
 enum class PdVelocity {

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include <veloce/types.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -35,6 +36,18 @@ struct ParameterizationSettings {
   std::string validation_error() const;
   int dimension() const noexcept { return q == 1 ? 4 : 8; }
 };
+
+//! The field list of ParameterizationSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, ParameterizationSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("lambda", s.lambda, field_doc("λ, decay rate of the exponential parameterization [1/s] (Table II: 180)"));
+  v("q", s.q, field_doc("ratio of the second exponential's rate: 1 (Table II) or >= 2"));
+  v("period", s.period, field_doc("control period T_e [s]"));
+  v("delta_max", s.delta_max,
+    field_doc("largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]"));
+  v("torque_limit", s.torque_limit,
+    field_doc("bound on the NMPC torque sequence, eq. (7) [N m]").flat_name("nmpc_torque_limit"));
+}
 
 //! Coefficients of Γ_j(τ) = base_scale(τ) Γ_j(k−1) + a(τ) δ_j p_j + b(τ) Γ_max s_j.
 struct ExponentialBasis {

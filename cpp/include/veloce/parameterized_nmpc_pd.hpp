@@ -19,6 +19,7 @@
 #include <veloce/parameterization.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -39,6 +40,23 @@ struct ParameterizedNmpcPdSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The field list of ParameterizedNmpcPdSettings (field_list.hpp). parameterization.period and
+//! observer.period share the flat keyword "period", which sets both.
+template <class S, class V, field_list_for<S, ParameterizedNmpcPdSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("pd", s.pd, field_doc("the PD term and the output limit"));
+  v("parameterization", s.parameterization, field_doc("exponential parameterization of the NMPC torque"));
+  v("cost", s.cost, field_doc("cost and prediction"));
+  v("forward_kinematics", s.forward_kinematics, field_doc("measured pose from q"));
+  v("observer", s.observer, field_doc("model-based state estimate for the prediction"));
+  v("pd_uses_observer", s.pd_uses_observer,
+    field_doc("the PD term's velocity from the observer (True) or the drive"));
+  v("nmpc_enabled", s.nmpc_enabled,
+    field_doc("False: no NMPC term (the ablation 'PD on the observer's velocity')").flat_name("nmpc"));
+  v("shift_warm_start", s.shift_warm_start,
+    field_doc("warm start from the last plan shifted by one period (True) or the last decision"));
+}
 
 //! The combined law with a pluggable solver. Model and settings are copied at construction
 //! (which validates and may throw); step() is noexcept, and allocation-free when the solver is.

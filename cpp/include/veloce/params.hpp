@@ -3,6 +3,7 @@
 
 #include <array>
 #include <string>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -37,5 +38,26 @@ struct Params {
   //! Throws InvalidArgument with validation_error() when it is not empty.
   void validate() const;
 };
+
+//! The field list of Params (field_list.hpp).
+template <class S, class V, field_list_for<S, Params> = 0>
+void visit_fields(S& s, V&& v) {
+  v("base_radius", s.base_radius, field_doc("R: distance of each motor axis from the centre [m]"));
+  v("arm_length", s.arm_length, field_doc("L_a: motor axis to elbow [m]"));
+  v("forearm_length", s.forearm_length, field_doc("L_f: elbow to plate joint [m]"));
+  v("plate_radius", s.plate_radius, field_doc("r: plate joint distance from the plate centre [m]"));
+  v("screw_lead", s.screw_lead, field_doc("lead of the screw between the plate parts [m/rev]"));
+  v("upper_offset", s.upper_offset, field_doc("h_0: height of the upper plate part over the lower one at alpha = 0 [m]"));
+  v("actuator_azimuths", s.actuator_azimuths, field_doc("theta_i: azimuth of each actuator, shape (4,) [rad]"));
+  v("drives_upper", s.drives_upper, field_doc("delta_i: whether chain i drives the upper plate part, 4 bools"));
+  v("plate_mass", s.plate_mass, field_doc("M_tp: travelling plate, both parts [kg]"));
+  v("forearm_mass", s.forearm_mass, field_doc("M_forearm: one forearm [kg]"));
+  v("actuator_inertia", s.actuator_inertia, field_doc("I_act: one motor rotor [kg m^2]"));
+  v("arm_inertia", s.arm_inertia, field_doc("I_arm: one arm about the motor axis [kg m^2]"));
+  v("tool_inertia", s.tool_inertia, field_doc("I_tool: rotating tool about z [kg m^2]"));
+  v("upper_mass_share", s.upper_mass_share, field_doc("share of the plate mass M carried by the upper part, in (0, 1) [-]"));
+  v("payload_mass", s.payload_mass, field_doc("extra mass carried by the lower plate part [kg]"));
+  v("gravity", s.gravity, field_doc("g, acting along -z [m/s^2]"));
+}
 
 }  // namespace veloce

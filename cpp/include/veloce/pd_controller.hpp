@@ -4,6 +4,7 @@
 #include <string>
 
 #include <veloce/controller.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -18,6 +19,16 @@ struct PdSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The field list of PdSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, PdSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("kp", s.kp, field_doc("proportional gain [N m/rad]"));
+  v("kd", s.kd, field_doc("derivative gain [N m s/rad]"));
+  v("torque_limit", s.torque_limit, field_doc("saturation of the output torque [N m]"));
+  v("max_joint_angle", s.max_joint_angle, field_doc("|q| beyond this is a bad measurement (fault) [rad]"));
+  v("max_joint_velocity", s.max_joint_velocity, field_doc("|qd| beyond this is a bad measurement (fault) [rad/s]"));
+}
 
 //! Γ = Sat(Kp (q_d − q) + Kd (q̇_d − q̇)).
 class PdController final : public Controller {

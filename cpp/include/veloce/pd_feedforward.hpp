@@ -7,6 +7,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -18,6 +19,14 @@ struct PdFeedforwardSettings {
   //! Empty when valid, otherwise a message naming the field ("pd.kp: ...").
   std::string validation_error() const;
 };
+
+//! The field list of PdFeedforwardSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, PdFeedforwardSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("pd", s.pd, field_doc("gains, output saturation and plausibility limits"));
+  v("feedforward_scale", s.feedforward_scale,
+    field_doc("factor on the inverse-dynamics feedforward (1: full, 0: plain PD) [-]"));
+}
 
 //! Γ = Sat(s_ff Γ_ID(X_d, Ẋ_d, Ẍ_d) + Kp (q_d − q) + Kd (q̇_d − q̇)), with Γ_ID the
 //! inverse dynamics of the controller's (nominal) model at the reference sample, i.e.

@@ -19,6 +19,7 @@
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -76,6 +77,50 @@ struct PlantOptions {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! The spellings of VelocityMeasurement (field_list.hpp).
+constexpr std::array<EnumName<VelocityMeasurement>, 2> enum_names(VelocityMeasurement) {
+  return {{{"exact", VelocityMeasurement::kExact}, {"backward_difference", VelocityMeasurement::kBackwardDifference}}};
+}
+
+//! The field list of PlantOptions (field_list.hpp).
+template <class S, class V, field_list_for<S, PlantOptions> = 0>
+void visit_fields(S& s, V&& v) {
+  v("period", s.period, field_doc("control period T_e [s]"));
+  v("substeps", s.substeps, field_doc("RK4 steps per period, in [1, 1000]"));
+  v("torque_limit", s.torque_limit,
+    field_doc("motor torque limit, symmetric [N m]; inf or None: none").allow_infinity());
+  v("encoder_counts_per_rev", s.encoder_counts_per_rev,
+    field_doc("encoder counts per revolution (5000 pulses x4 quadrature); 0: exact position"));
+  v("velocity", s.velocity, field_doc("'backward_difference' (from the encoder, as the drive does) or 'exact'"));
+  v("velocity_filter_hz", s.velocity_filter_hz,
+    field_doc("cut-off of the first-order low pass on the measured velocity [Hz]; 0: off"));
+  v("coulomb_friction", s.coulomb_friction, field_doc("Coulomb friction per joint, scalar or (4,) [N m]"));
+  v("viscous_friction", s.viscous_friction, field_doc("viscous friction per joint, scalar or (4,) [N m s/rad]"));
+  v("friction_smoothing", s.friction_smoothing, field_doc("qd scale of the tanh Coulomb model [rad/s]"));
+  v("payload_mass", s.payload_mass,
+    field_doc("extra mass on the lower plate part that a controller's model may not know [kg]"));
+  v("one_period_delay", s.one_period_delay, field_doc("apply each torque one period late"));
+  v("seed", s.seed, field_doc("seed of the true robot's draws (model error, ripple phases), in [0, 2**64)"));
+  v("mass_tolerance", s.mass_tolerance, field_doc("true masses drawn uniformly in nominal * (1 +- tol) [-]"));
+  v("inertia_tolerance", s.inertia_tolerance, field_doc("true inertias drawn uniformly in nominal * (1 +- tol) [-]"));
+  v("length_tolerance", s.length_tolerance, field_doc("true lengths drawn uniformly in nominal +- tol [m]"));
+  v("torque_bandwidth_hz", s.torque_bandwidth_hz,
+    field_doc("current loop as a first-order lag of this bandwidth [Hz]; 0: off"));
+  v("cogging_torque", s.cogging_torque, field_doc("amplitude of the current-independent cogging torque [N m]"));
+  v("cogging_periods_per_rev", s.cogging_periods_per_rev, field_doc("cogging periods per motor revolution [-]"));
+  v("torque_ripple", s.torque_ripple, field_doc("relative amplitude of the current-proportional ripple [-]"));
+  v("torque_ripple_periods_per_rev", s.torque_ripple_periods_per_rev,
+    field_doc("torque ripple periods per motor revolution [-]"));
+  v("stribeck_friction", s.stribeck_friction,
+    field_doc("static minus Coulomb friction F_s - F_c per joint, scalar or (4,) [N m]; 0: none"));
+  v("stribeck_velocity", s.stribeck_velocity, field_doc("qd scale of the Stribeck decay exp(-(qd/v_s)^2) [rad/s]"));
+  v("structural_mode_hz", s.structural_mode_hz,
+    field_doc("first structural mode of the nominal robot at home (rotor-arm compliance) [Hz]; 0: rigid"));
+  v("structural_damping", s.structural_damping, field_doc("damping ratio of that mode [-]"));
+  v("following_error_limit", s.following_error_limit,
+    field_doc("following-error trip of simulate(): |q_d - q| per joint [rad]; inf, None or 0: off").allow_infinity());
+}
 
 //! Result of one plant step.
 struct PlantStepInfo {

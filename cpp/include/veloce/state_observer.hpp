@@ -16,6 +16,7 @@
 #include <string>
 
 #include <veloce/types.hpp>
+#include <veloce/field_list.hpp>
 
 namespace veloce {
 
@@ -29,6 +30,19 @@ struct ObserverSettings {
 
   std::string validation_error() const;
 };
+
+//! The field list of ObserverSettings (field_list.hpp).
+template <class S, class V, field_list_for<S, ObserverSettings> = 0>
+void visit_fields(S& s, V&& v) {
+  v("enabled", s.enabled,
+    field_doc("model-based state observer on (True) or the raw measurement").flat_name("observer"));
+  v("bandwidth_hz", s.bandwidth_hz,
+    field_doc("observer error-dynamics bandwidth [Hz]").flat_name("observer_bandwidth_hz"));
+  v("damping", s.damping, field_doc("observer damping (second-order observer only) [-]").flat_name("observer_damping"));
+  v("estimate_disturbance", s.estimate_disturbance,
+    field_doc("observer estimates an acceleration offset (offset-free prediction)"));
+  v("period", s.period, field_doc("control period T_e [s]"));
+}
 
 //! The observer state; update() and predict() are noexcept and allocation-free.
 class StateObserver {

@@ -1,12 +1,15 @@
 #pragma once
-//! The controllers the harness can run, built from a ControllerKind, and their settings as
-//! JSON for the report. NullController is the baseline's empty controller.
+//! The controllers the harness can run, built from the options (a kind, its settings from a
+//! TOML file and a spec, settings_io.hpp), and their settings as JSON for the report: every
+//! field of the controller's settings struct, from its field list. NullController is the
+//! baseline's empty controller.
 
 #include <memory>
 #include <string>
 
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
+#include <veloce/plant.hpp>
 
 #include <veloce/harness/options.hpp>
 
@@ -31,6 +34,21 @@ struct ControllerSetup {
   std::string settings_json;   //!< a JSON object with every setting
   bool uses_plant = true;      //!< false for the baseline: no plant is stepped
 };
+
+//! Everything a run builds from its options before the loop: the controller on its model, and
+//! the plant's parameters and options.
+struct RunSetup {
+  ControllerSetup controller;
+  Params plant_params;         //!< the nominal robot the plant draws its true robot from
+  PlantOptions plant_options;  //!< with period = the loop's
+  std::string plant_json;      //!< {"model", "options", "true_params"}: every field
+};
+
+//! Builds the controller and the plant of a run: the kind's defaults (Table II), its fixed
+//! settings (pd_observer: nmpc=false), the --config file's, --horizon / --time-budget-us, then
+//! the --controller spec's; the control period is the loop's. Throws InvalidArgument with a
+//! one-line message naming the setting or the file when anything is bad.
+RunSetup make_run_setup(const HarnessOptions& options);
 
 //! Builds the controller of `kind` on `model` with its default settings (the paper's Table II),
 //! the control period T_e [s] set to period_s, the horizon N_p of exfast and nlopt to horizon

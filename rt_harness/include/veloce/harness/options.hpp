@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace veloce::harness {
 
@@ -30,6 +31,20 @@ enum class FaultReaction {
 };
 
 const char* to_string(ControllerKind kind) noexcept;
+
+//! A controller kind as the Python CLI names it (veloce_rt.config.CONTROLLER_KINDS): the class
+//! it builds and the settings it fixes ("nmpc=false" for pd_observer).
+struct ControllerKindInfo {
+  const char* name;
+  ControllerKind kind;
+  const char* fixed_settings;  //!< "name=value,..." applied before the user's
+};
+//! Every kind, canonical names first.
+const std::vector<ControllerKindInfo>& controller_kinds();
+//! The kind of a name or alias (case-insensitive, "-" as "_"); nullptr when unknown.
+const ControllerKindInfo* find_controller_kind(const std::string& name);
+//! "none, pd, pd_ff, exfast, ...": the canonical names, for messages.
+std::string controller_kind_list();
 const char* to_string(OverrunPolicy policy) noexcept;
 const char* to_string(FaultReaction reaction) noexcept;
 
@@ -37,10 +52,16 @@ constexpr long kMaxCycles = 36'000'000;  //!< 1 h at 10 kHz; 72 B per record: 2.
 
 //! Every option of the harness. Times are in the unit their name carries.
 struct HarnessOptions {
-  ControllerKind controller = ControllerKind::kExFast;  //!< --controller
+  ControllerKind controller = ControllerKind::kExFast;  //!< --controller KIND[:SETTINGS]: the class
+  std::string controller_kind = "exfast";  //!< the kind as named (canonical): exfast, pd_observer, ...
+  std::string controller_settings;  //!< --controller's SETTINGS, "name=value,..." (settings_io.hpp)
+  std::string config_path;    //!< --config: a TOML file ([controller], [plant], or a tuned file)
   std::string algorithm = "LD_SLSQP";  //!< --algorithm: NLopt algorithm of nlopt and classical
+  bool algorithm_given = false;  //!< --algorithm was given (it then overrides the config's)
   int horizon = 1;            //!< --horizon: N_p of exfast and nlopt (Table II: 1)
+  bool horizon_given = false;  //!< --horizon was given (it then overrides the config's)
   double time_budget_us = 0.0;  //!< --time-budget-us: exfast solver budget per step [µs]; 0: none
+  bool time_budget_given = false;  //!< --time-budget-us was given
   double duration_s = 1.0;    //!< --duration-s; ignored when cycles > 0
   long cycles = 0;            //!< --cycles; 0: duration_s / period
   int period_us = 100;        //!< --period-us: T_e [µs]
@@ -61,6 +82,7 @@ struct HarnessOptions {
   double overrun_us = 500.0;        //!< --overrun-us: length of the injected busy wait [µs]
   int inject_joint = -1;      //!< --inject-joint: the joint the NaN/spike hits; -1: chosen by the seed
   double payload_kg = 0.0;    //!< --payload: extra plate mass the controller does not know [kg]
+  bool payload_given = false;  //!< --payload was given (it then overrides the config's)
   std::uint64_t seed = 1;     //!< --seed: picks the injected joint when --inject-joint is not given
   int histogram_bins = 400;   //!< --histogram-us: 1 µs latency bins, as cyclictest -h
   bool quiet = false;         //!< --quiet: no human summary on stdout

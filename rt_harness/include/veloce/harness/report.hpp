@@ -24,8 +24,9 @@ struct Report {
   SystemInfo system;
   RealtimeState realtime;
   std::string controller_name;
+  std::string controller_kind;                  //!< as --controller named it (pd_observer, ...)
   std::string controller_settings_json = "{}";  //!< a JSON object
-  std::string plant_json = "null";              //!< the plant's options, or null (baseline)
+  std::string plant_json = "null";              //!< {model, options, true_params}, or null (baseline)
   std::string reference;                        //!< what the controller tracks
   FaultPlan faults;
   LoopResult loop;
