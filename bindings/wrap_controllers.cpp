@@ -16,6 +16,7 @@
 #include "conversions.hpp"
 #include "controller_fields.hpp"
 #include "fields.hpp"
+#include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
@@ -63,7 +64,22 @@ void wrap_controllers(py::module_& m) {
 
   // --- PD ---------------------------------------------------------------------------------
   py::class_<PdSettings> pd_settings(m, "PdSettings", "Settings of the joint-space PD (Table II defaults).");
-  def_settings_class(pd_settings, pd_setting_fields(), "PD");
+  def_settings_from_list<PdSettings>(pd_settings, "PD");
+
+  // The structs nested in the NMPC settings, 1:1 with C++ (their fields by C++ name).
+  py::class_<ParameterizationSettings> par(m, "ParameterizationSettings",
+                                           "The exponential parameterization of the NMPC torque (Table II).");
+  def_settings_from_list<ParameterizationSettings>(par, "ParameterizationSettings", false);
+  py::class_<NmpcCostSettings> cost(m, "NmpcCostSettings", "Cost and prediction of the NMPC.");
+  def_settings_from_list<NmpcCostSettings>(cost, "NmpcCostSettings", false);
+  py::class_<ObserverSettings> obs(m, "ObserverSettings", R"pbdoc(
+    The model-based state observer. Truthy when enabled, so that code reading the flat
+    ``settings.observer`` as a bool keeps working.
+  )pbdoc");
+  def_settings_from_list<ObserverSettings>(obs, "ObserverSettings", false);
+  obs.def("__bool__", [](const ObserverSettings& o) { return o.enabled; });
+  py::class_<FastGradientSettings> fg(m, "FastGradientSettings", "The fast gradient solver (Algorithm 1).");
+  def_settings_from_list<FastGradientSettings>(fg, "FastGradientSettings", false);
 
   py::class_<PdController, Controller> pd(m, "PD", R"pbdoc(
     The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
@@ -71,7 +87,8 @@ void wrap_controllers(py::module_& m) {
     PD(settings=None, **settings), e.g. PD(kp=4000, kd=110, torque_limit=8).
   )pbdoc");
   pd.def(py::init([](const py::object& settings, const py::kwargs& kwargs) {
-           return PdController(settings_from<PdSettings>(settings, kwargs, pd_setting_fields(), "PD"));
+           const PdSettings s = controller_settings<PdSettings>(settings, kwargs, "PD");
+           return construct_validated(s, kwargs, [&] { return PdController(s); });
          }),
          py::arg("settings") = py::none());
   pd.def_property_readonly("settings", [](const PdController& c) { return c.settings(); });
@@ -80,7 +97,7 @@ void wrap_controllers(py::module_& m) {
   py::class_<PdFeedforwardSettings> ff_settings(m, "PdFeedforwardSettings",
                                                 "Settings of the PD + feedforward: the PD's (Table II defaults) and "
                                                 "feedforward_scale.");
-  def_settings_class(ff_settings, pd_ff_setting_fields(), "PdFeedforwardSettings");
+  def_settings_from_list<PdFeedforwardSettings>(ff_settings, "PdFeedforwardSettings");
 
   py::class_<PdFeedforwardController, Controller> ff(m, "PDFeedforward", R"pbdoc(
     PD plus the inverse-dynamics feedforward of the desired trajectory (computed torque, the
@@ -91,9 +108,9 @@ void wrap_controllers(py::module_& m) {
     controller's model (the nominal robot when None), e.g. PDFeedforward(kp=4000, kd=110).
   )pbdoc");
   ff.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
-           const PdFeedforwardSettings s =
-               settings_from<PdFeedforwardSettings>(settings, kwargs, pd_ff_setting_fields(), "PDFeedforward");
-           return PdFeedforwardController(Model(params_from(params)), s);
+           const PdFeedforwardSettings s = controller_settings<PdFeedforwardSettings>(settings, kwargs, "PDFeedforward");
+           const Model model(params_from(params));
+           return construct_validated(s, kwargs, [&] { return PdFeedforwardController(model, s); });
          }),
          py::arg("settings") = py::none(), py::arg("params") = py::none());
   ff.def_property_readonly("settings", [](const PdFeedforwardController& c) { return c.settings(); });
@@ -103,10 +120,11 @@ void wrap_controllers(py::module_& m) {
 
   // --- Ex-Fast NMPC-PD --------------------------------------------------------------------
   py::class_<ExFastNmpcPdSettings> ex_settings(m, "ExFastSettings", R"pbdoc(
-    Settings of the Ex-Fast NMPC-PD, flat: the PD term, the exponential parameterization,
-    the cost, the fast gradient solver and the observer (see docs/controllers.md).
+    Settings of the Ex-Fast NMPC-PD, nested as in C++ (pd, parameterization, cost,
+    forward_kinematics, observer, solver) and flat as keywords (field_names: horizon,
+    lambda_, observer, ...; docs/architecture.md, docs/controllers.md).
   )pbdoc");
-  def_settings_class(ex_settings, exfast_setting_fields(), "ExFastNmpcPd");
+  def_settings_from_list<ExFastNmpcPdSettings>(ex_settings, "ExFastNmpcPd");
 
   py::class_<ExFastNmpcPd, Controller> ex(m, "ExFastNmpcPd", R"pbdoc(
     The paper's Ex-Fast NMPC-PD (eq. 13): the exponentially parameterized NMPC solved by the
@@ -116,9 +134,9 @@ void wrap_controllers(py::module_& m) {
     controller's model (the nominal robot when None), e.g. ExFastNmpcPd(horizon=5).
   )pbdoc");
   ex.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
-           const ExFastNmpcPdSettings s =
-               settings_from<ExFastNmpcPdSettings>(settings, kwargs, exfast_setting_fields(), "ExFastNmpcPd");
-           return ExFastNmpcPd(Model(params_from(params)), s);
+           const ExFastNmpcPdSettings s = controller_settings<ExFastNmpcPdSettings>(settings, kwargs, "ExFastNmpcPd");
+           const Model model(params_from(params));
+           return construct_validated(s, kwargs, [&] { return ExFastNmpcPd(model, s); });
          }),
          py::arg("settings") = py::none(), py::arg("params") = py::none());
   ex.def_property_readonly("settings", [](const ExFastNmpcPd& c) { return c.settings(); });

@@ -14,18 +14,16 @@
 
 #include "conversions.hpp"
 #include "fields.hpp"
+#include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
 
 namespace {
 
+// C++ names (max_iterations, tolerance), from the struct's field list.
 const FieldTable<ForwardKinematicsSettings>& fk_settings_fields() {
-  static const FieldTable<ForwardKinematicsSettings> table = {
-      int_field("max_iterations", &ForwardKinematicsSettings::max_iterations,
-                "hard cap on Newton steps (bounds the real-time cost)"),
-      real_field("tolerance", &ForwardKinematicsSettings::tolerance, "on max |IK(X) - q| [rad]"),
-  };
+  static const FieldTable<ForwardKinematicsSettings> table = direct_table<ForwardKinematicsSettings>();
   return table;
 }
 

@@ -22,6 +22,7 @@
 #include "controller_fields.hpp"
 #include "conversions.hpp"
 #include "fields.hpp"
+#include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
@@ -29,95 +30,8 @@ namespace veloce::bindings {
 namespace {
 
 //! The NLopt settings fields, reachable through access(owner) -> NloptSettings&.
-template <class Owner, class Access>
-void add_nlopt_fields(FieldTable<Owner>& t, Access solver) {
-  t.push_back(Field<Owner>{"algorithm", "NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'",
-                           [solver](const Owner& o) -> py::object {
-                             return py::str(solver(const_cast<Owner&>(o)).algorithm);
-                           },
-                           [solver](Owner& o, const py::handle& v) {
-                             if (!py::isinstance<py::str>(v)) {
-                               throw py::value_error("algorithm: expected a name (str), got " +
-                                                     std::string(py::str(py::repr(v))) + "; valid: " +
-                                                     nlopt_algorithm_list());
-                             }
-                             const std::string name = py::cast<std::string>(v);
-                             if (!nlopt_algorithm_known(name)) {
-                               throw py::value_error("algorithm: unknown '" + name + "'; valid: " +
-                                                     nlopt_algorithm_list());
-                             }
-                             solver(o).algorithm = name;
-                           }});
-  t.push_back(nested_real<Owner>("xtol_rel", [solver](Owner& o) -> double& { return solver(o).xtol_rel; },
-                                 "relative tolerance on the decision (0: off)"));
-  t.push_back(nested_real<Owner>("xtol_abs", [solver](Owner& o) -> double& { return solver(o).xtol_abs; },
-                                 "absolute tolerance on the decision, in its normalized units (0: off)"));
-  t.push_back(nested_real<Owner>("ftol_rel", [solver](Owner& o) -> double& { return solver(o).ftol_rel; },
-                                 "relative tolerance on the cost (0: off)"));
-  t.push_back(nested_real<Owner>("ftol_abs", [solver](Owner& o) -> double& { return solver(o).ftol_abs; },
-                                 "absolute tolerance on the scaled cost (0: off)"));
-  t.push_back(nested_int<Owner>("maxeval", [solver](Owner& o) -> int& { return solver(o).maxeval; },
-                                "cost evaluations per solve (0: no cap)"));
-  t.push_back(nested_real<Owner>("maxtime", [solver](Owner& o) -> double& { return solver(o).maxtime; },
-                                 "wall-time budget per solve [s] (0: none)"));
-  t.push_back(nested_real<Owner>("initial_step", [solver](Owner& o) -> double& { return solver(o).initial_step; },
-                                 "first step of derivative-free algorithms (0: NLopt's default)"));
-  t.push_back(nested_real<Owner>("constraint_tolerance",
-                                 [solver](Owner& o) -> double& { return solver(o).constraint_tolerance; },
-                                 "tolerance on inequality (rate) constraints"));
-  t.push_back(nested_bool<Owner>("scale_cost", [solver](Owner& o) -> bool& { return solver(o).scale_cost; },
-                                 "minimize J / L (unit curvature) instead of J"));
-}
-
-const FieldTable<NloptParameterizedNmpcSettings>& nlopt_nmpc_fields() {
-  static const FieldTable<NloptParameterizedNmpcSettings> table = [] {
-    using O = NloptParameterizedNmpcSettings;
-    FieldTable<O> t;
-    add_nmpc_fields(t);
-    add_nlopt_fields(t, [](O& o) -> NloptSettings& { return o.solver; });
-    return t;
-  }();
-  return table;
-}
-
-const FieldTable<ClassicalNmpcSettings>& classical_fields() {
-  static const FieldTable<ClassicalNmpcSettings> table = [] {
-    using O = ClassicalNmpcSettings;
-    FieldTable<O> t;
-    add_pd_fields(t, [](O& o) -> PdSettings& { return o.pd; });
-    t.push_back(nested_bool<O>("pd_term", [](O& o) -> bool& { return o.pd_term; },
-                               "add the PD term (eq. 13); False needs pd_in_prediction=False"));
-    t.push_back(Field<O>{"period", "control period T_e [s] (sequence and observer)",
-                         [](const O& o) -> py::object { return py::float_(o.sequence.period); },
-                         [](O& o, const py::handle& v) {
-                           o.sequence.period = to_double(v, "period");
-                           o.observer.period = o.sequence.period;
-                         }});
-    t.push_back(nested_real<O>("nmpc_torque_limit", [](O& o) -> double& { return o.sequence.torque_limit; },
-                               "Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]"));
-    t.push_back(Field<O>{"rate_limit",
-                         "|Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound",
-                         [](const O& o) -> py::object { return py::float_(o.sequence.rate_limit); },
-                         [](O& o, const py::handle& v) {
-                           o.sequence.rate_limit =
-                               v.is_none() ? std::numeric_limits<double>::infinity() : to_double(v, "rate_limit", true);
-                         }});
-    t.push_back(nested_vec4<O>("move_scale", [](O& o) -> Vec4& { return o.sequence.move_scale; },
-                               "δ of the move suppression, scalar or (4,) [N m]"));
-    add_cost_fields(t);
-    add_estimator_fields(t);
-    add_nlopt_fields(t, [](O& o) -> NloptSettings& { return o.solver; });
-    return t;
-  }();
-  return table;
-}
-
 const FieldTable<NloptSettings>& nlopt_setting_fields() {
-  static const FieldTable<NloptSettings> table = [] {
-    FieldTable<NloptSettings> t;
-    add_nlopt_fields(t, [](NloptSettings& s) -> NloptSettings& { return s; });
-    return t;
-  }();
+  static const FieldTable<NloptSettings> table = flat_table<NloptSettings>();
   return table;
 }
 
@@ -212,7 +126,10 @@ void wrap_nlopt(py::module_& m) {
   py::class_<NloptSettings> nlopt_settings(m, "NloptSettings", R"pbdoc(
     Settings of an NLopt solve: algorithm, tolerances (0 switches one off), maxeval, maxtime [s].
   )pbdoc");
-  def_settings_class(nlopt_settings, nlopt_setting_fields(), "NloptSettings");
+  def_settings_from_list<NloptSettings>(nlopt_settings, "NloptSettings");
+  py::class_<TorqueSequenceSettings> seq(m, "TorqueSequenceSettings",
+                                         "The decision of the classical NMPC beyond the cost: T_e, Γ_max, rate limit, δ.");
+  def_settings_from_list<TorqueSequenceSettings>(seq, "TorqueSequenceSettings", false);
 
   // --- The parameterized NMPC-PD solved by NLopt ------------------------------------------
   py::class_<NloptParameterizedNmpcSettings> ns(m, "NloptNmpcSettings", R"pbdoc(
@@ -220,7 +137,7 @@ void wrap_nlopt(py::module_& m) {
     gradient solver's, plus the NLopt ones (algorithm, xtol_rel, xtol_abs, ftol_rel, ftol_abs,
     maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
   )pbdoc");
-  def_settings_class(ns, nlopt_nmpc_fields(), "NloptNmpcSettings");
+  def_settings_from_list<NloptParameterizedNmpcSettings>(ns, "NloptNmpcSettings");
 
   py::class_<NloptParameterizedNmpc, Controller> nl(m, "NloptParameterizedNmpc", R"pbdoc(
     The exponentially parameterized NMPC-PD of the Ex-Fast NMPC-PD (same problem, cost, exact
@@ -231,9 +148,10 @@ void wrap_nlopt(py::module_& m) {
     An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
   )pbdoc");
   nl.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
-           const NloptParameterizedNmpcSettings s = settings_from<NloptParameterizedNmpcSettings>(
-               settings, kwargs, nlopt_nmpc_fields(), "NloptParameterizedNmpc");
-           return std::make_unique<NloptParameterizedNmpc>(Model(params_from(params)), s);
+           const NloptParameterizedNmpcSettings s =
+               controller_settings<NloptParameterizedNmpcSettings>(settings, kwargs, "NloptParameterizedNmpc");
+           const Model model(params_from(params));
+           return construct_validated(s, kwargs, [&] { return std::make_unique<NloptParameterizedNmpc>(model, s); });
          }),
          py::arg("settings") = py::none(), py::arg("params") = py::none());
   nl.def_property_readonly("settings", [](const NloptParameterizedNmpc& c) { return c.settings(); });
@@ -249,7 +167,7 @@ void wrap_nlopt(py::module_& m) {
     sequence (period, nmpc_torque_limit, rate_limit, move_scale), the cost (horizon, weights, ...,
     as ExFastSettings), forward kinematics, the observer and the NLopt settings.
   )pbdoc");
-  def_settings_class(cs, classical_fields(), "ClassicalNmpcSettings");
+  def_settings_from_list<ClassicalNmpcSettings>(cs, "ClassicalNmpcSettings");
 
   py::class_<ClassicalNmpc, Controller> cl(m, "ClassicalNmpc", R"pbdoc(
     The classical NMPC: the whole torque sequence over the horizon (4 N_p variables, in units of
@@ -261,9 +179,9 @@ void wrap_nlopt(py::module_& m) {
     An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
   )pbdoc");
   cl.def(py::init([](const py::object& settings, const py::object& params, const py::kwargs& kwargs) {
-           const ClassicalNmpcSettings s =
-               settings_from<ClassicalNmpcSettings>(settings, kwargs, classical_fields(), "ClassicalNmpc");
-           return std::make_unique<ClassicalNmpc>(Model(params_from(params)), s);
+           const ClassicalNmpcSettings s = controller_settings<ClassicalNmpcSettings>(settings, kwargs, "ClassicalNmpc");
+           const Model model(params_from(params));
+           return construct_validated(s, kwargs, [&] { return std::make_unique<ClassicalNmpc>(model, s); });
          }),
          py::arg("settings") = py::none(), py::arg("params") = py::none());
   cl.def_property_readonly("settings", [](const ClassicalNmpc& c) { return c.settings(); });

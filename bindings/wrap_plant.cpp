@@ -12,96 +12,18 @@
 
 #include "conversions.hpp"
 #include "fields.hpp"
+#include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
 
 namespace {
 
-const char* velocity_name(VelocityMeasurement v) {
-  switch (v) {
-    case VelocityMeasurement::kExact:
-      return "exact";
-    case VelocityMeasurement::kBackwardDifference:
-      return "backward_difference";
-  }
-  return "unknown";
-}
+std::uint64_t seed_from(const py::handle& v) { return uint64_from(v, "seed"); }
 
-VelocityMeasurement velocity_from(const py::handle& v) {
-  if (py::isinstance<py::str>(v)) {
-    const std::string s = py::cast<std::string>(v);
-    if (s == "exact") return VelocityMeasurement::kExact;
-    if (s == "backward_difference") return VelocityMeasurement::kBackwardDifference;
-  }
-  throw py::value_error("velocity: expected 'exact' or 'backward_difference', got " +
-                        std::string(py::str(py::repr(v))));
-}
-
-std::uint64_t seed_from(const py::handle& v) {
-  // Any integer (Python or numpy), not a bool or a float.
-  py::object i;
-  if (!py::isinstance<py::bool_>(v)) {
-    try {
-      i = py::module_::import("operator").attr("index")(v);
-    } catch (const py::error_already_set&) {
-    }
-  }
-  if (!i) throw py::value_error("seed: expected an integer, got " + std::string(py::str(py::repr(v))));
-  if (i.attr("__lt__")(0).cast<bool>() || i.attr("bit_length")().cast<int>() > 64) {
-    throw py::value_error("seed: must lie in [0, 2**64), got " + std::string(py::str(i)));
-  }
-  return i.cast<std::uint64_t>();
-}
-
+// From the field list beside PlantOptions (plant.hpp).
 const FieldTable<PlantOptions>& plant_option_fields() {
-  using O = PlantOptions;
-  static const FieldTable<O> table = {
-      real_field("period", &O::period, "control period T_e [s]"),
-      int_field("substeps", &O::substeps, "RK4 steps per period, in [1, 1000]"),
-      real_field("torque_limit", &O::torque_limit, "motor torque limit, symmetric [N m]; inf or None: none",
-                 /*allow_inf=*/true),
-      int_field("encoder_counts_per_rev", &O::encoder_counts_per_rev,
-                "encoder counts per revolution (5000 pulses x4 quadrature); 0: exact position"),
-      Field<O>{"velocity", "'backward_difference' (from the encoder, as the drive does) or 'exact'",
-               [](const O& o) -> py::object { return py::str(velocity_name(o.velocity)); },
-               [](O& o, const py::handle& v) { o.velocity = velocity_from(v); }},
-      real_field("velocity_filter_hz", &O::velocity_filter_hz,
-                 "cut-off of the first-order low pass on the measured velocity [Hz]; 0: off"),
-      vec4_field("coulomb_friction", &O::coulomb_friction, "Coulomb friction per joint, scalar or (4,) [N m]",
-                 /*allow_scalar=*/true),
-      vec4_field("viscous_friction", &O::viscous_friction,
-                 "viscous friction per joint, scalar or (4,) [N m s/rad]", /*allow_scalar=*/true),
-      real_field("friction_smoothing", &O::friction_smoothing, "qd scale of the tanh Coulomb model [rad/s]"),
-      real_field("payload_mass", &O::payload_mass,
-                 "extra mass on the lower plate part that a controller's model may not know [kg]"),
-      bool_field("one_period_delay", &O::one_period_delay, "apply each torque one period late"),
-      // The realistic robot (docs/model.md section 6)
-      Field<O>{"seed", "seed of the true robot's draws (model error, ripple phases), an integer in [0, 2**64)",
-               [](const O& o) -> py::object { return py::int_(o.seed); },
-               [](O& o, const py::handle& v) { o.seed = seed_from(v); }},
-      real_field("mass_tolerance", &O::mass_tolerance, "true masses drawn uniformly in nominal * (1 +- tol) [-]"),
-      real_field("inertia_tolerance", &O::inertia_tolerance,
-                 "true inertias drawn uniformly in nominal * (1 +- tol) [-]"),
-      real_field("length_tolerance", &O::length_tolerance, "true lengths drawn uniformly in nominal +- tol [m]"),
-      real_field("torque_bandwidth_hz", &O::torque_bandwidth_hz,
-                 "current loop as a first-order lag of this bandwidth [Hz]; 0: off"),
-      real_field("cogging_torque", &O::cogging_torque, "amplitude of the current-independent cogging torque [N m]"),
-      int_field("cogging_periods_per_rev", &O::cogging_periods_per_rev, "cogging periods per motor revolution"),
-      real_field("torque_ripple", &O::torque_ripple, "relative amplitude of the current-proportional ripple [-]"),
-      int_field("torque_ripple_periods_per_rev", &O::torque_ripple_periods_per_rev,
-                "torque ripple periods per motor revolution"),
-      vec4_field("stribeck_friction", &O::stribeck_friction,
-                 "static minus Coulomb friction F_s - F_c per joint, scalar or (4,) [N m]; 0: none",
-                 /*allow_scalar=*/true),
-      real_field("stribeck_velocity", &O::stribeck_velocity, "qd scale of the Stribeck decay exp(-(qd/v_s)^2) [rad/s]"),
-      real_field("structural_mode_hz", &O::structural_mode_hz,
-                 "first structural mode of the nominal robot at home (rotor-arm compliance) [Hz]; 0: rigid"),
-      real_field("structural_damping", &O::structural_damping, "damping ratio of that mode [-]"),
-      real_field("following_error_limit", &O::following_error_limit,
-                 "following-error trip of simulate(): |q_d - q| per joint [rad]; inf, None or 0: off",
-                 /*allow_inf=*/true),
-  };
+  static const FieldTable<PlantOptions> table = flat_table<PlantOptions>();
   return table;
 }
 
@@ -173,6 +95,7 @@ void wrap_plant(py::module_& m) {
         return py::tuple(names);
       },
       "Names of the options, in order.");
+  options.def_static("schema", &schema_of<PlantOptions>, "Every option: keyword, path, name, type, doc, allow_inf, default.");
 
   // --- Plant ---------------------------------------------------------------------------
   py::class_<Plant> cls(m, "Plant", R"pbdoc(
