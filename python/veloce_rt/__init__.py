@@ -44,6 +44,15 @@ from ._core import (
     __version__,
 )
 
+# The settings structs nested in the controllers' settings, 1:1 with C++ (docs/architecture.md).
+from ._core import (
+    FastGradientSettings,
+    NmpcCostSettings,
+    ObserverSettings,
+    ParameterizationSettings,
+    TorqueSequenceSettings,
+)
+
 __all__ = [
     "ClassicalNmpc",
     "ClassicalNmpcSettings",
@@ -81,6 +90,11 @@ __all__ = [
     "VeloceParams",
     "__version__",
     "tune",
+    "FastGradientSettings",
+    "NmpcCostSettings",
+    "ObserverSettings",
+    "ParameterizationSettings",
+    "TorqueSequenceSettings",
 ]
 
 # The tuning protocol of the fair evaluation (veloce_rt.tuning; docs/experiments.md). Imported

@@ -16,6 +16,12 @@ rebuilt identically:
 They come from the command line (``KIND:key=value,...``, ``key=value``) or a TOML file
 (``load_toml``; the format is in docs/experiments.md). Every bad name or value raises
 ``ValueError`` with a one-line message naming it.
+
+The TOML tables of settings are checked by pydantic models generated from the settings
+classes' ``schema()``, which the bindings generate from the C++ field lists
+(docs/architecture.md, "Settings: one field list"): the names and types come from C++, the
+ranges are checked once, by the C++ constructor. A controller table takes the flat keywords
+(``horizon = 5``) or sub-tables named like the C++ structs (``[controller.cost]``).
 """
 
 from __future__ import annotations
@@ -25,9 +31,10 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Annotated, Any, Dict, List, Literal, Mapping, Optional, Sequence, Union
 
 import numpy as np
+import pydantic
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -183,7 +190,7 @@ class ControllerSpec:
         names = setting_names(self.kind)
         if s is None or not names:
             return dict(self.all_settings())
-        return {n: _plain(getattr(s, n)) for n in names}
+        return {k: _plain(v) for k, v in s.to_dict().items()}
 
     def with_settings(self, **settings: Any) -> "ControllerSpec":
         return ControllerSpec(self.kind, {**self.settings, **settings}, dict(self.model), self.label)
@@ -494,6 +501,111 @@ def parse_waypoints(text: str) -> List[List[float]]:
     return rows
 
 
+# --- settings schemas from the C++ field lists ----------------------------------------
+
+_NUMBER = Union[pydantic.StrictInt, pydantic.StrictFloat]
+
+
+def _leaf_type(leaf: Mapping[str, Any]) -> Any:
+    """The pydantic type of one leaf of a settings class's schema()."""
+    kind = leaf["type"]
+    finite = pydantic.AfterValidator(_finite(leaf["keyword"], bool(leaf["allow_inf"])))
+    if kind == "float":
+        t: Any = Annotated[_NUMBER, finite]
+        return Optional[t] if leaf["allow_inf"] else t  # None: no limit (inf)
+    if kind == "int":
+        return pydantic.StrictInt
+    if kind == "bool":
+        return pydantic.StrictBool
+    if kind == "str":
+        return pydantic.StrictStr
+    if kind == "enum":
+        return Literal[tuple(leaf["choices"])]
+    four = Annotated[List[Annotated[_NUMBER, finite]], pydantic.Field(min_length=4, max_length=4)]
+    if kind == "vec4":
+        return Union[Annotated[_NUMBER, finite], four]
+    if kind == "float4":
+        return four
+    return Annotated[List[pydantic.StrictBool], pydantic.Field(min_length=4, max_length=4)]  # bool4
+
+
+def _finite(name: str, allow_inf: bool):
+    def check(v: Any) -> Any:
+        if isinstance(v, float) and (math.isnan(v) or (math.isinf(v) and not allow_inf)):
+            raise ValueError(f"{name} must be finite")
+        return v
+
+    return check
+
+
+_STRICT = pydantic.ConfigDict(extra="forbid", strict=True)
+_MODELS: Dict[str, Any] = {}
+
+
+def settings_model(settings_cls: Any) -> Any:
+    """A pydantic model of a settings class: its flat keywords, and one sub-table per nested
+    C++ struct (``cost``, ``observer``, ...) with the leaves' C++ names; every field optional
+    (absent: the default). Generated from ``settings_cls.schema()`` and cached."""
+    name = settings_cls.__name__
+    if name in _MODELS:
+        return _MODELS[name]
+    leaves = settings_cls.schema()
+    fields: Dict[str, Any] = {}
+    groups: Dict[str, Dict[str, Any]] = {}
+    for leaf in leaves:
+        t = _leaf_type(leaf)
+        fields.setdefault(leaf["keyword"], (Optional[t], None))
+        group, dot, _ = leaf["path"].rpartition(".")
+        if dot:
+            groups.setdefault(group, {})[leaf["name"]] = (Optional[t], None)
+    for group, sub in groups.items():
+        sub_model = pydantic.create_model(f"{name}_{group.replace('.', '_')}", __config__=_STRICT, **sub)
+        # A group name that is also a flat keyword ("observer"): the keyword's value or the table.
+        flat = fields.get(group)
+        fields[group] = (Optional[Union[flat[0], sub_model]] if flat else Optional[sub_model], None)
+    model = pydantic.create_model(f"{name}Schema", __config__=_STRICT, **fields)
+    model.veloce_leaves = leaves  # type: ignore[attr-defined]
+    _MODELS[name] = model
+    return model
+
+
+def _pydantic_message(error: pydantic.ValidationError, names: Sequence[str]) -> str:
+    """'horizon: Input should be a valid integer': the first error at the names the user
+    typed (pydantic's locations also carry union branches and list indices)."""
+    first = error.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"] if isinstance(p, str) and p in names)
+    return f"{loc}: {first['msg']}" if loc else first["msg"]
+
+
+def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> Dict[str, Any]:
+    """The flat keyword settings of a TOML table checked against the settings class's schema:
+    unknown names and wrong types raise ValueError naming them; a sub-table of a nested struct
+    becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``)."""
+    model = settings_model(settings_cls)
+    leaves = model.veloce_leaves
+    keywords = list(dict.fromkeys(leaf["keyword"] for leaf in leaves))
+    groups = {leaf["path"].rpartition(".")[0] for leaf in leaves} - {""}
+    _check_names({k: v for k, v in values.items() if not (k in groups and isinstance(v, Mapping))}, keywords, what)
+    try:
+        model.model_validate(dict(values))
+    except pydantic.ValidationError as e:
+        names = {*keywords, *groups, *(leaf["name"] for leaf in leaves)}
+        raise ValueError(f"{what} {_pydantic_message(e, sorted(names))}") from None
+    out: Dict[str, Any] = {}
+    for key, value in values.items():
+        if key in groups and isinstance(value, Mapping):
+            for name, v in value.items():
+                keyword = next(leaf["keyword"] for leaf in leaves if leaf["path"] == f"{key}.{name}")
+                out[keyword] = v
+        else:
+            out[key] = value
+    return out
+
+
+def _settings_class(kind: str) -> Any:
+    return getattr(vr, SETTINGS_CLASSES.get(CONTROLLER_KINDS[kind][1], ""), None)
+
+
 # --- TOML -------------------------------------------------------------------------------
 
 
@@ -531,12 +643,12 @@ def _controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSp
     label = t.pop("label", "")
     model = _table(t.pop("model", {}), f"{where}.model")
     try:
-        spec = ControllerSpec(kind, t, model, str(label))
-    except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
-    try:
+        kind = canonical_kind(kind)
+        settings_cls = _settings_class(kind)
+        settings = validate_settings(settings_cls, t, f"controller {kind} setting") if settings_cls else t
+        model = validate_settings(vr.VeloceParams, model, "model parameter")
+        spec = ControllerSpec(kind, settings, model, str(label))
         _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
-        _check_names(spec.model, vr.VeloceParams.field_names, "model parameter")
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
     return spec
@@ -555,8 +667,8 @@ def _plant_from_table(table: Mapping[str, Any], where: str = "[plant]") -> Plant
         raise ValueError(f"{where}: realistic must be true or false, got {realistic!r}")
     seed = t.pop("seed", 0)
     try:
-        _check_names(t, vr.PlantOptions.field_names, "plant option")
-        _check_names(robot, vr.VeloceParams.field_names, "robot parameter")
+        t = validate_settings(vr.PlantOptions, t, "plant option")
+        robot = validate_settings(vr.VeloceParams, robot, "robot parameter")
         _check_names(robot_error, vr.VeloceParams.field_names, "robot_error parameter")
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None

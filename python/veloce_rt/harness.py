@@ -20,12 +20,13 @@ import argparse
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 __all__ = [
     "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
@@ -33,7 +34,10 @@ __all__ = [
 ]  # fmt: skip
 
 BINARY_NAME = "veloce-rt-harness"
-CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical", "pd_ff")  #: none: the baseline (empty controller, no plant)
+#: The controller classes of the binary (none: the baseline, an empty controller and no plant).
+#: --controller also takes the other kinds of veloce_rt.config (exfast_ff, pd_observer) and
+#: settings: "exfast:horizon=5,delta_max=0.02".
+CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical", "pd_ff")
 OVERRUN_POLICIES = ("skip", "catchup")
 FAULT_REACTIONS = ("continue", "halt")
 
@@ -83,13 +87,48 @@ def find_binary() -> Path:
     raise FileNotFoundError(f"{BINARY_NAME} not found; tried: " + ", ".join(tried))
 
 
-def _whole(name: str, value: Any, lo: int, hi: Optional[int] = None) -> int:
+# Python types the binary cannot see (it reads text): checked here, before formatting. Every
+# value and range is the binary's to check (its message then names the keyword given here).
+def _whole(name: str, value: Any) -> str:
     if isinstance(value, bool) or not isinstance(value, int):
         raise ValueError(f"{name} must be a whole number, got {value!r}")
-    if value < lo or (hi is not None and value > hi):
-        bound = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
-        raise ValueError(f"{name} must be {bound}, got {value}")
+    return str(value)
+
+
+def _number(name: str, value: Any) -> str:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    return repr(float(value))
+
+
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
     return value
+
+
+def _spec_value(value: Any) -> str:
+    """A setting's value in the spec language (TOML syntax): 5, 0.02, true, [1, 2, 3, 4], "text"."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value) if not (isinstance(value, float) and math.isinf(value)) else ("inf" if value > 0 else "-inf")
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_spec_value(v) for v in value) + "]"
+    return json.dumps(str(value))
+
+
+def controller_spec(controller: str, settings: Optional[Mapping[str, Any]] = None) -> str:
+    """``KIND[:name=value,...]`` for ``--controller``: the kind (and settings) as given, plus the
+    settings dict in the spec language. The binary checks the kind, the names and the values."""
+    if not isinstance(controller, str):
+        raise ValueError(f"controller must be a str such as 'exfast:horizon=5', got {controller!r}")
+    if not settings:
+        return controller
+    extra = ",".join(f"{k}={_spec_value(v)}" for k, v in settings.items())
+    return f"{controller},{extra}" if ":" in controller else f"{controller}:{extra}"
 
 
 def build_args(
@@ -109,49 +148,62 @@ def build_args(
     cpu_dma_latency_us: Optional[int] = None,
     json_path: Optional[os.PathLike] = None,
     dump: Optional[os.PathLike] = None,
+    config: Optional[os.PathLike] = None,
+    settings: Optional[Mapping[str, Any]] = None,
 ) -> List[str]:
-    """The command line :func:`run` passes to the binary (without the binary); ValueError
-    names the first bad argument. The binary validates again, extra_args included."""
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
-    args = ["--controller", controller]
+    """The command line :func:`run` passes to the binary (without the binary). Only the Python
+    types are checked here (ValueError naming the argument); the binary checks the rest, and
+    :func:`run` reports its message with these arguments' names.
+
+    controller is ``KIND[:name=value,...]`` as ``--controller`` takes it (e.g.
+    ``"exfast:horizon=5,delta_max=0.02"``, ``"pd_observer"``), settings more of them as a dict,
+    config a TOML file (``--config``: an experiment file's [controller]/[plant], or the tuned
+    file's [KIND.settings])."""
+    args = ["--controller", controller_spec(controller, settings)]
+    if config is not None:
+        args += ["--config", os.fspath(config)]
     if cycles is not None:
-        args += ["--cycles", str(_whole("cycles", cycles, 1))]
+        args += ["--cycles", _whole("cycles", cycles)]
     else:
-        if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
-            raise ValueError(f"duration_s must be a number of seconds, got {duration_s!r}")
-        if not (math.isfinite(duration_s) and duration_s > 0):
-            raise ValueError(f"duration_s must be positive and finite, got {duration_s!r}")
-        args += ["--duration-s", repr(float(duration_s))]
-    args += ["--period-us", str(_whole("period_us", period_us, 10, 1_000_000))]
-    args += ["--priority", str(_whole("priority", priority, 0, 99))]
+        args += ["--duration-s", _number("duration_s", duration_s)]
+    args += ["--period-us", _whole("period_us", period_us)]
+    args += ["--priority", _whole("priority", priority)]
     if cpu is not None:
-        args += ["--cpu", str(_whole("cpu", cpu, 0, 1023))]
-    if not isinstance(require_rt, bool):
-        raise ValueError(f"require_rt must be True or False, got {require_rt!r}")
-    if require_rt:
-        if priority == 0:
-            raise ValueError("require_rt needs a SCHED_FIFO priority in [1, 99], got priority=0")
+        args += ["--cpu", _whole("cpu", cpu)]
+    if _flag("require_rt", require_rt):
         args.append("--require-rt")
-    if policy_overrun not in OVERRUN_POLICIES:
-        raise ValueError(f"policy_overrun must be one of {', '.join(OVERRUN_POLICIES)}, got {policy_overrun!r}")
-    args += ["--policy-overrun", policy_overrun]
-    args += ["--ignore-first", str(_whole("ignore_first", ignore_first, 0))]
-    args += ["--halt-after-misses", str(_whole("halt_after_misses", halt_after_misses, 0))]
-    if on_fault not in FAULT_REACTIONS:
-        raise ValueError(f"on_fault must be one of {', '.join(FAULT_REACTIONS)}, got {on_fault!r}")
-    args += ["--on-fault", on_fault]
+    args += ["--policy-overrun", str(policy_overrun)]
+    args += ["--ignore-first", _whole("ignore_first", ignore_first)]
+    args += ["--halt-after-misses", _whole("halt_after_misses", halt_after_misses)]
+    args += ["--on-fault", str(on_fault)]
     if cpu_dma_latency_us is not None:
-        args += ["--cpu-dma-latency", str(_whole("cpu_dma_latency_us", cpu_dma_latency_us, -1, 1_000_000))]
+        args += ["--cpu-dma-latency", _whole("cpu_dma_latency_us", cpu_dma_latency_us)]
     if json_path is not None:
         args += ["--json", os.fspath(json_path)]
     if dump is not None:
-        if not str(dump).endswith((".csv", ".npy")):
-            raise ValueError(f"dump must name a .csv or .npy file, got {os.fspath(dump)!r}")
         args += ["--dump", os.fspath(dump)]
     if isinstance(extra_args, (str, bytes)) or not all(isinstance(a, str) for a in extra_args):
         raise ValueError(f"extra_args must be a sequence of strings, got {extra_args!r}")
     return args + list(extra_args)
+
+
+#: The binary's option of each keyword of build_args (for its messages).
+_OPTION_OF = {
+    "controller": "--controller", "config": "--config", "cycles": "--cycles", "duration_s": "--duration-s",
+    "period_us": "--period-us", "priority": "--priority", "cpu": "--cpu", "require_rt": "--require-rt",
+    "policy_overrun": "--policy-overrun", "ignore_first": "--ignore-first", "halt_after_misses": "--halt-after-misses",
+    "on_fault": "--on-fault", "cpu_dma_latency_us": "--cpu-dma-latency", "json_path": "--json", "dump": "--dump",
+}  # fmt: skip
+
+
+def _python_names(message: str, given: Sequence[str]) -> str:
+    """The binary's message with its options named as the keywords the caller gave
+    ('--period-us must lie in ...' -> 'period_us must lie in ...')."""
+    for keyword in given:
+        option = _OPTION_OF.get(keyword)
+        if option:
+            message = re.sub(re.escape(option) + r"(?![\w-])", keyword, message)
+    return message
 
 
 def _message(stderr: str) -> str:
@@ -178,6 +230,8 @@ def run(
     dump: Optional[os.PathLike] = None,
     binary: Optional[os.PathLike] = None,
     timeout: Optional[float] = None,
+    config: Optional[os.PathLike] = None,
+    settings: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]:
     """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
 
@@ -186,21 +240,28 @@ def run(
     extra_args go to the binary as they are (e.g. ``("--inject-nan-at-s", "0.5")``).
     A run halted by halt_after_misses or on_fault="halt" still returns its report
     (``report["cycles"]["halted"]``). timeout defaults to the run's length plus a minute.
+    controller, settings and config: see :func:`build_args` (``run("exfast:horizon=5")``,
+    ``run("exfast", config=tuned_toml)``); the report echoes every setting the controller ran.
     """
     args = build_args(
         controller, duration_s, period_us, priority, cpu, require_rt, extra_args,
         cycles=cycles, policy_overrun=policy_overrun, ignore_first=ignore_first,
         halt_after_misses=halt_after_misses, on_fault=on_fault, cpu_dma_latency_us=cpu_dma_latency_us,
-        dump=dump,
+        dump=dump, config=config, settings=settings,
     )  # fmt: skip
+    given = ["controller", "cycles" if cycles is not None else "duration_s", "period_us", "priority",
+             "require_rt", "policy_overrun", "ignore_first", "halt_after_misses", "on_fault"]  # fmt: skip
+    given += [k for k, v in (("cpu", cpu), ("cpu_dma_latency_us", cpu_dma_latency_us), ("dump", dump),
+                             ("config", config)) if v is not None]  # fmt: skip
     exe = Path(binary) if binary is not None else find_binary()
     run_s = cycles * period_us * 1e-6 if cycles is not None else float(duration_s)  # type: ignore[arg-type]
+    run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
     with tempfile.TemporaryDirectory(prefix="veloce-harness-") as tmp:
         report_path = Path(json_path) if json_path is not None else Path(tmp) / "report.json"
         command = [str(exe), *args, "--json", str(report_path), "--quiet"]
         proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout or run_s + 60.0)
         if proc.returncode == EXIT_BAD_ARGUMENTS:
-            raise ValueError(_message(proc.stderr))
+            raise ValueError(_python_names(_message(proc.stderr), given))
         if proc.returncode == EXIT_REALTIME_REFUSED:
             raise PermissionError(_message(proc.stderr))
         if proc.returncode not in (EXIT_OK, EXIT_HALTED):
@@ -213,22 +274,42 @@ def run(
 
 # --- sweeps: one setting over several values, each in the real-time loop ----------------
 
-#: Settings a sweep can vary, and the binary option each one sets.
+#: Settings with an option of their own in the binary (any other setting of the controller is
+#: swept through its --controller spec, NAME=VALUE).
 SWEEP_SETTINGS = {"horizon": "--horizon", "time_budget_us": "--time-budget-us"}
 
 
 def _parse_sweep(spec: str) -> Tuple[str, List[str]]:
-    """``"horizon=1,5,10,20"`` -> ("horizon", ["1", "5", "10", "20"])."""
+    """``"horizon=1,5,10,20"`` -> ("horizon", ["1", "5", "10", "20"]). The values are split on
+    commas outside brackets (``delta_max=[0.02,0.02,0.02,0.02],0.05``)."""
     if not isinstance(spec, str) or "=" not in spec:
         raise ValueError(f"sweep: expected SETTING=V1,V2,... (e.g. horizon=1,5,10,20), got {spec!r}")
     name, _, values = spec.partition("=")
     name = name.strip().replace("-", "_")
-    if name not in SWEEP_SETTINGS:
-        raise ValueError(f"sweep: setting must be one of {', '.join(SWEEP_SETTINGS)}, got {name!r}")
-    items = [v.strip() for v in values.split(",") if v.strip()]
+    if not name:
+        raise ValueError(f"sweep: expected SETTING=V1,V2,..., got {spec!r}")
+    from .config import split_top_level  # the spec language's splitter
+
+    items = split_top_level(values)
     if not items:
         raise ValueError(f"sweep: no values for {name}")
     return name, items
+
+
+def _applied(settings: Mapping[str, Any], setting: str) -> Any:
+    """The value a report's settings (nested, C++ names) hold for a flat keyword or a path."""
+    from . import _core
+
+    paths = [setting] + [leaf["path"] for cls in (_core.ExFastSettings, _core.NloptNmpcSettings,
+                                                  _core.ClassicalNmpcSettings, _core.PdFeedforwardSettings)
+                         for leaf in cls.schema() if leaf["keyword"] == setting]  # fmt: skip
+    for path in paths:
+        node: Any = settings
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, Mapping) else None
+        if node is not None:
+            return node
+    return None
 
 
 def _sweep_row(setting: str, value: str, report: Dict[str, Any], baseline: Dict[str, Any]) -> Dict[str, Any]:
@@ -242,9 +323,7 @@ def _sweep_row(setting: str, value: str, report: Dict[str, Any], baseline: Dict[
     # Pass: the step fits the period with margin at p99.9 and the loop misses no more deadlines
     # than the empty loop does on this machine (at the same rate, plus one per thousand).
     passed = tet["p99_9"] < period and dl["misses"] / counted <= base_rate + 1e-3
-    settings = report.get("controller", {}).get("settings", {})
-    solver = settings.get("solver", {}) if isinstance(settings.get("solver"), dict) else {}
-    applied = settings.get("horizon") if setting == "horizon" else solver.get("time_budget_us")
+    applied = _applied(report.get("controller", {}).get("settings", {}), setting)
     return {
         setting: value,
         "applied": applied,
@@ -277,6 +356,7 @@ def sweep(
     out: Optional[os.PathLike] = None,
     binary: Optional[os.PathLike] = None,
     cpu_dma_latency_us: Optional[int] = None,
+    config: Optional[os.PathLike] = None,
 ) -> Dict[str, Any]:
     """Runs the empty-loop baseline, then ``controller`` once per value of the swept setting,
     each in the SCHED_FIFO loop, and returns ``{"setting", "baseline", "rows"}``: per value the
@@ -284,16 +364,19 @@ def sweep(
     status (time_limit counted) and pass/fail against the period. With ``out`` (a directory) it
     writes ``sweep_<setting>.json`` and ``sweep_<setting>.md`` there."""
     setting, values = _parse_sweep(spec)
-    if controller not in ("exfast", "nlopt") and setting == "horizon":
-        raise ValueError(f"controller: a horizon sweep needs exfast or nlopt, got {controller!r}")
-    if controller != "exfast" and setting == "time_budget_us":
-        raise ValueError(f"controller: a time_budget_us sweep needs exfast, got {controller!r}")
     common = dict(duration_s=duration_s, period_us=period_us, priority=priority, cpu=cpu, require_rt=require_rt,
-                  binary=binary, cpu_dma_latency_us=cpu_dma_latency_us)  # fmt: skip
-    baseline = run("none", **common)  # type: ignore[arg-type]
+                  binary=binary, cpu_dma_latency_us=cpu_dma_latency_us, config=config)  # fmt: skip
+    baseline = run("none", **{**common, "config": None})  # type: ignore[arg-type]
     rows = []
     for value in values:
-        report = run(controller, extra_args=(SWEEP_SETTINGS[setting], value), **common)  # type: ignore[arg-type]
+        try:
+            if setting in SWEEP_SETTINGS and ":" not in controller:
+                report = run(controller, extra_args=(SWEEP_SETTINGS[setting], value), **common)  # type: ignore[arg-type]
+            else:  # any setting, through the spec: the binary checks name and value
+                sep = "," if ":" in controller else ":"
+                report = run(f"{controller}{sep}{setting}={value}", **common)  # type: ignore[arg-type]
+        except ValueError as e:
+            raise ValueError(f"sweep {setting}={value}: {e}") from None
         rows.append(_sweep_row(setting, value, report, baseline))
     result = {
         "setting": setting,
@@ -344,7 +427,12 @@ CLI_HELP = "run a controller in the real-time loop of veloce-rt-harness and repo
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``veloce-rt harness``; anything after ``--`` goes to the binary."""
-    parser.add_argument("--controller", choices=CONTROLLERS, default="exfast", help="default exfast; none: baseline")
+    parser.add_argument("--controller", default="exfast", metavar="KIND[:NAME=VALUE,...]",
+                        help="default exfast; none: baseline; e.g. exfast:horizon=5,delta_max=0.02, pd_observer "
+                             "(checked by the binary: veloce-rt-harness --help)")  # fmt: skip
+    parser.add_argument("--config", default=None, metavar="FILE.toml",
+                        help="settings from a TOML file: [controller] and [plant] of an experiment file, or "
+                             "[KIND.settings] of a tuned file (e.g. the package's tuned.toml)")  # fmt: skip
     parser.add_argument("--duration-s", type=float, default=1.0, help="run time [s] (default 1)")
     parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s")
     parser.add_argument("--period-us", type=int, default=100, help="control period [us] (default 100)")
@@ -365,13 +453,13 @@ def cmd_harness(args: argparse.Namespace) -> int:
     if getattr(args, "sweep", None):
         result = sweep(
             args.sweep, controller=args.controller, duration_s=args.duration_s, period_us=args.period_us,
-            priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out,
+            priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out, config=args.config,
         )  # fmt: skip
         print(sweep_markdown(result))
         return EXIT_OK  # a measurement: the table says pass or FAIL per setting
     argv = build_args(
         args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
-        cycles=args.cycles, json_path=args.json_path, dump=args.dump,
+        cycles=args.cycles, json_path=args.json_path, dump=args.dump, config=args.config,
     )  # fmt: skip
     try:
         exe = find_binary()

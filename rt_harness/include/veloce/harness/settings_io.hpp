@@ -115,7 +115,8 @@ inline std::string describe(const toml::node& n) {
   } else if (n.is_integer()) {
     s << n.as_integer()->get();
   } else if (n.is_floating_point()) {
-    s << json_number(n.as_floating_point()->get());
+    const double x = n.as_floating_point()->get();
+    s << (std::isnan(x) ? "nan" : std::isinf(x) ? (x > 0 ? "inf" : "-inf") : json_number(x));
   } else {
     s << "a date or time";
   }
