@@ -106,7 +106,8 @@ void value_from_py(const py::handle& v, T& member, const char* name, const Field
     member = uint64_from(v, name);
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!py::isinstance<py::str>(v)) {
-      throw py::value_error(std::string(name) + ": expected a str, got " + std::string(py::str(py::repr(v))));
+      throw py::value_error(std::string(name) + ": expected a str, got " + std::string(py::str(py::repr(v))) +
+                            (doc.choices != nullptr ? "; valid: " + doc.choices() : std::string()));
     }
     member = py::cast<std::string>(v);
   } else if constexpr (std::is_enum_v<T>) {

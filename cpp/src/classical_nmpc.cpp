@@ -11,8 +11,7 @@ namespace veloce {
 namespace {
 
 const ClassicalNmpcSettings& validated(const ClassicalNmpcSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("classical nmpc settings: " + error);
+  require_valid(s.validation_error(), "classical nmpc settings");
   return s;
 }
 
@@ -49,9 +48,9 @@ std::string ClassicalNmpcSettings::validation_error() const {
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
     : settings_(validated(settings)),
       model_(model),
-      problem_(model_, settings_.cost, settings_.sequence, settings_.pd),
-      optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count()),
-      estimator_(model_, settings_.forward_kinematics, settings_.observer),
+      problem_(model_, settings_.cost, settings_.sequence, settings_.pd, Prevalidated{}),
+      optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count(), Prevalidated{}),
+      estimator_(model_, settings_.forward_kinematics, settings_.observer, Prevalidated{}),
       name_("classical_" + settings_.solver.algorithm) {
   u_ = SequenceVector::Zero(problem_.dimension());
   lower_ = SequenceVector::Constant(problem_.dimension(), -1.0);

@@ -36,13 +36,13 @@ std::string TorqueSequenceSettings::validation_error() const {
 
 ClassicalNmpcProblem::ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost,
                                            const TorqueSequenceSettings& sequence, const PdSettings& pd)
+    : ClassicalNmpcProblem(model, (require_valid(cost.validation_error(), "nmpc cost"), cost),
+                           (require_valid(sequence.validation_error(), "torque sequence"), sequence),
+                           (require_valid(pd.validation_error(), "pd settings"), pd), Prevalidated{}) {}
+
+ClassicalNmpcProblem::ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost,
+                                           const TorqueSequenceSettings& sequence, const PdSettings& pd, Prevalidated)
     : model_(model), cost_(cost), sequence_(sequence), pd_(pd) {
-  std::string error = cost_.validation_error();
-  if (!error.empty()) throw InvalidArgument("nmpc cost: " + error);
-  error = sequence_.validation_error();
-  if (!error.empty()) throw InvalidArgument("torque sequence: " + error);
-  error = pd_.validation_error();
-  if (!error.empty()) throw InvalidArgument("pd settings: " + error);
   n_ = cost_.horizon;
   h_ = cost_.prediction_step_periods * sequence_.period;
   torque_limit_ = sequence_.torque_limit;

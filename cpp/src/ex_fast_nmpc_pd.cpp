@@ -8,10 +8,11 @@ namespace veloce {
 
 namespace {
 
-const ExFastNmpcPdSettings& validated(const ExFastNmpcPdSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("exfast settings: " + error);
-  return s;
+// The settings validated (once, for the whole controller), then the solver built from them:
+// one argument, so that nothing is built from settings not yet checked.
+std::unique_ptr<BoxSolver> validated_solver(const ExFastNmpcPdSettings& s) {
+  require_valid(s.validation_error(), "exfast settings");
+  return std::make_unique<FastGradientSolver>(s.solver, Prevalidated{});
 }
 
 }  // namespace
@@ -24,8 +25,7 @@ std::string ExFastNmpcPdSettings::validation_error() const {
 }
 
 ExFastNmpcPd::ExFastNmpcPd(const Model& model, const ExFastNmpcPdSettings& settings)
-    : ParameterizedNmpcPd(model, validated(settings), std::make_unique<FastGradientSolver>(settings.solver),
-                          "exfast"),
+    : ParameterizedNmpcPd(model, settings, validated_solver(settings), "exfast", Prevalidated{}),
       settings_(settings) {}
 
 }  // namespace veloce

@@ -57,10 +57,11 @@ std::string FastGradientSettings::validation_error() const {
 }
 
 FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings)
-    : settings_(settings), clock_(&monotonic_us) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("fast gradient solver: " + error);
-}
+    : FastGradientSolver((require_valid(settings.validation_error(), "fast gradient solver"), settings),
+                         Prevalidated{}) {}
+
+FastGradientSolver::FastGradientSolver(const FastGradientSettings& settings, Prevalidated)
+    : settings_(settings), clock_(&monotonic_us) {}
 
 namespace {
 

@@ -8,10 +8,11 @@ namespace veloce {
 
 namespace {
 
-const NloptParameterizedNmpcSettings& validated(const NloptParameterizedNmpcSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("nlopt nmpc settings: " + error);
-  return s;
+// The settings validated (once, for the whole controller), then the solver built from them:
+// one argument, so that nothing is built from settings not yet checked.
+std::unique_ptr<BoxSolver> validated_solver(const NloptParameterizedNmpcSettings& s) {
+  require_valid(s.validation_error(), "nlopt nmpc settings");
+  return std::make_unique<NloptBoxSolver>(s.solver, s.parameterization.dimension(), Prevalidated{});
 }
 
 }  // namespace
@@ -24,9 +25,8 @@ std::string NloptParameterizedNmpcSettings::validation_error() const {
 }
 
 NloptParameterizedNmpc::NloptParameterizedNmpc(const Model& model, const NloptParameterizedNmpcSettings& settings)
-    : ParameterizedNmpcPd(model, validated(settings),
-                          std::make_unique<NloptBoxSolver>(settings.solver, settings.parameterization.dimension()),
-                          "nlopt_" + settings.solver.algorithm),
+    : ParameterizedNmpcPd(model, settings, validated_solver(settings), "nlopt_" + settings.solver.algorithm,
+                          Prevalidated{}),
       settings_(settings),
       nlopt_solver_(static_cast<const NloptBoxSolver*>(&solver())) {}
 

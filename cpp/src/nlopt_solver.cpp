@@ -187,9 +187,12 @@ struct NloptOptimizer::Impl {
   }
 };
 
-NloptOptimizer::NloptOptimizer(const NloptSettings& settings, int dimension, int inequality_constraints) {
-  const std::string error = settings.validation_error();
-  if (!error.empty()) throw InvalidArgument("nlopt settings: " + error);
+NloptOptimizer::NloptOptimizer(const NloptSettings& settings, int dimension, int inequality_constraints)
+    : NloptOptimizer((require_valid(settings.validation_error(), "nlopt settings"), settings), dimension,
+                     inequality_constraints, Prevalidated{}) {}
+
+NloptOptimizer::NloptOptimizer(const NloptSettings& settings, int dimension, int inequality_constraints,
+                               Prevalidated) {
   if (dimension < 1 || dimension > 100000) {
     throw InvalidArgument("nlopt dimension must lie in [1, 100000], got " + std::to_string(dimension));
   }
@@ -330,9 +333,11 @@ class BoxObjective final : public NloptObjective {
 
 }  // namespace
 
-NloptBoxSolver::NloptBoxSolver(const NloptSettings& settings, int dimension) : settings_(settings) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("nlopt settings: " + error);
+NloptBoxSolver::NloptBoxSolver(const NloptSettings& settings, int dimension)
+    : NloptBoxSolver((require_valid(settings.validation_error(), "nlopt settings"), settings), dimension,
+                     Prevalidated{}) {}
+
+NloptBoxSolver::NloptBoxSolver(const NloptSettings& settings, int dimension, Prevalidated) : settings_(settings) {
   uses_gradient_ = nlopt_algorithm_uses_gradient(settings_.algorithm);
   if (dimension > 0) prepare(dimension);
 }
@@ -347,7 +352,7 @@ void NloptBoxSolver::prepare(int dimension) {
                           "], got " + std::to_string(dimension));
   }
   if (optimizer_ && optimizer_->dimension() == dimension) return;
-  optimizer_ = std::make_unique<NloptOptimizer>(settings_, dimension);
+  optimizer_ = std::make_unique<NloptOptimizer>(settings_, dimension, 0, Prevalidated{});  // checked at construction
 }
 
 SolveInfo NloptBoxSolver::solve(BoxProblem& problem, DecisionVector& p) noexcept {

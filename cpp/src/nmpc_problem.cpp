@@ -78,11 +78,14 @@ std::string NmpcCostSettings::validation_error() const {
 ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
                                                    const ExponentialParameterization& parameterization,
                                                    const NmpcCostSettings& cost, const PdSettings& pd)
+    : ParameterizedNmpcProblem(model, parameterization,
+                               (require_valid(cost.validation_error(), "nmpc cost"), cost),
+                               (require_valid(pd.validation_error(), "pd settings"), pd), Prevalidated{}) {}
+
+ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
+                                                   const ExponentialParameterization& parameterization,
+                                                   const NmpcCostSettings& cost, const PdSettings& pd, Prevalidated)
     : model_(model), parameterization_(parameterization), cost_(cost), pd_(pd) {
-  const std::string error = cost_.validation_error();
-  if (!error.empty()) throw InvalidArgument("nmpc cost: " + error);
-  const std::string pd_error = pd_.validation_error();
-  if (!pd_error.empty()) throw InvalidArgument("pd settings: " + pd_error);
   n_ = cost_.horizon;
   const double Te = parameterization_.settings().period;
   h_ = cost_.prediction_step_periods * Te;

@@ -8,6 +8,12 @@ NmpcStateEstimator::NmpcStateEstimator(const Model& model, const ForwardKinemati
   reset();
 }
 
+NmpcStateEstimator::NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
+                                       const ObserverSettings& observer, Prevalidated)
+    : model_(model), fk_(forward_kinematics), observer_(observer, Prevalidated{}) {
+  reset();
+}
+
 void NmpcStateEstimator::reset() noexcept {
   X_ = model_.home_pose();
   fk_cache_.valid = false;

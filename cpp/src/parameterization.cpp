@@ -27,9 +27,11 @@ std::string ParameterizationSettings::validation_error() const {
 }
 
 ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings)
+    : ExponentialParameterization((require_valid(settings.validation_error(), "parameterization"), settings),
+                                  Prevalidated{}) {}
+
+ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings, Prevalidated)
     : settings_(settings) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("parameterization: " + error);
   e1_ = std::expm1(-settings_.lambda * settings_.period);
   e2_ = std::expm1(-settings_.q * settings_.lambda * settings_.period);
 }

@@ -10,8 +10,7 @@ namespace veloce {
 namespace {
 
 const ParameterizedNmpcPdSettings& validated(const ParameterizedNmpcPdSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("nmpc settings: " + error);
+  require_valid(s.validation_error(), "nmpc settings");
   return s;
 }
 
@@ -49,12 +48,16 @@ std::string ParameterizedNmpcPdSettings::validation_error() const {
 
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                                          std::unique_ptr<BoxSolver> solver, std::string name)
-    : settings_(validated(settings)),
+    : ParameterizedNmpcPd(model, validated(settings), std::move(solver), std::move(name), Prevalidated{}) {}
+
+ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
+                                         std::unique_ptr<BoxSolver> solver, std::string name, Prevalidated)
+    : settings_(settings),
       model_(model),
-      parameterization_(settings_.parameterization),
-      problem_(model_, parameterization_, settings_.cost, settings_.pd),
+      parameterization_(settings_.parameterization, Prevalidated{}),
+      problem_(model_, parameterization_, settings_.cost, settings_.pd, Prevalidated{}),
       solver_(std::move(solver)),
-      estimator_(model_, settings_.forward_kinematics, settings_.observer),
+      estimator_(model_, settings_.forward_kinematics, settings_.observer, Prevalidated{}),
       name_(std::move(name)) {
   if (!solver_) throw InvalidArgument("solver: must not be null");
   reset();

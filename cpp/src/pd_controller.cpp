@@ -46,8 +46,7 @@ bool measurement_plausible(const Measurement& m, double max_angle, double max_ve
 }
 
 PdController::PdController(const PdSettings& settings) : settings_(settings) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("pd settings: " + error);
+  require_valid(settings_.validation_error(), "pd settings");
 }
 
 StepInfo PdController::step(const Measurement& measurement, const Reference& reference, double t,

@@ -19,8 +19,7 @@ std::string PdFeedforwardSettings::validation_error() const {
 
 PdFeedforwardController::PdFeedforwardController(const Model& model, const PdFeedforwardSettings& settings)
     : model_(model), settings_(settings) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("pd_ff settings: " + error);
+  require_valid(settings_.validation_error(), "pd_ff settings");
 }
 
 StepInfo PdFeedforwardController::step(const Measurement& measurement, const Reference& reference, double t,

@@ -15,8 +15,7 @@ namespace veloce {
 namespace {
 
 void validate_options(const PlantOptions& options) {
-  const std::string error = options.validation_error();
-  if (!error.empty()) throw InvalidArgument("plant options: " + error);
+  require_valid(options.validation_error(), "plant options");
 }
 
 // Uniform in [0, 1) from the top 53 bits: the same on every platform (mt19937_64 is fully

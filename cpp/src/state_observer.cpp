@@ -23,9 +23,10 @@ std::string ObserverSettings::validation_error() const {
   return msg.str();
 }
 
-StateObserver::StateObserver(const ObserverSettings& settings) : settings_(settings) {
-  const std::string error = settings_.validation_error();
-  if (!error.empty()) throw InvalidArgument("observer: " + error);
+StateObserver::StateObserver(const ObserverSettings& settings)
+    : StateObserver((require_valid(settings.validation_error(), "observer"), settings), Prevalidated{}) {}
+
+StateObserver::StateObserver(const ObserverSettings& settings, Prevalidated) : settings_(settings) {
   const double wT = 2.0 * M_PI * settings_.bandwidth_hz * settings_.period;
   if (settings_.estimate_disturbance) {
     l1_ = 3.0 * wT;

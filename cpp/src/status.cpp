@@ -1,3 +1,4 @@
+#include <atomic>
 #include <veloce/error.hpp>
 #include <veloce/status.hpp>
 
@@ -20,6 +21,17 @@ const char* to_string(ModelStatus status) noexcept {
   }
   return "unknown status";
 }
+
+namespace {
+std::atomic<std::uint64_t> validations{0};
+}  // namespace
+
+void require_valid(const std::string& error, const char* what) {
+  validations.fetch_add(1, std::memory_order_relaxed);
+  if (!error.empty()) throw InvalidArgument(std::string(what) + ": " + error);
+}
+
+std::uint64_t settings_validations() noexcept { return validations.load(std::memory_order_relaxed); }
 
 std::string first_part_error(std::initializer_list<SettingsPart> parts) {
   for (const SettingsPart& part : parts) {

@@ -13,6 +13,7 @@ endfunction()
 
 veloce_add_test(test_support)
 veloce_add_test(test_params)
+veloce_add_test(test_settings_validation)
 veloce_add_test(test_kinematics)
 veloce_add_test(test_dynamics)
 veloce_add_test(test_plant)

@@ -373,7 +373,9 @@ def test_strings_objects_and_bools_are_not_numbers(call, name):
 
 def test_bools_still_work_where_a_bool_is_meant():
     s = vr.ExFastSettings(observer=False, restart=True)
-    assert s.observer is False and s.restart is True
+    # s.observer is the nested ObserverSettings (1:1 with C++, docs/architecture.md); the flat
+    # keyword observer= still sets its enabled, and the struct is truthy when enabled.
+    assert s.observer.enabled is False and not s.observer and s.restart is True
 
 
 @pytest.mark.parametrize("function", ["jdot_xdot", "energy", "joint_coriolis", "inverse_dynamics", "joint_dynamics"])

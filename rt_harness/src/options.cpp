@@ -201,8 +201,8 @@ std::vector<Spec> specs() {
     return [field](const std::string&, HarnessOptions& o) { return (o.*field = true); };
   };
   return {
-      {"controller", true, "KIND[:name=value,...] with KIND one of none, pd, pd_ff, exfast, exfast_ff, "
-                           "pd_observer, nlopt, classical",
+      {"controller", true, "one of none, pd, exfast, nlopt, classical, pd_ff, exfast_ff, pd_observer, "
+                           "as KIND or KIND:name=value,...",
        [](const std::string& v, HarnessOptions& o) {
          const std::size_t colon = v.find(':');
          const ControllerKindInfo* info = find_controller_kind(v.substr(0, colon));

@@ -74,6 +74,9 @@ class ClassicalNmpcProblem final : public NloptObjective {
   //! Throws InvalidArgument on invalid settings.
   ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost, const TorqueSequenceSettings& sequence,
                        const PdSettings& pd);
+  //! Settings validated by the owner (error.hpp).
+  ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost, const TorqueSequenceSettings& sequence,
+                       const PdSettings& pd, Prevalidated);
 
   //! As ParameterizedNmpcProblem::prepare: measured state (X, Ẋ), joint measurement (PD term),
   //! reference from time t, the last NMPC torque Γ(k−1), the observer's acceleration offset and

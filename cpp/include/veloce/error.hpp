@@ -2,6 +2,7 @@
 //! The one exception type of veloce-rt, thrown only outside the real-time path:
 //! construction, validation and the throwing convenience wrappers used by Python.
 
+#include <cstdint>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,21 @@ struct SettingsPart {
   const char* name;
   std::string error;
 };
+
+//! The tag of a constructor whose settings its owner has validated (as part of the owner's
+//! settings tree): it skips its own check, so that one construction validates once
+//! (docs/architecture.md). The public constructors without it validate.
+struct Prevalidated {
+  explicit constexpr Prevalidated() = default;
+};
+
+//! Throws InvalidArgument("<what>: <error>") unless error is empty; counts the validation.
+//! Every constructor's check of its settings goes through here.
+void require_valid(const std::string& error, const char* what);
+
+//! How many settings validations require_valid has run in this process: tests prove
+//! "validation runs once per construction" with it.
+std::uint64_t settings_validations() noexcept;
 
 //! "<name>.<error>" of the first part with an error, or empty: how a settings struct made of
 //! settings structs reports the first problem with the field's full path.

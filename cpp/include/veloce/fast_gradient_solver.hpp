@@ -90,6 +90,8 @@ class FastGradientSolver final : public BoxSolver {
  public:
   //! Throws InvalidArgument when the settings are invalid.
   explicit FastGradientSolver(const FastGradientSettings& settings = {});
+  //! Settings validated by the owner (error.hpp).
+  FastGradientSolver(const FastGradientSettings& settings, Prevalidated);
 
   const FastGradientSettings& settings() const noexcept { return settings_; }
 

@@ -35,11 +35,18 @@ struct FieldDoc {
   const char* doc = "";        //!< one line, unit in brackets
   const char* flat = nullptr;  //!< the flat keyword spelling when it is not the name (Python, specs)
   bool infinity_allowed = false;  //!< +-inf is a value ("none"), and None / "inf" read as +inf
+  std::string (*choices)() = nullptr;  //!< the valid values of a string field, for messages
 
   //! The flat keyword of this field (Python ExFastNmpcPd(observer=...), specs, TOML).
   constexpr FieldDoc flat_name(const char* name) const {
     FieldDoc d = *this;
     d.flat = name;
+    return d;
+  }
+  //! The valid values of a string field ("LD_SLSQP, LD_MMA, ..."), for messages.
+  constexpr FieldDoc valid_values(std::string (*list)()) const {
+    FieldDoc d = *this;
+    d.choices = list;
     return d;
   }
   //! +-inf accepted (None and "inf" mean +inf).

@@ -47,11 +47,14 @@ struct NloptSettings {
   std::string validation_error() const;
 };
 
+std::string nlopt_algorithm_list();  // below: the valid algorithm names, for messages
+
 //! The field list of NloptSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, NloptSettings> = 0>
 void visit_fields(S& s, V&& v) {
   v("algorithm", s.algorithm,
-    field_doc("NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'"));
+    field_doc("NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'")
+        .valid_values(&nlopt_algorithm_list));
   v("xtol_rel", s.xtol_rel, field_doc("relative tolerance on the decision (0: off) [-]"));
   v("xtol_abs", s.xtol_abs, field_doc("absolute tolerance on the decision, in its normalized units (0: off)"));
   v("ftol_rel", s.ftol_rel, field_doc("relative tolerance on the cost (0: off) [-]"));
@@ -105,6 +108,8 @@ class NloptOptimizer {
   //! Throws InvalidArgument for invalid settings, a dimension outside [1, 100000], constraints the
   //! algorithm does not support, or when NLopt rejects the setup.
   NloptOptimizer(const NloptSettings& settings, int dimension, int inequality_constraints = 0);
+  //! Settings validated by the owner (error.hpp); the dimension is still checked.
+  NloptOptimizer(const NloptSettings& settings, int dimension, int inequality_constraints, Prevalidated);
   ~NloptOptimizer();
   NloptOptimizer(NloptOptimizer&&) noexcept;
   NloptOptimizer& operator=(NloptOptimizer&&) noexcept;
@@ -132,6 +137,8 @@ class NloptBoxSolver final : public BoxSolver {
  public:
   //! Throws InvalidArgument for invalid settings; dimension > 0 creates the NLopt object now.
   explicit NloptBoxSolver(const NloptSettings& settings = {}, int dimension = 0);
+  //! Settings validated by the owner (error.hpp).
+  NloptBoxSolver(const NloptSettings& settings, int dimension, Prevalidated);
   ~NloptBoxSolver() override;
   NloptBoxSolver(NloptBoxSolver&&) noexcept;
   NloptBoxSolver& operator=(NloptBoxSolver&&) noexcept;

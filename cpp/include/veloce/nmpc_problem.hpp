@@ -86,6 +86,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! Throws InvalidArgument on invalid settings.
   ParameterizedNmpcProblem(const Model& model, const ExponentialParameterization& parameterization,
                            const NmpcCostSettings& cost, const PdSettings& pd);
+  //! Settings validated by the owner (error.hpp).
+  ParameterizedNmpcProblem(const Model& model, const ExponentialParameterization& parameterization,
+                           const NmpcCostSettings& cost, const PdSettings& pd, Prevalidated);
 
   //! Sets the measured state (X, Ẋ) [from forward kinematics] and joint measurement, samples
   //! the reference over the horizon from time t, and records the last NMPC torque Γ(k−1).

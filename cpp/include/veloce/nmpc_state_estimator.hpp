@@ -16,6 +16,9 @@ class NmpcStateEstimator {
   //! Throws InvalidArgument on invalid observer settings.
   NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
                      const ObserverSettings& observer);
+  //! Settings validated by the owner (error.hpp).
+  NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
+                     const ObserverSettings& observer, Prevalidated);
 
   //! Fuses a (plausible) measurement. False when the forward kinematics fails (the caller
   //! faults); then nothing is updated.

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include <veloce/types.hpp>
+#include <veloce/error.hpp>
 #include <veloce/field_list.hpp>
 
 namespace veloce {
@@ -61,6 +62,8 @@ class ExponentialParameterization {
  public:
   //! Throws InvalidArgument when the settings are invalid.
   explicit ExponentialParameterization(const ParameterizationSettings& settings = {});
+  //! Settings validated by the owner (error.hpp).
+  ExponentialParameterization(const ParameterizationSettings& settings, Prevalidated);
 
   const ParameterizationSettings& settings() const noexcept { return settings_; }
   int dimension() const noexcept { return settings_.dimension(); }

@@ -64,6 +64,9 @@ class ParameterizedNmpcPd : public Controller {
  public:
   ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                       std::unique_ptr<BoxSolver> solver, std::string name);
+  //! Settings validated by the owner (a derived controller whose settings contain these).
+  ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
+                      std::unique_ptr<BoxSolver> solver, std::string name, Prevalidated);
 
   StepInfo step(const Measurement& measurement, const Reference& reference, double t,
                 Vec4& torque) noexcept override;

@@ -16,6 +16,7 @@
 #include <string>
 
 #include <veloce/types.hpp>
+#include <veloce/error.hpp>
 #include <veloce/field_list.hpp>
 
 namespace veloce {
@@ -48,6 +49,8 @@ void visit_fields(S& s, V&& v) {
 class StateObserver {
  public:
   explicit StateObserver(const ObserverSettings& settings = {});
+  //! Settings validated by the owner (error.hpp).
+  StateObserver(const ObserverSettings& settings, Prevalidated);
 
   //! Forgets the estimate; the next update() initializes from the measurement.
   void reset() noexcept { initialized_ = false; }

@@ -165,7 +165,7 @@ std::string convert(const toml::node& n, T& member, const FieldDoc& doc) {
     member = static_cast<std::uint64_t>(n.as_integer()->get());
     return {};
   } else if constexpr (std::is_same_v<T, std::string>) {
-    if (!n.is_string()) return "a string";
+    if (!n.is_string()) return doc.choices != nullptr ? "one of " + doc.choices() : std::string("a string");
     member = n.as_string()->get();
     return {};
   } else if constexpr (std::is_enum_v<T>) {
