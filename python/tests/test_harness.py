@@ -73,7 +73,7 @@ def test_a_short_run_gives_a_consistent_report(controller):
     if controller == "none":
         assert report["plant"] is None
     else:
-        assert report["plant"]["period_s"] == pytest.approx(1e-4)
+        assert report["plant"]["options"]["period"] == pytest.approx(1e-4)  # every PlantOptions field, C++ names
         assert report["tracking"]["max_abs_torque_nm"] > 0
     if controller == "exfast":
         settings = report["controller"]["settings"]
@@ -141,27 +141,29 @@ def test_require_rt_either_gets_real_time_or_refuses():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(controller="mpc"), "controller must be one of"),
+        (dict(controller="mpc"), "controller: expected one of none, pd, exfast"),
         (dict(duration_s=-1.0), "duration_s must be positive"),
-        (dict(duration_s=float("nan")), "duration_s must be positive"),
+        (dict(duration_s=float("nan")), "duration_s: expected a number of seconds"),
         (dict(duration_s="1"), "duration_s must be a number"),
-        (dict(cycles=0), "cycles must be >= 1"),
-        (dict(period_us=0), r"period_us must be in \[10, 1000000\]"),
+        (dict(cycles=0), "cycles must be positive"),
+        (dict(period_us=0), r"period_us must lie in \[10, 1000000\]"),
         (dict(period_us=12.5), "period_us must be a whole number"),
-        (dict(priority=100), r"priority must be in \[0, 99\]"),
+        (dict(priority=100), r"priority must lie in \[0, 99\]"),
         (dict(priority=True), "priority must be a whole number"),
-        (dict(cpu=-1), "cpu must be in"),
+        (dict(cpu=-1), "cpu: expected a CPU number"),
         (dict(priority=0, require_rt=True), "require_rt needs a SCHED_FIFO priority"),
-        (dict(policy_overrun="drop"), "policy_overrun must be one of"),
-        (dict(ignore_first=-1), "ignore_first must be >= 0"),
+        (dict(policy_overrun="drop"), "policy_overrun: expected skip or catchup"),
+        (dict(ignore_first=-1), "ignore_first must lie in"),
         (dict(dump="cycles.txt"), "dump must name a .csv or .npy file"),
         (dict(extra_args="--quiet"), "extra_args must be a sequence of strings"),
         (dict(extra_args=("--bogus",)), "unknown option --bogus"),  # found by the binary
         (dict(extra_args=("--inject-nan-at-s", "9")), "past the end of the run"),
-        (dict(duration_s=0.1, ignore_first=5000), "--ignore-first must lie in"),
+        (dict(duration_s=0.1, ignore_first=5000), "ignore_first must lie in"),
     ],
 )
 def test_bad_arguments_raise_value_error(kwargs, message):
+    # The binary checks every value (harness.py only passes them through, checking the Python
+    # types it cannot see); its message names the keyword given to run().
     args = dict(duration_s=0.05, **QUIET)
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):

@@ -1,0 +1,226 @@
+"""One field list per settings struct (docs/architecture.md, "Settings: one field list"): the
+Python classes, their flat keywords, the TOML schema and the harness's input and report are
+generated from the C++ lists, and a construction validates once."""
+
+import shutil
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import veloce_rt as vr
+from veloce_rt import _core, config, harness
+
+ROOT = Path(__file__).resolve().parents[2]
+SETTINGS = [vr.PdSettings, vr.PdFeedforwardSettings, vr.ExFastSettings, vr.NloptNmpcSettings,
+            vr.ClassicalNmpcSettings, vr.NloptSettings, vr.PlantOptions, vr.VeloceParams]  # fmt: skip
+
+
+def _nested(obj, path):
+    for part in path.split("."):
+        obj = getattr(obj, part if part != "lambda" else "lambda_")
+    return obj
+
+
+@pytest.mark.parametrize("cls", SETTINGS, ids=lambda c: c.__name__)
+def test_the_flat_keywords_are_the_schema_and_each_reaches_its_nested_field(cls):
+    schema = cls.schema()
+    keywords = list(dict.fromkeys(leaf["keyword"] for leaf in schema))
+    assert list(cls.field_names) == keywords  # derived from the list, no hand table
+    s = cls()
+    for leaf in schema:
+        flat, nested = getattr(s, leaf["keyword"]), _nested(s, leaf["path"])
+        if leaf["keyword"] == "observer":  # the nested struct takes the name; its enabled is the keyword
+            flat = s.observer.enabled
+        assert np.array_equal(np.asarray(flat), np.asarray(nested)), leaf["path"]
+        assert np.array_equal(np.asarray(nested), np.asarray(leaf["default"])), leaf["path"]
+
+
+def test_nested_attributes_are_the_cpp_structs_and_write_through():
+    s = vr.ExFastSettings()
+    s.cost.horizon = 7
+    s.solver.diagonal_scaling = False
+    s.parameterization.lambda_ = 150.0
+    assert s.horizon == 7 and s.diagonal_scaling is False and s.lambda_ == 150.0
+    assert isinstance(s.observer, vr.ObserverSettings) and isinstance(s.cost, vr.NmpcCostSettings)
+    s.observer = False  # a bool sets the flat field (observer.enabled)
+    assert s.observer.enabled is False and not s.observer
+    s.observer = vr.ObserverSettings(bandwidth_hz=25.0)
+    assert s.observer_bandwidth_hz == 25.0 and s.observer.enabled is True
+    assert s.nmpc_enabled is True and s.nmpc is True  # the C++ name of a renamed keyword
+
+
+def test_diagonal_scaling_is_a_setting_everywhere():
+    c = vr.ExFastNmpcPd(diagonal_scaling=False)
+    assert c.settings.solver.diagonal_scaling is False
+    assert "diagonal_scaling" in vr.ExFastSettings.field_names
+    assert c.settings.to_dict()["diagonal_scaling"] is False
+
+
+def test_a_shared_flat_keyword_sets_every_field():
+    s = vr.ExFastNmpcPd(period=2e-4).settings
+    assert s.parameterization.period == s.observer.period == 2e-4
+    c = vr.ClassicalNmpc(period=2e-4).settings
+    assert c.sequence.period == c.observer.period == 2e-4
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: vr.PD(kp=3000),
+        lambda: vr.PDFeedforward(kd=50),
+        lambda: vr.ExFastNmpcPd(horizon=5, lambda_=150),
+        lambda: vr.ExFastNmpcPd(vr.ExFastSettings(horizon=2), observer=False),
+        lambda: vr.NloptParameterizedNmpc(algorithm="LD_MMA"),
+        lambda: vr.ClassicalNmpc(horizon=2),
+    ],
+)
+def test_a_controller_construction_validates_once(make):
+    before = _core._settings_validations()
+    make()
+    assert _core._settings_validations() - before == 1
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(lambda_=-1.0), "lambda_"),
+        (dict(horizon=0), "horizon"),
+        (dict(fk_max_iterations=0), "fk_max_iterations"),
+        (dict(observer_bandwidth_hz=-1.0), "observer_bandwidth_hz"),
+        (dict(beta=2.0, momentum="constant"), "beta"),
+        (dict(nmpc_torque_limit=-1.0), "nmpc_torque_limit"),
+    ],
+)
+def test_a_cpp_message_names_the_python_keyword(kwargs, name):
+    with pytest.raises(ValueError) as e:
+        vr.ExFastNmpcPd(**kwargs)
+    assert str(e.value).startswith(f"{name} "), str(e.value)
+
+
+def test_the_toml_schema_comes_from_the_field_list():
+    cfg = config.config_from_dict({"controller": {"kind": "exfast", "horizon": 3, "cost": {"move_weight": 0.01},
+                                                  "solver": {"diagonal_scaling": False}, "observer": False}})  # fmt: skip
+    spec = cfg.controllers[0]
+    assert spec.settings == {"horizon": 3, "move_weight": 0.01, "diagonal_scaling": False, "observer": False}
+    s = spec.build().settings
+    assert s.cost.move_weight == 0.01 and s.solver.diagonal_scaling is False and not s.observer
+    with pytest.raises(ValueError, match=r"horizon: Input should be a valid integer"):
+        config.config_from_dict({"controller": {"kind": "exfast", "horizon": 2.5}})
+    with pytest.raises(ValueError, match=r"cost\.horizn"):
+        config.config_from_dict({"controller": {"kind": "exfast", "cost": {"horizn": 2}}})
+    with pytest.raises(ValueError, match=r"momentum: Input should be 'nesterov' or 'constant'"):
+        config.config_from_dict({"controller": {"kind": "exfast", "momentum": "fast"}})
+    with pytest.raises(ValueError, match=r"velocity: Input should be 'exact' or 'backward_difference'"):
+        config.config_from_dict({"plant": {"velocity": "tacho"}})
+
+
+# --- a settings struct that exists only in this test ------------------------------------
+
+
+@pytest.fixture(scope="module")
+def probe(tmp_path_factory):
+    """python/tests/settings_probe/probe_module.cpp compiled against the bindings' generic code."""
+    cxx = shutil.which("c++") or shutil.which("g++")
+    if cxx is None:
+        pytest.skip("no C++ compiler")
+    pybind11 = pytest.importorskip("pybind11")
+    out = tmp_path_factory.mktemp("probe")
+    target = out / f"settings_probe{sysconfig.get_config_var('EXT_SUFFIX')}"
+    command = [cxx, "-O0", "-std=c++17", "-shared", "-fPIC", f"-I{pybind11.get_include()}",
+               f"-I{sysconfig.get_paths()['include']}", f"-I{ROOT / 'cpp' / 'include'}", f"-I{ROOT / 'bindings'}",
+               "-isystem", "/usr/include/eigen3", str(ROOT / "python/tests/settings_probe/probe_module.cpp"),
+               "-o", str(target)]  # fmt: skip
+    subprocess.run(command, check=True, capture_output=True, timeout=300)
+    sys.path.insert(0, str(out))
+    try:
+        import settings_probe
+
+        yield settings_probe
+    finally:
+        sys.path.remove(str(out))
+
+
+def test_a_field_added_to_a_list_shows_up_in_python_and_the_toml_schema(probe):
+    cls = probe.ProbeSettings
+    assert "added_later" in cls.field_names
+    leaf = next(leaf for leaf in cls.schema() if leaf["keyword"] == "added_later")
+    assert leaf["path"] == "added_later" and leaf["type"] == "float" and leaf["default"] == 0.25
+    s = cls(added_later=0.5, inner_gain=2.0, probe=False, mode="slow", weights=1.0, limit=None)
+    assert s.added_later == 0.5 and s.inner.gain == 2.0 and s.enabled is False and s.mode == "slow"
+    assert s.limit == float("inf") and list(s.weights) == [1.0] * 4
+    assert s.to_dict()["added_later"] == 0.5
+    with pytest.raises(ValueError, match="^added_later must be >= 0"):
+        cls(added_later=-1.0)
+    with pytest.raises(ValueError, match="^steps must be >= 1"):
+        cls(steps=0)
+    # The TOML schema of veloce_rt.config, generated from the same list.
+    assert config.validate_settings(cls, {"added_later": 2.0, "inner": {"gain": 3.0}}, "probe") == {
+        "added_later": 2.0, "inner_gain": 3.0}  # fmt: skip
+    with pytest.raises(ValueError, match="added_later: Input should be a valid number"):
+        config.validate_settings(cls, {"added_later": "x"}, "probe")
+
+
+# --- the harness ------------------------------------------------------------------------
+
+QUIET = dict(priority=0, cpu_dma_latency_us=-1)
+
+
+def test_the_harness_runs_a_spec_and_reports_every_setting():
+    report = harness.run("pd_observer:horizon=2,delta_max=0.02,solver.diagonal_scaling=false", duration_s=0.05, **QUIET)
+    s = report["controller"]["settings"]
+    assert report["controller"]["kind"] == "pd_observer"
+    assert s["nmpc_enabled"] is False and s["cost"]["horizon"] == 2 and s["solver"]["diagonal_scaling"] is False
+    assert s["parameterization"]["delta_max"] == [0.02] * 4
+    leaves = {leaf["path"] for leaf in vr.ExFastSettings.schema()}
+    for path in leaves:
+        node = s
+        for part in path.split("."):
+            node = node[part]
+    options = report["plant"]["options"]
+    assert set(options) == set(vr.PlantOptions.field_names)  # friction included
+    assert options["coulomb_friction"] == [0.02] * 4
+
+
+def test_the_harness_reads_the_tuned_toml():
+    tuned = Path(config.__file__).with_name("tuned.toml")
+    report = harness.run("exfast", config=tuned, duration_s=0.05, **QUIET)
+    settings = config.load_toml  # noqa: F841  (the same file the Python side reads)
+    from veloce_rt.tuning import load_tuned
+
+    kp = load_tuned(tuned)["exfast"]["settings"]["kp"]
+    assert report["controller"]["settings"]["pd"]["kp"] == pytest.approx(kp)
+
+
+def test_the_harness_reads_an_experiment_toml(tmp_path):
+    p = tmp_path / "exp.toml"
+    p.write_text("[controller]\nkind = 'exfast'\nhorizon = 4\n[controller.solver]\nrestart = false\n"
+                 "[plant]\npayload_mass = 0.05\n")  # fmt: skip
+    report = harness.run("exfast", config=p, duration_s=0.05, **QUIET)
+    assert report["controller"]["settings"]["cost"]["horizon"] == 4
+    assert report["controller"]["settings"]["solver"]["restart"] is False
+    assert report["plant"]["options"]["payload_mass"] == 0.05
+
+
+@pytest.mark.parametrize("kind", sorted(config.CONTROLLER_KINDS))
+def test_the_harness_knows_every_kind_of_the_cli(kind):
+    report = harness.run(kind, cycles=20, **QUIET)
+    assert report["controller"]["kind"] == kind
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("exfast:bogus=1", "unknown setting 'bogus'"),
+        ("exfast:horizon=0", "horizon must lie in [1, 64]"),
+        ("exfast:lambda_=x", "lambda_: expected a number"),
+        ("mpc", "controller: expected one of"),
+    ],
+)
+def test_a_bad_spec_is_a_one_line_value_error(spec, message):
+    with pytest.raises(ValueError) as e:
+        harness.run(spec, cycles=20, **QUIET)
+    assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
