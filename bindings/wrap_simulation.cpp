@@ -107,7 +107,17 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("log_every", [](const SimulationLog& l) { return l.log_every; },
                             "the rows are the periods k = 0, log_every, 2 log_every, ...");
   // Every array is a read-only view of the C++ log (no copy); np.array(result.X) copies.
-  log.def_property_readonly("t", [](const py::object& s) { return column(s, &SimulationLog::t); });
+  log.def_property_readonly(
+      "t",
+      [](const SimulationLog& l) {
+        py::array_t<double> t(l.steps);
+        double* out = t.mutable_data();
+        for (int r = 0; r < l.steps; ++r) out[r] = l.time(r);
+        t.attr("flags").attr("writeable") = false;
+        return t;
+      },
+      "time of each row [s]: row r is the period k = r log_every, at k T_e (derived from the row index, not "
+      "stored, so this is the one array that is built on access)");
   log.def_property_readonly("X", [](const py::object& s) { return rows(s, &SimulationLog::X); });
   log.def_property_readonly("X_true", [](const py::object& s) { return rows(s, &SimulationLog::X_true); });
   log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); });
@@ -175,7 +185,7 @@ void wrap_simulation(py::module_& m) {
       py::arg("motor_constant") = RunMetricsSettings{}.motor_constant,
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
       "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
-      "The log keeps every `log_every`-th control period (memory: 276 B per kept row; qd, tau and tau_applied are float32); SimResult.metrics() "
+      "The log keeps every `log_every`-th control period (memory: 260 B per kept row; qd, tau, tau_applied, compute_us and cost are float32, t is derived from the row index); SimResult.metrics() "
       "covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and "
       "motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.");
 }

@@ -24,7 +24,6 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   SimulationLog log;
   log.period = period;
   log.log_every = every;
-  log.t.resize(rows);
   for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d}) m->resize(rows, 4);
   for (LogMatrixF* m : {&log.qd, &log.tau, &log.tau_applied}) m->resize(rows, 4);
   log.iterations.resize(rows);
@@ -39,7 +38,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   Vec4 X_meas = plant.pose();
   RunMetricsAccumulator metrics(period, metrics_settings);
   for (int k = 0; k < n; ++k) {
-    const double t = k * period;
+    const double t = static_cast<double>(k) * period;  // SimulationLog::time() forms the same product
     const Measurement measurement{plant.measured_position(), plant.measured_velocity()};
     Vec4 torque;
     const StepInfo info = controller.step(measurement, reference, t, torque);
@@ -63,7 +62,6 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     const bool keep = k % every == 0;  // the decimation of the logged rows
     const int r = k / every;
     if (keep) {
-      log.t[r] = t;
       log.X.row(r) = X_meas.transpose();
       log.X_true.row(r) = plant.pose().transpose();
       log.X_d.row(r) = ref.X.transpose();
@@ -74,8 +72,8 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
       log.tau.row(r) = torque.transpose().cast<float>();
       log.iterations[r] = info.iterations;
       log.iteration_bound[r] = info.iteration_bound;
-      log.compute_us[r] = info.compute_us;
-      log.cost[r] = info.cost;
+      log.compute_us[r] = static_cast<float>(info.compute_us);
+      log.cost[r] = static_cast<float>(info.cost);
       log.status[r] = static_cast<int>(info.status);
     }
     // The metrics see every period, whatever the log keeps.

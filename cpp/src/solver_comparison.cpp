@@ -112,7 +112,7 @@ void fill_from_log(const SimulationLog& log, ComparisonRun& run) {
   run.steps = log.steps;
   run.duration = log.steps * log.period;
   run.error = log.error;
-  run.compute_us = timing_statistics(log.compute_us, log.steps);
+  run.compute_us = timing_statistics(log.compute_us.cast<double>(), log.steps);
   double iterations = 0.0;
   for (int k = 0; k < log.steps; ++k) {
     iterations += log.iterations[k];
@@ -142,7 +142,7 @@ void fill_from_log(const SimulationLog& log, ComparisonRun& run) {
 void compare_with_exfast(const SimulationLog& exfast, ComparisonRun& run) {
   const int n = std::min(run.steps, exfast.steps);
   if (n <= 0) return;
-  run.exfast_window = timing_statistics(exfast.compute_us, n);
+  run.exfast_window = timing_statistics(exfast.compute_us.cast<double>(), n);
   SimulationLog window = exfast;
   window.steps = n;
   run.exfast_tracking_window = tracking_metrics(window);

@@ -23,10 +23,10 @@ TEST(Simulation, RunsTheRequestedDurationAndLogsConsistently) {
   const SimulationLog log = simulate(pd, traj, plant, o);
   EXPECT_EQ(log.steps, 2500);
   EXPECT_TRUE(log.error.empty());
-  EXPECT_NEAR(log.t[log.steps - 1], 0.2499, 1e-12);
+  EXPECT_NEAR(log.time(log.steps - 1), 0.2499, 1e-12);
   EXPECT_EIGEN_NEAR(log.X_true.row(0).transpose(), traj.sample(0.0).X, 1e-15);
   for (int k = 0; k < log.steps; k += 97) {
-    EXPECT_EIGEN_NEAR(log.X_d.row(k).transpose(), traj.sample(log.t[k]).X, 0.0);
+    EXPECT_EIGEN_NEAR(log.X_d.row(k).transpose(), traj.sample(log.time(k)).X, 0.0);
     EXPECT_LE(log.tau_applied.row(k).cwiseAbs().maxCoeff(), 8.0);
   }
 }

@@ -294,13 +294,47 @@ def test_log_every_must_be_a_positive_integer(bad):
 def test_the_log_converts_to_numpy_without_a_copy():
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.02)
     for name in experiments.LOG_ARRAYS:
+        if name == "t":  # derived from the row index, not stored (SimulationLog::time)
+            continue
         a, b = getattr(r, name), getattr(r, name)
         assert np.shares_memory(a, b), name  # both views of the same C++ buffer
         assert not a.flags.writeable, name
         assert a.base is not None, name
+    np.testing.assert_array_equal(r.t, np.arange(r.steps) * r.log_every * r.period)
+    assert r.t.dtype == np.float64 and not r.t.flags.writeable
     X = r.X
     del r  # the view keeps the SimResult alive
     assert X.shape == (200, 4) and np.isfinite(X).all()
+
+
+STORED_BYTES_PER_ROW = 6 * 4 * 8 + 3 * 4 * 4 + 3 * 4 + 2 * 4  # six float64 (X.., q..), three float32 (qd, tau..) 4-vectors; iterations, bound, status; compute_us, cost
+
+
+def test_a_log_row_stores_260_bytes_and_time_is_derived():
+    r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, log_every=1)
+    stored = sum(getattr(r, name).nbytes for name in experiments.LOG_ARRAYS if name != "t")
+    stored += r.iteration_bound.nbytes
+    assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 260
+    assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32
+
+
+def test_a_600000_row_log_peaks_under_200_mb():
+    # 600 000 rows: the 600 s run at log_every=10 of the issue; duration=60 at log_every=1 preallocates
+    # the same rows in a tenth of the time. Peak resident memory of a fresh interpreter: VmHWM
+    # of its own address space (ru_maxrss would carry over the forking pytest's size across exec).
+    code = (
+        "import re, veloce_rt as vr\n"
+        "hwm = lambda: int(re.search(r'VmHWM:\\s+(\\d+) kB', open('/proc/self/status').read()).group(1))\n"
+        "base = hwm()\n"
+        "r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=60, log_every=1)\n"
+        "assert r.steps == 600000, r.steps\n"
+        "t, X = r.t, r.X\n"
+        "print(base, hwm())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    base_kib, peak_kib = (int(v) for v in out.split())
+    assert (peak_kib - base_kib) * 1024 < 600000 * STORED_BYTES_PER_ROW + 12e6  # the log, t and slack
+    assert peak_kib * 1024 < 200e6
 
 
 def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
@@ -445,10 +479,10 @@ def test_every_validation_message_names_the_python_keyword(cls):
 
 
 def test_the_log_keeps_velocity_and_torques_as_float32_and_poses_as_float64():
-    # 276 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
+    # 260 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01)
-    for name in ("qd", "tau", "tau_applied"):
+    for name in ("qd", "tau", "tau_applied", "compute_us", "cost"):
         assert getattr(r, name).dtype == np.float32, name
-    for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d", "compute_us", "cost"):
+    for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d"):
         assert getattr(r, name).dtype == np.float64, name
     assert r.metrics()["max_abs_torque_nm"] == pytest.approx(float(np.max(np.abs(r.tau))), rel=1e-6)

@@ -25,7 +25,6 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from tqdm.auto import tqdm
 
 import veloce_rt as vr
 
@@ -176,6 +175,8 @@ def evaluate(
     speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES)}
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds)
+    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
     try:
         with ThreadPoolExecutor(max_workers=max(1, int(workers))) as pool:

@@ -34,7 +34,6 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from tqdm.auto import tqdm
 
 import veloce_rt as vr
 
@@ -282,6 +281,8 @@ def tune(
         callbacks = []
         bar = None
         if progress:
+            from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
             bar = tqdm(total=trials, desc=f"tune {kind}", unit="trial")
             callbacks.append(lambda s, t: bar.update(1))
         try:

@@ -15,9 +15,10 @@
 namespace veloce {
 
 using LogMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
-//! The log's float columns: the measured velocity and the torques, whose own resolution (an
-//! encoder difference, a torque command) is far coarser than float's 6e-8 relative step; the
-//! metrics never read them (they are accumulated in double inside the loop). Half the memory.
+//! The log's float columns: the measured velocity, the torques and the solver's figures, whose
+//! own resolution (an encoder difference, a torque command, a timer reading, a stopping
+//! tolerance) is far coarser than float's 6e-8 relative step; the metrics never read them (they
+//! are accumulated in double inside the loop). Half the memory of double.
 using LogMatrixF = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
 
 //! Options of a closed-loop run.
@@ -35,7 +36,6 @@ struct SimulationLog {
   int simulated_steps = 0;   //!< control periods simulated (steps * log_every, about)
   int log_every = 1;         //!< rows are the periods k = 0, log_every, 2 log_every, ...
   double period = 0.0;       //!< T_e [s]
-  Eigen::VectorXd t;         //!< [s]
   LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
   LogMatrix X_true;          //!< the plant's true pose
   LogMatrix X_d;             //!< desired pose
@@ -47,13 +47,17 @@ struct SimulationLog {
   LogMatrixF tau_applied;    //!< torque that reached the joints (float)
   Eigen::VectorXi iterations;
   Eigen::VectorXi iteration_bound;  //!< the solver's a-priori bound on iterations (−1: none)
-  Eigen::VectorXd compute_us;
-  Eigen::VectorXd cost;
+  Eigen::VectorXf compute_us;  //!< the controller's own timing of its step [µs] (float)
+  Eigen::VectorXf cost;        //!< the solver's cost at its solution (float)
   Eigen::VectorXi status;    //!< ControllerStatus as int
   std::string error;         //!< why the run stopped early; empty when it ran to the end
   bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
   double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
   RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
+
+  //! Time of row r [s]: the period k = r log_every starts at k T_e. Derived, not stored (8 B a
+  //! row); the product is formed as the loop forms it, so it is bit-identical to the loop's t.
+  double time(int row) const { return static_cast<double>(static_cast<long long>(row) * log_every) * period; }
 };
 
 //! Runs the loop. Throws InvalidArgument for an invalid duration, log_every, start pose or metrics
