@@ -10,6 +10,7 @@ add_library(veloce
   src/pd_controller.cpp
   src/parameterization.cpp
   src/fast_gradient_solver.cpp
+  src/cost.cpp
   src/nmpc_problem.cpp
   src/parameterized_nmpc_pd.cpp
   src/ex_fast_nmpc_pd.cpp

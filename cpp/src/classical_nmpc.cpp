@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include <veloce/clock.hpp>
 #include <veloce/error.hpp>
 #include <veloce/parameterized_nmpc_pd.hpp>
 
@@ -46,12 +45,22 @@ std::string ClassicalNmpcSettings::validation_error() const {
   return {};
 }
 
+NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
+  NmpcPdLawSettings law;
+  law.pd = s.pd;
+  law.forward_kinematics = s.forward_kinematics;
+  law.observer = s.observer;
+  law.pd_uses_observer = s.pd_uses_observer;
+  law.pd_term = s.pd_term;
+  return law;
+}
+
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
     : settings_(validated(settings)),
       model_(model),
       problem_(model_, settings_.cost, settings_.sequence, settings_.pd),
       optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count()),
-      estimator_(model_, settings_.forward_kinematics, settings_.observer),
+      law_(model_, law_settings(settings_)),
       name_("classical_" + settings_.solver.algorithm) {
   u_ = SequenceVector::Zero(problem_.dimension());
   lower_ = SequenceVector::Constant(problem_.dimension(), -1.0);
@@ -61,62 +70,31 @@ ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& se
 
 void ClassicalNmpc::reset() noexcept {
   u_.setZero();
-  nmpc_torque_.setZero();
-  pd_torque_.setZero();
-  faulted_ = false;
   last_code_ = 0;
-  estimator_.reset();
+  law_.reset();
 }
 
 StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& reference, double t,
                              Vec4& torque) noexcept {
-  const double start = monotonic_us();
-  StepInfo info;
-  const PdSettings& pd = settings_.pd;
-  bool fault = faulted_ || !std::isfinite(t) || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
-  if (!fault) fault = !estimator_.update(measurement);
-  const StateObserver& observer = estimator_.observer();
-  if (!fault) {
-    const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
-    fault = problem_.prepare(observer.pose(), observer.velocity(), measurement, reference, t, nmpc_torque_,
-                             observer.disturbance(), pd_velocity) != ModelStatus::kOk;
-  }
-  if (fault) {
-    // Safe torque off, latched until reset(), as in ParameterizedNmpcPd.
-    faulted_ = true;
-    torque.setZero();
-    info.status = ControllerStatus::kFault;
-    info.compute_us = monotonic_us() - start;
-    return info;
-  }
-
-  // Warm start: the last solution shifted by one interval, its last torque repeated.
-  const int n = problem_.horizon();
-  for (int i = 0; i + 1 < n; ++i) u_.segment<4>(4 * i) = u_.segment<4>(4 * (i + 1));
-  problem_.bounds(lower_, upper_);
-  const NloptResult r =
-      optimizer_.minimize(problem_, u_.data(), lower_.data(), upper_.data(),
-                          settings_.solver.scale_cost ? problem_.cost_scale() : 1.0);
-  last_code_ = r.nlopt_code;
-  info.status = controller_status(r.status);
-  info.iterations = r.evaluations;
-  info.cost = r.cost;
-  info.projected_gradient_norm = r.projected_gradient_norm;
-  if (r.status == SolverStatus::kNotFinite || r.status == SolverStatus::kFailure) {
-    // Hold the NMPC torque; restart the warm start from "hold".
-    for (int i = 0; i < n; ++i) u_.segment<4>(4 * i) = nmpc_torque_ / settings_.sequence.torque_limit;
-  } else {
-    nmpc_torque_ = problem_.first_torque(u_);
-  }
-  pd_torque_.setZero();
-  if (settings_.pd_term) {
-    const ReferenceSample& ref = problem_.reference_now();
-    pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
-  }
-  torque = (nmpc_torque_ + pd_torque_).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
-  estimator_.predict(problem_.acceleration(torque));
-  info.compute_us = monotonic_us() - start;
-  return info;
+  return law_.step(problem_, measurement, reference, t, torque, [this](StepInfo& info, Vec4& nmpc_torque) {
+    // Warm start: the last solution shifted by one interval, its last torque repeated.
+    const int n = problem_.horizon();
+    for (int i = 0; i + 1 < n; ++i) u_.segment<4>(4 * i) = u_.segment<4>(4 * (i + 1));
+    problem_.bounds(lower_, upper_);
+    const NloptResult r = optimizer_.minimize(problem_, u_.data(), lower_.data(), upper_.data(),
+                                              settings_.solver.scale_cost ? problem_.cost_scale() : 1.0);
+    last_code_ = r.nlopt_code;
+    info.status = controller_status(r.status);
+    info.iterations = r.evaluations;
+    info.cost = r.cost;
+    info.projected_gradient_norm = r.projected_gradient_norm;
+    if (r.status == SolverStatus::kNotFinite || r.status == SolverStatus::kFailure) {
+      // Hold Γ_NMPC; restart the warm start from "hold".
+      for (int i = 0; i < n; ++i) u_.segment<4>(4 * i) = nmpc_torque / settings_.sequence.torque_limit;
+    } else {
+      nmpc_torque = problem_.first_torque(u_);
+    }
+  });
 }
 
 }  // namespace veloce

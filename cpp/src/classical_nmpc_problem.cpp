@@ -74,7 +74,7 @@ ModelStatus ClassicalNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const M
   offset_ = acceleration_offset;
   a0_ = a;
   B0_ = B;
-  rho_ = detail::move_suppression_scale(cost_, h_, B0_, sequence_.move_scale);
+  rho_ = move_suppression_scale(cost_, h_, B0_, sequence_.move_scale);
   detail::sample_targets(cost_, h_, X, Xd, reference, t, targets_);
   pd_qd_ = pd_velocity == PdVelocity::kFromState ? qd : measurement.qd;
   pd0_.setZero();
@@ -209,9 +209,8 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
 
   // --- Cost: stage terms at i = 1..N, terminal terms at N, move suppression. ---
   const Vec4& W = cost_.pose_weight;
-  const double lam = cost_.terminal_weight;
-  const Vec4 WN = W + lam * cost_.terminal_pose_weight;
-  const Vec4 WV = lam * cost_.terminal_velocity_weight;
+  const Vec4 WN = last_stage_pose_weight(cost_);
+  const Vec4 WV = terminal_velocity_weight(cost_);
   double J = 0.0;
   for (int i = 1; i <= n; ++i) {
     const Vec4 r = X_[i] - targets_.pose[i];

@@ -67,7 +67,7 @@ namespace {
 // The iteration of Algorithm 1 on vectors of type V: fixed-size Vec4 for the common 4-dimensional
 // decision (unrolled, no runtime sizes), DecisionVector otherwise. Problem calls convert.
 template <class V>
-void iterate(const FastGradientSettings& settings, SolverClock clock, BoxProblem& problem, const V& lower,
+void iterate(const FastGradientSettings& settings, MonotonicClock clock, BoxProblem& problem, const V& lower,
              const V& upper, const V& step_scale, V& x, SolveInfo& info) noexcept {
   DecisionVector point(problem.dimension()), gradient_out(problem.dimension());
   V y = x, x_previous = x, gradient = x;
@@ -120,7 +120,7 @@ void iterate(const FastGradientSettings& settings, SolverClock clock, BoxProblem
 // evaluated point of least cost; every candidate is the box QP's solution around best, halved
 // towards best while it does not decrease the cost.
 template <class V, class M>
-void gauss_newton_loop(const FastGradientSettings& s, SolverClock clock, double start, BoxProblem& problem,
+void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, double start, BoxProblem& problem,
                        const V& lower, const V& upper, V& best, double& best_cost, V best_g, M best_H,
                        SolveInfo& info) noexcept {
   const int n = static_cast<int>(best.size());

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include <veloce/clock.hpp>
 #include <veloce/error.hpp>
 
 namespace veloce {
@@ -47,6 +46,16 @@ std::string ParameterizedNmpcPdSettings::validation_error() const {
   return {};
 }
 
+NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
+  NmpcPdLawSettings law;
+  law.pd = s.pd;
+  law.forward_kinematics = s.forward_kinematics;
+  law.observer = s.observer;
+  law.pd_uses_observer = s.pd_uses_observer;
+  law.pd_term = true;  // the parameterized law always has its PD term (eq. 13)
+  return law;
+}
+
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                                          std::unique_ptr<BoxSolver> solver, std::string name)
     : settings_(validated(settings)),
@@ -54,48 +63,24 @@ ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const Parameterized
       parameterization_(settings_.parameterization),
       problem_(model_, parameterization_, settings_.cost, settings_.pd),
       solver_(std::move(solver)),
-      estimator_(model_, settings_.forward_kinematics, settings_.observer),
+      law_(model_, law_settings(settings_)),
       name_(std::move(name)) {
   if (!solver_) throw InvalidArgument("solver: must not be null");
   reset();
 }
 
 void ParameterizedNmpcPd::reset() noexcept {
-  nmpc_torque_.setZero();
-  pd_torque_.setZero();
   p_ = DecisionVector::Zero(parameterization_.dimension());
   solve_last_.setZero();
-  faulted_ = false;
-  estimator_.reset();
+  law_.reset();
 }
 
 StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Reference& reference, double t,
-                            Vec4& torque) noexcept {
-  const double start = monotonic_us();
-  StepInfo info;
-  const PdSettings& pd = settings_.pd;
-  bool fault = faulted_ || !std::isfinite(t) || !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
-
-  // Measured pose and velocity by forward kinematics, fused by the observer.
-  if (!fault) fault = !estimator_.update(measurement);
-  if (!fault) {
-    const StateObserver& observer = estimator_.observer();
-    const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
-    fault = problem_.prepare(observer.pose(), observer.velocity(), measurement, reference, t, nmpc_torque_,
-                             observer.disturbance(), pd_velocity) != ModelStatus::kOk;
-  }
-  if (fault) {
-    // Safe torque off, latched until reset(): see docs/controllers.md.
-    faulted_ = true;
-    torque.setZero();
-    info.status = ControllerStatus::kFault;
-    info.compute_us = monotonic_us() - start;
-    return info;
-  }
-
-  if (settings_.nmpc_enabled) {
+                                   Vec4& torque) noexcept {
+  return law_.step(problem_, measurement, reference, t, torque, [this](StepInfo& info, Vec4& nmpc_torque) {
+    if (!settings_.nmpc_enabled) return;  // the ablation: Γ_NMPC stays 0
     if (settings_.shift_warm_start) p_ = parameterization_.shifted(p_, solve_last_);
-    solve_last_ = nmpc_torque_;
+    solve_last_ = nmpc_torque;
     const SolveInfo solution = solver_->solve(problem_, p_);
     info.status = controller_status(solution.status);
     info.iterations = solution.iterations;
@@ -103,19 +88,11 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
     info.cost = solution.cost;
     info.projected_gradient_norm = solution.projected_gradient_norm;
     if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {
-      // The prediction left the model's domain: hold the NMPC torque, restart cold next time.
-      p_.setZero();
+      p_.setZero();  // the prediction left the model's domain: hold Γ_NMPC, restart cold next time
     } else {
-      nmpc_torque_ = problem_.first_torque(p_);
+      nmpc_torque = problem_.first_torque(p_);
     }
-  }
-  const ReferenceSample& ref = problem_.reference_now();
-  pd_torque_ = pd_law(pd, measurement.q, problem_.pd_velocity(), ref.q, ref.qd);
-  // problem_.feedforward() is zero unless cost.reference_feedforward is on.
-  torque = (nmpc_torque_ + pd_torque_ + problem_.feedforward()).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
-  estimator_.predict(problem_.acceleration(torque));
-  info.compute_us = monotonic_us() - start;
-  return info;
+  });
 }
 
 }  // namespace veloce

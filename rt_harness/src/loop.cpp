@@ -20,12 +20,6 @@ const char* to_string(HaltReason reason) noexcept {
   return "unknown";
 }
 
-std::int64_t monotonic_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 namespace {
 
 // Absolute sleep: a relative one would add every cycle's own duration and drift.

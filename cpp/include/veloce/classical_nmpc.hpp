@@ -5,11 +5,10 @@
 //! as the parameterized NMPC (classical_nmpc_problem.hpp). The paper's reference point for "a
 //! general NMPC is orders of magnitude too slow for 10 kHz".
 //!
-//! One step: measured pose and observer (nmpc_state_estimator.hpp, as in ParameterizedNmpcPd),
-//! the problem prepared at the estimate, the warm start (the last solution shifted by one
-//! interval, its last entry repeated), NLopt, Γ_NMPC(k) = Γ_max u(0), the optional PD term,
-//! Sat (eq. 13), and the observer's prediction under the torque applied. When the solve fails
-//! (kFailure, kNotFinite) the NMPC torque is held and the warm start restarts from "hold".
+//! The step is the NMPC-PD law of nmpc_pd_law.hpp (the same as ParameterizedNmpcPd's, with the
+//! PD term optional); its solve: the warm start (the last solution shifted by one interval, its
+//! last entry repeated), NLopt, Γ_NMPC(k) = Γ_max u(0). When the solve fails (kFailure,
+//! kNotFinite) the NMPC torque is held and the warm start restarts from "hold".
 
 #include <string>
 
@@ -17,8 +16,8 @@
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nlopt_solver.hpp>
+#include <veloce/nmpc_pd_law.hpp>
 #include <veloce/nmpc_problem.hpp>
-#include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
 
@@ -50,14 +49,14 @@ class ClassicalNmpc final : public Controller {
                 Vec4& torque) noexcept override;
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
-  bool faulted() const noexcept override { return faulted_; }
+  bool faulted() const noexcept override { return law_.faulted(); }
 
   const ClassicalNmpcSettings& settings() const noexcept { return settings_; }
   //! Γ_NMPC applied at the last step (Γ(k−1) of the next one) [N m].
-  const Vec4& nmpc_torque() const noexcept { return nmpc_torque_; }
+  const Vec4& nmpc_torque() const noexcept { return law_.nmpc_torque(); }
   //! Γ_PD of the last step [N m].
-  const Vec4& pd_torque() const noexcept { return pd_torque_; }
-  const StateObserver& observer() const noexcept { return estimator_.observer(); }
+  const Vec4& pd_torque() const noexcept { return law_.pd_torque(); }
+  const StateObserver& observer() const noexcept { return law_.estimator().observer(); }
   //! The solution of the last step, u in units of Γ_max (the next warm start, before the shift).
   const SequenceVector& decision() const noexcept { return u_; }
   //! The subproblem of the last step, as prepared.
@@ -70,11 +69,9 @@ class ClassicalNmpc final : public Controller {
   Model model_;
   ClassicalNmpcProblem problem_;
   NloptOptimizer optimizer_;
-  NmpcStateEstimator estimator_;
+  NmpcPdLaw<ClassicalNmpcProblem> law_;
   std::string name_;
   SequenceVector u_, lower_, upper_;
-  Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
-  bool faulted_ = false;
   int last_code_ = 0;
 };
 

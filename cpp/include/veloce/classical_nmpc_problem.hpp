@@ -102,6 +102,9 @@ class ClassicalNmpcProblem final : public NloptObjective {
   //! The joint velocity the PD term uses at step 0 (see PdVelocity).
   const Vec4& pd_velocity() const noexcept { return pd_qd_; }
   const ReferenceSample& reference_now() const noexcept { return targets_.now; }
+  //! No reference feedforward: the classical NMPC optimizes the whole torque, the feedforward
+  //! included (ClassicalNmpcSettings rejects cost.reference_feedforward).
+  Vec4 feedforward() const noexcept { return Vec4::Zero(); }
   const Vec4& last_torque() const noexcept { return last_; }
   const NmpcCostSettings& cost_settings() const noexcept { return cost_; }
   const TorqueSequenceSettings& sequence_settings() const noexcept { return sequence_; }

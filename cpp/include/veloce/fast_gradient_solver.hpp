@@ -23,6 +23,7 @@
 #include <string>
 
 #include <veloce/box_solver.hpp>
+#include <veloce/clock.hpp>
 #include <veloce/parameterization.hpp>
 
 namespace veloce {
@@ -55,9 +56,6 @@ struct FastGradientSettings {
   std::string validation_error() const;
 };
 
-//! A monotonic clock [µs] for the time budget; injectable so that tests are deterministic.
-using SolverClock = double (*)() noexcept;
-
 //! Stateless solver; warm starting is the caller's choice of the initial point.
 class FastGradientSolver final : public BoxSolver {
  public:
@@ -67,7 +65,7 @@ class FastGradientSolver final : public BoxSolver {
   const FastGradientSettings& settings() const noexcept { return settings_; }
 
   //! Replaces the clock of the time budget (default: monotonic_us). Not null.
-  void set_clock(SolverClock clock) noexcept {
+  void set_clock(MonotonicClock clock) noexcept {
     if (clock != nullptr) clock_ = clock;
   }
 
@@ -81,7 +79,7 @@ class FastGradientSolver final : public BoxSolver {
                                     const DecisionVector& upper, double cost, DecisionVector& gradient,
                                     DecisionMatrix& hessian, double start_us) noexcept;
   FastGradientSettings settings_;
-  SolverClock clock_;
+  MonotonicClock clock_;
 };
 
 }  // namespace veloce

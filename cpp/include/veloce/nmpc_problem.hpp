@@ -25,32 +25,13 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include <veloce/controller.hpp>
+#include <veloce/cost.hpp>
 #include <veloce/model.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/fast_gradient_solver.hpp>
 #include <veloce/pd_controller.hpp>
 
 namespace veloce {
-
-//! Cost and prediction settings. Weights are per coordinate (x, y, z, α); the α entries carry
-//! a length scale so that radians weigh against metres (docs/controllers.md).
-struct NmpcCostSettings {
-  int horizon = 1;                   //!< N_p, prediction steps (Table II: 1)
-  int prediction_step_periods = 1;   //!< h = this × T_e; > 1 makes long horizons cheaper
-  double settling_time = 0.054;      //!< t_r of the reference filter, eq. (5) [s]
-  Vec4 pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);             //!< W [1/m², 1/rad²]
-  double terminal_weight = 1.0;                               //!< λ_J
-  Vec4 terminal_pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);    //!< W_p
-  Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
-  double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
-  bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
-  //! Add the reference's inverse-dynamics torque Γ_ff(i) (the controller's nominal model at
-  //! Y_d(k+i)) to Γ_NMPC + Γ_PD, in the prediction and in the applied torque: the NMPC then
-  //! optimizes the deviation from the computed torque (docs/controllers.md). Off: the paper's law.
-  bool reference_feedforward = false;
-
-  std::string validation_error() const;
-};
 
 //! Where the PD term's joint velocity comes from.
 enum class PdVelocity {

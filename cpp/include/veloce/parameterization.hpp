@@ -19,7 +19,6 @@
 namespace veloce {
 
 constexpr int kMaxDecision = 8;   //!< (p, s) for q ≥ 2
-constexpr int kMaxHorizon = 64;   //!< prediction steps; bounds every workspace
 
 //! The decision vector, normalized to the box [−1, 1]^n; fixed capacity, no heap.
 using DecisionVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDecision, 1>;

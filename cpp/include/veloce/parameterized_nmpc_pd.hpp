@@ -1,12 +1,11 @@
 #pragma once
-//! The parameterized NMPC-PD law of seed eq. (13), Γ = Sat(Γ_NMPC + Γ_PD), with the solver of
-//! the parameterized problem left open: the fast gradient solver makes it the Ex-Fast NMPC-PD
-//! (ex_fast_nmpc_pd.hpp); NLopt makes it the paper's slower alternative (nlopt_*.hpp).
+//! The NMPC-PD law (nmpc_pd_law.hpp) on the parameterized problem of seed eq. (6)–(9), with its
+//! solver left open: the fast gradient solver makes it the Ex-Fast NMPC-PD (ex_fast_nmpc_pd.hpp);
+//! NLopt makes it the paper's slower alternative (nlopt_parameterized_nmpc.hpp).
 //!
-//! One step: pose by forward kinematics of the encoders (warm-started), the model-based observer
-//! (state_observer.hpp), the problem prepared at the estimate, the solver from the last
-//! decision, Γ_NMPC(k) = Sat(Γ(k−1) + p δ_max) (eq. 7, 9), the PD term, Sat (eq. 13), and the
-//! observer's prediction under the torque applied.
+//! The solve of one step: the decision warm-started from the last plan shifted by one period,
+//! the solver on the prepared problem, Γ_NMPC(k) = Sat(Γ(k−1) + p δ_max) (eq. 7, 9). The rest of
+//! the step (measurement, observer, PD term, Sat, prediction) is the law's.
 
 #include <memory>
 #include <string>
@@ -14,8 +13,8 @@
 #include <veloce/box_solver.hpp>
 #include <veloce/controller.hpp>
 #include <veloce/model.hpp>
+#include <veloce/nmpc_pd_law.hpp>
 #include <veloce/nmpc_problem.hpp>
-#include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
@@ -51,20 +50,20 @@ class ParameterizedNmpcPd : public Controller {
                 Vec4& torque) noexcept override;
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
-  bool faulted() const noexcept override { return faulted_; }
+  bool faulted() const noexcept override { return law_.faulted(); }
 
   const ParameterizedNmpcPdSettings& nmpc_settings() const noexcept { return settings_; }
   const Model& model() const noexcept { return model_; }
   BoxSolver& solver() noexcept { return *solver_; }
 
   //! Γ_NMPC applied at the last step (Γ(k−1) of the next one).
-  const Vec4& nmpc_torque() const noexcept { return nmpc_torque_; }
+  const Vec4& nmpc_torque() const noexcept { return law_.nmpc_torque(); }
   //! Γ_PD of the last step.
-  const Vec4& pd_torque() const noexcept { return pd_torque_; }
+  const Vec4& pd_torque() const noexcept { return law_.pd_torque(); }
   //! The measured pose from forward kinematics at the last step.
-  const Vec4& measured_pose() const noexcept { return estimator_.measured_pose(); }
+  const Vec4& measured_pose() const noexcept { return law_.estimator().measured_pose(); }
   //! The state estimate of the last step.
-  const StateObserver& observer() const noexcept { return estimator_.observer(); }
+  const StateObserver& observer() const noexcept { return law_.estimator().observer(); }
   //! The decision of the last step (the next warm start).
   const DecisionVector& decision() const noexcept { return p_; }
   //! The subproblem of the last step, as prepared: to compare solvers on the same problem.
@@ -76,12 +75,10 @@ class ParameterizedNmpcPd : public Controller {
   ExponentialParameterization parameterization_;
   ParameterizedNmpcProblem problem_;
   std::unique_ptr<BoxSolver> solver_;
-  NmpcStateEstimator estimator_;  // forward kinematics + observer
+  NmpcPdLaw<ParameterizedNmpcProblem> law_;
   std::string name_;
-  Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   DecisionVector p_;
   Vec4 solve_last_ = Vec4::Zero();  // Γ(k−1) of the last solve: the plan p_ starts from it
-  bool faulted_ = false;
 };
 
 //! Maps a solver outcome to the controller status of the step.

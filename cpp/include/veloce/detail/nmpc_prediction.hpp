@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 
+#include <veloce/cost.hpp>
 #include <veloce/detail/model_kernels.hpp>
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/parameterization.hpp>
@@ -72,27 +73,6 @@ inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec
     B.col(j) = column;
   }
   return ModelStatus::kOk;
-}
-
-//! Curvature per joint of the step-1 cost in the first torque, c_j = Σ_r w_r B_rj² with the
-//! Gauss–Newton weights of a pose residual (½h²)² (W + λ_J W_p) and a velocity residual h² λ_J W_v.
-inline Vec4 first_move_curvature(const NmpcCostSettings& cost, double h, const Mat4& B) noexcept {
-  const double hh = 0.5 * h * h;
-  const Vec4 weights = (hh * hh) * (cost.pose_weight + cost.terminal_weight * cost.terminal_pose_weight) +
-                       (h * h * cost.terminal_weight) * cost.terminal_velocity_weight;
-  Vec4 c;
-  for (int j = 0; j < 4; ++j) c[j] = weights.dot(B.col(j).cwiseAbs2());
-  return c;
-}
-
-//! ρ of the move suppression ρ Σ_j (ΔΓ_j / δ_j)²: move_weight × the mean over the joints of
-//! δ_j² c_j, so that the setting is scale-free (the definition of nmpc_problem.cpp).
-inline double move_suppression_scale(const NmpcCostSettings& cost, double h, const Mat4& B,
-                                     const Vec4& delta) noexcept {
-  const Vec4 c = first_move_curvature(cost, h, B);
-  double trace = 0.0;
-  for (int j = 0; j < 4; ++j) trace += delta[j] * delta[j] * c[j];
-  return cost.move_weight * trace / 4.0;
 }
 
 //! Sat to [−limit, limit]; a saturated value carries no derivative (the one-sided derivative of

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include <veloce/clock.hpp>
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
@@ -66,7 +67,6 @@ struct LoopParts {
 //! part is missing or cycles < 1. noexcept and allocation-free: everything is preallocated.
 LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecord* records) noexcept;
 
-//! CLOCK_MONOTONIC in nanoseconds (vDSO, no system call).
-std::int64_t monotonic_ns() noexcept;
+using veloce::monotonic_ns;  // the loop schedules on veloce's one clock (clock.hpp)
 
 }  // namespace veloce::harness

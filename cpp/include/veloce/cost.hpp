@@ -1,0 +1,73 @@
+#pragma once
+//! The NMPC cost of seed eq. (4)–(5), shared by the parameterized and the classical problem
+//! (docs/controllers.md, "The cost"): its settings, its weights per stage, and the scale of its
+//! move suppression. The problems (nmpc_problem.hpp, classical_nmpc_problem.hpp) own the
+//! prediction and the derivatives; what a cost is, and what its settings mean, lives here.
+//!
+//!   J = Σ_{i=1..N_p} ‖X̂(i) − Y_f(i)‖²_W + λ_J (‖X̂(N_p) − Y_f(N_p)‖²_{W_p} + ‖Ẋ̂(N_p) − Ẏ_f(N_p)‖²_{W_v})
+//!       + ρ Σ (ΔΓ / δ)²      (the move suppression)
+//!
+//! ρ = move_weight × the mean Gauss–Newton curvature of the first move (δ_j² c_j over the
+//! joints), so that move_weight is scale-free.
+
+#include <string>
+
+#include <veloce/types.hpp>
+
+namespace veloce {
+
+//! Prediction steps N_p at most: bounds every workspace of both problems (no heap in a step).
+constexpr int kMaxHorizon = 64;
+
+//! Cost and prediction settings. Weights are per coordinate (x, y, z, α); the α entries carry
+//! a length scale so that radians weigh against metres (docs/controllers.md).
+struct NmpcCostSettings {
+  int horizon = 1;                   //!< N_p, prediction steps (Table II: 1)
+  int prediction_step_periods = 1;   //!< h = this × T_e; > 1 makes long horizons cheaper
+  double settling_time = 0.054;      //!< t_r of the reference filter, eq. (5) [s]
+  Vec4 pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);             //!< W [1/m², 1/rad²]
+  double terminal_weight = 1.0;                               //!< λ_J
+  Vec4 terminal_pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);    //!< W_p
+  Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
+  double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
+  bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
+  //! Add the reference's inverse-dynamics torque Γ_ff(i) (the controller's nominal model at
+  //! Y_d(k+i)) to Γ_NMPC + Γ_PD, in the prediction and in the applied torque: the NMPC then
+  //! optimizes the deviation from the computed torque (docs/controllers.md). Off: the paper's law.
+  bool reference_feedforward = false;
+
+  std::string validation_error() const;
+};
+
+//! The pose weight of the last stage, where the terminal term adds to the stage term: W + λ_J W_p.
+inline Vec4 last_stage_pose_weight(const NmpcCostSettings& cost) noexcept {
+  return cost.pose_weight + cost.terminal_weight * cost.terminal_pose_weight;
+}
+
+//! The weight of the terminal velocity residual: λ_J W_v.
+inline Vec4 terminal_velocity_weight(const NmpcCostSettings& cost) noexcept {
+  return cost.terminal_weight * cost.terminal_velocity_weight;
+}
+
+//! Curvature per joint of the step-1 cost in the first torque, c_j = Σ_r w_r B_rj², with the
+//! Gauss–Newton weights of a pose residual (½h²)² (W + λ_J W_p) and of a velocity residual
+//! h² λ_J W_v; B = M_c⁻¹ J_mᵀ is the torque-to-acceleration map at the measured state.
+inline Vec4 first_move_curvature(const NmpcCostSettings& cost, double h, const Mat4& B) noexcept {
+  const double hh = 0.5 * h * h;
+  const Vec4 weights = (hh * hh) * last_stage_pose_weight(cost) + (h * h) * terminal_velocity_weight(cost);
+  Vec4 c;
+  for (int j = 0; j < 4; ++j) c[j] = weights.dot(B.col(j).cwiseAbs2());
+  return c;
+}
+
+//! ρ of the move suppression ρ Σ_j (ΔΓ_j / δ_j)²: move_weight × the mean over the joints of
+//! δ_j² c_j (first_move_curvature), so that the setting is scale-free.
+inline double move_suppression_scale(const NmpcCostSettings& cost, double h, const Mat4& B,
+                                     const Vec4& delta) noexcept {
+  const Vec4 c = first_move_curvature(cost, h, B);
+  double trace = 0.0;
+  for (int j = 0; j < 4; ++j) trace += delta[j] * delta[j] * c[j];
+  return cost.move_weight * trace / 4.0;
+}
+
+}  // namespace veloce
