@@ -151,7 +151,7 @@ def test_cli_simulates_on_the_realistic_robot_and_the_generated_scenarios():
     assert cli.main(["simulate", "--controller", "exfast_ff", "--scenario", "pick_and_place", "--move-time", "0.3",
                      "--duration", "0.2", "--realistic", "--plant-seed", "3", "--no-progress"]) == 0  # fmt: skip
     args = cli.build_parser().parse_args(["simulate", "--realistic", "--plant-seed", "3", "--scenario", "contour"])
-    cfg = cli._experiment_config(args, "paper")
+    cfg = cli.experiment_config(args, "paper")
     assert cfg.plant.realistic and cfg.plant.seed == 3
     assert cfg.scenario.preset == "contour"
     assert cfg.plant.describe().startswith("realistic robot (seed 3)")

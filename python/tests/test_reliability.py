@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import atomic, cli, experiments
+from veloce_rt import atomic, cli, comparison, experiments
+from veloce_rt import reproduce as reproduce_module
 
 FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
 
@@ -152,7 +153,7 @@ def test_an_unexpected_exception_is_one_line_with_exit_70_and_debug_shows_it(tmp
     def boom(*a, **k):
         raise RuntimeError("kaboom")
 
-    monkeypatch.setattr(experiments, "run_many", boom)
+    monkeypatch.setattr(comparison, "run_many", boom)
     assert _run(["simulate", *FAST]) == cli.EXIT_INTERNAL
     line = _one_line_error(capsys)
     assert "internal error" in line and "kaboom" in line and "--debug" in line
@@ -231,8 +232,8 @@ def test_ctrl_c_during_reproduce_marks_the_directory_and_plot_refuses_it(tmp_pat
     from veloce_rt import plots
 
     monkeypatch.setattr(plots, "paper_figures", interrupted)
-    monkeypatch.setattr(experiments, "REPRODUCE_VARIANTS", experiments.REPRODUCE_VARIANTS[:1])
-    monkeypatch.setattr(experiments, "ScenarioSpec", lambda *a, **k: vr_scenario_short())
+    monkeypatch.setattr(reproduce_module, "REPRODUCE_VARIANTS", reproduce_module.REPRODUCE_VARIANTS[:1])
+    monkeypatch.setattr(reproduce_module, "ScenarioSpec", lambda *a, **k: vr_scenario_short())
     assert _run(["reproduce", "--quick", "--no-harness", "--no-progress", "--out", str(out)]) == cli.EXIT_INTERRUPTED
     err = capsys.readouterr().err
     assert "interrupted" in err and "Traceback" not in err

@@ -1,15 +1,45 @@
-"""The ``veloce-rt`` command line.
+"""The ``veloce-rt`` command line: the one front end of every command.
 
-Each subcommand is a pair of functions registered in ``SUBCOMMANDS``: ``_args_<name>``
-adds its arguments to its parser and ``cmd_<name>`` runs it and returns an exit code.
-To add one, write the pair and append a ``Subcommand`` row.
+Each subcommand is a pair of functions registered in ``SUBCOMMANDS``: one adds its arguments
+to its parser, the other runs it and returns an exit code. Most pairs are here
+(``_args_<name>``, ``cmd_<name>``); ``harness`` and ``tune`` keep theirs in their own modules
+(``veloce_rt.harness``, ``veloce_rt.tuning``). To add a command, write the pair and append a
+``Subcommand`` row. ``main`` turns every error into one line and an exit code (EXIT_*).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
-from typing import Callable, NamedTuple, Optional, Sequence
+import time
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Callable, NamedTuple, Optional
+
+from . import demo, harness, timing, tuning
+from ._core import __version__
+from .atomic import write_json, write_text
+from .bench import bench, bench_markdown
+from .comparison import compare
+from .config import (
+    IDEAL_SENSORS,
+    ControllerSpec,
+    ExperimentConfig,
+    PlantSpec,
+    ScenarioSpec,
+    load_toml,
+    parse_assignments,
+    parse_controller,
+    parse_waypoints,
+)
+from .jsonable import plain
+from .redraw import redraw
+from .reproduce import reproduce
+from .resultdir import prepare_out_dir, write_manifest, write_or_mark
+from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_config, write_results
+from .tables import fmt_pct
 
 
 def positive_float(text: str) -> float:
@@ -36,9 +66,7 @@ def _args_demo(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import run
-
-    return run(duration=args.duration, print_every=args.print_every)
+    return demo.run(duration=args.duration, print_every=args.print_every)
 
 
 def positive_int(text: str) -> int:
@@ -127,10 +155,8 @@ def _progress(args: argparse.Namespace) -> bool:
     return not getattr(args, "no_progress", False)
 
 
-def _experiment_config(args: argparse.Namespace, default_scenario: str):
+def experiment_config(args: argparse.Namespace, default_scenario: str) -> ExperimentConfig:
     """The TOML file (if any) with the command-line options on top."""
-    from .config import IDEAL_SENSORS, ExperimentConfig, PlantSpec, ScenarioSpec, load_toml, parse_assignments, parse_waypoints
-
     cfg = load_toml(args.config) if getattr(args, "config", None) else ExperimentConfig(scenario=ScenarioSpec(default_scenario))
     if getattr(args, "config", None) and "scenario" not in cfg.given:
         cfg.scenario = ScenarioSpec(default_scenario)
@@ -183,15 +209,9 @@ def _args_reproduce(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    import time
-
-    from .experiments import reproduce
-
     start = time.perf_counter()
     manifest = reproduce(args.out, quick=args.quick, progress=_progress(args), harness=not args.no_harness, workers=args.workers,
                          seed=args.seed, timing_horizons=args.timing_horizons)  # fmt: skip
-    from pathlib import Path
-
     table = (Path(args.out) / "table3.md").read_text().split("\n## ")[0]
     print(table)
     print(f"reproduce: wrote {args.out}/: table3.json, table3.md, timing.json, timing.md, harness.json, manifest.json, "
@@ -217,10 +237,7 @@ def _args_simulate(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from .config import ControllerSpec, parse_assignments, parse_controller
-    from .experiments import compare
-
-    cfg = _experiment_config(args, "paper")
+    cfg = experiment_config(args, "paper")
     base = parse_controller(args.controller) if args.controller else (cfg.controllers[0] if cfg.controllers else ControllerSpec("exfast"))
     spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
                           {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
@@ -244,10 +261,7 @@ def _args_compare(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from .config import ControllerSpec, parse_controller
-    from .experiments import compare
-
-    cfg = _experiment_config(args, "paper")
+    cfg = experiment_config(args, "paper")
     if args.controllers:
         specs = [parse_controller(c) for c in args.controllers]
     elif cfg.controllers:
@@ -272,15 +286,9 @@ def _args_bench(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    import json
-    from pathlib import Path
-
-    from .config import ScenarioSpec, _plain, parse_assignments
-    from .experiments import bench, bench_markdown
-
     if not any(getattr(args, k) is not None for k in ("scenario", "waypoints", "duration")):
         args.scenario, args.duration = "short", 2.0
-    cfg = _experiment_config(args, "short")
+    cfg = experiment_config(args, "short")
     b = bench(args.horizons, cfg.scenario, cfg.plant, parse_assignments(args.set, "--set"), progress=_progress(args),
               workers=args.workers or 1)  # fmt: skip
     md = bench_markdown(b)
@@ -288,17 +296,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(md)
     print(f"Note: {b['note']}")
     if args.out:
-        from .atomic import write_json, write_text
-        from .experiments import _write_or_mark, prepare_out_dir, write_manifest
-
         out = prepare_out_dir(args.out)
 
         def write() -> None:
-            write_json(out / "bench.json", _plain(b))
+            write_json(out / "bench.json", plain(b))
             write_text(out / "bench.md", f"# veloce-rt bench\n\n{md}\n{b['note']}\n")
             write_manifest(out, {"command": "bench", "files": ["bench.json", "bench.md"]})
 
-        _write_or_mark(out, write)
+        write_or_mark(out, write)
         print(f"bench: wrote {out}/bench.json and bench.md")
     return 0
 
@@ -311,20 +316,7 @@ def _args_plot(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from .experiments import redraw
-
-    out = Path(args.dir)
-    if out.is_dir() and (out / "sweep.json").exists() and not (out / "logs").is_dir():
-        from .experiments import _read_json, check_complete
-        from .sweep import plot_results
-
-        check_complete(out, "plot")
-        paths = plot_results(_read_json(out / "sweep.json", "plot"), out)
-        print(f"plot: redrew {len(paths)} figures in {out}")
-        return 0
-    redraw(out)
+    redraw(Path(args.dir))
     return 0
 
 
@@ -347,12 +339,7 @@ def _args_sweep(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    import time
-
-    from .config import ControllerSpec, parse_controller
-    from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_config, write_results
-
-    cfg = _experiment_config(args, "short")
+    cfg = experiment_config(args, "short")
     from_file = spec_from_config(cfg.sweep) if cfg.sweep else {"axes": []}
     axes = {a.name: a for a in from_file["axes"]}
     for text in args.param:
@@ -369,15 +356,42 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     with executor_for(args.scheduler, args.workers) as executor:
         result = run_sweep(spec, executor, progress=_progress(args))
     paths = write_results(result, args.out)
-    from .experiments import _pct
-
     for r in result["rows"][:20]:
         values = ", ".join(f"{a.name}={r[a.name]}" for a in spec.axes)
         print(f"  {values}: RMSE_tra {r['ref_rmse_tra_mm']:.4f} -> {r['cand_rmse_tra_mm']:.4f} mm "
-              f"({_pct(r['improvement_tra_pct'])}), RMSE_q improvement {_pct(r['improvement_q_pct'])}")  # fmt: skip
+              f"({fmt_pct(r['improvement_tra_pct'])}), RMSE_q improvement {fmt_pct(r['improvement_q_pct'])}")  # fmt: skip
     if len(result["rows"]) > 20:
         print(f"  ... {len(result['rows']) - 20} more rows in {args.out}/sweep.csv")
     print(f"sweep: {result['runs']} runs in {time.perf_counter() - start:.1f} s; wrote {', '.join(p.name for p in paths)} in {args.out}")
+    return 0
+
+
+# --- timing ---------------------------------------------------------------------------------
+
+
+def _args_timing(parser: argparse.ArgumentParser) -> None:
+    p = parser
+    p.add_argument("--out", required=True, help="output directory (timing.json, timing.md, fig4_timing.png)")
+    p.add_argument("--horizons", type=int, nargs="+", default=list(timing.DEFAULT_HORIZONS))
+    p.add_argument("--algorithms", nargs="+", default=list(timing.DEFAULT_ALGORITHMS))
+    p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
+    p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
+    p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
+    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
+    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
+    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
+    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
+    p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
+    p.add_argument("--no-classical", action="store_true", help="skip the classical family")
+
+
+def cmd_timing(args: argparse.Namespace) -> int:
+    command = "veloce-rt " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["timing"] else None
+    data = timing.compare(args.out, args.horizons, args.algorithms, args.duration_fast, args.duration_slow, args.quick,
+                          args.cost_samples, run_budget_s=args.run_budget, min_slow_steps=args.min_slow_steps,
+                          probe_steps=args.probe_steps, parameterized=not args.no_parameterized,
+                          classical=not args.no_classical, command=command)  # fmt: skip
+    print(timing.markdown(data))
     return 0
 
 
@@ -385,10 +399,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 class Subcommand(NamedTuple):
+    """One ``veloce-rt`` command: its name, help line, argument adder and runner."""
+
     name: str
     help: str
     add_arguments: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], int]
+    description: Optional[str] = None  #: the --help text (default: the help line)
 
 
 SUBCOMMANDS = [
@@ -411,12 +428,15 @@ SUBCOMMANDS = [
         _args_sweep,
         cmd_sweep,
     ),
+    Subcommand("timing", "Fig. 4: per-step computation time of Ex-Fast NMPC-PD against NLopt (docs/nlopt.md)", _args_timing,
+               cmd_timing, timing.__doc__.split("\n\n")[0]),  # fmt: skip
+    Subcommand("harness", harness.CLI_HELP, harness.add_arguments, harness.cmd_harness),
+    Subcommand("tune", tuning.CLI_HELP, tuning.add_arguments, tuning.cmd_tune, tuning.__doc__.split("\n\n")[0]),
 ]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__, tuning
-
+    """The parser of ``veloce-rt``, one subparser per row of SUBCOMMANDS."""
     parser = argparse.ArgumentParser(
         prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot."
     )
@@ -424,30 +444,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error instead of one line")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for command in SUBCOMMANDS:
-        p = sub.add_parser(command.name, help=command.help, description=command.help)
+        p = sub.add_parser(command.name, help=command.help, description=command.description or command.help)
         command.add_arguments(p)
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show the Python traceback of an error instead of one line")  # fmt: skip
         p.set_defaults(_run=command.run)
-    _add_harness(sub)
-    tuning.add_cli(sub)
     return parser
-
-
-def _add_harness(sub: "argparse._SubParsersAction") -> None:
-    """``veloce-rt harness``, from veloce_rt.harness when it is there; else a command that says so."""
-    try:
-        from .harness import add_cli
-    except ImportError as e:
-        reason = str(e)
-
-        def unavailable(args: argparse.Namespace) -> int:
-            raise ValueError(f"the real-time harness is not available in this build ({reason})")
-
-        p = sub.add_parser("harness", help="the real-time harness run (not available in this build)")
-        p.set_defaults(_run=unavailable)
-        return
-    add_cli(sub)
 
 
 #: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
@@ -461,8 +463,6 @@ EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
 
 
 def _output_hint(e: OSError) -> str:
-    import errno
-
     hints = {
         errno.ENOSPC: "free some space or choose another --out",
         errno.EDQUOT: "free some space or choose another --out",
@@ -479,8 +479,6 @@ def _output_hint(e: OSError) -> str:
 
 def describe_error(e: BaseException) -> "tuple[int, str]":
     """(exit code, one-line message) of an exception escaping a command."""
-    import zipfile
-
     if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
         return EXIT_ERROR, str(e) or type(e).__name__
     if isinstance(e, FileNotFoundError):

@@ -34,7 +34,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
-import veloce_rt as vr
+from . import _core as vr
 
 # --- controllers ----------------------------------------------------------------------
 

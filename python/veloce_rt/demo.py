@@ -13,7 +13,7 @@ from typing import Optional, TextIO
 
 import numpy as np
 
-from . import Plant, Veloce, __version__
+from ._core import Plant, Veloce, __version__
 
 
 def _fmt(a: np.ndarray) -> str:
@@ -81,11 +81,7 @@ def run(duration: float = 0.1, print_every: float = 0.02, out: Optional[TextIO] 
     return 0
 
 
-def main(argv: Optional[list] = None) -> int:
-    from .cli import main as cli_main
+if __name__ == "__main__":  # python -m veloce_rt.demo: the same as veloce-rt demo
+    from veloce_rt.cli import main
 
-    return cli_main(["demo", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(["demo", *sys.argv[1:]]))

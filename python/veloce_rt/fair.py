@@ -22,14 +22,16 @@ import math
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from collections.abc import Mapping, Sequence
+from typing import Any, Callable, Optional
 
 import numpy as np
 from tqdm.auto import tqdm
 
-import veloce_rt as vr
-
-from .config import ControllerSpec, ScenarioSpec, _plain
+from . import _core, atomic, plots
+from .config import ControllerSpec, ScenarioSpec
+from .jsonable import plain
+from .runs import build_all
 from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
 
 TEST_SEED0 = 100
@@ -66,7 +68,7 @@ GOALS = {"pd_tuned": 30.0, "pd_ff_tuned": 10.0}
 class TestSet:
     mc_seeds: int = 30
     mc_scenario: ScenarioSpec = field(default_factory=lambda: ScenarioSpec("paper"))
-    speed_move_times: Tuple[float, ...] = (0.5, 0.35, 0.25, 0.2, 0.15)
+    speed_move_times: tuple[float, ...] = (0.5, 0.35, 0.25, 0.2, 0.15)
     speed_seeds: int = 5
     contour_seeds: int = 5
 
@@ -75,7 +77,7 @@ class TestSet:
         return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2)
 
 
-def controllers(tuned: Mapping[str, Any]) -> Dict[str, ControllerSpec]:
+def controllers(tuned: Mapping[str, Any]) -> dict[str, ControllerSpec]:
     """Table II's PD and Ex-Fast, and the tuned PD, PD+FF and Ex-Fast."""
     return {
         "pd": ControllerSpec("pd", label="Standard PD (Table II)"),
@@ -102,7 +104,7 @@ def contour_scenario() -> ScenarioSpec:
     return ScenarioSpec("contour")
 
 
-def mean_ci(values: Sequence[float]) -> Dict[str, Optional[float]]:
+def mean_ci(values: Sequence[float]) -> dict[str, Optional[float]]:
     """Mean and the 95 % Student-t interval of the mean (None for fewer than two values)."""
     from scipy import stats
 
@@ -116,17 +118,17 @@ def mean_ci(values: Sequence[float]) -> Dict[str, Optional[float]]:
     return {"mean": m, "lo": m - half, "hi": m + half, "n": int(v.size)}
 
 
-def paired_improvement(candidate: Sequence[Mapping[str, Any]], baseline: Sequence[Mapping[str, Any]], metric: str) -> Dict[str, Any]:
+def paired_improvement(candidate: Sequence[Mapping[str, Any]], baseline: Sequence[Mapping[str, Any]], metric: str) -> dict[str, Any]:
     """(baseline - candidate) / baseline in %, per seed, over the seeds where neither tripped."""
     pct = [100.0 * (b[metric] - c[metric]) / b[metric] for c, b in zip(candidate, baseline)
            if not c["tripped"] and not b["tripped"] and b[metric] > 0]  # fmt: skip
     return mean_ci(pct)
 
 
-def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
+def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, Any]:
     """Per controller: mean and CI of every metric (untripped runs), and its trips; the
     candidate's paired improvements over each baseline."""
-    out: Dict[str, Any] = {"controllers": {}, "improvement_pct": {}}
+    out: dict[str, Any] = {"controllers": {}, "improvement_pct": {}}
     for name, ms in runs.items():
         ok = [m for m in ms if not m["tripped"]]
         out["controllers"][name] = {
@@ -147,9 +149,9 @@ def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]
 
 def _run_group(
     specs: Mapping[str, ControllerSpec], scenario: ScenarioSpec, seeds: Sequence[int], pool: ThreadPoolExecutor, tick: Callable[[], None]
-) -> Dict[str, List[Dict[str, Any]]]:
+) -> dict[str, list[dict[str, Any]]]:
     jobs = {(name, s): pool.submit(case_metrics, spec, scenario, realistic_plant(s)) for name, spec in specs.items() for s in seeds}
-    out: Dict[str, List[Dict[str, Any]]] = {name: [] for name in specs}
+    out: dict[str, list[dict[str, Any]]] = {name: [] for name in specs}
     for (name, s), f in jobs.items():
         m = f.result()
         m["seed"] = s
@@ -163,13 +165,12 @@ def evaluate(
     test: Optional[TestSet] = None,
     workers: int = 2,
     progress: bool = True,
-) -> Dict[str, Any]:
+) -> dict[str, Any]:
     """Runs the test set (module docstring) and returns the fair table as a plain dict."""
     tuned = tuned if tuned is not None else load_tuned()
     test = test or TestSet()
     specs = controllers(tuned)
-    for s in specs.values():
-        s.build()  # a bad tuned setting fails here, before any run
+    build_all(specs.values())  # a bad tuned setting fails here, before any run
     mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
     speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
     contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
@@ -184,7 +185,7 @@ def evaluate(
             for mt in test.speed_move_times:
                 sc = speed_scenario(mt)
                 runs = _run_group(speed_specs, sc, speed_seeds, pool, lambda: bar.update(1))
-                speeds.append({"move_time_s": mt, "peak_acceleration_g": float(vr.peak_acceleration_g(sc.build())),
+                speeds.append({"move_time_s": mt, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
                                "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
             sc = contour_scenario()
             contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
@@ -205,16 +206,16 @@ def evaluate(
     }
 
 
-def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
+def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The goals checked on the Monte Carlo, per candidate: each improvement's lower CI bound
     against its goal, the chatter condition, and trips anywhere in the test set."""
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for cand in CANDIDATES:
         imps = mc["improvement_pct"].get(cand)
         if imps is None:
             continue
         c = mc["controllers"][cand]
-        v: Dict[str, Any] = {}
+        v: dict[str, Any] = {}
         for b, goal in GOALS.items():
             if b not in imps:
                 continue
@@ -322,26 +323,24 @@ def markdown(table: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def strip_runs(table: Mapping[str, Any]) -> Dict[str, Any]:
+def strip_runs(table: Mapping[str, Any]) -> dict[str, Any]:
     """The table without the per-run metric lists (for manifests)."""
     t = dict(table)
     t["monte_carlo"] = {k: v for k, v in table["monte_carlo"].items() if k != "runs"}
     t["contour"] = {k: v for k, v in table["contour"].items() if k != "runs"}
     t["speed"] = [{k: v for k, v in s.items() if k != "runs"} for s in table["speed"]]
-    return _plain(t)
+    return plain(t)
 
 
-def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> List[Path]:
+def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> list[Path]:
     """fair_table.json (with every run's metrics), fair_table.md and the two figures."""
-    from . import atomic, plots
-
     out = Path(out_dir)
-    atomic.write_json(out / "fair_table.json", _plain(table))
+    atomic.write_json(out / "fair_table.json", plain(table))
     atomic.write_text(out / "fair_table.md", markdown(table))
     return [plots.fig_pareto(tuned, out / "fig13_pareto.png"), plots.fig_speed(table, out / "fig14_speed.png")]
 
 
-def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2, progress: bool = True) -> Dict[str, Any]:
+def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2, progress: bool = True) -> dict[str, Any]:
     """The fair evaluation inside ``veloce-rt reproduce``: the test set (TestSet.quick() with
     --quick), written to ``out_dir``; returns the manifest's entry."""
     tuned = load_tuned()

@@ -12,15 +12,18 @@ at 10 kHz keeps its peaks without drawing 130 000 points per line.
 
 from __future__ import annotations
 
+import functools
 import math
+import textwrap
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Optional, TypeVar
 
 import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .atomic import atomic_path
 
 DPI = 110
 #: Colours per controller kind; other runs take the next colours of the cycle.
@@ -30,27 +33,57 @@ CYCLE = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:br
 ZOOM = (7.5, 12.0)
 PAPER_DURATION = 13.0
 MAX_POINTS = 12000
+#: The control period of the 10 kHz loop [us], drawn as a line on Fig. 4.
+PERIOD_US = 100.0
 
 CART_NAMES = ("x [mm]", "y [mm]", "z [mm]", "alpha [deg]")
 CART_ERR_NAMES = ("e_x [mm]", "e_y [mm]", "e_z [mm]", "e_alpha [deg]")
 TO_MM_DEG = np.array([1e3, 1e3, 1e3, 180.0 / math.pi])
 
-plt.rcParams.update(
-    {
-        "figure.dpi": DPI,
-        "axes.grid": True,
-        "grid.alpha": 0.3,
-        "axes.titlesize": 11,
-        "axes.labelsize": 9,
-        "xtick.labelsize": 8,
-        "ytick.labelsize": 8,
-        "legend.fontsize": 8,
-        "lines.linewidth": 1.0,
-    }
-)
+#: The style of every figure, applied only while one is drawn (``styled``): importing this
+#: module changes no global matplotlib setting, and no backend is needed (figures are
+#: ``matplotlib.figure.Figure`` objects saved directly, never pyplot's).
+STYLE = {
+    "figure.dpi": DPI,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.titlesize": 11,
+    "axes.labelsize": 9,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "legend.fontsize": 8,
+    "lines.linewidth": 1.0,
+}
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 
-def _colors(logs: Sequence[Any]) -> List[str]:
+def styled(draw: F) -> F:
+    """Decorates a drawing function: it runs inside ``matplotlib.rc_context(STYLE)``."""
+
+    @functools.wraps(draw)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        with matplotlib.rc_context(STYLE):
+            return draw(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **kwargs: Any) -> tuple[Figure, Any]:
+    """A new figure and its axes (what ``pyplot.subplots`` returns, without pyplot's state)."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def save(fig: Figure, path: Path, dpi: float = DPI) -> Path:
+    """Writes the figure atomically, in the format of the path's suffix (png by default)."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
+    return path
+
+
+def _colors(logs: Sequence[Any]) -> list[str]:
     out, used = [], set()
     for lg in logs:
         c = COLORS.get(lg.meta.get("controller", {}).get("kind", ""))
@@ -61,7 +94,7 @@ def _colors(logs: Sequence[Any]) -> List[str]:
     return out
 
 
-def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> Tuple[np.ndarray, np.ndarray]:
+def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """At most ~max_points samples of (t, y) keeping each bucket's min and max, in order."""
     n = len(t)
     if n <= max_points:
@@ -79,7 +112,7 @@ def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> Tupl
     return np.concatenate([tt, t[m * k :]]), np.concatenate([yy, y[m * k :]])
 
 
-def zoom_window(logs: Sequence[Any]) -> Tuple[float, float]:
+def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
     """[7.5, 12] s on runs that reach 12 s; the same fraction of a shorter run otherwise."""
     t_end = max(float(lg["t"][-1]) for lg in logs)
     if t_end >= ZOOM[1]:
@@ -87,22 +120,10 @@ def zoom_window(logs: Sequence[Any]) -> Tuple[float, float]:
     return (ZOOM[0] / PAPER_DURATION * t_end, ZOOM[1] / PAPER_DURATION * t_end)
 
 
-def _mask(t: np.ndarray, window: Optional[Tuple[float, float]]) -> np.ndarray:
+def _mask(t: np.ndarray, window: Optional[tuple[float, float]]) -> np.ndarray:
     if window is None:
         return np.ones_like(t, dtype=bool)
     return (t >= window[0]) & (t <= window[1])
-
-
-def _save(fig: "plt.Figure", path: Path) -> Path:
-    from .atomic import atomic_path
-
-    path = Path(path)
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=DPI, format=path.suffix.lstrip(".") or "png")
-    finally:
-        plt.close(fig)
-    return path
 
 
 def _scenario_caption(logs: Sequence[Any]) -> str:
@@ -114,12 +135,13 @@ def _scenario_caption(logs: Sequence[Any]) -> str:
 # --- Fig. 5 -----------------------------------------------------------------------------
 
 
+@styled
 def fig5_desired_trajectory(log: Any, path: Path) -> Path:
     """The desired Cartesian trajectory in 3D, coloured by the rotation alpha, with its waypoints."""
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
 
     Xd = log["X_d"] * TO_MM_DEG
-    fig = plt.figure(figsize=(7.5, 6.2))
+    fig = Figure(figsize=(7.5, 6.2))
     ax = fig.add_subplot(111, projection="3d")
     ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
     step = max(1, len(Xd) // 1500)
@@ -127,7 +149,7 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
     wps = np.asarray(log.meta.get("scenario", {}).get("waypoints_mm_deg", []), dtype=float)
     preset = log.meta.get("scenario", {}).get("preset", "")
     if wps.size:
-        seen: Dict[tuple, str] = {}
+        seen: dict[tuple, str] = {}
         for i, w in enumerate(wps):
             key = tuple(np.round(w, 6))
             if key in seen:
@@ -146,16 +168,17 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
     cb = fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.1)
     cb.set_label("alpha [deg]")
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 # --- Fig. 6 -----------------------------------------------------------------------------
 
 
+@styled
 def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
     """Desired and measured Cartesian pose (left) and joint angles (right) against time."""
     colors = _colors(logs)
-    fig, axes = plt.subplots(4, 2, figsize=(12, 9), sharex=True)
+    fig, axes = subplots(4, 2, figsize=(12, 9), sharex=True)
     ref = logs[0]
     t = ref["t"]
     Xd = ref["X_d"] * TO_MM_DEG
@@ -179,7 +202,7 @@ def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper right", ncol=len(logs) + 1)
     fig.suptitle(f"Fig. 6: trajectory tracking versus time\n{_scenario_caption(logs)}", fontsize=11)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 # --- Fig. 7-10 --------------------------------------------------------------------------
@@ -191,9 +214,9 @@ def _errors(lg: Any, joint: bool) -> np.ndarray:
     return (lg["X_d"] - lg["X"]) * TO_MM_DEG
 
 
-def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: Optional[Tuple[float, float]], title: str) -> Path:
+def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: Optional[tuple[float, float]], title: str) -> Path:
     colors = _colors(logs)
-    fig, axes = plt.subplots(4, 1, figsize=(13, 9), sharex=True)
+    fig, axes = subplots(4, 1, figsize=(13, 9), sharex=True)
     names = [f"e_q{j + 1} [deg]" for j in range(4)] if joint else CART_ERR_NAMES
     for j in range(4):
         ax = axes[j]
@@ -210,22 +233,26 @@ def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: Optional
         axes[-1].set_xlim(*window)
     fig.suptitle(f"{title}\n{_scenario_caption(logs)}; error = desired - measured", fontsize=11)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
+@styled
 def fig7_cartesian_errors(logs: Sequence[Any], path: Path) -> Path:
     return _error_figure(logs, path, False, None, "Fig. 7: Cartesian tracking errors versus time")
 
 
+@styled
 def fig8_joint_errors(logs: Sequence[Any], path: Path) -> Path:
     return _error_figure(logs, path, True, None, "Fig. 8: joint tracking errors versus time")
 
 
+@styled
 def fig9_cartesian_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
     w = zoom_window(logs)
     return _error_figure(logs, path, False, w, f"Fig. 9: Cartesian tracking errors, zoom on [{w[0]:.3g}, {w[1]:.3g}] s")
 
 
+@styled
 def fig10_joint_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
     w = zoom_window(logs)
     return _error_figure(logs, path, True, w, f"Fig. 10: joint tracking errors, zoom on [{w[0]:.3g}, {w[1]:.3g}] s")
@@ -249,11 +276,12 @@ def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
 TORQUE_MEAN_WINDOW = 0.010
 
 
+@styled
 def fig11_torques(logs: Sequence[Any], path: Path) -> Path:
     """The commanded torques, one column per controller and one row per joint: every sample
     (light, min/max envelope) and their 10 ms moving mean (bold), with the saturation."""
     n = len(logs)
-    fig, axes = plt.subplots(4, n, figsize=(6.0 * n, 9.5), sharex=True, sharey=True, squeeze=False)
+    fig, axes = subplots(4, n, figsize=(6.0 * n, 9.5), sharex=True, sharey=True, squeeze=False)
     joint_colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
     for col, lg in enumerate(logs):
         tau = lg["tau"]
@@ -278,23 +306,24 @@ def fig11_torques(logs: Sequence[Any], path: Path) -> Path:
     lim_text = f"; dotted: the controllers' saturation +/-{limits[0]:g} N m" if isinstance(limits[0], (int, float)) else ""
     fig.suptitle(f"Fig. 11: control inputs (commanded torques){lim_text}\n{_scenario_caption(logs)}", fontsize=11)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 # --- Fig. 12: the extra rows of Table III -----------------------------------------------------
 
 
+@styled
 def fig12_variants(table: Mapping[str, Any], path: Path) -> Path:
     """Grouped bars (log scale): each plant variant, each controller, the three RMSE figures."""
     variants = table["variants"]
     keys = list(variants)
-    kinds: List[str] = []
+    kinds: list[str] = []
     for v in variants.values():
         for kind in v["controllers"]:
             if kind not in kinds:
                 kinds.append(kind)
     metrics = (("rmse_tra_mm", "RMSE_tra [mm]"), ("rmse_rot_deg", "RMSE_rot [deg]"), ("rmse_q_deg", "RMSE_q [deg]"))
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5.2))
+    fig, axes = subplots(1, 3, figsize=(15, 5.2))
     width = 0.8 / max(1, len(kinds))
     x = np.arange(len(keys))
     for ax, (metric, label) in zip(axes, metrics):
@@ -311,12 +340,70 @@ def fig12_variants(table: Mapping[str, Any], path: Path) -> Path:
     axes[0].legend(loc="upper right")
     fig.suptitle("Fig. 12: Table III's extra rows: ablation (PD on observer) and robustness variants", fontsize=11)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 # --- Fig. 4 -----------------------------------------------------------------------------
 
 
+@styled
+def fig4_timing(data: Mapping[str, Any], path: Path) -> Path:
+    """Log-scale bars of the median per-step time (whiskers to p99), grouped by N_p, with the
+    control period as a line: the spirit of the paper's Fig. 4. ``data``: what
+    ``veloce_rt.timing.compare`` writes to timing.json."""
+    runs = [r for r in data["runs"] if not r["error"] and r["steps"] > 0]
+    horizons = sorted({r["horizon"] for r in runs})
+    keys: list[tuple] = []
+    for r in runs:
+        k = (r["family"], r["solver"])
+        if k not in keys:
+            keys.append(k)
+    order = {"exfast": 0, "nlopt_parameterized": 1, "classical": 2}
+    algorithms = list(data.get("algorithms") or [])
+    keys.sort(key=lambda k: (order.get(k[0], 9), algorithms.index(k[1]) if k[1] in algorithms else 99, k[1]))
+    blues = matplotlib.colormaps["Blues"](np.linspace(0.45, 0.9, max(1, sum(k[0] == "nlopt_parameterized" for k in keys))))
+    reds = matplotlib.colormaps["Oranges"](np.linspace(0.45, 0.9, max(1, sum(k[0] == "classical" for k in keys))))
+    colors, ib, ir = {}, 0, 0
+    for k in keys:
+        if k[0] == "exfast":
+            colors[k] = "black"
+        elif k[0] == "nlopt_parameterized":
+            colors[k] = blues[ib]
+            ib += 1
+        else:
+            colors[k] = reds[ir]
+            ir += 1
+    width = 0.8 / max(1, len(keys))
+    fig, ax = subplots(figsize=(min(13.0, max(8.5, 3.2 + 0.25 * len(keys) * len(horizons))), 4.8))
+    for i, k in enumerate(keys):
+        xs, med, lo, hi = [], [], [], []
+        for j, n in enumerate(horizons):
+            match = [r for r in runs if (r["family"], r["solver"]) == k and r["horizon"] == n]
+            if not match:
+                continue
+            r = match[0]
+            xs.append(j - 0.4 + (i + 0.5) * width)
+            med.append(r["compute_us"]["median"])
+            lo.append(0.0)
+            hi.append(max(0.0, r["compute_us"]["p99"] - r["compute_us"]["median"]))
+        label = "Ex-Fast NMPC-PD" if k[0] == "exfast" else (
+            f"param. NLopt {k[1]}" if k[0] == "nlopt_parameterized" else f"classical {k[1]}")
+        ax.bar(xs, med, width=width * 0.95, color=colors[k], label=label,
+               hatch="//" if k[0] == "classical" else None, edgecolor="white" if k[0] != "exfast" else "black",
+               yerr=[lo, hi], error_kw={"elinewidth": 0.8, "capsize": 1.5, "ecolor": "0.3"})
+    ax.axhline(PERIOD_US, color="crimson", linestyle="--", linewidth=1.0, label="T_e = 100 us (10 kHz)")
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(horizons)))
+    ax.set_xticklabels([f"N_p = {n}" for n in horizons])
+    ax.set_ylabel("computation time per step [us] (median, whisker p99)")
+    ax.set_title("Computation time per control step (closed loop, paper scenario)")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
+    ax.grid(axis="y", which="both", alpha=0.3)
+    fig.tight_layout()
+    return save(fig, path, dpi=150)
+
+
+@styled
 def fig4_timing_fallback(data: Mapping[str, Any], path: Path) -> Path:
     """Per-step computation time (median bar, p99 and max marks, log scale) from bench rows."""
     rows = data["rows"]
@@ -324,7 +411,7 @@ def fig4_timing_fallback(data: Mapping[str, Any], path: Path) -> Path:
     med = np.array([r["median_us"] for r in rows])
     p99 = np.array([r["p99_us"] for r in rows])
     mx = np.array([r["max_us"] for r in rows])
-    fig, ax = plt.subplots(figsize=(9, 5))
+    fig, ax = subplots(figsize=(9, 5))
     x = np.arange(len(rows))
     colors = [COLORS.get(r.get("kind", ""), "tab:gray") for r in rows]
     ax.bar(x, med, 0.6, color=colors, label="median")
@@ -341,22 +428,21 @@ def fig4_timing_fallback(data: Mapping[str, Any], path: Path) -> Path:
     ax.legend(loc="upper left")
     note = data.get("fallback_reason") or data.get("note", "")
     if note:
-        import textwrap
-
         fig.text(0.01, 0.01, "\n".join(textwrap.wrap(note, 150)), fontsize=7, color="0.3", va="bottom")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
-    return _save(fig, path)
+    return save(fig, path)
 
 
+@styled
 def fig4_timing_generic(data: Mapping[str, Any], path: Path) -> Path:
     """Fig. 4 from a timing.json whose rows carry a median (any schema with 'rows' or 'results')."""
     rows = data.get("rows") or data.get("results") or []
     rows = [r for r in rows if isinstance(r, Mapping) and any(k in r for k in ("median_us", "median"))]
     if not rows:
-        fig, ax = plt.subplots(figsize=(8, 3))
+        fig, ax = subplots(figsize=(8, 3))
         ax.axis("off")
         ax.text(0.5, 0.5, "timing.json has no rows with a median to draw", ha="center")
-        return _save(fig, path)
+        return save(fig, path)
     norm = []
     for r in rows:
         name = str(r.get("controller") or r.get("name") or r.get("algorithm") or "?")
@@ -378,7 +464,8 @@ def fig4_timing_generic(data: Mapping[str, Any], path: Path) -> Path:
 # --- all of them --------------------------------------------------------------------------
 
 
-def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[str, Any]] = None) -> List[Path]:
+@styled
+def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[str, Any]] = None) -> list[Path]:
     """Fig. 5-11 from the given runs (the paper compares two: PD and Ex-Fast NMPC-PD), and
     Fig. 12 when a Table III with variants is given. Returns the paths."""
     out = Path(out_dir)
@@ -401,10 +488,11 @@ def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[st
 FAIR_COLORS = {"pd": "tab:orange", "pd_ff": "tab:green", "exfast": "tab:blue", "exfast_ff": "tab:purple"}
 
 
+@styled
 def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
     """Tracking score against torque chatter of every tuning trial, each kind's Pareto front,
     its selected point and the selection's chatter budget (tuning set)."""
-    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    fig, ax = subplots(figsize=(8.5, 5.2))
     budget = tuned.get("protocol", {}).get("chatter_budget_nm")
     labels = {"pd": "PD", "pd_ff": "PD + feedforward", "exfast": "Ex-Fast NMPC-PD", "exfast_ff": "Ex-Fast NMPC-PD + feedforward"}
     for kind, label in labels.items():
@@ -426,16 +514,17 @@ def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
     ax.set_title("Error against chatter of every tuning trial (tuning set, realistic robot)")
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
+@styled
 def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     """True-state RMSE_tra of each controller, and the candidate's improvement over each tuned
     baseline (95 % CI), against the peak acceleration of the pick-and-place cycle."""
     speeds = table["speed"]
     g = np.array([s["peak_acceleration_g"] for s in speeds])
     labels = table["labels"]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, (a1, a2) = subplots(1, 2, figsize=(12, 4.6))
     names = list(speeds[0]["summary"]["controllers"]) if speeds else []
     for i, n in enumerate(names):
         y = [s["summary"]["controllers"][n]["true_rmse_tra_mm"]["mean"] for s in speeds]
@@ -469,4 +558,4 @@ def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     a2.set_title("Improvement of the tuned Ex-Fast NMPC-PD (paired per seed)")
     a2.legend()
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)

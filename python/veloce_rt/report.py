@@ -9,10 +9,14 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Any, Optional
+
+from .atomic import write_text
+from .jsonable import read_json
+from .resultdir import check_complete
 
 #: Figures in the order of the page, with captions.
 #: The fair evaluation's figures (veloce_rt.fair), shown with its table.
@@ -33,9 +37,15 @@ FIGURES = (
     ("fig4_timing.png", "Fig. 4: computation time per control step."),
 )
 
+#: Widest the page may be [px]: the body's max-width plus its padding, within a 1300 px window
+#: (a test reads the CSS: no width above PAGE_MAX_PX, and every image shrinks to the page).
+PAGE_MAX_PX = 1300
+
 CSS = """
+*, *::before, *::after { box-sizing: border-box; }
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; max-width: 1200px; margin: 2em auto;
-       padding: 0 1em; color: #222; line-height: 1.45; }
+       padding: 0 1em; color: #222; line-height: 1.45; overflow-wrap: break-word; }
+img { max-width: 100%; height: auto; }
 h1 { border-bottom: 2px solid #ccc; padding-bottom: .2em; }
 h2 { border-bottom: 1px solid #ddd; padding-bottom: .1em; margin-top: 1.8em; }
 table { border-collapse: collapse; margin: .8em 0; font-size: 0.9em; display: block; overflow-x: auto; max-width: 100%; }
@@ -43,10 +53,12 @@ th, td { border: 1px solid #ccc; padding: .25em .6em; }
 th { background: #f3f3f3; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 1.2em 0; }
-figure img { max-width: 100%; border: 1px solid #eee; }
+figure { max-width: 100%; }
+figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
 figcaption { font-size: 0.9em; color: #555; }
 .note { background: #fff8e1; border-left: 4px solid #f0c040; padding: .4em .8em; }
 code, pre { background: #f6f6f6; }
+code { overflow-wrap: anywhere; }
 pre { padding: .6em; overflow-x: auto; font-size: 0.85em; }
 """
 
@@ -60,7 +72,7 @@ def _inline(text: str) -> str:
 
 def markdown_to_html(md: str, heading_offset: int = 1) -> str:
     """The small Markdown subset of our .md files: headings, pipe tables, bullets, paragraphs."""
-    out: List[str] = []
+    out: list[str] = []
     lines = md.splitlines()
     i = 0
     while i < len(lines):
@@ -113,7 +125,7 @@ def _image(path: Path) -> str:
     return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
 
 
-def _flatten(d: Any, prefix: str = "", out: Dict[str, Any] = None, depth: int = 0) -> Dict[str, Any]:
+def _flatten(d: Any, prefix: str = "", out: dict[str, Any] = None, depth: int = 0) -> dict[str, Any]:
     out = {} if out is None else out
     if isinstance(d, Mapping) and depth < 3:
         for k, v in d.items():
@@ -178,20 +190,11 @@ def _harness_section(h: Mapping[str, Any]) -> str:
     return "\n".join(parts)
 
 
-def _load_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ValueError(f"report: {path} is not valid JSON ({e}); the directory is corrupted: run the command again") from None
-
-
 def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> str:
     """The page as a string. ``manifest``: that of a run being written (its manifest.json
     comes last); None reads manifest.json of a complete directory (ValueError otherwise)."""
     out = Path(out_dir)
     if manifest is None:
-        from .experiments import check_complete
-
         manifest = check_complete(out, "report")
     parts = [
         "<!DOCTYPE html>",
@@ -200,7 +203,7 @@ def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> 
         f"<style>{CSS}</style></head><body>",
         "<h1>veloce-rt: Ex-Fast NMPC-PD vs standard PD on the VELOCE robot</h1>",
         "<p>Reproduction of Kouki, Chemori, Bouani, <i>A New Fast NMPC Scheme for Parallel Kinematic "
-        "Manipulators</i>, on the simulated robot of MODEL.md (the C++ model and plant of this project), "
+        "Manipulators</i>, on the simulated robot of docs/model.md (the C++ model and plant of this project), "
         "with the controller settings of the paper's Table II.</p>",
     ]
     m = manifest.get("machine", {})
@@ -242,7 +245,7 @@ def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> 
         parts.append(f'<p class="note">{_inline(note)}</p>')
 
     parts.append('<h2 id="harness">Real-time harness</h2>')
-    h = _load_json(out / "harness.json") if (out / "harness.json").exists() else {"ran": False, "note": "harness.json is missing"}
+    h = read_json(out / "harness.json", "report") if (out / "harness.json").exists() else {"ran": False, "note": "harness.json is missing"}
     parts.append(_harness_section(h))
 
     runs = manifest.get("runs", [])
@@ -271,6 +274,4 @@ def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> 
 
 def write_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> Path:
     """Writes report.html atomically; see build_report for ``manifest``."""
-    from .atomic import write_text
-
     return write_text(Path(out_dir) / "report.html", build_report(out_dir, manifest))

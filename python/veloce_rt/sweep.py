@@ -33,34 +33,40 @@ Identical runs (e.g. the PD baseline when only the candidate's settings change) 
 from __future__ import annotations
 
 import csv
+import io
 import itertools
 import json
 import math
 import multiprocessing
 import os
 import re
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Optional
 
 import numpy as np
+from tqdm.auto import tqdm
 
-from .config import ControllerSpec, PlantSpec, ScenarioSpec, _plain, parse_value, setting_names, split_top_level
+from . import plots
+from .atomic import write_json, write_text
+from .config import ControllerSpec, PlantSpec, ScenarioSpec, _controller_from_table, parse_value, setting_names, split_top_level
+from .jsonable import plain
+from .resultdir import prepare_out_dir, write_manifest, write_or_mark
+from .runs import METRICS, SHORT, build_all, improvement_pct, run
 
 NAMESPACES = ("plant", "robot", "error", "controller", "candidate", "reference", "scenario")
 NAMESPACE_ALIASES = {"exfast": "candidate", "pd": "reference", "options": "plant"}
 SCENARIO_FIELDS = ("move_time", "dwell")
 DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
-METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
-SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
 
 
 # --- parameters -------------------------------------------------------------------------
 
 
-def _split_name(name: str) -> Tuple[str, str]:
+def _split_name(name: str) -> tuple[str, str]:
     ns, dot, field_name = name.partition(".")
     ns = NAMESPACE_ALIASES.get(ns, ns)
     if not dot or not field_name or ns not in NAMESPACES:
@@ -76,22 +82,22 @@ class Axis:
     """One swept parameter: grid values, or a distribution for Monte Carlo."""
 
     name: str
-    values: Optional[List[Any]] = None
-    distribution: Optional[Tuple[str, List[Any]]] = None
+    values: Optional[list[Any]] = None
+    distribution: Optional[tuple[str, list[Any]]] = None
 
     def __post_init__(self) -> None:
         _split_name(self.name)
         if (self.values is None) == (self.distribution is None):
             raise ValueError(f"sweep parameter {self.name}: give either grid values or a distribution")
         if self.values is not None:
-            self.values = [_plain(v) for v in self.values]
+            self.values = [plain(v) for v in self.values]
             if not self.values:
                 raise ValueError(f"sweep parameter {self.name}: no values")
         if self.distribution is not None:
             kind, args = self.distribution
             if kind not in DISTRIBUTIONS:
                 raise ValueError(f"sweep parameter {self.name}: unknown distribution {kind!r}; expected one of {', '.join(DISTRIBUTIONS)}")
-            args = [_plain(a) for a in args]
+            args = [plain(a) for a in args]
             if kind == "choice":
                 if not args:
                     raise ValueError(f"sweep parameter {self.name}: choice() needs values")
@@ -116,15 +122,15 @@ class Axis:
             return float(math.exp(rng.uniform(math.log(args[0]), math.log(args[1]))))
         if kind == "normal":
             return float(rng.normal(args[0], args[1]))
-        return _plain(args[int(rng.integers(len(args)))])
+        return plain(args[int(rng.integers(len(args)))])
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         if self.values is not None:
             return {"name": self.name, "values": self.values}
         return {"name": self.name, "distribution": self.distribution[0], "args": self.distribution[1]}
 
 
-def _linspace(name: str, text: str) -> List[Any]:
+def _linspace(name: str, text: str) -> list[Any]:
     parts = text.split(":")
     try:
         start, stop = parse_value(parts[0]), parse_value(parts[1])
@@ -183,7 +189,7 @@ def axis_from_toml(name: str, value: Any) -> Axis:
 class SweepSpec:
     """What to sweep and what to compare (see the module's doc)."""
 
-    axes: List[Axis]
+    axes: list[Axis]
     samples: int = 0
     seed: int = 0
     reference: ControllerSpec = field(default_factory=lambda: ControllerSpec("pd"))
@@ -204,7 +210,7 @@ class SweepSpec:
                 if a.distribution is not None:
                     raise ValueError(f"sweep parameter {a.name}: a distribution needs Monte Carlo samples (--samples N)")
 
-    def points(self) -> List[Dict[str, Any]]:
+    def points(self) -> list[dict[str, Any]]:
         """The parameter values of every point: the grid's product, or Monte Carlo samples."""
         if self.samples == 0:
             combos = itertools.product(*(a.values for a in self.axes))
@@ -212,7 +218,7 @@ class SweepSpec:
         rng = np.random.default_rng(self.seed)
         return [{a.name: a.sample(rng) for a in self.axes} for _ in range(self.samples)]
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "axes": [a.to_dict() for a in self.axes],
             "samples": self.samples,
@@ -224,7 +230,7 @@ class SweepSpec:
         }
 
 
-def apply_point(spec: SweepSpec, point: Mapping[str, Any]) -> Tuple[ControllerSpec, ControllerSpec, PlantSpec, ScenarioSpec]:
+def apply_point(spec: SweepSpec, point: Mapping[str, Any]) -> tuple[ControllerSpec, ControllerSpec, PlantSpec, ScenarioSpec]:
     """The reference, candidate, plant and scenario of one point."""
     ref = ControllerSpec.from_dict(spec.reference.to_dict())
     cand = ControllerSpec.from_dict(spec.candidate.to_dict())
@@ -253,14 +259,12 @@ def apply_point(spec: SweepSpec, point: Mapping[str, Any]) -> Tuple[ControllerSp
     return ref, cand, plant, ScenarioSpec.from_dict(sc)
 
 
-def _task(controller: ControllerSpec, plant: PlantSpec, scenario: ScenarioSpec) -> Dict[str, Any]:
+def _task(controller: ControllerSpec, plant: PlantSpec, scenario: ScenarioSpec) -> dict[str, Any]:
     return {"controller": controller.to_dict(), "plant": plant.to_dict(), "scenario": scenario.to_dict()}
 
 
-def run_task(task: Mapping[str, Any]) -> Dict[str, Any]:
+def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
     """One closed-loop run from plain dicts (what a worker process or a Dask worker executes)."""
-    from .experiments import run
-
     log = run(
         ControllerSpec.from_dict(task["controller"]),
         PlantSpec.from_dict(task["plant"]),
@@ -275,31 +279,21 @@ def run_task(task: Mapping[str, Any]) -> Dict[str, Any]:
     }
 
 
-def _check_buildable(task: Mapping[str, Any]) -> None:
-    ControllerSpec.from_dict(task["controller"]).build()
-    PlantSpec.from_dict(task["plant"]).build()
-    ScenarioSpec.from_dict(task["scenario"]).build()
-
-
 def _improvement(ref: float, other: float) -> Optional[float]:
-    from .experiments import improvement_pct
-
     value = improvement_pct(ref, other)
     return value if math.isfinite(value) else None
 
 
-def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bool = True) -> Dict[str, Any]:
+def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bool = True) -> dict[str, Any]:
     """Runs every point (reference and candidate) on the executor (in this process when None).
 
     Returns {'spec', 'rows', 'timing'}: one row per point, in point order, with the swept
     values, both controllers' RMSE figures, the improvements in % and any run error; 'timing'
     holds the per-step computation times, which (unlike the rows) depend on the machine."""
-    from tqdm.auto import tqdm
-
     points = spec.points()
-    keys: Dict[str, int] = {}
-    tasks: List[Dict[str, Any]] = []
-    pairs: List[Tuple[int, int]] = []
+    keys: dict[str, int] = {}
+    tasks: list[dict[str, Any]] = []
+    pairs: list[tuple[int, int]] = []
     for point in points:
         ref, cand, plant, sc = apply_point(spec, point)
         idx = []
@@ -311,10 +305,11 @@ def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bo
                 tasks.append(t)
             idx.append(keys[k])
         pairs.append((idx[0], idx[1]))
-    for t in tasks:  # every bad name or value fails here, before anything is dispatched
-        _check_buildable(t)
+    # Every bad name or value fails here, before anything is dispatched.
+    build_all(spec for t in tasks for spec in (ControllerSpec.from_dict(t["controller"]), PlantSpec.from_dict(t["plant"]),
+                                               ScenarioSpec.from_dict(t["scenario"])))  # fmt: skip
 
-    results: List[Optional[Dict[str, Any]]] = [None] * len(tasks)
+    results: list[Optional[dict[str, Any]]] = [None] * len(tasks)
     bar = tqdm(total=len(tasks), desc="sweep runs", unit="run", disable=not progress or None)
     try:
         if executor is None:
@@ -332,7 +327,7 @@ def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bo
     rows, timing = [], []
     for i, (point, (ri, ci)) in enumerate(zip(points, pairs)):
         r, c = results[ri], results[ci]
-        row: Dict[str, Any] = {"point": i, **point}
+        row: dict[str, Any] = {"point": i, **point}
         for k in METRICS:
             row[f"ref_{k}"] = r["metrics"][k]
         for k in METRICS:
@@ -386,18 +381,13 @@ def executor_for(scheduler: Optional[str] = None, workers: Optional[int] = None)
 # --- output -----------------------------------------------------------------------------
 
 
-def write_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
+def write_results(result: Mapping[str, Any], out_dir: Any) -> list[Path]:
     """sweep.json (everything), sweep.csv (the rows) and the plots, each written atomically,
     then manifest.json last (the directory is complete); returns the paths."""
-    import io
-
-    from .atomic import write_json, write_text
-    from .experiments import _write_or_mark, prepare_out_dir, write_manifest
-
     out = prepare_out_dir(out_dir)
 
-    def write() -> List[Path]:
-        write_json(out / "sweep.json", _plain(result))
+    def write() -> list[Path]:
+        write_json(out / "sweep.json", plain(result))
         rows = result["rows"]
         buf = io.StringIO(newline="")
         w = csv.DictWriter(buf, fieldnames=list(rows[0].keys()))
@@ -409,7 +399,7 @@ def write_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
         write_manifest(out, {"command": "sweep", "files": [p.name for p in paths]})
         return paths
 
-    return _write_or_mark(out, write)
+    return write_or_mark(out, write)
 
 
 #: Units of the usual swept fields, for axis labels.
@@ -430,7 +420,7 @@ def axis_label(name: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def _numeric(values: Sequence[Any]) -> Tuple[np.ndarray, Optional[List[str]]]:
+def _numeric(values: Sequence[Any]) -> tuple[np.ndarray, Optional[list[str]]]:
     """Values on an axis: numbers as they are, anything else as categories 0, 1, ..."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         return np.asarray(values, dtype=float), None
@@ -443,11 +433,9 @@ def _numeric(values: Sequence[Any]) -> Tuple[np.ndarray, Optional[List[str]]]:
     return np.asarray([cats.index(json.dumps(v)) for v in values], dtype=float), cats
 
 
-def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
+@plots.styled
+def plot_results(result: Mapping[str, Any], out_dir: Any) -> list[Path]:
     """Per swept parameter, sweep_<name>.png: both controllers' RMSE and the improvements."""
-    from . import plots  # noqa: F401  (sets the Agg backend and the style)
-    import matplotlib.pyplot as plt
-
     out = Path(out_dir)
     rows = result["rows"]
     spec = result["spec"]
@@ -459,7 +447,7 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
     for name in axes_names:
         x, cats = _numeric([r[name] for r in rows])
         order = np.argsort(x, kind="stable")
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
+        fig, (a1, a2) = plots.subplots(1, 2, figsize=(12, 4.6))
         style = dict(marker="o", ms=4, ls="-" if grid_1d else "none")
         for prefix, label, color in (("ref", ref_label, "tab:orange"), ("cand", cand_label, "tab:blue")):
             y = np.array([r[f"{prefix}_rmse_tra_mm"] for r in rows], dtype=float)
@@ -483,16 +471,11 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> List[Path]:
         fig.suptitle(f"Sweep of {name} ({kind}): {cand_label} vs {ref_label}\n{spec['scenario']['description']}", fontsize=11)
         fig.tight_layout()
         p = out / f"sweep_{re.sub(r'[^A-Za-z0-9_.-]', '_', name)}.png"
-        from .atomic import atomic_path
-
-        with atomic_path(p) as tmp:
-            fig.savefig(tmp, format="png")
-        plt.close(fig)
-        paths.append(p)
+        paths.append(plots.save(fig, p))
     return paths
 
 
-def spec_from_config(sweep_table: Mapping[str, Any], base: Any = None) -> Dict[str, Any]:
+def spec_from_config(sweep_table: Mapping[str, Any], base: Any = None) -> dict[str, Any]:
     """The pieces of a SweepSpec from a TOML [sweep] table: {'axes', 'samples', 'reference', 'candidate'}."""
     t = dict(sweep_table)
     allowed = ("params", "samples", "reference", "candidate")
@@ -502,11 +485,9 @@ def spec_from_config(sweep_table: Mapping[str, Any], base: Any = None) -> Dict[s
     params = t.get("params", {})
     if not isinstance(params, dict):
         raise ValueError("[sweep.params]: expected a table of NAME = values")
-    out: Dict[str, Any] = {"axes": [axis_from_toml(n, v) for n, v in params.items()]}
+    out: dict[str, Any] = {"axes": [axis_from_toml(n, v) for n, v in params.items()]}
     if "samples" in t:
         out["samples"] = t["samples"]
-    from .config import _controller_from_table
-
     for role in ("reference", "candidate"):
         if role in t:
             out[role] = _controller_from_table(t[role], f"[sweep.{role}]")

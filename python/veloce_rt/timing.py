@@ -13,25 +13,25 @@ in one process and on closed-loop runs of the paper's scenario:
 The NLopt runs are shortened (``duration_slow`` seconds from t = 0); each is paired with a fresh
 Ex-Fast run over the same window, made just before it, and its speed ratio is taken against that
 pair. ``compare`` writes ``timing.json`` (the data), ``timing.md`` (tables) and
-``fig4_timing.png`` (a log-scale bar chart) into ``out_dir``. From a shell::
+``fig4_timing.png`` (a log-scale bar chart, ``plots.fig4_timing``) into ``out_dir``. From a
+shell::
 
-    python -m veloce_rt.timing --out results/timing            # the full comparison
-    python -m veloce_rt.timing --out /tmp/t --quick            # a short smoke run
+    veloce-rt timing --out results/timing            # the full comparison
+    veloce-rt timing --out /tmp/t --quick            # a short smoke run
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import os
-import platform
-import sys
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence
+from typing import Any, Optional
 
-from . import _core
+from . import _core, plots
+from .atomic import write_json, write_text
+from .jsonable import plain
+from .machine import machine_info
 
 DEFAULT_ALGORITHMS = ("LD_SLSQP", "LD_MMA", "LD_LBFGS", "LN_COBYLA", "LN_BOBYQA")
 DEFAULT_HORIZONS = (1, 5, 10, 20)
@@ -42,7 +42,7 @@ DEFAULT_HORIZONS = (1, 5, 10, 20)
 FULL = (13.0, 0.1, 10, 60.0, 20, 5)
 QUICK = (0.5, 0.005, 3, 2.0, 3, 1)
 
-PERIOD_US = 100.0  # the 10 kHz control period
+PERIOD_US = plots.PERIOD_US  # the 10 kHz control period [us]
 
 FAMILY_LABEL = {
     "exfast": "Ex-Fast NMPC-PD (fast gradient)",
@@ -51,56 +51,13 @@ FAMILY_LABEL = {
 }
 
 
-def _plain(x: Any) -> Any:
-    """JSON-safe: non-finite floats become None, tuples lists."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, Mapping):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
-    return x
-
-
-def machine_info() -> Dict[str, Any]:
-    info: Dict[str, Any] = {
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "cpu_count": os.cpu_count(),
-        "veloce_rt": _core.__version__,
-    }
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    info["cpu"] = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    try:
-        info["load_average"] = list(os.getloadavg())
-    except OSError:
-        pass
-    try:  # the source the extension was built from, when run from a checkout
-        import subprocess
-
-        here = Path(__file__).resolve().parent
-        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                             timeout=5)
-        if rev.returncode == 0:
-            info["git_commit"] = rev.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return info
-
-
-def summarize(runs: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
+def summarize(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per horizon: the Ex-Fast median, and for each family the fastest algorithm and its paired
     speed ratio (NLopt / Ex-Fast, medians of the same window), plus the range over algorithms."""
     out = []
     for n in sorted({r["horizon"] for r in runs}):
         at = [r for r in runs if r["horizon"] == n and not r["error"]]
-        row: Dict[str, Any] = {"horizon": n}
+        row: dict[str, Any] = {"horizon": n}
         ex = [r for r in at if r["family"] == "exfast"]
         if ex:
             row["exfast_median_us"] = ex[0]["compute_us"]["median"]
@@ -141,7 +98,7 @@ def markdown(data: Mapping[str, Any]) -> str:
         f"{data['duration_slow_s']} s, each paired with an Ex-Fast run over the same window just before it "
         f"(ratios = NLopt median / paired Ex-Fast median). Control period {data['period_s'] * 1e6:.0f} us. "
         f"Wall time {data['wall_time_s']:.0f} s. Machine: {data['machine'].get('cpu', '?')}, "
-        f"{data['machine'].get('cpu_count', '?')} cores, load average at the end "
+        f"{data['machine'].get('cores', '?')} cores, load average at the end "
         f"{[round(x, 2) for x in data['machine'].get('load_average', [])]}, commit {data['machine'].get('git_commit', '?')}.",
         "",
         "Steps marked * were cut below the shortened duration by the wall-time budget of a run.",
@@ -190,71 +147,8 @@ def markdown(data: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(data: Mapping[str, Any], path: Path) -> Path:
-    """Log-scale bars of the median per-step time (whiskers to p99), grouped by N_p, with the
-    control period as a line: the spirit of the paper's Fig. 4."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    runs = [r for r in data["runs"] if not r["error"] and r["steps"] > 0]
-    horizons = sorted({r["horizon"] for r in runs})
-    keys: List[tuple] = []
-    for r in runs:
-        k = (r["family"], r["solver"])
-        if k not in keys:
-            keys.append(k)
-    order = {"exfast": 0, "nlopt_parameterized": 1, "classical": 2}
-    algorithms = list(data.get("algorithms") or [])
-    keys.sort(key=lambda k: (order.get(k[0], 9), algorithms.index(k[1]) if k[1] in algorithms else 99, k[1]))
-    blues = plt.cm.Blues(np.linspace(0.45, 0.9, max(1, sum(k[0] == "nlopt_parameterized" for k in keys))))
-    reds = plt.cm.Oranges(np.linspace(0.45, 0.9, max(1, sum(k[0] == "classical" for k in keys))))
-    colors, ib, ir = {}, 0, 0
-    for k in keys:
-        if k[0] == "exfast":
-            colors[k] = "black"
-        elif k[0] == "nlopt_parameterized":
-            colors[k] = blues[ib]
-            ib += 1
-        else:
-            colors[k] = reds[ir]
-            ir += 1
-    width = 0.8 / max(1, len(keys))
-    fig, ax = plt.subplots(figsize=(min(13.0, max(8.5, 3.2 + 0.25 * len(keys) * len(horizons))), 4.8))
-    for i, k in enumerate(keys):
-        xs, med, lo, hi = [], [], [], []
-        for j, n in enumerate(horizons):
-            match = [r for r in runs if (r["family"], r["solver"]) == k and r["horizon"] == n]
-            if not match:
-                continue
-            r = match[0]
-            xs.append(j - 0.4 + (i + 0.5) * width)
-            med.append(r["compute_us"]["median"])
-            lo.append(0.0)
-            hi.append(max(0.0, r["compute_us"]["p99"] - r["compute_us"]["median"]))
-        label = "Ex-Fast NMPC-PD" if k[0] == "exfast" else (
-            f"param. NLopt {k[1]}" if k[0] == "nlopt_parameterized" else f"classical {k[1]}")
-        ax.bar(xs, med, width=width * 0.95, color=colors[k], label=label,
-               hatch="//" if k[0] == "classical" else None, edgecolor="white" if k[0] != "exfast" else "black",
-               yerr=[lo, hi], error_kw={"elinewidth": 0.8, "capsize": 1.5, "ecolor": "0.3"})
-    ax.axhline(PERIOD_US, color="crimson", linestyle="--", linewidth=1.0, label="T_e = 100 us (10 kHz)")
-    ax.set_yscale("log")
-    ax.set_xticks(range(len(horizons)))
-    ax.set_xticklabels([f"N_p = {n}" for n in horizons])
-    ax.set_ylabel("computation time per step [us] (median, whisker p99)")
-    ax.set_title("Computation time per control step (closed loop, paper scenario)")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
-    ax.grid(axis="y", which="both", alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    from .atomic import atomic_path
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format=path.suffix.lstrip(".") or "png")
-    plt.close(fig)
-    return path
+#: Fig. 4 from the data of compare (the name this module gave it).
+plot = plots.fig4_timing
 
 
 def compare(
@@ -276,7 +170,7 @@ def compare(
     plant: Any = None,
     params: Any = None,
     command: Optional[str] = None,
-) -> Dict[str, Any]:
+) -> dict[str, Any]:
     """Runs the comparison and writes timing.json, timing.md and fig4_timing.png into out_dir.
 
     duration_fast, duration_slow [s], cost_samples, run_budget_s [s], min_slow_steps and
@@ -342,37 +236,8 @@ def compare(
         "Ex-Fast run over the same steps.",
         "NLopt allocates inside every solve; the fast gradient solver does not.",
     ]
-    data = _plain(data)
-    from .atomic import write_json, write_text
-
+    data = plain(data, strict=True)  # strict JSON: a run's empty statistics are null, not NaN
     write_json(out / "timing.json", data)
     write_text(out / "timing.md", markdown(data))
-    plot(data, out / "fig4_timing.png")
+    plots.fig4_timing(data, out / "fig4_timing.png")
     return data
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m veloce_rt.timing", description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", required=True, help="output directory (timing.json, timing.md, fig4_timing.png)")
-    p.add_argument("--horizons", type=int, nargs="+", default=list(DEFAULT_HORIZONS))
-    p.add_argument("--algorithms", nargs="+", default=list(DEFAULT_ALGORITHMS))
-    p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
-    p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
-    p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
-    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
-    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
-    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
-    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
-    p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
-    p.add_argument("--no-classical", action="store_true", help="skip the classical family")
-    a = p.parse_args(argv)
-    command = "python -m veloce_rt.timing " + " ".join(sys.argv[1:] if argv is None else argv)
-    data = compare(a.out, a.horizons, a.algorithms, a.duration_fast, a.duration_slow, a.quick, a.cost_samples,
-                   run_budget_s=a.run_budget, min_slow_steps=a.min_slow_steps, probe_steps=a.probe_steps,
-                   parameterized=not a.no_parameterized, classical=not a.no_classical, command=command)
-    print(markdown(data))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -28,18 +28,24 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Optional
 
 import numpy as np
 from tqdm.auto import tqdm
 
-import veloce_rt as vr
+from . import _core, atomic
+from .config import CONTROLLER_KINDS, ControllerSpec, PlantSpec, ScenarioSpec
+from .jsonable import plain
 
-from . import atomic
-from .config import CONTROLLER_KINDS, ControllerSpec, PlantSpec, ScenarioSpec, _plain, tomllib
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python < 3.11 only
+    import tomli as tomllib
 
 #: The kinds the protocol tunes, in report order.
 TUNED_KINDS = ("pd", "pd_ff", "exfast", "exfast_ff")
@@ -62,7 +68,7 @@ class Dimension:
     log: bool = True
     #: the setting is a 4-vector given the same value in every coordinate (e.g. delta_max)
     vector: bool = False
-    choices: Tuple[int, ...] = ()
+    choices: tuple[int, ...] = ()
 
     def suggest(self, trial: Any) -> Any:
         if self.choices:
@@ -97,7 +103,7 @@ _EXFAST = _PD_GAINS + (
 #: What is searched for each kind. The Ex-Fast NMPC-PD gets the same budget over more
 #: dimensions (its PD term, the NMPC's weights, delta_max, the observer's bandwidth and the
 #: preview): a handicap against it, not an advantage.
-SEARCH_SPACES: Dict[str, Tuple[Dimension, ...]] = {
+SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
     "pd": _PD_GAINS,
     "pd_ff": _PD_GAINS,
     "exfast": _EXFAST,
@@ -106,13 +112,13 @@ SEARCH_SPACES: Dict[str, Tuple[Dimension, ...]] = {
 
 #: The tuning set's motions: a point-to-point sequence with a rotation (the short scenario),
 #: and a fast pick-and-place cycle. The test set (veloce_rt.fair) uses others.
-TUNING_SCENARIOS: Tuple[ScenarioSpec, ...] = (
+TUNING_SCENARIOS: tuple[ScenarioSpec, ...] = (
     ScenarioSpec("short"),
     ScenarioSpec("pick_and_place", move_time=0.3, dwell=0.1, duration=2.4),  # one cycle of six moves
 )
 
 #: Plant seeds of the tuning set (the test set's seeds start at 100).
-TUNING_SEEDS: Tuple[int, ...] = (1, 2)
+TUNING_SEEDS: tuple[int, ...] = (1, 2)
 
 #: Score of a run that tripped (the paper's PD scores 1.0).
 TRIP_SCORE = 100.0
@@ -131,13 +137,13 @@ def realistic_plant(seed: int) -> PlantSpec:
 
 def tuning_cases(
     scenarios: Sequence[ScenarioSpec] = TUNING_SCENARIOS, seeds: Sequence[int] = TUNING_SEEDS
-) -> List[Tuple[ScenarioSpec, PlantSpec]]:
+) -> list[tuple[ScenarioSpec, PlantSpec]]:
     return [(s, realistic_plant(seed)) for s in scenarios for seed in seeds]
 
 
-def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: PlantSpec) -> Dict[str, Any]:
+def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: PlantSpec) -> dict[str, Any]:
     """The metrics of one closed-loop run (SimResult.metrics(), tripped, trip_time); no log kept."""
-    result = vr.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration)
+    result = _core.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration)
     m = {k: float(v) for k, v in result.metrics().items()}
     m["tripped"] = bool(result.tripped)
     m["trip_time"] = None if result.trip_time is None else float(result.trip_time)
@@ -156,13 +162,13 @@ class Trial:
     """One evaluated setting: its values, the two objectives and the per-case metrics."""
 
     number: int
-    settings: Dict[str, Any]
+    settings: dict[str, Any]
     score: float
     chatter_nm: float
     tripped: bool
-    cases: List[Dict[str, Any]] = field(repr=False, default_factory=list)
+    cases: list[dict[str, Any]] = field(repr=False, default_factory=list)
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"number": self.number, "settings": self.settings, "score": self.score, "chatter_nm": self.chatter_nm, "tripped": self.tripped}
 
 
@@ -171,8 +177,8 @@ class TuneResult:
     """The outcome of tuning one kind: every trial, the Pareto front and the selected point."""
 
     kind: str
-    trials: List[Trial]
-    pareto: List[int]  # trial numbers on the front, by increasing chatter
+    trials: list[Trial]
+    pareto: list[int]  # trial numbers on the front, by increasing chatter
     selected: int  # the trial number chosen by the protocol
     within_budget: bool
     chatter_budget_nm: float
@@ -184,10 +190,10 @@ class TuneResult:
         return self.trials[self.selected]
 
     @property
-    def settings(self) -> Dict[str, Any]:
+    def settings(self) -> dict[str, Any]:
         return dict(self.best.settings)
 
-    def front(self) -> List[Trial]:
+    def front(self) -> list[Trial]:
         return [self.trials[i] for i in self.pareto]
 
     @property
@@ -197,7 +203,7 @@ class TuneResult:
         return min((t for t in self.trials if not t.tripped), key=lambda t: (t.score, t.chatter_nm))
 
 
-def pareto_front(points: Sequence[Tuple[float, float]]) -> List[int]:
+def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     """Indices of the non-dominated points of (score, chatter), both minimized, by chatter."""
     idx = sorted(range(len(points)), key=lambda i: (points[i][1], points[i][0]))
     front, best_score = [], math.inf
@@ -208,7 +214,7 @@ def pareto_front(points: Sequence[Tuple[float, float]]) -> List[int]:
     return front
 
 
-def select(trials: Sequence[Trial], budget_nm: float) -> Tuple[int, bool]:
+def select(trials: Sequence[Trial], budget_nm: float) -> tuple[int, bool]:
     """The protocol's choice: the lowest score within the chatter budget among untripped trials;
     when none is within it, the smoothest untripped trial (flagged)."""
     ok = [t for t in trials if not t.tripped]
@@ -241,7 +247,7 @@ def tune(
     plant_seeds: Sequence[int] = TUNING_SEEDS,
     workers: int = 2,
     progress: bool = True,
-    reference_metrics: Optional[List[Dict[str, Any]]] = None,
+    reference_metrics: Optional[list[dict[str, Any]]] = None,
 ) -> TuneResult:
     """Tunes one controller kind by the protocol (module docstring). Deterministic for a seed."""
     import optuna  # here, not at the top: it takes a second to import, and vr.tune is re-exported by the package
@@ -262,9 +268,9 @@ def tune(
         if reference_metrics is None:
             reference_metrics = reference_case_metrics(cases, pool)
         space = SEARCH_SPACES[kind]
-        evaluated: List[Trial] = []
+        evaluated: list[Trial] = []
 
-        def objective(trial: "optuna.Trial") -> Tuple[float, float]:
+        def objective(trial: "optuna.Trial") -> tuple[float, float]:
             values = {d.name: d.suggest(trial) for d in space}
             settings = {d.name: d.value(values[d.name]) for d in space}
             spec = ControllerSpec(kind, settings)
@@ -272,7 +278,7 @@ def tune(
             scores = [score(m, r) for m, r in zip(metrics, reference_metrics)]
             tripped = any(m["tripped"] for m in metrics)
             chatter = float(np.mean([m["chatter_rms_nm"] for m in metrics]))
-            evaluated.append(Trial(trial.number, _plain(settings), float(np.mean(scores)), chatter, tripped, metrics))
+            evaluated.append(Trial(trial.number, plain(settings), float(np.mean(scores)), chatter, tripped, metrics))
             return float(np.mean(scores)), chatter
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -297,7 +303,7 @@ def tune(
     return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials)
 
 
-def reference_case_metrics(cases: Sequence[Tuple[ScenarioSpec, PlantSpec]], pool: ThreadPoolExecutor) -> List[Dict[str, Any]]:
+def reference_case_metrics(cases: Sequence[tuple[ScenarioSpec, PlantSpec]], pool: ThreadPoolExecutor) -> list[dict[str, Any]]:
     """Table II's PD on every case: the scale of the tracking score. It must not trip there."""
     pd = ControllerSpec("pd")
     metrics = list(pool.map(lambda c: case_metrics(pd, c[0], c[1]), cases))
@@ -310,7 +316,7 @@ def reference_case_metrics(cases: Sequence[Tuple[ScenarioSpec, PlantSpec]], pool
     return metrics
 
 
-def default_point(kind: str) -> Dict[str, float]:
+def default_point(kind: str) -> dict[str, float]:
     """The kind's default settings (Table II's for the PD and the Ex-Fast NMPC-PD) as a point of
     its search space: every search starts from the hand tuning it is meant to improve on."""
     defaults = ControllerSpec(kind).resolved_settings()
@@ -329,7 +335,7 @@ def tune_all(
     workers: int = 2,
     progress: bool = True,
     log: Callable[[str], None] = print,
-) -> Dict[str, TuneResult]:
+) -> dict[str, TuneResult]:
     """Every kind by the same protocol: same budget, same tuning set, same selection."""
     for k in kinds:
         _check_kind(k)
@@ -349,9 +355,9 @@ def tune_all(
 # --- the TOML file -----------------------------------------------------------------------
 
 
-def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_COMMAND) -> Dict[str, Any]:
+def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_COMMAND) -> dict[str, Any]:
     any_result = next(iter(results.values()))
-    doc: Dict[str, Any] = {
+    doc: dict[str, Any] = {
         "protocol": {
             "command": command,
             "sampler": "optuna TPESampler (multivariate, multi-objective), sequential",
@@ -366,17 +372,17 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
     for kind, r in results.items():
         b = r.best
         doc[kind] = {
-            "settings": _plain(b.settings),
+            "settings": plain(b.settings),
             "score": b.score,
             "chatter_nm": b.chatter_nm,
             "within_budget": r.within_budget,
             "trial": b.number,
-            "unconstrained": {"settings": _plain(r.unconstrained.settings), "score": r.unconstrained.score,
+            "unconstrained": {"settings": plain(r.unconstrained.settings), "score": r.unconstrained.score,
                               "chatter_nm": r.unconstrained.chatter_nm, "trial": r.unconstrained.number},  # fmt: skip
             "front": {
                 "score": [t.score for t in r.front()],
                 "chatter_nm": [t.chatter_nm for t in r.front()],
-                "settings": [_plain(t.settings) for t in r.front()],
+                "settings": [plain(t.settings) for t in r.front()],
             },
             "all_trials": {"score": [t.score for t in r.trials], "chatter_nm": [t.chatter_nm for t in r.trials],
                            "tripped": [t.tripped for t in r.trials]},  # fmt: skip
@@ -394,7 +400,7 @@ def write_toml(results: Mapping[str, TuneResult], path: Any, command: str = REGE
     return atomic.write_text(Path(path), header + tomli_w.dumps(to_toml_dict(results, command)))
 
 
-def load_tuned(path: Any = None) -> Dict[str, Any]:
+def load_tuned(path: Any = None) -> dict[str, Any]:
     """The tuned TOML as a dict ({'protocol', 'pd', 'pd_ff', 'exfast'}); ValueError when unreadable."""
     p = Path(path) if path is not None else TUNED_TOML
     try:
@@ -420,12 +426,12 @@ def tuned_spec(kind: str, tuned: Mapping[str, Any], unconstrained: bool = False)
 # --- command line ------------------------------------------------------------------------
 
 
-def add_cli(sub: "argparse._SubParsersAction") -> None:
-    p = sub.add_parser(
-        "tune",
-        help="tune PD, PD+FF and Ex-Fast NMPC-PD by one protocol (same budget, tuning set, selection) and write the TOML",
-        description=__doc__.split("\n\n")[0],
-    )
+#: The help line of ``veloce-rt tune`` (registered by veloce_rt.cli).
+CLI_HELP = "tune PD, PD+FF and Ex-Fast NMPC-PD by one protocol (same budget, tuning set, selection) and write the TOML"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt tune``."""
     p.add_argument("--kind", action="append", choices=TUNED_KINDS, default=None, help="a kind to tune (repeatable; default all)")
     p.add_argument("--trials", type=int, default=60, help="search budget per kind (default 60)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
@@ -433,10 +439,10 @@ def add_cli(sub: "argparse._SubParsersAction") -> None:
     p.add_argument("--workers", type=int, default=2, help="parallel runs per trial (default 2)")
     p.add_argument("--out", metavar="FILE", default=str(TUNED_TOML), help="the TOML file to write (default: the package's tuned.toml)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.set_defaults(_run=cmd_tune)
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
+    """Runs ``veloce-rt tune``; returns the exit code."""
     kinds = tuple(args.kind) if args.kind else TUNED_KINDS
     results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress)
     command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g} --out {args.out}"

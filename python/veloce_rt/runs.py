@@ -1,0 +1,225 @@
+"""Closed-loop runs and their logs.
+
+Everything numeric happens in C++ (``_core.simulate``, which releases the GIL, so runs go in
+parallel on threads); this module chooses what to run and keeps what came out.
+
+- ``run(controller, plant, scenario) -> RunLog``: one closed-loop run.
+- ``RunLog.save``/``load``: the on-disk log, one ``.npz`` with every array of ``LOG_ARRAYS``
+  and the specs and metrics as JSON (docs/experiments.md, "Logs").
+- ``Case`` and ``run_many(cases)``: several runs in parallel threads, with a progress bar.
+- ``build_all(specs)``: builds every spec once, so a bad setting fails before anything runs.
+- ``METRICS``, ``SHORT``, ``improvement_pct``: the three criteria of Table III and the
+  improvement in % (docs/model.md, section 8).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+import zipfile
+from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional, Protocol
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from . import _core, atomic
+from .config import ControllerSpec, PlantSpec, ScenarioSpec
+from .jsonable import plain
+
+#: The three criteria of seed eq. (14)-(16), in Table III's order, and their short names.
+METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
+SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
+METRIC_LABELS = {"rmse_tra_mm": "RMSE_tra [mm]", "rmse_rot_deg": "RMSE_rot [deg]", "rmse_q_deg": "RMSE_q [deg]"}
+
+#: Below this reference RMSE (mm or deg) an improvement in % is meaningless (NaN): e.g. the
+#: rotation error of a run without any rotation is 1e-15 deg.
+IMPROVEMENT_FLOOR = 1e-9
+
+
+def improvement_pct(reference: float, other: float) -> float:
+    """(reference - other) / reference in %, docs/model.md section 8 (NaN when undefined)."""
+    if not (math.isfinite(reference) and math.isfinite(other)) or abs(reference) < IMPROVEMENT_FLOOR:
+        return float("nan")
+    return 100.0 * (reference - other) / reference
+
+
+#: The SimResult arrays kept in every log.
+LOG_ARRAYS = (
+    "t", "X", "X_true", "X_d", "q", "q_true", "q_d", "qd", "tau", "tau_applied",
+    "iterations", "compute_us", "cost", "status",
+)  # fmt: skip
+
+#: Arrays stored as float32 in the .npz logs (docs/experiments.md, "Logs"): signals whose own
+#: resolution is far coarser than float32's relative 6e-8 (the filtered velocity, torques,
+#: timings, costs). Times and every pose and joint angle stay float64: the tracking errors of
+#: Table III are differences of those at the micrometre level, and the logs must reproduce the
+#: table exactly.
+LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost")
+
+
+@dataclass
+class RunLog:
+    """One closed-loop run: its arrays (those of ``LOG_ARRAYS``) and metadata (specs, metrics)."""
+
+    name: str
+    meta: dict[str, Any]
+    arrays: dict[str, np.ndarray] = field(repr=False)
+
+    @property
+    def label(self) -> str:
+        return self.meta.get("label", self.name)
+
+    @property
+    def metrics(self) -> dict[str, float]:
+        return self.meta.get("metrics", {})
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.arrays[key]
+
+    def save(self, path: Any) -> Path:
+        """Writes the log as a compressed .npz (what np.savez_compressed writes, at zlib level
+        1: the float noise of a run hardly compresses further at higher levels), the arrays of
+        LOG_FLOAT32 as float32, atomically (a temporary file renamed)."""
+        p = Path(path)
+        items = {"_meta": np.array(json.dumps(plain(self.meta))), **self.arrays}
+        with atomic.atomic_path(p) as tmp:
+            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+                for key, value in items.items():
+                    a = np.asanyarray(value)
+                    if key in LOG_FLOAT32 and a.dtype == np.float64:
+                        a = a.astype(np.float32)
+                    with zf.open(f"{key}.npy", "w", force_zip64=True) as f:
+                        np.lib.format.write_array(f, a, allow_pickle=False)
+        return p
+
+    @classmethod
+    def load(cls, path: Any) -> RunLog:
+        p = Path(path)
+        if not p.is_file():
+            raise ValueError(f"{p}: no such run log")
+        try:
+            with np.load(p, allow_pickle=False) as data:
+                meta = json.loads(str(data["_meta"]))
+                arrays = {k: data[k] for k in data.files if k != "_meta"}
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile) as e:
+            raise ValueError(f"{p}: not a veloce-rt run log, or a truncated one ({type(e).__name__}: {e}); run the command again") from None
+        return cls(meta.get("name", p.stem), meta, arrays)
+
+
+def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
+    """median, p99, max and mean of the per-step computation time [us]."""
+    c = np.asarray(compute_us, dtype=float)
+    if c.size == 0:
+        return {"median_us": float("nan"), "p99_us": float("nan"), "max_us": float("nan"), "mean_us": float("nan")}
+    return {
+        "median_us": float(np.median(c)),
+        "p99_us": float(np.percentile(c, 99)),
+        "max_us": float(np.max(c)),
+        "mean_us": float(np.mean(c)),
+    }
+
+
+def run(
+    controller: ControllerSpec,
+    plant: Optional[PlantSpec] = None,
+    scenario: Optional[ScenarioSpec] = None,
+    name: Optional[str] = None,
+    extra: Optional[Mapping[str, Any]] = None,
+    log_every: int = 1,
+) -> RunLog:
+    """Runs one controller in closed loop with the plant on the scenario (in C++); the log
+    keeps every ``log_every``-th control period (the metrics cover every period)."""
+    plant = plant or PlantSpec()
+    scenario = scenario or ScenarioSpec()
+    ctrl = controller.build()
+    sim_plant = plant.build()
+    trajectory = scenario.build()
+    start = time.perf_counter()
+    result = _core.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
+    wall = time.perf_counter() - start
+    full = {k: float(v) for k, v in result.metrics().items()}
+    arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}  # views of the C++ log, no copy
+    iters = arrays["iterations"]
+    status = arrays["status"]
+    meta = {
+        "name": name or controller.kind,
+        "label": controller.display_label,
+        "controller": controller.to_dict(),
+        "controller_settings": controller.resolved_settings(),
+        "plant": plant.to_dict(),
+        "scenario": scenario.to_dict(),
+        "steps": int(result.steps),
+        "simulated_steps": int(result.simulated_steps),
+        "log_every": int(result.log_every),
+        "period": float(result.period),
+        "error": str(result.error),
+        # Over every simulated period (SimResult.metrics()), whatever log_every kept in the log.
+        "metrics": {**{k: float(full[k]) for k in METRICS}, "max_abs_torque": float(full["max_abs_torque_nm"])},
+        "metrics_true": {k: float(full[f"true_{k}"]) for k in METRICS},
+        "run_metrics": full,
+        "tripped": bool(result.tripped),
+        "trip_time": result.trip_time,
+        "compute": compute_stats(arrays["compute_us"]),
+        "mean_iterations": float(iters.mean()) if iters.size else 0.0,
+        "status_counts": {str(_core.ControllerStatus(int(s)).name): int(n) for s, n in zip(*np.unique(status, return_counts=True))},
+        "wall_s": wall,
+        **(dict(extra) if extra else {}),
+    }
+    return RunLog(meta["name"], meta, arrays)
+
+
+class Buildable(Protocol):
+    """A spec (controller, plant or scenario) that builds its C++ object."""
+
+    def build(self) -> Any: ...
+
+
+def build_all(specs: Iterable[Buildable]) -> None:
+    """Builds every spec once, in this thread, before anything is run or dispatched: a bad
+    name or value fails fast, with its one-line ValueError, instead of inside a worker."""
+    for spec in specs:
+        spec.build()
+
+
+@dataclass
+class Case:
+    """One run to do: a name, a controller, a plant, a scenario and free metadata."""
+
+    name: str
+    controller: ControllerSpec
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    scenario: ScenarioSpec = field(default_factory=ScenarioSpec)
+    extra: dict[str, Any] = field(default_factory=dict)
+    log_every: int = 1
+
+    def specs(self) -> tuple[ControllerSpec, PlantSpec, ScenarioSpec]:
+        return self.controller, self.plant, self.scenario
+
+
+def default_workers() -> int:
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+def run_many(cases: Sequence[Case], workers: Optional[int] = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
+    """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
+    build_all(s for c in cases for s in c.specs())
+    workers = workers or default_workers()
+    out: list[Optional[RunLog]] = [None] * len(cases)
+    bar = tqdm(total=len(cases), desc=desc, unit="run", disable=not progress or None)
+    try:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = {
+                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every): i for i, c in enumerate(cases)
+            }
+            for f in as_completed(futures):
+                out[futures[f]] = f.result()
+                bar.update(1)
+    finally:
+        bar.close()
+    return [o for o in out if o is not None]
