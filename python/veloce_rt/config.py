@@ -296,7 +296,7 @@ class PlantSpec:
 
 # --- scenario ---------------------------------------------------------------------------
 
-#: The short scenario of tests and quick runs: S0 -> W1 -> W3 -> W1 of MODEL.md section 6
+#: The short scenario of tests and quick runs: S0 -> W1 -> W3 -> W1 of docs/model.md section 7
 #: (a rest-to-rest descent, then a translation with a 30 degree rotation and back; 3 s).
 SHORT_WAYPOINTS_MM_DEG = ((0.0, 0.0, -580.0, 0.0), (0.0, 0.0, -625.0, 0.0), (100.0, 100.0, -575.0, 30.0), (0.0, 0.0, -625.0, 0.0))
 
@@ -388,7 +388,7 @@ class ScenarioSpec:
         if self.preset == "contour":
             return f"contour sampled from points (Trajectory.from_samples){run}"
         n = len(self.waypoints())
-        name = {"paper": "paper scenario (MODEL.md section 6)", "short": "short scenario (S0, W1, W3, W1)"}.get(
+        name = {"paper": "paper scenario (docs/model.md section 7)", "short": "short scenario (S0, W1, W3, W1)"}.get(
             self.preset, f"custom scenario ({n} waypoints)"
         )
         return f"{name}: {n - 1} motions of {self.move_time:g} s, {self.dwell:g} s dwell{run}"
