@@ -1,4 +1,4 @@
-//! Veloce: veloce::Model (model.hpp), kinematics and dynamics of MODEL.md sections 2-3,
+//! Veloce: veloce::Model (model.hpp), kinematics and dynamics of docs/model.md sections 2-3,
 //! with ForwardKinematicsSettings/Info, JointDynamics and ModelConstants.
 //!
 //! Each method converts its arrays with conversions.hpp (shape (4,), finite) and raises

@@ -71,10 +71,10 @@ const FieldTable<Params>& params_fields() {
 
 void wrap_params(py::module_& m) {
   py::class_<Params> cls(m, "VeloceParams", R"pbdoc(
-    Physical parameters of the VELOCE robot (docs/model.md, MODEL.md sections 1 and 3).
+    Physical parameters of the VELOCE robot (docs/model.md sections 1 and 3).
 
     VeloceParams(**fields) starts from the defaults (Table I of the seed for masses and
-    inertias, MODEL.md for the geometry), sets the given fields and validates: a bad value
+    inertias, docs/model.md section 1 for the geometry), sets the given fields and validates: a bad value
     raises ValueError naming the field, an unknown field raises TypeError. Assigning an
     attribute later checks its type only; validate() (and Veloce/Plant) check the whole.
   )pbdoc");

@@ -1,5 +1,5 @@
 //! PlantOptions and Plant: veloce::PlantOptions / veloce::Plant (plant.hpp), the simulated
-//! robot of MODEL.md section 4.
+//! robot of docs/model.md section 4.
 
 #include <cstdint>
 #include <sstream>

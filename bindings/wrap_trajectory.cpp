@@ -1,6 +1,6 @@
 //! Trajectory: veloce::Reference, PointToPointTrajectory (trajectory.hpp) and
-//! SampledTrajectory (sampled_trajectory.hpp); the scenarios (the paper's of MODEL.md
-//! section 6, pick-and-place cycles, the contour) and their peak acceleration.
+//! SampledTrajectory (sampled_trajectory.hpp); the scenarios (the paper's of docs/model.md
+//! section 7, pick-and-place cycles, the contour) and their peak acceleration.
 
 #include <algorithm>
 #include <string>
@@ -111,7 +111,7 @@ void wrap_trajectory(py::module_& m) {
   m.def(
       "paper_scenario", [](const py::object& params) { return paper_scenario(Model(params_from(params))); },
       py::arg("params") = py::none(),
-      "The paper's scenario (MODEL.md section 6): S0 -> W1, then W1 -> ... -> W6 -> W1 twice; 13 motions of "
+      "The paper's scenario (docs/model.md section 7): S0 -> W1, then W1 -> ... -> W6 -> W1 twice; 13 motions of "
       "0.5 s each followed by 0.5 s of dwell (13 s).");
   m.def(
       "paper_scenario_waypoints",

@@ -1,4 +1,4 @@
-// Dynamics of MODEL.md §3: mass matrices, agreement of the Cartesian and joint forms,
+// Dynamics of docs/model.md §3: mass matrices, agreement of the Cartesian and joint forms,
 // inverse dynamics, gravity at home, energy conservation, no allocation.
 #include <random>
 
@@ -102,7 +102,7 @@ TEST(Dynamics, GravityAtHomeMatchesStaticVirtualWork) {
     dU[j] = (Up - Um) / (2 * h);
   }
   EXPECT_EIGEN_NEAR(jd.G, dU, 1e-7);
-  // MODEL.md: about -0.7 N m per motor (the plate hangs from arms pushed down by q > 0).
+  // docs/model.md §3: about -0.7 N m per motor (the plate hangs from arms pushed down by q > 0).
   for (int j = 0; j < 4; ++j) {
     EXPECT_LT(jd.G[j], -0.5);
     EXPECT_GT(jd.G[j], -0.9);

@@ -1,4 +1,4 @@
-// Kinematics of MODEL.md §2: IK/FK round trip, J_m and J̇_m Ẋ against finite
+// Kinematics of docs/model.md §2: IK/FK round trip, J_m and J̇_m Ẋ against finite
 // differences, singularities and bad inputs as statuses, no allocation.
 #include <random>
 

@@ -1,4 +1,4 @@
-// The plant simulator of MODEL.md §4: each effect does what it says, all off is the model.
+// The plant simulator of docs/model.md §4: each effect does what it says, all off is the model.
 #include <vector>
 
 #include <gtest/gtest.h>

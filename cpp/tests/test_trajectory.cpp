@@ -1,4 +1,4 @@
-// Quintic point-to-point trajectories and the paper's scenario (MODEL.md §6).
+// Quintic point-to-point trajectories and the paper's scenario (docs/model.md §7).
 #include <cmath>
 
 #include <gtest/gtest.h>

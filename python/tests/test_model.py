@@ -17,7 +17,7 @@ import pytest
 import veloce_rt
 from veloce_rt import ModelStatus, Plant, Veloce, VeloceParams
 
-HOME_Z = -math.sqrt(0.8**2 - (0.3 + 0.3 - 0.1) ** 2)  # MODEL.md section 1: -0.62450 m
+HOME_Z = -math.sqrt(0.8**2 - (0.3 + 0.3 - 0.1) ** 2)  # docs/model.md section 1: -0.62450 m
 
 
 # --- version, parameters ---------------------------------------------------------------
@@ -248,7 +248,7 @@ def test_holding_torque_is_the_joint_gravity(model, pose):
 
 
 def independent_potential(p: VeloceParams, X: np.ndarray, q: np.ndarray) -> float:
-    """Gravity's potential from the parameters alone (MODEL.md section 3), not the C++ energy()."""
+    """Gravity's potential from the parameters alone (docs/model.md section 3), not the C++ energy()."""
     k = p.screw_lead / (2 * math.pi)
     half_forearm = p.forearm_mass / 2
     plate = p.plate_mass + 4 * half_forearm

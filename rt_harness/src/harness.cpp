@@ -105,7 +105,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   if (setup.uses_plant) {
     report.plant_json = plant_json(plant_options);
     std::ostringstream ref;
-    ref << "the paper's scenario (MODEL.md section 6), its loop W1 -> W6 -> W1 repeated: "
+    ref << "the paper's scenario (docs/model.md section 7), its loop W1 -> W6 -> W1 repeated: "
         << reference.waypoints().size() - 1 << " moves of 0.5 s plus 0.5 s dwell, " << reference.duration() << " s";
     report.reference = ref.str();
   } else {

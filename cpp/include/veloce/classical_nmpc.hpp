@@ -1,5 +1,5 @@
 #pragma once
-//! The classical NMPC (MODEL.md §5, docs/nlopt.md): at every step the whole torque sequence over
+//! The classical NMPC (docs/controllers.md, docs/nlopt.md): at every step the whole torque sequence over
 //! the horizon (4·N_p variables in units of Γ_max, box Γ ∈ [−8, 8] N m, optional rate bounds) is
 //! optimized to convergence by NLopt, on the cost of eq. (4)–(5) with the same prediction model
 //! as the parameterized NMPC (classical_nmpc_problem.hpp). The paper's reference point for "a

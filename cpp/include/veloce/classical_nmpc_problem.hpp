@@ -1,5 +1,5 @@
 #pragma once
-//! The classical NMPC problem (MODEL.md §5, docs/nlopt.md): the decision is the whole torque
+//! The classical NMPC problem (docs/controllers.md, docs/nlopt.md): the decision is the whole torque
 //! sequence over the horizon instead of the exponential parameterization,
 //!
 //!   u = (u(0), …, u(N_p−1)) ∈ [−1, 1]^{4 N_p},   Γ_NMPC(k+i) = Γ_max u(i)   [N m],

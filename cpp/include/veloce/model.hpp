@@ -1,5 +1,5 @@
 #pragma once
-//! The VELOCE model: kinematics, Jacobians and simplified dynamics (MODEL.md §2–3).
+//! The VELOCE model: kinematics, Jacobians and simplified dynamics (docs/model.md §2–3).
 //!
 //! Every evaluation is noexcept, allocation-free and returns a ModelStatus; outputs are
 //! only written when the status is kOk, so a caller never sees NaN from a failed call.

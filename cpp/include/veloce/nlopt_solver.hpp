@@ -1,6 +1,6 @@
 #pragma once
 //! NLopt (Debian's libnlopt-cxx, 2.7) as a solver of the NMPC problems: the paper's
-//! general-purpose alternative to the fast gradient solver (MODEL.md §5, docs/nlopt.md).
+//! general-purpose alternative to the fast gradient solver (docs/controllers.md, docs/nlopt.md).
 //!
 //! NloptOptimizer drives one nlopt::opt on raw arrays (any dimension, optional inequality
 //! constraints); NloptBoxSolver is the BoxSolver built on it, so that the parameterized NMPC

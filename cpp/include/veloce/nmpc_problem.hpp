@@ -1,5 +1,5 @@
 #pragma once
-//! The parameterized NMPC problem of seed eq. (3)–(5) (MODEL.md §5, docs/controllers.md):
+//! The parameterized NMPC problem of seed eq. (3)–(5) (docs/controllers.md):
 //!
 //!   J(p) = Σ_{i=1..N_p} ‖X̂(i) − Y_f(i)‖²_W + λ_J (‖X̂(N_p) − Y_f(N_p)‖²_{W_p} + ‖Ẋ̂(N_p) − Ẏ_f(N_p)‖²_{W_v})
 //!   Y_f(i) = Y_d(k+i) + e^{−3 h i / t_r} (Y(k) − Y_d(k))                       (eq. 5)

@@ -1,5 +1,5 @@
 #pragma once
-//! Exponential parameterization of the future torque sequence (seed eq. 6–12, MODEL.md §5).
+//! Exponential parameterization of the future torque sequence (seed eq. 6–12, docs/controllers.md).
 //!
 //! Read consistently, the sequence starts at the last applied NMPC torque Γ(k−1):
 //!   Γ(τ) = Γ* + α₁ e^{−λτ} + α₂ e^{−qλτ},   τ = time since k−1,

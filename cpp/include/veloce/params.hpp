@@ -1,5 +1,5 @@
 #pragma once
-//! Geometry and inertial parameters of the VELOCE robot (docs/model.md, MODEL.md §1 and §3).
+//! Geometry and inertial parameters of the VELOCE robot (docs/model.md §1 and §3).
 
 #include <array>
 #include <string>
@@ -7,7 +7,7 @@
 namespace veloce {
 
 //! Physical parameters of the robot. Defaults are the project's reference robot:
-//! Table I of the seed for masses and inertias, MODEL.md §1 for the geometry.
+//! Table I of the seed for masses and inertias, docs/model.md §1 for the geometry.
 struct Params {
   // Geometry
   double base_radius = 0.30;      //!< R: distance of each motor axis from the centre [m]

@@ -1,5 +1,5 @@
 #pragma once
-//! The plant simulator: the "real robot" of every experiment (MODEL.md §4).
+//! The plant simulator: the "real robot" of every experiment (docs/model.md §4).
 //!
 //! The full model plus what a controller's model lacks, each effect a parameter:
 //! RK4 substeps inside the control period, actuator saturation, quantizing encoders with

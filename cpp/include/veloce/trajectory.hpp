@@ -1,6 +1,6 @@
 #pragma once
-//! Quintic rest-to-rest point-to-point trajectories and the scenarios: the paper's (MODEL.md
-//! §6), pick-and-place cycles and a sampled contour (docs/scenarios.md).
+//! Quintic rest-to-rest point-to-point trajectories and the scenarios: the paper's (docs/model.md
+//! §7), pick-and-place cycles and a sampled contour (docs/scenarios.md).
 
 #include <cmath>
 #include <string>
@@ -48,7 +48,7 @@ class PointToPointTrajectory final : public Reference {
   double duration_ = 0.0;
 };
 
-//! The waypoints of MODEL.md §6: S0 → W1, then W1 → … → W6 → W1 twice (13 motions).
+//! The waypoints of docs/model.md §7: S0 → W1, then W1 → … → W6 → W1 twice (13 motions).
 std::vector<Vec4> paper_scenario_waypoints();
 
 //! The paper's scenario: 13 motions of 0.5 s, each followed by 0.5 s of dwell (13 s).

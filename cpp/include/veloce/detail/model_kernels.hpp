@@ -1,5 +1,5 @@
 #pragma once
-//! Scalar-generic kernels of the VELOCE model (MODEL.md §2–3, docs/model.md).
+//! Scalar-generic kernels of the VELOCE model (docs/model.md §2–3).
 //!
 //! Templated on the scalar so that the same code serves the double-precision model and
 //! the NMPC predictor, which runs it on forward-mode automatic-differentiation scalars
@@ -78,7 +78,7 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
 
-//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2).
+//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2).
 template <class S>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
   using std::sqrt;
@@ -150,7 +150,7 @@ inline double parallel_conditioning(const Mat4& A) {
   return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
 }
 
-//! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (MODEL.md §2), given q̇ = J_m Ẋ.
+//! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
 template <class S>
 void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const Vec4T<S>& Xd,
                     const Vec4T<S>& qd, Vec4T<S>& out) {
@@ -198,7 +198,7 @@ void cholesky4_solve(const Mat4T<S>& L, Vec4T<S>& x) {
   }
 }
 
-//! Cartesian dynamics split as M_c Ẍ = J_m^T Γ + h (MODEL.md §3):
+//! Cartesian dynamics split as M_c Ẍ = J_m^T Γ + h (docs/model.md §3):
 //! M_c = M_tot + I_tot J_m^T J_m,  h = -J_m^T (I_tot J̇_m Ẋ + G_q) - G_X.
 template <class S>
 struct CartesianTerms {

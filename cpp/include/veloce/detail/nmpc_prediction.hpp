@@ -1,5 +1,5 @@
 #pragma once
-//! Pieces every NMPC problem of veloce-rt shares (MODEL.md §5, docs/nlopt.md): the filtered
+//! Pieces every NMPC problem of veloce-rt shares (docs/controllers.md, docs/nlopt.md): the filtered
 //! reference of eq. (5) on the prediction grid, the input-affine acceleration at the measured
 //! state, the scale of the move suppression, and one prediction step of the Cartesian model
 //! under Sat(Γ_NMPC + Γ_PD) (eq. 13), generic in the scalar so that it runs on doubles and on
