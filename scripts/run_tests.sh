@@ -2,7 +2,8 @@
 # Every test: set up, build the C++ library and GoogleTest suite in build/ci and run it
 # with ctest, build it again under AddressSanitizer + UndefinedBehaviorSanitizer in build/asan
 # and run ctest there (the allocation-counter tests included: the counter counts under ASan),
-# then run pytest on the installed package. Exits non-zero on any failure.
+# then lint python/ with ruff, check python/veloce_rt/_core.pyi against a fresh pybind11-stubgen
+# run (scripts/stubgen.sh) and run pytest on the installed package. Exits non-zero on any failure.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -35,6 +36,10 @@ cmake --build build/asan -j "$JOBS"
   ctest --output-on-failure -j "$JOBS"
 )
 echo "=== C++ (build/asan) done at ${SECONDS} s ==="
+
+echo "=== Python: ruff (lint and import order) and the _core stub ==="
+"$VENV/bin/ruff" check python/
+bash "$ROOT/scripts/stubgen.sh" --check
 
 echo "=== Python: pytest ==="
 # From the repository root: python/veloce_rt has no _core, so the installed package is the

@@ -301,3 +301,45 @@ def test_reproduce_writes_the_fair_table_in_quick_mode(reproduced):
     assert set(fair_table["verdict"]) == {"exfast_tuned", "exfast_ff_tuned"}
     assert "## Verdict" in (reproduced / "fair_table.md").read_text()
     assert set(fair_table["monte_carlo"]["summary"]["controllers"]) >= {"pd_tuned", "pd_ff_tuned", "exfast_tuned"}
+
+
+def _css_rules(page: str) -> dict:
+    """{selector: {property: value}} of the page's <style> block (one level, no @media)."""
+    css = re.search(r"<style>(.*?)</style>", page, re.S).group(1)
+    rules: dict = {}
+    for selectors, body in re.findall(r"([^{}]+)\{([^{}]*)\}", css):
+        decls = dict((k.strip(), v.strip()) for k, _, v in (d.partition(":") for d in body.split(";") if ":" in d))
+        for sel in selectors.split(","):
+            rules.setdefault(sel.strip(), {}).update(decls)
+    return rules
+
+
+def _px(value: str) -> float:
+    m = re.fullmatch(r"([\d.]+)(px|em)?", value.strip())
+    return 0.0 if m is None else float(m.group(1)) * (16.0 if m.group(2) == "em" else 1.0)
+
+
+def test_report_fits_a_1300_px_window(reproduced):
+    import base64
+    import struct
+
+    from veloce_rt import report
+
+    page = (reproduced / "report.html").read_text()
+    # The figures are wider than the window at their natural size (Fig. 4 at 150 dpi)...
+    widths = [struct.unpack(">I", base64.b64decode(s[:64])[16:20])[0] for s in re.findall(r'src="data:image/png;base64,([^"]+)"', page)]
+    assert max(widths) > report.PAGE_MAX_PX
+    # ...so every image shrinks to the page, and nothing forces the page wider than the window.
+    rules = _css_rules(page)
+    assert rules["img"]["max-width"] == "100%" and rules["img"]["height"] == "auto"
+    assert rules["figure img"]["max-width"] == "100%"
+    body = rules["body"]
+    padding = 2 * max((_px(p) for p in body["padding"].split()), default=0.0)
+    assert _px(body["max-width"]) + padding <= report.PAGE_MAX_PX
+    for sel, decls in rules.items():
+        for prop in ("width", "min-width"):
+            if prop in decls:
+                assert _px(decls[prop]) <= report.PAGE_MAX_PX and not decls[prop].endswith("vw"), (sel, prop, decls[prop])
+    assert rules["table"]["display"] == "block" and rules["table"]["overflow-x"] == "auto"  # wide tables scroll inside
+    assert rules["pre"]["overflow-x"] == "auto"
+    assert not re.search(r"<img[^>]*\swidth=", page) and not re.search(r'style="[^"]*width', page)

@@ -1,6 +1,5 @@
 """The tuning protocol and the fair evaluation (veloce_rt.tuning, veloce_rt.fair)."""
 
-import math
 
 import numpy as np
 import pytest
@@ -8,7 +7,7 @@ from scipy import stats
 
 import veloce_rt as vr
 from veloce_rt import fair, tuning
-from veloce_rt.config import ControllerSpec, ScenarioSpec
+from veloce_rt.config import ScenarioSpec
 
 TINY = (ScenarioSpec("short", duration=0.3),)
 

@@ -273,7 +273,7 @@ def test_gravity_is_the_gradient_of_the_potential_through_forward_kinematics(par
     for X0 in (home, np.array([0.08, -0.05, -0.65, 0.4])):
         q0 = model.inverse_kinematics(X0)
 
-        def U(q):
+        def U(q, X0=X0):
             return independent_potential(params, model.forward_kinematics(q, X0), q)
 
         h = 1e-6

@@ -14,7 +14,6 @@ import ast
 import subprocess
 import sys
 from pathlib import Path
-from typing import Optional
 
 import pytest
 
@@ -66,7 +65,7 @@ def _targets(node: ast.AST) -> list[str]:
     return [a.name if a.name in known else "__init__" for a in node.names]
 
 
-def _imports() -> dict[str, list[tuple[str, ast.AST, Optional[ast.AST], tuple]]]:
+def _imports() -> dict[str, list[tuple[str, ast.AST, ast.AST | None, tuple]]]:
     graph = {}
     for name in MODULES:
         tree = ast.parse((PACKAGE / f"{name}.py").read_text(), filename=f"{name}.py")
@@ -74,12 +73,12 @@ def _imports() -> dict[str, list[tuple[str, ast.AST, Optional[ast.AST], tuple]]]
     return graph
 
 
-def _cycle(edges: dict[str, set[str]]) -> Optional[list[str]]:
+def _cycle(edges: dict[str, set[str]]) -> list[str] | None:
     """A cycle of the directed graph as a list of nodes (first == last), or None."""
     state: dict[str, int] = {}  # 1: on the current path, 2: done
     path: list[str] = []
 
-    def visit(n: str) -> Optional[list[str]]:
+    def visit(n: str) -> list[str] | None:
         state[n] = 1
         path.append(n)
         for m in sorted(edges.get(n, ())):

@@ -11,7 +11,7 @@ import pytest
 
 import veloce_rt as vr
 from veloce_rt import cli
-from veloce_rt.config import ControllerSpec, ScenarioSpec
+from veloce_rt.config import ScenarioSpec
 from veloce_rt.sweep import Axis, SweepSpec, apply_point, axis_from_toml, parse_axis, run_sweep
 
 #: Short runs: 0.25 s of the short scenario (the descent S0 -> W1).

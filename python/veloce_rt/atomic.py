@@ -10,7 +10,7 @@ leaves the previous state (and no temporary file) behind.
 - ``write_text(path, text)``, ``write_bytes(path, data)``, ``write_json(path, obj)``.
 
 A result directory is complete only once its ``manifest.json`` exists: the experiment writers
-remove a stale manifest before they start and write the new one last (``experiments.py``).
+remove a stale manifest before they start and write the new one last (``resultdir.py``).
 """
 
 from __future__ import annotations
@@ -19,8 +19,9 @@ import contextlib
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator, Optional
+from typing import Any
 
 
 def _umask() -> int:
@@ -33,7 +34,7 @@ _UMASK = _umask()
 
 
 @contextlib.contextmanager
-def atomic_path(path: Any, suffix: Optional[str] = None) -> Iterator[Path]:
+def atomic_path(path: Any, suffix: str | None = None) -> Iterator[Path]:
     """Yields a temporary path beside ``path``; on a clean exit it is fsynced and renamed to
     ``path``, on any exception (KeyboardInterrupt included) it is deleted and the exception
     goes on. ``suffix`` (default: that of ``path``) keeps tools that pick the format from the

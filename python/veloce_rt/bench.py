@@ -8,17 +8,18 @@ the real-time harness (docs/harness.md) are that.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, Optional
+from typing import Any
 
 from .config import ControllerSpec, PlantSpec, ScenarioSpec
 from .machine import machine_info
 from .runs import METRICS, Case, run_many
 
+
 def bench(
     horizons: Sequence[int] = (1, 5, 10, 20),
-    scenario: Optional[ScenarioSpec] = None,
-    plant: Optional[PlantSpec] = None,
-    settings: Optional[Mapping[str, Any]] = None,
+    scenario: ScenarioSpec | None = None,
+    plant: PlantSpec | None = None,
+    settings: Mapping[str, Any] | None = None,
     progress: bool = True,
     workers: int = 1,
 ) -> dict[str, Any]:

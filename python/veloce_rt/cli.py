@@ -16,7 +16,7 @@ import time
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Callable, NamedTuple, Optional
+from typing import Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
 from ._core import __version__
@@ -105,7 +105,7 @@ def int_list(text: str) -> list:
 # --- shared options of the experiment commands ----------------------------------------------
 
 
-def _args_common(parser: argparse.ArgumentParser, out_default: Optional[str] = None, config: bool = True) -> None:
+def _args_common(parser: argparse.ArgumentParser, out_default: str | None = None, config: bool = True) -> None:
     if config:
         parser.add_argument("--config", metavar="FILE", help="TOML file of settings (docs/experiments.md); options given here override it")
     parser.add_argument("--seed", type=non_negative_int, default=None, help="random seed (Monte Carlo sampling; recorded in the outputs) (default 0)")
@@ -405,7 +405,7 @@ class Subcommand(NamedTuple):
     help: str
     add_arguments: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], int]
-    description: Optional[str] = None  #: the --help text (default: the help line)
+    description: str | None = None  #: the --help text (default: the help line)
 
 
 SUBCOMMANDS = [
@@ -477,7 +477,7 @@ def _output_hint(e: OSError) -> str:
     return hints.get(e.errno or 0, "check the path and the disk")
 
 
-def describe_error(e: BaseException) -> "tuple[int, str]":
+def describe_error(e: BaseException) -> tuple[int, str]:
     """(exit code, one-line message) of an exception escaping a command."""
     if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
         return EXIT_ERROR, str(e) or type(e).__name__
@@ -495,7 +495,7 @@ def describe_error(e: BaseException) -> "tuple[int, str]":
     return EXIT_INTERNAL, f"internal error ({type(e).__name__}: {e}); run again with --debug for the traceback and report it"
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import datetime as _dt
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 from . import atomic, plots
 from .config import ControllerSpec, PlantSpec, ScenarioSpec
@@ -37,13 +37,13 @@ def unique_names(specs: Sequence[ControllerSpec]) -> list[str]:
 
 def compare(
     controllers: Sequence[ControllerSpec],
-    plant: Optional[PlantSpec] = None,
-    scenario: Optional[ScenarioSpec] = None,
+    plant: PlantSpec | None = None,
+    scenario: ScenarioSpec | None = None,
     out_dir: Any = None,
     command: str = "compare",
     seed: int = 0,
     progress: bool = True,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     figures: bool = True,
     log: Callable[[str], None] = print,
     log_every: int = 1,

@@ -9,7 +9,7 @@ joints, printing a few lines of its state.
 from __future__ import annotations
 
 import sys
-from typing import Optional, TextIO
+from typing import TextIO
 
 import numpy as np
 
@@ -72,7 +72,7 @@ def simulate_holding_gravity(duration: float, print_every: float, out: TextIO) -
     return plant
 
 
-def run(duration: float = 0.1, print_every: float = 0.02, out: Optional[TextIO] = None) -> int:
+def run(duration: float = 0.1, print_every: float = 0.02, out: TextIO | None = None) -> int:
     """The whole demo; returns a process exit code."""
     out = sys.stdout if out is None else out
     model = Veloce()

@@ -19,11 +19,11 @@ Student-t confidence interval over the seeds.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Mapping, Sequence
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -73,7 +73,7 @@ class TestSet:
     contour_seeds: int = 5
 
     @staticmethod
-    def quick() -> "TestSet":
+    def quick() -> TestSet:
         return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2)
 
 
@@ -104,7 +104,7 @@ def contour_scenario() -> ScenarioSpec:
     return ScenarioSpec("contour")
 
 
-def mean_ci(values: Sequence[float]) -> dict[str, Optional[float]]:
+def mean_ci(values: Sequence[float]) -> dict[str, float | None]:
     """Mean and the 95 % Student-t interval of the mean (None for fewer than two values)."""
     from scipy import stats
 
@@ -161,8 +161,8 @@ def _run_group(
 
 
 def evaluate(
-    tuned: Optional[Mapping[str, Any]] = None,
-    test: Optional[TestSet] = None,
+    tuned: Mapping[str, Any] | None = None,
+    test: TestSet | None = None,
     workers: int = 2,
     progress: bool = True,
 ) -> dict[str, Any]:

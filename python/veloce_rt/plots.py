@@ -17,7 +17,7 @@ import math
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Optional, TypeVar
+from typing import Any, Callable, TypeVar
 
 import matplotlib
 import numpy as np
@@ -120,7 +120,7 @@ def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
     return (ZOOM[0] / PAPER_DURATION * t_end, ZOOM[1] / PAPER_DURATION * t_end)
 
 
-def _mask(t: np.ndarray, window: Optional[tuple[float, float]]) -> np.ndarray:
+def _mask(t: np.ndarray, window: tuple[float, float] | None) -> np.ndarray:
     if window is None:
         return np.ones_like(t, dtype=bool)
     return (t >= window[0]) & (t <= window[1])
@@ -214,7 +214,7 @@ def _errors(lg: Any, joint: bool) -> np.ndarray:
     return (lg["X_d"] - lg["X"]) * TO_MM_DEG
 
 
-def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: Optional[tuple[float, float]], title: str) -> Path:
+def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[float, float] | None, title: str) -> Path:
     colors = _colors(logs)
     fig, axes = subplots(4, 1, figsize=(13, 9), sharex=True)
     names = [f"e_q{j + 1} [deg]" for j in range(4)] if joint else CART_ERR_NAMES
@@ -465,7 +465,7 @@ def fig4_timing_generic(data: Mapping[str, Any], path: Path) -> Path:
 
 
 @styled
-def paper_figures(logs: Sequence[Any], out_dir: Path, table: Optional[Mapping[str, Any]] = None) -> list[Path]:
+def paper_figures(logs: Sequence[Any], out_dir: Path, table: Mapping[str, Any] | None = None) -> list[Path]:
     """Fig. 5-11 from the given runs (the paper compares two: PD and Ex-Fast NMPC-PD), and
     Fig. 12 when a Table III with variants is given. Returns the paths."""
     out = Path(out_dir)
@@ -550,7 +550,7 @@ def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
         m, lo, hi = map(np.array, (m, lo, hi))
         err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
         a2.errorbar(g + 0.02 * j, m, yerr=err, fmt="-o", capsize=3, label=f"{labels[cand]} over {labels[b]}")
-    for b, goal in table.get("goals", {}).items():
+    for goal in table.get("goals", {}).values():
         a2.axhline(goal, color="gray", ls=":", lw=1)
     a2.axhline(0.0, color="black", lw=0.8)
     a2.set_xlabel("peak acceleration of the cycle [g]")

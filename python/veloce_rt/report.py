@@ -12,7 +12,7 @@ import html
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from .atomic import write_text
 from .jsonable import read_json
@@ -190,7 +190,7 @@ def _harness_section(h: Mapping[str, Any]) -> str:
     return "\n".join(parts)
 
 
-def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> str:
+def build_report(out_dir: Any, manifest: Mapping[str, Any] | None = None) -> str:
     """The page as a string. ``manifest``: that of a run being written (its manifest.json
     comes last); None reads manifest.json of a complete directory (ValueError otherwise)."""
     out = Path(out_dir)
@@ -272,6 +272,6 @@ def build_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> 
     return "\n".join(parts) + "\n"
 
 
-def write_report(out_dir: Any, manifest: Optional[Mapping[str, Any]] = None) -> Path:
+def write_report(out_dir: Any, manifest: Mapping[str, Any] | None = None) -> Path:
     """Writes report.html atomically; see build_report for ``manifest``."""
     return write_text(Path(out_dir) / "report.html", build_report(out_dir, manifest))

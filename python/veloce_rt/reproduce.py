@@ -13,7 +13,7 @@ import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 from . import atomic, fair, harness, plots, report, timing
 from .bench import bench, bench_markdown
@@ -72,7 +72,7 @@ FALLBACK_SOURCE = "veloce_rt.bench (fallback)"
 
 
 def computation_time(
-    out_dir: Path, quick: bool, progress: bool = True, horizons: Optional[Sequence[int]] = None
+    out_dir: Path, quick: bool, progress: bool = True, horizons: Sequence[int] | None = None
 ) -> dict[str, Any]:
     """Fig. 4: ``veloce_rt.timing.compare`` (the NLopt comparison) with its quick settings; when
     that fails, the PD/Ex-Fast timings of ``bench`` with a note saying so. Always writes
@@ -136,9 +136,9 @@ def reproduce(
     quick: bool = False,
     progress: bool = True,
     harness: bool = True,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     seed: int = 0,
-    timing_horizons: Optional[Sequence[int]] = None,
+    timing_horizons: Sequence[int] | None = None,
     log: Callable[[str], None] = print,
 ) -> dict[str, Any]:
     """The paper's experiment (the defaults of docs/model.md) end to end; see docs/experiments.md.
@@ -157,9 +157,9 @@ def _reproduce(
     quick: bool,
     progress: bool,
     harness: bool,
-    workers: Optional[int],
+    workers: int | None,
     seed: int,
-    timing_horizons: Optional[Sequence[int]],
+    timing_horizons: Sequence[int] | None,
     log: Callable[[str], None],
 ) -> dict[str, Any]:
     (out / "logs").mkdir(exist_ok=True)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Optional, TypeVar
+from typing import Any, Callable, TypeVar
 
 from . import atomic
 from .jsonable import plain
@@ -102,7 +102,7 @@ def check_complete(out_dir: Any, command: str = "plot") -> dict[str, Any]:
     return manifest
 
 
-def load_logs(out_dir: Path, names: Optional[Iterable[str]] = None) -> list[RunLog]:
+def load_logs(out_dir: Path, names: Iterable[str] | None = None) -> list[RunLog]:
     """The logs of a result directory: the named ones (from the manifest) or every logs/*.npz."""
     if names is not None:
         return [RunLog.load(out_dir / "logs" / f"{n}.npz") for n in names]

@@ -23,7 +23,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -127,10 +127,10 @@ def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
 
 def run(
     controller: ControllerSpec,
-    plant: Optional[PlantSpec] = None,
-    scenario: Optional[ScenarioSpec] = None,
-    name: Optional[str] = None,
-    extra: Optional[Mapping[str, Any]] = None,
+    plant: PlantSpec | None = None,
+    scenario: ScenarioSpec | None = None,
+    name: str | None = None,
+    extra: Mapping[str, Any] | None = None,
     log_every: int = 1,
 ) -> RunLog:
     """Runs one controller in closed loop with the plant on the scenario (in C++); the log
@@ -206,11 +206,11 @@ def default_workers() -> int:
     return max(1, min(4, os.cpu_count() or 1))
 
 
-def run_many(cases: Sequence[Case], workers: Optional[int] = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
+def run_many(cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
     """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
     build_all(s for c in cases for s in c.specs())
     workers = workers or default_workers()
-    out: list[Optional[RunLog]] = [None] * len(cases)
+    out: list[RunLog | None] = [None] * len(cases)
     bar = tqdm(total=len(cases), desc=desc, unit="run", disable=not progress or None)
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:

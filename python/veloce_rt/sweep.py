@@ -45,7 +45,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -82,8 +82,8 @@ class Axis:
     """One swept parameter: grid values, or a distribution for Monte Carlo."""
 
     name: str
-    values: Optional[list[Any]] = None
-    distribution: Optional[tuple[str, list[Any]]] = None
+    values: list[Any] | None = None
+    distribution: tuple[str, list[Any]] | None = None
 
     def __post_init__(self) -> None:
         _split_name(self.name)
@@ -279,12 +279,12 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def _improvement(ref: float, other: float) -> Optional[float]:
+def _improvement(ref: float, other: float) -> float | None:
     value = improvement_pct(ref, other)
     return value if math.isfinite(value) else None
 
 
-def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bool = True) -> dict[str, Any]:
+def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool = True) -> dict[str, Any]:
     """Runs every point (reference and candidate) on the executor (in this process when None).
 
     Returns {'spec', 'rows', 'timing'}: one row per point, in point order, with the swept
@@ -309,7 +309,7 @@ def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bo
     build_all(spec for t in tasks for spec in (ControllerSpec.from_dict(t["controller"]), PlantSpec.from_dict(t["plant"]),
                                                ScenarioSpec.from_dict(t["scenario"])))  # fmt: skip
 
-    results: list[Optional[dict[str, Any]]] = [None] * len(tasks)
+    results: list[dict[str, Any] | None] = [None] * len(tasks)
     bar = tqdm(total=len(tasks), desc="sweep runs", unit="run", disable=not progress or None)
     try:
         if executor is None:
@@ -352,7 +352,7 @@ def run_sweep(spec: SweepSpec, executor: Optional[Executor] = None, progress: bo
 
 
 @contextmanager
-def executor_for(scheduler: Optional[str] = None, workers: Optional[int] = None) -> Iterator[Optional[Executor]]:
+def executor_for(scheduler: str | None = None, workers: int | None = None) -> Iterator[Executor | None]:
     """An executor: a Dask cluster's when ``scheduler`` is an address (tcp://host:8786), else a
     local process pool of ``workers`` processes (all cores by default); None for workers == 1
     (everything in this process)."""
@@ -420,7 +420,7 @@ def axis_label(name: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def _numeric(values: Sequence[Any]) -> tuple[np.ndarray, Optional[list[str]]]:
+def _numeric(values: Sequence[Any]) -> tuple[np.ndarray, list[str] | None]:
     """Values on an axis: numbers as they are, anything else as categories 0, 1, ..."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         return np.asarray(values, dtype=float), None

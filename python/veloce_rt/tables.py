@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any, Optional
+from typing import Any
 
 from .jsonable import finite_or_none
 from .runs import METRIC_LABELS, METRICS, SHORT, RunLog, improvement_pct
@@ -38,7 +38,7 @@ SIMULATION_NOTE = (
 #: Below this reference RMSE (mm or deg) an improvement in % is meaningless (NaN): e.g. the
 
 
-def controller_row(log: RunLog, reference: Optional[RunLog]) -> dict[str, Any]:
+def controller_row(log: RunLog, reference: RunLog | None) -> dict[str, Any]:
     """A Table III row: the three RMSE figures, the improvements over the reference in %,
     and the same against the true (unquantized) state."""
     m = log.metrics
@@ -149,7 +149,7 @@ def table3_markdown(table: Mapping[str, Any]) -> str:
         "| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | Impr. tra | Impr. rot | Impr. q | max abs torque [N m] |",
         "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for key, v in table["variants"].items():
+    for v in table["variants"].values():
         for kind, row in v["controllers"].items():
             lines.append(
                 f"| {v['description']} | {row['label']} | {fmt_number(row['rmse_tra_mm'], 4)} | {fmt_number(row['rmse_rot_deg'], 4)} | "
@@ -159,8 +159,8 @@ def table3_markdown(table: Mapping[str, Any]) -> str:
             )
     lines += ["", "## The same against the true state (no encoder quantization in the error)", ""]
     lines += ["| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] |", "|---|---|---:|---:|---:|"]
-    for key, v in table["variants"].items():
-        for kind, row in v["controllers"].items():
+    for v in table["variants"].values():
+        for row in v["controllers"].values():
             t = row["true_state"]
             lines.append(
                 f"| {v['description']} | {row['label']} | {fmt_number(t['rmse_tra_mm'], 5)} | {fmt_number(t['rmse_rot_deg'], 5)} | "
@@ -182,7 +182,7 @@ def comparison_rows(logs: Sequence[RunLog]) -> list[dict[str, Any]]:
 def comparison_markdown(rows: Sequence[Mapping[str, Any]], reference_label: str) -> str:
     """The table of compare and simulate: one row per run, improvements over the first."""
     lines = [
-        f"| controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | impr. tra | impr. rot | impr. q | max abs torque [N m] | median step [us] | p99 step [us] | mean iterations |",
+        "| controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | impr. tra | impr. rot | impr. q | max abs torque [N m] | median step [us] | p99 step [us] | mean iterations |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for i, r in enumerate(rows):

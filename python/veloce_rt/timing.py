@@ -26,7 +26,7 @@ import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from . import _core, plots
 from .atomic import write_json, write_text
@@ -79,7 +79,7 @@ def summarize(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def _fmt(x: Optional[float], digits: int = 1) -> str:
+def _fmt(x: float | None, digits: int = 1) -> str:
     if x is None or not math.isfinite(x):
         return "-"
     if x != 0 and (abs(x) >= 1e5 or abs(x) < 10 ** (-digits)):
@@ -155,13 +155,13 @@ def compare(
     out_dir: Any,
     horizons: Iterable[int] = DEFAULT_HORIZONS,
     algorithms: Iterable[str] = DEFAULT_ALGORITHMS,
-    duration_fast: Optional[float] = None,
-    duration_slow: Optional[float] = None,
+    duration_fast: float | None = None,
+    duration_slow: float | None = None,
     quick: bool = False,
-    cost_samples: Optional[int] = None,
-    run_budget_s: Optional[float] = None,
-    min_slow_steps: Optional[int] = None,
-    probe_steps: Optional[int] = None,
+    cost_samples: int | None = None,
+    run_budget_s: float | None = None,
+    min_slow_steps: int | None = None,
+    probe_steps: int | None = None,
     parameterized: bool = True,
     classical: bool = True,
     exfast_settings: Any = None,
@@ -169,7 +169,7 @@ def compare(
     classical_settings: Any = None,
     plant: Any = None,
     params: Any = None,
-    command: Optional[str] = None,
+    command: str | None = None,
 ) -> dict[str, Any]:
     """Runs the comparison and writes timing.json, timing.md and fig4_timing.png into out_dir.
 

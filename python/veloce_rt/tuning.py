@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -247,7 +247,7 @@ def tune(
     plant_seeds: Sequence[int] = TUNING_SEEDS,
     workers: int = 2,
     progress: bool = True,
-    reference_metrics: Optional[list[dict[str, Any]]] = None,
+    reference_metrics: list[dict[str, Any]] | None = None,
 ) -> TuneResult:
     """Tunes one controller kind by the protocol (module docstring). Deterministic for a seed."""
     import optuna  # here, not at the top: it takes a second to import, and vr.tune is re-exported by the package
@@ -270,7 +270,7 @@ def tune(
         space = SEARCH_SPACES[kind]
         evaluated: list[Trial] = []
 
-        def objective(trial: "optuna.Trial") -> tuple[float, float]:
+        def objective(trial: optuna.Trial) -> tuple[float, float]:
             values = {d.name: d.suggest(trial) for d in space}
             settings = {d.name: d.value(values[d.name]) for d in space}
             spec = ControllerSpec(kind, settings)
