@@ -1,0 +1,2630 @@
+"""
+    veloce_rt._core: C++ model, plant and controllers of the VELOCE parallel robot.
+
+    Import from veloce_rt, which re-exports everything here. Arrays are numpy float64 in
+    SI units: pose X = (x, y, z, alpha) [m, m, m, rad], joints q [rad], torques [N m].
+    Every bad argument raises ValueError whose message names the argument.
+  
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptSettings', 'PD', 'PDFeedforward', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+class ModelStatus:
+    """
+    Outcome of a kinematic or dynamic evaluation of the model.
+    
+    Members:
+    
+      ok : evaluation succeeded, every output is finite
+    
+      not_finite : an input contained NaN or infinity
+    
+      out_of_reach : a kinematic chain cannot close
+    
+      serial_singularity : an arm is aligned with its forearm
+    
+      parallel_singularity : the forearms lose rank
+    
+      not_converged : forward kinematics did not converge
+    """
+    __members__: typing.ClassVar[dict[str, ModelStatus]]
+    not_converged: typing.ClassVar[ModelStatus]
+    not_finite: typing.ClassVar[ModelStatus]
+    ok: typing.ClassVar[ModelStatus]
+    out_of_reach: typing.ClassVar[ModelStatus]
+    parallel_singularity: typing.ClassVar[ModelStatus]
+    serial_singularity: typing.ClassVar[ModelStatus]
+    @typing.overload
+    def __eq__(self, other: ModelStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ModelStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def message(self) -> str:
+        """
+        Human readable description.
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class VeloceParams:
+    """
+        Physical parameters of the VELOCE robot (docs/model.md sections 1 and 3).
+    
+        VeloceParams(**fields) starts from the defaults (Table I of the seed for masses and
+        inertias, docs/model.md section 1 for the geometry), sets the given fields and validates: a bad value
+        raises ValueError naming the field, an unknown field raises TypeError. Assigning an
+        attribute later checks its type only; validate() (and Veloce/Plant) check the whole.
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('base_radius', 'arm_length', 'forearm_length', 'plate_radius', 'screw_lead', 'upper_offset', 'actuator_azimuths', 'drives_upper', 'plate_mass', 'forearm_mass', 'actuator_inertia', 'arm_inertia', 'tool_inertia', 'upper_mass_share', 'payload_mass', 'gravity')
+    def __copy__(self) -> VeloceParams:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> VeloceParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        VeloceParams(**fields): the defaults with the given fields replaced, validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first offending field when the robot cannot be built.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else the message validate() would raise.
+        """
+    @property
+    def actuator_azimuths(self) -> typing.Any:
+        """
+        theta_i: azimuth of each actuator, shape (4,) [rad]
+        """
+    @actuator_azimuths.setter
+    def actuator_azimuths(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def actuator_inertia(self) -> typing.Any:
+        """
+        I_act: one motor rotor [kg m^2]
+        """
+    @actuator_inertia.setter
+    def actuator_inertia(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def arm_inertia(self) -> typing.Any:
+        """
+        I_arm: one arm about the motor axis [kg m^2]
+        """
+    @arm_inertia.setter
+    def arm_inertia(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def arm_length(self) -> typing.Any:
+        """
+        L_a: motor axis to elbow [m]
+        """
+    @arm_length.setter
+    def arm_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def base_radius(self) -> typing.Any:
+        """
+        R: distance of each motor axis from the centre [m]
+        """
+    @base_radius.setter
+    def base_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drives_upper(self) -> typing.Any:
+        """
+        delta_i: whether chain i drives the upper plate part, a tuple of 4 bools
+        """
+    @drives_upper.setter
+    def drives_upper(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def forearm_length(self) -> typing.Any:
+        """
+        L_f: elbow to plate joint [m]
+        """
+    @forearm_length.setter
+    def forearm_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def forearm_mass(self) -> typing.Any:
+        """
+        M_forearm: one forearm [kg]
+        """
+    @forearm_mass.setter
+    def forearm_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def gravity(self) -> typing.Any:
+        """
+        g, acting along -z [m/s^2]
+        """
+    @gravity.setter
+    def gravity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def payload_mass(self) -> typing.Any:
+        """
+        extra mass carried by the lower plate part [kg]
+        """
+    @payload_mass.setter
+    def payload_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def plate_mass(self) -> typing.Any:
+        """
+        M_tp: travelling plate, both parts [kg]
+        """
+    @plate_mass.setter
+    def plate_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def plate_radius(self) -> typing.Any:
+        """
+        r: plate joint distance from the plate centre [m]
+        """
+    @plate_radius.setter
+    def plate_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def screw_lead(self) -> typing.Any:
+        """
+        lead of the screw between the plate parts [m/rev]
+        """
+    @screw_lead.setter
+    def screw_lead(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tool_inertia(self) -> typing.Any:
+        """
+        I_tool: rotating tool about z [kg m^2]
+        """
+    @tool_inertia.setter
+    def tool_inertia(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def upper_mass_share(self) -> typing.Any:
+        """
+        share of the plate mass M carried by the upper part, in (0, 1) [-]
+        """
+    @upper_mass_share.setter
+    def upper_mass_share(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def upper_offset(self) -> typing.Any:
+        """
+        h_0: height of the upper plate part over the lower one at alpha = 0 [m]
+        """
+    @upper_offset.setter
+    def upper_offset(self, arg1: typing.Any) -> None:
+        ...
+class ForwardKinematicsSettings:
+    """
+    Settings of the forward kinematics Newton iteration.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __copy__(self) -> ForwardKinematicsSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> ForwardKinematicsSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        ForwardKinematicsSettings(**fields): the defaults with the given fields replaced.
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    @property
+    def max_iterations(self) -> typing.Any:
+        """
+        hard cap on Newton steps (bounds the real-time cost)
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tolerance(self) -> typing.Any:
+        """
+        on max |IK(X) - q| [rad]
+        """
+    @tolerance.setter
+    def tolerance(self, arg1: typing.Any) -> None:
+        ...
+class ForwardKinematicsInfo:
+    """
+    Outcome of forward kinematics by Newton's method.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def converged(self) -> bool:
+        """
+        status == ModelStatus.ok
+        """
+    @property
+    def iterations(self) -> int:
+        """
+        Newton steps taken
+        """
+    @property
+    def residual(self) -> float:
+        """
+        max |IK(X) - q| at the returned X [rad]
+        """
+    @property
+    def status(self) -> ModelStatus:
+        """
+        ModelStatus.ok when converged
+        """
+class JointDynamics:
+    """
+    Joint-space dynamics M(q) qdd + N(q, qd) qd + G(q) = tau at one state.
+    """
+    @property
+    def G(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        gravity torque G(q), shape (4,) [N m]
+        """
+    @property
+    def M(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        joint mass matrix (4, 4) [kg m^2]
+        """
+    @property
+    def Nqd(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        N(q, qd) qd, shape (4,) [N m]
+        """
+class ModelConstants:
+    """
+    Numbers the model derives once from its parameters (read only).
+    """
+    @property
+    def G_X(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        gravity force on the plate (4,)
+        """
+    @property
+    def I_tool(self) -> float:
+        """
+        tool inertia about z [kg m^2]
+        """
+    @property
+    def I_tot(self) -> float:
+        """
+        per-actuator inertia I_act + I_arm + La^2 Mf/2 [kg m^2]
+        """
+    @property
+    def La(self) -> float:
+        """
+        arm length [m]
+        """
+    @property
+    def Lf(self) -> float:
+        """
+        forearm length [m]
+        """
+    @property
+    def M_tot(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        plate mass matrix (4, 4)
+        """
+    @property
+    def R(self) -> float:
+        """
+        base radius [m]
+        """
+    @property
+    def delta(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        delta_i as 0.0/1.0 (4,)
+        """
+    @property
+    def g(self) -> float:
+        """
+        gravity [m/s^2]
+        """
+    @property
+    def gq(self) -> float:
+        """
+        (La Mf/2 + m_arm r_G) g, so G_q,i = -gq cos q_i [N m]
+        """
+    @property
+    def h0(self) -> float:
+        """
+        upper part offset [m]
+        """
+    @property
+    def k(self) -> float:
+        """
+        screw lead / 2 pi [m/rad]
+        """
+    @property
+    def m_sum(self) -> float:
+        """
+        plate mass incl. forearm halves and payload [kg]
+        """
+    @property
+    def m_up(self) -> float:
+        """
+        mass riding the screw (upper part) [kg]
+        """
+    @property
+    def r(self) -> float:
+        """
+        plate radius [m]
+        """
+class Veloce:
+    """
+        The VELOCE robot model: kinematics and simplified dynamics (docs/model.md).
+    
+        Veloce(params=None) builds the model of VeloceParams (the defaults when None).
+        Pose X = (x, y, z, alpha) [m, m, m, rad] is the lower plate part and the tool angle;
+        q are the arm angles [rad] (0 horizontal, positive down); torques in N m. Arguments
+        are anything numpy reads as float64 of shape (4,); results are new numpy arrays.
+        A pose the model rejects (out of reach, singular) raises ValueError naming it.
+      
+    """
+    def __getstate__(self) -> tuple[VeloceParams]:
+        ...
+    def __init__(self, params: typing.Any = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def cartesian_velocity(self, X: typing.Any, qd: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Xd = J_m^-1 qd at pose X.
+        """
+    def energy(self, X: typing.Any, Xd: typing.Any) -> float:
+        """
+        Total mechanical energy, kinetic + potential [J].
+        """
+    def forward_dynamics(self, X: typing.Any, Xd: typing.Any, tau: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Xdd from (M_tot + J_m^T I_tot J_m) Xdd = J_m^T (tau - I_tot J_m_dot Xd - G_q) - G_X.
+        """
+    def forward_kinematics(self, q: typing.Any, guess: typing.Any = None, *, settings: typing.Any = None) -> typing.Any:
+        """
+                X with IK(X) = q by Newton's method with backtracking, warm-started from guess
+                (the home pose when None). Raises ValueError when it does not converge.
+        """
+    def forward_kinematics_info(self, q: typing.Any, guess: typing.Any = None, *, settings: typing.Any = None) -> tuple[typing.Any, ForwardKinematicsInfo]:
+        """
+        (X, ForwardKinematicsInfo): like forward_kinematics, but X is None instead of an error.
+        """
+    def home_pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The pose at q = 0: (0, 0, -sqrt(L_f^2 - (R + L_a - r)^2), 0) [m, rad].
+        """
+    def inverse_dynamics(self, X: typing.Any, Xd: typing.Any, Xdd: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The torque tau that produces Xdd at (X, Xd) [N m].
+        """
+    def inverse_kinematics(self, X: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        q = IK(X), elbow-out branch [rad]. ValueError when X is out of reach.
+        """
+    def jacobian(self, X: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Inverse Jacobian J_m (4, 4) with qd = J_m Xd.
+        """
+    def jdot_xdot(self, X: typing.Any, Xd: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        J_m_dot Xd, the velocity product of qdd = J_m Xdd + J_m_dot Xd.
+        """
+    def joint_coriolis(self, X: typing.Any, Xd: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        N(q, qd) qd = -J_m^-T M_tot J_m^-1 J_m_dot Xd [N m].
+        """
+    def joint_dynamics(self, X: typing.Any, Xd: typing.Any = None) -> JointDynamics:
+        """
+        JointDynamics (M, Nqd, G) at (X, Xd); Xd = 0 when None.
+        """
+    def joint_gravity(self, X: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        G(q) = G_q + J_m^-T G_X [N m]: the torque that holds the robot still at X.
+        """
+    def joint_mass_matrix(self, X: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        M(q) = I_tot + J_m^-T M_tot J_m^-1 (4, 4) [kg m^2].
+        """
+    def joint_velocity(self, X: typing.Any, Xd: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        qd = J_m Xd at pose X.
+        """
+    def potential_energy(self, X: typing.Any) -> float:
+        """
+        Potential energy of gravity at X, energy(X, 0) [J].
+        """
+    @property
+    def constants(self) -> ModelConstants:
+        """
+        Derived constants (ModelConstants).
+        """
+    @property
+    def params(self) -> VeloceParams:
+        """
+        A copy of the VeloceParams of this model.
+        """
+class PlantOptions:
+    """
+        Options of the plant simulator; the defaults are the project's reference robot
+        (encoders, velocity by backward difference with a low pass, friction, 127 N m limit).
+    
+        PlantOptions(**options) replaces the given options and validates (ValueError naming
+        the option); PlantOptions.ideal(**options) starts from every effect off;
+        PlantOptions.realistic(seed=0, **options) from every effect of a real robot on
+        (model error, current loop, cogging and ripple, Stribeck friction, the structural
+        mode, the delay and the following-error trip: docs/model.md section 6).
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('period', 'substeps', 'torque_limit', 'encoder_counts_per_rev', 'velocity', 'velocity_filter_hz', 'coulomb_friction', 'viscous_friction', 'friction_smoothing', 'payload_mass', 'one_period_delay', 'seed', 'mass_tolerance', 'inertia_tolerance', 'length_tolerance', 'torque_bandwidth_hz', 'cogging_torque', 'cogging_periods_per_rev', 'torque_ripple', 'torque_ripple_periods_per_rev', 'stribeck_friction', 'stribeck_velocity', 'structural_mode_hz', 'structural_damping', 'following_error_limit')
+    @staticmethod
+    def ideal(**kwargs) -> PlantOptions:
+        """
+        Every effect off (exact sensors, no friction, no limit, no delay, no payload), then the given options.
+        """
+    @staticmethod
+    def realistic(seed: typing.Any = 0, **kwargs) -> PlantOptions:
+        """
+        The default robot with every effect of a real one on (docs/model.md section 6): the true robot drawn from seed, current-loop lag, cogging and ripple, Stribeck friction, the structural mode, the one-period delay and the following-error trip; then the given options.
+        """
+    def __copy__(self) -> PlantOptions:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PlantOptions:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        PlantOptions(**options): the defaults with the given options replaced, validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first invalid option.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def cogging_periods_per_rev(self) -> typing.Any:
+        """
+        cogging periods per motor revolution
+        """
+    @cogging_periods_per_rev.setter
+    def cogging_periods_per_rev(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cogging_torque(self) -> typing.Any:
+        """
+        amplitude of the current-independent cogging torque [N m]
+        """
+    @cogging_torque.setter
+    def cogging_torque(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def coulomb_friction(self) -> typing.Any:
+        """
+        Coulomb friction per joint, scalar or (4,) [N m]
+        """
+    @coulomb_friction.setter
+    def coulomb_friction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def encoder_counts_per_rev(self) -> typing.Any:
+        """
+        encoder counts per revolution (5000 pulses x4 quadrature); 0: exact position
+        """
+    @encoder_counts_per_rev.setter
+    def encoder_counts_per_rev(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def following_error_limit(self) -> typing.Any:
+        """
+        following-error trip of simulate(): |q_d - q| per joint [rad]; inf, None or 0: off
+        """
+    @following_error_limit.setter
+    def following_error_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def friction_smoothing(self) -> typing.Any:
+        """
+        qd scale of the tanh Coulomb model [rad/s]
+        """
+    @friction_smoothing.setter
+    def friction_smoothing(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def inertia_tolerance(self) -> typing.Any:
+        """
+        true inertias drawn uniformly in nominal * (1 +- tol) [-]
+        """
+    @inertia_tolerance.setter
+    def inertia_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def length_tolerance(self) -> typing.Any:
+        """
+        true lengths drawn uniformly in nominal +- tol [m]
+        """
+    @length_tolerance.setter
+    def length_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def mass_tolerance(self) -> typing.Any:
+        """
+        true masses drawn uniformly in nominal * (1 +- tol) [-]
+        """
+    @mass_tolerance.setter
+    def mass_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def one_period_delay(self) -> typing.Any:
+        """
+        apply each torque one period late
+        """
+    @one_period_delay.setter
+    def one_period_delay(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def payload_mass(self) -> typing.Any:
+        """
+        extra mass on the lower plate part that a controller's model may not know [kg]
+        """
+    @payload_mass.setter
+    def payload_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s]
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> typing.Any:
+        """
+        seed of the true robot's draws (model error, ripple phases), an integer in [0, 2**64)
+        """
+    @seed.setter
+    def seed(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stribeck_friction(self) -> typing.Any:
+        """
+        static minus Coulomb friction F_s - F_c per joint, scalar or (4,) [N m]; 0: none
+        """
+    @stribeck_friction.setter
+    def stribeck_friction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stribeck_velocity(self) -> typing.Any:
+        """
+        qd scale of the Stribeck decay exp(-(qd/v_s)^2) [rad/s]
+        """
+    @stribeck_velocity.setter
+    def stribeck_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def structural_damping(self) -> typing.Any:
+        """
+        damping ratio of that mode [-]
+        """
+    @structural_damping.setter
+    def structural_damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def structural_mode_hz(self) -> typing.Any:
+        """
+        first structural mode of the nominal robot at home (rotor-arm compliance) [Hz]; 0: rigid
+        """
+    @structural_mode_hz.setter
+    def structural_mode_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def substeps(self) -> typing.Any:
+        """
+        RK4 steps per period, in [1, 1000]
+        """
+    @substeps.setter
+    def substeps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_bandwidth_hz(self) -> typing.Any:
+        """
+        current loop as a first-order lag of this bandwidth [Hz]; 0: off
+        """
+    @torque_bandwidth_hz.setter
+    def torque_bandwidth_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        motor torque limit, symmetric [N m]; inf or None: none
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_ripple(self) -> typing.Any:
+        """
+        relative amplitude of the current-proportional ripple [-]
+        """
+    @torque_ripple.setter
+    def torque_ripple(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_ripple_periods_per_rev(self) -> typing.Any:
+        """
+        torque ripple periods per motor revolution
+        """
+    @torque_ripple_periods_per_rev.setter
+    def torque_ripple_periods_per_rev(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def velocity(self) -> typing.Any:
+        """
+        'backward_difference' (from the encoder, as the drive does) or 'exact'
+        """
+    @velocity.setter
+    def velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def velocity_filter_hz(self) -> typing.Any:
+        """
+        cut-off of the first-order low pass on the measured velocity [Hz]; 0: off
+        """
+    @velocity_filter_hz.setter
+    def velocity_filter_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def viscous_friction(self) -> typing.Any:
+        """
+        viscous friction per joint, scalar or (4,) [N m s/rad]
+        """
+    @viscous_friction.setter
+    def viscous_friction(self, arg1: typing.Any) -> None:
+        ...
+class Plant:
+    """
+        The simulated VELOCE robot: the model integrated by RK4 with the torque held over each
+        control period, plus saturation, quantizing encoders, velocity by backward difference
+        and a low pass, Coulomb and viscous friction, a payload and an optional one-period
+        delay. Deterministic.
+    
+        Plant(params=None, options=None, **options): params a VeloceParams (defaults when
+        None), options a PlantOptions (defaults when None) with the keyword options applied
+        on top, e.g. Plant(substeps=8, velocity="exact"). Plant.ideal(...) starts from every
+        effect off, Plant.realistic(seed=0, params=None, ...) from the realistic robot, whose
+        true parameters (true_params) are drawn from the nominal ones. The plant starts at rest
+        at the home pose.
+      
+    """
+    @staticmethod
+    def ideal(params: typing.Any = None, **kwargs) -> Plant:
+        """
+        A plant with every effect off (then the keyword options): the model exactly.
+        """
+    @staticmethod
+    def realistic(seed: typing.Any = 0, params: typing.Any = None, **kwargs) -> Plant:
+        """
+        A plant of PlantOptions.realistic(seed) (then the keyword options), around the nominal params (defaults when None): the true robot is drawn from them.
+        """
+    def __init__(self, params: typing.Any = None, options: typing.Any = None, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def friction_torque(self, velocity: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The actuator friction law at these rotor velocities [N m]: Coulomb, Stribeck, viscous.
+        """
+    def reset(self, X: typing.Any, Xd: typing.Any = None) -> None:
+        """
+        Puts the plate at pose X with velocity Xd (at rest when None), time 0. ValueError when X is unreachable or singular.
+        """
+    def step(self, tau: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Advances one period under the commanded torque; returns the torque that reached the joints (after delay and saturation). ValueError when the state becomes invalid (it is kept at its last good value).
+        """
+    def try_step(self, tau: typing.Any) -> tuple[ModelStatus, numpy.typing.NDArray[numpy.float64]]:
+        """
+        (ModelStatus, applied torque): like step, but reports a failed step instead of raising.
+        """
+    @property
+    def X(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true pose (x, y, z, alpha) [m, rad]
+        """
+    @property
+    def Xd(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true pose velocity [m/s, rad/s]
+        """
+    @property
+    def joint_damping(self) -> float:
+        """
+        damping c of each rotor-arm damper [N m s/rad]; 0 when rigid
+        """
+    @property
+    def joint_stiffness(self) -> float:
+        """
+        stiffness k of each rotor-arm spring [N m/rad]; 0 when rigid
+        """
+    @property
+    def model(self) -> Veloce:
+        """
+        A copy of the true robot model (a Veloce; its payload includes the plant's payload_mass).
+        """
+    @property
+    def motor_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        electromagnetic torque at the end of the last period (after the current-loop lag, with ripple) [N m]
+        """
+    @property
+    def nominal_params(self) -> VeloceParams:
+        """
+        A copy of the nominal VeloceParams the plant was built from (with the payload), before the draw.
+        """
+    @property
+    def options(self) -> PlantOptions:
+        """
+        A copy of the PlantOptions.
+        """
+    @property
+    def period(self) -> float:
+        """
+        control period [s]
+        """
+    @property
+    def q(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        measured (encoder) joint angles [rad]
+        """
+    @property
+    def q_motor(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true rotor angles, which the encoders measure (q_true when the chain is rigid) [rad]
+        """
+    @property
+    def q_true(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true joint angles [rad]
+        """
+    @property
+    def qd(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        measured joint velocities [rad/s]
+        """
+    @property
+    def qd_motor(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true rotor velocities [rad/s]
+        """
+    @property
+    def qd_true(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        true joint velocities [rad/s]
+        """
+    @property
+    def time(self) -> float:
+        """
+        simulated time since the last reset [s]
+        """
+    @property
+    def true_params(self) -> VeloceParams:
+        """
+        A copy of the true robot's VeloceParams: the nominal ones with the drawn model error and the payload.
+        """
+class Reference:
+    """
+    A desired motion a controller tracks; sample(t) at any time.
+    """
+    def sample(self, t: typing.Any) -> dict:
+        """
+        Desired X, Xd, Xdd (Cartesian) and q, qd, qdd (joint) at time t [s] as a dict of arrays.
+        """
+    @property
+    def duration(self) -> float:
+        """
+        [s]
+        """
+class Trajectory(Reference):
+    """
+        Straight-line Cartesian point-to-point motions with the quintic rest-to-rest profile,
+        each followed by a dwell; joint references from the model's inverse kinematics.
+      
+    """
+    @staticmethod
+    def from_samples(t: typing.Any, X: typing.Any, end: str = 'rest', params: typing.Any = None) -> SampledTrajectory:
+        """
+            A SampledTrajectory through (t[i], X[i]): t of shape (n,) strictly increasing from t[0] >= 0
+            [s], X of shape (n, 4) (x, y, z [m], alpha [rad]), n >= 2. A cubic spline per coordinate:
+            pose, velocity and acceleration continuous, exact at the samples. end='rest' (default):
+            zero velocity at both ends, for a path from rest to rest; end='natural': zero acceleration
+            at both ends. Outside [t[0], t[-1]] the end pose is held at rest. ValueError naming t or X
+            for bad shapes, NaN, non-monotone times, or a sample or a point of the spline between
+            samples that is unreachable or singular.
+        """
+    @staticmethod
+    def point_to_point(waypoints: typing.Any, move_time: typing.Any = 0.5, dwell: typing.Any = 0.5, params: typing.Any = None) -> Trajectory:
+        """
+        Trajectory through waypoints (shape (n, 4): x, y, z [m], alpha [rad]), starting at rest at waypoints[0]. ValueError when a waypoint or segment is unreachable or singular, or a timing is not positive.
+        """
+    @property
+    def dwell(self) -> float:
+        ...
+    @property
+    def move_time(self) -> float:
+        ...
+    @property
+    def waypoints(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+class SampledTrajectory(Reference):
+    """
+        A C2-smooth path through sampled poses: a cubic spline per coordinate (x, y, z, alpha)
+        that gives pose, velocity and acceleration; joint references from the model. Made by
+        Trajectory.from_samples(t, X) (see docs/scenarios.md).
+      
+    """
+    @property
+    def X(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the sampled poses, shape (n, 4)
+        """
+    @property
+    def end(self) -> str:
+        ...
+    @property
+    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the sample times [s]
+        """
+class ControllerStatus:
+    """
+    Outcome of one control step.
+    
+    Members:
+    
+      OK
+    
+      MAX_ITERATIONS
+    
+      TIME_LIMIT
+    
+      SOLVER_FAILURE
+    
+      FAULT
+    """
+    FAULT: typing.ClassVar[ControllerStatus]
+    MAX_ITERATIONS: typing.ClassVar[ControllerStatus]
+    OK: typing.ClassVar[ControllerStatus]
+    SOLVER_FAILURE: typing.ClassVar[ControllerStatus]
+    TIME_LIMIT: typing.ClassVar[ControllerStatus]
+    __members__: typing.ClassVar[dict[str, ControllerStatus]]
+    @typing.overload
+    def __eq__(self, other: ControllerStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ControllerStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Controller:
+    """
+        A torque controller at a fixed period (the C++ real-time interface). step() computes one
+        torque from a joint measurement, a reference and the time; simulate() and the real-time
+        harness run any Controller.
+      
+    """
+    def reset(self) -> None:
+        """
+        Forgets warm starts, filters and a latched fault.
+        """
+    def step(self, q: typing.Any, qd: typing.Any, reference: Reference, t: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], dict]:
+        """
+        (torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be a finite number [s] (ValueError otherwise).
+        """
+    @property
+    def faulted(self) -> bool:
+        """
+        True while a fault is latched.
+        """
+    @property
+    def name(self) -> str:
+        ...
+class PdSettings:
+    """
+    Settings of the joint-space PD (Table II defaults).
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity')
+    def __copy__(self) -> PdSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PdSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad]
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s]
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+class PD(Controller):
+    """
+        The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
+    
+        PD(settings=None, **settings), e.g. PD(kp=4000, kd=110, torque_limit=8).
+      
+    """
+    def __init__(self, settings: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def settings(self) -> PdSettings:
+        ...
+class PdFeedforwardSettings:
+    """
+    Settings of the PD + feedforward: the PD's (Table II defaults) and feedforward_scale.
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'feedforward_scale')
+    def __copy__(self) -> PdFeedforwardSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PdFeedforwardSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def feedforward_scale(self) -> typing.Any:
+        """
+        factor on the inverse-dynamics feedforward (1: full, 0: plain PD)
+        """
+    @feedforward_scale.setter
+    def feedforward_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad]
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s]
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+class PDFeedforward(Controller):
+    """
+        PD plus the inverse-dynamics feedforward of the desired trajectory (computed torque, the
+        industrial baseline): Sat(s_ff ID(X_d, Xd_d, Xdd_d) + Kp (q_d - q) + Kd (qd_d - qd)), with
+        ID the inverse dynamics of the controller's model at the reference sample.
+    
+        PDFeedforward(settings=None, params=None, **settings): params the VeloceParams of the
+        controller's model (the nominal robot when None), e.g. PDFeedforward(kp=4000, kd=110).
+      
+    """
+    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def feedforward_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        s_ff times the inverse-dynamics torque of the last step, before saturation [N m]
+        """
+    @property
+    def settings(self) -> PdFeedforwardSettings:
+        ...
+class ExFastSettings:
+    """
+        Settings of the Ex-Fast NMPC-PD, flat: the PD term, the exponential parameterization,
+        the cost, the fast gradient solver and the observer (see docs/controllers.md).
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    def __copy__(self) -> ExFastSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> ExFastSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def beta(self) -> typing.Any:
+        """
+        constant momentum β in [0, 1) (momentum='constant')
+        """
+    @beta.setter
+    def beta(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cost_tolerance(self) -> typing.Any:
+        """
+        second stopping test: model decrease at most this times |J| [-]
+        """
+    @cost_tolerance.setter
+    def cost_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def delta_max(self) -> typing.Any:
+        """
+        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
+        """
+    @delta_max.setter
+    def delta_max(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def estimate_disturbance(self) -> typing.Any:
+        """
+        observer estimates an acceleration offset (offset-free prediction)
+        """
+    @estimate_disturbance.setter
+    def estimate_disturbance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_max_iterations(self) -> typing.Any:
+        """
+        Newton cap of the measured pose's forward kinematics
+        """
+    @fk_max_iterations.setter
+    def fk_max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_tolerance(self) -> typing.Any:
+        """
+        forward kinematics tolerance [rad]
+        """
+    @fk_tolerance.setter
+    def fk_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def gauss_newton(self) -> typing.Any:
+        """
+        projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost
+        """
+    @gauss_newton.setter
+    def gauss_newton(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def horizon(self) -> typing.Any:
+        """
+        N_p, prediction steps
+        """
+    @horizon.setter
+    def horizon(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lambda_(self) -> typing.Any:
+        """
+        λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
+        """
+    @lambda_.setter
+    def lambda_(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lipschitz_safety(self) -> typing.Any:
+        """
+        factor on the Lipschitz estimate
+        """
+    @lipschitz_safety.setter
+    def lipschitz_safety(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_iterations(self) -> typing.Any:
+        """
+        fast gradient iteration cap
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad]
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s]
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_linearizations(self) -> typing.Any:
+        """
+        cap on Gauss-Newton models (evaluations with sensitivities) per step
+        """
+    @max_linearizations.setter
+    def max_linearizations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_qp_iterations(self) -> typing.Any:
+        """
+        cap on fast gradient iterations per box QP
+        """
+    @max_qp_iterations.setter
+    def max_qp_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def momentum(self) -> typing.Any:
+        """
+        'nesterov' (default) or 'constant' (uses beta)
+        """
+    @momentum.setter
+    def momentum(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def move_weight(self) -> typing.Any:
+        """
+        move suppression, relative to the first move's curvature
+        """
+    @move_weight.setter
+    def move_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def nmpc(self) -> typing.Any:
+        """
+        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        """
+    @nmpc.setter
+    def nmpc(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def nmpc_torque_limit(self) -> typing.Any:
+        """
+        bound on the NMPC torque sequence, eq. (7) [N m]
+        """
+    @nmpc_torque_limit.setter
+    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer(self) -> typing.Any:
+        """
+        model-based state observer on (True) or the raw measurement
+        """
+    @observer.setter
+    def observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_bandwidth_hz(self) -> typing.Any:
+        """
+        observer error-dynamics bandwidth [Hz]
+        """
+    @observer_bandwidth_hz.setter
+    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_damping(self) -> typing.Any:
+        """
+        observer damping (second-order observer only)
+        """
+    @observer_damping.setter
+    def observer_damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_in_prediction(self) -> typing.Any:
+        """
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        """
+    @pd_in_prediction.setter
+    def pd_in_prediction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_uses_observer(self) -> typing.Any:
+        """
+        the PD term's velocity from the observer (True) or the drive
+        """
+    @pd_uses_observer.setter
+    def pd_uses_observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s] (parameterization and observer)
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pose_weight(self) -> typing.Any:
+        """
+        stage weight W on the pose error (x, y, z, alpha)
+        """
+    @pose_weight.setter
+    def pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def prediction_step_periods(self) -> typing.Any:
+        """
+        prediction step h in control periods
+        """
+    @prediction_step_periods.setter
+    def prediction_step_periods(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def q(self) -> typing.Any:
+        """
+        ratio of the second exponential's rate: 1 (Table II) or >= 2
+        """
+    @q.setter
+    def q(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def reference_feedforward(self) -> typing.Any:
+        """
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        """
+    @reference_feedforward.setter
+    def reference_feedforward(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def restart(self) -> typing.Any:
+        """
+        gradient restart of the momentum
+        """
+    @restart.setter
+    def restart(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def settling_time(self) -> typing.Any:
+        """
+        t_r of the reference filter, eq. (5) [s]
+        """
+    @settling_time.setter
+    def settling_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_warm_start(self) -> typing.Any:
+        """
+        warm start from the last plan shifted by one period (True) or the last decision
+        """
+    @shift_warm_start.setter
+    def shift_warm_start(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_pose_weight(self) -> typing.Any:
+        """
+        terminal weight W_p on the pose
+        """
+    @terminal_pose_weight.setter
+    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_velocity_weight(self) -> typing.Any:
+        """
+        terminal weight W_v on the velocity
+        """
+    @terminal_velocity_weight.setter
+    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> typing.Any:
+        """
+        λ_J, weight of the terminal term
+        """
+    @terminal_weight.setter
+    def terminal_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def time_budget_us(self) -> typing.Any:
+        """
+        solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)
+        """
+    @time_budget_us.setter
+    def time_budget_us(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tolerance(self) -> typing.Any:
+        """
+        fast gradient tolerance on the projected step
+        """
+    @tolerance.setter
+    def tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+class ExFastNmpcPd(Controller):
+    """
+        The paper's Ex-Fast NMPC-PD (eq. 13): the exponentially parameterized NMPC solved by the
+        fast gradient solver, plus the PD term, saturated.
+    
+        ExFastNmpcPd(settings=None, params=None, **settings): params the VeloceParams of the
+        controller's model (the nominal robot when None), e.g. ExFastNmpcPd(horizon=5).
+      
+    """
+    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def decision(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the decision p (and s for q >= 2) of the last step
+        """
+    @property
+    def estimated_pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's pose estimate of the last step
+        """
+    @property
+    def estimated_velocity(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's velocity estimate of the last step
+        """
+    @property
+    def nmpc_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_NMPC of the last step
+        """
+    @property
+    def pd_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_PD of the last step
+        """
+    @property
+    def settings(self) -> ExFastSettings:
+        ...
+class SimResult:
+    """
+        The log of a closed-loop run, one row per control period (the state at its start).
+        Arrays: t, X (measured: forward kinematics of the encoders with the nominal model), X_true, X_d, q (encoders),
+        q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
+      
+    """
+    def metrics(self) -> dict:
+        """
+        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).
+        """
+    def rmse(self, use_true_state: bool = False) -> dict:
+        """
+        {'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured (or desired - true).
+        """
+    @property
+    def X(self) -> numpy.ndarray:
+        ...
+    @property
+    def X_d(self) -> numpy.ndarray:
+        ...
+    @property
+    def X_true(self) -> numpy.ndarray:
+        ...
+    @property
+    def compute_us(self) -> numpy.ndarray:
+        ...
+    @property
+    def cost(self) -> numpy.ndarray:
+        ...
+    @property
+    def error(self) -> str:
+        """
+        why the run stopped early; empty when it ran to the end
+        """
+    @property
+    def iteration_bound(self) -> numpy.ndarray:
+        """
+        the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none)
+        """
+    @property
+    def iterations(self) -> numpy.ndarray:
+        ...
+    @property
+    def log_every(self) -> int:
+        """
+        the rows are the periods k = 0, log_every, 2 log_every, ...
+        """
+    @property
+    def period(self) -> float:
+        ...
+    @property
+    def q(self) -> numpy.ndarray:
+        ...
+    @property
+    def q_d(self) -> numpy.ndarray:
+        ...
+    @property
+    def q_true(self) -> numpy.ndarray:
+        ...
+    @property
+    def qd(self) -> numpy.ndarray:
+        ...
+    @property
+    def simulated_steps(self) -> int:
+        """
+        control periods simulated (steps is the number of logged rows)
+        """
+    @property
+    def status(self) -> numpy.ndarray:
+        """
+        ControllerStatus per step, as int
+        """
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def t(self) -> numpy.ndarray:
+        ...
+    @property
+    def tau(self) -> numpy.ndarray:
+        ...
+    @property
+    def tau_applied(self) -> numpy.ndarray:
+        ...
+    @property
+    def trip_time(self) -> typing.Any:
+        """
+        time of the sample that tripped [s]; None when the run did not trip
+        """
+    @property
+    def tripped(self) -> bool:
+        """
+        the following-error trip (PlantOptions.following_error_limit) stopped the run
+        """
+class NloptSettings:
+    """
+        Settings of an NLopt solve: algorithm, tolerances (0 switches one off), maxeval, maxtime [s].
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    def __copy__(self) -> NloptSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> NloptSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def algorithm(self) -> typing.Any:
+        """
+        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
+        """
+    @algorithm.setter
+    def algorithm(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def constraint_tolerance(self) -> typing.Any:
+        """
+        tolerance on inequality (rate) constraints
+        """
+    @constraint_tolerance.setter
+    def constraint_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the scaled cost (0: off)
+        """
+    @ftol_abs.setter
+    def ftol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the cost (0: off)
+        """
+    @ftol_rel.setter
+    def ftol_rel(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def initial_step(self) -> typing.Any:
+        """
+        first step of derivative-free algorithms (0: NLopt's default)
+        """
+    @initial_step.setter
+    def initial_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxeval(self) -> typing.Any:
+        """
+        cost evaluations per solve (0: no cap)
+        """
+    @maxeval.setter
+    def maxeval(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxtime(self) -> typing.Any:
+        """
+        wall-time budget per solve [s] (0: none)
+        """
+    @maxtime.setter
+    def maxtime(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def scale_cost(self) -> typing.Any:
+        """
+        minimize J / L (unit curvature) instead of J
+        """
+    @scale_cost.setter
+    def scale_cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the decision, in its normalized units (0: off)
+        """
+    @xtol_abs.setter
+    def xtol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the decision (0: off)
+        """
+    @xtol_rel.setter
+    def xtol_rel(self, arg1: typing.Any) -> None:
+        ...
+class NloptNmpcSettings:
+    """
+        Settings of NloptParameterizedNmpc, flat: every setting of ExFastSettings but the fast
+        gradient solver's, plus the NLopt ones (algorithm, xtol_rel, xtol_abs, ftol_rel, ftol_abs,
+        maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    def __copy__(self) -> NloptNmpcSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> NloptNmpcSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def algorithm(self) -> typing.Any:
+        """
+        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
+        """
+    @algorithm.setter
+    def algorithm(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def constraint_tolerance(self) -> typing.Any:
+        """
+        tolerance on inequality (rate) constraints
+        """
+    @constraint_tolerance.setter
+    def constraint_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def delta_max(self) -> typing.Any:
+        """
+        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
+        """
+    @delta_max.setter
+    def delta_max(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def estimate_disturbance(self) -> typing.Any:
+        """
+        observer estimates an acceleration offset (offset-free prediction)
+        """
+    @estimate_disturbance.setter
+    def estimate_disturbance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_max_iterations(self) -> typing.Any:
+        """
+        Newton cap of the measured pose's forward kinematics
+        """
+    @fk_max_iterations.setter
+    def fk_max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_tolerance(self) -> typing.Any:
+        """
+        forward kinematics tolerance [rad]
+        """
+    @fk_tolerance.setter
+    def fk_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the scaled cost (0: off)
+        """
+    @ftol_abs.setter
+    def ftol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the cost (0: off)
+        """
+    @ftol_rel.setter
+    def ftol_rel(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def horizon(self) -> typing.Any:
+        """
+        N_p, prediction steps
+        """
+    @horizon.setter
+    def horizon(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def initial_step(self) -> typing.Any:
+        """
+        first step of derivative-free algorithms (0: NLopt's default)
+        """
+    @initial_step.setter
+    def initial_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lambda_(self) -> typing.Any:
+        """
+        λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
+        """
+    @lambda_.setter
+    def lambda_(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad]
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s]
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxeval(self) -> typing.Any:
+        """
+        cost evaluations per solve (0: no cap)
+        """
+    @maxeval.setter
+    def maxeval(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxtime(self) -> typing.Any:
+        """
+        wall-time budget per solve [s] (0: none)
+        """
+    @maxtime.setter
+    def maxtime(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def move_weight(self) -> typing.Any:
+        """
+        move suppression, relative to the first move's curvature
+        """
+    @move_weight.setter
+    def move_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def nmpc(self) -> typing.Any:
+        """
+        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        """
+    @nmpc.setter
+    def nmpc(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def nmpc_torque_limit(self) -> typing.Any:
+        """
+        bound on the NMPC torque sequence, eq. (7) [N m]
+        """
+    @nmpc_torque_limit.setter
+    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer(self) -> typing.Any:
+        """
+        model-based state observer on (True) or the raw measurement
+        """
+    @observer.setter
+    def observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_bandwidth_hz(self) -> typing.Any:
+        """
+        observer error-dynamics bandwidth [Hz]
+        """
+    @observer_bandwidth_hz.setter
+    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_damping(self) -> typing.Any:
+        """
+        observer damping (second-order observer only)
+        """
+    @observer_damping.setter
+    def observer_damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_in_prediction(self) -> typing.Any:
+        """
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        """
+    @pd_in_prediction.setter
+    def pd_in_prediction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_uses_observer(self) -> typing.Any:
+        """
+        the PD term's velocity from the observer (True) or the drive
+        """
+    @pd_uses_observer.setter
+    def pd_uses_observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s] (parameterization and observer)
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pose_weight(self) -> typing.Any:
+        """
+        stage weight W on the pose error (x, y, z, alpha)
+        """
+    @pose_weight.setter
+    def pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def prediction_step_periods(self) -> typing.Any:
+        """
+        prediction step h in control periods
+        """
+    @prediction_step_periods.setter
+    def prediction_step_periods(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def q(self) -> typing.Any:
+        """
+        ratio of the second exponential's rate: 1 (Table II) or >= 2
+        """
+    @q.setter
+    def q(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def reference_feedforward(self) -> typing.Any:
+        """
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        """
+    @reference_feedforward.setter
+    def reference_feedforward(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def scale_cost(self) -> typing.Any:
+        """
+        minimize J / L (unit curvature) instead of J
+        """
+    @scale_cost.setter
+    def scale_cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def settling_time(self) -> typing.Any:
+        """
+        t_r of the reference filter, eq. (5) [s]
+        """
+    @settling_time.setter
+    def settling_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_warm_start(self) -> typing.Any:
+        """
+        warm start from the last plan shifted by one period (True) or the last decision
+        """
+    @shift_warm_start.setter
+    def shift_warm_start(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_pose_weight(self) -> typing.Any:
+        """
+        terminal weight W_p on the pose
+        """
+    @terminal_pose_weight.setter
+    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_velocity_weight(self) -> typing.Any:
+        """
+        terminal weight W_v on the velocity
+        """
+    @terminal_velocity_weight.setter
+    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> typing.Any:
+        """
+        λ_J, weight of the terminal term
+        """
+    @terminal_weight.setter
+    def terminal_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the decision, in its normalized units (0: off)
+        """
+    @xtol_abs.setter
+    def xtol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the decision (0: off)
+        """
+    @xtol_rel.setter
+    def xtol_rel(self, arg1: typing.Any) -> None:
+        ...
+class NloptParameterizedNmpc(Controller):
+    """
+        The exponentially parameterized NMPC-PD of the Ex-Fast NMPC-PD (same problem, cost, exact
+        gradients and warm start) solved by NLopt: the paper's slower alternative.
+    
+        NloptParameterizedNmpc(settings=None, params=None, **settings), e.g.
+        NloptParameterizedNmpc(algorithm="LN_BOBYQA", horizon=5, xtol_rel=1e-8).
+        An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
+      
+    """
+    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def algorithm(self) -> str:
+        ...
+    @property
+    def decision(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the decision p (and s for q >= 2) of the last step
+        """
+    @property
+    def estimated_pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's pose estimate of the last step
+        """
+    @property
+    def estimated_velocity(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's velocity estimate of the last step
+        """
+    @property
+    def last_nlopt_code(self) -> int:
+        """
+        NLopt's nlopt_result of the last solve (negative: an NLopt failure)
+        """
+    @property
+    def nmpc_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_NMPC of the last step [N m]
+        """
+    @property
+    def pd_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_PD of the last step [N m]
+        """
+    @property
+    def settings(self) -> NloptNmpcSettings:
+        ...
+class ClassicalNmpcSettings:
+    """
+        Settings of ClassicalNmpc, flat: the PD term (kp, kd, torque_limit, ...), pd_term, the torque
+        sequence (period, nmpc_torque_limit, rate_limit, move_scale), the cost (horizon, weights, ...,
+        as ExFastSettings), forward kinematics, the observer and the NLopt settings.
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'period', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    def __copy__(self) -> ClassicalNmpcSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> ClassicalNmpcSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def algorithm(self) -> typing.Any:
+        """
+        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
+        """
+    @algorithm.setter
+    def algorithm(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def constraint_tolerance(self) -> typing.Any:
+        """
+        tolerance on inequality (rate) constraints
+        """
+    @constraint_tolerance.setter
+    def constraint_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def estimate_disturbance(self) -> typing.Any:
+        """
+        observer estimates an acceleration offset (offset-free prediction)
+        """
+    @estimate_disturbance.setter
+    def estimate_disturbance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_max_iterations(self) -> typing.Any:
+        """
+        Newton cap of the measured pose's forward kinematics
+        """
+    @fk_max_iterations.setter
+    def fk_max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_tolerance(self) -> typing.Any:
+        """
+        forward kinematics tolerance [rad]
+        """
+    @fk_tolerance.setter
+    def fk_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the scaled cost (0: off)
+        """
+    @ftol_abs.setter
+    def ftol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ftol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the cost (0: off)
+        """
+    @ftol_rel.setter
+    def ftol_rel(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def horizon(self) -> typing.Any:
+        """
+        N_p, prediction steps
+        """
+    @horizon.setter
+    def horizon(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def initial_step(self) -> typing.Any:
+        """
+        first step of derivative-free algorithms (0: NLopt's default)
+        """
+    @initial_step.setter
+    def initial_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad]
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s]
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxeval(self) -> typing.Any:
+        """
+        cost evaluations per solve (0: no cap)
+        """
+    @maxeval.setter
+    def maxeval(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def maxtime(self) -> typing.Any:
+        """
+        wall-time budget per solve [s] (0: none)
+        """
+    @maxtime.setter
+    def maxtime(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def move_scale(self) -> typing.Any:
+        """
+        δ of the move suppression, scalar or (4,) [N m]
+        """
+    @move_scale.setter
+    def move_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def move_weight(self) -> typing.Any:
+        """
+        move suppression, relative to the first move's curvature
+        """
+    @move_weight.setter
+    def move_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def nmpc_torque_limit(self) -> typing.Any:
+        """
+        Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]
+        """
+    @nmpc_torque_limit.setter
+    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer(self) -> typing.Any:
+        """
+        model-based state observer on (True) or the raw measurement
+        """
+    @observer.setter
+    def observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_bandwidth_hz(self) -> typing.Any:
+        """
+        observer error-dynamics bandwidth [Hz]
+        """
+    @observer_bandwidth_hz.setter
+    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def observer_damping(self) -> typing.Any:
+        """
+        observer damping (second-order observer only)
+        """
+    @observer_damping.setter
+    def observer_damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_in_prediction(self) -> typing.Any:
+        """
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        """
+    @pd_in_prediction.setter
+    def pd_in_prediction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_term(self) -> typing.Any:
+        """
+        add the PD term (eq. 13); False needs pd_in_prediction=False
+        """
+    @pd_term.setter
+    def pd_term(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd_uses_observer(self) -> typing.Any:
+        """
+        the PD term's velocity from the observer (True) or the drive
+        """
+    @pd_uses_observer.setter
+    def pd_uses_observer(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s] (sequence and observer)
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pose_weight(self) -> typing.Any:
+        """
+        stage weight W on the pose error (x, y, z, alpha)
+        """
+    @pose_weight.setter
+    def pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def prediction_step_periods(self) -> typing.Any:
+        """
+        prediction step h in control periods
+        """
+    @prediction_step_periods.setter
+    def prediction_step_periods(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def rate_limit(self) -> typing.Any:
+        """
+        |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound
+        """
+    @rate_limit.setter
+    def rate_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def reference_feedforward(self) -> typing.Any:
+        """
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        """
+    @reference_feedforward.setter
+    def reference_feedforward(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def scale_cost(self) -> typing.Any:
+        """
+        minimize J / L (unit curvature) instead of J
+        """
+    @scale_cost.setter
+    def scale_cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def settling_time(self) -> typing.Any:
+        """
+        t_r of the reference filter, eq. (5) [s]
+        """
+    @settling_time.setter
+    def settling_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_pose_weight(self) -> typing.Any:
+        """
+        terminal weight W_p on the pose
+        """
+    @terminal_pose_weight.setter
+    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_velocity_weight(self) -> typing.Any:
+        """
+        terminal weight W_v on the velocity
+        """
+    @terminal_velocity_weight.setter
+    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> typing.Any:
+        """
+        λ_J, weight of the terminal term
+        """
+    @terminal_weight.setter
+    def terminal_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_abs(self) -> typing.Any:
+        """
+        absolute tolerance on the decision, in its normalized units (0: off)
+        """
+    @xtol_abs.setter
+    def xtol_abs(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def xtol_rel(self) -> typing.Any:
+        """
+        relative tolerance on the decision (0: off)
+        """
+    @xtol_rel.setter
+    def xtol_rel(self, arg1: typing.Any) -> None:
+        ...
+class ClassicalNmpc(Controller):
+    """
+        The classical NMPC: the whole torque sequence over the horizon (4 N_p variables, in units of
+        the torque bound, box [-8, 8] N m, optional rate bounds) optimized to convergence by NLopt on
+        the cost of the parameterized NMPC, warm-started by shifting the last solution, plus the PD term.
+    
+        ClassicalNmpc(settings=None, params=None, **settings), e.g.
+        ClassicalNmpc(horizon=5, algorithm="LD_SLSQP", rate_limit=0.05).
+        An unknown algorithm raises ValueError listing the valid ones (nlopt_algorithms()).
+      
+    """
+    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def algorithm(self) -> str:
+        ...
+    @property
+    def decision(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the torque sequence of the last step, shape (N_p, 4), in units of nmpc_torque_limit
+        """
+    @property
+    def estimated_pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's pose estimate of the last step
+        """
+    @property
+    def estimated_velocity(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's velocity estimate of the last step
+        """
+    @property
+    def last_nlopt_code(self) -> int:
+        """
+        NLopt's nlopt_result of the last solve (negative: an NLopt failure)
+        """
+    @property
+    def nmpc_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_NMPC of the last step [N m]
+        """
+    @property
+    def pd_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Γ_PD of the last step [N m]
+        """
+    @property
+    def settings(self) -> ClassicalNmpcSettings:
+        ...
+def compare_solvers(horizons: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [1, 5, 10, 20], algorithms: collections.abc.Sequence[str] = ['LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'], duration_fast: typing.Any = 13.0, duration_slow: typing.Any = 0.1, cost_samples: typing.Any = 10, slow_run_budget_s: typing.Any = 60.0, min_slow_steps: typing.Any = 20, probe_steps: typing.Any = 5, run_parameterized: typing.Any = True, run_classical: typing.Any = True, exfast: typing.Any = None, nlopt: typing.Any = None, classical: typing.Any = None, plant: typing.Any = None, params: typing.Any = None) -> dict:
+    """
+        The computation-time comparison of the paper's Fig. 4, run in C++ (the GIL is released).
+    
+        Per horizon: the Ex-Fast NMPC-PD over duration_fast seconds of the paper's scenario (0:
+        all of it; negative is a ValueError), then for every algorithm the NLopt-parameterized NMPC and the classical NMPC over
+        duration_slow seconds (a shortened run from t = 0), each paired with a fresh Ex-Fast run over
+        the same window just before it (speed ratios use that pair). A slow run that a probe_steps probe
+        says would take more than slow_run_budget_s of wall time is shortened further (to no fewer
+        than min_slow_steps steps; 'budget_limited' in its record). exfast, nlopt (tolerances; the
+        algorithm is set per run), classical and plant are settings objects (None: defaults).
+        Returns {'runs': [...], 'wall_time_s', ...}; every run has family, solver, horizon,
+        compute_us {median, p99, max, mean}, speed ratios, status counts, tracking RMSE and the cost
+        gap to a tight-tolerance reference optimum at cost_samples sampled steps.
+    """
+def contour_scenario(radius_x: typing.SupportsFloat | typing.SupportsIndex = 0.08, radius_y: typing.SupportsFloat | typing.SupportsIndex = 0.06, z_center: typing.SupportsFloat | typing.SupportsIndex = -0.625, z_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.02, rotation_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.5235987755982988, laps: typing.SupportsInt | typing.SupportsIndex = 2, lap_time: typing.SupportsFloat | typing.SupportsIndex = 2.0, samples_per_lap: typing.SupportsInt | typing.SupportsIndex = 48, params: typing.Any = None) -> SampledTrajectory:
+    """
+        The continuous-contour scenario (docs/scenarios.md): an ellipse (radius_x, radius_y [m])
+        around the axis with z = z_center + z_amplitude sin(2 theta) and alpha =
+        rotation_amplitude sin(theta), theta from 0 to 2 pi laps on the quintic rest-to-rest profile
+        over laps * lap_time [s], sampled at samples_per_lap points a lap and passed through
+        Trajectory.from_samples (rest ends).
+    """
+def nlopt_algorithms() -> tuple:
+    """
+    The NLopt algorithms the NLopt backends accept (all honour bound constraints).
+    """
+def paper_scenario(params: typing.Any = None) -> Trajectory:
+    """
+    The paper's scenario (docs/model.md section 7): S0 -> W1, then W1 -> ... -> W6 -> W1 twice; 13 motions of 0.5 s each followed by 0.5 s of dwell (13 s).
+    """
+def paper_scenario_waypoints() -> numpy.typing.NDArray[numpy.float64]:
+    """
+    The scenario's waypoints, shape (14, 4).
+    """
+def peak_acceleration_g(trajectory: Reference, step: typing.SupportsFloat | typing.SupportsIndex = 0.0001) -> float:
+    """
+    The peak Cartesian acceleration |(xdd, ydd, zdd)| of a trajectory in g (9.80665 m/s^2), sampled every `step` seconds.
+    """
+def pick_and_place(move_time: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex = 0.2, height: typing.SupportsFloat | typing.SupportsIndex = 0.05, z: typing.SupportsFloat | typing.SupportsIndex = -0.65, rotation: typing.SupportsFloat | typing.SupportsIndex = 0.5235987755982988, cycles: typing.SupportsInt | typing.SupportsIndex = 3, dwell: typing.SupportsFloat | typing.SupportsIndex = 0.05, params: typing.Any = None) -> Trajectory:
+    """
+        Pick-and-place cycles (docs/scenarios.md): from rest at (-width/2, 0, z, 0), up by height,
+        across to (width/2, 0, z + height) while the tool turns by rotation [rad], down; then back;
+        `cycles` times. Each of the 6 moves of a cycle lasts move_time [s] (the speed knob) and is
+        followed by `dwell` [s]. Defaults: 0.2 m across, 0.05 m up, z = -0.65 m, 30 deg, 3 cycles,
+        0.05 s dwell. ValueError for a bad value or an unreachable pose.
+    """
+def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0) -> SimResult:
+    """
+    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 276 B per kept row; qd, tau and tau_applied are float32); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
+    """
+__version__: str = '0.1.0'
