@@ -128,6 +128,18 @@ def test_compare_writes_data_table_and_figure(tmp_path):
     assert "x Ex-Fast" in (tmp_path / "timing.md").read_text()
 
 
+def test_veloce_rt_timing_is_the_comparison_on_the_command_line(tmp_path, capsys):
+    from veloce_rt import cli
+
+    argv = ["timing", "--out", str(tmp_path), "--quick", "--horizons", "1", "--algorithms", "LD_SLSQP", "--no-classical"]
+    assert cli.main(argv) == 0
+    data = json.loads((tmp_path / "timing.json").read_text())
+    assert {(r["family"], r["solver"]) for r in data["runs"]} == {("exfast", "fast_gradient"), ("nlopt_parameterized", "LD_SLSQP")}
+    assert (tmp_path / "fig4_timing.png").stat().st_size > 0
+    assert "x Ex-Fast" in capsys.readouterr().out
+    assert cli.main(["timing", "--out", str(tmp_path), "--quick", "--algorithms", "bogus"]) == cli.EXIT_ERROR
+
+
 def test_compare_rejects_an_unknown_algorithm(tmp_path):
     with pytest.raises(ValueError, match="LN_COBYLA"):
         timing.compare(tmp_path, algorithms=("LD_SLSQP", "bogus"), quick=True)

@@ -1,13 +1,17 @@
-"""The figures, drawn from saved run logs and JSON only (matplotlib, Agg backend).
+"""The figures, drawn from saved run logs and JSON only (matplotlib).
 
 The paper's figures: Fig. 5 (desired trajectory in 3D), Fig. 6 (Cartesian and joint
 tracking), Fig. 7-8 (Cartesian and joint errors), Fig. 9-10 (their zoom on [7.5, 12] s),
 Fig. 11 (torques of each controller) and Fig. 4 (computation time); plus Fig. 12, the
 extra rows of Table III (ablation and robustness) as bars.
 
-Every function takes logs (``experiments.RunLog``) or plain dicts and a path, writes one PNG
+Every function takes logs (``runs.RunLog``) or plain dicts and a path, writes one PNG
 and returns its path. Long series are drawn through a min/max envelope so that a 13 s run
-at 10 kHz keeps its peaks without drawing 130 000 points per line.
+at 10 kHz keeps its peaks without drawing 130 000 points per line. Figures are
+``matplotlib.figure.Figure`` objects saved directly (no pyplot, no backend to choose), drawn
+inside ``matplotlib.rc_context(STYLE)``: importing this module changes no global setting.
+Also here: ``fig4_timing`` (the NLopt comparison of veloce_rt.timing), the fair evaluation's
+Fig. 13-14, and the building blocks ``subplots``, ``save`` and ``styled`` (used by sweep.py).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .atomic import atomic_path
+from .runs import METRIC_LABELS, METRICS
 
 DPI = 110
 #: Colours per controller kind; other runs take the next colours of the cycle.
@@ -322,7 +327,7 @@ def fig12_variants(table: Mapping[str, Any], path: Path) -> Path:
         for kind in v["controllers"]:
             if kind not in kinds:
                 kinds.append(kind)
-    metrics = (("rmse_tra_mm", "RMSE_tra [mm]"), ("rmse_rot_deg", "RMSE_rot [deg]"), ("rmse_q_deg", "RMSE_q [deg]"))
+    metrics = [(k, METRIC_LABELS[k]) for k in METRICS]
     fig, axes = subplots(1, 3, figsize=(15, 5.2))
     width = 0.8 / max(1, len(kinds))
     x = np.arange(len(keys))

@@ -241,3 +241,11 @@ def compare(
     write_text(out / "timing.md", markdown(data))
     plots.fig4_timing(data, out / "fig4_timing.png")
     return data
+
+
+if __name__ == "__main__":  # python -m veloce_rt.timing: the same as veloce-rt timing
+    import sys
+
+    from veloce_rt.cli import main
+
+    sys.exit(main(["timing", *sys.argv[1:]]))
