@@ -26,7 +26,6 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from . import _core, atomic, plots
 from .config import ControllerSpec, ScenarioSpec
@@ -177,6 +176,8 @@ def evaluate(
     speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES)}
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds)
+    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
     try:
         with ThreadPoolExecutor(max_workers=max(1, int(workers))) as pool:

@@ -26,7 +26,6 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from . import _core, atomic
 from .config import ControllerSpec, PlantSpec, ScenarioSpec
@@ -208,6 +207,8 @@ def default_workers() -> int:
 
 def run_many(cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
     """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
+    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
     build_all(s for c in cases for s in c.specs())
     workers = workers or default_workers()
     out: list[RunLog | None] = [None] * len(cases)

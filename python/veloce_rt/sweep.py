@@ -48,7 +48,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from . import plots
 from .atomic import write_json, write_text
@@ -290,6 +289,8 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool 
     Returns {'spec', 'rows', 'timing'}: one row per point, in point order, with the swept
     values, both controllers' RMSE figures, the improvements in % and any run error; 'timing'
     holds the per-step computation times, which (unlike the rows) depend on the machine."""
+    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
     points = spec.points()
     keys: dict[str, int] = {}
     tasks: list[dict[str, Any]] = []

@@ -36,7 +36,6 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from . import _core, atomic
 from .config import CONTROLLER_KINDS, ControllerSpec, PlantSpec, ScenarioSpec
@@ -288,6 +287,8 @@ def tune(
         callbacks = []
         bar = None
         if progress:
+            from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
             bar = tqdm(total=trials, desc=f"tune {kind}", unit="trial")
             callbacks.append(lambda s, t: bar.update(1))
         try:
