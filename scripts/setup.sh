@@ -14,7 +14,7 @@ APT_PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind libtomlplusplus-dev
 )
 PIP_PACKAGES=(
-  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w pydantic
+  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w ruff pybind11-stubgen pydantic
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -23,6 +23,7 @@
 #include <string>
 
 #include <veloce/box_solver.hpp>
+#include <veloce/clock.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/field_list.hpp>
 
@@ -82,9 +83,6 @@ void visit_fields(S& s, V&& v) {
     field_doc("solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
 }
 
-//! A monotonic clock [µs] for the time budget; injectable so that tests are deterministic.
-using SolverClock = double (*)() noexcept;
-
 //! Stateless solver; warm starting is the caller's choice of the initial point.
 class FastGradientSolver final : public BoxSolver {
  public:
@@ -96,7 +94,7 @@ class FastGradientSolver final : public BoxSolver {
   const FastGradientSettings& settings() const noexcept { return settings_; }
 
   //! Replaces the clock of the time budget (default: monotonic_us). Not null.
-  void set_clock(SolverClock clock) noexcept {
+  void set_clock(MonotonicClock clock) noexcept {
     if (clock != nullptr) clock_ = clock;
   }
 
@@ -110,7 +108,7 @@ class FastGradientSolver final : public BoxSolver {
                                     const DecisionVector& upper, double cost, DecisionVector& gradient,
                                     DecisionMatrix& hessian, double start_us) noexcept;
   FastGradientSettings settings_;
-  SolverClock clock_;
+  MonotonicClock clock_;
 };
 
 }  // namespace veloce

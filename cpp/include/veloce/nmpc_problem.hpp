@@ -1,5 +1,5 @@
 #pragma once
-//! The parameterized NMPC problem of seed eq. (3)–(5) (MODEL.md §5, docs/controllers.md):
+//! The parameterized NMPC problem of seed eq. (3)–(5) (docs/controllers.md):
 //!
 //!   J(p) = Σ_{i=1..N_p} ‖X̂(i) − Y_f(i)‖²_W + λ_J (‖X̂(N_p) − Y_f(N_p)‖²_{W_p} + ‖Ẋ̂(N_p) − Ẏ_f(N_p)‖²_{W_v})
 //!   Y_f(i) = Y_d(k+i) + e^{−3 h i / t_r} (Y(k) − Y_d(k))                       (eq. 5)
@@ -25,6 +25,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include <veloce/controller.hpp>
+#include <veloce/cost.hpp>
 #include <veloce/model.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/fast_gradient_solver.hpp>
@@ -32,43 +33,6 @@
 #include <veloce/field_list.hpp>
 
 namespace veloce {
-
-//! Cost and prediction settings. Weights are per coordinate (x, y, z, α); the α entries carry
-//! a length scale so that radians weigh against metres (docs/controllers.md).
-struct NmpcCostSettings {
-  int horizon = 1;                   //!< N_p, prediction steps (Table II: 1)
-  int prediction_step_periods = 1;   //!< h = this × T_e; > 1 makes long horizons cheaper
-  double settling_time = 0.054;      //!< t_r of the reference filter, eq. (5) [s]
-  Vec4 pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);             //!< W [1/m², 1/rad²]
-  double terminal_weight = 1.0;                               //!< λ_J
-  Vec4 terminal_pose_weight = Vec4(1.0, 1.0, 1.0, 0.0025);    //!< W_p
-  Vec4 terminal_velocity_weight = Vec4(1e-7, 1e-7, 1e-7, 2.5e-10);  //!< W_v [s²/m², s²/rad²]
-  double move_weight = 1e-3;         //!< move suppression, relative to the first move's curvature [-]
-  bool pd_in_prediction = true;      //!< predict under Γ_NMPC + Γ_PD (eq. 13), or Γ_NMPC alone
-  //! Add the reference's inverse-dynamics torque Γ_ff(i) (the controller's nominal model at
-  //! Y_d(k+i)) to Γ_NMPC + Γ_PD, in the prediction and in the applied torque: the NMPC then
-  //! optimizes the deviation from the computed torque (docs/controllers.md). Off: the paper's law.
-  bool reference_feedforward = false;
-
-  std::string validation_error() const;
-};
-
-//! The field list of NmpcCostSettings (field_list.hpp).
-template <class S, class V, field_list_for<S, NmpcCostSettings> = 0>
-void visit_fields(S& s, V&& v) {
-  v("horizon", s.horizon, field_doc("N_p, prediction steps"));
-  v("prediction_step_periods", s.prediction_step_periods, field_doc("prediction step h in control periods"));
-  v("settling_time", s.settling_time, field_doc("t_r of the reference filter, eq. (5) [s]"));
-  v("pose_weight", s.pose_weight, field_doc("stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²]"));
-  v("terminal_weight", s.terminal_weight, field_doc("λ_J, weight of the terminal term [-]"));
-  v("terminal_pose_weight", s.terminal_pose_weight, field_doc("terminal weight W_p on the pose"));
-  v("terminal_velocity_weight", s.terminal_velocity_weight,
-    field_doc("terminal weight W_v on the velocity [s²/m², s²/rad²]"));
-  v("move_weight", s.move_weight, field_doc("move suppression, relative to the first move's curvature [-]"));
-  v("pd_in_prediction", s.pd_in_prediction, field_doc("predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone"));
-  v("reference_feedforward", s.reference_feedforward,
-    field_doc("add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)"));
-}
 
 //! Where the PD term's joint velocity comes from.
 enum class PdVelocity {

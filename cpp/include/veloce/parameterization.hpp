@@ -1,5 +1,5 @@
 #pragma once
-//! Exponential parameterization of the future torque sequence (seed eq. 6–12, MODEL.md §5).
+//! Exponential parameterization of the future torque sequence (seed eq. 6–12, docs/controllers.md).
 //!
 //! Read consistently, the sequence starts at the last applied NMPC torque Γ(k−1):
 //!   Γ(τ) = Γ* + α₁ e^{−λτ} + α₂ e^{−qλτ},   τ = time since k−1,
@@ -21,7 +21,6 @@
 namespace veloce {
 
 constexpr int kMaxDecision = 8;   //!< (p, s) for q ≥ 2
-constexpr int kMaxHorizon = 64;   //!< prediction steps; bounds every workspace
 
 //! The decision vector, normalized to the box [−1, 1]^n; fixed capacity, no heap.
 using DecisionVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDecision, 1>;
