@@ -13,6 +13,7 @@ import pytest
 
 import veloce_rt as vr
 from veloce_rt import _core, config, harness
+from veloce_rt.tuning import load_tuned
 
 ROOT = Path(__file__).resolve().parents[2]
 SETTINGS = [vr.PdSettings, vr.PdFeedforwardSettings, vr.ExFastSettings, vr.NloptNmpcSettings,
@@ -188,10 +189,7 @@ def test_the_harness_runs_a_spec_and_reports_every_setting():
 def test_the_harness_reads_the_tuned_toml():
     tuned = Path(config.__file__).with_name("tuned.toml")
     report = harness.run("exfast", config=tuned, duration_s=0.05, **QUIET)
-    settings = config.load_toml  # noqa: F841  (the same file the Python side reads)
-    from veloce_rt.tuning import load_tuned
-
-    kp = load_tuned(tuned)["exfast"]["settings"]["kp"]
+    kp = load_tuned(tuned)["exfast"]["settings"]["kp"]  # the same file the Python side reads
     assert report["controller"]["settings"]["pd"]["kp"] == pytest.approx(kp)
 
 

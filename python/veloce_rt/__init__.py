@@ -6,6 +6,7 @@ pose ``X = (x, y, z, alpha)`` [m, m, m, rad], joint angles ``q`` [rad], torques 
 Bad arguments raise ``ValueError`` naming the argument.
 """
 
+# The settings structs nested in the controllers' settings, 1:1 with C++ (docs/architecture.md).
 from ._core import (
     PD,
     ClassicalNmpc,
@@ -14,6 +15,7 @@ from ._core import (
     ControllerStatus,
     ExFastNmpcPd,
     ExFastSettings,
+    FastGradientSettings,
     ForwardKinematicsInfo,
     ForwardKinematicsSettings,
     JointDynamics,
@@ -22,6 +24,9 @@ from ._core import (
     NloptNmpcSettings,
     NloptParameterizedNmpc,
     NloptSettings,
+    NmpcCostSettings,
+    ObserverSettings,
+    ParameterizationSettings,
     PDFeedforward,
     PdFeedforwardSettings,
     PdSettings,
@@ -30,6 +35,7 @@ from ._core import (
     Reference,
     SampledTrajectory,
     SimResult,
+    TorqueSequenceSettings,
     Trajectory,
     Veloce,
     VeloceParams,
@@ -42,15 +48,6 @@ from ._core import (
     peak_acceleration_g,
     pick_and_place,
     simulate,
-)
-
-# The settings structs nested in the controllers' settings, 1:1 with C++ (docs/architecture.md).
-from ._core import (
-    FastGradientSettings,
-    NmpcCostSettings,
-    ObserverSettings,
-    ParameterizationSettings,
-    TorqueSequenceSettings,
 )
 
 __all__ = [

@@ -11,7 +11,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptSettings', 'PD', 'PDFeedforward', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
 class ModelStatus:
     """
     Outcome of a kinematic or dynamic evaluation of the model.
@@ -88,6 +88,11 @@ class VeloceParams:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('base_radius', 'arm_length', 'forearm_length', 'plate_radius', 'screw_lead', 'upper_offset', 'actuator_azimuths', 'drives_upper', 'plate_mass', 'forearm_mass', 'actuator_inertia', 'arm_inertia', 'tool_inertia', 'upper_mass_share', 'payload_mass', 'gravity')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every field: keyword, path, name, type, doc, allow_inf, default.
+        """
     def __copy__(self) -> VeloceParams:
         ...
     def __deepcopy__(self, memo: typing.Any) -> VeloceParams:
@@ -159,7 +164,7 @@ class VeloceParams:
     @property
     def drives_upper(self) -> typing.Any:
         """
-        delta_i: whether chain i drives the upper plate part, a tuple of 4 bools
+        delta_i: whether chain i drives the upper plate part, 4 bools
         """
     @drives_upper.setter
     def drives_upper(self, arg1: typing.Any) -> None:
@@ -272,7 +277,7 @@ class ForwardKinematicsSettings:
     @property
     def max_iterations(self) -> typing.Any:
         """
-        hard cap on Newton steps (bounds the real-time cost)
+        Newton cap of the forward kinematics
         """
     @max_iterations.setter
     def max_iterations(self, arg1: typing.Any) -> None:
@@ -280,7 +285,7 @@ class ForwardKinematicsSettings:
     @property
     def tolerance(self) -> typing.Any:
         """
-        on max |IK(X) - q| [rad]
+        forward kinematics tolerance [rad]
         """
     @tolerance.setter
     def tolerance(self, arg1: typing.Any) -> None:
@@ -527,6 +532,11 @@ class PlantOptions:
         """
         The default robot with every effect of a real one on (docs/model.md section 6): the true robot drawn from seed, current-loop lag, cogging and ripple, Stribeck friction, the structural mode, the one-period delay and the following-error trip; then the given options.
         """
+    @staticmethod
+    def schema() -> list:
+        """
+        Every option: keyword, path, name, type, doc, allow_inf, default.
+        """
     def __copy__(self) -> PlantOptions:
         ...
     def __deepcopy__(self, memo: typing.Any) -> PlantOptions:
@@ -558,7 +568,7 @@ class PlantOptions:
     @property
     def cogging_periods_per_rev(self) -> typing.Any:
         """
-        cogging periods per motor revolution
+        cogging periods per motor revolution [-]
         """
     @cogging_periods_per_rev.setter
     def cogging_periods_per_rev(self, arg1: typing.Any) -> None:
@@ -654,7 +664,7 @@ class PlantOptions:
     @property
     def seed(self) -> typing.Any:
         """
-        seed of the true robot's draws (model error, ripple phases), an integer in [0, 2**64)
+        seed of the true robot's draws (model error, ripple phases), in [0, 2**64)
         """
     @seed.setter
     def seed(self, arg1: typing.Any) -> None:
@@ -726,7 +736,7 @@ class PlantOptions:
     @property
     def torque_ripple_periods_per_rev(self) -> typing.Any:
         """
-        torque ripple periods per motor revolution
+        torque ripple periods per motor revolution [-]
         """
     @torque_ripple_periods_per_rev.setter
     def torque_ripple_periods_per_rev(self, arg1: typing.Any) -> None:
@@ -1034,6 +1044,11 @@ class PdSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
     def __copy__(self) -> PdSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> PdSettings:
@@ -1098,27 +1113,20 @@ class PdSettings:
     @torque_limit.setter
     def torque_limit(self, arg1: typing.Any) -> None:
         ...
-class PD(Controller):
+class ParameterizationSettings:
     """
-        The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
-    
-        PD(settings=None, **settings), e.g. PD(kp=4000, kd=110, torque_limit=8).
-      
-    """
-    def __init__(self, settings: typing.Any = None, **kwargs) -> None:
-        ...
-    @property
-    def settings(self) -> PdSettings:
-        ...
-class PdFeedforwardSettings:
-    """
-    Settings of the PD + feedforward: the PD's (Table II defaults) and feedforward_scale.
+    The exponential parameterization of the NMPC torque (Table II).
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'feedforward_scale')
-    def __copy__(self) -> PdFeedforwardSettings:
+    field_names: typing.ClassVar[tuple] = ('lambda_', 'q', 'period', 'delta_max', 'torque_limit')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> ParameterizationSettings:
         ...
-    def __deepcopy__(self, memo: typing.Any) -> PdFeedforwardSettings:
+    def __deepcopy__(self, memo: typing.Any) -> ParameterizationSettings:
         ...
     def __eq__(self, arg0: typing.Any) -> typing.Any:
         ...
@@ -1141,84 +1149,253 @@ class PdFeedforwardSettings:
         An empty string when valid, else why not.
         """
     @property
-    def feedforward_scale(self) -> typing.Any:
+    def delta_max(self) -> typing.Any:
         """
-        factor on the inverse-dynamics feedforward (1: full, 0: plain PD)
+        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
         """
-    @feedforward_scale.setter
-    def feedforward_scale(self, arg1: typing.Any) -> None:
+    @delta_max.setter
+    def delta_max(self, arg1: typing.Any) -> None:
         ...
     @property
-    def kd(self) -> typing.Any:
+    def lambda_(self) -> typing.Any:
         """
-        derivative gain [N m s/rad]
+        λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
         """
-    @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    @lambda_.setter
+    def lambda_(self, arg1: typing.Any) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def period(self) -> typing.Any:
         """
-        proportional gain [N m/rad]
+        control period T_e [s]
         """
-    @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def q(self) -> typing.Any:
         """
-        |q| beyond this is a bad measurement (fault) [rad]
+        ratio of the second exponential's rate: 1 (Table II) or >= 2
         """
-    @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def max_joint_velocity(self) -> typing.Any:
-        """
-        |qd| beyond this is a bad measurement (fault) [rad/s]
-        """
-    @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    @q.setter
+    def q(self, arg1: typing.Any) -> None:
         ...
     @property
     def torque_limit(self) -> typing.Any:
         """
-        saturation of the output torque [N m]
+        bound on the NMPC torque sequence, eq. (7) [N m]
         """
     @torque_limit.setter
     def torque_limit(self, arg1: typing.Any) -> None:
         ...
-class PDFeedforward(Controller):
+class NmpcCostSettings:
     """
-        PD plus the inverse-dynamics feedforward of the desired trajectory (computed torque, the
-        industrial baseline): Sat(s_ff ID(X_d, Xd_d, Xdd_d) + Kp (q_d - q) + Kd (qd_d - qd)), with
-        ID the inverse dynamics of the controller's model at the reference sample.
-    
-        PDFeedforward(settings=None, params=None, **settings): params the VeloceParams of the
-        controller's model (the nominal robot when None), e.g. PDFeedforward(kp=4000, kd=110).
-      
+    Cost and prediction of the NMPC.
     """
-    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> NmpcCostSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> NmpcCostSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def horizon(self) -> typing.Any:
+        """
+        N_p, prediction steps
+        """
+    @horizon.setter
+    def horizon(self, arg1: typing.Any) -> None:
         ...
     @property
-    def feedforward_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+    def move_weight(self) -> typing.Any:
         """
-        s_ff times the inverse-dynamics torque of the last step, before saturation [N m]
+        move suppression, relative to the first move's curvature [-]
         """
-    @property
-    def settings(self) -> PdFeedforwardSettings:
+    @move_weight.setter
+    def move_weight(self, arg1: typing.Any) -> None:
         ...
-class ExFastSettings:
+    @property
+    def pd_in_prediction(self) -> typing.Any:
+        """
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        """
+    @pd_in_prediction.setter
+    def pd_in_prediction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pose_weight(self) -> typing.Any:
+        """
+        stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²]
+        """
+    @pose_weight.setter
+    def pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def prediction_step_periods(self) -> typing.Any:
+        """
+        prediction step h in control periods
+        """
+    @prediction_step_periods.setter
+    def prediction_step_periods(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def reference_feedforward(self) -> typing.Any:
+        """
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        """
+    @reference_feedforward.setter
+    def reference_feedforward(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def settling_time(self) -> typing.Any:
+        """
+        t_r of the reference filter, eq. (5) [s]
+        """
+    @settling_time.setter
+    def settling_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_pose_weight(self) -> typing.Any:
+        """
+        terminal weight W_p on the pose
+        """
+    @terminal_pose_weight.setter
+    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_velocity_weight(self) -> typing.Any:
+        """
+        terminal weight W_v on the velocity [s²/m², s²/rad²]
+        """
+    @terminal_velocity_weight.setter
+    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> typing.Any:
+        """
+        λ_J, weight of the terminal term [-]
+        """
+    @terminal_weight.setter
+    def terminal_weight(self, arg1: typing.Any) -> None:
+        ...
+class ObserverSettings:
     """
-        Settings of the Ex-Fast NMPC-PD, flat: the PD term, the exponential parameterization,
-        the cost, the fast gradient solver and the observer (see docs/controllers.md).
+        The model-based state observer. Truthy when enabled, so that code reading the flat
+        ``settings.observer`` as a bool keeps working.
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
-    def __copy__(self) -> ExFastSettings:
+    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'period')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __bool__(self) -> bool:
         ...
-    def __deepcopy__(self, memo: typing.Any) -> ExFastSettings:
+    def __copy__(self) -> ObserverSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> ObserverSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def bandwidth_hz(self) -> typing.Any:
+        """
+        observer error-dynamics bandwidth [Hz]
+        """
+    @bandwidth_hz.setter
+    def bandwidth_hz(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def damping(self) -> typing.Any:
+        """
+        observer damping (second-order observer only) [-]
+        """
+    @damping.setter
+    def damping(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def enabled(self) -> typing.Any:
+        """
+        model-based state observer on (True) or the raw measurement
+        """
+    @enabled.setter
+    def enabled(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def estimate_disturbance(self) -> typing.Any:
+        """
+        observer estimates an acceleration offset (offset-free prediction)
+        """
+    @estimate_disturbance.setter
+    def estimate_disturbance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s]
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+class FastGradientSettings:
+    """
+    The fast gradient solver (Algorithm 1).
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> FastGradientSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> FastGradientSettings:
         ...
     def __eq__(self, arg0: typing.Any) -> typing.Any:
         ...
@@ -1257,36 +1434,12 @@ class ExFastSettings:
     def cost_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
-    def delta_max(self) -> typing.Any:
+    def diagonal_scaling(self) -> typing.Any:
         """
-        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
+        step along the gradient divided by the problem's diagonal majorizer when it has one
         """
-    @delta_max.setter
-    def delta_max(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def estimate_disturbance(self) -> typing.Any:
-        """
-        observer estimates an acceleration offset (offset-free prediction)
-        """
-    @estimate_disturbance.setter
-    def estimate_disturbance(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def fk_max_iterations(self) -> typing.Any:
-        """
-        Newton cap of the measured pose's forward kinematics
-        """
-    @fk_max_iterations.setter
-    def fk_max_iterations(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def fk_tolerance(self) -> typing.Any:
-        """
-        forward kinematics tolerance [rad]
-        """
-    @fk_tolerance.setter
-    def fk_tolerance(self, arg1: typing.Any) -> None:
+    @diagonal_scaling.setter
+    def diagonal_scaling(self, arg1: typing.Any) -> None:
         ...
     @property
     def gauss_newton(self) -> typing.Any:
@@ -1297,41 +1450,9 @@ class ExFastSettings:
     def gauss_newton(self, arg1: typing.Any) -> None:
         ...
     @property
-    def horizon(self) -> typing.Any:
-        """
-        N_p, prediction steps
-        """
-    @horizon.setter
-    def horizon(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def kd(self) -> typing.Any:
-        """
-        derivative gain [N m s/rad]
-        """
-    @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def kp(self) -> typing.Any:
-        """
-        proportional gain [N m/rad]
-        """
-    @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def lambda_(self) -> typing.Any:
-        """
-        λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
-        """
-    @lambda_.setter
-    def lambda_(self, arg1: typing.Any) -> None:
-        ...
-    @property
     def lipschitz_safety(self) -> typing.Any:
         """
-        factor on the Lipschitz estimate
+        factor on the Lipschitz estimate [-]
         """
     @lipschitz_safety.setter
     def lipschitz_safety(self, arg1: typing.Any) -> None:
@@ -1343,22 +1464,6 @@ class ExFastSettings:
         """
     @max_iterations.setter
     def max_iterations(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def max_joint_angle(self) -> typing.Any:
-        """
-        |q| beyond this is a bad measurement (fault) [rad]
-        """
-    @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def max_joint_velocity(self) -> typing.Any:
-        """
-        |qd| beyond this is a bad measurement (fault) [rad/s]
-        """
-    @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_linearizations(self) -> typing.Any:
@@ -1385,9 +1490,362 @@ class ExFastSettings:
     def momentum(self, arg1: typing.Any) -> None:
         ...
     @property
+    def restart(self) -> typing.Any:
+        """
+        gradient restart of the momentum
+        """
+    @restart.setter
+    def restart(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def time_budget_us(self) -> typing.Any:
+        """
+        solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)
+        """
+    @time_budget_us.setter
+    def time_budget_us(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tolerance(self) -> typing.Any:
+        """
+        fast gradient tolerance on the projected step [decision units]
+        """
+    @tolerance.setter
+    def tolerance(self, arg1: typing.Any) -> None:
+        ...
+class PD(Controller):
+    """
+        The standard joint-space PD of the paper: Sat(Kp (q_d - q) + Kd (qd_d - qd)).
+    
+        PD(settings=None, **settings), e.g. PD(kp=4000, kd=110, torque_limit=8).
+      
+    """
+    def __init__(self, settings: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def settings(self) -> PdSettings:
+        ...
+class PdFeedforwardSettings:
+    """
+    Settings of the PD + feedforward: the PD's (Table II defaults) and feedforward_scale.
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'feedforward_scale')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> PdFeedforwardSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> PdFeedforwardSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def feedforward_scale(self) -> typing.Any:
+        """
+        factor on the inverse-dynamics feedforward (1: full, 0: plain PD) [-]
+        """
+    @feedforward_scale.setter
+    def feedforward_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad] (pd.kd)
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad] (pd.kp)
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd(self) -> PdSettings:
+        """
+        gains, output saturation and plausibility limits
+        """
+    @pd.setter
+    def pd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        saturation of the output torque [N m] (pd.torque_limit)
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
+        ...
+class PDFeedforward(Controller):
+    """
+        PD plus the inverse-dynamics feedforward of the desired trajectory (computed torque, the
+        industrial baseline): Sat(s_ff ID(X_d, Xd_d, Xdd_d) + Kp (q_d - q) + Kd (qd_d - qd)), with
+        ID the inverse dynamics of the controller's model at the reference sample.
+    
+        PDFeedforward(settings=None, params=None, **settings): params the VeloceParams of the
+        controller's model (the nominal robot when None), e.g. PDFeedforward(kp=4000, kd=110).
+      
+    """
+    def __init__(self, settings: typing.Any = None, params: typing.Any = None, **kwargs) -> None:
+        ...
+    @property
+    def feedforward_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        s_ff times the inverse-dynamics torque of the last step, before saturation [N m]
+        """
+    @property
+    def settings(self) -> PdFeedforwardSettings:
+        ...
+class ExFastSettings:
+    """
+        Settings of the Ex-Fast NMPC-PD, nested as in C++ (pd, parameterization, cost,
+        forward_kinematics, observer, solver) and flat as keywords (field_names: horizon,
+        lambda_, observer, ...; docs/architecture.md, docs/controllers.md).
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> ExFastSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> ExFastSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def beta(self) -> typing.Any:
+        """
+        constant momentum β in [0, 1) (momentum='constant') (solver.beta)
+        """
+    @beta.setter
+    def beta(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cost(self) -> NmpcCostSettings:
+        """
+        cost and prediction
+        """
+    @cost.setter
+    def cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cost_tolerance(self) -> typing.Any:
+        """
+        second stopping test: model decrease at most this times |J| [-] (solver.cost_tolerance)
+        """
+    @cost_tolerance.setter
+    def cost_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def delta_max(self) -> typing.Any:
+        """
+        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m] (parameterization.delta_max)
+        """
+    @delta_max.setter
+    def delta_max(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def diagonal_scaling(self) -> typing.Any:
+        """
+        step along the gradient divided by the problem's diagonal majorizer when it has one (solver.diagonal_scaling)
+        """
+    @diagonal_scaling.setter
+    def diagonal_scaling(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def estimate_disturbance(self) -> typing.Any:
+        """
+        observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
+        """
+    @estimate_disturbance.setter
+    def estimate_disturbance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_max_iterations(self) -> typing.Any:
+        """
+        Newton cap of the forward kinematics (forward_kinematics.max_iterations)
+        """
+    @fk_max_iterations.setter
+    def fk_max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def fk_tolerance(self) -> typing.Any:
+        """
+        forward kinematics tolerance [rad] (forward_kinematics.tolerance)
+        """
+    @fk_tolerance.setter
+    def fk_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def forward_kinematics(self) -> ForwardKinematicsSettings:
+        """
+        measured pose from q
+        """
+    @forward_kinematics.setter
+    def forward_kinematics(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def gauss_newton(self) -> typing.Any:
+        """
+        projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost (solver.gauss_newton)
+        """
+    @gauss_newton.setter
+    def gauss_newton(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def horizon(self) -> typing.Any:
+        """
+        N_p, prediction steps (cost.horizon)
+        """
+    @horizon.setter
+    def horizon(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Any:
+        """
+        derivative gain [N m s/rad] (pd.kd)
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Any:
+        """
+        proportional gain [N m/rad] (pd.kp)
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lambda_(self) -> typing.Any:
+        """
+        λ, decay rate of the exponential parameterization [1/s] (Table II: 180) (parameterization.lambda)
+        """
+    @lambda_.setter
+    def lambda_(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lipschitz_safety(self) -> typing.Any:
+        """
+        factor on the Lipschitz estimate [-] (solver.lipschitz_safety)
+        """
+    @lipschitz_safety.setter
+    def lipschitz_safety(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_iterations(self) -> typing.Any:
+        """
+        fast gradient iteration cap (solver.max_iterations)
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_angle(self) -> typing.Any:
+        """
+        |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
+        """
+    @max_joint_angle.setter
+    def max_joint_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_velocity(self) -> typing.Any:
+        """
+        |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
+        """
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_linearizations(self) -> typing.Any:
+        """
+        cap on Gauss-Newton models (evaluations with sensitivities) per step (solver.max_linearizations)
+        """
+    @max_linearizations.setter
+    def max_linearizations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_qp_iterations(self) -> typing.Any:
+        """
+        cap on fast gradient iterations per box QP (solver.max_qp_iterations)
+        """
+    @max_qp_iterations.setter
+    def max_qp_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def momentum(self) -> typing.Any:
+        """
+        'nesterov' (default) or 'constant' (uses beta) (solver.momentum)
+        """
+    @momentum.setter
+    def momentum(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def move_weight(self) -> typing.Any:
         """
-        move suppression, relative to the first move's curvature
+        move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
     def move_weight(self, arg1: typing.Any) -> None:
@@ -1395,23 +1853,31 @@ class ExFastSettings:
     @property
     def nmpc(self) -> typing.Any:
         """
-        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        False: no NMPC term (the ablation 'PD on the observer's velocity') (nmpc_enabled)
         """
     @nmpc.setter
     def nmpc(self, arg1: typing.Any) -> None:
         ...
     @property
+    def nmpc_enabled(self) -> typing.Any:
+        """
+        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        """
+    @nmpc_enabled.setter
+    def nmpc_enabled(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def nmpc_torque_limit(self) -> typing.Any:
         """
-        bound on the NMPC torque sequence, eq. (7) [N m]
+        bound on the NMPC torque sequence, eq. (7) [N m] (parameterization.torque_limit)
         """
     @nmpc_torque_limit.setter
     def nmpc_torque_limit(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer(self) -> typing.Any:
+    def observer(self) -> ObserverSettings:
         """
-        model-based state observer on (True) or the raw measurement
+        model-based state estimate for the prediction
         """
     @observer.setter
     def observer(self, arg1: typing.Any) -> None:
@@ -1419,7 +1885,7 @@ class ExFastSettings:
     @property
     def observer_bandwidth_hz(self) -> typing.Any:
         """
-        observer error-dynamics bandwidth [Hz]
+        observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
     def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
@@ -1427,15 +1893,31 @@ class ExFastSettings:
     @property
     def observer_damping(self) -> typing.Any:
         """
-        observer damping (second-order observer only)
+        observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
     def observer_damping(self, arg1: typing.Any) -> None:
         ...
     @property
+    def parameterization(self) -> ParameterizationSettings:
+        """
+        exponential parameterization of the NMPC torque
+        """
+    @parameterization.setter
+    def parameterization(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd(self) -> PdSettings:
+        """
+        the PD term and the output limit
+        """
+    @pd.setter
+    def pd(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def pd_in_prediction(self) -> typing.Any:
         """
-        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
     def pd_in_prediction(self, arg1: typing.Any) -> None:
@@ -1451,7 +1933,7 @@ class ExFastSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (parameterization and observer)
+        control period T_e [s] (parameterization.period)
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -1459,7 +1941,7 @@ class ExFastSettings:
     @property
     def pose_weight(self) -> typing.Any:
         """
-        stage weight W on the pose error (x, y, z, alpha)
+        stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
     def pose_weight(self, arg1: typing.Any) -> None:
@@ -1467,7 +1949,7 @@ class ExFastSettings:
     @property
     def prediction_step_periods(self) -> typing.Any:
         """
-        prediction step h in control periods
+        prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
     def prediction_step_periods(self, arg1: typing.Any) -> None:
@@ -1475,7 +1957,7 @@ class ExFastSettings:
     @property
     def q(self) -> typing.Any:
         """
-        ratio of the second exponential's rate: 1 (Table II) or >= 2
+        ratio of the second exponential's rate: 1 (Table II) or >= 2 (parameterization.q)
         """
     @q.setter
     def q(self, arg1: typing.Any) -> None:
@@ -1483,7 +1965,7 @@ class ExFastSettings:
     @property
     def reference_feedforward(self) -> typing.Any:
         """
-        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
     def reference_feedforward(self, arg1: typing.Any) -> None:
@@ -1491,7 +1973,7 @@ class ExFastSettings:
     @property
     def restart(self) -> typing.Any:
         """
-        gradient restart of the momentum
+        gradient restart of the momentum (solver.restart)
         """
     @restart.setter
     def restart(self, arg1: typing.Any) -> None:
@@ -1499,7 +1981,7 @@ class ExFastSettings:
     @property
     def settling_time(self) -> typing.Any:
         """
-        t_r of the reference filter, eq. (5) [s]
+        t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
     def settling_time(self, arg1: typing.Any) -> None:
@@ -1513,9 +1995,17 @@ class ExFastSettings:
     def shift_warm_start(self, arg1: typing.Any) -> None:
         ...
     @property
+    def solver(self) -> FastGradientSettings:
+        """
+        the fast gradient solver
+        """
+    @solver.setter
+    def solver(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def terminal_pose_weight(self) -> typing.Any:
         """
-        terminal weight W_p on the pose
+        terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
     def terminal_pose_weight(self, arg1: typing.Any) -> None:
@@ -1523,7 +2013,7 @@ class ExFastSettings:
     @property
     def terminal_velocity_weight(self) -> typing.Any:
         """
-        terminal weight W_v on the velocity
+        terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
     def terminal_velocity_weight(self, arg1: typing.Any) -> None:
@@ -1531,7 +2021,7 @@ class ExFastSettings:
     @property
     def terminal_weight(self) -> typing.Any:
         """
-        λ_J, weight of the terminal term
+        λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
     def terminal_weight(self, arg1: typing.Any) -> None:
@@ -1539,7 +2029,7 @@ class ExFastSettings:
     @property
     def time_budget_us(self) -> typing.Any:
         """
-        solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)
+        solver time budget per step [us]; 0: none (status TIME_LIMIT when hit) (solver.time_budget_us)
         """
     @time_budget_us.setter
     def time_budget_us(self, arg1: typing.Any) -> None:
@@ -1547,7 +2037,7 @@ class ExFastSettings:
     @property
     def tolerance(self) -> typing.Any:
         """
-        fast gradient tolerance on the projected step
+        fast gradient tolerance on the projected step [decision units] (solver.tolerance)
         """
     @tolerance.setter
     def tolerance(self, arg1: typing.Any) -> None:
@@ -1555,7 +2045,7 @@ class ExFastSettings:
     @property
     def torque_limit(self) -> typing.Any:
         """
-        saturation of the output torque [N m]
+        saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
     def torque_limit(self, arg1: typing.Any) -> None:
@@ -1676,8 +2166,10 @@ class SimResult:
     def steps(self) -> int:
         ...
     @property
-    def t(self) -> numpy.ndarray:
-        ...
+    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        time of each row [s]: row r is the period k = r log_every, at k T_e (derived from the row index, not stored, so this is the one array that is built on access)
+        """
     @property
     def tau(self) -> numpy.ndarray:
         ...
@@ -1701,6 +2193,11 @@ class NloptSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
     def __copy__(self) -> NloptSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> NloptSettings:
@@ -1752,7 +2249,7 @@ class NloptSettings:
     @property
     def ftol_rel(self) -> typing.Any:
         """
-        relative tolerance on the cost (0: off)
+        relative tolerance on the cost (0: off) [-]
         """
     @ftol_rel.setter
     def ftol_rel(self, arg1: typing.Any) -> None:
@@ -1800,10 +2297,77 @@ class NloptSettings:
     @property
     def xtol_rel(self) -> typing.Any:
         """
-        relative tolerance on the decision (0: off)
+        relative tolerance on the decision (0: off) [-]
         """
     @xtol_rel.setter
     def xtol_rel(self, arg1: typing.Any) -> None:
+        ...
+class TorqueSequenceSettings:
+    """
+    The decision of the classical NMPC beyond the cost: T_e, Γ_max, rate limit, δ.
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('period', 'torque_limit', 'rate_limit', 'move_scale')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> TorqueSequenceSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> TorqueSequenceSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def move_scale(self) -> typing.Any:
+        """
+        δ of the move suppression, scalar or (4,) [N m]
+        """
+    @move_scale.setter
+    def move_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> typing.Any:
+        """
+        control period T_e [s]
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def rate_limit(self) -> typing.Any:
+        """
+        |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound
+        """
+    @rate_limit.setter
+    def rate_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def torque_limit(self) -> typing.Any:
+        """
+        Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: typing.Any) -> None:
         ...
 class NloptNmpcSettings:
     """
@@ -1814,6 +2378,11 @@ class NloptNmpcSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
     def __copy__(self) -> NloptNmpcSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> NloptNmpcSettings:
@@ -1841,7 +2410,7 @@ class NloptNmpcSettings:
     @property
     def algorithm(self) -> typing.Any:
         """
-        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
+        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA' (solver.algorithm)
         """
     @algorithm.setter
     def algorithm(self, arg1: typing.Any) -> None:
@@ -1849,15 +2418,23 @@ class NloptNmpcSettings:
     @property
     def constraint_tolerance(self) -> typing.Any:
         """
-        tolerance on inequality (rate) constraints
+        tolerance on inequality (rate) constraints (solver.constraint_tolerance)
         """
     @constraint_tolerance.setter
     def constraint_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
+    def cost(self) -> NmpcCostSettings:
+        """
+        cost and prediction
+        """
+    @cost.setter
+    def cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def delta_max(self) -> typing.Any:
         """
-        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
+        largest NMPC torque change per period, eq. (9), scalar or (4,) [N m] (parameterization.delta_max)
         """
     @delta_max.setter
     def delta_max(self, arg1: typing.Any) -> None:
@@ -1865,7 +2442,7 @@ class NloptNmpcSettings:
     @property
     def estimate_disturbance(self) -> typing.Any:
         """
-        observer estimates an acceleration offset (offset-free prediction)
+        observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
         """
     @estimate_disturbance.setter
     def estimate_disturbance(self, arg1: typing.Any) -> None:
@@ -1873,7 +2450,7 @@ class NloptNmpcSettings:
     @property
     def fk_max_iterations(self) -> typing.Any:
         """
-        Newton cap of the measured pose's forward kinematics
+        Newton cap of the forward kinematics (forward_kinematics.max_iterations)
         """
     @fk_max_iterations.setter
     def fk_max_iterations(self, arg1: typing.Any) -> None:
@@ -1881,15 +2458,23 @@ class NloptNmpcSettings:
     @property
     def fk_tolerance(self) -> typing.Any:
         """
-        forward kinematics tolerance [rad]
+        forward kinematics tolerance [rad] (forward_kinematics.tolerance)
         """
     @fk_tolerance.setter
     def fk_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
+    def forward_kinematics(self) -> ForwardKinematicsSettings:
+        """
+        measured pose from q
+        """
+    @forward_kinematics.setter
+    def forward_kinematics(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def ftol_abs(self) -> typing.Any:
         """
-        absolute tolerance on the scaled cost (0: off)
+        absolute tolerance on the scaled cost (0: off) (solver.ftol_abs)
         """
     @ftol_abs.setter
     def ftol_abs(self, arg1: typing.Any) -> None:
@@ -1897,7 +2482,7 @@ class NloptNmpcSettings:
     @property
     def ftol_rel(self) -> typing.Any:
         """
-        relative tolerance on the cost (0: off)
+        relative tolerance on the cost (0: off) [-] (solver.ftol_rel)
         """
     @ftol_rel.setter
     def ftol_rel(self, arg1: typing.Any) -> None:
@@ -1905,7 +2490,7 @@ class NloptNmpcSettings:
     @property
     def horizon(self) -> typing.Any:
         """
-        N_p, prediction steps
+        N_p, prediction steps (cost.horizon)
         """
     @horizon.setter
     def horizon(self, arg1: typing.Any) -> None:
@@ -1913,7 +2498,7 @@ class NloptNmpcSettings:
     @property
     def initial_step(self) -> typing.Any:
         """
-        first step of derivative-free algorithms (0: NLopt's default)
+        first step of derivative-free algorithms (0: NLopt's default) (solver.initial_step)
         """
     @initial_step.setter
     def initial_step(self, arg1: typing.Any) -> None:
@@ -1921,7 +2506,7 @@ class NloptNmpcSettings:
     @property
     def kd(self) -> typing.Any:
         """
-        derivative gain [N m s/rad]
+        derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
     def kd(self, arg1: typing.Any) -> None:
@@ -1929,7 +2514,7 @@ class NloptNmpcSettings:
     @property
     def kp(self) -> typing.Any:
         """
-        proportional gain [N m/rad]
+        proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
     def kp(self, arg1: typing.Any) -> None:
@@ -1937,7 +2522,7 @@ class NloptNmpcSettings:
     @property
     def lambda_(self) -> typing.Any:
         """
-        λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
+        λ, decay rate of the exponential parameterization [1/s] (Table II: 180) (parameterization.lambda)
         """
     @lambda_.setter
     def lambda_(self, arg1: typing.Any) -> None:
@@ -1945,7 +2530,7 @@ class NloptNmpcSettings:
     @property
     def max_joint_angle(self) -> typing.Any:
         """
-        |q| beyond this is a bad measurement (fault) [rad]
+        |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
     def max_joint_angle(self, arg1: typing.Any) -> None:
@@ -1953,7 +2538,7 @@ class NloptNmpcSettings:
     @property
     def max_joint_velocity(self) -> typing.Any:
         """
-        |qd| beyond this is a bad measurement (fault) [rad/s]
+        |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
     def max_joint_velocity(self, arg1: typing.Any) -> None:
@@ -1961,7 +2546,7 @@ class NloptNmpcSettings:
     @property
     def maxeval(self) -> typing.Any:
         """
-        cost evaluations per solve (0: no cap)
+        cost evaluations per solve (0: no cap) (solver.maxeval)
         """
     @maxeval.setter
     def maxeval(self, arg1: typing.Any) -> None:
@@ -1969,7 +2554,7 @@ class NloptNmpcSettings:
     @property
     def maxtime(self) -> typing.Any:
         """
-        wall-time budget per solve [s] (0: none)
+        wall-time budget per solve [s] (0: none) (solver.maxtime)
         """
     @maxtime.setter
     def maxtime(self, arg1: typing.Any) -> None:
@@ -1977,7 +2562,7 @@ class NloptNmpcSettings:
     @property
     def move_weight(self) -> typing.Any:
         """
-        move suppression, relative to the first move's curvature
+        move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
     def move_weight(self, arg1: typing.Any) -> None:
@@ -1985,23 +2570,31 @@ class NloptNmpcSettings:
     @property
     def nmpc(self) -> typing.Any:
         """
-        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        False: no NMPC term (the ablation 'PD on the observer's velocity') (nmpc_enabled)
         """
     @nmpc.setter
     def nmpc(self, arg1: typing.Any) -> None:
         ...
     @property
+    def nmpc_enabled(self) -> typing.Any:
+        """
+        False: no NMPC term (the ablation 'PD on the observer's velocity')
+        """
+    @nmpc_enabled.setter
+    def nmpc_enabled(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def nmpc_torque_limit(self) -> typing.Any:
         """
-        bound on the NMPC torque sequence, eq. (7) [N m]
+        bound on the NMPC torque sequence, eq. (7) [N m] (parameterization.torque_limit)
         """
     @nmpc_torque_limit.setter
     def nmpc_torque_limit(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer(self) -> typing.Any:
+    def observer(self) -> ObserverSettings:
         """
-        model-based state observer on (True) or the raw measurement
+        model-based state estimate for the prediction
         """
     @observer.setter
     def observer(self, arg1: typing.Any) -> None:
@@ -2009,7 +2602,7 @@ class NloptNmpcSettings:
     @property
     def observer_bandwidth_hz(self) -> typing.Any:
         """
-        observer error-dynamics bandwidth [Hz]
+        observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
     def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
@@ -2017,15 +2610,31 @@ class NloptNmpcSettings:
     @property
     def observer_damping(self) -> typing.Any:
         """
-        observer damping (second-order observer only)
+        observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
     def observer_damping(self, arg1: typing.Any) -> None:
         ...
     @property
+    def parameterization(self) -> ParameterizationSettings:
+        """
+        exponential parameterization of the NMPC torque
+        """
+    @parameterization.setter
+    def parameterization(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pd(self) -> PdSettings:
+        """
+        the PD term and the output limit
+        """
+    @pd.setter
+    def pd(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def pd_in_prediction(self) -> typing.Any:
         """
-        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
     def pd_in_prediction(self, arg1: typing.Any) -> None:
@@ -2041,7 +2650,7 @@ class NloptNmpcSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (parameterization and observer)
+        control period T_e [s] (parameterization.period)
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -2049,7 +2658,7 @@ class NloptNmpcSettings:
     @property
     def pose_weight(self) -> typing.Any:
         """
-        stage weight W on the pose error (x, y, z, alpha)
+        stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
     def pose_weight(self, arg1: typing.Any) -> None:
@@ -2057,7 +2666,7 @@ class NloptNmpcSettings:
     @property
     def prediction_step_periods(self) -> typing.Any:
         """
-        prediction step h in control periods
+        prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
     def prediction_step_periods(self, arg1: typing.Any) -> None:
@@ -2065,7 +2674,7 @@ class NloptNmpcSettings:
     @property
     def q(self) -> typing.Any:
         """
-        ratio of the second exponential's rate: 1 (Table II) or >= 2
+        ratio of the second exponential's rate: 1 (Table II) or >= 2 (parameterization.q)
         """
     @q.setter
     def q(self, arg1: typing.Any) -> None:
@@ -2073,7 +2682,7 @@ class NloptNmpcSettings:
     @property
     def reference_feedforward(self) -> typing.Any:
         """
-        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
     def reference_feedforward(self, arg1: typing.Any) -> None:
@@ -2081,7 +2690,7 @@ class NloptNmpcSettings:
     @property
     def scale_cost(self) -> typing.Any:
         """
-        minimize J / L (unit curvature) instead of J
+        minimize J / L (unit curvature) instead of J (solver.scale_cost)
         """
     @scale_cost.setter
     def scale_cost(self, arg1: typing.Any) -> None:
@@ -2089,7 +2698,7 @@ class NloptNmpcSettings:
     @property
     def settling_time(self) -> typing.Any:
         """
-        t_r of the reference filter, eq. (5) [s]
+        t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
     def settling_time(self, arg1: typing.Any) -> None:
@@ -2103,9 +2712,17 @@ class NloptNmpcSettings:
     def shift_warm_start(self, arg1: typing.Any) -> None:
         ...
     @property
+    def solver(self) -> NloptSettings:
+        """
+        the NLopt solve
+        """
+    @solver.setter
+    def solver(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def terminal_pose_weight(self) -> typing.Any:
         """
-        terminal weight W_p on the pose
+        terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
     def terminal_pose_weight(self, arg1: typing.Any) -> None:
@@ -2113,7 +2730,7 @@ class NloptNmpcSettings:
     @property
     def terminal_velocity_weight(self) -> typing.Any:
         """
-        terminal weight W_v on the velocity
+        terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
     def terminal_velocity_weight(self, arg1: typing.Any) -> None:
@@ -2121,7 +2738,7 @@ class NloptNmpcSettings:
     @property
     def terminal_weight(self) -> typing.Any:
         """
-        λ_J, weight of the terminal term
+        λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
     def terminal_weight(self, arg1: typing.Any) -> None:
@@ -2129,7 +2746,7 @@ class NloptNmpcSettings:
     @property
     def torque_limit(self) -> typing.Any:
         """
-        saturation of the output torque [N m]
+        saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
     def torque_limit(self, arg1: typing.Any) -> None:
@@ -2137,7 +2754,7 @@ class NloptNmpcSettings:
     @property
     def xtol_abs(self) -> typing.Any:
         """
-        absolute tolerance on the decision, in its normalized units (0: off)
+        absolute tolerance on the decision, in its normalized units (0: off) (solver.xtol_abs)
         """
     @xtol_abs.setter
     def xtol_abs(self, arg1: typing.Any) -> None:
@@ -2145,7 +2762,7 @@ class NloptNmpcSettings:
     @property
     def xtol_rel(self) -> typing.Any:
         """
-        relative tolerance on the decision (0: off)
+        relative tolerance on the decision (0: off) [-] (solver.xtol_rel)
         """
     @xtol_rel.setter
     def xtol_rel(self, arg1: typing.Any) -> None:
@@ -2206,7 +2823,12 @@ class ClassicalNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'period', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'period', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
     def __copy__(self) -> ClassicalNmpcSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> ClassicalNmpcSettings:
@@ -2234,7 +2856,7 @@ class ClassicalNmpcSettings:
     @property
     def algorithm(self) -> typing.Any:
         """
-        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
+        NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA' (solver.algorithm)
         """
     @algorithm.setter
     def algorithm(self, arg1: typing.Any) -> None:
@@ -2242,15 +2864,23 @@ class ClassicalNmpcSettings:
     @property
     def constraint_tolerance(self) -> typing.Any:
         """
-        tolerance on inequality (rate) constraints
+        tolerance on inequality (rate) constraints (solver.constraint_tolerance)
         """
     @constraint_tolerance.setter
     def constraint_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
+    def cost(self) -> NmpcCostSettings:
+        """
+        cost and prediction
+        """
+    @cost.setter
+    def cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def estimate_disturbance(self) -> typing.Any:
         """
-        observer estimates an acceleration offset (offset-free prediction)
+        observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
         """
     @estimate_disturbance.setter
     def estimate_disturbance(self, arg1: typing.Any) -> None:
@@ -2258,7 +2888,7 @@ class ClassicalNmpcSettings:
     @property
     def fk_max_iterations(self) -> typing.Any:
         """
-        Newton cap of the measured pose's forward kinematics
+        Newton cap of the forward kinematics (forward_kinematics.max_iterations)
         """
     @fk_max_iterations.setter
     def fk_max_iterations(self, arg1: typing.Any) -> None:
@@ -2266,15 +2896,23 @@ class ClassicalNmpcSettings:
     @property
     def fk_tolerance(self) -> typing.Any:
         """
-        forward kinematics tolerance [rad]
+        forward kinematics tolerance [rad] (forward_kinematics.tolerance)
         """
     @fk_tolerance.setter
     def fk_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
+    def forward_kinematics(self) -> ForwardKinematicsSettings:
+        """
+        measured pose from q
+        """
+    @forward_kinematics.setter
+    def forward_kinematics(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def ftol_abs(self) -> typing.Any:
         """
-        absolute tolerance on the scaled cost (0: off)
+        absolute tolerance on the scaled cost (0: off) (solver.ftol_abs)
         """
     @ftol_abs.setter
     def ftol_abs(self, arg1: typing.Any) -> None:
@@ -2282,7 +2920,7 @@ class ClassicalNmpcSettings:
     @property
     def ftol_rel(self) -> typing.Any:
         """
-        relative tolerance on the cost (0: off)
+        relative tolerance on the cost (0: off) [-] (solver.ftol_rel)
         """
     @ftol_rel.setter
     def ftol_rel(self, arg1: typing.Any) -> None:
@@ -2290,7 +2928,7 @@ class ClassicalNmpcSettings:
     @property
     def horizon(self) -> typing.Any:
         """
-        N_p, prediction steps
+        N_p, prediction steps (cost.horizon)
         """
     @horizon.setter
     def horizon(self, arg1: typing.Any) -> None:
@@ -2298,7 +2936,7 @@ class ClassicalNmpcSettings:
     @property
     def initial_step(self) -> typing.Any:
         """
-        first step of derivative-free algorithms (0: NLopt's default)
+        first step of derivative-free algorithms (0: NLopt's default) (solver.initial_step)
         """
     @initial_step.setter
     def initial_step(self, arg1: typing.Any) -> None:
@@ -2306,7 +2944,7 @@ class ClassicalNmpcSettings:
     @property
     def kd(self) -> typing.Any:
         """
-        derivative gain [N m s/rad]
+        derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
     def kd(self, arg1: typing.Any) -> None:
@@ -2314,7 +2952,7 @@ class ClassicalNmpcSettings:
     @property
     def kp(self) -> typing.Any:
         """
-        proportional gain [N m/rad]
+        proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
     def kp(self, arg1: typing.Any) -> None:
@@ -2322,7 +2960,7 @@ class ClassicalNmpcSettings:
     @property
     def max_joint_angle(self) -> typing.Any:
         """
-        |q| beyond this is a bad measurement (fault) [rad]
+        |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
     def max_joint_angle(self, arg1: typing.Any) -> None:
@@ -2330,7 +2968,7 @@ class ClassicalNmpcSettings:
     @property
     def max_joint_velocity(self) -> typing.Any:
         """
-        |qd| beyond this is a bad measurement (fault) [rad/s]
+        |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
     def max_joint_velocity(self, arg1: typing.Any) -> None:
@@ -2338,7 +2976,7 @@ class ClassicalNmpcSettings:
     @property
     def maxeval(self) -> typing.Any:
         """
-        cost evaluations per solve (0: no cap)
+        cost evaluations per solve (0: no cap) (solver.maxeval)
         """
     @maxeval.setter
     def maxeval(self, arg1: typing.Any) -> None:
@@ -2346,7 +2984,7 @@ class ClassicalNmpcSettings:
     @property
     def maxtime(self) -> typing.Any:
         """
-        wall-time budget per solve [s] (0: none)
+        wall-time budget per solve [s] (0: none) (solver.maxtime)
         """
     @maxtime.setter
     def maxtime(self, arg1: typing.Any) -> None:
@@ -2354,7 +2992,7 @@ class ClassicalNmpcSettings:
     @property
     def move_scale(self) -> typing.Any:
         """
-        δ of the move suppression, scalar or (4,) [N m]
+        δ of the move suppression, scalar or (4,) [N m] (sequence.move_scale)
         """
     @move_scale.setter
     def move_scale(self, arg1: typing.Any) -> None:
@@ -2362,7 +3000,7 @@ class ClassicalNmpcSettings:
     @property
     def move_weight(self) -> typing.Any:
         """
-        move suppression, relative to the first move's curvature
+        move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
     def move_weight(self, arg1: typing.Any) -> None:
@@ -2370,15 +3008,15 @@ class ClassicalNmpcSettings:
     @property
     def nmpc_torque_limit(self) -> typing.Any:
         """
-        Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]
+        Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m] (sequence.torque_limit)
         """
     @nmpc_torque_limit.setter
     def nmpc_torque_limit(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer(self) -> typing.Any:
+    def observer(self) -> ObserverSettings:
         """
-        model-based state observer on (True) or the raw measurement
+        model-based state estimate for the prediction
         """
     @observer.setter
     def observer(self, arg1: typing.Any) -> None:
@@ -2386,7 +3024,7 @@ class ClassicalNmpcSettings:
     @property
     def observer_bandwidth_hz(self) -> typing.Any:
         """
-        observer error-dynamics bandwidth [Hz]
+        observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
     def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
@@ -2394,15 +3032,23 @@ class ClassicalNmpcSettings:
     @property
     def observer_damping(self) -> typing.Any:
         """
-        observer damping (second-order observer only)
+        observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
     def observer_damping(self, arg1: typing.Any) -> None:
         ...
     @property
+    def pd(self) -> PdSettings:
+        """
+        the PD term and the output limit
+        """
+    @pd.setter
+    def pd(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def pd_in_prediction(self) -> typing.Any:
         """
-        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
+        predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
     def pd_in_prediction(self, arg1: typing.Any) -> None:
@@ -2426,7 +3072,7 @@ class ClassicalNmpcSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (sequence and observer)
+        control period T_e [s] (sequence.period)
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -2434,7 +3080,7 @@ class ClassicalNmpcSettings:
     @property
     def pose_weight(self) -> typing.Any:
         """
-        stage weight W on the pose error (x, y, z, alpha)
+        stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
     def pose_weight(self, arg1: typing.Any) -> None:
@@ -2442,7 +3088,7 @@ class ClassicalNmpcSettings:
     @property
     def prediction_step_periods(self) -> typing.Any:
         """
-        prediction step h in control periods
+        prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
     def prediction_step_periods(self, arg1: typing.Any) -> None:
@@ -2450,7 +3096,7 @@ class ClassicalNmpcSettings:
     @property
     def rate_limit(self) -> typing.Any:
         """
-        |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound
+        |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound (sequence.rate_limit)
         """
     @rate_limit.setter
     def rate_limit(self, arg1: typing.Any) -> None:
@@ -2458,7 +3104,7 @@ class ClassicalNmpcSettings:
     @property
     def reference_feedforward(self) -> typing.Any:
         """
-        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
+        add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
     def reference_feedforward(self, arg1: typing.Any) -> None:
@@ -2466,23 +3112,39 @@ class ClassicalNmpcSettings:
     @property
     def scale_cost(self) -> typing.Any:
         """
-        minimize J / L (unit curvature) instead of J
+        minimize J / L (unit curvature) instead of J (solver.scale_cost)
         """
     @scale_cost.setter
     def scale_cost(self, arg1: typing.Any) -> None:
         ...
     @property
+    def sequence(self) -> TorqueSequenceSettings:
+        """
+        the torque sequence: T_e, Γ_max, rate limit, move scale
+        """
+    @sequence.setter
+    def sequence(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def settling_time(self) -> typing.Any:
         """
-        t_r of the reference filter, eq. (5) [s]
+        t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
     def settling_time(self, arg1: typing.Any) -> None:
         ...
     @property
+    def solver(self) -> NloptSettings:
+        """
+        the NLopt solve
+        """
+    @solver.setter
+    def solver(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def terminal_pose_weight(self) -> typing.Any:
         """
-        terminal weight W_p on the pose
+        terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
     def terminal_pose_weight(self, arg1: typing.Any) -> None:
@@ -2490,7 +3152,7 @@ class ClassicalNmpcSettings:
     @property
     def terminal_velocity_weight(self) -> typing.Any:
         """
-        terminal weight W_v on the velocity
+        terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
     def terminal_velocity_weight(self, arg1: typing.Any) -> None:
@@ -2498,7 +3160,7 @@ class ClassicalNmpcSettings:
     @property
     def terminal_weight(self) -> typing.Any:
         """
-        λ_J, weight of the terminal term
+        λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
     def terminal_weight(self, arg1: typing.Any) -> None:
@@ -2506,7 +3168,7 @@ class ClassicalNmpcSettings:
     @property
     def torque_limit(self) -> typing.Any:
         """
-        saturation of the output torque [N m]
+        saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
     def torque_limit(self, arg1: typing.Any) -> None:
@@ -2514,7 +3176,7 @@ class ClassicalNmpcSettings:
     @property
     def xtol_abs(self) -> typing.Any:
         """
-        absolute tolerance on the decision, in its normalized units (0: off)
+        absolute tolerance on the decision, in its normalized units (0: off) (solver.xtol_abs)
         """
     @xtol_abs.setter
     def xtol_abs(self, arg1: typing.Any) -> None:
@@ -2522,7 +3184,7 @@ class ClassicalNmpcSettings:
     @property
     def xtol_rel(self) -> typing.Any:
         """
-        relative tolerance on the decision (0: off)
+        relative tolerance on the decision (0: off) [-] (solver.xtol_rel)
         """
     @xtol_rel.setter
     def xtol_rel(self, arg1: typing.Any) -> None:
@@ -2576,6 +3238,10 @@ class ClassicalNmpc(Controller):
     @property
     def settings(self) -> ClassicalNmpcSettings:
         ...
+def _settings_validations() -> int:
+    """
+    How many settings validations the C++ constructors have run in this process (tests).
+    """
 def compare_solvers(horizons: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [1, 5, 10, 20], algorithms: collections.abc.Sequence[str] = ['LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'], duration_fast: typing.Any = 13.0, duration_slow: typing.Any = 0.1, cost_samples: typing.Any = 10, slow_run_budget_s: typing.Any = 60.0, min_slow_steps: typing.Any = 20, probe_steps: typing.Any = 5, run_parameterized: typing.Any = True, run_classical: typing.Any = True, exfast: typing.Any = None, nlopt: typing.Any = None, classical: typing.Any = None, plant: typing.Any = None, params: typing.Any = None) -> dict:
     """
         The computation-time comparison of the paper's Fig. 4, run in C++ (the GIL is released).
@@ -2625,6 +3291,6 @@ def pick_and_place(move_time: typing.SupportsFloat | typing.SupportsIndex, width
     """
 def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0) -> SimResult:
     """
-    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 276 B per kept row; qd, tau and tau_applied are float32); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
+    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 260 B per kept row; qd, tau, tau_applied, compute_us and cost are float32, t is derived from the row index); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
     """
 __version__: str = '0.1.0'

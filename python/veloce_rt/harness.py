@@ -28,6 +28,9 @@ import tempfile
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
+from . import _core
+from .config import split_top_level
+
 __all__ = [
     "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
     "sweep", "sweep_markdown",
@@ -288,9 +291,7 @@ def _parse_sweep(spec: str) -> Tuple[str, List[str]]:
     name = name.strip().replace("-", "_")
     if not name:
         raise ValueError(f"sweep: expected SETTING=V1,V2,..., got {spec!r}")
-    from .config import split_top_level  # the spec language's splitter
-
-    items = split_top_level(values)
+    items = split_top_level(values)  # the spec language's splitter
     if not items:
         raise ValueError(f"sweep: no values for {name}")
     return name, items
@@ -298,8 +299,6 @@ def _parse_sweep(spec: str) -> Tuple[str, List[str]]:
 
 def _applied(settings: Mapping[str, Any], setting: str) -> Any:
     """The value a report's settings (nested, C++ names) hold for a flat keyword or a path."""
-    from . import _core
-
     paths = [setting] + [leaf["path"] for cls in (_core.ExFastSettings, _core.NloptNmpcSettings,
                                                   _core.ClassicalNmpcSettings, _core.PdFeedforwardSettings)
                          for leaf in cls.schema() if leaf["keyword"] == setting]  # fmt: skip
