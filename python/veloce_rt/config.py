@@ -482,7 +482,11 @@ def parse_controller(text: str) -> ControllerSpec:
     kind, _, rest = text.partition(":")
     settings = parse_assignments([rest], f"controller {kind.strip()} setting") if rest.strip() else {}
     label = str(settings.pop("label", ""))
-    spec = ControllerSpec(kind.strip(), settings, {}, label)
+    kind = canonical_kind(kind.strip())
+    settings_cls = _settings_class(kind)
+    if settings_cls is not None:  # flat keywords and dotted C++ paths, as the harness takes them
+        settings = validate_settings(settings_cls, settings, f"controller {kind} setting")
+    spec = ControllerSpec(kind, settings, {}, label)
     _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
     return spec
 
@@ -573,8 +577,33 @@ def _pydantic_message(error: pydantic.ValidationError, names: Sequence[str]) -> 
     """'horizon: Input should be a valid integer': the first error at the names the user
     typed (pydantic's locations also carry union branches and list indices)."""
     first = error.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"] if isinstance(p, str) and p in names)
+    parts = [str(p) for p in first["loc"] if isinstance(p, str) and p in names]
+    if first["type"] == "extra_forbidden" and first["loc"]:
+        parts.append(str(first["loc"][-1]))  # the unknown name itself
+    loc = ".".join(parts)
     return f"{loc}: {first['msg']}" if loc else first["msg"]
+
+
+def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], groups: set) -> Dict[str, Any]:
+    """Dotted C++ paths as sub-tables (``"cost.horizon": 5`` -> ``{"cost": {"horizon": 5}}``),
+    and a group's C++ names in their Python spelling (``lambda`` -> ``lambda_``)."""
+    out: Dict[str, Any] = {}
+    for key, value in values.items():
+        group, dot, name = key.rpartition(".")
+        if dot and group in groups:
+            out.setdefault(group, {})
+            if isinstance(out[group], dict):
+                out[group][name] = value
+                continue
+        if key in groups and isinstance(value, Mapping) and isinstance(out.get(key), dict):
+            out[key].update(value)
+        else:
+            out[key] = dict(value) if isinstance(value, Mapping) else value
+    for group in groups & set(out):
+        if isinstance(out[group], dict):
+            names = {leaf["name"] for leaf in leaves if leaf["path"].rpartition(".")[0] == group}
+            out[group] = {(n + "_" if n not in names and n + "_" in names else n): v for n, v in out[group].items()}
+    return out
 
 
 def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> Dict[str, Any]:
@@ -585,6 +614,7 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     leaves = model.veloce_leaves
     keywords = list(dict.fromkeys(leaf["keyword"] for leaf in leaves))
     groups = {leaf["path"].rpartition(".")[0] for leaf in leaves} - {""}
+    values = _nested(values, leaves, groups)
     _check_names({k: v for k, v in values.items() if not (k in groups and isinstance(v, Mapping))}, keywords, what)
     try:
         model.model_validate(dict(values))
@@ -595,8 +625,8 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     for key, value in values.items():
         if key in groups and isinstance(value, Mapping):
             for name, v in value.items():
-                keyword = next(leaf["keyword"] for leaf in leaves if leaf["path"] == f"{key}.{name}")
-                out[keyword] = v
+                out[next(leaf["keyword"] for leaf in leaves if leaf["path"].rpartition(".")[0] == key
+                         and leaf["name"] == name)] = v  # fmt: skip
         else:
             out[key] = value
     return out
