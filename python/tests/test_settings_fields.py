@@ -222,3 +222,12 @@ def test_a_bad_spec_is_a_one_line_value_error(spec, message):
     with pytest.raises(ValueError) as e:
         harness.run(spec, cycles=20, **QUIET)
     assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+def test_a_cli_spec_takes_flat_keywords_and_cpp_paths_as_the_harness_does():
+    spec = config.parse_controller("exfast:horizon=3,solver.diagonal_scaling=false,parameterization.lambda=150")
+    assert spec.settings == {"horizon": 3, "diagonal_scaling": False, "lambda_": 150}
+    s = spec.build().settings
+    assert s.cost.horizon == 3 and s.solver.diagonal_scaling is False and s.parameterization.lambda_ == 150
+    with pytest.raises(ValueError, match=r"cost\.horizn: Extra inputs are not permitted"):
+        config.parse_controller("exfast:cost.horizn=3")
