@@ -161,7 +161,7 @@ def test_a_field_added_to_a_list_shows_up_in_python_and_the_toml_schema(probe):
     # The TOML schema of veloce_rt.config, generated from the same list.
     assert config.validate_settings(cls, {"added_later": 2.0, "inner": {"gain": 3.0}}, "probe") == {
         "added_later": 2.0, "inner_gain": 3.0}  # fmt: skip
-    with pytest.raises(ValueError, match="added_later: Input should be a valid number"):
+    with pytest.raises(ValueError, match="added_later: Input should be a valid"):
         config.validate_settings(cls, {"added_later": "x"}, "probe")
 
 

@@ -34,7 +34,6 @@ from pathlib import Path
 from typing import Annotated, Any, Dict, List, Literal, Mapping, Optional, Sequence, Union
 
 import numpy as np
-import pydantic
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -507,11 +506,11 @@ def parse_waypoints(text: str) -> List[List[float]]:
 
 # --- settings schemas from the C++ field lists ----------------------------------------
 
-_NUMBER = Union[pydantic.StrictInt, pydantic.StrictFloat]
-
-
 def _leaf_type(leaf: Mapping[str, Any]) -> Any:
     """The pydantic type of one leaf of a settings class's schema()."""
+    import pydantic  # heavy (some 10 MB): imported when a settings table is first checked
+
+    _NUMBER = Union[pydantic.StrictInt, pydantic.StrictFloat]
     kind = leaf["type"]
     finite = pydantic.AfterValidator(_finite(leaf["keyword"], bool(leaf["allow_inf"])))
     if kind == "float":
@@ -542,7 +541,6 @@ def _finite(name: str, allow_inf: bool):
     return check
 
 
-_STRICT = pydantic.ConfigDict(extra="forbid", strict=True)
 _MODELS: Dict[str, Any] = {}
 
 
@@ -550,9 +548,12 @@ def settings_model(settings_cls: Any) -> Any:
     """A pydantic model of a settings class: its flat keywords, and one sub-table per nested
     C++ struct (``cost``, ``observer``, ...) with the leaves' C++ names; every field optional
     (absent: the default). Generated from ``settings_cls.schema()`` and cached."""
+    import pydantic
+
     name = settings_cls.__name__
     if name in _MODELS:
         return _MODELS[name]
+    _STRICT = pydantic.ConfigDict(extra="forbid", strict=True)
     leaves = settings_cls.schema()
     fields: Dict[str, Any] = {}
     groups: Dict[str, Dict[str, Any]] = {}
@@ -573,7 +574,7 @@ def settings_model(settings_cls: Any) -> Any:
     return model
 
 
-def _pydantic_message(error: pydantic.ValidationError, names: Sequence[str]) -> str:
+def _pydantic_message(error: Any, names: Sequence[str]) -> str:
     """'horizon: Input should be a valid integer': the first error at the names the user
     typed (pydantic's locations also carry union branches and list indices)."""
     first = error.errors()[0]
@@ -610,6 +611,8 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     """The flat keyword settings of a TOML table checked against the settings class's schema:
     unknown names and wrong types raise ValueError naming them; a sub-table of a nested struct
     becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``)."""
+    import pydantic
+
     model = settings_model(settings_cls)
     leaves = model.veloce_leaves
     keywords = list(dict.fromkeys(leaf["keyword"] for leaf in leaves))
