@@ -13,8 +13,10 @@ APT_PACKAGES=(
   ca-certificates python3 python3-venv python3-dev g++ make git
   libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind
 )
+# The lint, the stub generator and the pybind11 that the stub describes are pinned: a new
+# release could otherwise change the checked-in _core.pyi or the lint verdict on a fresh machine.
 PIP_PACKAGES=(
-  scikit-build-core pybind11 numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w ruff pybind11-stubgen
+  scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0'
 )
 
 log() { printf '[setup] %s\n' "$*"; }

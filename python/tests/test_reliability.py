@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import atomic, cli, comparison, experiments
+from veloce_rt import atomic, cli, comparison, experiments, runs
 from veloce_rt import reproduce as reproduce_module
 
 FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
@@ -487,3 +487,32 @@ def test_the_log_keeps_velocity_and_torques_as_float32_and_poses_as_float64():
     for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d"):
         assert getattr(r, name).dtype == np.float64, name
     assert r.metrics()["max_abs_torque_nm"] == pytest.approx(float(np.max(np.abs(r.tau))), rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "a",
+    [np.array('{"name": "ü"}'), np.arange(10, dtype=np.int32), np.zeros((0, 4)), np.array([True, False]),
+     np.arange(20, dtype=np.float32).reshape(5, 4), np.arange(28.0).reshape(7, 4)[::2]],
+    ids=["0-d str", "int32", "empty", "bool", "float32", "strided"],
+)  # fmt: skip
+def test_write_npy_round_trips_through_np_load(a, tmp_path):
+    p = tmp_path / "a.npy"
+    with open(p, "wb") as f:
+        runs.write_npy(f, a)
+    b = np.load(p, allow_pickle=False)
+    assert b.dtype == a.dtype and b.shape == a.shape and np.array_equal(a, b)
+
+
+def test_saving_a_log_copies_no_array_whole(tmp_path):
+    # np.lib.format.write_array into a zip member peaked at ~3x the array; write_npy streams.
+    import tracemalloc
+
+    lg = runs.RunLog("big", {"name": "big"}, {"X": np.random.default_rng(0).random((500_000, 4))})  # 16 MB
+    tracemalloc.start()
+    try:
+        lg.save(tmp_path / "big.npz")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 4e6, peak
+    np.testing.assert_array_equal(runs.RunLog.load(tmp_path / "big.npz")["X"], lg["X"])

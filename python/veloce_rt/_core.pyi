@@ -1676,8 +1676,10 @@ class SimResult:
     def steps(self) -> int:
         ...
     @property
-    def t(self) -> numpy.ndarray:
-        ...
+    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        time of each row [s]: row r is the period k = r log_every, at k T_e (derived from the row index, not stored, so this is the one array that is built on access)
+        """
     @property
     def tau(self) -> numpy.ndarray:
         ...
@@ -2625,6 +2627,6 @@ def pick_and_place(move_time: typing.SupportsFloat | typing.SupportsIndex, width
     """
 def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0) -> SimResult:
     """
-    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 276 B per kept row; qd, tau and tau_applied are float32); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
+    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 260 B per kept row; qd, tau, tau_applied, compute_us and cost are float32, t is derived from the row index); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
     """
 __version__: str = '0.1.0'

@@ -17,18 +17,20 @@ Fig. 13-14, and the building blocks ``subplots``, ``save`` and ``styled`` (used 
 from __future__ import annotations
 
 import functools
+import gc
 import math
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, TypeVar
+from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-import matplotlib
 import numpy as np
-from matplotlib.figure import Figure
 
 from .atomic import atomic_path
 from .runs import METRIC_LABELS, METRICS
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 DPI = 110
 #: Colours per controller kind; other runs take the next colours of the cycle.
@@ -68,6 +70,10 @@ def styled(draw: F) -> F:
 
     @functools.wraps(draw)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        # matplotlib is imported where a figure is drawn, not with the package: it is most of
+        # the command line's start-up time and 40 MB of its memory, and most commands draw nothing.
+        import matplotlib
+
         with matplotlib.rc_context(STYLE):
             return draw(*args, **kwargs)
 
@@ -76,6 +82,8 @@ def styled(draw: F) -> F:
 
 def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **kwargs: Any) -> tuple[Figure, Any]:
     """A new figure and its axes (what ``pyplot.subplots`` returns, without pyplot's state)."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
@@ -85,6 +93,11 @@ def save(fig: Figure, path: Path, dpi: float = DPI) -> Path:
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
+    # A Figure and its artists form reference cycles, so a drawn figure (and the arrays its
+    # lines hold) would wait for the cyclic collector: a command drawing seven figures of a
+    # long run grew by 40 MB a figure. Clearing it frees them now.
+    fig.clear()
+    gc.collect()
     return path
 
 
@@ -143,9 +156,12 @@ def _scenario_caption(logs: Sequence[Any]) -> str:
 @styled
 def fig5_desired_trajectory(log: Any, path: Path) -> Path:
     """The desired Cartesian trajectory in 3D, coloured by the rotation alpha, with its waypoints."""
+    from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
 
-    Xd = log["X_d"] * TO_MM_DEG
+    # The desired path is smooth at the log's rate: a stride to ~20 000 points draws the same
+    # line, and keeps matplotlib's 3D projection of a 600 000-row log from costing 100 MB.
+    Xd = log["X_d"][:: max(1, len(log["X_d"]) // 20000)] * TO_MM_DEG
     fig = Figure(figsize=(7.5, 6.2))
     ax = fig.add_subplot(111, projection="3d")
     ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
@@ -186,20 +202,16 @@ def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
     fig, axes = subplots(4, 2, figsize=(12, 9), sharex=True)
     ref = logs[0]
     t = ref["t"]
-    Xd = ref["X_d"] * TO_MM_DEG
-    qd = np.degrees(ref["q_d"])
-    for j in range(4):
+    for j in range(4):  # one column at a time: no full-size scaled copy of a log
         ax = axes[j, 0]
-        ax.plot(*envelope(t, Xd[:, j]), "k--", lw=1.4, label="desired")
+        ax.plot(*envelope(t, ref["X_d"][:, j] * TO_MM_DEG[j]), "k--", lw=1.4, label="desired")
         ax.set_ylabel(CART_NAMES[j])
         ax2 = axes[j, 1]
-        ax2.plot(*envelope(t, qd[:, j]), "k--", lw=1.4, label="desired")
+        ax2.plot(*envelope(t, np.degrees(ref["q_d"][:, j])), "k--", lw=1.4, label="desired")
         ax2.set_ylabel(f"q{j + 1} [deg]")
         for lg, c in zip(logs, colors):
-            X = lg["X"] * TO_MM_DEG
-            q = np.degrees(lg["q"])
-            ax.plot(*envelope(lg["t"], X[:, j]), color=c, lw=0.9, label=lg.label)
-            ax2.plot(*envelope(lg["t"], q[:, j]), color=c, lw=0.9, label=lg.label)
+            ax.plot(*envelope(lg["t"], lg["X"][:, j] * TO_MM_DEG[j]), color=c, lw=0.9, label=lg.label)
+            ax2.plot(*envelope(lg["t"], np.degrees(lg["q"][:, j])), color=c, lw=0.9, label=lg.label)
     axes[0, 0].set_title("Cartesian space (measured: forward kinematics of the encoders)")
     axes[0, 1].set_title("Joint space (measured: encoders)")
     axes[-1, 0].set_xlabel("time [s]")
@@ -213,10 +225,11 @@ def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
 # --- Fig. 7-10 --------------------------------------------------------------------------
 
 
-def _errors(lg: Any, joint: bool) -> np.ndarray:
+def _errors(lg: Any, joint: bool, j: int, mask: np.ndarray) -> np.ndarray:
+    """Error = desired - measured of coordinate j on the masked samples, in mm or deg."""
     if joint:
-        return np.degrees(lg["q_d"] - lg["q"])
-    return (lg["X_d"] - lg["X"]) * TO_MM_DEG
+        return np.degrees(lg["q_d"][mask, j] - lg["q"][mask, j])
+    return (lg["X_d"][mask, j] - lg["X"][mask, j]) * TO_MM_DEG[j]
 
 
 def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[float, float] | None, title: str) -> Path:
@@ -227,7 +240,7 @@ def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[fl
         ax = axes[j]
         for lg, c in zip(logs, colors):
             m = _mask(lg["t"], window)
-            e = _errors(lg, joint)[m, j]
+            e = _errors(lg, joint, j, m)
             rms = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
             ax.plot(*envelope(lg["t"][m], e), color=c, lw=0.8, label=f"{lg.label} (RMS {rms:.3g})")
         ax.axhline(0.0, color="k", lw=0.5)
@@ -366,6 +379,8 @@ def fig4_timing(data: Mapping[str, Any], path: Path) -> Path:
     order = {"exfast": 0, "nlopt_parameterized": 1, "classical": 2}
     algorithms = list(data.get("algorithms") or [])
     keys.sort(key=lambda k: (order.get(k[0], 9), algorithms.index(k[1]) if k[1] in algorithms else 99, k[1]))
+    import matplotlib
+
     blues = matplotlib.colormaps["Blues"](np.linspace(0.45, 0.9, max(1, sum(k[0] == "nlopt_parameterized" for k in keys))))
     reds = matplotlib.colormaps["Oranges"](np.linspace(0.45, 0.9, max(1, sum(k[0] == "classical" for k in keys))))
     colors, ib, ir = {}, 0, 0

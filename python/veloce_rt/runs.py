@@ -62,6 +62,21 @@ LOG_ARRAYS = (
 LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost")
 
 
+def write_npy(f: Any, a: np.ndarray, chunk_bytes: int = 1 << 20) -> None:
+    """Writes ``a`` in the .npy format to the open binary stream ``f`` in 1 MiB slices of its
+    buffer. ``np.lib.format.write_array`` on a stream that is not a real file (a zip member)
+    copies through 16 MiB buffers and peaks at about 3x the array (64 MB for a 600 000-row
+    pose log); the slices keep a saved log from costing more than its own size."""
+    if not a.flags.c_contiguous:
+        a = np.array(a, order="C")  # (np.ascontiguousarray would turn a 0-d array into 1-d)
+    np.lib.format.write_array_header_1_0(f, np.lib.format.header_data_from_array_1_0(a))
+    if a.dtype.hasobject:
+        raise ValueError("write_npy: object arrays are not saved (no pickle)")
+    data = memoryview(a.reshape(-1)).cast("B")
+    for start in range(0, len(data), chunk_bytes):
+        f.write(data[start : start + chunk_bytes])
+
+
 @dataclass
 class RunLog:
     """One closed-loop run: its arrays (those of ``LOG_ARRAYS``) and metadata (specs, metrics)."""
@@ -94,7 +109,7 @@ class RunLog:
                     if key in LOG_FLOAT32 and a.dtype == np.float64:
                         a = a.astype(np.float32)
                     with zf.open(f"{key}.npy", "w", force_zip64=True) as f:
-                        np.lib.format.write_array(f, a, allow_pickle=False)
+                        write_npy(f, a)
         return p
 
     @classmethod
@@ -112,15 +127,18 @@ class RunLog:
 
 
 def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
-    """median, p99, max and mean of the per-step computation time [us]."""
-    c = np.asarray(compute_us, dtype=float)
+    """median, p99, max and mean of the per-step computation time [us]. Works on the log's own
+    float32 column (one partitioned copy for both percentiles, the mean accumulated in double):
+    a float64 copy of a 600 000-row column and a second one per percentile cost 10 MB."""
+    c = np.asarray(compute_us)
     if c.size == 0:
         return {"median_us": float("nan"), "p99_us": float("nan"), "max_us": float("nan"), "mean_us": float("nan")}
+    median, p99 = np.percentile(c, [50, 99])
     return {
-        "median_us": float(np.median(c)),
-        "p99_us": float(np.percentile(c, 99)),
+        "median_us": float(median),
+        "p99_us": float(p99),
         "max_us": float(np.max(c)),
-        "mean_us": float(np.mean(c)),
+        "mean_us": float(np.mean(c, dtype=np.float64)),
     }
 
 
@@ -166,7 +184,7 @@ def run(
         "trip_time": result.trip_time,
         "compute": compute_stats(arrays["compute_us"]),
         "mean_iterations": float(iters.mean()) if iters.size else 0.0,
-        "status_counts": {str(_core.ControllerStatus(int(s)).name): int(n) for s, n in zip(*np.unique(status, return_counts=True))},
+        "status_counts": {str(_core.ControllerStatus(s).name): int(n) for s, n in enumerate(np.bincount(status)) if n},
         "wall_s": wall,
         **(dict(extra) if extra else {}),
     }
