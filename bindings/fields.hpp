@@ -1,8 +1,8 @@
 #pragma once
-//! Settings-like structs (Params, PlantOptions, later controller settings) exposed to
-//! Python from one field table each: properties with validating setters, keyword
-//! construction, __repr__, to_dict(), ==, copy and pickle. A field's name, doc and
-//! conversion live in one row, so the Python side never repeats a default by hand.
+//! The Python side of a settings struct: a table of fields (name, doc, get, set) and what is
+//! made of it: properties, keyword construction, __repr__, to_dict(), ==, copy and pickle.
+//! The tables are generated from the structs' field lists (settings_class.hpp), never
+//! written by hand.
 
 #include <functional>
 #include <limits>
@@ -28,48 +28,6 @@ struct Field {
 
 template <class Owner>
 using FieldTable = std::vector<Field<Owner>>;
-
-//! A double field; allow_inf lets +-inf through (and None means +inf).
-template <class Owner>
-Field<Owner> real_field(const char* name, double Owner::*member, const char* doc, bool allow_inf = false) {
-  return {name, doc, [member](const Owner& o) -> py::object { return py::float_(o.*member); },
-          [member, name, allow_inf](Owner& o, const py::handle& v) {
-            if (allow_inf && v.is_none()) {
-              o.*member = std::numeric_limits<double>::infinity();
-              return;
-            }
-            o.*member = to_double(v, name, allow_inf);
-          }};
-}
-
-//! An int field.
-template <class Owner>
-Field<Owner> int_field(const char* name, int Owner::*member, const char* doc) {
-  return {name, doc, [member](const Owner& o) -> py::object { return py::int_(o.*member); },
-          [member, name](Owner& o, const py::handle& v) {
-            const long long x = to_int(v, name);
-            if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max()) {
-              throw py::value_error(std::string(name) + ": integer out of range");
-            }
-            o.*member = static_cast<int>(x);
-          }};
-}
-
-//! A bool field.
-template <class Owner>
-Field<Owner> bool_field(const char* name, bool Owner::*member, const char* doc) {
-  return {name, doc, [member](const Owner& o) -> py::object { return py::bool_(o.*member); },
-          [member, name](Owner& o, const py::handle& v) { o.*member = to_bool(v, name); }};
-}
-
-//! A Vec4 field, read as a numpy array; allow_scalar broadcasts a number to all four.
-template <class Owner>
-Field<Owner> vec4_field(const char* name, Vec4 Owner::*member, const char* doc, bool allow_scalar = false) {
-  return {name, doc, [member](const Owner& o) -> py::object { return to_numpy(o.*member); },
-          [member, name, allow_scalar](Owner& o, const py::handle& v) {
-            o.*member = allow_scalar ? to_vec4_or_scalar(v, name) : to_vec4(v, name);
-          }};
-}
 
 //! Sets each keyword as a field; an unknown keyword is a TypeError listing the fields.
 template <class Owner>
