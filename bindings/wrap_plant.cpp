@@ -32,7 +32,10 @@ void validate_options(const PlantOptions& o) {
   if (!error.empty()) throw InvalidArgument("plant options: " + error);
 }
 
-PlantOptions options_from(const py::handle& base, const py::dict& kwargs, const char* type_name) {
+// validate = false where a Plant is built from the options: its constructor validates them
+// (once, docs/architecture.md).
+PlantOptions options_from(const py::handle& base, const py::dict& kwargs, const char* type_name,
+                          bool validate = true) {
   PlantOptions o;
   if (!base.is_none()) {
     try {
@@ -42,7 +45,7 @@ PlantOptions options_from(const py::handle& base, const py::dict& kwargs, const 
     }
   }
   apply_kwargs(o, plant_option_fields(), kwargs, type_name, "option");
-  validate_options(o);
+  if (validate) validate_options(o);
   return o;
 }
 
@@ -112,20 +115,20 @@ void wrap_plant(py::module_& m) {
     at the home pose.
   )pbdoc");
   cls.def(py::init([](const py::object& params, const py::object& opts, const py::kwargs& kwargs) {
-            return Plant(params_from(params), options_from(opts, kwargs, "Plant"));
+            return Plant(params_from(params), options_from(opts, kwargs, "Plant", false));
           }),
           py::arg("params") = py::none(), py::arg("options") = py::none());
   cls.def_static(
       "ideal",
       [](const py::object& params, const py::kwargs& kwargs) {
-        return Plant(params_from(params), options_from(py::cast(PlantOptions::ideal()), kwargs, "Plant.ideal"));
+        return Plant(params_from(params), options_from(py::cast(PlantOptions::ideal()), kwargs, "Plant.ideal", false));
       },
       py::arg("params") = py::none(), "A plant with every effect off (then the keyword options): the model exactly.");
   cls.def_static(
       "realistic",
       [](const py::object& seed, const py::object& params, const py::kwargs& kwargs) {
         return Plant(params_from(params),
-                     options_from(py::cast(PlantOptions::realistic(seed_from(seed))), kwargs, "Plant.realistic"));
+                     options_from(py::cast(PlantOptions::realistic(seed_from(seed))), kwargs, "Plant.realistic", false));
       },
       py::arg("seed") = 0, py::arg("params") = py::none(),
       "A plant of PlantOptions.realistic(seed) (then the keyword options), around the nominal params (defaults "

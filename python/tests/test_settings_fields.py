@@ -77,6 +77,8 @@ def test_a_shared_flat_keyword_sets_every_field():
         lambda: vr.ExFastNmpcPd(vr.ExFastSettings(horizon=2), observer=False),
         lambda: vr.NloptParameterizedNmpc(algorithm="LD_MMA"),
         lambda: vr.ClassicalNmpc(horizon=2),
+        lambda: vr.Plant(substeps=8),
+        lambda: vr.Plant.realistic(seed=3),
     ],
 )
 def test_a_controller_construction_validates_once(make):
