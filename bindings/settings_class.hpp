@@ -148,17 +148,24 @@ const char* type_name_of() {
 // --- reaching a member of any Owner by its position in the list --------------------------
 
 namespace detail {
+// Finds the leaf of position index (depth first, as for_each_leaf counts) without building
+// the paths: attribute access stays a walk over the list of members.
 template <class T>
 struct LeafAt {
   std::size_t index;
   std::size_t i = 0;
   T* found = nullptr;
   template <class U>
-  void operator()(const LeafField&, U& member) {
-    if constexpr (std::is_same_v<U, T>) {
-      if (i == index) found = &member;
+  void operator()(const char*, U& member, const FieldDoc&) {
+    if (found != nullptr) return;
+    if constexpr (has_fields_v<U>) {
+      visit_fields(member, *this);
+    } else {
+      if constexpr (std::is_same_v<U, T>) {
+        if (i == index) found = &member;
+      }
+      ++i;
     }
-    ++i;
   }
 };
 template <class T>
@@ -180,7 +187,7 @@ struct DirectAt {
 template <class T, class Owner>
 T& leaf_at(Owner& o, std::size_t index) {
   detail::LeafAt<T> f{index};
-  for_each_leaf(o, f);
+  visit_fields(o, f);
   return *f.found;
 }
 
