@@ -173,14 +173,27 @@ ControllerSetup setup_of(std::unique_ptr<C> c) {
 
 }  // namespace
 
-RunSetup make_run_setup(const HarnessOptions& o) {
-  const toml::table config = read_config(o.config_path);
-  const std::string where = "--config " + o.config_path;
+RunSetup make_run_setup(const HarnessOptions& options) {
+  const toml::table config = read_config(options.config_path);
+  const std::string where = "--config " + options.config_path;
+  // Without --controller, the kind of the config's [controller] table.
+  HarnessOptions o = options;
+  if (!o.controller_given) {
+    if (const toml::table* t = config["controller"].as_table()) {
+      const std::string kind = (*t)["kind"].value_or(std::string("exfast"));
+      if (const ControllerKindInfo* info = find_controller_kind(kind)) {
+        o.controller = info->kind;
+        o.controller_kind = info->name;
+      }
+    }
+  }
   const toml::table* ct = o.config_path.empty() ? nullptr : controller_table(config, o);
   if (!o.config_path.empty() && ct == nullptr && o.controller != ControllerKind::kNone) {
     throw InvalidArgument(where + ": no [controller] table and no [" + o.controller_kind + ".settings] table");
   }
   RunSetup run;
+  run.kind = o.controller;
+  run.kind_name = o.controller_kind;
   const double period_s = o.period_us / 1e6;
   switch (o.controller) {
     case ControllerKind::kNone: {

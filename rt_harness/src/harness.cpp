@@ -81,7 +81,9 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   plant.reset(reference.sample(0.0).X, Vec4::Zero());
   setup.controller->reset();
   report.controller_name = setup.controller->name();
-  report.controller_kind = options.controller_kind;
+  report.controller_kind = built.kind_name;
+  report.options.controller = built.kind;  // a --config's [controller] kind when --controller was not given
+  report.options.controller_kind = built.kind_name;
   report.controller_settings_json = setup.settings_json;
   if (setup.uses_plant) {
     report.plant_json = built.plant_json;

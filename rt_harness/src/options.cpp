@@ -209,6 +209,7 @@ std::vector<Spec> specs() {
          if (info == nullptr) return false;
          o.controller = info->kind;
          o.controller_kind = info->name;
+         o.controller_given = true;
          o.controller_settings = colon == std::string::npos ? "" : v.substr(colon + 1);
          return true;
        }},

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include <veloce/error.hpp>
@@ -159,4 +160,23 @@ TEST(HarnessSettings, EveryKindOfThePythonCliIsKnown) {
     EXPECT_NE(vh::find_controller_kind(kind), nullptr) << kind;
   }
   EXPECT_EQ(vh::find_controller_kind("mpc"), nullptr);
+}
+
+TEST(HarnessSettings, WithoutControllerTheConfigNamesTheKind) {
+  const std::string path = ::testing::TempDir() + "harness_settings_kind.toml";
+  {
+    std::ofstream f(path);
+    f << "[controller]\nkind = 'pd_observer'\nhorizon = 2\n[plant]\nideal = true\n";
+  }
+  vh::HarnessOptions o;
+  o.config_path = path;
+  const vh::RunSetup run = vh::make_run_setup(o);
+  EXPECT_EQ(run.kind_name, "pd_observer");
+  const auto* c = dynamic_cast<const veloce::ExFastNmpcPd*>(run.controller.controller.get());
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->settings().nmpc_enabled);
+  EXPECT_EQ(c->settings().cost.horizon, 2);
+  EXPECT_EQ(run.plant_options.encoder_counts_per_rev, 0);  // PlantOptions::ideal()
+  o.controller_given = true;  // --controller exfast given: the config's pd_observer conflicts
+  EXPECT_THROW(vh::make_run_setup(o), veloce::InvalidArgument);
 }

@@ -39,6 +39,8 @@ struct ControllerSetup {
 //! the plant's parameters and options.
 struct RunSetup {
   ControllerSetup controller;
+  ControllerKind kind = ControllerKind::kExFast;  //!< as run: --controller's, else the config's
+  std::string kind_name = "exfast";               //!< its name (pd_observer, ...)
   Params plant_params;         //!< the nominal robot the plant draws its true robot from
   PlantOptions plant_options;  //!< with period = the loop's
   std::string plant_json;      //!< {"model", "options", "true_params"}: every field

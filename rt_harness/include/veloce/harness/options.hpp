@@ -54,6 +54,7 @@ constexpr long kMaxCycles = 36'000'000;  //!< 1 h at 10 kHz; 72 B per record: 2.
 struct HarnessOptions {
   ControllerKind controller = ControllerKind::kExFast;  //!< --controller KIND[:SETTINGS]: the class
   std::string controller_kind = "exfast";  //!< the kind as named (canonical): exfast, pd_observer, ...
+  bool controller_given = false;  //!< --controller was given (else a --config's [controller] kind is taken)
   std::string controller_settings;  //!< --controller's SETTINGS, "name=value,..." (settings_io.hpp)
   std::string config_path;    //!< --config: a TOML file ([controller], [plant], or a tuned file)
   std::string algorithm = "LD_SLSQP";  //!< --algorithm: NLopt algorithm of nlopt and classical
