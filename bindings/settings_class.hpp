@@ -315,14 +315,15 @@ Settings settings_from_kwargs(const py::handle& base, const py::dict& kwargs, co
   return s;
 }
 
-//! make() with an InvalidArgument of the settings' validation (the message after its "...: "
-//! prefix) raised as ValueError naming the Python keyword.
+//! make() with an InvalidArgument of the settings' validation raised as ValueError naming the
+//! Python keyword.
 template <class Settings, class Make>
 auto construct_validated(const Settings& s, const py::dict& typed, Make&& make) -> decltype(make()) {
   try {
     return make();
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
+  } catch (const InvalidArgument&) {
+    // The constructor's one validation failed: its message, without the "exfast settings: "
+    // prefix, with the Python keyword (the check is run again only on this error path).
     const std::string error = s.validation_error();
     if (error.empty()) throw;  // not a settings problem (e.g. the model)
     throw py::value_error(python_message(error, s, typed));
