@@ -13,3 +13,6 @@ target_link_libraries(bench_plant PRIVATE veloce benchmark::benchmark veloce_war
 
 add_executable(solver_statistics solver_statistics.cpp)
 target_link_libraries(solver_statistics PRIVATE veloce veloce_warnings)
+
+add_executable(profile_step profile_step.cpp)
+target_link_libraries(profile_step PRIVATE veloce veloce_warnings)

@@ -153,7 +153,10 @@ void gauss_newton_loop(const FastGradientSettings& s, SolverClock clock, double 
       info.status = SolverStatus::kTimeLimit;
       return;
     }
-    const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations, candidate, D);
+    // Up to n active-set solves first (box_qp.hpp): on a 4- or 8-dimensional box they find
+    // the active bounds of most steps, and the fast gradient iteration takes the rest.
+    const BoxQpResult qp =
+        solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations, candidate, D, n);
     info.iterations += qp.iterations;
     info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
     // The second stopping test: the model promises no decrease above the cost's rounding

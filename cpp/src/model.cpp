@@ -137,7 +137,7 @@ ForwardKinematicsInfo Model::velocity_at(const ForwardKinematicsInfo& fk, const 
   ForwardKinematicsInfo info = fk;
   if (info.status != ModelStatus::kOk) return info;
   // A Ẋ = B q̇ at the converged pose, whose geometry Newton already holds.
-  const Vec4 xd = geo.A.partialPivLu().solve(geo.b.cwiseProduct(qd));
+  const Vec4 xd = detail::solve4(geo.A, geo.b.cwiseProduct(qd));
   if (!xd.allFinite()) {
     info.status = ModelStatus::kParallelSingularity;
     return info;
@@ -189,7 +189,7 @@ ForwardKinematicsInfo Model::newton(const Vec4& q, const Vec4& guess, Vec4& X, d
   while (res > settings.tolerance && it < settings.max_iterations) {
     // Newton on IK(X) = q: J_m dX = residual with J_m = B^-1 A, i.e. A dX = B residual.
     const Vec4 rhs = geo.b.cwiseProduct(residual);
-    const Vec4 step = geo.A.partialPivLu().solve(rhs);
+    const Vec4 step = detail::solve4(geo.A, rhs);
     if (!step.allFinite()) {
       info.status = ModelStatus::kParallelSingularity;
       break;
@@ -231,7 +231,7 @@ ModelStatus Model::cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) c
   const ModelStatus s = geometry(X, geo);
   if (s != ModelStatus::kOk) return s;
   // A Ẋ = B q̇
-  Xd = geo.A.partialPivLu().solve(geo.b.cwiseProduct(qd));
+  Xd = detail::solve4(geo.A, geo.b.cwiseProduct(qd));
   return Xd.allFinite() ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
 }
 

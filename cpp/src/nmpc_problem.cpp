@@ -110,8 +110,9 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
   Xd0_ = Xd;
   last_ = last_torque;
 
+  // The drift and input matrix need cos q and sin q, not q: no atan2 here.
   detail::ChainGeometry<double> geo;
-  ModelStatus s = detail::chain_geometry(model_.constants(), X, geo);
+  ModelStatus s = detail::chain_geometry<double, false>(model_.constants(), X, geo);
   if (s != ModelStatus::kOk) return s;
   detail::CartesianTerms<double> terms;
   s = detail::cartesian_terms(model_.constants(), geo, Xd, terms);

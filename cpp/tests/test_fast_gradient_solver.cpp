@@ -307,6 +307,51 @@ TEST(BoxQp, IterationsNeverExceedTheCertificate) {
   EXPECT_GT(with_fast_gradient, 100);  // most trials have active bounds: the certificate is exercised
 }
 
+// The active-set solves before the fast gradient iteration (what the Gauss–Newton solver
+// uses): the same stopping test, the certificate enlarged by their cap, and the same
+// solution as a tight fast gradient solve.
+TEST(BoxQp, ActiveSetSolvesKeepTheCertificateAndTheSolution) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int by_solves = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Mat4 H = random_spd(4, std::pow(10.0, 1 + trial % 3), rng);
+    const Vec4 g = Vec4::NullaryExpr([&] { return 2.0 * u(rng); });
+    const Vec4 lower = Vec4::Constant(-0.5) + 0.4 * Vec4::NullaryExpr([&] { return u(rng); });
+    const Vec4 upper = lower + Vec4::Constant(0.3) + 0.5 * Vec4::NullaryExpr([&] { return 1.0 + u(rng); });
+    const Vec4 p = lower + 0.5 * (upper - lower).cwiseProduct(Vec4::NullaryExpr([&] { return 1.0 + u(rng); }));
+    Vec4 x, x_star, D;
+    solve_box_qp(H, g, lower, upper, p, 0.0, 20000, x_star, D);
+    const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 1e-6, 100000, x, D, 4);
+    const BoxQpResult plain = solve_box_qp(H, g, lower, upper, p, 1e-6, 100000, x_star, D);
+    ASSERT_GT(r.bound, 0);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LE(r.iterations, r.bound) << "trial " << trial;
+    EXPECT_LE(r.iterations, plain.iterations + 4) << "trial " << trial;
+    solve_box_qp(H, g, lower, upper, p, 0.0, 20000, x_star, D);
+    const double m_star = qp_value(H, g, p, x_star);
+    EXPECT_LE(qp_value(H, g, p, x) - m_star, 1e-9 * std::max(1.0, std::abs(m_star))) << "trial " << trial;
+    by_solves += r.iterations > 1 && r.iterations <= 5 && plain.iterations > 5 ? 1 : 0;
+  }
+  EXPECT_GT(by_solves, 50);  // the solves replace many fast gradient iterations (86 of 400 here)
+}
+
+TEST(BoxQp, ActiveSetSolvesCountAgainstTheIterationCap) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Mat4 H = random_spd(4, 1e3, rng);
+    const Vec4 g = Vec4::NullaryExpr([&] { return 3.0 * u(rng); });
+    const Vec4 lower = Vec4::Constant(-0.2), upper = Vec4::Constant(0.2), p = Vec4::Zero();
+    for (int cap = 1; cap <= 6; ++cap) {
+      Vec4 x, D;
+      const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 0.0, cap, x, D, 4);
+      EXPECT_LE(r.iterations, cap);
+      EXPECT_TRUE((x.array() >= lower.array()).all() && (x.array() <= upper.array()).all());
+    }
+  }
+}
+
 TEST(FastGradientSolver, GaussNewtonSolvesAQuadraticInOneModel) {
   std::mt19937_64 rng(3);
   const Eigen::Matrix4d A = random_spd(4, 1e3, rng);

@@ -107,12 +107,50 @@ inline int box_qp_iteration_bound(double mu, double distance2, double tolerance,
   return k < 1e8 ? 1 + static_cast<int>(k) : -1;
 }
 
+//! Solves K d = r in place for a symmetric positive definite K (plain Cholesky on the fixed
+//! capacity, no heap). false when K is not numerically definite.
+template <class M, class V>
+bool cholesky_solve_in_place(M K, V& r) noexcept {
+  const int n = static_cast<int>(K.rows());
+  for (int j = 0; j < n; ++j) {
+    double d = K(j, j);
+    for (int k = 0; k < j; ++k) d -= K(j, k) * K(j, k);
+    if (!(d > 0.0)) return false;
+    K(j, j) = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double v = K(i, j);
+      for (int k = 0; k < j; ++k) v -= K(i, k) * K(j, k);
+      K(i, j) = v / K(j, j);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < i; ++k) r[i] -= K(i, k) * r[k];
+    r[i] /= K(i, i);
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    for (int k = i + 1; k < n; ++k) r[i] -= K(k, i) * r[k];
+    r[i] /= K(i, i);
+  }
+  return true;
+}
+
 //! Solves the box QP from x = p (p inside the box), H symmetric positive semi-definite.
 //! D receives the diagonal majorizer (row sums of |H|, floored at a tiny positive value).
 //! The stopping test is the one of the nonlinear solver: max |x − Proj(x − ∇m(x) ./ D)| ≤ tol.
+//!
+//! active_set_solves > 0 allows, when the unconstrained minimizer leaves the box, up to that
+//! many Newton solves on a guessed active set before the fast gradient iteration (a
+//! primal-dual active-set step, Hintermüller, Ito and Kunisch, SIAM J. Optim. 13(3), 2002):
+//! coordinates that leave the box are fixed at the bound they cross, fixed ones whose
+//! gradient points into the box are freed, and the free ones are solved exactly. A point
+//! that passes the stopping test is returned; otherwise the fast gradient method runs as
+//! without them. Each solve counts as one iteration (against max_iterations too) and the
+//! certificate grows by their cap: iterations ≤ active_set_solves + the fast gradient bound,
+//! a priori. With them the first
+//! projected step is tested before any solve (as the fast gradient loop would).
 template <class V, class M>
 BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper, const V& p, double tolerance,
-                         int max_iterations, V& x, V& D) noexcept {
+                         int max_iterations, V& x, V& D, int active_set_solves = 0) noexcept {
   BoxQpResult out;
   D = H.cwiseAbs().rowwise().sum();
   const double floor = 1e-300 + 1e-15 * D.maxCoeff();
@@ -131,30 +169,94 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   const auto certify = [&](double mu) noexcept {
     out.mu = mu;
     const double distance2 = mu > 0.0 ? std::min(diameter2, 4.0 * gmap * gmap / (mu * mu)) : diameter2;
-    out.bound = box_qp_iteration_bound(mu, distance2, tolerance, D.minCoeff());
+    const int fast_gradient_bound = box_qp_iteration_bound(mu, distance2, tolerance, D.minCoeff());
+    out.bound = fast_gradient_bound < 0 ? -1 : fast_gradient_bound + active_set_solves;
   };
 
   // The unconstrained minimizer p − H⁻¹g (H⁻¹ = D^{−1/2} L⁻ᵀL⁻¹ D^{−1/2}) solves the QP when
   // it lies in the box, which it does on most steps; it replaces the first iterate then and
   // the stopping test confirms it. The certificate is then the one of the cheaper bound
   // μ ≥ 1 / trace(S⁻¹) = 1 / ‖L⁻¹‖²_F (still valid, and still a bound on this one iteration).
+  const auto stationary = [&](const V& z) noexcept {
+    const V grad_z = g + H * (z - p);
+    return (z - (z - grad_z.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff() <= tolerance;
+  };
+  const auto inside = [&](const V& z) noexcept {
+    return (z.array() >= lower.array()).all() && (z.array() <= upper.array()).all();
+  };
+  const auto certify_by_trace = [&]() noexcept {
+    const double trace = Li.squaredNorm();
+    certify(trace > 0.0 && std::isfinite(trace) ? std::min(1.0, 1.0 / trace) : 0.0);
+  };
+  int solves = 0;  // active-set solves done
   if (definite) {
     const V w = Li * g.cwiseProduct(s);
-    const V newton = p - s.cwiseProduct(Li.transpose() * w);
-    if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
-      const V grad_newton = g + H * (newton - p);
-      const double step =
-          (newton - (newton - grad_newton.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
-      if (step <= tolerance) {
-        const double trace = Li.squaredNorm();
-        certify(trace > 0.0 && std::isfinite(trace) ? std::min(1.0, 1.0 / trace) : 0.0);
-        x = newton;
+    V z = p - s.cwiseProduct(Li.transpose() * w);  // the unconstrained minimizer
+    // Either the unconstrained minimizer or the first projected step (which lands on the
+    // bounds that are active) is often the solution already.
+    if (inside(z) && stationary(z)) {
+      certify_by_trace();
+      x = z;
+      out.converged = true;
+      return out;
+    }
+    if (active_set_solves > 0 && stationary(x)) {
+      certify_by_trace();
+      out.converged = true;
+      return out;
+    }
+    // The active-set solves. state: 0 free, −1 at the lower bound, +1 at the upper one.
+    const int n = static_cast<int>(g.size());
+    V state = V::Zero(n);
+    // The solves count against max_iterations, with one iteration left for the first step.
+    const int solve_cap = std::min(active_set_solves, max_iterations - 1);
+    while (solves < solve_cap) {
+      const V grad_z = g + H * (z - p);
+      bool changed = false;
+      for (int i = 0; i < n; ++i) {
+        double next = state[i];
+        if (state[i] == 0.0) {
+          next = z[i] < lower[i] ? -1.0 : (z[i] > upper[i] ? 1.0 : 0.0);
+        } else if (state[i] * grad_z[i] > 0.0) {
+          next = 0.0;  // the multiplier has the wrong sign: the cost pulls it back inside
+        }
+        changed = changed || next != state[i];
+        state[i] = next;
+      }
+      if (!changed) break;
+      // K d = r: the rows of H on the free coordinates, identity rows on the fixed ones.
+      M K = H;
+      V r = V::Zero(n);
+      for (int i = 0; i < n; ++i) {
+        if (state[i] != 0.0) {
+          K.row(i).setZero();
+          K.col(i).setZero();
+          K(i, i) = 1.0;
+          r[i] = (state[i] < 0.0 ? lower[i] : upper[i]) - p[i];
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        if (state[i] != 0.0) continue;
+        double v = -g[i];
+        for (int j = 0; j < n; ++j) {
+          if (state[j] != 0.0) v -= H(i, j) * r[j];
+        }
+        r[i] = v;
+      }
+      ++solves;
+      if (!cholesky_solve_in_place(K, r)) break;
+      z = p + r;
+      if (inside(z) && stationary(z)) {
+        certify_by_trace();
+        x = z;
+        out.iterations = 1 + solves;
         out.converged = true;
         return out;
       }
     }
   }
   certify(definite ? mu_lower_bound_from_inverse_factor(Li) : 0.0);
+  out.iterations += solves;  // the fast gradient loop has max_iterations − solves left
 
   V grad = g + H * (x - p);  // ∇m(x_k)
   V x_previous = x, grad_previous = grad;

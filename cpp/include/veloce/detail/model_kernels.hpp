@@ -8,7 +8,9 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/LU>
 
@@ -78,8 +80,10 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
 
-//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2).
-template <class S>
+//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2). With
+//! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
+//! dynamics need only their cosines and sines, and the atan2 was a third of this function.
+template <class S, bool kJointAngles = true>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
   using std::sqrt;
   for (int i = 0; i < 4; ++i) {
@@ -107,7 +111,11 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     const S cphi = E / rho, sphi = F / rho;
     const S cq = cphi * cpsi - sphi * spsi;
     const S sq = sphi * cpsi + cphi * spsi;
-    out.q[i] = atan2_of(sq, cq);
+    if constexpr (kJointAngles) {
+      out.q[i] = atan2_of(sq, cq);
+    } else {
+      out.q[i] = S(std::numeric_limits<double>::quiet_NaN());
+    }
     out.cos_q[i] = cq;
     out.sin_q[i] = sq;
     // B_i = A_i + La (cos q w - sin q e_z); n_i = C_i - B_i = D_i - La (cos q w - sin q e_z)
@@ -164,6 +172,40 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
     const S Bdot = ndot.dot(geo.dB[i]) + geo.n[i].dot(geo.ddB[i]) * qd[i];
     out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
   }
+}
+
+//! Solves A x = b by Gaussian elimination with partial pivoting, the algorithm of Eigen's
+//! PartialPivLU written out for 4x4 (Eigen's fixed-size path still runs its generic blocked
+//! loops: 690 instructions against about 200 here). A singular A gives non-finite entries,
+//! as PartialPivLU does; callers test allFinite().
+inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
+  for (int k = 0; k < 4; ++k) {
+    int pivot = k;
+    double best = std::abs(A(k, k));
+    for (int i = k + 1; i < 4; ++i) {
+      const double v = std::abs(A(i, k));
+      if (v > best) {
+        best = v;
+        pivot = i;
+      }
+    }
+    if (pivot != k) {
+      A.row(k).swap(A.row(pivot));
+      std::swap(b[k], b[pivot]);
+    }
+    const double inv = 1.0 / A(k, k);
+    for (int i = k + 1; i < 4; ++i) {
+      const double l = A(i, k) * inv;
+      for (int j = k + 1; j < 4; ++j) A(i, j) -= l * A(k, j);
+      b[i] -= l * b[k];
+    }
+  }
+  for (int i = 3; i >= 0; --i) {
+    double v = b[i];
+    for (int j = i + 1; j < 4; ++j) v -= A(i, j) * b[j];
+    b[i] = v / A(i, i);
+  }
+  return b;
 }
 
 //! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.

@@ -1,0 +1,92 @@
+// Instruction counts and the iteration distribution of one Ex-Fast NMPC-PD step, on the same
+// recorded closed-loop measurements bench_controllers replays (the first 2 s of the paper
+// scenario, default plant, controlled by the default Ex-Fast NMPC-PD). Wall-clock times on a
+// shared VM are noisy; callgrind's instruction counts are repeatable, so before/after figures
+// of the solver are taken with this driver (docs/controllers.md, "Cost of one step"):
+//
+//   valgrind --tool=callgrind --toggle-collect='veloce::ParameterizedNmpcPd::step*'
+//            build/dev/cpp/bench/profile_step [horizon] [prediction_step_periods] [replays]
+//
+// The counters are zeroed after the recording (CALLGRIND_ZERO_STATS, a no-op outside valgrind),
+// so the collected Ir divided by the printed number of replayed steps is the instructions per
+// step. It also prints the distribution of statuses and box-QP iterations over those steps.
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+#include <veloce/veloce.hpp>
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_ZERO_STATS
+#endif
+
+namespace {
+
+using namespace veloce;
+
+struct Recorded {
+  Measurement measurement;
+  double t;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int horizon = argc > 1 ? std::atoi(argv[1]) : 1;
+  const int periods = argc > 2 ? std::atoi(argv[2]) : 1;
+  const int replays = argc > 3 ? std::atoi(argv[3]) : 1;
+  if (horizon < 1 || periods < 1 || replays < 1) {
+    std::fprintf(stderr, "usage: profile_step [horizon>=1] [prediction_step_periods>=1] [replays>=1]\n");
+    return 2;
+  }
+  const Model model;
+  const PointToPointTrajectory traj = paper_scenario(model);
+
+  // The recording of bench_controllers: the default Ex-Fast NMPC-PD in closed loop, 2 s.
+  std::vector<Recorded> rec;
+  {
+    Plant plant;
+    plant.reset(traj.sample(0.0).X);
+    ExFastNmpcPd controller(model);
+    const int steps = 20000;
+    rec.reserve(steps);
+    for (int k = 0; k < steps; ++k) {
+      const double t = k * plant.options().period;
+      const Measurement m{plant.measured_position(), plant.measured_velocity()};
+      rec.push_back({m, t});
+      Vec4 torque;
+      controller.step(m, traj, t, torque);
+      plant.step(torque);
+    }
+  }
+
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = horizon;
+  s.cost.prediction_step_periods = periods;
+  ExFastNmpcPd controller(model, s);
+  CALLGRIND_ZERO_STATS;  // count the replay only
+  std::map<int, int> iterations;
+  std::map<ControllerStatus, int> status;
+  long steps = 0;
+  for (int r = 0; r < replays; ++r) {
+    controller.reset();
+    for (const Recorded& x : rec) {
+      Vec4 torque;
+      const StepInfo info = controller.step(x.measurement, traj, x.t, torque);
+      ++iterations[info.iterations];
+      ++status[info.status];
+      ++steps;
+    }
+  }
+  std::printf("horizon %d, prediction_step_periods %d: %ld replayed steps (plus %zu recording steps)\n", horizon,
+              periods, steps, rec.size());
+  std::printf("status:");
+  for (const auto& [k, v] : status) std::printf(" %s %d", to_string(k), v);
+  std::printf("\nbox-QP iterations per step (count):");
+  for (const auto& [k, v] : iterations) std::printf(" %d:%d", k, v);
+  std::printf("\n");
+  return 0;
+}
