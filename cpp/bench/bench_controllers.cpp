@@ -103,6 +103,17 @@ void BM_ExFastStep(benchmark::State& state) {
   run(state, controller);
 }
 
+// The same with the active-set solves before the fast gradient iteration in each box QP
+// (FastGradientSettings::active_set_solves; off by default, docs/controllers.md).
+void BM_ExFastActiveSetStep(benchmark::State& state) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = static_cast<int>(state.range(0));
+  s.cost.prediction_step_periods = static_cast<int>(state.range(1));
+  s.solver.active_set_solves = 8;
+  ExFastNmpcPd controller(Model{}, s);
+  run(state, controller);
+}
+
 void BM_ExFastLegacyStep(benchmark::State& state) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = static_cast<int>(state.range(0));
@@ -122,6 +133,11 @@ BENCHMARK(BM_ExFastStep)
     ->Args({5, 1})
     ->Args({10, 1})
     ->Args({20, 1})
+    ->Args({20, 10})
+    ->UseManualTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_ExFastActiveSetStep)
+    ->Args({1, 1})
     ->Args({20, 10})
     ->UseManualTime()
     ->MinTime(1.0);

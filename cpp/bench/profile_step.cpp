@@ -6,15 +6,20 @@
 //
 //   valgrind --tool=callgrind --toggle-collect='veloce::ParameterizedNmpcPd::step*'
 //            build/dev/cpp/bench/profile_step [horizon] [prediction_step_periods] [replays]
+//                                             [active_set_solves]
 //
 // The counters are zeroed after the recording (CALLGRIND_ZERO_STATS, a no-op outside valgrind),
 // so the collected Ir divided by the printed number of replayed steps is the instructions per
-// step. It also prints the distribution of statuses and box-QP iterations over those steps.
+// step. It also prints the distribution of statuses and box-QP iterations over those steps,
+// and wall-time quantiles of every step and of each step's fastest replay (the algorithm's
+// own tail, without the machine's).
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <vector>
 
+#include <veloce/clock.hpp>
 #include <veloce/veloce.hpp>
 
 #if __has_include(<valgrind/callgrind.h>)
@@ -38,8 +43,10 @@ int main(int argc, char** argv) {
   const int horizon = argc > 1 ? std::atoi(argv[1]) : 1;
   const int periods = argc > 2 ? std::atoi(argv[2]) : 1;
   const int replays = argc > 3 ? std::atoi(argv[3]) : 1;
-  if (horizon < 1 || periods < 1 || replays < 1) {
-    std::fprintf(stderr, "usage: profile_step [horizon>=1] [prediction_step_periods>=1] [replays>=1]\n");
+  const int active_set_solves = argc > 4 ? std::atoi(argv[4]) : 0;
+  if (horizon < 1 || periods < 1 || replays < 1 || active_set_solves < 0 || active_set_solves > 64) {
+    std::fprintf(stderr,
+                 "usage: profile_step [horizon>=1] [prediction_step_periods>=1] [replays>=1] [active_set_solves 0..64]\n");
     return 2;
   }
   const Model model;
@@ -66,18 +73,31 @@ int main(int argc, char** argv) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = horizon;
   s.cost.prediction_step_periods = periods;
+  s.solver.active_set_solves = active_set_solves;
   ExFastNmpcPd controller(model, s);
   CALLGRIND_ZERO_STATS;  // count the replay only
   std::map<int, int> iterations;
   std::map<ControllerStatus, int> status;
   long steps = 0;
+  // Wall time of every step [ns], and per recorded step its minimum over the replays: the
+  // replays repeat the same computation, so the minimum is the step's own cost with the
+  // machine's interruptions removed, and its tail is the algorithm's tail.
+  std::vector<double> all, fastest(rec.size(), 1e300);
+  all.reserve(rec.size() * static_cast<std::size_t>(replays));
   for (int r = 0; r < replays; ++r) {
     controller.reset();
-    for (const Recorded& x : rec) {
+    for (std::size_t k = 0; k < rec.size(); ++k) {
+      const Recorded& x = rec[k];
       Vec4 torque;
+      const double start = monotonic_us();
       const StepInfo info = controller.step(x.measurement, traj, x.t, torque);
-      ++iterations[info.iterations];
-      ++status[info.status];
+      const double ns = (monotonic_us() - start) * 1e3;
+      all.push_back(ns);
+      fastest[k] = std::min(fastest[k], ns);
+      if (r == 0) {
+        ++iterations[info.iterations];
+        ++status[info.status];
+      }
       ++steps;
     }
   }
@@ -88,5 +108,12 @@ int main(int argc, char** argv) {
   std::printf("\nbox-QP iterations per step (count):");
   for (const auto& [k, v] : iterations) std::printf(" %d:%d", k, v);
   std::printf("\n");
+  const auto quantiles = [](const char* what, std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
+    std::printf("%s [ns]: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", what, at(0.5), at(0.99), at(0.999), v.back());
+  };
+  quantiles("every step", all);
+  if (replays > 1) quantiles("per step, fastest of the replays", fastest);
   return 0;
 }

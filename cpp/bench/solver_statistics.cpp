@@ -92,6 +92,14 @@ int main(int argc, char** argv) {
   std::printf("  iterations: p50 %.0f  p99 %.0f  max %.0f;  bound: p50 %.0f  max %.0f;  above bound %d, no bound %d\n",
               percentile(iterations, 0.5), percentile(iterations, 0.99), percentile(iterations, 1.0),
               percentile(bounds, 0.5), percentile(bounds, 1.0), over_bound, no_bound);
+  {
+    // The iteration distribution in bands: where the active-set solves end and the fast
+    // gradient iteration takes over.
+    int bands[4] = {0, 0, 0, 0};  // 1, 2..5, 6..20, > 20
+    for (double it : iterations) ++bands[it <= 1 ? 0 : it <= 5 ? 1 : it <= 20 ? 2 : 3];
+    std::printf("  iterations per step: 1: %.2f %%  2-5: %.2f %%  6-20: %.2f %%  >20: %.2f %%\n", 100.0 * bands[0] / n,
+                100.0 * bands[1] / n, 100.0 * bands[2] / n, 100.0 * bands[3] / n);
+  }
   std::printf("  relative cost gap to the reference (%zu samples): median %.2e  p99 %.2e  worst %.2e\n", gaps.size(),
               percentile(gaps, 0.5), percentile(gaps, 0.99), worst_gap);
   return 0;

@@ -52,6 +52,8 @@ std::string FastGradientSettings::validation_error() const {
     msg << "cost_tolerance must be >= 0 and finite, got " << cost_tolerance;
   } else if (!(std::isfinite(time_budget_us) && time_budget_us >= 0.0)) {
     msg << "time_budget_us must be >= 0 and finite (0: no budget), got " << time_budget_us;
+  } else if (active_set_solves < 0 || active_set_solves > 64) {
+    msg << "active_set_solves must lie in [0, 64], got " << active_set_solves;
   }
   return msg.str();
 }
@@ -153,10 +155,10 @@ void gauss_newton_loop(const FastGradientSettings& s, SolverClock clock, double 
       info.status = SolverStatus::kTimeLimit;
       return;
     }
-    // Up to n active-set solves first (box_qp.hpp): on a 4- or 8-dimensional box they find
-    // the active bounds of most steps, and the fast gradient iteration takes the rest.
-    const BoxQpResult qp =
-        solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations, candidate, D, n);
+    // Optionally active-set solves first (box_qp.hpp): on a 4- or 8-dimensional box they
+    // find the active bounds of most steps, and the fast gradient iteration takes the rest.
+    const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations,
+                                        candidate, D, s.active_set_solves);
     info.iterations += qp.iterations;
     info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
     // The second stopping test: the model promises no decrease above the cost's rounding

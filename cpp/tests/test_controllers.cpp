@@ -154,15 +154,22 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
     capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
   });
   EXPECT_EQ(worst, 3);  // one box QP (two models), three iterations at most
-  // The active-set solves reach exactly stationary points on many steps (856 of 2000 stay
-  // capped here): the cap still binds on a large share.
-  EXPECT_GT(capped, 500);
+  EXPECT_GT(capped, 1000);
   // Algorithm 1 on the cost itself (no Gauss–Newton model): the cap counts gradient steps.
   s.solver.gauss_newton = false;
   s.solver.max_iterations = 3;
   ExFastNmpcPd legacy(model(), s);
   worst = 0;
   closed_loop(legacy, 1000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+    worst = std::max(worst, info.iterations);
+  });
+  EXPECT_EQ(worst, 3);
+  // With active-set solves the cap counts them too.
+  s.solver.gauss_newton = true;
+  s.solver.active_set_solves = 8;
+  ExFastNmpcPd active_set(model(), s);
+  worst = 0;
+  closed_loop(active_set, 1000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
     worst = std::max(worst, info.iterations);
   });
   EXPECT_EQ(worst, 3);
@@ -173,23 +180,26 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
 class Certificate : public ::testing::TestWithParam<int> {};
 
 TEST_P(Certificate, MeasuredIterationsNeverExceedTheBound) {
-  ExFastNmpcPdSettings s;
-  s.cost.horizon = GetParam();
-  ExFastNmpcPd c(model(), s);
-  int steps = 0, converged = 0, with_bound = 0, exercised = 0;
-  closed_loop(c, 4000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
-    ++steps;
-    converged += info.status == ControllerStatus::kOk ? 1 : 0;
-    if (info.iteration_bound >= 0) {
-      ++with_bound;
-      EXPECT_LE(info.iterations, info.iteration_bound);
-    }
-    exercised += info.iterations > 1 ? 1 : 0;
-  });
-  EXPECT_EQ(with_bound, steps);  // the move suppression makes every QP strongly convex
-  EXPECT_GE(converged, 0.99 * steps);
-  // Steps with active bounds, where the active-set solves or the fast gradient do the work.
-  EXPECT_GT(exercised, 10);
+  for (int active_set_solves : {0, 8}) {
+    ExFastNmpcPdSettings s;
+    s.cost.horizon = GetParam();
+    s.solver.active_set_solves = active_set_solves;
+    ExFastNmpcPd c(model(), s);
+    int steps = 0, converged = 0, with_bound = 0, exercised = 0;
+    closed_loop(c, 4000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
+      ++steps;
+      converged += info.status == ControllerStatus::kOk ? 1 : 0;
+      if (info.iteration_bound >= 0) {
+        ++with_bound;
+        EXPECT_LE(info.iterations, info.iteration_bound);
+      }
+      exercised += info.iterations > 1 ? 1 : 0;
+    });
+    EXPECT_EQ(with_bound, steps);  // the move suppression makes every QP strongly convex
+    EXPECT_GE(converged, 0.99 * steps);
+    // Steps with active bounds, where the active-set solves or the fast gradient do the work.
+    EXPECT_GT(exercised, 10);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Horizons, Certificate, ::testing::Values(1, 5, 20));

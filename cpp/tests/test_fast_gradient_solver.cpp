@@ -196,6 +196,11 @@ TEST(FastGradientSolver, RejectsInvalidSettings) {
   s = FastGradientSettings{};
   s.lipschitz_safety = 0;
   EXPECT_NE(s.validation_error().find("lipschitz_safety"), std::string::npos);
+  s = FastGradientSettings{};
+  s.active_set_solves = -1;
+  EXPECT_NE(s.validation_error().find("active_set_solves"), std::string::npos);
+  s.active_set_solves = 65;
+  EXPECT_NE(s.validation_error().find("active_set_solves"), std::string::npos);
 }
 
 // ---- The Gauss–Newton mode and its box QPs (box_qp.hpp) ----

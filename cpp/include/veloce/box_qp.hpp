@@ -74,12 +74,21 @@ bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
 template <class M>
 double mu_lower_bound_from_inverse_factor(const M& Li) noexcept {
   const int n = static_cast<int>(Li.rows());
+  // S⁻¹ = L⁻ᵀ L⁻¹, (S⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j): one triangle, mirrored.
+  M inverse(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i; j < n; ++j) {
+      double v = 0.0;
+      for (int k = j; k < n; ++k) v += Li(k, i) * Li(k, j);
+      inverse(i, j) = v;
+      inverse(j, i) = v;
+    }
+  }
   double frobenius2 = 0.0, gershgorin = 0.0;
   for (int i = 0; i < n; ++i) {
     double row = 0.0;
     for (int j = 0; j < n; ++j) {
-      double v = 0.0;  // (L⁻ᵀ L⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j)
-      for (int k = std::max(i, j); k < n; ++k) v += Li(k, i) * Li(k, j);
+      const double v = inverse(i, j);
       frobenius2 += v * v;
       row += std::abs(v);
     }

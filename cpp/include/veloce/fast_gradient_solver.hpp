@@ -51,6 +51,12 @@ struct FastGradientSettings {
   //! times |J| (the cost is optimal to its rounding level) [-]
   double cost_tolerance = 1e-13;
   double time_budget_us = 0.0;  //!< solver time per solve [µs]; 0: no budget (status TIME_LIMIT when hit)
+  //! Gauss–Newton mode: active-set Newton solves tried per box QP before the fast gradient
+  //! iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone. They return the
+  //! exact QP solution instead of one within the tolerance, which the closed loop amplifies
+  //! through the encoder quantization: off by default so that Table III stays as published
+  //! (docs/controllers.md, "Cost of one step").
+  int active_set_solves = 0;
 
   std::string validation_error() const;
 };

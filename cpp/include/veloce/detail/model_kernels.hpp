@@ -174,12 +174,15 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
   }
 }
 
-//! Solves A x = b by Gaussian elimination with partial pivoting, the algorithm of Eigen's
-//! PartialPivLU written out for 4x4 (Eigen's fixed-size path still runs its generic blocked
-//! loops: 690 instructions against about 200 here). A singular A gives non-finite entries,
-//! as PartialPivLU does; callers test allFinite().
+//! Solves A x = b by Gaussian elimination with partial pivoting: the operations of Eigen's
+//! PartialPivLU (same pivots, same divisions, the same order of every sum, so the same bits;
+//! the closed loop amplifies rounding-level differences through the encoder quantization)
+//! written out for 4x4, where Eigen runs its generic loops: about 690 instructions against
+//! 200 here. A singular A gives non-finite entries, as PartialPivLU does; callers test
+//! allFinite().
 inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
-  for (int k = 0; k < 4; ++k) {
+  std::array<int, 3> swaps{};
+  for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
     int pivot = k;
     double best = std::abs(A(k, k));
     for (int i = k + 1; i < 4; ++i) {
@@ -189,22 +192,28 @@ inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
         pivot = i;
       }
     }
-    if (pivot != k) {
-      A.row(k).swap(A.row(pivot));
-      std::swap(b[k], b[pivot]);
+    swaps[k] = pivot;
+    if (best != 0.0) {
+      if (pivot != k) A.row(k).swap(A.row(pivot));
+      for (int i = k + 1; i < 4; ++i) A(i, k) /= A(k, k);
     }
-    const double inv = 1.0 / A(k, k);
     for (int i = k + 1; i < 4; ++i) {
-      const double l = A(i, k) * inv;
-      for (int j = k + 1; j < 4; ++j) A(i, j) -= l * A(k, j);
-      b[i] -= l * b[k];
+      for (int j = k + 1; j < 4; ++j) A(i, j) -= A(i, k) * A(k, j);
     }
   }
-  for (int i = 3; i >= 0; --i) {
-    double v = b[i];
-    for (int j = i + 1; j < 4; ++j) v -= A(i, j) * b[j];
-    b[i] = v / A(i, i);
-  }
+  for (int k = 0; k < 3; ++k) std::swap(b[k], b[swaps[k]]);
+  // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
+  // triangular solve adds it: a + (b + c) for three terms.
+  b[1] -= A(1, 0) * b[0];
+  b[2] -= A(2, 0) * b[0] + A(2, 1) * b[1];
+  b[3] -= A(3, 0) * b[0] + (A(3, 1) * b[1] + A(3, 2) * b[2]);
+  b[3] /= A(3, 3);
+  b[2] -= A(2, 3) * b[3];
+  b[2] /= A(2, 2);
+  b[1] -= A(1, 2) * b[2] + A(1, 3) * b[3];
+  b[1] /= A(1, 1);
+  b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
+  b[0] /= A(0, 0);
   return b;
 }
 
