@@ -4,7 +4,8 @@
 // pick-and-place motions (the paper's waypoints with 0.2 s moves), default plant.
 //
 //   build/dev/cpp/bench/solver_statistics [horizon] [prediction_step_periods] [seconds] [paper|fast]
-//                                         [max_linearizations] [legacy]
+//                                         [max_linearizations] [legacy|realistic] [active_set_solves]
+// realistic: the realistic robot of seed 0 (PlantOptions::realistic, docs/model.md) as the plant.
 // legacy: Algorithm 1 on the cost with the last decision as warm start (the solver before).
 #include <algorithm>
 #include <cmath>
@@ -45,6 +46,8 @@ int main(int argc, char** argv) {
     s.solver.gauss_newton = false;
     s.shift_warm_start = false;
   }
+  const bool realistic = argc > 6 && std::strcmp(argv[6], "realistic") == 0;
+  if (argc > 7) s.solver.active_set_solves = std::atoi(argv[7]);
   ExFastNmpcPd controller(model, s);
   // The reference: Algorithm 1 on the true cost (no Gauss–Newton model), run far beyond the
   // real-time settings, from the controller's solution.
@@ -54,12 +57,12 @@ int main(int argc, char** argv) {
   rs.max_iterations = 3000;
   FastGradientSolver reference(rs);
 
-  Plant plant;
+  Plant plant(Params{}, realistic ? PlantOptions::realistic(0) : PlantOptions{});
   plant.reset(traj.sample(0.0).X);
   const int steps = static_cast<int>(std::min(seconds, traj.duration()) / plant.options().period);
   int count[5] = {0, 0, 0, 0, 0};
   int over_bound = 0, no_bound = 0;
-  std::vector<double> iterations, bounds, gaps;
+  std::vector<double> iterations, bounds, gaps, capped_gaps;
   double worst_gap = 0.0;
   for (int k = 0; k < steps; ++k) {
     const double t = k * plant.options().period;
@@ -74,6 +77,14 @@ int main(int argc, char** argv) {
       bounds.push_back(info.iteration_bound);
       if (info.iterations > info.iteration_bound) ++over_bound;
     }
+    if (info.status == ControllerStatus::kMaxIterations) {
+      // How far from optimal the steps that stop at the cap are.
+      DecisionVector p = controller.decision();
+      const double c = controller.problem().cost(p);
+      reference.solve(controller.problem(), p);
+      const double c_ref = controller.problem().cost(p);
+      capped_gaps.push_back((c - c_ref) / std::max(std::abs(c_ref), 1e-300));
+    }
     if (k % 50 == 25 && info.status != ControllerStatus::kFault) {
       DecisionVector p = controller.decision();
       const double c = controller.problem().cost(p);
@@ -86,7 +97,8 @@ int main(int argc, char** argv) {
     plant.step(torque);
   }
   const double n = steps;
-  std::printf("N_p=%d periods=%d scenario=%s steps=%d\n", horizon, periods, fast ? "fast" : "paper", steps);
+  std::printf("N_p=%d periods=%d scenario=%s plant=%s steps=%d\n", horizon, periods, fast ? "fast" : "paper",
+              realistic ? "realistic" : "default", steps);
   std::printf("  status: ok %.3f %%  max_iterations %.3f %%  time_limit %.3f %%  failure %d  fault %d\n",
               100.0 * count[0] / n, 100.0 * count[1] / n, 100.0 * count[2] / n, count[3], count[4]);
   std::printf("  iterations: p50 %.0f  p99 %.0f  max %.0f;  bound: p50 %.0f  max %.0f;  above bound %d, no bound %d\n",
@@ -102,5 +114,9 @@ int main(int argc, char** argv) {
   }
   std::printf("  relative cost gap to the reference (%zu samples): median %.2e  p99 %.2e  worst %.2e\n", gaps.size(),
               percentile(gaps, 0.5), percentile(gaps, 0.99), worst_gap);
+  if (!capped_gaps.empty()) {
+    std::printf("  steps at the cap (%zu): relative cost gap median %.2e  p90 %.2e  worst %.2e\n", capped_gaps.size(),
+                percentile(capped_gaps, 0.5), percentile(capped_gaps, 0.9), percentile(capped_gaps, 1.0));
+  }
   return 0;
 }
