@@ -289,6 +289,8 @@ inline const FieldTable<ExFastNmpcPdSettings>& exfast_setting_fields() {
                                "second stopping test: model decrease at most this times |J| [-]"));
     t.push_back(nested_real<O>("time_budget_us", [](O& o) -> double& { return o.solver.time_budget_us; },
                                "solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
+    t.push_back(nested_int<O>("active_set_solves", [](O& o) -> int& { return o.solver.active_set_solves; },
+                              "active-set solves per box QP before the fast gradient iteration, 0..64; 0: none"));
     return t;
   }();
   return table;

@@ -155,8 +155,8 @@ bool cholesky_solve_in_place(M K, V& r) noexcept {
 //! that passes the stopping test is returned; otherwise the fast gradient method runs as
 //! without them. Each solve counts as one iteration (against max_iterations too) and the
 //! certificate grows by their cap: iterations ≤ active_set_solves + the fast gradient bound,
-//! a priori. With them the first
-//! projected step is tested before any solve (as the fast gradient loop would).
+//! a priori. With them the first projected step is tested before any solve (as the fast
+//! gradient loop would). Off (0) by default: see FastGradientSettings::active_set_solves.
 template <class V, class M>
 BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper, const V& p, double tolerance,
                          int max_iterations, V& x, V& D, int active_set_solves = 0) noexcept {

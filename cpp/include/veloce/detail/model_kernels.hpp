@@ -80,7 +80,7 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
 
-//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (MODEL.md §2). With
+//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
 //! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
 //! dynamics need only their cosines and sines, and the atan2 was a third of this function.
 template <class S, bool kJointAngles = true>
