@@ -184,3 +184,19 @@ def test_bad_timings_and_simulate_arguments(scenario):
         vr.simulate(vr.PD(), scenario, plant="robot")
     with pytest.raises(ValueError, match="q"):
         vr.PD().step(np.zeros(3), np.zeros(4), scenario, 0.0)
+
+
+def test_active_set_solves_keep_the_certificate_and_are_validated(scenario):
+    # The opt-in active-set solves of the box QPs (docs/controllers.md, "Computation time"):
+    # the certificate (now including their cap) holds on every step, and most steps converge.
+    ex = vr.simulate(vr.ExFastNmpcPd(active_set_solves=8), scenario, duration=1.0)
+    assert np.all(ex.iteration_bound >= 0)
+    assert np.all(ex.iterations <= ex.iteration_bound)
+    # A step with a box QP has a bound of at least the cap + 1 (0: solved at the warm start).
+    assert np.all((ex.iteration_bound == 0) | (ex.iteration_bound >= 9))
+    assert np.mean(ex.iterations > 1) > 0.1  # the solves are exercised
+    assert np.mean(ex.status == 0) >= 0.99
+    with pytest.raises(ValueError, match="active_set_solves"):
+        vr.ExFastNmpcPd(active_set_solves=65)
+    with pytest.raises(ValueError, match="active_set_solves"):
+        vr.ExFastNmpcPd(active_set_solves=-1)
