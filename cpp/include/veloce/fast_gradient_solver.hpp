@@ -55,7 +55,7 @@ struct FastGradientSettings {
   //! iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone. They return the
   //! exact QP solution instead of one within the tolerance, which the closed loop amplifies
   //! through the encoder quantization: off by default so that Table III stays as published
-  //! (docs/controllers.md, "Cost of one step").
+  //! (docs/controllers.md, "Computation time").
   int active_set_solves = 0;
 
   std::string validation_error() const;
