@@ -1215,7 +1215,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
     def __copy__(self) -> ExFastSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> ExFastSettings:
@@ -1240,6 +1240,14 @@ class ExFastSettings:
         """
         An empty string when valid, else why not.
         """
+    @property
+    def active_set_solves(self) -> typing.Any:
+        """
+        active-set solves per box QP before the fast gradient iteration, 0..64; 0: none
+        """
+    @active_set_solves.setter
+    def active_set_solves(self, arg1: typing.Any) -> None:
+        ...
     @property
     def beta(self) -> typing.Any:
         """
