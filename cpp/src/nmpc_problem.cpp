@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include <veloce/detail/nmpc_prediction.hpp>
 #include <veloce/error.hpp>
 
 namespace veloce {
@@ -84,39 +85,18 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
   Xd0_ = Xd;
   last_ = last_torque;
 
-  // The drift and input matrix need cos q and sin q, not q: no atan2 here.
-  detail::ChainGeometry<double> geo;
-  ModelStatus s = detail::chain_geometry<double, false>(model_.constants(), X, geo);
-  if (s != ModelStatus::kOk) return s;
-  detail::CartesianTerms<double> terms;
-  s = detail::cartesian_terms(model_.constants(), geo, Xd, terms);
-  if (s != ModelStatus::kOk) return s;
   // Ẍ = M_c^-1 (J_m^T Γ + h): keep the drift and the input matrix of the measured state.
-  a0_ = terms.h;
-  detail::cholesky4_solve(terms.L, a0_);
+  Vec4 state_qd;
+  ModelStatus s = detail::input_affine_acceleration(model_.constants(), X, Xd, a0_, B0_, state_qd);
+  if (s != ModelStatus::kOk) return s;
   a0_ += offset_;
-  for (int j = 0; j < 4; ++j) {
-    Vec4 column = terms.Jm.row(j).transpose();
-    detail::cholesky4_solve(terms.L, column);
-    B0_.col(j) = column;
-  }
 
   reference_now_ = reference.sample(t);
   const ReferenceSample& now = reference_now_;
 
-  // Move suppression, scale-free: a fraction of the mean curvature the first move has on the
-  // cost through step 1 (the Gauss–Newton diagonal of the N_p = 1 problem).
-  {
-    const double hh = 0.5 * h_ * h_;
-    const Vec4 curvature = (hh * hh) * (cost_.pose_weight + cost_.terminal_weight * cost_.terminal_pose_weight) +
-                           (h_ * h_ * cost_.terminal_weight) * cost_.terminal_velocity_weight;
-    const Vec4& delta = parameterization_.settings().delta_max;
-    const double a = basis_[0].a;
-    double trace = 0.0;
-    for (int j = 0; j < 4; ++j) trace += a * a * delta[j] * delta[j] * curvature.dot(B0_.col(j).cwiseAbs2());
-    move_scale_ = cost_.move_weight * trace / 4.0;
-  }
-  pd_qd_ = pd_velocity == PdVelocity::kFromState ? terms.qd : measurement.qd;
+  // Move suppression, scale-free (cost.hpp): the first move p δ_max applies a(T_e) of itself.
+  move_scale_ = move_suppression_scale(cost_, h_, B0_, parameterization_.settings().delta_max, basis_[0].a);
+  pd_qd_ = pd_velocity == PdVelocity::kFromState ? state_qd : measurement.qd;
   // pd0_: every torque added to Γ_NMPC at step 0, the PD term and the reference feedforward.
   pd0_.setZero();
   if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, now.q, now.qd);
@@ -324,14 +304,14 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
   using Ad = Eigen::AutoDiffScalar<Der>;
   const int d = dimension();
   const ParameterizationSettings& ps = parameterization_.settings();
-  const double lim_nmpc = ps.torque_limit, lim_total = pd_.torque_limit;
+  const double lim_nmpc = ps.torque_limit;
   const double h = h_, half_h2 = 0.5 * h_ * h_;
   const Vec4& W = cost_.pose_weight;
   const double lam = cost_.terminal_weight;
   const Vec4& Wp = cost_.terminal_pose_weight;
   const Vec4& Wv = cost_.terminal_velocity_weight;
   // Seeded with the closed-form sensitivities of step 1.
-  Vec4T<Ad> Xs, Vs, X_abs;  // Xs: displacement from X(k); X_abs = X(k) + Xs
+  Vec4T<Ad> Xs, Vs;  // Xs: displacement from X(k)
   for (int r = 0; r < 4; ++r) {
     const Der row = dXdd.row(r).transpose();
     Xs[r] = Ad(X1[r], half_h2 * row);
@@ -344,33 +324,19 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
   for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[1][r], W[r], cost, H);
 
   const ModelConstants& mc = model_.constants();
-  detail::ChainGeometry<Ad> geo;
-  detail::CartesianTerms<Ad> terms;
-  Vec4T<Ad> tau_s, acc;
+  Vec4T<Ad> gamma;
   for (int i = 1; i < n_; ++i) {
-    for (int r = 0; r < 4; ++r) X_abs[r] = Xs[r] + X0_[r];
-    if (detail::chain_geometry(mc, X_abs, geo) != ModelStatus::kOk) return std::numeric_limits<double>::quiet_NaN();
-    if (detail::cartesian_terms(mc, geo, Vs, terms) != ModelStatus::kOk) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
     const ExponentialBasis& bi = basis_[i];
     for (int j = 0; j < 4; ++j) {
       Der dg = Der::Zero();
       dg[j] = bi.a * ps.delta_max[j];
       if constexpr (Der::RowsAtCompileTime == 8) dg[4 + j] = bi.b * ps.torque_limit;
       const double value = bi.base_scale * last_[j] + dg.dot(p.head(d));
-      Ad gn = saturate(Ad(value, dg), lim_nmpc);
-      if (cost_.pd_in_prediction) {
-        gn += pd_.kp * (ref_q_[i][j] - geo.q[j]) + pd_.kd * (ref_qd_[i][j] - terms.qd[j]);
-      }
-      if (cost_.reference_feedforward) gn += ff_[i][j];
-      tau_s[j] = saturate(gn, lim_total);
+      gamma[j] = saturate(Ad(value, dg), lim_nmpc);
     }
-    detail::cartesian_acceleration(terms, tau_s, acc);
-    for (int r = 0; r < 4; ++r) acc[r] += offset_[r];
-    for (int r = 0; r < 4; ++r) {
-      Xs[r] += h * Vs[r] + half_h2 * acc[r];
-      Vs[r] += h * acc[r];
+    if (detail::predict_step(mc, pd_, cost_.pd_in_prediction, ref_q_[i], ref_qd_[i], offset_, h, X0_, gamma, Xs, Vs,
+                             cost_.reference_feedforward ? &ff_[i] : nullptr) != ModelStatus::kOk) {
+      return std::numeric_limits<double>::quiet_NaN();
     }
     for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[i + 1][r], W[r], cost, H);
   }

@@ -54,19 +54,23 @@ inline Vec4 terminal_velocity_weight(const NmpcCostSettings& cost) noexcept {
 //! h² λ_J W_v; B = M_c⁻¹ J_mᵀ is the torque-to-acceleration map at the measured state.
 inline Vec4 first_move_curvature(const NmpcCostSettings& cost, double h, const Mat4& B) noexcept {
   const double hh = 0.5 * h * h;
-  const Vec4 weights = (hh * hh) * last_stage_pose_weight(cost) + (h * h) * terminal_velocity_weight(cost);
+  // (h² λ_J) W_v, not h² (λ_J W_v): the rounding both problems have always had.
+  const Vec4 weights = (hh * hh) * last_stage_pose_weight(cost) + (h * h * cost.terminal_weight) * cost.terminal_velocity_weight;
   Vec4 c;
   for (int j = 0; j < 4; ++j) c[j] = weights.dot(B.col(j).cwiseAbs2());
   return c;
 }
 
 //! ρ of the move suppression ρ Σ_j (ΔΓ_j / δ_j)²: move_weight × the mean over the joints of
-//! δ_j² c_j (first_move_curvature), so that the setting is scale-free.
-inline double move_suppression_scale(const NmpcCostSettings& cost, double h, const Mat4& B,
-                                     const Vec4& delta) noexcept {
+//! a² δ_j² c_j (first_move_curvature), so that the setting is scale-free. a is the share of
+//! the decision's move δ_j that the first period applies: 1 for a torque sequence (the
+//! classical problem), the basis coefficient a(T_e) for the exponential parameterization.
+inline double move_suppression_scale(const NmpcCostSettings& cost, double h, const Mat4& B, const Vec4& delta,
+                                     double first_move_fraction = 1.0) noexcept {
   const Vec4 c = first_move_curvature(cost, h, B);
+  const double a = first_move_fraction;
   double trace = 0.0;
-  for (int j = 0; j < 4; ++j) trace += delta[j] * delta[j] * c[j];
+  for (int j = 0; j < 4; ++j) trace += a * a * delta[j] * delta[j] * c[j];
   return cost.move_weight * trace / 4.0;
 }
 

@@ -1,12 +1,14 @@
 #pragma once
 //! Pieces every NMPC problem of veloce-rt shares (docs/controllers.md, docs/nlopt.md): the filtered
 //! reference of eq. (5) on the prediction grid, the input-affine acceleration at the measured
-//! state, the scale of the move suppression, and one prediction step of the Cartesian model
+//! state, and one prediction step of the Cartesian model
 //! under Sat(Γ_NMPC + Γ_PD) (eq. 13), generic in the scalar so that it runs on doubles and on
 //! forward-mode automatic-differentiation scalars alike.
 //!
-//! ParameterizedNmpcProblem (nmpc_problem.cpp) computes the same quantities inline; the
-//! classical NMPC (classical_nmpc_problem.cpp) uses these. Both read the same NmpcCostSettings.
+//! Both problems (nmpc_problem.cpp, classical_nmpc_problem.cpp) take the input-affine
+//! acceleration and the prediction step from here, and the cost's weights and move suppression
+//! from cost.hpp. The parameterized problem samples its targets itself: it evaluates the
+//! reference feedforward at the same points and keeps its N_p = 1 quadratic form beside them.
 
 #include <algorithm>
 #include <array>
@@ -59,7 +61,7 @@ inline void sample_targets(const NmpcCostSettings& cost, double h, const Vec4& X
 inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec4& X, const Vec4& Xd, Vec4& a,
                                              Mat4& B, Vec4& qd) noexcept {
   ChainGeometry<double> geo;
-  ModelStatus s = chain_geometry(mc, X, geo);
+  ModelStatus s = chain_geometry<double, false>(mc, X, geo);  // cos q, sin q suffice: no atan2
   if (s != ModelStatus::kOk) return s;
   CartesianTerms<double> terms;
   s = cartesian_terms(mc, geo, Xd, terms);
@@ -86,13 +88,14 @@ S saturate_scalar(const S& x, double limit) {
 
 //! One prediction step of length h from (X(k) + D, V) under the NMPC torque gamma (within its own
 //! bound), D the displacement from the pose X(k) the prediction starts at: the joint torque is
-//! Sat(Γ_NMPC + Γ_PD(predicted joint state)) (eq. 13; Γ_PD only when pd_in_prediction),
+//! Sat(Γ_NMPC + Γ_PD(predicted joint state) [+ Γ_ff]) (eq. 13; Γ_PD only when pd_in_prediction,
+//! Γ_ff only when a feedforward is given),
 //! Ẍ = M_c⁻¹ (J_mᵀ Γ + h) + offset, and
 //!   D⁺ = D + h V + ½h² Ẍ,   V⁺ = V + h Ẍ   (exact for a constant acceleration over the step).
 template <class S>
 ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd_in_prediction, const Vec4& ref_q,
                          const Vec4& ref_qd, const Vec4& offset, double h, const Vec4& origin,
-                         const Vec4T<S>& gamma, Vec4T<S>& D, Vec4T<S>& V) {
+                         const Vec4T<S>& gamma, Vec4T<S>& D, Vec4T<S>& V, const Vec4* feedforward = nullptr) {
   Vec4T<S> X;
   for (int r = 0; r < 4; ++r) X[r] = D[r] + origin[r];
   ChainGeometry<S> geo;
@@ -105,6 +108,7 @@ ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd
   for (int j = 0; j < 4; ++j) {
     S total = gamma[j];
     if (pd_in_prediction) total += pd.kp * (ref_q[j] - geo.q[j]) + pd.kd * (ref_qd[j] - terms.qd[j]);
+    if (feedforward != nullptr) total += (*feedforward)[j];
     tau[j] = saturate_scalar(total, pd.torque_limit);
   }
   Vec4T<S> acc;
