@@ -1387,7 +1387,7 @@ class FastGradientSettings:
     The fast gradient solver (Algorithm 1).
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
     @staticmethod
     def schema() -> list:
         """
@@ -1417,6 +1417,14 @@ class FastGradientSettings:
         """
         An empty string when valid, else why not.
         """
+    @property
+    def active_set_solves(self) -> typing.Any:
+        """
+        active-set solves per box QP before the fast gradient iteration, 0..64; 0: none
+        """
+    @active_set_solves.setter
+    def active_set_solves(self, arg1: typing.Any) -> None:
+        ...
     @property
     def beta(self) -> typing.Any:
         """
@@ -1644,7 +1652,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us')
+    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
     @staticmethod
     def schema() -> list:
         """
@@ -1674,6 +1682,14 @@ class ExFastSettings:
         """
         An empty string when valid, else why not.
         """
+    @property
+    def active_set_solves(self) -> typing.Any:
+        """
+        active-set solves per box QP before the fast gradient iteration, 0..64; 0: none (solver.active_set_solves)
+        """
+    @active_set_solves.setter
+    def active_set_solves(self, arg1: typing.Any) -> None:
+        ...
     @property
     def beta(self) -> typing.Any:
         """

@@ -53,6 +53,12 @@ struct FastGradientSettings {
   //! times |J| (the cost is optimal to its rounding level) [-]
   double cost_tolerance = 1e-13;
   double time_budget_us = 0.0;  //!< solver time per solve [µs]; 0: no budget (status TIME_LIMIT when hit)
+  //! Gauss–Newton mode: active-set Newton solves tried per box QP before the fast gradient
+  //! iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone. They return the
+  //! exact QP solution instead of one within the tolerance, which the closed loop amplifies
+  //! through the encoder quantization: off by default so that Table III stays as published
+  //! (docs/controllers.md, "Computation time").
+  int active_set_solves = 0;
 
   std::string validation_error() const;
 };
@@ -81,6 +87,8 @@ void visit_fields(S& s, V&& v) {
   v("cost_tolerance", s.cost_tolerance, field_doc("second stopping test: model decrease at most this times |J| [-]"));
   v("time_budget_us", s.time_budget_us,
     field_doc("solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
+  v("active_set_solves", s.active_set_solves,
+    field_doc("active-set solves per box QP before the fast gradient iteration, 0..64; 0: none"));
 }
 
 //! Stateless solver; warm starting is the caller's choice of the initial point.

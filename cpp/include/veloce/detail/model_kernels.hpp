@@ -8,7 +8,9 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/LU>
 
@@ -78,8 +80,10 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
 
-//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2).
-template <class S>
+//! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
+//! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
+//! dynamics need only their cosines and sines, and the atan2 was a third of this function.
+template <class S, bool kJointAngles = true>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
   using std::sqrt;
   for (int i = 0; i < 4; ++i) {
@@ -107,7 +111,11 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     const S cphi = E / rho, sphi = F / rho;
     const S cq = cphi * cpsi - sphi * spsi;
     const S sq = sphi * cpsi + cphi * spsi;
-    out.q[i] = atan2_of(sq, cq);
+    if constexpr (kJointAngles) {
+      out.q[i] = atan2_of(sq, cq);
+    } else {
+      out.q[i] = S(std::numeric_limits<double>::quiet_NaN());
+    }
     out.cos_q[i] = cq;
     out.sin_q[i] = sq;
     // B_i = A_i + La (cos q w - sin q e_z); n_i = C_i - B_i = D_i - La (cos q w - sin q e_z)
@@ -164,6 +172,49 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
     const S Bdot = ndot.dot(geo.dB[i]) + geo.n[i].dot(geo.ddB[i]) * qd[i];
     out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
   }
+}
+
+//! Solves A x = b by Gaussian elimination with partial pivoting: the operations of Eigen's
+//! PartialPivLU (same pivots, same divisions, the same order of every sum, so the same bits;
+//! the closed loop amplifies rounding-level differences through the encoder quantization)
+//! written out for 4x4, where Eigen runs its generic loops: about 690 instructions against
+//! 200 here. A singular A gives non-finite entries, as PartialPivLU does; callers test
+//! allFinite().
+inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
+  std::array<int, 3> swaps{};
+  for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
+    int pivot = k;
+    double best = std::abs(A(k, k));
+    for (int i = k + 1; i < 4; ++i) {
+      const double v = std::abs(A(i, k));
+      if (v > best) {
+        best = v;
+        pivot = i;
+      }
+    }
+    swaps[k] = pivot;
+    if (best != 0.0) {
+      if (pivot != k) A.row(k).swap(A.row(pivot));
+      for (int i = k + 1; i < 4; ++i) A(i, k) /= A(k, k);
+    }
+    for (int i = k + 1; i < 4; ++i) {
+      for (int j = k + 1; j < 4; ++j) A(i, j) -= A(i, k) * A(k, j);
+    }
+  }
+  for (int k = 0; k < 3; ++k) std::swap(b[k], b[swaps[k]]);
+  // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
+  // triangular solve adds it: a + (b + c) for three terms.
+  b[1] -= A(1, 0) * b[0];
+  b[2] -= A(2, 0) * b[0] + A(2, 1) * b[1];
+  b[3] -= A(3, 0) * b[0] + (A(3, 1) * b[1] + A(3, 2) * b[2]);
+  b[3] /= A(3, 3);
+  b[2] -= A(2, 3) * b[3];
+  b[2] /= A(2, 2);
+  b[1] -= A(1, 2) * b[2] + A(1, 3) * b[3];
+  b[1] /= A(1, 1);
+  b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
+  b[0] /= A(0, 0);
+  return b;
 }
 
 //! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
