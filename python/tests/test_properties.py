@@ -185,15 +185,17 @@ def test_settings_validation_names_the_keyword(cls, data):
         first = str(e).split(" ", 1)[0].rstrip(":")
         assert first == name or first in cls.field_names, f"{cls.__name__}({name}={value!r}): {e}"
         return
-    # Accepted: the value must have been a sensible one of the field's kind.
-    current = getattr(cls(), name)
+    # Accepted: the value must have been a sensible one of the field's kind. The flat value of
+    # a keyword is read from to_dict(): the attribute "observer" is the nested ObserverSettings
+    # (1:1 with C++), its flat keyword observer.enabled (docs/architecture.md).
+    current = cls().to_dict()[name]
     if isinstance(current, bool):
         assert isinstance(value, (bool, np.bool_)) or value in (0, 1)
     elif isinstance(current, str):
         assert isinstance(value, str)
     else:
         assert not isinstance(value, (bool, str, complex)), f"{name}={value!r} accepted"
-        got = getattr(s, name)
+        got = s.to_dict()[name]
         assert np.isfinite(np.asarray(got, dtype=float)).all() or name in ("torque_limit",), f"{name}={got!r}"
 
 
