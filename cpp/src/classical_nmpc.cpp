@@ -10,8 +10,7 @@ namespace veloce {
 namespace {
 
 const ClassicalNmpcSettings& validated(const ClassicalNmpcSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("classical nmpc settings: " + error);
+  require_valid(s.validation_error(), "classical nmpc settings");
   return s;
 }
 
@@ -58,9 +57,9 @@ NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
     : settings_(validated(settings)),
       model_(model),
-      problem_(model_, settings_.cost, settings_.sequence, settings_.pd),
-      optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count()),
-      law_(model_, law_settings(settings_)),
+      problem_(model_, settings_.cost, settings_.sequence, settings_.pd, Prevalidated{}),
+      optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count(), Prevalidated{}),
+      law_(model_, law_settings(settings_), Prevalidated{}),
       name_("classical_" + settings_.solver.algorithm) {
   u_ = SequenceVector::Zero(problem_.dimension());
   lower_ = SequenceVector::Constant(problem_.dimension(), -1.0);

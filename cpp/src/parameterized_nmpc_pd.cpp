@@ -9,8 +9,7 @@ namespace veloce {
 namespace {
 
 const ParameterizedNmpcPdSettings& validated(const ParameterizedNmpcPdSettings& s) {
-  const std::string error = s.validation_error();
-  if (!error.empty()) throw InvalidArgument("nmpc settings: " + error);
+  require_valid(s.validation_error(), "nmpc settings");
   return s;
 }
 
@@ -58,12 +57,16 @@ NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
 
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                                          std::unique_ptr<BoxSolver> solver, std::string name)
-    : settings_(validated(settings)),
+    : ParameterizedNmpcPd(model, validated(settings), std::move(solver), std::move(name), Prevalidated{}) {}
+
+ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
+                                         std::unique_ptr<BoxSolver> solver, std::string name, Prevalidated)
+    : settings_(settings),
       model_(model),
-      parameterization_(settings_.parameterization),
-      problem_(model_, parameterization_, settings_.cost, settings_.pd),
+      parameterization_(settings_.parameterization, Prevalidated{}),
+      problem_(model_, parameterization_, settings_.cost, settings_.pd, Prevalidated{}),
       solver_(std::move(solver)),
-      law_(model_, law_settings(settings_)),
+      law_(model_, law_settings(settings_), Prevalidated{}),
       name_(std::move(name)) {
   if (!solver_) throw InvalidArgument("solver: must not be null");
   reset();

@@ -45,6 +45,9 @@ class NmpcPdLaw {
   //! Throws InvalidArgument on invalid observer settings (NmpcStateEstimator).
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings)
       : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer) {}
+  //! Settings validated by the owner (error.hpp): the observer's are not checked again.
+  NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings, Prevalidated)
+      : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer, Prevalidated{}) {}
 
   //! One control step. solve(info, nmpc_torque) runs on the prepared problem: it fills the
   //! solver's part of info (status, iterations, bound, cost) and sets nmpc_torque to Γ_NMPC(k),
