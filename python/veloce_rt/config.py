@@ -29,9 +29,10 @@ from __future__ import annotations
 import copy
 import math
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Dict, List, Literal, Mapping, Optional, Sequence, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
 
@@ -45,7 +46,7 @@ from . import _core as vr
 # --- controllers ----------------------------------------------------------------------
 
 #: Controller kinds: name -> (label, class name in veloce_rt, fixed settings).
-CONTROLLER_KINDS: Dict[str, tuple] = {
+CONTROLLER_KINDS: dict[str, tuple] = {
     "pd": ("Standard PD", "PD", {}),
     "pd_ff": ("PD + feedforward", "PDFeedforward", {}),
     "exfast": ("Ex-Fast NMPC-PD", "ExFastNmpcPd", {}),
@@ -79,7 +80,7 @@ def _class_of(kind: str):
     return cls
 
 
-def available_kinds() -> List[str]:
+def available_kinds() -> list[str]:
     """Kinds whose class exists in this build of the extension."""
     return [k for k, (_, cls, _) in CONTROLLER_KINDS.items() if hasattr(vr, cls)]
 
@@ -138,7 +139,7 @@ def _construct(what: str, make):
         raise ValueError(f"{what}: {e}") from None
 
 
-def _params(overrides: Mapping[str, Any], what: str) -> Optional["vr.VeloceParams"]:
+def _params(overrides: Mapping[str, Any], what: str) -> vr.VeloceParams | None:
     if not overrides:
         return None
     _check_names(overrides, vr.VeloceParams.field_names, what)
@@ -150,8 +151,8 @@ class ControllerSpec:
     """A controller: its kind, keyword settings and the VeloceParams of its model."""
 
     kind: str = "exfast"
-    settings: Dict[str, Any] = field(default_factory=dict)
-    model: Dict[str, Any] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+    model: dict[str, Any] = field(default_factory=dict)
     label: str = ""
 
     def __post_init__(self) -> None:
@@ -163,11 +164,11 @@ class ControllerSpec:
     def display_label(self) -> str:
         return self.label or CONTROLLER_KINDS[self.kind][0]
 
-    def all_settings(self) -> Dict[str, Any]:
+    def all_settings(self) -> dict[str, Any]:
         """The settings passed to the constructor: the kind's fixed ones, then the user's."""
         return {**CONTROLLER_KINDS[self.kind][2], **self.settings}
 
-    def build(self) -> "vr.Controller":
+    def build(self) -> vr.Controller:
         cls = _class_of(self.kind)
         settings = self.all_settings()
         names = setting_names(self.kind)
@@ -182,7 +183,7 @@ class ControllerSpec:
             return _construct(what, lambda: cls(**settings))
         return _construct(what, lambda: cls(params=params, **settings))
 
-    def resolved_settings(self) -> Dict[str, Any]:
+    def resolved_settings(self) -> dict[str, Any]:
         """Every setting of the built controller (defaults included), for the logs."""
         controller = self.build()
         s = getattr(controller, "settings", None)
@@ -191,14 +192,14 @@ class ControllerSpec:
             return dict(self.all_settings())
         return {k: _plain(v) for k, v in s.to_dict().items()}
 
-    def with_settings(self, **settings: Any) -> "ControllerSpec":
+    def with_settings(self, **settings: Any) -> ControllerSpec:
         return ControllerSpec(self.kind, {**self.settings, **settings}, dict(self.model), self.label)
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "label": self.display_label, "settings": dict(self.settings), "model": dict(self.model)}
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "ControllerSpec":
+    def from_dict(cls, d: Mapping[str, Any]) -> ControllerSpec:
         return cls(d.get("kind", "exfast"), dict(d.get("settings", {})), dict(d.get("model", {})), d.get("label", ""))
 
 
@@ -214,9 +215,9 @@ class PlantSpec:
     robot's VeloceParams (absolute overrides, then relative errors against the nominal)."""
 
     ideal: bool = False
-    options: Dict[str, Any] = field(default_factory=dict)
-    robot: Dict[str, Any] = field(default_factory=dict)
-    robot_error: Dict[str, Any] = field(default_factory=dict)
+    options: dict[str, Any] = field(default_factory=dict)
+    robot: dict[str, Any] = field(default_factory=dict)
+    robot_error: dict[str, Any] = field(default_factory=dict)
     label: str = ""
     #: PlantOptions.realistic(seed): model error, actuator dynamics, Stribeck friction and the
     #: arm's structural mode, drawn from the seed (docs/model.md); options go on top of it.
@@ -235,7 +236,7 @@ class PlantSpec:
         self.robot = _plain(dict(self.robot))
         self.robot_error = _plain(dict(self.robot_error))
 
-    def true_params(self) -> Optional["vr.VeloceParams"]:
+    def true_params(self) -> vr.VeloceParams | None:
         """The plant's VeloceParams, or None for the nominal robot."""
         if not self.robot and not self.robot_error:
             return None
@@ -253,7 +254,7 @@ class PlantSpec:
             values[name] = [b * (1.0 + e) for b in base] if isinstance(base, list) else base * (1.0 + e)
         return _params(values, "plant robot")
 
-    def build(self) -> "vr.Plant":
+    def build(self) -> vr.Plant:
         _check_names(self.options, vr.PlantOptions.field_names, "plant option")
         params = self.true_params()
         opts = dict(self.options)
@@ -275,7 +276,7 @@ class PlantSpec:
         parts += [f"robot.{k} error {float(v) * 100:+g} %" for k, v in self.robot_error.items()]
         return ", ".join(parts)
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "ideal": self.ideal,
             "options": dict(self.options),
@@ -288,7 +289,7 @@ class PlantSpec:
         }
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "PlantSpec":
+    def from_dict(cls, d: Mapping[str, Any]) -> PlantSpec:
         return cls(
             bool(d.get("ideal", False)),
             dict(d.get("options", {})),
@@ -337,10 +338,10 @@ class ScenarioSpec:
     long the closed loop runs (None: the trajectory's whole duration)."""
 
     preset: str = "paper"
-    waypoints_mm_deg: Optional[List[List[float]]] = None
+    waypoints_mm_deg: list[list[float]] | None = None
     move_time: float = 0.5
     dwell: float = 0.5
-    duration: Optional[float] = None
+    duration: float | None = None
 
     def __post_init__(self) -> None:
         if self.waypoints_mm_deg is not None:
@@ -374,7 +375,7 @@ class ScenarioSpec:
             return mm_deg_to_si(SHORT_WAYPOINTS_MM_DEG)
         return mm_deg_to_si(self.waypoints_mm_deg)
 
-    def build(self) -> "vr.Trajectory":
+    def build(self) -> vr.Trajectory:
         if self.preset == "pick_and_place":
             return vr.pick_and_place(move_time=self.move_time, dwell=self.dwell)
         if self.preset == "contour":
@@ -399,7 +400,7 @@ class ScenarioSpec:
         )
         return f"{name}: {n - 1} motions of {self.move_time:g} s, {self.dwell:g} s dwell{run}"
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "preset": self.preset,
             "waypoints_mm_deg": None if self.preset in GENERATED_PRESETS else _plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
@@ -410,7 +411,7 @@ class ScenarioSpec:
         }
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "ScenarioSpec":
+    def from_dict(cls, d: Mapping[str, Any]) -> ScenarioSpec:
         preset = d.get("preset", "paper")
         wps = d.get("waypoints_mm_deg") if preset == "custom" else None
         return cls(preset, wps, d.get("move_time", 0.5), d.get("dwell", 0.5), d.get("duration"))
@@ -431,7 +432,7 @@ def parse_value(text: str) -> Any:
         return text
 
 
-def split_top_level(text: str, sep: str = ",") -> List[str]:
+def split_top_level(text: str, sep: str = ",") -> list[str]:
     """Splits on sep outside brackets and quotes: 'a=1,b=[1,2]' -> ['a=1', 'b=[1,2]']."""
     parts, depth, quote, cur = [], 0, "", []
     for ch in text:
@@ -466,8 +467,8 @@ def parse_assignment(text: str, what: str = "setting") -> tuple:
         raise ValueError(f"{what} {text!r}: {e}") from None
 
 
-def parse_assignments(items: Optional[Sequence[str]], what: str = "setting") -> Dict[str, Any]:
-    out: Dict[str, Any] = {}
+def parse_assignments(items: Sequence[str] | None, what: str = "setting") -> dict[str, Any]:
+    out: dict[str, Any] = {}
     for item in items or ():
         for part in split_top_level(item):
             name, value = parse_assignment(part, what)
@@ -490,7 +491,7 @@ def parse_controller(text: str) -> ControllerSpec:
     return spec
 
 
-def parse_waypoints(text: str) -> List[List[float]]:
+def parse_waypoints(text: str) -> list[list[float]]:
     """'x,y,z,a; x,y,z,a; ...' in mm and degrees -> rows."""
     rows = []
     for chunk in text.split(";"):
@@ -524,12 +525,12 @@ def _leaf_type(leaf: Mapping[str, Any]) -> Any:
         return pydantic.StrictStr
     if kind == "enum":
         return Literal[tuple(leaf["choices"])]
-    four = Annotated[List[Annotated[_NUMBER, finite]], pydantic.Field(min_length=4, max_length=4)]
+    four = Annotated[list[Annotated[_NUMBER, finite]], pydantic.Field(min_length=4, max_length=4)]
     if kind == "vec4":
         return Union[Annotated[_NUMBER, finite], four]
     if kind == "float4":
         return four
-    return Annotated[List[pydantic.StrictBool], pydantic.Field(min_length=4, max_length=4)]  # bool4
+    return Annotated[list[pydantic.StrictBool], pydantic.Field(min_length=4, max_length=4)]  # bool4
 
 
 def _finite(name: str, allow_inf: bool):
@@ -541,7 +542,7 @@ def _finite(name: str, allow_inf: bool):
     return check
 
 
-_MODELS: Dict[str, Any] = {}
+_MODELS: dict[str, Any] = {}
 
 
 def settings_model(settings_cls: Any) -> Any:
@@ -555,8 +556,8 @@ def settings_model(settings_cls: Any) -> Any:
         return _MODELS[name]
     _STRICT = pydantic.ConfigDict(extra="forbid", strict=True)
     leaves = settings_cls.schema()
-    fields: Dict[str, Any] = {}
-    groups: Dict[str, Dict[str, Any]] = {}
+    fields: dict[str, Any] = {}
+    groups: dict[str, dict[str, Any]] = {}
     for leaf in leaves:
         t = _leaf_type(leaf)
         fields.setdefault(leaf["keyword"], (Optional[t], None))
@@ -585,10 +586,10 @@ def _pydantic_message(error: Any, names: Sequence[str]) -> str:
     return f"{loc}: {first['msg']}" if loc else first["msg"]
 
 
-def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], groups: set) -> Dict[str, Any]:
+def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], groups: set) -> dict[str, Any]:
     """Dotted C++ paths as sub-tables (``"cost.horizon": 5`` -> ``{"cost": {"horizon": 5}}``),
     and a group's C++ names in their Python spelling (``lambda`` -> ``lambda_``)."""
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for key, value in values.items():
         group, dot, name = key.rpartition(".")
         if dot and group in groups:
@@ -607,7 +608,7 @@ def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], grou
     return out
 
 
-def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> Dict[str, Any]:
+def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> dict[str, Any]:
     """The flat keyword settings of a TOML table checked against the settings class's schema:
     unknown names and wrong types raise ValueError naming them; a sub-table of a nested struct
     becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``)."""
@@ -624,7 +625,7 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     except pydantic.ValidationError as e:
         names = {*keywords, *groups, *(leaf["name"] for leaf in leaves)}
         raise ValueError(f"{what} {_pydantic_message(e, sorted(names))}") from None
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for key, value in values.items():
         if key in groups and isinstance(value, Mapping):
             for name, v in value.items():
@@ -647,16 +648,16 @@ class ExperimentConfig:
     """Everything a command runs: controllers (the first is the reference of improvements),
     the plant, the scenario, the seed and an optional sweep table (read by sweep.py)."""
 
-    controllers: List[ControllerSpec] = field(default_factory=list)
+    controllers: list[ControllerSpec] = field(default_factory=list)
     plant: PlantSpec = field(default_factory=PlantSpec)
     scenario: ScenarioSpec = field(default_factory=ScenarioSpec)
     seed: int = 0
-    sweep: Dict[str, Any] = field(default_factory=dict)
+    sweep: dict[str, Any] = field(default_factory=dict)
     source: str = ""
     #: The top-level keys the TOML file gave (the rest are defaults).
     given: frozenset = frozenset()
 
-    def copy(self) -> "ExperimentConfig":
+    def copy(self) -> ExperimentConfig:
         return copy.deepcopy(self)
 
 
@@ -664,7 +665,7 @@ TOP_LEVEL_KEYS = ("seed", "scenario", "plant", "controller", "controllers", "swe
 SCENARIO_KEYS = ("preset", "waypoints_mm_deg", "move_time", "dwell", "duration")
 
 
-def _table(value: Any, where: str) -> Dict[str, Any]:
+def _table(value: Any, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ValueError(f"{where}: expected a table, got {type(value).__name__}")
     return dict(value)

@@ -25,8 +25,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any
 
 from . import _core
 from .config import split_top_level
@@ -67,7 +68,7 @@ def _executable(path: Path) -> bool:
 
 def find_binary() -> Path:
     """The path of ``veloce-rt-harness``; raises FileNotFoundError naming every place tried."""
-    tried: List[str] = []
+    tried: list[str] = []
     packaged = Path(__file__).resolve().parent / "bin" / BINARY_NAME
     if _executable(packaged):
         return packaged
@@ -123,7 +124,7 @@ def _spec_value(value: Any) -> str:
     return json.dumps(str(value))
 
 
-def controller_spec(controller: str, settings: Optional[Mapping[str, Any]] = None) -> str:
+def controller_spec(controller: str, settings: Mapping[str, Any] | None = None) -> str:
     """``KIND[:name=value,...]`` for ``--controller``: the kind (and settings) as given, plus the
     settings dict in the spec language. The binary checks the kind, the names and the values."""
     if not isinstance(controller, str):
@@ -136,24 +137,24 @@ def controller_spec(controller: str, settings: Optional[Mapping[str, Any]] = Non
 
 def build_args(
     controller: str = "exfast",
-    duration_s: Optional[float] = 1.0,
+    duration_s: float | None = 1.0,
     period_us: int = 100,
     priority: int = 80,
-    cpu: Optional[int] = None,
+    cpu: int | None = None,
     require_rt: bool = False,
     extra_args: Sequence[str] = (),
     *,
-    cycles: Optional[int] = None,
+    cycles: int | None = None,
     policy_overrun: str = "skip",
     ignore_first: int = 0,
     halt_after_misses: int = 0,
     on_fault: str = "continue",
-    cpu_dma_latency_us: Optional[int] = None,
-    json_path: Optional[os.PathLike] = None,
-    dump: Optional[os.PathLike] = None,
-    config: Optional[os.PathLike] = None,
-    settings: Optional[Mapping[str, Any]] = None,
-) -> List[str]:
+    cpu_dma_latency_us: int | None = None,
+    json_path: os.PathLike | None = None,
+    dump: os.PathLike | None = None,
+    config: os.PathLike | None = None,
+    settings: Mapping[str, Any] | None = None,
+) -> list[str]:
     """The command line :func:`run` passes to the binary (without the binary). Only the Python
     types are checked here (ValueError naming the argument); the binary checks the rest, and
     :func:`run` reports its message with these arguments' names.
@@ -216,26 +217,26 @@ def _message(stderr: str) -> str:
 
 def run(
     controller: str = "exfast",
-    duration_s: Optional[float] = 1.0,
+    duration_s: float | None = 1.0,
     period_us: int = 100,
     priority: int = 80,
-    cpu: Optional[int] = None,
+    cpu: int | None = None,
     require_rt: bool = False,
     extra_args: Sequence[str] = (),
     *,
-    cycles: Optional[int] = None,
+    cycles: int | None = None,
     policy_overrun: str = "skip",
     ignore_first: int = 0,
     halt_after_misses: int = 0,
     on_fault: str = "continue",
-    cpu_dma_latency_us: Optional[int] = None,
-    json_path: Optional[os.PathLike] = None,
-    dump: Optional[os.PathLike] = None,
-    binary: Optional[os.PathLike] = None,
-    timeout: Optional[float] = None,
-    config: Optional[os.PathLike] = None,
-    settings: Optional[Mapping[str, Any]] = None,
-) -> Dict[str, Any]:
+    cpu_dma_latency_us: int | None = None,
+    json_path: os.PathLike | None = None,
+    dump: os.PathLike | None = None,
+    binary: os.PathLike | None = None,
+    timeout: float | None = None,
+    config: os.PathLike | None = None,
+    settings: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
 
     priority=0 runs under SCHED_OTHER (no privileges needed); a refused SCHED_FIFO or
@@ -282,7 +283,7 @@ def run(
 SWEEP_SETTINGS = {"horizon": "--horizon", "time_budget_us": "--time-budget-us"}
 
 
-def _parse_sweep(spec: str) -> Tuple[str, List[str]]:
+def _parse_sweep(spec: str) -> tuple[str, list[str]]:
     """``"horizon=1,5,10,20"`` -> ("horizon", ["1", "5", "10", "20"]). The values are split on
     commas outside brackets (``delta_max=[0.02,0.02,0.02,0.02],0.05``)."""
     if not isinstance(spec, str) or "=" not in spec:
@@ -311,7 +312,7 @@ def _applied(settings: Mapping[str, Any], setting: str) -> Any:
     return None
 
 
-def _sweep_row(setting: str, value: str, report: Dict[str, Any], baseline: Dict[str, Any]) -> Dict[str, Any]:
+def _sweep_row(setting: str, value: str, report: dict[str, Any], baseline: dict[str, Any]) -> dict[str, Any]:
     period = float(report["config"]["period_us"])
     tet, dl = report["tet_us"], report["deadline"]
     counts = report.get("controller_stats", {}).get("status_counts", {})
@@ -350,13 +351,13 @@ def sweep(
     duration_s: float = 1.0,
     period_us: int = 100,
     priority: int = 80,
-    cpu: Optional[int] = None,
+    cpu: int | None = None,
     require_rt: bool = False,
-    out: Optional[os.PathLike] = None,
-    binary: Optional[os.PathLike] = None,
-    cpu_dma_latency_us: Optional[int] = None,
-    config: Optional[os.PathLike] = None,
-) -> Dict[str, Any]:
+    out: os.PathLike | None = None,
+    binary: os.PathLike | None = None,
+    cpu_dma_latency_us: int | None = None,
+    config: os.PathLike | None = None,
+) -> dict[str, Any]:
     """Runs the empty-loop baseline, then ``controller`` once per value of the swept setting,
     each in the SCHED_FIFO loop, and returns ``{"setting", "baseline", "rows"}``: per value the
     TET p50/p99.9/max, deadline misses against the baseline's, iterations, the steps per solver
@@ -394,7 +395,7 @@ def sweep(
     return result
 
 
-def sweep_markdown(result: Dict[str, Any]) -> str:
+def sweep_markdown(result: dict[str, Any]) -> str:
     """The sweep as a markdown table."""
     setting = result["setting"]
     base = result["baseline"]
@@ -469,7 +470,7 @@ def cmd_harness(args: argparse.Namespace) -> int:
     return subprocess.run([str(exe), *argv]).returncode
 
 
-def add_cli(subparsers: "argparse._SubParsersAction") -> argparse.ArgumentParser:
+def add_cli(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Registers ``harness`` on an argparse subparsers object; the command runs
     ``args._run(args)`` as veloce_rt.cli dispatches."""
     parser = subparsers.add_parser("harness", help=CLI_HELP, description=CLI_HELP)
