@@ -26,9 +26,7 @@ std::string ClassicalNmpcSettings::validation_error() const {
       {"forward_kinematics", forward_kinematics.validation_error()},
   });
   if (!part_error.empty()) return part_error;
-  if (std::abs(observer.period - sequence.period) > 1e-12 * sequence.period) {
-    return "observer.period must equal sequence.period (the control period T_e)";
-  }
+  if (std::string e = observer_period_error(observer, period); !e.empty()) return e;
   if (cost.reference_feedforward) {
     return "cost.reference_feedforward is a setting of the parameterized NMPC-PD only; the classical NMPC "
            "optimizes the whole torque sequence, the feedforward included";
@@ -49,6 +47,7 @@ NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
   law.pd = s.pd;
   law.forward_kinematics = s.forward_kinematics;
   law.observer = s.observer;
+  law.period = s.period;
   law.pd_uses_observer = s.pd_uses_observer;
   law.pd_term = s.pd_term;
   return law;
@@ -57,7 +56,7 @@ NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
     : settings_(validated(settings)),
       model_(model),
-      problem_(model_, settings_.cost, settings_.sequence, settings_.pd, Prevalidated{}),
+      problem_(model_, settings_.cost, settings_.sequence, settings_.pd, settings_.period, Prevalidated{}),
       optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count(), Prevalidated{}),
       law_(model_, law_settings(settings_), Prevalidated{}),
       name_("classical_" + settings_.solver.algorithm) {

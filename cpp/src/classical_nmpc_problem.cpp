@@ -22,9 +22,7 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 std::string TorqueSequenceSettings::validation_error() const {
   std::ostringstream msg;
-  if (!(std::isfinite(period) && period > 0.0)) {
-    msg << "period must be positive and finite, got " << period;
-  } else if (!(std::isfinite(torque_limit) && torque_limit > 0.0)) {
+  if (!(std::isfinite(torque_limit) && torque_limit > 0.0)) {
     msg << "torque_limit must be positive and finite, got " << torque_limit;
   } else if (!(rate_limit > 0.0)) {
     msg << "rate_limit must be positive (inf: none), got " << rate_limit;
@@ -35,16 +33,22 @@ std::string TorqueSequenceSettings::validation_error() const {
 }
 
 ClassicalNmpcProblem::ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost,
-                                           const TorqueSequenceSettings& sequence, const PdSettings& pd)
+                                           const TorqueSequenceSettings& sequence, const PdSettings& pd, double period)
     : ClassicalNmpcProblem(model, (require_valid(cost.validation_error(), "nmpc cost"), cost),
                            (require_valid(sequence.validation_error(), "torque sequence"), sequence),
-                           (require_valid(pd.validation_error(), "pd settings"), pd), Prevalidated{}) {}
+                           (require_valid(pd.validation_error(), "pd settings"), pd),
+                           (require_valid(std::isfinite(period) && period > 0.0 ? std::string()
+                                                                               : "period must be positive and finite",
+                                          "classical nmpc"),
+                            period),
+                           Prevalidated{}) {}
 
 ClassicalNmpcProblem::ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost,
-                                           const TorqueSequenceSettings& sequence, const PdSettings& pd, Prevalidated)
+                                           const TorqueSequenceSettings& sequence, const PdSettings& pd, double period,
+                                           Prevalidated)
     : model_(model), cost_(cost), sequence_(sequence), pd_(pd) {
   n_ = cost_.horizon;
-  h_ = cost_.prediction_step_periods * sequence_.period;
+  h_ = cost_.prediction_step_periods * period;
   torque_limit_ = sequence_.torque_limit;
   X0_.setZero();
   Xd0_.setZero();

@@ -62,7 +62,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
                                                    const NmpcCostSettings& cost, const PdSettings& pd, Prevalidated)
     : model_(model), parameterization_(parameterization), cost_(cost), pd_(pd) {
   n_ = cost_.horizon;
-  const double Te = parameterization_.settings().period;
+  const double Te = parameterization_.period();
   h_ = cost_.prediction_step_periods * Te;
   // Torque on prediction interval i is Γ(τ) at its start, τ = T_e + i h after k−1.
   for (int i = 0; i < n_; ++i) basis_[i] = parameterization_.basis(Te + i * h_);

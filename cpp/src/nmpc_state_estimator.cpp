@@ -3,14 +3,14 @@
 namespace veloce {
 
 NmpcStateEstimator::NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
-                                       const ObserverSettings& observer)
-    : model_(model), fk_(forward_kinematics), observer_(observer) {
+                                       const ObserverSettings& observer, double period)
+    : model_(model), fk_(forward_kinematics), observer_(observer, period) {
   reset();
 }
 
 NmpcStateEstimator::NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
-                                       const ObserverSettings& observer, Prevalidated)
-    : model_(model), fk_(forward_kinematics), observer_(observer, Prevalidated{}) {
+                                       const ObserverSettings& observer, double period, Prevalidated)
+    : model_(model), fk_(forward_kinematics), observer_(observer, period, Prevalidated{}) {
   reset();
 }
 

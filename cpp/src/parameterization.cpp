@@ -13,27 +13,38 @@ std::string ParameterizationSettings::validation_error() const {
     msg << "lambda must be positive and finite, got " << lambda;
   } else if (q < 1) {
     msg << "q must be 1 or an integer >= 2, got " << q;
-  } else if (!(std::isfinite(period) && period > 0.0)) {
-    msg << "period must be positive and finite, got " << period;
   } else if (!delta_max.allFinite() || (delta_max.array() <= 0.0).any()) {
     msg << "delta_max must be positive and finite for every joint";
   } else if (!(std::isfinite(torque_limit) && torque_limit > 0.0)) {
     msg << "torque_limit must be positive and finite, got " << torque_limit;
-  } else if (lambda * period > 50.0) {
-    msg << "lambda * period must be <= 50 (the exponentials vanish in one period), got "
-        << lambda * period;
   }
   return msg.str();
 }
 
-ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings)
-    : ExponentialParameterization((require_valid(settings.validation_error(), "parameterization"), settings),
-                                  Prevalidated{}) {}
+std::string parameterization_period_error(const ParameterizationSettings& settings, double period) {
+  std::ostringstream msg;
+  if (!(std::isfinite(period) && period > 0.0)) {
+    msg << "period must be positive and finite, got " << period;
+  } else if (settings.lambda * period > 50.0) {
+    msg << "parameterization.lambda * period must be <= 50 (the exponentials vanish in one period), got "
+        << settings.lambda * period;
+  }
+  return msg.str();
+}
 
-ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings, Prevalidated)
-    : settings_(settings) {
-  e1_ = std::expm1(-settings_.lambda * settings_.period);
-  e2_ = std::expm1(-settings_.q * settings_.lambda * settings_.period);
+ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings, double period)
+    : ExponentialParameterization((require_valid(settings.validation_error().empty()
+                                                     ? parameterization_period_error(settings, period)
+                                                     : settings.validation_error(),
+                                                 "parameterization"),
+                                   settings),
+                                  period, Prevalidated{}) {}
+
+ExponentialParameterization::ExponentialParameterization(const ParameterizationSettings& settings, double period,
+                                                         Prevalidated)
+    : settings_(settings), period_(period) {
+  e1_ = std::expm1(-settings_.lambda * period_);
+  e2_ = std::expm1(-settings_.q * settings_.lambda * period_);
 }
 
 ExponentialBasis ExponentialParameterization::basis(double tau) const noexcept {

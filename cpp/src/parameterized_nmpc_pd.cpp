@@ -39,10 +39,8 @@ std::string ParameterizedNmpcPdSettings::validation_error() const {
       {"forward_kinematics", forward_kinematics.validation_error()},
   });
   if (!part_error.empty()) return part_error;
-  if (std::abs(observer.period - parameterization.period) > 1e-12 * parameterization.period) {
-    return "observer.period must equal parameterization.period (the control period T_e)";
-  }
-  return {};
+  if (std::string e = parameterization_period_error(parameterization, period); !e.empty()) return e;
+  return observer_period_error(observer, period);
 }
 
 NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
@@ -50,6 +48,7 @@ NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
   law.pd = s.pd;
   law.forward_kinematics = s.forward_kinematics;
   law.observer = s.observer;
+  law.period = s.period;
   law.pd_uses_observer = s.pd_uses_observer;
   law.pd_term = true;  // the parameterized law always has its PD term (eq. 13)
   return law;
@@ -63,7 +62,7 @@ ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const Parameterized
                                          std::unique_ptr<BoxSolver> solver, std::string name, Prevalidated)
     : settings_(settings),
       model_(model),
-      parameterization_(settings_.parameterization, Prevalidated{}),
+      parameterization_(settings_.parameterization, settings_.period, Prevalidated{}),
       problem_(model_, parameterization_, settings_.cost, settings_.pd, Prevalidated{}),
       solver_(std::move(solver)),
       law_(model_, law_settings(settings_), Prevalidated{}),

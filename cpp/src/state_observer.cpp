@@ -10,24 +10,35 @@ namespace veloce {
 
 std::string ObserverSettings::validation_error() const {
   std::ostringstream msg;
-  if (!(std::isfinite(period) && period > 0.0)) {
-    msg << "period must be positive and finite, got " << period;
-  } else if (!(std::isfinite(bandwidth_hz) && bandwidth_hz > 0.0)) {
+  if (!(std::isfinite(bandwidth_hz) && bandwidth_hz > 0.0)) {
     msg << "bandwidth_hz must be positive and finite, got " << bandwidth_hz;
   } else if (!(std::isfinite(damping) && damping > 0.0)) {
     msg << "damping must be positive and finite, got " << damping;
-  } else if (2.0 * M_PI * bandwidth_hz * period * std::max(damping, 1.5) > 0.5) {
-    msg << "bandwidth_hz is too high for the period: max(2ζ, 3) ω T_e must be <= 1, got "
-        << 2.0 * M_PI * bandwidth_hz * period * std::max(2.0 * damping, 3.0);
   }
   return msg.str();
 }
 
-StateObserver::StateObserver(const ObserverSettings& settings)
-    : StateObserver((require_valid(settings.validation_error(), "observer"), settings), Prevalidated{}) {}
+std::string observer_period_error(const ObserverSettings& settings, double period) {
+  std::ostringstream msg;
+  if (!(std::isfinite(period) && period > 0.0)) {
+    msg << "period must be positive and finite, got " << period;
+  } else if (2.0 * M_PI * settings.bandwidth_hz * period * std::max(settings.damping, 1.5) > 0.5) {
+    msg << "observer.bandwidth_hz is too high for the period: max(2ζ, 3) ω T_e must be <= 1, got "
+        << 2.0 * M_PI * settings.bandwidth_hz * period * std::max(2.0 * settings.damping, 3.0);
+  }
+  return msg.str();
+}
 
-StateObserver::StateObserver(const ObserverSettings& settings, Prevalidated) : settings_(settings) {
-  const double wT = 2.0 * M_PI * settings_.bandwidth_hz * settings_.period;
+StateObserver::StateObserver(const ObserverSettings& settings, double period)
+    : StateObserver((require_valid(settings.validation_error().empty() ? observer_period_error(settings, period)
+                                                                        : settings.validation_error(),
+                                   "observer"),
+                     settings),
+                    period, Prevalidated{}) {}
+
+StateObserver::StateObserver(const ObserverSettings& settings, double period, Prevalidated)
+    : settings_(settings), period_(period) {
+  const double wT = 2.0 * M_PI * settings_.bandwidth_hz * period_;
   if (settings_.estimate_disturbance) {
     l1_ = 3.0 * wT;
     l2_ = 3.0 * wT * wT;
@@ -48,13 +59,13 @@ void StateObserver::update(const Vec4& X_measured, const Vec4& Xd_measured) noex
   }
   const Vec4 innovation = X_measured - X_;
   X_ += l1_ * innovation;
-  Xd_ += (l2_ / settings_.period) * innovation;
-  d_ += (l3_ / (settings_.period * settings_.period)) * innovation;
+  Xd_ += (l2_ / period_) * innovation;
+  d_ += (l3_ / (period_ * period_)) * innovation;
 }
 
 void StateObserver::predict(const Vec4& Xdd) noexcept {
   if (!settings_.enabled) return;
-  const double T = settings_.period;
+  const double T = period_;
   const Vec4 acc = Xdd + d_;
   X_ += T * Xd_ + 0.5 * T * T * acc;
   Xd_ += T * acc;

@@ -99,7 +99,8 @@ TEST(ExFastNmpcPd, RejectsInvalidSettings) {
       {"horizon", [](ExFastNmpcPdSettings& s) { s.cost.horizon = 0; }},
       {"max_iterations", [](ExFastNmpcPdSettings& s) { s.solver.max_iterations = 0; }},
       {"bandwidth_hz", [](ExFastNmpcPdSettings& s) { s.observer.bandwidth_hz = -5; }},
-      {"observer.period", [](ExFastNmpcPdSettings& s) { s.observer.period = 2e-4; }},
+      {"period", [](ExFastNmpcPdSettings& s) { s.period = 0.0; }},
+      {"bandwidth_hz is too high for the period", [](ExFastNmpcPdSettings& s) { s.period = 1e-2; }},
       {"forward_kinematics", [](ExFastNmpcPdSettings& s) { s.forward_kinematics.max_iterations = 0; }},
   };
   for (const Case& c : cases) {

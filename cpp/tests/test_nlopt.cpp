@@ -615,7 +615,7 @@ TEST(ClassicalNmpc, ValidatesItsSettings) {
   cs.sequence.torque_limit = -1.0;
   EXPECT_NE(cs.validation_error().find("torque_limit"), std::string::npos);
   cs = ClassicalNmpcSettings{};
-  cs.observer.period = 2e-4;
+  cs.period = -1e-4;
   EXPECT_NE(cs.validation_error().find("period"), std::string::npos);
 }
 

@@ -14,7 +14,7 @@ namespace {
 // A true motion with constant acceleration a, sampled at T_e; the observer's model predicts
 // acceleration a − bias (it misses `bias`).
 void run(StateObserver& obs, const Vec4& a, const Vec4& bias, int steps, Vec4& X, Vec4& V) {
-  const double T = obs.settings().period;
+  const double T = obs.period();
   X = Vec4(0.01, -0.02, -0.6, 0.1);
   V = Vec4(0.1, 0.0, -0.05, 0.2);
   obs.update(X + Vec4::Constant(1e-4), V + Vec4::Constant(0.01));  // initialised off the truth
@@ -55,7 +55,7 @@ TEST(StateObserver, WithoutDisturbanceEstimationAModelErrorLeavesAnOffset) {
   run(obs, Vec4::Zero(), bias, 4000, X, V);
   // Steady state of the discrete second-order observer: the predicted pose error settles at
   // T² b / l₂ = b / ω², and the correction leaves (1 − l₁) of it.
-  const double w = 2 * M_PI * s.bandwidth_hz, l1 = 2 * s.damping * w * s.period;
+  const double w = 2 * M_PI * s.bandwidth_hz, l1 = 2 * s.damping * w * obs.period();
   const double expected = (1 - l1) * bias[2] / (w * w);
   EXPECT_NEAR(X[2] - obs.pose()[2], expected, 1e-6 * expected);
 }
@@ -76,12 +76,17 @@ TEST(StateObserver, RejectsInvalidSettings) {
   ObserverSettings s;
   s.bandwidth_hz = 0.0;
   EXPECT_THROW(StateObserver{s}, InvalidArgument);
+  // The gains against T_e (the owner's one period, given to the constructor).
   s = ObserverSettings{};
-  s.bandwidth_hz = 1e4;  // 3 ω T_e > 1
-  EXPECT_NE(s.validation_error().find("bandwidth_hz"), std::string::npos);
+  s.bandwidth_hz = 1e4;  // 3 ω T_e > 1 at T_e = 0.1 ms
+  EXPECT_TRUE(s.validation_error().empty());
+  EXPECT_NE(observer_period_error(s, kDefaultPeriod).find("bandwidth_hz"), std::string::npos);
+  EXPECT_THROW(StateObserver(s, kDefaultPeriod), InvalidArgument);
+  EXPECT_TRUE(observer_period_error(s, 1e-6).empty());  // fine at 1 MHz
   s = ObserverSettings{};
-  s.period = -1;
-  EXPECT_NE(s.validation_error().find("period"), std::string::npos);
+  EXPECT_NE(observer_period_error(s, -1.0).find("period"), std::string::npos);
+  EXPECT_THROW(StateObserver(s, 0.0), InvalidArgument);
+  EXPECT_DOUBLE_EQ(StateObserver(s, 2e-4).period(), 2e-4);
 }
 
 }  // namespace

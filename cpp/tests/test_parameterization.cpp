@@ -37,7 +37,7 @@ TEST_P(ParameterizationConditions, ContinuityAndFirstMoveHold) {
   // (8): Γ(0) = Γ(k−1)
   EXPECT_EIGEN_NEAR(param.torque(d, last, param.basis(0.0)), last, 1e-12);
   // (9): Γ(T_e) − Γ(k−1) = p δ_max
-  const Vec4 first = param.torque(d, last, param.basis(param.settings().period));
+  const Vec4 first = param.torque(d, last, param.basis(param.period()));
   const Vec4 expected = last + d.head<4>().cwiseProduct(param.settings().delta_max);
   EXPECT_EIGEN_NEAR(first, expected, 1e-12);
 }
@@ -51,7 +51,7 @@ TEST_P(ParameterizationConditions, SequenceIsTheExponentialFormOfEq6) {
   param.coefficients(p, sp, last, a1, a2, gs);
   // Eq. (11) as written: α₁ + α₂ = Γ(k−1) − Γ*, α₁(e^{−λT_e} − 1) + α₂(e^{−qλT_e} − 1) = p δ
   EXPECT_NEAR(a1 + a2, last - gs, 1e-12);
-  const double lhs = a1 * std::expm1(-s.lambda * s.period) + a2 * std::expm1(-q * s.lambda * s.period);
+  const double lhs = a1 * std::expm1(-s.lambda * param.period()) + a2 * std::expm1(-q * s.lambda * param.period());
   EXPECT_NEAR(lhs, p * s.delta_max[0], 1e-12);
   DecisionVector d = DecisionVector::Zero(param.dimension());
   d[0] = p;
@@ -70,7 +70,7 @@ TEST(Parameterization, QEqualsOneFixesTheStationaryTorqueByP) {
   const ParameterizationSettings& s = param.settings();
   double a1 = 0, a2 = 0, gs = 0;
   param.coefficients(0.5, 0.0, 1.0, a1, a2, gs);
-  EXPECT_NEAR(gs, 1.0 + 0.5 * s.delta_max[0] / (1.0 - std::exp(-s.lambda * s.period)), 1e-12);
+  EXPECT_NEAR(gs, 1.0 + 0.5 * s.delta_max[0] / (1.0 - std::exp(-s.lambda * param.period())), 1e-12);
   EXPECT_EQ(a2, 0.0);
   // The sequence approaches Γ* with rate λ.
   DecisionVector d = DecisionVector::Zero(4);
@@ -98,9 +98,14 @@ TEST(Parameterization, RejectsInvalidSettings) {
   s = ParameterizationSettings{};
   s.torque_limit = NAN;
   EXPECT_NE(s.validation_error().find("torque_limit"), std::string::npos);
+  // T_e is the owner's one setting, given to the constructor and checked against λ there.
   s = ParameterizationSettings{};
-  s.period = 0.0;
-  EXPECT_NE(s.validation_error().find("period"), std::string::npos);
+  EXPECT_EQ(ExponentialParameterization(s).period(), kDefaultPeriod);
+  EXPECT_NE(parameterization_period_error(s, 0.0).find("period"), std::string::npos);
+  EXPECT_NE(parameterization_period_error(s, 1.0).find("lambda * period"), std::string::npos);  // λ T_e = 180
+  EXPECT_TRUE(parameterization_period_error(s, 2e-4).empty());
+  EXPECT_THROW(ExponentialParameterization(s, -1e-4), InvalidArgument);
+  EXPECT_DOUBLE_EQ(ExponentialParameterization(s, 2e-4).period(), 2e-4);
 }
 
 }  // namespace

@@ -61,11 +61,18 @@ def test_diagonal_scaling_is_a_setting_everywhere():
     assert c.settings.to_dict()["diagonal_scaling"] is False
 
 
-def test_a_shared_flat_keyword_sets_every_field():
+def test_the_control_period_is_one_setting():
     s = vr.ExFastNmpcPd(period=2e-4).settings
-    assert s.parameterization.period == s.observer.period == 2e-4
+    assert s.period == 2e-4
     c = vr.ClassicalNmpc(period=2e-4).settings
-    assert c.sequence.period == c.observer.period == 2e-4
+    assert c.period == 2e-4
+    # No part carries its own T_e that would have to agree with it.
+    for part in (vr.ParameterizationSettings, vr.ObserverSettings, vr.TorqueSequenceSettings):
+        assert "period" not in part.field_names, part
+    with pytest.raises(ValueError, match="period"):
+        vr.ExFastNmpcPd(period=0.0)
+    with pytest.raises(ValueError, match="bandwidth_hz is too high for the period"):
+        vr.ExFastNmpcPd(period=1e-2)
 
 
 @pytest.mark.parametrize(

@@ -1118,7 +1118,7 @@ class ParameterizationSettings:
     The exponential parameterization of the NMPC torque (Table II).
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('lambda_', 'q', 'period', 'delta_max', 'torque_limit')
+    field_names: typing.ClassVar[tuple] = ('lambda_', 'q', 'delta_max', 'torque_limit')
     @staticmethod
     def schema() -> list:
         """
@@ -1163,14 +1163,6 @@ class ParameterizationSettings:
         """
     @lambda_.setter
     def lambda_(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def period(self) -> typing.Any:
-        """
-        control period T_e [s]
-        """
-    @period.setter
-    def period(self, arg1: typing.Any) -> None:
         ...
     @property
     def q(self) -> typing.Any:
@@ -1310,7 +1302,7 @@ class ObserverSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'period')
+    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance')
     @staticmethod
     def schema() -> list:
         """
@@ -1373,14 +1365,6 @@ class ObserverSettings:
         """
     @estimate_disturbance.setter
     def estimate_disturbance(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def period(self) -> typing.Any:
-        """
-        control period T_e [s]
-        """
-    @period.setter
-    def period(self, arg1: typing.Any) -> None:
         ...
 class FastGradientSettings:
     """
@@ -1652,7 +1636,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
     @staticmethod
     def schema() -> list:
         """
@@ -1949,7 +1933,7 @@ class ExFastSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (parameterization.period)
+        control period T_e [s]: of the parameterization, the prediction and the observer
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -2323,7 +2307,7 @@ class TorqueSequenceSettings:
     The decision of the classical NMPC beyond the cost: T_e, Γ_max, rate limit, δ.
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'torque_limit', 'rate_limit', 'move_scale')
+    field_names: typing.ClassVar[tuple] = ('torque_limit', 'rate_limit', 'move_scale')
     @staticmethod
     def schema() -> list:
         """
@@ -2362,14 +2346,6 @@ class TorqueSequenceSettings:
     def move_scale(self, arg1: typing.Any) -> None:
         ...
     @property
-    def period(self) -> typing.Any:
-        """
-        control period T_e [s]
-        """
-    @period.setter
-    def period(self, arg1: typing.Any) -> None:
-        ...
-    @property
     def rate_limit(self) -> typing.Any:
         """
         |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound
@@ -2393,7 +2369,7 @@ class NloptNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'period', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -2666,7 +2642,7 @@ class NloptNmpcSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (parameterization.period)
+        control period T_e [s]: of the parameterization, the prediction and the observer
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -2839,7 +2815,7 @@ class ClassicalNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'period', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -3088,7 +3064,7 @@ class ClassicalNmpcSettings:
     @property
     def period(self) -> typing.Any:
         """
-        control period T_e [s] (sequence.period)
+        control period T_e [s]: of the torque sequence, the prediction and the observer
         """
     @period.setter
     def period(self, arg1: typing.Any) -> None:
@@ -3136,7 +3112,7 @@ class ClassicalNmpcSettings:
     @property
     def sequence(self) -> TorqueSequenceSettings:
         """
-        the torque sequence: T_e, Γ_max, rate limit, move scale
+        the torque sequence: Γ_max, rate limit, move scale
         """
     @sequence.setter
     def sequence(self, arg1: typing.Any) -> None:

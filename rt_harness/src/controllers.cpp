@@ -267,21 +267,21 @@ ControllerSetup make_controller(ControllerKind kind, const Model& model, double 
       return setup_of(std::make_unique<PdFeedforwardController>(model));
     case ControllerKind::kExFast: {
       ExFastNmpcPdSettings s;
-      s.parameterization.period = s.observer.period = period_s;
+      s.period = period_s;
       s.cost.horizon = horizon;
       s.solver.time_budget_us = time_budget_us;
       return setup_of(std::make_unique<ExFastNmpcPd>(model, s));
     }
     case ControllerKind::kNlopt: {
       NloptParameterizedNmpcSettings s;
-      s.parameterization.period = s.observer.period = period_s;
+      s.period = period_s;
       s.solver.algorithm = algorithm;
       s.cost.horizon = horizon;
       return setup_of(std::make_unique<NloptParameterizedNmpc>(model, s));
     }
     case ControllerKind::kClassical: {
       ClassicalNmpcSettings s;
-      s.sequence.period = s.observer.period = period_s;
+      s.period = period_s;
       s.solver.algorithm = algorithm;
       return setup_of(std::make_unique<ClassicalNmpc>(model, s));
     }

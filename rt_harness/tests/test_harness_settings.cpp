@@ -100,11 +100,10 @@ TEST(HarnessSettings, BadInputNamesTheKeyAsTyped) {
   EXPECT_EQ(vh::apply_assignments(t, "novalue"), "'novalue': expected NAME=VALUE");
 }
 
-TEST(HarnessSettings, ASharedFlatKeywordSetsEveryField) {
+TEST(HarnessSettings, FlatKeywordsReachTheirFields) {
   veloce::ExFastNmpcPdSettings s;
   EXPECT_EQ(vh::apply_assignments(s, "period=2e-4,lambda_=100,observer=false,nmpc=false"), "");
-  EXPECT_DOUBLE_EQ(s.parameterization.period, 2e-4);
-  EXPECT_DOUBLE_EQ(s.observer.period, 2e-4);
+  EXPECT_DOUBLE_EQ(s.period, 2e-4);  // T_e: one setting
   EXPECT_DOUBLE_EQ(s.parameterization.lambda, 100.0);
   EXPECT_FALSE(s.observer.enabled);
   EXPECT_FALSE(s.nmpc_enabled);

@@ -26,10 +26,11 @@ namespace veloce {
 
 //! Every setting of the classical NMPC. Defaults: those of the Ex-Fast NMPC-PD where shared.
 struct ClassicalNmpcSettings {
+  double period = kDefaultPeriod;  //!< T_e [s]: the one control period, of the sequence, the prediction and the observer
   PdSettings pd;                   //!< the PD term and the output limit of eq. (13)
   bool pd_term = true;             //!< add Γ_PD (eq. 13); false: Γ = Sat(Γ_NMPC) (then cost.pd_in_prediction must be off)
   NmpcCostSettings cost;           //!< N_p, t_r, weights: the cost of the parameterized NMPC
-  TorqueSequenceSettings sequence; //!< T_e, Γ_max, rate limit, δ of the move suppression
+  TorqueSequenceSettings sequence; //!< Γ_max, rate limit, δ of the move suppression
   ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
   ObserverSettings observer;       //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;    //!< the PD term's q̇ from the observer, not the drive
@@ -39,14 +40,14 @@ struct ClassicalNmpcSettings {
   std::string validation_error() const;
 };
 
-//! The field list of ClassicalNmpcSettings (field_list.hpp). sequence.period and
-//! observer.period share the flat keyword "period", which sets both.
+//! The field list of ClassicalNmpcSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, ClassicalNmpcSettings> = 0>
 void visit_fields(S& s, V&& v) {
+  v("period", s.period, field_doc("control period T_e [s]: of the torque sequence, the prediction and the observer"));
   v("pd", s.pd, field_doc("the PD term and the output limit"));
   v("pd_term", s.pd_term, field_doc("add the PD term (eq. 13); False needs pd_in_prediction=False"));
   v("cost", s.cost, field_doc("cost and prediction"));
-  v("sequence", s.sequence, field_doc("the torque sequence: T_e, Γ_max, rate limit, move scale"));
+  v("sequence", s.sequence, field_doc("the torque sequence: Γ_max, rate limit, move scale"));
   v("forward_kinematics", s.forward_kinematics, field_doc("measured pose from q"));
   v("observer", s.observer, field_doc("model-based state estimate for the prediction"));
   v("pd_uses_observer", s.pd_uses_observer,

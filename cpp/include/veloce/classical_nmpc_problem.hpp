@@ -48,7 +48,6 @@ using SequenceVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSequence,
 
 //! The decision of the classical NMPC beyond the cost settings.
 struct TorqueSequenceSettings {
-  double period = 1e-4;        //!< T_e [s]
   double torque_limit = 8.0;   //!< Γ_max, box on every Γ_NMPC(k+i), eq. (7) [N m]
   double rate_limit = std::numeric_limits<double>::infinity();  //!< per control period [N m]; inf: none
   Vec4 move_scale = Vec4::Constant(0.05);  //!< δ of the move suppression [N m] (the parameterization's δ_max)
@@ -59,7 +58,6 @@ struct TorqueSequenceSettings {
 //! The field list of TorqueSequenceSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, TorqueSequenceSettings> = 0>
 void visit_fields(S& s, V&& v) {
-  v("period", s.period, field_doc("control period T_e [s]"));
   v("torque_limit", s.torque_limit,
     field_doc("Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]").flat_name("nmpc_torque_limit"));
   v("rate_limit", s.rate_limit,
@@ -71,12 +69,12 @@ void visit_fields(S& s, V&& v) {
 //! evaluate()/cost() any number of times; both noexcept and allocation-free.
 class ClassicalNmpcProblem final : public NloptObjective {
  public:
-  //! Throws InvalidArgument on invalid settings.
+  //! T_e is the control period [s]. Throws InvalidArgument on invalid settings or period.
   ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost, const TorqueSequenceSettings& sequence,
-                       const PdSettings& pd);
+                       const PdSettings& pd, double period = kDefaultPeriod);
   //! Settings validated by the owner (error.hpp).
   ClassicalNmpcProblem(const Model& model, const NmpcCostSettings& cost, const TorqueSequenceSettings& sequence,
-                       const PdSettings& pd, Prevalidated);
+                       const PdSettings& pd, double period, Prevalidated);
 
   //! As ParameterizedNmpcProblem::prepare: measured state (X, Ẋ), joint measurement (PD term),
   //! reference from time t, the last NMPC torque Γ(k−1), the observer's acceleration offset and

@@ -32,6 +32,7 @@ struct NmpcPdLawSettings {
   PdSettings pd;                                //!< the PD term, its plausibility limits, the output limit
   ForwardKinematicsSettings forward_kinematics;  //!< measured pose from q
   ObserverSettings observer;                    //!< the state estimate the prediction starts from
+  double period = kDefaultPeriod;               //!< T_e [s], the observer's step
   bool pd_uses_observer = true;                 //!< the PD term's q̇ from the observer, not the drive
   bool pd_term = true;                          //!< add Γ_PD; false: Γ = Sat(Γ_NMPC [+ Γ_FF])
 };
@@ -44,10 +45,11 @@ class NmpcPdLaw {
  public:
   //! Throws InvalidArgument on invalid observer settings (NmpcStateEstimator).
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings)
-      : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer) {}
+      : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer, settings.period) {}
   //! Settings validated by the owner (error.hpp): the observer's are not checked again.
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings, Prevalidated)
-      : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer, Prevalidated{}) {}
+      : settings_(settings),
+        estimator_(model, settings.forward_kinematics, settings.observer, settings.period, Prevalidated{}) {}
 
   //! One control step. solve(info, nmpc_torque) runs on the prepared problem: it fills the
   //! solver's part of info (status, iterations, bound, cost) and sets nmpc_torque to Γ_NMPC(k),

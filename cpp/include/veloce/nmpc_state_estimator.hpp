@@ -13,12 +13,12 @@ namespace veloce {
 //! FK + observer. update() and predict() are noexcept and allocation-free.
 class NmpcStateEstimator {
  public:
-  //! Throws InvalidArgument on invalid observer settings.
+  //! Throws InvalidArgument on invalid observer settings or period T_e [s].
   NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
-                     const ObserverSettings& observer);
+                     const ObserverSettings& observer, double period);
   //! Settings validated by the owner (error.hpp).
   NmpcStateEstimator(const Model& model, const ForwardKinematicsSettings& forward_kinematics,
-                     const ObserverSettings& observer, Prevalidated);
+                     const ObserverSettings& observer, double period, Prevalidated);
 
   //! Fuses a (plausible) measurement. False when the forward kinematics fails (the caller
   //! faults); then nothing is updated.

@@ -29,7 +29,6 @@ using DecisionVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDecision,
 struct ParameterizationSettings {
   double lambda = 180.0;       //!< λ, decay rate of the exponentials [1/s]
   int q = 1;                   //!< ratio of the second rate; 1 or >= 2
-  double period = 1e-4;        //!< T_e [s]
   Vec4 delta_max = Vec4::Constant(0.05);  //!< largest torque change per period, eq. (9) [N m]
   double torque_limit = 8.0;   //!< Γ ∈ [−limit, limit], eq. (7) [N m]
 
@@ -37,12 +36,15 @@ struct ParameterizationSettings {
   int dimension() const noexcept { return q == 1 ? 4 : 8; }
 };
 
+//! What the period T_e [s] must satisfy for these settings, or empty: positive and finite, and
+//! λ T_e <= 50 (beyond it the exponentials vanish within one period).
+std::string parameterization_period_error(const ParameterizationSettings& settings, double period);
+
 //! The field list of ParameterizationSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, ParameterizationSettings> = 0>
 void visit_fields(S& s, V&& v) {
   v("lambda", s.lambda, field_doc("λ, decay rate of the exponential parameterization [1/s] (Table II: 180)"));
   v("q", s.q, field_doc("ratio of the second exponential's rate: 1 (Table II) or >= 2"));
-  v("period", s.period, field_doc("control period T_e [s]"));
   v("delta_max", s.delta_max,
     field_doc("largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]"));
   v("torque_limit", s.torque_limit,
@@ -59,12 +61,15 @@ struct ExponentialBasis {
 //! Evaluates the parameterization at chosen instants τ; the exponentials are computed once.
 class ExponentialParameterization {
  public:
-  //! Throws InvalidArgument when the settings are invalid.
-  explicit ExponentialParameterization(const ParameterizationSettings& settings = {});
-  //! Settings validated by the owner (error.hpp).
-  ExponentialParameterization(const ParameterizationSettings& settings, Prevalidated);
+  //! T_e is the control period [s] (the owner's one setting of it). Throws InvalidArgument when
+  //! the settings or the period are invalid (parameterization_period_error).
+  explicit ExponentialParameterization(const ParameterizationSettings& settings = {}, double period = kDefaultPeriod);
+  //! Settings and period validated by the owner (error.hpp).
+  ExponentialParameterization(const ParameterizationSettings& settings, double period, Prevalidated);
 
   const ParameterizationSettings& settings() const noexcept { return settings_; }
+  //! T_e [s].
+  double period() const noexcept { return period_; }
   int dimension() const noexcept { return settings_.dimension(); }
 
   //! The basis at τ [s] after k−1 (τ = T_e is the torque applied at k).
@@ -90,6 +95,7 @@ class ExponentialParameterization {
 
  private:
   ParameterizationSettings settings_;
+  double period_;
   double e1_ = 0.0;  // e^{−λ T_e} − 1
   double e2_ = 0.0;  // e^{−qλ T_e} − 1
 };

@@ -24,8 +24,11 @@ namespace veloce {
 
 //! Settings shared by every parameterized NMPC-PD. Defaults: Table II and docs/controllers.md.
 struct ParameterizedNmpcPdSettings {
+  //! T_e [s]: the one control period, of the parameterization, the prediction grid
+  //! (h = cost.prediction_step_periods T_e) and the observer alike.
+  double period = kDefaultPeriod;
   PdSettings pd;                              //!< the PD term (Kp 4000, Kd 110) and output limit
-  ParameterizationSettings parameterization;  //!< λ 180, q 1, T_e 0.1 ms, δ_max, Γ ∈ [−8, 8]
+  ParameterizationSettings parameterization;  //!< λ 180, q 1, δ_max, Γ ∈ [−8, 8]
   NmpcCostSettings cost;                      //!< N_p 1, t_r 0.054 s, weights
   //! Measured pose from q; 1e-9 rad is 5 orders below one encoder count (3.1e-4 rad).
   ForwardKinematicsSettings forward_kinematics{10, 1e-9};
@@ -40,10 +43,10 @@ struct ParameterizedNmpcPdSettings {
   std::string validation_error() const;
 };
 
-//! The field list of ParameterizedNmpcPdSettings (field_list.hpp). parameterization.period and
-//! observer.period share the flat keyword "period", which sets both.
+//! The field list of ParameterizedNmpcPdSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, ParameterizedNmpcPdSettings> = 0>
 void visit_fields(S& s, V&& v) {
+  v("period", s.period, field_doc("control period T_e [s]: of the parameterization, the prediction and the observer"));
   v("pd", s.pd, field_doc("the PD term and the output limit"));
   v("parameterization", s.parameterization, field_doc("exponential parameterization of the NMPC torque"));
   v("cost", s.cost, field_doc("cost and prediction"));

@@ -27,7 +27,6 @@ struct ObserverSettings {
   double bandwidth_hz = 40.0;   //!< ω / 2π of the estimation error dynamics [Hz]
   double damping = 1.0;         //!< ζ (second-order observer only)
   bool estimate_disturbance = true;  //!< third state: constant acceleration offset d
-  double period = 1e-4;         //!< T_e [s]
 
   std::string validation_error() const;
 };
@@ -42,15 +41,20 @@ void visit_fields(S& s, V&& v) {
   v("damping", s.damping, field_doc("observer damping (second-order observer only) [-]").flat_name("observer_damping"));
   v("estimate_disturbance", s.estimate_disturbance,
     field_doc("observer estimates an acceleration offset (offset-free prediction)"));
-  v("period", s.period, field_doc("control period T_e [s]"));
 }
+
+//! What the period T_e [s] must satisfy for these settings, or empty: positive and finite, and
+//! slow enough gains, max(2ζ, 3) ω T_e <= 1.
+std::string observer_period_error(const ObserverSettings& settings, double period);
 
 //! The observer state; update() and predict() are noexcept and allocation-free.
 class StateObserver {
  public:
-  explicit StateObserver(const ObserverSettings& settings = {});
-  //! Settings validated by the owner (error.hpp).
-  StateObserver(const ObserverSettings& settings, Prevalidated);
+  //! T_e is the control period [s] (the owner's one setting of it). Throws InvalidArgument when
+  //! the settings or the period are invalid (observer_period_error).
+  explicit StateObserver(const ObserverSettings& settings = {}, double period = kDefaultPeriod);
+  //! Settings and period validated by the owner (error.hpp).
+  StateObserver(const ObserverSettings& settings, double period, Prevalidated);
 
   //! Forgets the estimate; the next update() initializes from the measurement.
   void reset() noexcept { initialized_ = false; }
@@ -68,9 +72,12 @@ class StateObserver {
   const Vec4& disturbance() const noexcept { return d_; }
   bool initialized() const noexcept { return initialized_; }
   const ObserverSettings& settings() const noexcept { return settings_; }
+  //! T_e [s].
+  double period() const noexcept { return period_; }
 
  private:
   ObserverSettings settings_;
+  double period_;
   double l1_ = 0.0, l2_ = 0.0, l3_ = 0.0;
   Vec4 X_ = Vec4::Zero(), Xd_ = Vec4::Zero(), d_ = Vec4::Zero();
   bool initialized_ = false;

@@ -7,8 +7,7 @@
 //!
 //! Keys: a dotted C++ path ("cost.horizon", "solver.diagonal_scaling") or a flat keyword
 //! ("horizon", "observer", "nmpc_torque_limit"; FieldDoc::flat). A flat keyword that several
-//! fields share ("period": parameterization.period and observer.period) sets all of them. A
-//! trailing underscore is dropped when the name without it matches ("lambda_", the Python
+//! fields share sets all of them. A trailing underscore is dropped when the name without it matches ("lambda_", the Python
 //! spelling of a C++ name that is a Python keyword).
 //! Values: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "text", inf), a bare word as a string.
 
