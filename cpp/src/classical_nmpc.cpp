@@ -7,15 +7,6 @@
 
 namespace veloce {
 
-namespace {
-
-const ClassicalNmpcSettings& validated(const ClassicalNmpcSettings& s) {
-  require_valid(s.validation_error(), "classical nmpc settings");
-  return s;
-}
-
-}  // namespace
-
 std::string ClassicalNmpcSettings::validation_error() const {
   const std::string part_error = first_part_error({
       {"pd", pd.validation_error()},
@@ -54,7 +45,7 @@ NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
 }
 
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
-    : settings_(validated(settings)),
+    : settings_(validated(settings, "classical nmpc settings")),
       model_(model),
       problem_(model_, settings_.cost, settings_.sequence, settings_.pd, settings_.period, Prevalidated{}),
       optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count(), Prevalidated{}),

@@ -6,15 +6,6 @@
 
 namespace veloce {
 
-namespace {
-
-const ParameterizedNmpcPdSettings& validated(const ParameterizedNmpcPdSettings& s) {
-  require_valid(s.validation_error(), "nmpc settings");
-  return s;
-}
-
-}  // namespace
-
 ControllerStatus controller_status(SolverStatus s) noexcept {
   switch (s) {
     case SolverStatus::kConverged:
@@ -56,7 +47,7 @@ NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
 
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                                          std::unique_ptr<BoxSolver> solver, std::string name)
-    : ParameterizedNmpcPd(model, validated(settings), std::move(solver), std::move(name), Prevalidated{}) {}
+    : ParameterizedNmpcPd(model, validated(settings, "nmpc settings"), std::move(solver), std::move(name), Prevalidated{}) {}
 
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
                                          std::unique_ptr<BoxSolver> solver, std::string name, Prevalidated)

@@ -35,6 +35,14 @@ struct Prevalidated {
 //! Every constructor's check of its settings goes through here.
 void require_valid(const std::string& error, const char* what);
 
+//! The settings, after require_valid(settings.validation_error(), what): for a constructor's
+//! member initializer, so that nothing is built from settings not yet checked.
+template <class Settings>
+const Settings& validated(const Settings& settings, const char* what) {
+  require_valid(settings.validation_error(), what);
+  return settings;
+}
+
 //! How many settings validations require_valid has run in this process: tests prove
 //! "validation runs once per construction" with it.
 std::uint64_t settings_validations() noexcept;
