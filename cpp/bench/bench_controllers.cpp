@@ -94,30 +94,30 @@ void BM_PdFeedforwardStep(benchmark::State& state) {
   run(state, ff);
 }
 
-// range(0): N_p, range(1): prediction_step_periods.
-void BM_ExFastStep(benchmark::State& state) {
+// The default settings at the benchmark's range(0) = N_p, range(1) = prediction_step_periods.
+ExFastNmpcPdSettings horizon_settings(const benchmark::State& state) {
   ExFastNmpcPdSettings s;
   s.cost.horizon = static_cast<int>(state.range(0));
   s.cost.prediction_step_periods = static_cast<int>(state.range(1));
-  ExFastNmpcPd controller(Model{}, s);
+  return s;
+}
+
+void BM_ExFastStep(benchmark::State& state) {
+  ExFastNmpcPd controller(Model{}, horizon_settings(state));
   run(state, controller);
 }
 
 // The same with the active-set solves before the fast gradient iteration in each box QP
 // (FastGradientSettings::active_set_solves; off by default, docs/controllers.md).
 void BM_ExFastActiveSetStep(benchmark::State& state) {
-  ExFastNmpcPdSettings s;
-  s.cost.horizon = static_cast<int>(state.range(0));
-  s.cost.prediction_step_periods = static_cast<int>(state.range(1));
+  ExFastNmpcPdSettings s = horizon_settings(state);
   s.solver.active_set_solves = 8;
   ExFastNmpcPd controller(Model{}, s);
   run(state, controller);
 }
 
 void BM_ExFastLegacyStep(benchmark::State& state) {
-  ExFastNmpcPdSettings s;
-  s.cost.horizon = static_cast<int>(state.range(0));
-  s.cost.prediction_step_periods = static_cast<int>(state.range(1));
+  ExFastNmpcPdSettings s = horizon_settings(state);
   s.solver.gauss_newton = false;
   s.shift_warm_start = false;
   ExFastNmpcPd controller(Model{}, s);

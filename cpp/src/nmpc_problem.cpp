@@ -176,8 +176,8 @@ void ParameterizedNmpcProblem::form_quadratic() noexcept {
   const double h = h_, hh = 0.5 * h_ * h_;
   const Vec4 cX = h * Xd0_ + hh * acc - pose_target_[1];
   const Vec4 cV = Xd0_ + h * acc - velocity_target_;
-  const Vec4 wx = cost_.pose_weight + cost_.terminal_weight * cost_.terminal_pose_weight;
-  const Vec4 wv = cost_.terminal_weight * cost_.terminal_velocity_weight;
+  const Vec4 wx = last_stage_pose_weight(cost_);
+  const Vec4 wv = terminal_velocity_weight(cost_);
   const Vec4 curvature = (hh * hh) * wx + (h * h) * wv;
   quad_H_.noalias() = 2.0 * G.transpose() * curvature.asDiagonal() * G;
   quad_H_.diagonal().array() += 2.0 * move_scale_;

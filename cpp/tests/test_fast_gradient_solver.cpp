@@ -292,16 +292,29 @@ TEST(BoxQp, ConvergesAtTheConstantMomentumRateWithKnownMuAndL) {
   }
 }
 
+// A box QP of the kind the Gauss–Newton solver meets: H of condition 10, 100 or 1000 by
+// trial, a gradient that often puts the minimum outside a box around the start point p.
+struct RandomBoxQp {
+  Mat4 H;
+  Vec4 g, lower, upper, p;
+};
+
+RandomBoxQp random_box_qp(int trial, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  RandomBoxQp q;
+  q.H = random_spd(4, std::pow(10.0, 1 + trial % 3), rng);
+  q.g = Vec4::NullaryExpr([&] { return 2.0 * u(rng); });
+  q.lower = Vec4::Constant(-0.5) + 0.4 * Vec4::NullaryExpr([&] { return u(rng); });
+  q.upper = q.lower + Vec4::Constant(0.3) + 0.5 * Vec4::NullaryExpr([&] { return 1.0 + u(rng); });
+  q.p = q.lower + 0.5 * (q.upper - q.lower).cwiseProduct(Vec4::NullaryExpr([&] { return 1.0 + u(rng); }));
+  return q;
+}
+
 TEST(BoxQp, IterationsNeverExceedTheCertificate) {
   std::mt19937_64 rng(21);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   int with_fast_gradient = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    const Mat4 H = random_spd(4, std::pow(10.0, 1 + trial % 3), rng);
-    const Vec4 g = Vec4::NullaryExpr([&] { return 2.0 * u(rng); });
-    const Vec4 lower = Vec4::Constant(-0.5) + 0.4 * Vec4::NullaryExpr([&] { return u(rng); });
-    const Vec4 upper = lower + Vec4::Constant(0.3) + 0.5 * Vec4::NullaryExpr([&] { return 1.0 + u(rng); });
-    const Vec4 p = lower + 0.5 * (upper - lower).cwiseProduct(Vec4::NullaryExpr([&] { return 1.0 + u(rng); }));
+    const auto [H, g, lower, upper, p] = random_box_qp(trial, rng);
     Vec4 x, D;
     const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 1e-6, 100000, x, D);
     ASSERT_GT(r.bound, 0);
@@ -317,14 +330,9 @@ TEST(BoxQp, IterationsNeverExceedTheCertificate) {
 // solution as a tight fast gradient solve.
 TEST(BoxQp, ActiveSetSolvesKeepTheCertificateAndTheSolution) {
   std::mt19937_64 rng(23);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   int by_solves = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    const Mat4 H = random_spd(4, std::pow(10.0, 1 + trial % 3), rng);
-    const Vec4 g = Vec4::NullaryExpr([&] { return 2.0 * u(rng); });
-    const Vec4 lower = Vec4::Constant(-0.5) + 0.4 * Vec4::NullaryExpr([&] { return u(rng); });
-    const Vec4 upper = lower + Vec4::Constant(0.3) + 0.5 * Vec4::NullaryExpr([&] { return 1.0 + u(rng); });
-    const Vec4 p = lower + 0.5 * (upper - lower).cwiseProduct(Vec4::NullaryExpr([&] { return 1.0 + u(rng); }));
+    const auto [H, g, lower, upper, p] = random_box_qp(trial, rng);
     Vec4 x, x_star, D;
     solve_box_qp(H, g, lower, upper, p, 0.0, 20000, x_star, D);
     const BoxQpResult r = solve_box_qp(H, g, lower, upper, p, 1e-6, 100000, x, D, 4);
