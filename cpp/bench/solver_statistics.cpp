@@ -5,6 +5,7 @@
 //
 //   build/dev/cpp/bench/solver_statistics [horizon] [prediction_step_periods] [seconds] [paper|fast]
 //                                         [max_linearizations] [legacy|realistic] [active_set_solves]
+//                                         [kink_tolerance]
 // realistic: the realistic robot of seed 0 (PlantOptions::realistic, docs/model.md) as the plant.
 // legacy: Algorithm 1 on the cost with the last decision as warm start (the solver before).
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include <veloce/veloce.hpp>
@@ -48,7 +50,19 @@ int main(int argc, char** argv) {
   }
   const bool realistic = argc > 6 && std::strcmp(argv[6], "realistic") == 0;
   if (argc > 7) s.solver.active_set_solves = std::atoi(argv[7]);
-  ExFastNmpcPd controller(model, s);
+  if (argc > 8) s.solver.kink_tolerance = std::atof(argv[8]);
+  // The Ex-Fast NMPC-PD as ExFastNmpcPd builds it, with the solver's last SolveInfo kept so
+  // that the steps that converged by the kink test are known.
+  struct Inspected final : BoxSolver {
+    explicit Inspected(const FastGradientSettings& settings) : inner(settings) {}
+    SolveInfo solve(BoxProblem& problem, DecisionVector& p) noexcept override { return last = inner.solve(problem, p); }
+    const char* name() const noexcept override { return "fast_gradient"; }
+    FastGradientSolver inner;
+    SolveInfo last;
+  };
+  auto owned_solver = std::make_unique<Inspected>(s.solver);
+  const Inspected* solver = owned_solver.get();
+  ParameterizedNmpcPd controller(model, s, std::move(owned_solver), "exfast");
   // The reference: Algorithm 1 on the true cost (no Gauss–Newton model), run far beyond the
   // real-time settings, from the controller's solution.
   FastGradientSettings rs;
@@ -56,13 +70,30 @@ int main(int argc, char** argv) {
   rs.tolerance = 1e-13;
   rs.max_iterations = 3000;
   FastGradientSolver reference(rs);
+  // Algorithm 1 is not monotone at a kink (it returns its last iterate), so the reference is
+  // the better of it and of the Gauss–Newton solver run to far tighter tolerances (200
+  // linearizations, kink_tolerance 0), both started from the controller's solution.
+  FastGradientSettings gs;
+  gs.max_linearizations = 200;
+  gs.max_qp_iterations = 5000;
+  gs.tolerance = 1e-12;
+  gs.cost_tolerance = 1e-16;
+  gs.kink_tolerance = 0.0;
+  FastGradientSolver reference_gn(gs);
+  const auto reference_cost = [&](ParameterizedNmpcProblem& problem, const DecisionVector& from) {
+    DecisionVector p = from;
+    reference.solve(problem, p);
+    DecisionVector q = from;
+    reference_gn.solve(problem, q);
+    return std::min(problem.cost(p), problem.cost(q));
+  };
 
   Plant plant(Params{}, realistic ? PlantOptions::realistic(0) : PlantOptions{});
   plant.reset(traj.sample(0.0).X);
   const int steps = static_cast<int>(std::min(seconds, traj.duration()) / plant.options().period);
   int count[5] = {0, 0, 0, 0, 0};
   int over_bound = 0, no_bound = 0;
-  std::vector<double> iterations, bounds, gaps, capped_gaps;
+  std::vector<double> iterations, bounds, gaps, capped_gaps, kink_gaps;
   double worst_gap = 0.0;
   for (int k = 0; k < steps; ++k) {
     const double t = k * plant.options().period;
@@ -79,17 +110,22 @@ int main(int argc, char** argv) {
     }
     if (info.status == ControllerStatus::kMaxIterations) {
       // How far from optimal the steps that stop at the cap are.
-      DecisionVector p = controller.decision();
+      const DecisionVector p = controller.decision();
       const double c = controller.problem().cost(p);
-      reference.solve(controller.problem(), p);
-      const double c_ref = controller.problem().cost(p);
+      const double c_ref = reference_cost(controller.problem(), p);
       capped_gaps.push_back((c - c_ref) / std::max(std::abs(c_ref), 1e-300));
     }
-    if (k % 50 == 25 && info.status != ControllerStatus::kFault) {
-      DecisionVector p = controller.decision();
+    if (info.status == ControllerStatus::kOk && solver->last.kink) {
+      // Every step that converged by the kink test: how far from optimal.
+      const DecisionVector p = controller.decision();
       const double c = controller.problem().cost(p);
-      reference.solve(controller.problem(), p);
-      const double c_ref = controller.problem().cost(p);
+      const double c_ref = reference_cost(controller.problem(), p);
+      kink_gaps.push_back((c - c_ref) / std::max(std::abs(c_ref), 1e-300));
+    }
+    if (k % 50 == 25 && info.status != ControllerStatus::kFault) {
+      const DecisionVector p = controller.decision();
+      const double c = controller.problem().cost(p);
+      const double c_ref = reference_cost(controller.problem(), p);
       const double gap = (c - c_ref) / std::max(std::abs(c_ref), 1e-300);
       gaps.push_back(gap);
       worst_gap = std::max(worst_gap, gap);
@@ -114,6 +150,9 @@ int main(int argc, char** argv) {
   }
   std::printf("  relative cost gap to the reference (%zu samples): median %.2e  p99 %.2e  worst %.2e\n", gaps.size(),
               percentile(gaps, 0.5), percentile(gaps, 0.99), worst_gap);
+  std::printf("  steps converged at a kink (%zu, %.3f %%): relative cost gap median %.2e  p99 %.2e  worst %.2e\n",
+              kink_gaps.size(), 100.0 * kink_gaps.size() / n, percentile(kink_gaps, 0.5), percentile(kink_gaps, 0.99),
+              percentile(kink_gaps, 1.0));
   if (!capped_gaps.empty()) {
     std::printf("  steps at the cap (%zu): relative cost gap median %.2e  p90 %.2e  worst %.2e\n", capped_gaps.size(),
                 percentile(capped_gaps, 0.5), percentile(capped_gaps, 0.9), percentile(capped_gaps, 1.0));

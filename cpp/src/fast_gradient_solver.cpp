@@ -1,10 +1,12 @@
 #include <veloce/fast_gradient_solver.hpp>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <veloce/clock.hpp>
 #include <veloce/error.hpp>
+#include <veloce/two_piece_model.hpp>
 
 namespace veloce {
 
@@ -54,6 +56,8 @@ std::string FastGradientSettings::validation_error() const {
     msg << "time_budget_us must be >= 0 and finite (0: no budget), got " << time_budget_us;
   } else if (active_set_solves < 0 || active_set_solves > 64) {
     msg << "active_set_solves must lie in [0, 64], got " << active_set_solves;
+  } else if (!(std::isfinite(kink_tolerance) && kink_tolerance >= 0.0 && kink_tolerance < 1.0)) {
+    msg << "kink_tolerance must lie in [0, 1), got " << kink_tolerance;
   }
   return msg.str();
 }
@@ -120,8 +124,17 @@ void iterate(const FastGradientSettings& settings, MonotonicClock clock, BoxProb
 }
 
 // The projected Gauss–Newton loop on fixed-size types V (vector) and M (matrix). best is the
-// evaluated point of least cost; every candidate is the box QP's solution around best, halved
-// towards best while it does not decrease the cost.
+// evaluated point of least cost; every candidate is the box QP's solution around best. A
+// candidate whose cost rose becomes the cut: the model of the far side of a kink
+// (two_piece_model.hpp), and the next candidate minimizes the larger of the two pieces; without
+// a usable cut (kink_steps off, or the far side's model does not lie below best) the step is
+// halved towards best.
+// How far past the linearized first switch a truncated step goes, relative to its length.
+constexpr double kSwitchMargin = 1e-3;
+// The kink test's neighbourhood: best must lie within this distance [decision units] of
+// exactly one switch.
+constexpr double kKinkRadius = 1e-3;
+
 template <class V, class M>
 void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, double start, BoxProblem& problem,
                        const V& lower, const V& upper, V& best, double& best_cost, V best_g, M best_H,
@@ -136,8 +149,50 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
   info.linearizations = 1;
   info.iterations = 0;
   info.iteration_bound = 0;
+  QuadraticPiece<V, M> piece{best, best_cost, best_g, best_H};  // best's model
+  QuadraticPiece<V, M> cut{best, 0.0, best_g, best_H};          // the far side's model
+  bool have_cut = false;
+  // The cut models the piece adjacent to best's across one switch (it was evaluated just
+  // across the first switch of a step, or is a model of that piece): only then may the kink
+  // test declare convergence.
+  bool cut_adjacent = false;
+  bool truncated = false;  // the candidate is a step truncated just past its first switch
   // A budget is "reached" when it is spent or the next linearization would overrun it.
   const auto out_of_time = [&]() noexcept { return budget && (now - start >= s.time_budget_us || now - start + pass_us > s.time_budget_us); };
+  const auto add_qp = [&](const BoxQpResult& qp) noexcept {
+    info.iterations += qp.iterations;
+    info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
+  };
+  // The cut counts only while it lies below best (the far side's model extended back across
+  // the kink is below the cost there); otherwise it models no kink at best and is dropped.
+  const auto cut_usable = [&]() noexcept {
+    return have_cut && cut.at(best) <= best_cost + s.kink_tolerance * std::abs(best_cost);
+  };
+  // The two-piece step from best: the box QP of θ* a + (1 − θ*) b around best. Returns the
+  // decrease the two-piece model promises (NaN when it could not be formed).
+  bool kink_candidate = false;  // the candidate is a two-piece step
+  const auto two_piece_candidate = [&]() noexcept {
+    const TwoPieceStep<V, M> tp = two_piece_step(piece, cut, best);
+    if (!tp.ok) return std::numeric_limits<double>::quiet_NaN();
+    kink_candidate = true;
+    const BoxQpResult qp = solve_box_qp(tp.hessian, tp.gradient, lower, upper, best, s.tolerance,
+                                        s.max_qp_iterations, candidate, D, s.active_set_solves);
+    add_qp(qp);
+    const double promised = best_cost - std::max(piece.at(candidate), cut.at(candidate));
+    // Above best (the box cut the combined step): no two-piece step.
+    if (promised < -s.kink_tolerance * std::abs(best_cost)) {
+      kink_candidate = false;
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    return promised;
+  };
+  // The kink test may declare convergence when the cut is adjacent and best lies near exactly
+  // one switch (the kink; at a corner of several the two pieces do not describe the cost).
+  // The problem's switches are those of its last linearization, best's in the outer loop.
+  const auto kink_claim = [&](double promised) noexcept {
+    return cut_adjacent && promised <= s.kink_tolerance * std::abs(best_cost) &&
+           problem.switches_within(kKinkRadius) == 1;
+  };
   for (;;) {
     // The stopping test on the true problem at best, in the metric of its model.
     D = best_H.cwiseAbs().rowwise().sum();
@@ -148,20 +203,17 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       info.status = SolverStatus::kConverged;
       return;
     }
-    if (info.linearizations >= s.max_linearizations) {
-      info.status = SolverStatus::kMaxIterations;
-      return;
-    }
+    // At the cap the model's tests below still run (they need no evaluation).
+    const bool at_cap = info.linearizations >= s.max_linearizations;
     if (out_of_time()) {
-      info.status = SolverStatus::kTimeLimit;
+      info.status = at_cap ? SolverStatus::kMaxIterations : SolverStatus::kTimeLimit;
       return;
     }
     // Optionally active-set solves first (box_qp.hpp): on a 4- or 8-dimensional box they
     // find the active bounds of most steps, and the fast gradient iteration takes the rest.
     const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations,
                                         candidate, D, s.active_set_solves);
-    info.iterations += qp.iterations;
-    info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
+    add_qp(qp);
     // The second stopping test: the model promises no decrease above the cost's rounding
     // level, so best is optimal to machine precision (the first test can fail there on
     // gradient noise in a flat coordinate).
@@ -170,6 +222,34 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
     if (promised <= s.cost_tolerance * std::abs(best_cost)) {
       info.status = SolverStatus::kConverged;
       return;
+    }
+    // A step into the region where the far side's model lies above best's crosses the kink
+    // again: take the two-piece step instead. The third stopping test: the two-piece model
+    // promises at most kink_tolerance × |J| (best is stationary at the kink).
+    kink_candidate = false;
+    if (s.kink_steps && cut_usable() && cut.at(candidate) > piece.at(candidate)) {
+      const double kink_promised = two_piece_candidate();
+      if (kink_claim(kink_promised)) {
+        info.status = SolverStatus::kConverged;
+        info.kink = true;
+        return;
+      }
+      if (std::isnan(kink_promised)) {
+        candidate = best + d;
+        kink_candidate = false;
+      }
+    }
+    if (at_cap) {
+      info.status = SolverStatus::kMaxIterations;
+      return;
+    }
+    // Where a plain step switches its first saturation (linearized at best): if the step is
+    // rejected, the next candidate goes just past that switch (below).
+    truncated = false;
+    double first_switch = 1.0;
+    if (s.kink_steps && !kink_candidate) {
+      point = candidate - best;
+      first_switch = problem.switching_fraction(point);
     }
     for (;;) {
       point = candidate;
@@ -182,14 +262,73 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
         pass_us = now - before;
       }
       if (ok && c <= best_cost) {
+        const double previous_cost = best_cost;
         best = candidate;
         best_cost = c;
         best_g = g_out;
         best_H = H_out;
+        if (truncated) {
+          // Across the first switch: the old model is the adjacent piece's.
+          cut = piece;
+          have_cut = true;
+          cut_adjacent = true;
+        } else if (kink_candidate) {
+          const double modelled = std::max(piece.at(best), cut.at(best));
+          if (previous_cost - c > 2.0 * (previous_cost - modelled)) {
+            // The cost fell more than twice as far as the two-piece model said: it models no
+            // kink here (a stale cut), and best's own model takes over.
+            have_cut = false;
+            cut_adjacent = false;
+          } else if ((piece.gradient(best) - best_g).squaredNorm() > (cut.gradient(best) - best_g).squaredNorm()) {
+            // A two-piece step lands on the kink: the new best's model is that of one side, so
+            // the cut is whichever of the two old pieces models the other side, the one whose
+            // gradient at best differs more from best's.
+            cut = piece;
+          }
+        }
+        piece = QuadraticPiece<V, M>{best, best_cost, best_g, best_H};
         break;
       }
-      // The model overpromised (a saturation switched, or the prediction left the domain):
-      // halve the step towards best.
+      // The model overpromised (a saturation switched, or the prediction left the domain).
+      double kink_promised = std::numeric_limits<double>::quiet_NaN();
+      const bool rejected_kink_candidate = kink_candidate;
+      const bool rejected_plain = !kink_candidate && !truncated;
+      kink_candidate = false;
+      const double past = std::min(1.0, first_switch * (1.0 + kSwitchMargin) + kSwitchMargin * 1e-6);
+      if (s.kink_steps && rejected_plain && past < 0.5 && ok) {
+        // A plain step that crossed switches: the next candidate goes just past the first one,
+        // where the point is modelled by the adjacent piece, which either is better (and
+        // becomes best, the old model the cut) or becomes the cut. (From halfway on, halving
+        // is as good.)
+        if (info.linearizations >= s.max_linearizations) {
+          info.status = SolverStatus::kMaxIterations;
+          return;
+        }
+        if (out_of_time()) {
+          info.status = SolverStatus::kTimeLimit;
+          return;
+        }
+        candidate = best + past * (candidate - best);
+        truncated = true;
+        continue;
+      }
+      if (s.kink_steps && ok) {
+        // A rejected two-piece step keeps the adjacency of the cut it used; a plain one that
+        // switched nothing models no kink.
+        cut_adjacent = truncated || (rejected_kink_candidate && cut_adjacent);
+        cut = QuadraticPiece<V, M>{candidate, c, V(g_out), M(H_out)};
+        have_cut = true;
+        // One two-piece step per rejected step: when it fails too, halving takes over (it always
+        // ends in a decrease, the model being exact to first order at best).
+        if (!rejected_kink_candidate && cut_usable()) kink_promised = two_piece_candidate();
+        // The kink test here sees the switches of the rejected point: it may run when that
+        // point lies well inside best's neighbourhood.
+        if (cut_adjacent && (cut.x0 - best).cwiseAbs().maxCoeff() <= 0.5 * kKinkRadius && kink_claim(kink_promised)) {
+          info.status = SolverStatus::kConverged;
+          info.kink = true;
+          return;
+        }
+      }
       if (info.linearizations >= s.max_linearizations) {
         info.status = SolverStatus::kMaxIterations;
         return;
@@ -198,7 +337,9 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
         info.status = SolverStatus::kTimeLimit;
         return;
       }
-      candidate = best + 0.5 * (candidate - best);
+      truncated = false;
+      // Without a two-piece step: halve the step towards best.
+      if (std::isnan(kink_promised)) candidate = best + 0.5 * (candidate - best);
     }
   }
 }

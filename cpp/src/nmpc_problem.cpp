@@ -217,13 +217,54 @@ double ParameterizedNmpcProblem::evaluate(const DecisionVector& p, DecisionVecto
 
 bool ParameterizedNmpcProblem::gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
                                             DecisionMatrix& hessian) noexcept {
+  switch_count_ = 0;
   if (evaluate_quadratic(p, cost, gradient)) {
     hessian = quad_H_;
     return true;
   }
   hessian.setZero(dimension(), dimension());
+  record_switches_ = true;
   cost = evaluate_impl(p, &gradient, &hessian, false);
+  record_switches_ = false;
   return true;
+}
+
+template <class Der>
+void ParameterizedNmpcProblem::record_switch(double value, const Der& gradient, double limit) noexcept {
+  if (switch_count_ >= kMaxSwitches) return;
+  switch_value_[switch_count_] = value;
+  switch_limit_[switch_count_] = limit;
+  switch_gradient_[switch_count_].setZero();
+  switch_gradient_[switch_count_].head(gradient.size()) = gradient;
+  ++switch_count_;
+}
+
+int ParameterizedNmpcProblem::switches_within(double radius) const noexcept {
+  const int d = dimension();
+  int count = 0;
+  for (int k = 0; k < switch_count_; ++k) {
+    const double distance = std::abs(std::abs(switch_value_[k]) - switch_limit_[k]);
+    if (distance <= radius * switch_gradient_[k].head(d).norm()) ++count;
+  }
+  return count;
+}
+
+double ParameterizedNmpcProblem::switching_fraction(const DecisionVector& step) const noexcept {
+  const int d = dimension();
+  if (step.size() != d) return 1.0;
+  double t = 1.0;
+  for (int k = 0; k < switch_count_; ++k) {
+    const double u = switch_value_[k], L = switch_limit_[k];
+    const double rate = switch_gradient_[k].head(d).dot(step);
+    // Linearized, u + t·rate reaches +L or −L at the first t > 0 it crosses one of them.
+    double crossing = 1.0;
+    if (rate > 0.0 && u < L) crossing = (L - u) / rate;
+    if (rate < 0.0 && u > -L) crossing = (-L - u) / rate;
+    if (rate > 0.0 && u < -L) crossing = (-L - u) / rate;  // a saturated value leaving −L
+    if (rate < 0.0 && u > L) crossing = (L - u) / rate;    // a saturated value leaving +L
+    if (crossing >= 0.0 && crossing < t) t = crossing;
+  }
+  return t;
 }
 
 double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
@@ -254,6 +295,12 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
     const double gn = std::clamp(gamma[j], -lim_nmpc, lim_nmpc);
     const double total = gn + pd0_[j];
     tau[j] = std::clamp(total, -lim_total, lim_total);
+    if (record_switches_ && n_ > 1) {
+      Eigen::Matrix<double, kMaxDecision, 1> slope = Eigen::Matrix<double, kMaxDecision, 1>::Zero();
+      slope[j] = b0.a * ps.delta_max[j];
+      if (d == 8) slope[4 + j] = b0.b * ps.torque_limit;
+      record_switch(total, slope.head(d), lim_total);
+    }
     const bool active = force_unsaturated || (std::abs(gamma[j]) < lim_nmpc && std::abs(total) < lim_total);
     if (active) {
       dtau(j, j) = b0.a * ps.delta_max[j];
@@ -335,11 +382,17 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
       dg[j] = bi.a * ps.delta_max[j];
       if constexpr (Der::RowsAtCompileTime == 8) dg[4 + j] = bi.b * ps.torque_limit;
       const double value = bi.base_scale * last_[j] + dg.dot(p.head(d));
+      if (record_switches_) record_switch(value, dg, lim_nmpc);
       gamma[j] = saturate(Ad(value, dg), lim_nmpc);
     }
+    Vec4T<Ad> unsaturated;
     if (detail::predict_step(mc, pd_, cost_.pd_in_prediction, ref_q_[i], ref_qd_[i], offset_, h, X0_, gamma, Xs, Vs,
-                             cost_.reference_feedforward ? &ff_[i] : nullptr) != ModelStatus::kOk) {
+                             cost_.reference_feedforward ? &ff_[i] : nullptr,
+                             record_switches_ ? &unsaturated : nullptr) != ModelStatus::kOk) {
       return std::numeric_limits<double>::quiet_NaN();
+    }
+    if (record_switches_) {
+      for (int j = 0; j < 4; ++j) record_switch(unsaturated[j].value(), unsaturated[j].derivatives(), pd_.torque_limit);
     }
     for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[i + 1][r], W[r], cost, H);
   }

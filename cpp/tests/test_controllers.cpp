@@ -154,7 +154,10 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
     worst = std::max(worst, info.iterations);
     capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
   });
-  EXPECT_EQ(worst, 3);  // one box QP (two models), three iterations at most
+  // At most two box QPs per model (its own and a two-piece one), of three iterations each; the
+  // last model's QP runs too (the stopping tests at the final point).
+  EXPECT_LE(worst, 2 * 2 * 3);
+  EXPECT_GE(worst, 2 * 3);  // both models' QPs ran to their cap on some step
   EXPECT_GT(capped, 1000);
   // Algorithm 1 on the cost itself (no Gauss–Newton model): the cap counts gradient steps.
   s.solver.gauss_newton = false;
@@ -173,7 +176,7 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
   closed_loop(active_set, 1000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
     worst = std::max(worst, info.iterations);
   });
-  EXPECT_EQ(worst, 3);
+  EXPECT_LE(worst, 2 * 2 * 3);
 }
 
 // The certificate in closed loop: on every step the measured fast gradient iterations stay
@@ -318,6 +321,91 @@ TEST(ExFastNmpcPd, WithoutTheNmpcTermItIsThePdOnTheObserver) {
     EXPECT_EQ(info.iterations, 0);
     EXPECT_EIGEN_NEAR(c.nmpc_torque(), Vec4::Zero(), 0.0);
   });
+}
+
+}  // namespace
+}  // namespace veloce
+
+namespace veloce {
+namespace {
+
+// One subproblem of the closed loop at N_p = 20 × 10 periods on the fast pick-and-place
+// scenario, default plant (solver_statistics 20 10 3 fast), recorded at the inputs of prepare()
+// on the steps where the solver before the kink steps stopped at its linearization cap with
+// a relative cost gap of 1e-3 to 2e-3: the predicted torque saturates, and the plain step
+// crosses the switch (docs/controllers.md, "Steps across a kink").
+struct RecordedKinkStep {
+  double t;
+  Vec4 X, Xd, q, qd, last, offset, p0;
+};
+
+const RecordedKinkStep kKinkSteps[] = {
+    {0.91410000000000002,
+     {0.099326004689732864, 0.099985440861447297, -0.57532324762656828, 0.5193584715670303},
+     {-0.12990953890516935, 0.0014797367026033192, -0.066004364062202711, -0.56882170374242724},
+     {-0.47123889803846897, -0.43228314913395555, 0.14419910279977149, 0.16964600329384882},
+     {0.65906521695758791, 0.24402635667583397, -0.15200355595343656, 0.1232658784758956},
+     {6.343727618277792, 1.3457402155312699, -3.6344614831486681, 0.62267845176883474},
+     {0.057033440397960156, -0.21212196305714034, 0.21950145634529314, -18.109268850031164},
+     {0.64373019902080142, 0.21035013773334013, -0.13673559193759549, 0.16317650059500946}},
+    {0.91439999999999999,
+     {0.09929091135360163, 0.099985521059510821, -0.57534479744417344, 0.51923231647745949},
+     {-0.13385688678314331, 0.0011070818204971596, -0.068089434005455543, -0.62123131488231764},
+     {-0.47123889803846897, -0.43228314913395555, 0.14419910279977149, 0.16964600329384882},
+     {0.54895242327972205, 0.20325584842682018, -0.12660768348990797, 0.10267133047836315},
+     {6.4386875579301881, 1.3726275355044815, -3.6571729928703935, 0.6444397949631091},
+     {0.15283915213355623, -0.21861063875211353, 0.18921053030316368, -16.988944370747241},
+     {0.58860981280669444, 0.15337155144706197, -0.16297720746948433, 0.12692958301909982}},
+    {0.91450000000000009,
+     {0.099277890668587693, 0.099985603976040144, -0.57535149195470336, 0.51902182385386353},
+     {-0.13571291905227578, 0.0010342105459019328, -0.068781054926119967, -0.6804664287900154},
+     {-0.47092473877310997, -0.43228314913395555, 0.14419910279977149, 0.16964600329384882},
+     {0.70222256619843815, 0.19123989165301197, -0.11912296674585593, 0.096601668628600604},
+     {6.470138612188336, 1.3807171223949468, -3.6653108578606637, 0.65110464268065105},
+     {0.162600984504886, -0.21912555111403309, 0.19238797046490916, -20.089489552470994},
+     {0.61779999837878907, 0.15890554023383249, -0.15985387760072478, 0.13091907429543645}},
+};
+
+TEST(ExFastNmpcPd, LongHorizonStepsStuckAtASaturationKinkConverge) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = 20;
+  s.cost.prediction_step_periods = 10;
+  const PointToPointTrajectory fast(model(), paper_scenario_waypoints(), PointToPointTiming{0.2, 0.1});
+  const ExponentialParameterization parameterization(s.parameterization, s.period);
+  ParameterizedNmpcProblem problem(model(), parameterization, s.cost, s.pd);
+  // The tight reference: the better of Algorithm 1 on the cost (3000 iterations, tolerance
+  // 1e-13) and the Gauss–Newton solver with 200 models, both from the warm start and from
+  // the solution.
+  FastGradientSettings legacy;
+  legacy.gauss_newton = false;
+  legacy.tolerance = 1e-13;
+  legacy.max_iterations = 3000;
+  FastGradientSettings tight;
+  tight.max_linearizations = 200;
+  tight.max_qp_iterations = 5000;
+  tight.tolerance = 1e-12;
+  tight.cost_tolerance = 1e-16;
+  tight.kink_tolerance = 0.0;
+  for (const RecordedKinkStep& r : kKinkSteps) {
+    SCOPED_TRACE(r.t);
+    ASSERT_EQ(problem.prepare(r.X, r.Xd, Measurement{r.q, r.qd}, fast, r.t, r.last, r.offset, PdVelocity::kFromState),
+              ModelStatus::kOk);
+    DecisionVector p = r.p0;
+    const SolveInfo info = FastGradientSolver(s.solver).solve(problem, p);
+    EXPECT_EQ(info.status, SolverStatus::kConverged);
+    EXPECT_LE(info.linearizations, s.solver.max_linearizations);
+    EXPECT_LE(info.iterations, info.iteration_bound);
+    double reference = problem.cost(p);
+    for (const DecisionVector& from : {DecisionVector(r.p0), p}) {
+      for (const FastGradientSettings& rs : {legacy, tight}) {
+        DecisionVector x = from;
+        FastGradientSolver(rs).solve(problem, x);
+        reference = std::min(reference, problem.cost(x));
+      }
+    }
+    EXPECT_LE(info.cost - reference, 1e-4 * std::abs(reference));
+    EXPECT_NEAR(info.cost, problem.cost(p), 1e-15);
+  }
 }
 
 }  // namespace

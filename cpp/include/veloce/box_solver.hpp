@@ -47,6 +47,21 @@ class BoxProblem {
     (void)hessian;
     return false;
   }
+  //! Optionally, for a cost with saturations (kinks where a saturated quantity reaches its
+  //! limit): the largest t ∈ [0, 1] such that, linearized at the point of the last
+  //! gauss_newton() call, no saturation switches along p + t·step. 1: none switches (the
+  //! default, for smooth problems).
+  virtual double switching_fraction(const DecisionVector& step) const noexcept {
+    (void)step;
+    return 1.0;
+  }
+  //! With switching_fraction: how many saturated quantities lie within radius (decision units,
+  //! Euclidean, linearized at the point of the last gauss_newton() call) of their switch. 0 by
+  //! default (no saturations).
+  virtual int switches_within(double radius) const noexcept {
+    (void)radius;
+    return 0;
+  }
 };
 
 //! Outcome of a solve.
@@ -69,6 +84,7 @@ struct SolveInfo {
   double lipschitz = 0.0;               //!< L used (gradient methods), else 0
   int iteration_bound = -1;             //!< a-priori bound on iterations (−1: no certificate)
   int linearizations = 0;               //!< Gauss–Newton models formed (problem evaluations with H)
+  bool kink = false;                    //!< converged by the two-piece (kink) test (fast_gradient_solver.hpp)
 };
 
 //! A solver of BoxProblems. solve() is on the real-time path of the controllers that use it:

@@ -59,6 +59,13 @@ struct FastGradientSettings {
   //! through the encoder quantization: off by default so that Table III stays as published
   //! (docs/controllers.md, "Computation time").
   int active_set_solves = 0;
+  //! Gauss–Newton mode: a candidate whose cost rose becomes the model of the far side of a
+  //! kink, and the next candidate minimizes the larger of the two models (two_piece_model.hpp)
+  //! instead of halving the step (docs/controllers.md, "Steps across a kink").
+  bool kink_steps = true;
+  //! Third stopping test (kink_steps): the two-piece model promises a decrease of at most this
+  //! times |J| [-], in [0, 1)
+  double kink_tolerance = 1e-8;
 
   std::string validation_error() const;
 };
@@ -89,6 +96,10 @@ void visit_fields(S& s, V&& v) {
     field_doc("solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
   v("active_set_solves", s.active_set_solves,
     field_doc("active-set solves per box QP before the fast gradient iteration, 0..64; 0: none"));
+  v("kink_steps", s.kink_steps,
+    field_doc("after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving"));
+  v("kink_tolerance", s.kink_tolerance,
+    field_doc("third stopping test: two-piece model decrease at most this times |J| [-]"));
 }
 
 //! Stateless solver; warm starting is the caller's choice of the initial point.

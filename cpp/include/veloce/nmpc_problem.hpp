@@ -81,6 +81,14 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   bool gauss_newton(const DecisionVector& p, double& cost, DecisionVector& gradient,
                     DecisionMatrix& hessian) noexcept override;
 
+  //! The largest t ∈ [0, 1] for which no saturation in the prediction (the NMPC term at its
+  //! bound, the total torque at the PD limit) switches along p + t·step, each saturated
+  //! argument linearized at the last gauss_newton() point (docs/controllers.md, "Steps across
+  //! a kink"). Recorded by gauss_newton() on the general path (N_p > 1); 1 otherwise.
+  double switching_fraction(const DecisionVector& step) const noexcept override;
+  //! The saturated arguments within radius of their limit at the same point (linearized).
+  int switches_within(double radius) const noexcept override;
+
   //! Cost alone (derivative-free solvers, tests), by the general evaluation path.
   double cost(const DecisionVector& p) noexcept override;
 
@@ -119,6 +127,17 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   double move_cost(const DecisionVector& p) const noexcept;
   void add_move_gradient(const DecisionVector& p, DecisionVector& gradient) const noexcept;
   void add_move_hessian(HessianMatrix& hessian) const noexcept;
+
+  // The saturated arguments of the last gauss_newton() on the general path: value, gradient
+  // and limit, for switching_fraction(). Two per joint and prediction step.
+  static constexpr int kMaxSwitches = 8 * kMaxHorizon;
+  using SwitchGradient = Eigen::Matrix<double, kMaxDecision, 1>;
+  std::array<double, kMaxSwitches> switch_value_{}, switch_limit_{};
+  std::array<SwitchGradient, kMaxSwitches> switch_gradient_{};
+  int switch_count_ = 0;
+  bool record_switches_ = false;
+  template <class Der>
+  void record_switch(double value, const Der& gradient, double limit) noexcept;
 
   Model model_;
   ExponentialParameterization parameterization_;

@@ -89,13 +89,14 @@ S saturate_scalar(const S& x, double limit) {
 //! One prediction step of length h from (X(k) + D, V) under the NMPC torque gamma (within its own
 //! bound), D the displacement from the pose X(k) the prediction starts at: the joint torque is
 //! Sat(Γ_NMPC + Γ_PD(predicted joint state) [+ Γ_ff]) (eq. 13; Γ_PD only when pd_in_prediction,
-//! Γ_ff only when a feedforward is given),
+//! Γ_ff only when a feedforward is given; unsaturated, when given, receives the argument of Sat),
 //! Ẍ = M_c⁻¹ (J_mᵀ Γ + h) + offset, and
 //!   D⁺ = D + h V + ½h² Ẍ,   V⁺ = V + h Ẍ   (exact for a constant acceleration over the step).
 template <class S>
 ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd_in_prediction, const Vec4& ref_q,
                          const Vec4& ref_qd, const Vec4& offset, double h, const Vec4& origin,
-                         const Vec4T<S>& gamma, Vec4T<S>& D, Vec4T<S>& V, const Vec4* feedforward = nullptr) {
+                         const Vec4T<S>& gamma, Vec4T<S>& D, Vec4T<S>& V, const Vec4* feedforward = nullptr,
+                         Vec4T<S>* unsaturated = nullptr) {
   Vec4T<S> X;
   for (int r = 0; r < 4; ++r) X[r] = D[r] + origin[r];
   ChainGeometry<S> geo;
@@ -109,6 +110,7 @@ ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd
     S total = gamma[j];
     if (pd_in_prediction) total += pd.kp * (ref_q[j] - geo.q[j]) + pd.kd * (ref_qd[j] - terms.qd[j]);
     if (feedforward != nullptr) total += (*feedforward)[j];
+    if (unsaturated != nullptr) (*unsaturated)[j] = total;
     tau[j] = saturate_scalar(total, pd.torque_limit);
   }
   Vec4T<S> acc;
