@@ -65,7 +65,7 @@ struct FastGradientSettings {
   bool kink_steps = true;
   //! Third stopping test (kink_steps): the two-piece model promises a decrease of at most this
   //! times |J| [-], in [0, 1)
-  double kink_tolerance = 1e-8;
+  double kink_tolerance = 1e-6;
 
   std::string validation_error() const;
 };
