@@ -243,17 +243,13 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       info.status = SolverStatus::kMaxIterations;
       return;
     }
-    // A plain step that switches a saturation (linearized at best) goes just past the first
-    // switch: the point there is modelled by the adjacent piece, which either is better (and
-    // becomes best, the old model the cut) or becomes the cut.
+    // Where a plain step switches its first saturation (linearized at best): if the step is
+    // rejected, the next candidate goes just past that switch (below).
     truncated = false;
+    double first_switch = 1.0;
     if (s.kink_steps && !kink_candidate) {
       point = candidate - best;
-      const double first_switch = problem.switching_fraction(point);
-      if (first_switch < 1.0) {
-        candidate = best + std::min(1.0, first_switch * (1.0 + kSwitchMargin) + 1e-9) * (candidate - best);
-        truncated = true;
-      }
+      first_switch = problem.switching_fraction(point);
     }
     for (;;) {
       point = candidate;
@@ -296,7 +292,27 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       // The model overpromised (a saturation switched, or the prediction left the domain).
       double kink_promised = std::numeric_limits<double>::quiet_NaN();
       const bool rejected_kink_candidate = kink_candidate;
+      const bool rejected_plain = !kink_candidate && !truncated && first_switch < 1.0;
+      const double past = std::min(1.0, first_switch * (1.0 + kSwitchMargin) + 1e-9);
+      first_switch = 1.0;  // the switch was that of the plain step: halvings do not truncate
       kink_candidate = false;
+      if (s.kink_steps && rejected_plain && past < 0.5 && ok) {
+        // A plain step that switched saturations: the next candidate goes just past the first
+        // switch, where the point is modelled by the adjacent piece, which either is better
+        // (and becomes best, the old model the cut) or becomes the cut. (From halfway on,
+        // halving does as well.)
+        if (info.linearizations >= s.max_linearizations) {
+          info.status = SolverStatus::kMaxIterations;
+          return;
+        }
+        if (out_of_time()) {
+          info.status = SolverStatus::kTimeLimit;
+          return;
+        }
+        candidate = best + past * (candidate - best);
+        truncated = true;
+        continue;
+      }
       if (s.kink_steps && ok) {
         // A rejected two-piece step keeps the adjacency of the cut it used; a plain one that
         // switched nothing models no kink.
