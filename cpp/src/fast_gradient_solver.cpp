@@ -149,6 +149,9 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
   info.linearizations = 1;
   info.iterations = 0;
   info.iteration_bound = 0;
+  // The kink steps need the problem's record of its saturations (N_p > 1); without one the
+  // problem is treated as smooth, and a rejected step is halved.
+  const bool kink_steps = s.kink_steps && problem.switch_count() > 0;
   QuadraticPiece<V, M> piece{best, best_cost, best_g, best_H};  // best's model
   QuadraticPiece<V, M> cut{best, 0.0, best_g, best_H};          // the far side's model
   bool have_cut = false;
@@ -227,7 +230,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
     // again: take the two-piece step instead. The third stopping test: the two-piece model
     // promises at most kink_tolerance × |J| (best is stationary at the kink).
     kink_candidate = false;
-    if (s.kink_steps && cut_usable() && cut.at(candidate) > piece.at(candidate)) {
+    if (kink_steps && cut_usable() && cut.at(candidate) > piece.at(candidate)) {
       const double kink_promised = two_piece_candidate();
       if (kink_claim(kink_promised)) {
         info.status = SolverStatus::kConverged;
@@ -247,7 +250,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
     // rejected, the next candidate goes just past that switch (below).
     truncated = false;
     double first_switch = 1.0;
-    if (s.kink_steps && !kink_candidate) {
+    if (kink_steps && !kink_candidate) {
       point = candidate - best;
       first_switch = problem.switching_fraction(point);
     }
@@ -296,7 +299,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       const double past = std::min(1.0, first_switch * (1.0 + kSwitchMargin) + 1e-9);
       first_switch = 1.0;  // the switch was that of the plain step: halvings do not truncate
       kink_candidate = false;
-      if (s.kink_steps && rejected_plain && past < 0.5 && ok) {
+      if (kink_steps && rejected_plain && past < 0.5 && ok) {
         // A plain step that switched saturations: the next candidate goes just past the first
         // switch, where the point is modelled by the adjacent piece, which either is better
         // (and becomes best, the old model the cut) or becomes the cut. (From halfway on,
@@ -313,7 +316,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
         truncated = true;
         continue;
       }
-      if (s.kink_steps && ok) {
+      if (kink_steps && ok) {
         // A rejected two-piece step keeps the adjacency of the cut it used; a plain one that
         // switched nothing models no kink.
         cut_adjacent = truncated || (rejected_kink_candidate && cut_adjacent);

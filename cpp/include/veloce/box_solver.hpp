@@ -62,6 +62,9 @@ class BoxProblem {
     (void)radius;
     return 0;
   }
+  //! How many saturated quantities the last gauss_newton() call recorded; 0 (the default): the
+  //! problem records none, and solvers treat it as smooth.
+  virtual int switch_count() const noexcept { return 0; }
 };
 
 //! Outcome of a solve.

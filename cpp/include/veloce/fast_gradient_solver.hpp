@@ -19,6 +19,12 @@
 //! iteration certificate (Richter, Jones, Morari 2012), and the next linearization at the
 //! result checks the stopping test on the true problem. The returned point is the evaluated
 //! point of least cost, so it is never worse than the (projected) warm start.
+//!
+//! Where the cost has kinks (saturations in the NMPC prediction), kink_steps (on by default)
+//! replaces the halving of a rejected step: first a step just past the first switch of the
+//! plain step (BoxProblem::switching_fraction), then the minimizer of the larger of the two
+//! one-sided models (two_piece_model.hpp), with a third stopping test on the decrease that
+//! two-piece model promises (docs/controllers.md, "Steps across a kink").
 
 #include <string>
 

@@ -88,6 +88,8 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   double switching_fraction(const DecisionVector& step) const noexcept override;
   //! The saturated arguments within radius of their limit at the same point (linearized).
   int switches_within(double radius) const noexcept override;
+  //! The saturated arguments recorded (0 at N_p = 1: its steps stay as they were).
+  int switch_count() const noexcept override { return switch_count_; }
 
   //! Cost alone (derivative-free solvers, tests), by the general evaluation path.
   double cost(const DecisionVector& p) noexcept override;
