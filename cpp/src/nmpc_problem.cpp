@@ -234,8 +234,8 @@ void ParameterizedNmpcProblem::record_switch(double value, const Der& gradient, 
   if (switch_count_ >= kMaxSwitches) return;
   switch_value_[switch_count_] = value;
   switch_limit_[switch_count_] = limit;
-  switch_gradient_[switch_count_].setZero();
-  switch_gradient_[switch_count_].head(gradient.size()) = gradient;
+  double* const out = switch_gradient_.data() + static_cast<std::ptrdiff_t>(switch_count_) * gradient.size();
+  for (Eigen::Index i = 0; i < gradient.size(); ++i) out[i] = gradient[i];
   ++switch_count_;
 }
 
@@ -244,7 +244,8 @@ int ParameterizedNmpcProblem::switches_within(double radius) const noexcept {
   int count = 0;
   for (int k = 0; k < switch_count_; ++k) {
     const double distance = std::abs(std::abs(switch_value_[k]) - switch_limit_[k]);
-    if (distance <= radius * switch_gradient_[k].head(d).norm()) ++count;
+    const Eigen::Map<const DecisionVector> gradient(switch_gradient_.data() + static_cast<std::ptrdiff_t>(k) * d, d);
+    if (distance <= radius * gradient.norm()) ++count;
   }
   return count;
 }
@@ -255,7 +256,8 @@ double ParameterizedNmpcProblem::switching_fraction(const DecisionVector& step) 
   double t = 1.0;
   for (int k = 0; k < switch_count_; ++k) {
     const double u = switch_value_[k], L = switch_limit_[k];
-    const double rate = switch_gradient_[k].head(d).dot(step);
+    const Eigen::Map<const DecisionVector> gradient(switch_gradient_.data() + static_cast<std::ptrdiff_t>(k) * d, d);
+    const double rate = gradient.dot(step);
     // Linearized, u + t·rate reaches +L or −L at the first t > 0 it crosses one of them.
     double crossing = 1.0;
     if (rate > 0.0 && u < L) crossing = (L - u) / rate;
@@ -296,10 +298,10 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
     const double total = gn + pd0_[j];
     tau[j] = std::clamp(total, -lim_total, lim_total);
     if (record_switches_ && n_ > 1) {
-      Eigen::Matrix<double, kMaxDecision, 1> slope = Eigen::Matrix<double, kMaxDecision, 1>::Zero();
+      DecisionVector slope = DecisionVector::Zero(d);
       slope[j] = b0.a * ps.delta_max[j];
       if (d == 8) slope[4 + j] = b0.b * ps.torque_limit;
-      record_switch(total, slope.head(d), lim_total);
+      record_switch(total, slope, lim_total);
     }
     const bool active = force_unsaturated || (std::abs(gamma[j]) < lim_nmpc && std::abs(total) < lim_total);
     if (active) {

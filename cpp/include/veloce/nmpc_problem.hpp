@@ -132,10 +132,10 @@ class ParameterizedNmpcProblem final : public BoxProblem {
 
   // The saturated arguments of the last gauss_newton() on the general path: value, gradient
   // and limit, for switching_fraction(). Two per joint and prediction step.
+  // The gradients are stored contiguously with the decision's dimension as stride.
   static constexpr int kMaxSwitches = 8 * kMaxHorizon;
-  using SwitchGradient = Eigen::Matrix<double, kMaxDecision, 1>;
   std::array<double, kMaxSwitches> switch_value_{}, switch_limit_{};
-  std::array<SwitchGradient, kMaxSwitches> switch_gradient_{};
+  std::array<double, kMaxSwitches * kMaxDecision> switch_gradient_{};
   int switch_count_ = 0;
   bool record_switches_ = false;
   template <class Der>
