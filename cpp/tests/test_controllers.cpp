@@ -391,8 +391,17 @@ TEST(ExFastNmpcPd, LongHorizonStepsStuckAtASaturationKinkConverge) {
     ASSERT_EQ(problem.prepare(r.X, r.Xd, Measurement{r.q, r.qd}, fast, r.t, r.last, r.offset, PdVelocity::kFromState),
               ModelStatus::kOk);
     DecisionVector p = r.p0;
-    const SolveInfo info = FastGradientSolver(s.solver).solve(problem, p);
+    FastGradientSolver solver(s.solver);
+    SolveInfo info;
+    {
+      // The kink steps (truncation, two-piece step, kink test) run here: on the real-time path.
+      testing::AllocationCounter counter;
+      info = solver.solve(problem, p);
+      EXPECT_EQ(counter.count(), 0);
+    }
+    static_assert(noexcept(solver.solve(problem, p)));
     EXPECT_EQ(info.status, SolverStatus::kConverged);
+    EXPECT_TRUE(info.kink);  // by the kink test: neither smooth test holds at a kink
     EXPECT_LE(info.linearizations, s.solver.max_linearizations);
     EXPECT_LE(info.iterations, info.iteration_bound);
     double reference = problem.cost(p);
