@@ -96,54 +96,161 @@ ModelStatus Model::jdot_xdot(const Vec4& X, const Vec4& Xd, Vec4& out) const noe
 
 ForwardKinematicsInfo Model::forward_kinematics(const Vec4& q, const Vec4& guess, Vec4& X,
                                                 const ForwardKinematicsSettings& settings) const noexcept {
-  detail::ChainGeometry<double> geo;
-  return newton(q, guess, X, geo, settings);
+  Vec4 Xd;
+  return measured_state(q, Vec4::Zero(), guess, X, Xd, settings);
 }
 
 ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, const Vec4& guess, Vec4& X, Vec4& Xd,
                                             const ForwardKinematicsSettings& settings) const noexcept {
-  if (!qd.allFinite()) {
-    ForwardKinematicsInfo info;
+  ForwardKinematicsInfo info;
+  if (!q.allFinite() || !qd.allFinite() || !guess.allFinite()) {
     info.status = ModelStatus::kNotFinite;
     return info;
   }
-  detail::ChainGeometry<double> geo;
-  Vec4 x;
-  const ForwardKinematicsInfo info = newton(q, guess, x, geo, settings);
-  return velocity_at(info, geo, x, qd, X, Xd);
-}
-
-ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, ForwardKinematicsCache& cache, Vec4& X,
-                                            Vec4& Xd, const ForwardKinematicsSettings& settings) const noexcept {
-  if (!qd.allFinite()) {
-    ForwardKinematicsInfo info;
-    info.status = ModelStatus::kNotFinite;
-    return info;
+  Vec4 x = guess, cos_q, sin_q;
+  for (int i = 0; i < 4; ++i) {
+    cos_q[i] = std::cos(q[i]);
+    sin_q[i] = std::sin(q[i]);
   }
-  detail::ChainGeometry<double> geo = cache.geometry;
-  Vec4 x;
-  const ForwardKinematicsInfo info = newton(q, cache.valid ? cache.X : home_pose(), x, geo, settings, cache.valid);
-  const ForwardKinematicsInfo out = velocity_at(info, geo, x, qd, X, Xd);
-  if (out.status == ModelStatus::kOk) {
-    cache.geometry = geo;
-    cache.X = x;
-    cache.valid = true;
-  }
-  return out;
-}
-
-ForwardKinematicsInfo Model::velocity_at(const ForwardKinematicsInfo& fk, const detail::ChainGeometry<double>& geo,
-                                         const Vec4& x, const Vec4& qd, Vec4& X, Vec4& Xd) const noexcept {
-  ForwardKinematicsInfo info = fk;
+  detail::Lu4 lu;
+  detail::ClosureResidual r;
+  info = closure_newton(q, cos_q, sin_q, x, lu, false, r, settings);
   if (info.status != ModelStatus::kOk) return info;
-  // A Ẋ = B q̇ at the converged pose, whose geometry Newton already holds.
-  const Vec4 xd = detail::solve4(geo.A, geo.b.cwiseProduct(qd));
+  // A Ẋ = B q̇ at the converged pose, with the factors Newton left there.
+  const Vec4 xd = detail::lu4_solve(lu, r.b.cwiseProduct(qd));
   if (!xd.allFinite()) {
     info.status = ModelStatus::kParallelSingularity;
     return info;
   }
   X = x;
   Xd = xd;
+  return info;
+}
+
+ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, ForwardKinematicsCache& cache, Vec4& X,
+                                            Vec4& Xd, const ForwardKinematicsSettings& settings) const noexcept {
+  ForwardKinematicsInfo info;
+  if (!q.allFinite() || !qd.allFinite()) {
+    info.status = ModelStatus::kNotFinite;
+    return info;
+  }
+  if (cache.valid && (q.array() == cache.q.array()).all()) {
+    // The same joints as last time: the same pose (it passed the test for exactly this q).
+    const Vec4 xd = detail::lu4_solve(cache.lu, cache.b.cwiseProduct(qd));
+    if (!xd.allFinite()) {
+      info.status = ModelStatus::kParallelSingularity;
+      return info;
+    }
+    info.status = ModelStatus::kOk;
+    info.residual = cache.residual;
+    X = cache.X;
+    Xd = xd;
+    return info;
+  }
+  Vec4 cos_q, sin_q;
+  detail::joint_trig(q, cache.trig, cos_q, sin_q);
+  Vec4 x = cache.valid ? cache.X : home_pose();
+  detail::Lu4 lu = cache.lu;
+  detail::ClosureResidual r;
+  info = closure_newton(q, cos_q, sin_q, x, lu, cache.valid, r, settings);
+  if (info.status != ModelStatus::kOk) return info;
+  const Vec4 xd = detail::lu4_solve(lu, r.b.cwiseProduct(qd));
+  if (!xd.allFinite()) {
+    info.status = ModelStatus::kParallelSingularity;
+    return info;
+  }
+  X = x;
+  Xd = xd;
+  cache.X = x;
+  cache.q = q;
+  cache.lu = lu;
+  cache.b = r.b;
+  cache.residual = info.residual;
+  cache.valid = true;
+  return info;
+}
+
+ForwardKinematicsInfo Model::closure_newton(const Vec4& q, const Vec4& cos_q, const Vec4& sin_q, Vec4& x,
+                                            detail::Lu4& lu, bool lu_at_x, detail::ClosureResidual& r,
+                                            const ForwardKinematicsSettings& settings) const noexcept {
+  ForwardKinematicsInfo info;
+  detail::ClosureChains chains;
+  detail::closure_chains(c_, cos_q, sin_q, chains);
+  detail::closure_residual(c_, chains, x, r);
+  double bound = detail::closure_angle_bound(c_, chains, q, r);
+  // fresh: lu holds the factors at x itself, not at an earlier pose (a chord step). The
+  // caller's factors of the last period's pose serve as chord steps while they contract
+  // fast; once refactored, every step is a Newton step.
+  bool fresh = false, chord = lu_at_x;
+  if (!lu_at_x) {
+    detail::lu4_factor(r.A, lu);
+    fresh = true;
+  }
+  int it = 0;
+  detail::ClosureResidual trial_r;
+  while (!(bound <= settings.tolerance) && it < settings.max_iterations) {
+    // ½ ∂f/∂X = A: the Newton step solves A dX = −f / 2.
+    const Vec4 step = detail::lu4_solve(lu, -0.5 * r.f);
+    ++it;
+    bool accepted = false;
+    double previous = r.merit;
+    if (step.allFinite()) {
+      // Backtrack while the step does not reduce the residual.
+      double scale = 1.0;
+      for (int halving = 0; halving < 30 && !accepted; ++halving, scale *= 0.5) {
+        const Vec4 trial = x + scale * step;
+        detail::closure_residual(c_, chains, trial, trial_r);
+        if (trial_r.merit < r.merit) {
+          x = trial;
+          r = trial_r;
+          accepted = true;
+        }
+      }
+    }
+    if (!accepted) {
+      if (fresh) {
+        if (!step.allFinite()) info.status = ModelStatus::kParallelSingularity;
+        break;
+      }
+      // The chord step of an earlier pose's matrix failed: a Newton step from here.
+      detail::lu4_factor(r.A, lu);
+      fresh = true;
+      chord = false;
+      continue;
+    }
+    bound = detail::closure_angle_bound(c_, chains, q, r);
+    // Keep the earlier matrix while it contracts fast (a chord step costs one solve);
+    // refactor at the new point otherwise.
+    fresh = false;
+    if (!(chord && r.merit <= previous / 16.0) && !(bound <= settings.tolerance)) {
+      detail::lu4_factor(r.A, lu);
+      fresh = true;
+      chord = false;
+    }
+  }
+  info.iterations = it;
+  info.residual = bound;
+  if (!(bound <= settings.tolerance)) {
+    if (info.status != ModelStatus::kParallelSingularity) info.status = ModelStatus::kNotConverged;
+    return info;
+  }
+  if (!fresh) detail::lu4_factor(r.A, lu);  // the factors at the returned pose
+  // The singularity tests of Model::geometry at the converged pose: |b| (serial) and
+  // |det A| / prod ||A_i|| (parallel, squared: no square roots).
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(r.b[i]) < kSerialSingularityTol * c_.La * c_.Lf) {
+      info.status = ModelStatus::kSerialSingularity;
+      return info;
+    }
+  }
+  double norms2 = 1.0;
+  for (int i = 0; i < 4; ++i) norms2 *= r.A.row(i).squaredNorm();
+  const double det = detail::lu4_determinant(lu);
+  if (!(det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2)) {
+    info.status = ModelStatus::kParallelSingularity;
+    return info;
+  }
+  info.status = ModelStatus::kOk;
   return info;
 }
 
@@ -163,66 +270,6 @@ ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, 
   qdd.noalias() = Jm * Xdd;
   qdd += jdx;
   return ModelStatus::kOk;
-}
-
-ForwardKinematicsInfo Model::newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
-                                    const ForwardKinematicsSettings& settings, bool geo_at_guess) const noexcept {
-  ForwardKinematicsInfo info;
-  if (!q.allFinite() || !guess.allFinite()) {
-    info.status = ModelStatus::kNotFinite;
-    return info;
-  }
-  Vec4 x = guess;
-  ModelStatus s = geo_at_guess ? ModelStatus::kOk : geometry(x, geo);
-  if (s != ModelStatus::kOk) {
-    // A guess outside the workspace: restart from home, which is always regular.
-    x = home_pose();
-    s = geometry(x, geo);
-    if (s != ModelStatus::kOk) {
-      info.status = s;
-      return info;
-    }
-  }
-  Vec4 residual = geo.q - q;
-  double res = residual.cwiseAbs().maxCoeff();
-  int it = 0;
-  while (res > settings.tolerance && it < settings.max_iterations) {
-    // Newton on IK(X) = q: J_m dX = residual with J_m = B^-1 A, i.e. A dX = B residual.
-    const Vec4 rhs = geo.b.cwiseProduct(residual);
-    const Vec4 step = detail::solve4(geo.A, rhs);
-    if (!step.allFinite()) {
-      info.status = ModelStatus::kParallelSingularity;
-      break;
-    }
-    // Backtrack when a full step leaves the workspace or does not reduce the residual.
-    double scale = 1.0;
-    bool accepted = false;
-    for (int halving = 0; halving < 30 && !accepted; ++halving, scale *= 0.5) {
-      const Vec4 trial = x - scale * step;
-      detail::ChainGeometry<double> trial_geo;
-      if (geometry(trial, trial_geo) != ModelStatus::kOk) continue;
-      const Vec4 trial_residual = trial_geo.q - q;
-      const double trial_res = trial_residual.cwiseAbs().maxCoeff();
-      if (trial_res < res) {
-        x = trial;
-        geo = trial_geo;
-        residual = trial_residual;
-        res = trial_res;
-        accepted = true;
-      }
-    }
-    ++it;
-    if (!accepted) break;
-  }
-  info.iterations = it;
-  info.residual = res;
-  if (res <= settings.tolerance) {
-    info.status = ModelStatus::kOk;
-    X = x;
-  } else if (info.status != ModelStatus::kParallelSingularity) {
-    info.status = ModelStatus::kNotConverged;
-  }
-  return info;
 }
 
 ModelStatus Model::cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) const noexcept {

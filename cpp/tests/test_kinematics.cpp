@@ -58,6 +58,81 @@ TEST(Kinematics, ForwardWarmStartNeedsFewIterations) {
   }
 }
 
+TEST(Kinematics, ForwardResidualBoundsTheJointError) {
+  // The Newton iteration runs on the loop-closure equations; its residual is a certified bound
+  // on max |IK(X) - q| (detail::closure_angle_bound). A loose tolerance leaves a measurable error.
+  const Model model;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> off(-0.02, 0.02);
+  for (const double tol : {1e-4, 1e-6, 1e-9}) {
+    for (int n = 0; n < 200; ++n) {
+      const Vec4 X = testing::random_pose(rng);
+      Vec4 q;
+      ASSERT_EQ(model.inverse_kinematics(X, q), ModelStatus::kOk);
+      const Vec4 guess = X + Vec4(off(rng), off(rng), off(rng), 5.0 * off(rng));
+      Vec4 X_fk;
+      const ForwardKinematicsInfo info = model.forward_kinematics(q, guess, X_fk, {20, tol});
+      ASSERT_EQ(info.status, ModelStatus::kOk);
+      EXPECT_LE(info.residual, tol);
+      Vec4 q_fk;
+      ASSERT_EQ(model.inverse_kinematics(X_fk, q_fk), ModelStatus::kOk);
+      // 1e-14: the rounding of the inverse kinematics itself (atan2 of rounded cosines).
+      EXPECT_LE((q_fk - q).cwiseAbs().maxCoeff(), info.residual + 1e-14) << "tolerance " << tol;
+    }
+  }
+}
+
+TEST(Kinematics, PeriodicForwardKinematicsMatchesAColdStart) {
+  // The cached path (chord steps from the last pose, cos/sin from an anchor, the same q
+  // returning the cached pose) gives the pose and velocity of a cold start from home.
+  const Model model;
+  ForwardKinematicsCache cache;
+  const Vec4 X0(0.02, -0.01, -0.6, 0.1), V(0.8, -0.5, 0.6, 3.0);
+  const double period = 1e-4;
+  for (int k = 0; k < 400; ++k) {
+    // Every step twice: the second call sees the same encoders (the common case at 10 kHz).
+    const Vec4 X = X0 + (k / 2) * period * V;
+    Vec4 q;
+    Mat4 Jm;
+    ASSERT_EQ(model.inverse_kinematics(X, q), ModelStatus::kOk);
+    ASSERT_EQ(model.jacobian(X, Jm), ModelStatus::kOk);
+    const Vec4 qd = Jm * V;
+    Vec4 X_hot, Xd_hot, X_cold, Xd_cold;
+    const ForwardKinematicsInfo hot = model.measured_state(q, qd, cache, X_hot, Xd_hot, {10, 1e-9});
+    const ForwardKinematicsInfo cold = model.measured_state(q, qd, model.home_pose(), X_cold, Xd_cold, {10, 1e-9});
+    ASSERT_EQ(hot.status, ModelStatus::kOk) << k;
+    ASSERT_EQ(cold.status, ModelStatus::kOk) << k;
+    EXPECT_LE(hot.residual, 1e-9);
+    if (k > 0) {  // the first call starts from home
+      EXPECT_LE(hot.iterations, 2) << k;
+    }
+    if (k % 2 == 1) {
+      EXPECT_EQ(hot.iterations, 0) << k;
+    }
+    EXPECT_EIGEN_NEAR(X_hot, X, 1e-9);
+    EXPECT_EIGEN_NEAR(X_hot, X_cold, 1e-9);
+    EXPECT_EIGEN_NEAR(Xd_hot, V, 1e-6);
+    EXPECT_EIGEN_NEAR(Xd_hot, Xd_cold, 1e-6);
+  }
+}
+
+TEST(Kinematics, JointTrigFromAnAnchorIsExactToRounding) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> step(-3e-3, 3e-3);
+  detail::JointTrigAnchor anchor;
+  Vec4 q(0.3, -1.2, 2.0, -0.01);
+  double worst = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    for (int i = 0; i < 4; ++i) q[i] += step(rng);
+    Vec4 c, s;
+    detail::joint_trig(q, anchor, c, s);
+    for (int i = 0; i < 4; ++i) {
+      worst = std::max({worst, std::abs(c[i] - std::cos(q[i])), std::abs(s[i] - std::sin(q[i]))});
+    }
+  }
+  EXPECT_LE(worst, 1e-15);
+}
+
 TEST(Kinematics, JacobianMatchesCentralDifferences) {
   const Model model;
   std::mt19937_64 rng(3);

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include <veloce/detail/closure_kinematics.hpp>
 #include <veloce/detail/model_kernels.hpp>
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
@@ -19,13 +20,15 @@ namespace veloce {
 struct ForwardKinematicsInfo {
   ModelStatus status = ModelStatus::kNotConverged;
   int iterations = 0;     //!< Newton steps taken
-  double residual = 0.0;  //!< max |IK(X) - q| at the returned X [rad]
+  //! An upper bound on max |IK(X) - q| at the returned X [rad] (+inf when none holds there):
+  //! certified from the loop-closure residual (detail::closure_angle_bound).
+  double residual = 0.0;
 };
 
 //! Settings of the forward kinematics Newton iteration.
 struct ForwardKinematicsSettings {
   int max_iterations = 20;     //!< hard cap: bounds the real-time cost
-  double tolerance = 1e-12;    //!< on max |IK(X) - q| [rad]
+  double tolerance = 1e-12;    //!< on (a bound on) max |IK(X) - q| [rad]
 
   //! Empty when valid (a cap in [1, 100], a positive tolerance), otherwise why not.
   std::string validation_error() const;
@@ -39,11 +42,17 @@ void visit_fields(S& s, V&& v) {
   v("tolerance", s.tolerance, field_doc("forward kinematics tolerance [rad]").flat_name("fk_tolerance"));
 }
 
-//! The last converged pose of forward kinematics with its geometry: the next call of a
-//! periodic caller starts from it without evaluating the geometry at the guess again.
+//! The last converged forward kinematics of a periodic caller: the next call starts from X
+//! with the factors of A there (its first Newton step is a chord step, no factorization),
+//! returns X itself when q did not change (the encoders often do not between periods), and
+//! takes cos q and sin q from the anchor when q moved little.
 struct ForwardKinematicsCache {
-  detail::ChainGeometry<double> geometry;  //!< at X
   Vec4 X = Vec4::Zero();
+  Vec4 q = Vec4::Zero();       //!< the joints X was solved for
+  detail::Lu4 lu;              //!< factors of A at (X, q)
+  Vec4 b = Vec4::Zero();       //!< diagonal of B at (X, q)
+  double residual = 0.0;       //!< the bound on max |IK(X) - q|
+  detail::JointTrigAnchor trig;
   bool valid = false;  //!< false: start from home
 };
 
@@ -111,11 +120,12 @@ class Model {
  private:
   // Geometry plus singularity checks, shared by every public call.
   ModelStatus geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept;
-  // geo_at_guess: geo already holds the (regular) geometry at guess.
-  ForwardKinematicsInfo newton(const Vec4& q, const Vec4& guess, Vec4& X, detail::ChainGeometry<double>& geo,
-                               const ForwardKinematicsSettings& settings, bool geo_at_guess = false) const noexcept;
-  ForwardKinematicsInfo velocity_at(const ForwardKinematicsInfo& fk, const detail::ChainGeometry<double>& geo,
-                                    const Vec4& x, const Vec4& qd, Vec4& X, Vec4& Xd) const noexcept;
+  // Newton on the loop-closure equations at q (cos q, sin q given) from x, which it updates.
+  // lu_at_x: lu already holds the factors of A at x, or of a nearby pose (a chord step);
+  // on return lu and r hold the factors and the residual at the returned x.
+  ForwardKinematicsInfo closure_newton(const Vec4& q, const Vec4& cos_q, const Vec4& sin_q, Vec4& x,
+                                       detail::Lu4& lu, bool lu_at_x, detail::ClosureResidual& r,
+                                       const ForwardKinematicsSettings& settings) const noexcept;
 
   Params params_;
   ModelConstants c_;

@@ -174,34 +174,46 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
   }
 }
 
-//! Solves A x = b by Gaussian elimination with partial pivoting: the operations of Eigen's
-//! PartialPivLU (same pivots, same divisions, the same order of every sum, so the same bits;
-//! the closed loop amplifies rounding-level differences through the encoder quantization)
-//! written out for 4x4, where Eigen runs its generic loops: about 690 instructions against
-//! 200 here. A singular A gives non-finite entries, as PartialPivLU does; callers test
-//! allFinite().
-inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
-  std::array<int, 3> swaps{};
+//! The LU factors of a 4x4 matrix by Gaussian elimination with partial pivoting: the
+//! operations of Eigen's PartialPivLU (same pivots, same divisions, the same order of every
+//! sum, so the same bits; the closed loop amplifies rounding-level differences through the
+//! encoder quantization) written out for 4x4, where Eigen runs its generic loops. Factored
+//! once, the matrix serves several right-hand sides (forward kinematics: the Newton steps
+//! and Ẋ = A⁻¹Bq̇ of later steps at the same pose).
+struct Lu4 {
+  Mat4 lu = Mat4::Identity();  //!< unit L below the diagonal, U on and above it
+  std::array<int, 3> swaps{};  //!< row swapped with row k at elimination step k
+};
+
+inline void lu4_factor(const Mat4& A, Lu4& f) noexcept {
+  f.lu = A;
+  Mat4& M = f.lu;
   for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
     int pivot = k;
-    double best = std::abs(A(k, k));
+    double best = std::abs(M(k, k));
     for (int i = k + 1; i < 4; ++i) {
-      const double v = std::abs(A(i, k));
+      const double v = std::abs(M(i, k));
       if (v > best) {
         best = v;
         pivot = i;
       }
     }
-    swaps[k] = pivot;
+    f.swaps[k] = pivot;
     if (best != 0.0) {
-      if (pivot != k) A.row(k).swap(A.row(pivot));
-      for (int i = k + 1; i < 4; ++i) A(i, k) /= A(k, k);
+      if (pivot != k) M.row(k).swap(M.row(pivot));
+      for (int i = k + 1; i < 4; ++i) M(i, k) /= M(k, k);
     }
     for (int i = k + 1; i < 4; ++i) {
-      for (int j = k + 1; j < 4; ++j) A(i, j) -= A(i, k) * A(k, j);
+      for (int j = k + 1; j < 4; ++j) M(i, j) -= M(i, k) * M(k, j);
     }
   }
-  for (int k = 0; k < 3; ++k) std::swap(b[k], b[swaps[k]]);
+}
+
+//! x with A x = b from the factors. A singular A gives non-finite entries, as PartialPivLU
+//! does; callers test allFinite().
+inline Vec4 lu4_solve(const Lu4& f, Vec4 b) noexcept {
+  const Mat4& A = f.lu;
+  for (int k = 0; k < 3; ++k) std::swap(b[k], b[f.swaps[k]]);
   // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
   // triangular solve adds it: a + (b + c) for three terms.
   b[1] -= A(1, 0) * b[0];
@@ -215,6 +227,22 @@ inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
   b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
   b[0] /= A(0, 0);
   return b;
+}
+
+//! det A from its factors (the product of U's diagonal, signed by the row swaps).
+inline double lu4_determinant(const Lu4& f) noexcept {
+  double det = f.lu(0, 0) * f.lu(1, 1) * f.lu(2, 2) * f.lu(3, 3);
+  for (int k = 0; k < 3; ++k) {
+    if (f.swaps[k] != k) det = -det;
+  }
+  return det;
+}
+
+//! Solves A x = b (lu4_factor then lu4_solve): about 200 instructions against Eigen's 690.
+inline Vec4 solve4(const Mat4& A, const Vec4& b) noexcept {
+  Lu4 f;
+  lu4_factor(A, f);
+  return lu4_solve(f, b);
 }
 
 //! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
