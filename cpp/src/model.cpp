@@ -59,9 +59,7 @@ Vec4 Model::home_pose() const noexcept {
 ModelStatus Model::geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept {
   const ModelStatus s = detail::chain_geometry(c_, X, geo);
   if (s != ModelStatus::kOk) return s;
-  if (detail::parallel_conditioning(geo.A) < kParallelSingularityTol) {
-    return ModelStatus::kParallelSingularity;
-  }
+  if (!detail::parallel_regular(geo.A)) return ModelStatus::kParallelSingularity;
   return ModelStatus::kOk;
 }
 
@@ -252,6 +250,16 @@ ForwardKinematicsInfo Model::closure_newton(const Vec4& q, const Vec4& cos_q, co
   }
   info.status = ModelStatus::kOk;
   return info;
+}
+
+ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, Vec4& q, Vec4& qd) const noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  detail::ChainGeometry<double> geo;
+  const ModelStatus s = geometry(X, geo);
+  if (s != ModelStatus::kOk) return s;
+  for (int i = 0; i < 4; ++i) qd[i] = geo.A.row(i).dot(Xd) / geo.b[i];
+  q = geo.q;
+  return ModelStatus::kOk;
 }
 
 ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,

@@ -94,7 +94,7 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
   if (s != ModelStatus::kOk) return s;
   a0_ += offset_;
 
-  reference_now_ = reference.sample(t);
+  reference_now_ = reference.sample_without_qdd(t);  // the PD term needs q and q̇ only
   const ReferenceSample& now = reference_now_;
 
   // Move suppression, scale-free (cost.hpp): the first move p δ_max applies a(T_e) of itself.
@@ -115,7 +115,8 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     const double decay = decay_[i];
     // The joint part is only needed where the predicted PD term uses it.
     const bool need_joint = cost_.pd_in_prediction && i < n_;
-    const ReferenceSample r = need_joint ? reference.sample(t + i * h_) : reference.sample_cartesian(t + i * h_);
+    const ReferenceSample r =
+        need_joint ? reference.sample_without_qdd(t + i * h_) : reference.sample_cartesian(t + i * h_);
     if (need_joint) {
       ref_q_[i] = r.q;
       ref_qd_[i] = r.qd;

@@ -122,4 +122,8 @@ ReferenceSample SampledTrajectory::sample(double t) const noexcept {
   return with_joint_part(model_, sample_cartesian(t));
 }
 
+ReferenceSample SampledTrajectory::sample_without_qdd(double t) const noexcept {
+  return with_joint_part(model_, sample_cartesian(t), false);
+}
+
 }  // namespace veloce

@@ -86,8 +86,15 @@ ReferenceSample PointToPointTrajectory::sample_cartesian(double t) const noexcep
   return out;
 }
 
-ReferenceSample with_joint_part(const Model& model, ReferenceSample sample) noexcept {
+ReferenceSample with_joint_part(const Model& model, ReferenceSample sample, bool acceleration) noexcept {
   Vec4 q, qd, qdd;
+  if (!acceleration) {
+    if (model.joint_motion(sample.X, sample.Xd, q, qd) == ModelStatus::kOk) {
+      sample.q = q;
+      sample.qd = qd;
+    }
+    return sample;
+  }
   if (model.joint_motion(sample.X, sample.Xd, sample.Xdd, q, qd, qdd) == ModelStatus::kOk) {
     sample.q = q;
     sample.qd = qd;
@@ -98,6 +105,10 @@ ReferenceSample with_joint_part(const Model& model, ReferenceSample sample) noex
 
 ReferenceSample PointToPointTrajectory::sample(double t) const noexcept {
   return with_joint_part(model_, sample_cartesian(t));
+}
+
+ReferenceSample PointToPointTrajectory::sample_without_qdd(double t) const noexcept {
+  return with_joint_part(model_, sample_cartesian(t), false);
 }
 
 std::vector<Vec4> paper_scenario_waypoints() {

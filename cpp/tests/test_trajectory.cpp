@@ -53,6 +53,14 @@ TEST(Trajectory, DerivativesAreConsistentInBothSpaces) {
     const ReferenceSample c = t.sample_cartesian(time);
     EXPECT_EIGEN_NEAR(c.X, s.X, 0.0);
     EXPECT_EIGEN_NEAR(c.Xd, s.Xd, 0.0);
+    // What the NMPC's PD term samples: everything but q̈ (left zero), q̇ = J_m Ẋ to rounding.
+    const ReferenceSample w = t.sample_without_qdd(time);
+    EXPECT_EIGEN_NEAR(w.X, s.X, 0.0);
+    EXPECT_EIGEN_NEAR(w.Xd, s.Xd, 0.0);
+    EXPECT_EIGEN_NEAR(w.Xdd, s.Xdd, 0.0);
+    EXPECT_EIGEN_NEAR(w.q, s.q, 0.0);
+    EXPECT_EIGEN_NEAR(w.qd, s.qd, 1e-13);
+    EXPECT_EIGEN_NEAR(w.qdd, Vec4::Zero(), 0.0);
   }
 }
 

@@ -46,22 +46,30 @@ template <class M, class V>
 bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
   const int n = static_cast<int>(H.rows());
   M L = M::Zero(n, n);
+  // Unrolled for the fixed sizes as in mu_lower_bound_from_inverse_factor; the same order.
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double d = H(j, j) * s[j] * s[j];
+#pragma GCC unroll 8
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;
     L(j, j) = std::sqrt(d);
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = H(i, j) * s[i] * s[j];
+#pragma GCC unroll 8
       for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
       L(i, j) = v / L(j, j);
     }
   }
   Li = M::Zero(n, n);
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     Li(j, j) = 1.0 / L(j, j);
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = 0.0;
+#pragma GCC unroll 8
       for (int k = j; k < i; ++k) v -= L(i, k) * Li(k, j);
       Li(i, j) = v / L(i, i);
     }
@@ -74,19 +82,26 @@ bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
 template <class M>
 double mu_lower_bound_from_inverse_factor(const M& Li) noexcept {
   const int n = static_cast<int>(Li.rows());
-  // S⁻¹ = L⁻ᵀ L⁻¹, (S⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j): one triangle, mirrored.
+  // S⁻¹ = L⁻ᵀ L⁻¹, (S⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j): one triangle, mirrored. The
+  // loops are unrolled for the fixed sizes (GCC leaves these triangular nests rolled, and
+  // their control was half of this function's instructions); the sums keep their order.
   M inverse(n, n);
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) {
+#pragma GCC unroll 8
     for (int j = i; j < n; ++j) {
       double v = 0.0;
+#pragma GCC unroll 8
       for (int k = j; k < n; ++k) v += Li(k, i) * Li(k, j);
       inverse(i, j) = v;
       inverse(j, i) = v;
     }
   }
   double frobenius2 = 0.0, gershgorin = 0.0;
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) {
     double row = 0.0;
+#pragma GCC unroll 8
     for (int j = 0; j < n; ++j) {
       const double v = inverse(i, j);
       frobenius2 += v * v;
@@ -164,7 +179,8 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   D = H.cwiseAbs().rowwise().sum();
   const double floor = 1e-300 + 1e-15 * D.maxCoeff();
   D = D.cwiseMax(floor);
-  const V s = D.cwiseSqrt().cwiseInverse();  // D^{−1/2}
+  const V sqrt_D = D.cwiseSqrt();
+  const V s = sqrt_D.cwiseInverse();  // D^{−1/2}
   M Li;
   const bool definite = scaled_inverse_factor(H, s, Li);
 
@@ -173,8 +189,8 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   out.iterations = 1;
   // Initial distance ‖p − x*‖_D: the box diameter, or 2 ‖G(p)‖/μ (strong convexity; G the
   // gradient mapping in the scaled metric), whichever is smaller.
-  const double diameter2 = (upper - lower).cwiseProduct(D.cwiseSqrt()).squaredNorm();
-  const double gmap = (p - x).cwiseProduct(D.cwiseSqrt()).norm();
+  const double diameter2 = (upper - lower).cwiseProduct(sqrt_D).squaredNorm();
+  const double gmap = (p - x).cwiseProduct(sqrt_D).norm();
   const auto certify = [&](double mu) noexcept {
     out.mu = mu;
     const double distance2 = mu > 0.0 ? std::min(diameter2, 4.0 * gmap * gmap / (mu * mu)) : diameter2;

@@ -101,6 +101,8 @@ class Model {
   //! q, q̇ = J_m Ẋ and q̈ = J_m Ẍ + J̇_m Ẋ of a Cartesian motion in one pass (trajectories).
   ModelStatus joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,
                            Vec4& qdd) const noexcept;
+  //! q and q̇ = J_m Ẋ only (no J̇_m Ẋ): a PD term's reference.
+  ModelStatus joint_motion(const Vec4& X, const Vec4& Xd, Vec4& q, Vec4& qd) const noexcept;
 
   //! Ẋ = J_m^-1 q̇ at pose X.
   ModelStatus cartesian_velocity(const Vec4& X, const Vec4& qd, Vec4& Xd) const noexcept;

@@ -24,6 +24,9 @@ class Reference {
   //! Only the Cartesian part (X, Ẋ, Ẍ); the joint part may be left zero. Cheaper where
   //! the joint part needs inverse kinematics, so predictors call this where they can.
   virtual ReferenceSample sample_cartesian(double t) const noexcept { return sample(t); }
+  //! X, Ẋ, Ẍ, q and q̇; q̈ may be left zero. What a PD term on the reference needs (the NMPC
+  //! controllers): cheaper where q̈ = J_m Ẍ + J̇_m Ẋ would need J̇_m Ẋ.
+  virtual ReferenceSample sample_without_qdd(double t) const noexcept { return sample(t); }
   virtual double duration() const noexcept = 0;  //!< [s]
 };
 

@@ -31,6 +31,7 @@ class SampledTrajectory final : public Reference {
 
   ReferenceSample sample(double t) const noexcept override;
   ReferenceSample sample_cartesian(double t) const noexcept override;
+  ReferenceSample sample_without_qdd(double t) const noexcept override;
   double duration() const noexcept override { return t_.back(); }
 
   const std::vector<double>& times() const noexcept { return t_; }       //!< the knots [s]

@@ -20,8 +20,9 @@ struct PointToPointTiming {
 
 //! The joint part of a Cartesian sample by the model: q = IK(X), q̇ = J_m Ẋ, q̈ = J_m Ẍ + J̇_m Ẋ.
 //! A trajectory checks its points at construction, so this succeeds on them; on a failure the
-//! joint part stays zero rather than NaN.
-ReferenceSample with_joint_part(const Model& model, ReferenceSample sample) noexcept;
+//! joint part stays zero rather than NaN. With acceleration false, q̈ is left as it is (zero
+//! in a Cartesian sample): Reference::sample_without_qdd.
+ReferenceSample with_joint_part(const Model& model, ReferenceSample sample, bool acceleration = true) noexcept;
 
 //! Straight-line Cartesian motions through waypoints[0] → waypoints[1] → …, each with the
 //! quintic profile s(u) = 10u³ − 15u⁴ + 6u⁵ (zero velocity and acceleration at both ends),
@@ -36,6 +37,7 @@ class PointToPointTrajectory final : public Reference {
 
   ReferenceSample sample(double t) const noexcept override;
   ReferenceSample sample_cartesian(double t) const noexcept override;
+  ReferenceSample sample_without_qdd(double t) const noexcept override;
   double duration() const noexcept override { return duration_; }
 
   const std::vector<Vec4>& waypoints() const noexcept { return waypoints_; }

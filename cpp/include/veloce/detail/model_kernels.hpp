@@ -158,6 +158,14 @@ inline double parallel_conditioning(const Mat4& A) {
   return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
 }
 
+//! parallel_conditioning(A) >= kParallelSingularityTol, squared: no square roots.
+inline bool parallel_regular(const Mat4& A) {
+  double norms2 = 1.0;
+  for (int i = 0; i < 4; ++i) norms2 *= A.row(i).squaredNorm();
+  const double det = A.determinant();
+  return det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2 && norms2 > 0.0;
+}
+
 //! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
 template <class S>
 void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const Vec4T<S>& Xd,

@@ -39,14 +39,15 @@ struct NmpcTargets {
 //! where the predicted PD term uses it (pd_in_prediction, i < N_p).
 inline void sample_targets(const NmpcCostSettings& cost, double h, const Vec4& X, const Vec4& Xd,
                            const Reference& reference, double t, NmpcTargets& out) noexcept {
-  out.now = reference.sample(t);
+  out.now = reference.sample_without_qdd(t);  // the PD term needs q and q̇ only
   const int n = cost.horizon;
   const Vec4 pose_error = X - out.now.X;
   const Vec4 velocity_error = Xd - out.now.Xd;
   for (int i = 1; i <= n; ++i) {
     const double decay = std::exp(-3.0 * i * h / cost.settling_time);
     const bool need_joint = cost.pd_in_prediction && i < n;
-    const ReferenceSample r = need_joint ? reference.sample(t + i * h) : reference.sample_cartesian(t + i * h);
+    const ReferenceSample r =
+        need_joint ? reference.sample_without_qdd(t + i * h) : reference.sample_cartesian(t + i * h);
     if (need_joint) {
       out.ref_q[i] = r.q;
       out.ref_qd[i] = r.qd;
