@@ -181,11 +181,14 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   D = D.cwiseMax(floor);
   const V sqrt_D = D.cwiseSqrt();
   const V s = sqrt_D.cwiseInverse();  // D^{−1/2}
+  // D⁻¹ once: every gradient step below multiplies by it (a division's latency per
+  // coordinate and iteration was a visible part of the N_p = 1 step).
+  const V inv_D = D.cwiseInverse();
   M Li;
   const bool definite = scaled_inverse_factor(H, s, Li);
 
   // The first step: a projected gradient step from the warm start p, where ∇m(p) = g.
-  x = (p - g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
+  x = (p - g.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper);
   out.iterations = 1;
   // Initial distance ‖p − x*‖_D: the box diameter, or 2 ‖G(p)‖/μ (strong convexity; G the
   // gradient mapping in the scaled metric), whichever is smaller.
@@ -204,7 +207,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   // μ ≥ 1 / trace(S⁻¹) = 1 / ‖L⁻¹‖²_F (still valid, and still a bound on this one iteration).
   const auto stationary = [&](const V& z) noexcept {
     const V grad_z = g + H * (z - p);
-    return (z - (z - grad_z.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff() <= tolerance;
+    return (z - (z - grad_z.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff() <= tolerance;
   };
   const auto inside = [&](const V& z) noexcept {
     return (z.array() >= lower.array()).all() && (z.array() <= upper.array()).all();
@@ -290,7 +293,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   const double beta_constant = (1.0 - q) / (1.0 + q);
   double t = 1.0;
   for (;;) {
-    const double step = (x - (x - grad.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
+    const double step = (x - (x - grad.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
     if (step <= tolerance) {
       out.converged = true;
       return out;
@@ -307,7 +310,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
     const V grad_y = (1.0 + beta) * grad - beta * grad_previous;
     x_previous = x;
     grad_previous = grad;
-    x = (y - grad_y.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
+    x = (y - grad_y.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper);
     grad = g + H * (x - p);
     ++out.iterations;
   }

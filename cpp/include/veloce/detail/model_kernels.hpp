@@ -83,6 +83,9 @@ struct ChainGeometry {
 //! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
 //! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
 //! dynamics need only their cosines and sines, and the atan2 was a third of this function.
+//! That variant (the controllers' dynamics, nmpc_prediction.hpp) also divides by ρ once per
+//! chain and multiplies, where the angles' variant (the plant, the inverse kinematics) keeps
+//! three divisions: the same values to rounding, a third of the divisions' latency.
 template <class S, bool kJointAngles = true>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
   using std::sqrt;
@@ -106,9 +109,18 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     // q = φ + ψ with φ = atan2(F, E), ψ = acos(−G/ρ). Its cosine and sine follow from the
     // angle-sum identities, and q itself from one atan2 of them: one transcendental call
     // per chain instead of four (atan2, acos, sin, cos). q ∈ (−π, π] holds on this branch.
-    const S cpsi = -G / rho;
+    S cpsi, cphi, sphi;
+    if constexpr (kJointAngles) {
+      cpsi = -G / rho;
+      cphi = E / rho;
+      sphi = F / rho;
+    } else {
+      const S inv_rho = 1.0 / rho;
+      cpsi = -G * inv_rho;
+      cphi = E * inv_rho;
+      sphi = F * inv_rho;
+    }
     const S spsi = sqrt(1.0 - cpsi * cpsi);
-    const S cphi = E / rho, sphi = F / rho;
     const S cq = cphi * cpsi - sphi * spsi;
     const S sq = sphi * cpsi + cphi * spsi;
     if constexpr (kJointAngles) {
@@ -143,11 +155,17 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
   return ModelStatus::kOk;
 }
 
-//! J_m = B^-1 A, q̇ = J_m Ẋ.
-template <class S>
+//! J_m = B^-1 A, q̇ = J_m Ẋ. kReciprocal: one division per row and four products (the
+//! controllers' dynamics; the plant keeps the sixteen divisions, its rounding unchanged).
+template <class S, bool kReciprocal = false>
 void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm) {
   for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
+    if constexpr (kReciprocal) {
+      const S inv_b = 1.0 / geo.b[i];
+      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) * inv_b;
+    } else {
+      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
+    }
   }
 }
 
@@ -296,10 +314,11 @@ struct CartesianTerms {
   Vec4T<S> h;         //!< drift force
 };
 
-template <class S>
+//! kReciprocal: J_m by jacobian_from<S, true> (the controllers' dynamics).
+template <class S, bool kReciprocal = false>
 ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo,
                             const Vec4T<S>& Xd, CartesianTerms<S>& t) {
-  jacobian_from(geo, t.Jm);
+  jacobian_from<S, kReciprocal>(geo, t.Jm);
   t.qd.noalias() = t.Jm * Xd;
   jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
   if constexpr (std::is_same_v<S, double>) {

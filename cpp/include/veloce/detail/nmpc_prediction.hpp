@@ -65,16 +65,31 @@ inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec
   ModelStatus s = chain_geometry<double, false>(mc, X, geo);  // cos q, sin q suffice: no atan2
   if (s != ModelStatus::kOk) return s;
   CartesianTerms<double> terms;
-  s = cartesian_terms(mc, geo, Xd, terms);
+  s = cartesian_terms<double, true>(mc, geo, Xd, terms);
   if (s != ModelStatus::kOk) return s;
-  a = terms.h;
-  cholesky4_solve(terms.L, a);
-  qd = terms.qd;
-  for (int j = 0; j < 4; ++j) {
-    Vec4 column = terms.Jm.row(j).transpose();
-    cholesky4_solve(terms.L, column);
-    B.col(j) = column;
+  // M_c [B a] = [J_mᵀ h]: the five right-hand sides in one forward and one backward
+  // substitution, with the reciprocals of L's diagonal (4 divisions instead of 40: on the
+  // N_p = 1 step the divisions' latency, not their count, was the cost).
+  const Mat4& L = terms.L;
+  const Vec4 inv = L.diagonal().cwiseInverse();
+  Eigen::Matrix<double, 4, 5> R;
+  R.leftCols<4>() = terms.Jm.transpose();
+  R.col(4) = terms.h;
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i) {
+#pragma GCC unroll 4
+    for (int k = 0; k < i; ++k) R.row(i) -= L(i, k) * R.row(k);
+    R.row(i) *= inv[i];
   }
+#pragma GCC unroll 4
+  for (int i = 3; i >= 0; --i) {
+#pragma GCC unroll 4
+    for (int k = i + 1; k < 4; ++k) R.row(i) -= L(k, i) * R.row(k);
+    R.row(i) *= inv[i];
+  }
+  B = R.leftCols<4>();
+  a = R.col(4);
+  qd = terms.qd;
   return ModelStatus::kOk;
 }
 
