@@ -74,6 +74,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   a0_.setZero();
   B0_.setZero();
   for (Vec4& f : ff_) f.setZero();  // Eigen leaves fixed-size vectors uninitialized
+  inv_delta_max_ = parameterization_.settings().delta_max.cwiseInverse();
 }
 
 ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
@@ -140,8 +141,8 @@ void ParameterizedNmpcProblem::bounds(DecisionVector& lower, DecisionVector& upp
   upper = DecisionVector::Constant(d, 1.0);
   const ParameterizationSettings& ps = parameterization_.settings();
   for (int j = 0; j < 4; ++j) {
-    const double lo = (-ps.torque_limit - last_[j]) / ps.delta_max[j];
-    const double hi = (ps.torque_limit - last_[j]) / ps.delta_max[j];
+    const double lo = (-ps.torque_limit - last_[j]) * inv_delta_max_[j];
+    const double hi = (ps.torque_limit - last_[j]) * inv_delta_max_[j];
     // If Γ(k−1) lies outside the limit (a setting changed), move towards it as fast as allowed.
     lower[j] = std::min(std::max(lower[j], lo), 1.0);
     upper[j] = std::max(std::min(upper[j], hi), -1.0);

@@ -46,7 +46,10 @@ template <class M, class V>
 bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
   const int n = static_cast<int>(H.rows());
   M L = M::Zero(n, n);
-  // Unrolled for the fixed sizes as in mu_lower_bound_from_inverse_factor; the same order.
+  Li = M::Zero(n, n);
+  // Unrolled for the fixed sizes as in mu_lower_bound_from_inverse_factor. One division per
+  // column (Li's diagonal, 1 / L_jj), products elsewhere: the divisions' latency was most of
+  // this function's time.
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double d = H(j, j) * s[j] * s[j];
@@ -54,24 +57,24 @@ bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;
     L(j, j) = std::sqrt(d);
+    const double inv = 1.0 / L(j, j);
+    Li(j, j) = inv;
 #pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = H(i, j) * s[i] * s[j];
 #pragma GCC unroll 8
       for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / L(j, j);
+      L(i, j) = v * inv;
     }
   }
-  Li = M::Zero(n, n);
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
-    Li(j, j) = 1.0 / L(j, j);
 #pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = 0.0;
 #pragma GCC unroll 8
       for (int k = j; k < i; ++k) v -= L(i, k) * Li(k, j);
-      Li(i, j) = v / L(i, i);
+      Li(i, j) = v * Li(i, i);
     }
   }
   return true;

@@ -131,6 +131,7 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   Vec4 X0_, Xd0_, last_, pd0_, pd_qd_;
   ReferenceSample reference_now_;
   double move_scale_ = 0.0;  // ρ
+  Vec4 inv_delta_max_ = Vec4::Ones();  // 1 / δ_max: bounds() multiplies (no divisions per step)
   std::array<double, kMaxHorizon + 1> decay_{};  // e^{−3 h i / t_r}
 
   // N_p = 1, q = 1: while no bound is active the cost is the quadratic

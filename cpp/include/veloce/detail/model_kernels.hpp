@@ -158,11 +158,12 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
 //! J_m = B^-1 A, q̇ = J_m Ẋ. kReciprocal: one division per row and four products (the
 //! controllers' dynamics; the plant keeps the sixteen divisions, its rounding unchanged).
 template <class S, bool kReciprocal = false>
-void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm) {
+void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm, Vec4T<S>* inv_b = nullptr) {
   for (int i = 0; i < 4; ++i) {
     if constexpr (kReciprocal) {
-      const S inv_b = 1.0 / geo.b[i];
-      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) * inv_b;
+      const S r = 1.0 / geo.b[i];
+      if (inv_b != nullptr) (*inv_b)[i] = r;
+      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) * r;
     } else {
       for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
     }
@@ -185,9 +186,10 @@ inline bool parallel_regular(const Mat4& A) {
 }
 
 //! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
+//! inv_b: the reciprocals of B's diagonal when the caller has them (products, not divisions).
 template <class S>
 void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const Vec4T<S>& Xd,
-                    const Vec4T<S>& qd, Vec4T<S>& out) {
+                    const Vec4T<S>& qd, Vec4T<S>& out, const Vec4T<S>* inv_b = nullptr) {
   for (int i = 0; i < 4; ++i) {
     Vec3T<S> SXd;  // S_i Ẋ: velocity of the plate joint C_i
     SXd[0] = Xd[0];
@@ -196,7 +198,11 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
     const Vec3T<S> ndot = SXd - geo.dB[i] * qd[i];
     const S AdotXd = ndot.dot(SXd);
     const S Bdot = ndot.dot(geo.dB[i]) + geo.n[i].dot(geo.ddB[i]) * qd[i];
-    out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
+    if (inv_b != nullptr) {
+      out[i] = (AdotXd - Bdot * qd[i]) * (*inv_b)[i];
+    } else {
+      out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
+    }
   }
 }
 
@@ -318,9 +324,10 @@ struct CartesianTerms {
 template <class S, bool kReciprocal = false>
 ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo,
                             const Vec4T<S>& Xd, CartesianTerms<S>& t) {
-  jacobian_from<S, kReciprocal>(geo, t.Jm);
+  Vec4T<S> inv_b;
+  jacobian_from<S, kReciprocal>(geo, t.Jm, kReciprocal ? &inv_b : nullptr);
   t.qd.noalias() = t.Jm * Xd;
-  jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
+  jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd, kReciprocal ? &inv_b : nullptr);
   if constexpr (std::is_same_v<S, double>) {
     // On doubles Eigen's fixed-size products vectorize.
     Mat4 Mc = t.Jm.transpose() * t.Jm;
