@@ -175,7 +175,16 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       point = candidate;
       double c = 0.0;
       const double before = now;
-      const bool ok = problem.gauss_newton(point, c, g_out, H_out) && finite(c, g_out) && H_out.allFinite();
+      bool ok = problem.gauss_newton(point, c, g_out, H_out);
+      // The finiteness checks on the fixed-size copies: on the runtime-sized DecisionVector
+      // and DecisionMatrix they were loops, ~15 % of the solver's own instructions.
+      V g_fixed = best_g;
+      M H_fixed = best_H;
+      if (ok) {
+        g_fixed = g_out;
+        H_fixed = H_out;
+        ok = std::isfinite(c) && g_fixed.allFinite() && H_fixed.allFinite();
+      }
       ++info.linearizations;
       if (budget) {
         now = clock();
@@ -184,8 +193,8 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
       if (ok && c <= best_cost) {
         best = candidate;
         best_cost = c;
-        best_g = g_out;
-        best_H = H_out;
+        best_g = g_fixed;
+        best_H = H_fixed;
         break;
       }
       // The model overpromised (a saturation switched, or the prediction left the domain):
@@ -212,17 +221,23 @@ SolveInfo FastGradientSolver::solve_gauss_newton_from(BoxProblem& problem, Decis
   SolveInfo info;
   info.cost = cost;
   info.linearizations = 1;
-  if (!finite(cost, gradient) || !hessian.allFinite()) {
-    info.status = SolverStatus::kNotFinite;
-    return info;
-  }
   const int n = static_cast<int>(p.size());
   if (n == 4) {
+    const Vec4 g4 = gradient;
+    const Mat4 H4 = hessian;  // the checks on fixed sizes (see gauss_newton_loop)
+    if (!std::isfinite(cost) || !g4.allFinite() || !H4.allFinite()) {
+      info.status = SolverStatus::kNotFinite;
+      return info;
+    }
     Vec4 best = p;
     gauss_newton_loop<Vec4, Mat4>(settings_, clock_, start_us, problem, Vec4(lower), Vec4(upper), best, info.cost,
-                                  Vec4(gradient), Mat4(hessian), info);
+                                  g4, H4, info);
     p = best;
   } else {
+    if (!finite(cost, gradient) || !hessian.allFinite()) {
+      info.status = SolverStatus::kNotFinite;
+      return info;
+    }
     DecisionVector best = p;
     gauss_newton_loop<DecisionVector, DecisionMatrix>(settings_, clock_, start_us, problem, lower, upper, best,
                                                       info.cost, gradient, hessian, info);
