@@ -46,24 +46,35 @@ template <class M, class V>
 bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
   const int n = static_cast<int>(H.rows());
   M L = M::Zero(n, n);
+  Li = M::Zero(n, n);
+  // Unrolled for the fixed sizes as in mu_lower_bound_from_inverse_factor. One division per
+  // column (Li's diagonal, 1 / L_jj), products elsewhere: the divisions' latency was most of
+  // this function's time.
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double d = H(j, j) * s[j] * s[j];
+#pragma GCC unroll 8
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;
     L(j, j) = std::sqrt(d);
+    const double inv = 1.0 / L(j, j);
+    Li(j, j) = inv;
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = H(i, j) * s[i] * s[j];
+#pragma GCC unroll 8
       for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / L(j, j);
+      L(i, j) = v * inv;
     }
   }
-  Li = M::Zero(n, n);
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
-    Li(j, j) = 1.0 / L(j, j);
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = 0.0;
+#pragma GCC unroll 8
       for (int k = j; k < i; ++k) v -= L(i, k) * Li(k, j);
-      Li(i, j) = v / L(i, i);
+      Li(i, j) = v * Li(i, i);
     }
   }
   return true;
@@ -74,19 +85,26 @@ bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
 template <class M>
 double mu_lower_bound_from_inverse_factor(const M& Li) noexcept {
   const int n = static_cast<int>(Li.rows());
-  // S⁻¹ = L⁻ᵀ L⁻¹, (S⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j): one triangle, mirrored.
+  // S⁻¹ = L⁻ᵀ L⁻¹, (S⁻¹)_ij = Σ_{k ≥ max(i,j)} Li(k,i) Li(k,j): one triangle, mirrored. The
+  // loops are unrolled for the fixed sizes (GCC leaves these triangular nests rolled, and
+  // their control was half of this function's instructions); the sums keep their order.
   M inverse(n, n);
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) {
+#pragma GCC unroll 8
     for (int j = i; j < n; ++j) {
       double v = 0.0;
+#pragma GCC unroll 8
       for (int k = j; k < n; ++k) v += Li(k, i) * Li(k, j);
       inverse(i, j) = v;
       inverse(j, i) = v;
     }
   }
   double frobenius2 = 0.0, gershgorin = 0.0;
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) {
     double row = 0.0;
+#pragma GCC unroll 8
     for (int j = 0; j < n; ++j) {
       const double v = inverse(i, j);
       frobenius2 += v * v;
@@ -164,17 +182,21 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   D = H.cwiseAbs().rowwise().sum();
   const double floor = 1e-300 + 1e-15 * D.maxCoeff();
   D = D.cwiseMax(floor);
-  const V s = D.cwiseSqrt().cwiseInverse();  // D^{−1/2}
+  const V sqrt_D = D.cwiseSqrt();
+  const V s = sqrt_D.cwiseInverse();  // D^{−1/2}
+  // D⁻¹ once: every gradient step below multiplies by it (a division's latency per
+  // coordinate and iteration was a visible part of the N_p = 1 step).
+  const V inv_D = D.cwiseInverse();
   M Li;
   const bool definite = scaled_inverse_factor(H, s, Li);
 
   // The first step: a projected gradient step from the warm start p, where ∇m(p) = g.
-  x = (p - g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
+  x = (p - g.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper);
   out.iterations = 1;
   // Initial distance ‖p − x*‖_D: the box diameter, or 2 ‖G(p)‖/μ (strong convexity; G the
   // gradient mapping in the scaled metric), whichever is smaller.
-  const double diameter2 = (upper - lower).cwiseProduct(D.cwiseSqrt()).squaredNorm();
-  const double gmap = (p - x).cwiseProduct(D.cwiseSqrt()).norm();
+  const double diameter2 = (upper - lower).cwiseProduct(sqrt_D).squaredNorm();
+  const double gmap = (p - x).cwiseProduct(sqrt_D).norm();
   const auto certify = [&](double mu) noexcept {
     out.mu = mu;
     const double distance2 = mu > 0.0 ? std::min(diameter2, 4.0 * gmap * gmap / (mu * mu)) : diameter2;
@@ -188,7 +210,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   // μ ≥ 1 / trace(S⁻¹) = 1 / ‖L⁻¹‖²_F (still valid, and still a bound on this one iteration).
   const auto stationary = [&](const V& z) noexcept {
     const V grad_z = g + H * (z - p);
-    return (z - (z - grad_z.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff() <= tolerance;
+    return (z - (z - grad_z.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff() <= tolerance;
   };
   const auto inside = [&](const V& z) noexcept {
     return (z.array() >= lower.array()).all() && (z.array() <= upper.array()).all();
@@ -274,7 +296,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   const double beta_constant = (1.0 - q) / (1.0 + q);
   double t = 1.0;
   for (;;) {
-    const double step = (x - (x - grad.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
+    const double step = (x - (x - grad.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper)).cwiseAbs().maxCoeff();
     if (step <= tolerance) {
       out.converged = true;
       return out;
@@ -291,7 +313,7 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
     const V grad_y = (1.0 + beta) * grad - beta * grad_previous;
     x_previous = x;
     grad_previous = grad;
-    x = (y - grad_y.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper);
+    x = (y - grad_y.cwiseProduct(inv_D)).cwiseMax(lower).cwiseMin(upper);
     grad = g + H * (x - p);
     ++out.iterations;
   }

@@ -83,6 +83,9 @@ struct ChainGeometry {
 //! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
 //! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
 //! dynamics need only their cosines and sines, and the atan2 was a third of this function.
+//! That variant (the controllers' dynamics, nmpc_prediction.hpp) also divides by ρ once per
+//! chain and multiplies, where the angles' variant (the plant, the inverse kinematics) keeps
+//! three divisions: the same values to rounding, a third of the divisions' latency.
 template <class S, bool kJointAngles = true>
 ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeometry<S>& out) {
   using std::sqrt;
@@ -106,9 +109,18 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     // q = φ + ψ with φ = atan2(F, E), ψ = acos(−G/ρ). Its cosine and sine follow from the
     // angle-sum identities, and q itself from one atan2 of them: one transcendental call
     // per chain instead of four (atan2, acos, sin, cos). q ∈ (−π, π] holds on this branch.
-    const S cpsi = -G / rho;
+    S cpsi, cphi, sphi;
+    if constexpr (kJointAngles) {
+      cpsi = -G / rho;
+      cphi = E / rho;
+      sphi = F / rho;
+    } else {
+      const S inv_rho = 1.0 / rho;
+      cpsi = -G * inv_rho;
+      cphi = E * inv_rho;
+      sphi = F * inv_rho;
+    }
     const S spsi = sqrt(1.0 - cpsi * cpsi);
-    const S cphi = E / rho, sphi = F / rho;
     const S cq = cphi * cpsi - sphi * spsi;
     const S sq = sphi * cpsi + cphi * spsi;
     if constexpr (kJointAngles) {
@@ -143,11 +155,18 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
   return ModelStatus::kOk;
 }
 
-//! J_m = B^-1 A, q̇ = J_m Ẋ.
-template <class S>
-void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm) {
+//! J_m = B^-1 A, q̇ = J_m Ẋ. kReciprocal: one division per row and four products (the
+//! controllers' dynamics; the plant keeps the sixteen divisions, its rounding unchanged).
+template <class S, bool kReciprocal = false>
+void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm, Vec4T<S>* inv_b = nullptr) {
   for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
+    if constexpr (kReciprocal) {
+      const S r = 1.0 / geo.b[i];
+      if (inv_b != nullptr) (*inv_b)[i] = r;
+      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) * r;
+    } else {
+      for (int j = 0; j < 4; ++j) Jm(i, j) = geo.A(i, j) / geo.b[i];
+    }
   }
 }
 
@@ -158,10 +177,19 @@ inline double parallel_conditioning(const Mat4& A) {
   return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
 }
 
+//! parallel_conditioning(A) >= kParallelSingularityTol, squared: no square roots.
+inline bool parallel_regular(const Mat4& A) {
+  double norms2 = 1.0;
+  for (int i = 0; i < 4; ++i) norms2 *= A.row(i).squaredNorm();
+  const double det = A.determinant();
+  return det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2 && norms2 > 0.0;
+}
+
 //! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
+//! inv_b: the reciprocals of B's diagonal when the caller has them (products, not divisions).
 template <class S>
 void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const Vec4T<S>& Xd,
-                    const Vec4T<S>& qd, Vec4T<S>& out) {
+                    const Vec4T<S>& qd, Vec4T<S>& out, const Vec4T<S>* inv_b = nullptr) {
   for (int i = 0; i < 4; ++i) {
     Vec3T<S> SXd;  // S_i Ẋ: velocity of the plate joint C_i
     SXd[0] = Xd[0];
@@ -170,38 +198,54 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
     const Vec3T<S> ndot = SXd - geo.dB[i] * qd[i];
     const S AdotXd = ndot.dot(SXd);
     const S Bdot = ndot.dot(geo.dB[i]) + geo.n[i].dot(geo.ddB[i]) * qd[i];
-    out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
+    if (inv_b != nullptr) {
+      out[i] = (AdotXd - Bdot * qd[i]) * (*inv_b)[i];
+    } else {
+      out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
+    }
   }
 }
 
-//! Solves A x = b by Gaussian elimination with partial pivoting: the operations of Eigen's
-//! PartialPivLU (same pivots, same divisions, the same order of every sum, so the same bits;
-//! the closed loop amplifies rounding-level differences through the encoder quantization)
-//! written out for 4x4, where Eigen runs its generic loops: about 690 instructions against
-//! 200 here. A singular A gives non-finite entries, as PartialPivLU does; callers test
-//! allFinite().
-inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
-  std::array<int, 3> swaps{};
+//! The LU factors of a 4x4 matrix by Gaussian elimination with partial pivoting: the
+//! operations of Eigen's PartialPivLU (same pivots, same divisions, the same order of every
+//! sum, so the same bits; the closed loop amplifies rounding-level differences through the
+//! encoder quantization) written out for 4x4, where Eigen runs its generic loops. Factored
+//! once, the matrix serves several right-hand sides (forward kinematics: the Newton steps
+//! and Ẋ = A⁻¹Bq̇ of later steps at the same pose).
+struct Lu4 {
+  Mat4 lu = Mat4::Identity();  //!< unit L below the diagonal, U on and above it
+  std::array<int, 3> swaps{};  //!< row swapped with row k at elimination step k
+};
+
+inline void lu4_factor(const Mat4& A, Lu4& f) noexcept {
+  f.lu = A;
+  Mat4& M = f.lu;
   for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
     int pivot = k;
-    double best = std::abs(A(k, k));
+    double best = std::abs(M(k, k));
     for (int i = k + 1; i < 4; ++i) {
-      const double v = std::abs(A(i, k));
+      const double v = std::abs(M(i, k));
       if (v > best) {
         best = v;
         pivot = i;
       }
     }
-    swaps[k] = pivot;
+    f.swaps[k] = pivot;
     if (best != 0.0) {
-      if (pivot != k) A.row(k).swap(A.row(pivot));
-      for (int i = k + 1; i < 4; ++i) A(i, k) /= A(k, k);
+      if (pivot != k) M.row(k).swap(M.row(pivot));
+      for (int i = k + 1; i < 4; ++i) M(i, k) /= M(k, k);
     }
     for (int i = k + 1; i < 4; ++i) {
-      for (int j = k + 1; j < 4; ++j) A(i, j) -= A(i, k) * A(k, j);
+      for (int j = k + 1; j < 4; ++j) M(i, j) -= M(i, k) * M(k, j);
     }
   }
-  for (int k = 0; k < 3; ++k) std::swap(b[k], b[swaps[k]]);
+}
+
+//! x with A x = b from the factors. A singular A gives non-finite entries, as PartialPivLU
+//! does; callers test allFinite().
+inline Vec4 lu4_solve(const Lu4& f, Vec4 b) noexcept {
+  const Mat4& A = f.lu;
+  for (int k = 0; k < 3; ++k) std::swap(b[k], b[f.swaps[k]]);
   // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
   // triangular solve adds it: a + (b + c) for three terms.
   b[1] -= A(1, 0) * b[0];
@@ -215,6 +259,22 @@ inline Vec4 solve4(Mat4 A, Vec4 b) noexcept {
   b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
   b[0] /= A(0, 0);
   return b;
+}
+
+//! det A from its factors (the product of U's diagonal, signed by the row swaps).
+inline double lu4_determinant(const Lu4& f) noexcept {
+  double det = f.lu(0, 0) * f.lu(1, 1) * f.lu(2, 2) * f.lu(3, 3);
+  for (int k = 0; k < 3; ++k) {
+    if (f.swaps[k] != k) det = -det;
+  }
+  return det;
+}
+
+//! Solves A x = b (lu4_factor then lu4_solve): about 200 instructions against Eigen's 690.
+inline Vec4 solve4(const Mat4& A, const Vec4& b) noexcept {
+  Lu4 f;
+  lu4_factor(A, f);
+  return lu4_solve(f, b);
 }
 
 //! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
@@ -260,12 +320,14 @@ struct CartesianTerms {
   Vec4T<S> h;         //!< drift force
 };
 
-template <class S>
+//! kReciprocal: J_m by jacobian_from<S, true> (the controllers' dynamics).
+template <class S, bool kReciprocal = false>
 ModelStatus cartesian_terms(const ModelConstants& c, const ChainGeometry<S>& geo,
                             const Vec4T<S>& Xd, CartesianTerms<S>& t) {
-  jacobian_from(geo, t.Jm);
+  Vec4T<S> inv_b;
+  jacobian_from<S, kReciprocal>(geo, t.Jm, kReciprocal ? &inv_b : nullptr);
   t.qd.noalias() = t.Jm * Xd;
-  jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd);
+  jdot_xdot_from(c, geo, Xd, t.qd, t.jdot_xd, kReciprocal ? &inv_b : nullptr);
   if constexpr (std::is_same_v<S, double>) {
     // On doubles Eigen's fixed-size products vectorize.
     Mat4 Mc = t.Jm.transpose() * t.Jm;
