@@ -1,6 +1,7 @@
 //! simulate() and SimResult: the closed loop of simulation.hpp, run entirely in C++ (the GIL
 //! is released), and the RMSE criteria of seed eq. (14)-(16).
 
+#include <algorithm>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -40,6 +41,16 @@ template <class Vector>
 py::array column(const py::object& self, Vector SimulationLog::*member) {
   const SimulationLog& l = self.cast<const SimulationLog&>();
   return view(self, (l.*member).data(), {static_cast<py::ssize_t>(l.steps)});
+}
+
+// measured = desired − error, formed in double by SimulationLog (one reconstruction for every
+// reader): a new read-only array of steps × 4 doubles, built on access.
+py::array reconstructed(const SimulationLog& l, LogMatrix (SimulationLog::*member)() const) {
+  LogMatrix m = (l.*member)();
+  py::array_t<double> out({static_cast<py::ssize_t>(l.steps), py::ssize_t{4}});
+  if (l.steps > 0) std::copy(m.data(), m.data() + m.size(), out.mutable_data());
+  out.attr("flags").attr("writeable") = false;
+  return out;
 }
 
 py::dict metrics_dict(const TrackingMetrics& m) {
@@ -90,7 +101,11 @@ void wrap_simulation(py::module_& m) {
   py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
     The log of a closed-loop run, one row per control period (the state at its start).
     Arrays: t, X (measured: forward kinematics of the encoders with the nominal model), X_true, X_d, q (encoders),
-    q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
+    q_true, q_d, qd, tau (commanded), tau_applied, iterations, iteration_bound, compute_us, cost, status; and the
+    stored tracking errors X_error = X_d - X, X_true_error, q_error, q_true_error (float32).
+    Stored: X_d and q_d in float64, the four errors, qd, tau, tau_applied, compute_us and cost in float32,
+    iterations and iteration_bound in int32, status in int8 (193 B a row); t, X, X_true, q and q_true are
+    float64 arrays built on access (desired - error in double, within 6e-8 of the error of the loop's values).
   )pbdoc");
   log.def_property_readonly("steps", [](const SimulationLog& l) { return l.steps; });
   log.def_property_readonly("period", [](const SimulationLog& l) { return l.period; });
@@ -118,12 +133,25 @@ void wrap_simulation(py::module_& m) {
       },
       "time of each row [s]: row r is the period k = r log_every, at k T_e (derived from the row index, not "
       "stored, so this is the one array that is built on access)");
-  log.def_property_readonly("X", [](const py::object& s) { return rows(s, &SimulationLog::X); });
-  log.def_property_readonly("X_true", [](const py::object& s) { return rows(s, &SimulationLog::X_true); });
-  log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); });
-  log.def_property_readonly("q", [](const py::object& s) { return rows(s, &SimulationLog::q); });
-  log.def_property_readonly("q_true", [](const py::object& s) { return rows(s, &SimulationLog::q_true); });
-  log.def_property_readonly("q_d", [](const py::object& s) { return rows(s, &SimulationLog::q_d); });
+  const char* built = "float64, built on access from the stored float32 error: desired - error in double";
+  log.def_property_readonly("X", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X); },
+                            (std::string("measured pose (forward kinematics of the encoders); ") + built).c_str());
+  log.def_property_readonly("X_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X_true); },
+                            (std::string("the plant's true pose; ") + built).c_str());
+  log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); }, "desired pose (stored, float64)");
+  log.def_property_readonly("q", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q); },
+                            (std::string("measured joint angles (encoders); ") + built).c_str());
+  log.def_property_readonly("q_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_true); },
+                            (std::string("true joint angles; ") + built).c_str());
+  log.def_property_readonly("q_d", [](const py::object& s) { return rows(s, &SimulationLog::q_d); }, "desired joint angles (stored, float64)");
+  log.def_property_readonly("X_error", [](const py::object& s) { return rows(s, &SimulationLog::X_error); },
+                            "X_d - X, the measured Cartesian tracking error (stored, float32)");
+  log.def_property_readonly("X_true_error", [](const py::object& s) { return rows(s, &SimulationLog::X_true_error); },
+                            "X_d - X_true (stored, float32)");
+  log.def_property_readonly("q_error", [](const py::object& s) { return rows(s, &SimulationLog::q_error); },
+                            "q_d - q, the measured joint tracking error (stored, float32)");
+  log.def_property_readonly("q_true_error", [](const py::object& s) { return rows(s, &SimulationLog::q_true_error); },
+                            "q_d - q_true (stored, float32)");
   log.def_property_readonly("qd", [](const py::object& s) { return rows(s, &SimulationLog::qd); });
   log.def_property_readonly("tau", [](const py::object& s) { return rows(s, &SimulationLog::tau); });
   log.def_property_readonly("tau_applied", [](const py::object& s) { return rows(s, &SimulationLog::tau_applied); });
@@ -133,7 +161,7 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("compute_us", [](const py::object& s) { return column(s, &SimulationLog::compute_us); });
   log.def_property_readonly("cost", [](const py::object& s) { return column(s, &SimulationLog::cost); });
   log.def_property_readonly("status", [](const py::object& s) { return column(s, &SimulationLog::status); },
-                            "ControllerStatus per step, as int");
+                            "ControllerStatus per step, as int8");
   log.def(
       "rmse", [](const SimulationLog& l, bool use_true_state) { return metrics_dict(tracking_metrics(l, use_true_state)); },
       py::arg("use_true_state") = false,
@@ -185,7 +213,7 @@ void wrap_simulation(py::module_& m) {
       py::arg("motor_constant") = RunMetricsSettings{}.motor_constant,
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
       "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
-      "The log keeps every `log_every`-th control period (memory: 260 B per kept row; qd, tau, tau_applied, compute_us and cost are float32, t is derived from the row index); SimResult.metrics() "
+      "The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() "
       "covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and "
       "motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.");
 }

@@ -24,8 +24,10 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   SimulationLog log;
   log.period = period;
   log.log_every = every;
-  for (LogMatrix* m : {&log.X, &log.X_true, &log.X_d, &log.q, &log.q_true, &log.q_d}) m->resize(rows, 4);
-  for (LogMatrixF* m : {&log.qd, &log.tau, &log.tau_applied}) m->resize(rows, 4);
+  for (LogMatrix* m : {&log.X_d, &log.q_d}) m->resize(rows, 4);
+  for (LogMatrixF* m : {&log.X_error, &log.X_true_error, &log.q_error, &log.q_true_error, &log.qd, &log.tau, &log.tau_applied}) {
+    m->resize(rows, 4);
+  }
   log.iterations.resize(rows);
   log.iteration_bound.resize(rows);
   log.compute_us.resize(rows);
@@ -62,19 +64,20 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     const bool keep = k % every == 0;  // the decimation of the logged rows
     const int r = k / every;
     if (keep) {
-      log.X.row(r) = X_meas.transpose();
-      log.X_true.row(r) = plant.pose().transpose();
+      // Errors against the desired values, formed in double and rounded once to float.
       log.X_d.row(r) = ref.X.transpose();
-      log.q.row(r) = measurement.q.transpose();
-      log.q_true.row(r) = plant.joint_position().transpose();
       log.q_d.row(r) = ref.q.transpose();
+      log.X_error.row(r) = (ref.X - X_meas).transpose().cast<float>();
+      log.X_true_error.row(r) = (ref.X - plant.pose()).transpose().cast<float>();
+      log.q_error.row(r) = (ref.q - measurement.q).transpose().cast<float>();
+      log.q_true_error.row(r) = (ref.q - plant.joint_position()).transpose().cast<float>();
       log.qd.row(r) = measurement.qd.transpose().cast<float>();
       log.tau.row(r) = torque.transpose().cast<float>();
       log.iterations[r] = info.iterations;
       log.iteration_bound[r] = info.iteration_bound;
       log.compute_us[r] = static_cast<float>(info.compute_us);
       log.cost[r] = static_cast<float>(info.cost);
-      log.status[r] = static_cast<int>(info.status);
+      log.status[r] = static_cast<std::int8_t>(info.status);
     }
     // The metrics see every period, whatever the log keeps.
     RunSample sample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
@@ -102,14 +105,14 @@ TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state) 
   TrackingMetrics m;
   const int n = log.steps;
   if (n <= 0) throw InvalidArgument("log: has no samples");
-  const LogMatrix& X = use_true_state ? log.X_true : log.X;
-  const LogMatrix& q = use_true_state ? log.q_true : log.q;
+  const LogMatrixF& eX = use_true_state ? log.X_true_error : log.X_error;
+  const LogMatrixF& eq = use_true_state ? log.q_true_error : log.q_error;
   double tra = 0, rot = 0, joint = 0;
   for (int k = 0; k < n; ++k) {
-    const Eigen::RowVector4d e = log.X_d.row(k) - X.row(k);
+    const Eigen::RowVector4d e = eX.row(k).cast<double>();
     tra += e.head<3>().squaredNorm();
     rot += e[3] * e[3];
-    joint += (log.q_d.row(k) - q.row(k)).squaredNorm();
+    joint += eq.row(k).cast<double>().squaredNorm();
     m.max_abs_torque = std::max(m.max_abs_torque, static_cast<double>(log.tau_applied.row(k).cwiseAbs().maxCoeff()));
   }
   constexpr double kDeg = 180.0 / M_PI;

@@ -234,7 +234,7 @@ TEST(ExFastNmpcPd, IsDeterministic) {
   const SimulationLog la = simulate(a, scenario(), pa, o), lb = simulate(b, scenario(), pb, o);
   ASSERT_EQ(la.steps, lb.steps);
   EXPECT_EQ(la.tau, lb.tau);
-  EXPECT_EQ(la.X_true, lb.X_true);
+  EXPECT_EQ(la.X_true_error, lb.X_true_error);
   EXPECT_EQ(la.iterations, lb.iterations);
   EXPECT_EQ(la.iteration_bound, lb.iteration_bound);
 }

@@ -358,12 +358,13 @@ TEST(RealisticPlant, MeasuredPoseUsesTheNominalKinematics) {
   const SimulationLog log = simulate(pd, traj, plant, s);
   // The robot's software turns encoder counts into a pose with the model it knows.
   const int k = log.steps - 1;
+  const LogMatrix q = log.q(), X = log.X();
   Vec4 X_nominal, X_true;
-  ASSERT_EQ(nominal.forward_kinematics(log.q.row(k).transpose(), log.X_d.row(k).transpose(), X_nominal).status,
+  ASSERT_EQ(nominal.forward_kinematics(q.row(k).transpose(), log.X_d.row(k).transpose(), X_nominal).status,
             ModelStatus::kOk);
-  ASSERT_EQ(plant.model().forward_kinematics(log.q.row(k).transpose(), log.X_d.row(k).transpose(), X_true).status,
+  ASSERT_EQ(plant.model().forward_kinematics(q.row(k).transpose(), log.X_d.row(k).transpose(), X_true).status,
             ModelStatus::kOk);
-  EXPECT_EIGEN_NEAR(log.X.row(k).transpose(), X_nominal, 1e-9);
+  EXPECT_EIGEN_NEAR(X.row(k).transpose(), X_nominal, 1e-9);
   EXPECT_GT((X_true - X_nominal).head<3>().norm(), 1e-6);  // the calibration error is there
 }
 
@@ -382,8 +383,9 @@ TEST(FollowingErrorTrip, FiresWhenTheRobotCannotFollow) {
   EXPECT_EQ(log.steps, static_cast<int>(std::lround(log.trip_time / o.period)));
   EXPECT_NE(log.error.find("following-error trip"), std::string::npos);
   // Every logged sample is within the limit; the tripping one is not logged.
+  const LogMatrix q = log.q();
   for (int k = 0; k < log.steps; ++k) {
-    EXPECT_LE((log.q_d.row(k) - log.q.row(k)).cwiseAbs().maxCoeff(), o.following_error_limit);
+    EXPECT_LE((log.q_d.row(k) - q.row(k)).cwiseAbs().maxCoeff(), o.following_error_limit);
   }
   // Without the trip the same run does not stop: the silent divergence the trip prevents.
   o.following_error_limit = std::numeric_limits<double>::infinity();
@@ -395,7 +397,7 @@ TEST(FollowingErrorTrip, FiresWhenTheRobotCannotFollow) {
   EXPECT_TRUE(std::isnan(runaway.trip_time));
   double worst = 0;
   for (int k = 0; k < runaway.steps; ++k) {
-    worst = std::max(worst, (runaway.q_d.row(k) - runaway.q.row(k)).cwiseAbs().maxCoeff());
+    worst = std::max(worst, static_cast<double>(runaway.q_error.row(k).cwiseAbs().maxCoeff()));
   }
   EXPECT_GT(worst, 0.02);
 }

@@ -85,12 +85,12 @@ TEST(SimulationLogEvery, KeepsEveryNthPeriodOfTheSameRun) {
   EXPECT_EQ(kept.simulated_steps, 500);
   EXPECT_EQ(kept.steps, (500 - 1) / 7 + 1);  // k = 0, 7, ..., 497
   // Preallocated to the kept rows, not to the simulated periods.
-  EXPECT_EQ(kept.X.rows(), kept.steps);
+  EXPECT_EQ(kept.X_error.rows(), kept.steps);
   EXPECT_EQ(kept.compute_us.size(), kept.steps);
   for (int r = 0; r < kept.steps; ++r) {
     EXPECT_EQ(kept.time(r), all.time(7 * r));
     EXPECT_EQ(kept.time(r), (7 * r) * kept.period);  // bit-identical to the loop's t = k T_e
-    EXPECT_EIGEN_NEAR(kept.X_true.row(r).transpose(), all.X_true.row(7 * r).transpose(), 0.0);
+    EXPECT_EIGEN_NEAR(kept.X_true_error.row(r).transpose(), all.X_true_error.row(7 * r).transpose(), 0.0f);
     EXPECT_EIGEN_NEAR(kept.tau_applied.row(r).transpose(), all.tau_applied.row(7 * r).transpose(), 0.0);
     EXPECT_EQ(kept.status[r], all.status[7 * r]);
   }

@@ -109,13 +109,16 @@ TEST(RunMetrics, SimulateAgreesWithItsFullLog) {
     const SimulationLog log = simulate(pd, traj, plant, o);
     const RunMetrics& m = log.metrics;
     ASSERT_EQ(m.steps, log.steps);
+    // The log keeps the tracking errors as float (6e-8 of each error): the RMSE of its rows agrees
+    // with the double accumulation of the loop to float's relative resolution.
+    const double kFloatError = 2e-7;
     const TrackingMetrics meas = tracking_metrics(log, false), tru = tracking_metrics(log, true);
-    EXPECT_NEAR(m.rmse_tra_mm, meas.rmse_tra_mm, 1e-9 * meas.rmse_tra_mm);
-    EXPECT_NEAR(m.rmse_rot_deg, meas.rmse_rot_deg, 1e-9 * meas.rmse_rot_deg);
-    EXPECT_NEAR(m.rmse_q_deg, meas.rmse_q_deg, 1e-9 * meas.rmse_q_deg);
-    EXPECT_NEAR(m.true_rmse_tra_mm, tru.rmse_tra_mm, 1e-9 * tru.rmse_tra_mm);
-    EXPECT_NEAR(m.true_rmse_rot_deg, tru.rmse_rot_deg, 1e-9 * tru.rmse_rot_deg);
-    EXPECT_NEAR(m.true_rmse_q_deg, tru.rmse_q_deg, 1e-9 * tru.rmse_q_deg);
+    EXPECT_NEAR(m.rmse_tra_mm, meas.rmse_tra_mm, kFloatError * meas.rmse_tra_mm);
+    EXPECT_NEAR(m.rmse_rot_deg, meas.rmse_rot_deg, kFloatError * meas.rmse_rot_deg);
+    EXPECT_NEAR(m.rmse_q_deg, meas.rmse_q_deg, kFloatError * meas.rmse_q_deg);
+    EXPECT_NEAR(m.true_rmse_tra_mm, tru.rmse_tra_mm, kFloatError * tru.rmse_tra_mm);
+    EXPECT_NEAR(m.true_rmse_rot_deg, tru.rmse_rot_deg, kFloatError * tru.rmse_rot_deg);
+    EXPECT_NEAR(m.true_rmse_q_deg, tru.rmse_q_deg, kFloatError * tru.rmse_q_deg);
     double sq = 0, tv = 0, mech = 0, elec = 0, max_tra = 0;
     int sat = 0;
     for (int k = 0; k < log.steps; ++k) {
@@ -128,17 +131,17 @@ TEST(RunMetrics, SimulateAgreesWithItsFullLog) {
       if (tau.cwiseAbs().maxCoeff() >= 8.0 * (1 - 1e-9)) ++sat;
       mech += applied.cwiseProduct(log.qd.row(k).cast<double>()).cwiseAbs().sum() * log.period;
       elec += applied.squaredNorm() / 16.0 * log.period;
-      max_tra = std::max(max_tra, (log.X_d.row(k) - log.X_true.row(k)).head<3>().norm());
+      max_tra = std::max(max_tra, log.X_true_error.row(k).cast<double>().head<3>().norm());
     }
     // The log keeps q̇ and the torques as float (LogMatrixF): the torque figures agree with it to
-    // float's relative resolution (6e-8 per value), the pose figures above to double's.
+    // float's relative resolution (6e-8 per value), as the error figures above do.
     const double kFloatLog = 1e-6;
     const double chatter = std::sqrt(sq / (4.0 * (log.steps - 1)));
     EXPECT_NEAR(m.chatter_rms_nm, chatter, kFloatLog * chatter);
     const double tv_rate = tv / (log.steps * log.period);
     EXPECT_NEAR(m.torque_tv_nm_per_s, tv_rate, kFloatLog * tv_rate);
     EXPECT_NEAR(m.saturation_share, static_cast<double>(sat) / log.steps, 1e-12);
-    EXPECT_NEAR(m.max_err_tra_mm, 1e3 * max_tra, 1e-9);
+    EXPECT_NEAR(m.max_err_tra_mm, 1e3 * max_tra, kFloatError * 1e3 * max_tra);
     EXPECT_NEAR(m.energy_elec_j, elec, kFloatLog * elec);
     if (ideal_sensors) {
       EXPECT_NEAR(m.energy_mech_j, mech, kFloatLog * mech);

@@ -1,5 +1,6 @@
 // The closed-loop simulation and the metrics of eq. (14)–(16).
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -24,7 +25,7 @@ TEST(Simulation, RunsTheRequestedDurationAndLogsConsistently) {
   EXPECT_EQ(log.steps, 2500);
   EXPECT_TRUE(log.error.empty());
   EXPECT_NEAR(log.time(log.steps - 1), 0.2499, 1e-12);
-  EXPECT_EIGEN_NEAR(log.X_true.row(0).transpose(), traj.sample(0.0).X, 1e-15);
+  EXPECT_EIGEN_NEAR(log.X_true().row(0).transpose(), traj.sample(0.0).X, 1e-15);
   for (int k = 0; k < log.steps; k += 97) {
     EXPECT_EIGEN_NEAR(log.X_d.row(k).transpose(), traj.sample(log.time(k)).X, 0.0);
     EXPECT_LE(log.tau_applied.row(k).cwiseAbs().maxCoeff(), 8.0);
@@ -34,19 +35,83 @@ TEST(Simulation, RunsTheRequestedDurationAndLogsConsistently) {
 TEST(Simulation, MetricsAreEq14To16) {
   SimulationLog log;
   log.steps = 2;
-  log.X = LogMatrix::Zero(2, 4);
-  log.q = LogMatrix::Zero(2, 4);
+  log.X_error = LogMatrixF::Zero(2, 4);
+  log.q_error = LogMatrixF::Zero(2, 4);
   log.X_d = LogMatrix::Zero(2, 4);
   log.q_d = LogMatrix::Zero(2, 4);
   log.tau_applied = LogMatrixF::Zero(2, 4);
-  log.X << 3e-3, 0, 4e-3, 0.01, 0, 0, 0, -0.01;  // errors: 5 mm then 0; α ±0.01 rad
-  log.q << 0.02, 0, 0, 0, 0, 0, 0, 0.02;
-  log.X_true = log.X;
-  log.q_true = log.q;
+  log.X_error << 3e-3f, 0, 4e-3f, 0.01f, 0, 0, 0, -0.01f;  // errors: 5 mm then 0; α ±0.01 rad
+  log.q_error << 0.02f, 0, 0, 0, 0, 0, 0, 0.02f;
+  log.X_true_error = log.X_error;
+  log.q_true_error = log.q_error;
   const TrackingMetrics m = tracking_metrics(log);
-  EXPECT_NEAR(m.rmse_tra_mm, std::sqrt((25.0 + 0.0) / 2.0), 1e-12);
-  EXPECT_NEAR(m.rmse_rot_deg, 0.01 * 180 / M_PI, 1e-12);
-  EXPECT_NEAR(m.rmse_q_deg, 0.02 * 180 / M_PI, 1e-12);
+  // The errors are float: exact to 6e-8 of themselves.
+  EXPECT_NEAR(m.rmse_tra_mm, std::sqrt((25.0 + 0.0) / 2.0), 1e-6);
+  EXPECT_NEAR(m.rmse_rot_deg, 0.01 * 180 / M_PI, 1e-7);
+  EXPECT_NEAR(m.rmse_q_deg, 0.02 * 180 / M_PI, 1e-7);
+}
+
+// PD that keeps, in double, the encoder readings it was given (what the log stores as q_d − q).
+class RecordingPd final : public Controller {
+ public:
+  explicit RecordingPd(int capacity) { q_seen.reserve(capacity); }
+  StepInfo step(const Measurement& m, const Reference& r, double t, Vec4& torque) noexcept override {
+    if (q_seen.size() < q_seen.capacity()) q_seen.push_back(m.q);
+    return pd.step(m, r, t, torque);
+  }
+  void reset() noexcept override {
+    q_seen.clear();
+    pd.reset();
+  }
+  const char* name() const noexcept override { return "recording pd"; }
+  bool faulted() const noexcept override { return pd.faulted(); }
+  PdController pd;
+  std::vector<Vec4> q_seen;
+};
+
+// The log keeps X_d, q_d in double and the measured values as float errors against them:
+// X() = X_d − X_error is within float's 2^-24 of the error (plus double rounding of X_d) of
+// the double values the loop used, which here are recomputed independently.
+TEST(SimulationLog, ReconstructsTheMeasuredPoseAndJointsToFloatPrecisionOfTheError) {
+  const Model model;
+  const PointToPointTrajectory traj = paper_scenario(model);
+  Plant plant;  // encoders, filtered velocity: the measured values differ from the true ones
+  SimulationOptions o;
+  o.duration = 0.5;
+  RecordingPd c(5000);
+  const SimulationLog log = simulate(c, traj, plant, o);
+  ASSERT_EQ(log.steps, 5000);
+  ASSERT_EQ(static_cast<int>(c.q_seen.size()), log.steps);
+  const LogMatrix q = log.q(), X = log.X(), X_true = log.X_true(), q_true = log.q_true();
+  ASSERT_EQ(X.rows(), log.steps);
+  constexpr double kFloat = 0x1p-24, kDouble = 0x1p-52;
+  Vec4 X_fk = traj.sample(0.0).X;  // the loop's forward kinematics, warm-started in the same sequence
+  double worst_q = 0.0, worst_X = 0.0, largest_error = 0.0;
+  for (int k = 0; k < log.steps; ++k) {
+    const Vec4 q_exact = c.q_seen[k];
+    Vec4 next;
+    if (plant.nominal_model().forward_kinematics(q_exact, X_fk, next).status == ModelStatus::kOk) X_fk = next;
+    for (int j = 0; j < 4; ++j) {
+      const double eq = log.q_d(k, j) - q_exact[j], eX = log.X_d(k, j) - X_fk[j];
+      const double bound_q = kFloat * std::abs(eq) + 2 * kDouble * std::abs(log.q_d(k, j));
+      const double bound_X = kFloat * std::abs(eX) + 2 * kDouble * std::abs(log.X_d(k, j));
+      EXPECT_LE(std::abs(q(k, j) - q_exact[j]), bound_q) << "row " << k << " joint " << j;
+      EXPECT_LE(std::abs(X(k, j) - X_fk[j]), bound_X) << "row " << k << " coordinate " << j;
+      worst_q = std::max(worst_q, std::abs(q(k, j) - q_exact[j]));
+      worst_X = std::max(worst_X, std::abs(X(k, j) - X_fk[j]));
+      largest_error = std::max(largest_error, std::abs(eX));
+    }
+  }
+  EXPECT_GT(largest_error, 1e-5);  // a real tracking error was stored, not zeros
+  EXPECT_LT(worst_q, 1e-9);  // [rad]: 3e-11 measured, far below one encoder count (1.5e-6 rad)
+  EXPECT_LT(worst_X, 1e-9);  // [m, rad]: 7e-12 measured
+  EXPECT_GT((X_true - X).cwiseAbs().maxCoeff(), 0.0);  // the true pose is its own column
+  EXPECT_TRUE(q_true.allFinite());
+  // The desired values are stored as the reference gave them, in double.
+  for (int k = 0; k < log.steps; k += 499) {
+    EXPECT_EIGEN_NEAR(log.X_d.row(k).transpose(), traj.sample(log.time(k)).X, 0.0);
+    EXPECT_EIGEN_NEAR(log.q_d.row(k).transpose(), traj.sample(log.time(k)).q, 0.0);
+  }
 }
 
 // A controller that drives the robot out of its workspace.
@@ -68,7 +133,7 @@ TEST(Simulation, APlantFailureEndsTheRunWithAReason) {
   const SimulationLog log = simulate(c, traj, plant);
   EXPECT_LT(log.steps, 130000);
   EXPECT_NE(log.error.find("plant stopped"), std::string::npos);
-  EXPECT_TRUE(log.X_true.topRows(log.steps).allFinite());
+  EXPECT_TRUE(log.X_true().allFinite());
 }
 
 TEST(Simulation, RejectsBadDurations) {

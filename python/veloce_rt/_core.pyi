@@ -2093,7 +2093,11 @@ class SimResult:
     """
         The log of a closed-loop run, one row per control period (the state at its start).
         Arrays: t, X (measured: forward kinematics of the encoders with the nominal model), X_true, X_d, q (encoders),
-        q_true, q_d, qd, tau (commanded), tau_applied, iterations, compute_us, cost, status.
+        q_true, q_d, qd, tau (commanded), tau_applied, iterations, iteration_bound, compute_us, cost, status; and the
+        stored tracking errors X_error = X_d - X, X_true_error, q_error, q_true_error (float32).
+        Stored: X_d and q_d in float64, the four errors, qd, tau, tau_applied, compute_us and cost in float32,
+        iterations and iteration_bound in int32, status in int8 (193 B a row); t, X, X_true, q and q_true are
+        float64 arrays built on access (desired - error in double, within 6e-8 of the error of the loop's values).
       
     """
     def metrics(self) -> dict:
@@ -2106,13 +2110,29 @@ class SimResult:
         """
     @property
     def X(self) -> numpy.ndarray:
-        ...
+        """
+        measured pose (forward kinematics of the encoders); float64, built on access from the stored float32 error: desired - error in double
+        """
     @property
     def X_d(self) -> numpy.ndarray:
-        ...
+        """
+        desired pose (stored, float64)
+        """
+    @property
+    def X_error(self) -> numpy.ndarray:
+        """
+        X_d - X, the measured Cartesian tracking error (stored, float32)
+        """
     @property
     def X_true(self) -> numpy.ndarray:
-        ...
+        """
+        the plant's true pose; float64, built on access from the stored float32 error: desired - error in double
+        """
+    @property
+    def X_true_error(self) -> numpy.ndarray:
+        """
+        X_d - X_true (stored, float32)
+        """
     @property
     def compute_us(self) -> numpy.ndarray:
         ...
@@ -2142,13 +2162,29 @@ class SimResult:
         ...
     @property
     def q(self) -> numpy.ndarray:
-        ...
+        """
+        measured joint angles (encoders); float64, built on access from the stored float32 error: desired - error in double
+        """
     @property
     def q_d(self) -> numpy.ndarray:
-        ...
+        """
+        desired joint angles (stored, float64)
+        """
+    @property
+    def q_error(self) -> numpy.ndarray:
+        """
+        q_d - q, the measured joint tracking error (stored, float32)
+        """
     @property
     def q_true(self) -> numpy.ndarray:
-        ...
+        """
+        true joint angles; float64, built on access from the stored float32 error: desired - error in double
+        """
+    @property
+    def q_true_error(self) -> numpy.ndarray:
+        """
+        q_d - q_true (stored, float32)
+        """
     @property
     def qd(self) -> numpy.ndarray:
         ...
@@ -2160,7 +2196,7 @@ class SimResult:
     @property
     def status(self) -> numpy.ndarray:
         """
-        ControllerStatus per step, as int
+        ControllerStatus per step, as int8
         """
     @property
     def steps(self) -> int:
@@ -3283,6 +3319,6 @@ def pick_and_place(move_time: typing.SupportsFloat | typing.SupportsIndex, width
     """
 def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0) -> SimResult:
     """
-    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 260 B per kept row; qd, tau, tau_applied, compute_us and cost are float32, t is derived from the row index); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
+    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
     """
 __version__: str = '0.1.0'

@@ -242,7 +242,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
                           {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
     result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
-                     progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every)  # fmt: skip
+                     progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every,
+                     keep_arrays=False)  # fmt: skip
     return 3 if result["logs"][0].meta["error"] else 0
 
 
@@ -270,7 +271,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         specs = [ControllerSpec("pd"), ControllerSpec("exfast"), ControllerSpec("pd_observer")]
     result = compare(specs, cfg.plant, cfg.scenario, args.out, command="compare", seed=cfg.seed,
                      progress=_progress(args), workers=args.workers, figures=not args.no_figures,
-                     log_every=args.log_every)  # fmt: skip
+                     log_every=args.log_every, keep_arrays=False)  # fmt: skip
     return 3 if any(lg.meta["error"] for lg in result["logs"]) else 0
 
 

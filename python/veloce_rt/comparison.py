@@ -47,10 +47,14 @@ def compare(
     figures: bool = True,
     log: Callable[[str], None] = print,
     log_every: int = 1,
+    keep_arrays: bool = True,
 ) -> dict[str, Any]:
     """Runs the controllers side by side on one plant and scenario and prints the table; with
     out_dir, writes logs/*.npz, <command>.json, <command>.md, the figures and manifest.json
-    (so ``veloce-rt plot out_dir`` redraws them). Returns {'rows', 'logs', 'markdown'}."""
+    (so ``veloce-rt plot out_dir`` redraws them). Returns {'rows', 'logs', 'markdown'}.
+    keep_arrays=False (with out_dir; what the command line passes): the returned logs keep their
+    meta only, their arrays are freed once saved and reduced for the figures, before matplotlib
+    is imported (docs/experiments.md, "Memory")."""
     if not controllers:
         raise ValueError(f"{command}: no controller given")
     plant = plant or PlantSpec()
@@ -69,7 +73,7 @@ def compare(
         if lg.meta["error"]:
             log(f"{command}: warning: the run of {lg.label} stopped early: {lg.meta['error']}")
     if out is not None:
-        write_or_mark(out, lambda: write_comparison(out, command, logs, rows, md, scenario, plant, seed, figures, log))
+        write_or_mark(out, lambda: write_comparison(out, command, logs, rows, md, scenario, plant, seed, figures, log, keep_arrays))
     return {"rows": rows, "logs": logs, "markdown": md}
 
 
@@ -84,15 +88,24 @@ def write_comparison(
     seed: int,
     figures: bool,
     log: Callable[[str], None],
+    keep_arrays: bool = True,
 ) -> None:
-    """The files of compare's out_dir (see the module's doc), manifest.json last."""
+    """The files of compare's out_dir (see the module's doc), manifest.json last. In this
+    order, so that a long run's log is freed before the figures are drawn: the logs are saved,
+    reduced to what the figures draw (plots.figure_logs), and with keep_arrays=False freed;
+    then matplotlib is imported and the figures drawn from the reductions."""
     (out / "logs").mkdir(parents=True, exist_ok=True)
     for lg in logs:
         lg.save(out / "logs" / f"{lg.name}.npz")
     doc = {"scenario": scenario.to_dict(), "plant": plant.to_dict(), "seed": seed, "rows": rows}
     atomic.write_json(out / f"{command}.json", plain(doc))
     atomic.write_text(out / f"{command}.md", f"# veloce-rt {command}\n\n{scenario.describe()}; plant: {plant.describe()}.\n\n{md}")
-    paths = plots.paper_figures(logs, out) if figures else []
+    drawn = plots.figure_logs(logs) if figures else []
+    if not keep_arrays:
+        for lg in logs:
+            lg.arrays = {}  # the views of the C++ log go, and with them the log itself
+    paths = plots.paper_figures(drawn, out) if figures else []
+    del drawn
     write_manifest(
         out,
         {

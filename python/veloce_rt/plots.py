@@ -7,7 +7,10 @@ extra rows of Table III (ablation and robustness) as bars.
 
 Every function takes logs (``runs.RunLog``) or plain dicts and a path, writes one PNG
 and returns its path. Long series are drawn through a min/max envelope so that a 13 s run
-at 10 kHz keeps its peaks without drawing 130 000 points per line. Figures are
+at 10 kHz keeps its peaks without drawing 130 000 points per line. ``paper_figures`` first
+reduces each log to what Fig. 5-11 draw (``figure_log``: min/max envelopes of every drawn
+line, the 10 ms torque mean and the RMS in the legends computed on the whole log), so a caller
+can free a long log before matplotlib is imported and the figures are drawn. Figures are
 ``matplotlib.figure.Figure`` objects saved directly (no pyplot, no backend to choose), drawn
 inside ``matplotlib.rc_context(STYLE)``: importing this module changes no global setting.
 Also here: ``fig4_timing`` (the NLopt comparison of veloce_rt.timing), the fair evaluation's
@@ -27,7 +30,7 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 import numpy as np
 
 from .atomic import atomic_path
-from .runs import METRIC_LABELS, METRICS
+from .runs import LOG_DERIVED, METRIC_LABELS, METRICS, RunLog
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -40,6 +43,13 @@ CYCLE = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:br
 ZOOM = (7.5, 12.0)
 PAPER_DURATION = 13.0
 MAX_POINTS = 12000
+#: Points per line of Fig. 6-11 (``figure_log``): 2 000 min/max pairs over the run, and as many
+#: again inside the zoom window; more than the ~1 400 pixel columns of the widest axes, so every
+#: spike keeps its pixel. A 600 000-row log becomes 8 000 rows a line.
+FIGURE_POINTS = 4000
+#: Real samples of the desired path kept for the 3D Fig. 5 (a stride, not an envelope: its
+#: points must lie on the path).
+PATH_POINTS = 20000
 #: The control period of the 10 kHz loop [us], drawn as a line on Fig. 4.
 PERIOD_US = 100.0
 
@@ -138,6 +148,93 @@ def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
     return (ZOOM[0] / PAPER_DURATION * t_end, ZOOM[1] / PAPER_DURATION * t_end)
 
 
+def _segments(t: np.ndarray, window: tuple[float, float] | None, max_points: int) -> list[tuple[int, int, int]]:
+    """(first row, end row, rows per bin) of the run outside the window, binned for the whole
+    run's max_points, and inside it, binned for max_points in the window alone."""
+    n = len(t)
+
+    def per_bin(rows: int) -> int:
+        return 1 if rows <= max_points else int(math.ceil(2.0 * rows / max_points))
+
+    if window is None:
+        return [(0, n, per_bin(n))]
+    a, b = int(np.searchsorted(t, window[0], "left")), int(np.searchsorted(t, window[1], "right"))
+    return [(0, a, per_bin(n)), (a, b, per_bin(b - a)), (b, n, per_bin(n))]
+
+
+def _reduce(y: np.ndarray, segments: Sequence[tuple[int, int, int]], times: bool = False) -> np.ndarray:
+    """Per bin of each segment, its first and last time (times) or the min and max of y in the
+    order they occur; the rows after the last whole bin of a segment as they are."""
+    out = []
+    for lo, hi, k in segments:
+        m = (hi - lo) // k if k > 1 else 0
+        if m:
+            b = np.ascontiguousarray(y[lo : lo + m * k]).reshape(m, k)
+            if times:
+                pair = np.column_stack([b[:, 0], b[:, -1]])
+            else:
+                i_min, i_max = b.argmin(axis=1), b.argmax(axis=1)
+                r = np.arange(m)
+                first = i_min <= i_max
+                pair = np.column_stack([np.where(first, b[r, i_min], b[r, i_max]), np.where(first, b[r, i_max], b[r, i_min])])
+            out.append(pair.ravel())
+        out.append(y[lo + m * k : hi])
+    return np.concatenate(out) if out else y[:0]
+
+
+def _column(lg: Any, key: str, j: int) -> np.ndarray:
+    """Column j of a log's array, one column at a time: a derived X (runs.LOG_DERIVED), or an
+    old log's error, is not built whole."""
+    a = lg.arrays
+    if key in a:
+        return a[key][:, j]
+    if key in LOG_DERIVED:
+        desired, error = LOG_DERIVED[key]
+        if desired in a and error in a:
+            return a[desired][:, j] - a[error][:, j].astype(np.float64)
+    for measured, (desired, error) in LOG_DERIVED.items():
+        if key == error and desired in a and measured in a:
+            return a[desired][:, j] - a[measured][:, j]
+    return lg[key][:, j]
+
+
+def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FIGURE_POINTS) -> RunLog:
+    """What Fig. 5-11 draw of one log, small: the min/max envelope (``_reduce``) of t, X_d,
+    q_d, X, q, their errors, tau and its 10 ms moving mean, on common rows, finer inside
+    ``window`` (the zoom of Fig. 9-10); a stride of the desired path for Fig. 5; and in
+    meta["figure"] the window, the legends' RMS per coordinate over the whole run and over the
+    window, computed in float64 on every row of the log. Drawing from it is drawing from the
+    log, to a pixel; the log itself may then be freed."""
+    t = np.asarray(lg["t"])
+    seg = _segments(t, window, max_points)
+    mask = _mask(t, window)
+    period = float(lg.meta.get("period", t[1] - t[0] if len(t) > 1 else 1e-4))
+    mean_window = max(1, int(round(TORQUE_MEAN_WINDOW / period)))
+    arrays: dict[str, np.ndarray] = {"t": _reduce(t, seg, times=True)}
+    rms: dict[str, dict[str, list[float]]] = {}
+    for key in ("X_d", "q_d", "X", "q", "X_error", "q_error", "tau", "tau_mean"):
+        cols = []
+        for j in range(4):
+            y = moving_mean(np.asarray(lg["tau"][:, j], dtype=np.float64), mean_window) if key == "tau_mean" else _column(lg, key, j)
+            if key.endswith("_error"):
+                y64 = np.asarray(y, dtype=np.float64)
+                part = rms.setdefault(key, {"all": [], "window": []})
+                part["all"].append(float(np.sqrt(np.mean(y64**2))) if y64.size else float("nan"))
+                part["window"].append(float(np.sqrt(np.mean(y64[mask] ** 2))) if mask.any() else float("nan"))
+            cols.append(_reduce(y, seg))
+        arrays[key] = np.column_stack(cols)
+    Xd = lg["X_d"]
+    arrays["X_d_path"] = np.array(Xd[:: max(1, len(Xd) // PATH_POINTS)])
+    meta = {**lg.meta, "figure": {"window": list(window) if window is not None else None, "rms": rms, "rows": len(t)}}
+    return RunLog(lg.name, meta, arrays)
+
+
+def figure_logs(logs: Sequence[Any], max_points: int = FIGURE_POINTS) -> list[Any]:
+    """``figure_log`` of each log not reduced yet, all on the zoom window of the set."""
+    w = zoom_window(logs)
+    return [lg if "figure" in lg.meta else figure_log(lg, w, max_points) for lg in logs]
+
+
 def _mask(t: np.ndarray, window: tuple[float, float] | None) -> np.ndarray:
     if window is None:
         return np.ones_like(t, dtype=bool)
@@ -161,7 +258,8 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
 
     # The desired path is smooth at the log's rate: a stride to ~20 000 points draws the same
     # line, and keeps matplotlib's 3D projection of a 600 000-row log from costing 100 MB.
-    Xd = log["X_d"][:: max(1, len(log["X_d"]) // 20000)] * TO_MM_DEG
+    Xd = log.arrays["X_d_path"] if "X_d_path" in log.arrays else log["X_d"][:: max(1, len(log["X_d"]) // PATH_POINTS)]
+    Xd = Xd * TO_MM_DEG
     fig = Figure(figsize=(7.5, 6.2))
     ax = fig.add_subplot(111, projection="3d")
     ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
@@ -226,10 +324,21 @@ def fig6_tracking(logs: Sequence[Any], path: Path) -> Path:
 
 
 def _errors(lg: Any, joint: bool, j: int, mask: np.ndarray) -> np.ndarray:
-    """Error = desired - measured of coordinate j on the masked samples, in mm or deg."""
+    """Error = desired - measured of coordinate j on the masked samples, in mm or deg (the
+    log's stored error; an old log's is desired - measured)."""
     if joint:
-        return np.degrees(lg["q_d"][mask, j] - lg["q"][mask, j])
-    return (lg["X_d"][mask, j] - lg["X"][mask, j]) * TO_MM_DEG[j]
+        return np.degrees(np.asarray(_column(lg, "q_error", j)[mask], dtype=np.float64))
+    return np.asarray(_column(lg, "X_error", j)[mask], dtype=np.float64) * TO_MM_DEG[j]
+
+
+def _rms(lg: Any, joint: bool, j: int, window: tuple[float, float] | None, e: np.ndarray) -> float:
+    """The legend's RMS over the window: figure_log's, from every row of the log, when it was
+    reduced on this window; else that of the drawn samples e."""
+    fig = lg.meta.get("figure")
+    if fig is not None and fig.get("window") == (list(window) if window is not None else None):
+        value = fig["rms"]["q_error" if joint else "X_error"]["window" if window is not None else "all"][j]
+        return math.degrees(value) if joint else value * float(TO_MM_DEG[j])
+    return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
 
 
 def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[float, float] | None, title: str) -> Path:
@@ -241,7 +350,7 @@ def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[fl
         for lg, c in zip(logs, colors):
             m = _mask(lg["t"], window)
             e = _errors(lg, joint, j, m)
-            rms = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+            rms = _rms(lg, joint, j, window, e)
             ax.plot(*envelope(lg["t"][m], e), color=c, lw=0.8, label=f"{lg.label} (RMS {rms:.3g})")
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_ylabel(names[j])
@@ -310,7 +419,8 @@ def fig11_torques(logs: Sequence[Any], path: Path) -> Path:
         for j in range(4):
             ax = axes[j, col]
             ax.plot(*envelope(t, tau[:, j]), color=joint_colors[j], lw=0.5, alpha=0.3, label="every sample")
-            ax.plot(*envelope(t, moving_mean(tau[:, j], window)), color=joint_colors[j], lw=1.1, label=f"{TORQUE_MEAN_WINDOW * 1e3:g} ms mean")
+            mean = lg.arrays["tau_mean"][:, j] if "tau_mean" in lg.arrays else moving_mean(tau[:, j], window)
+            ax.plot(*envelope(t, mean), color=joint_colors[j], lw=1.1, label=f"{TORQUE_MEAN_WINDOW * 1e3:g} ms mean")
             if isinstance(limit, (int, float)) and math.isfinite(limit):
                 for sgn in (-1, 1):
                     ax.axhline(sgn * limit, color="k", ls=":", lw=1.0)
@@ -484,11 +594,12 @@ def fig4_timing_generic(data: Mapping[str, Any], path: Path) -> Path:
 # --- all of them --------------------------------------------------------------------------
 
 
-@styled
 def paper_figures(logs: Sequence[Any], out_dir: Path, table: Mapping[str, Any] | None = None) -> list[Path]:
     """Fig. 5-11 from the given runs (the paper compares two: PD and Ex-Fast NMPC-PD), and
-    Fig. 12 when a Table III with variants is given. Returns the paths."""
+    Fig. 12 when a Table III with variants is given. Returns the paths. The runs are reduced
+    to ``figure_log`` first (those already reduced are drawn as they are)."""
     out = Path(out_dir)
+    logs = figure_logs(logs)
     paths = [
         fig5_desired_trajectory(logs[0], out / "fig5_desired_trajectory.png"),
         fig6_tracking(logs, out / "fig6_tracking.png"),

@@ -5,7 +5,8 @@ parallel on threads); this module chooses what to run and keeps what came out.
 
 - ``run(controller, plant, scenario) -> RunLog``: one closed-loop run.
 - ``RunLog.save``/``load``: the on-disk log, one ``.npz`` with every array of ``LOG_ARRAYS``
-  and the specs and metrics as JSON (docs/experiments.md, "Logs").
+  and the specs and metrics as JSON (docs/experiments.md, "Logs"); ``log["X"]`` and the other
+  ``LOG_DERIVED`` arrays are built on access from the stored desired values and errors.
 - ``Case`` and ``run_many(cases)``: several runs in parallel threads, with a progress bar.
 - ``build_all(specs)``: builds every spec once, so a bad setting fails before anything runs.
 - ``METRICS``, ``SHORT``, ``improvement_pct``: the three criteria of Table III and the
@@ -48,18 +49,30 @@ def improvement_pct(reference: float, other: float) -> float:
     return 100.0 * (reference - other) / reference
 
 
-#: The SimResult arrays kept in every log.
+#: The SimResult arrays kept in every log (and in its .npz; docs/experiments.md, "Logs"): the
+#: desired pose and joint angles in float64 and the measured and true ones as float32 errors
+#: against them (``X_error = X_d - X`` ...), as the C++ log stores them.
 LOG_ARRAYS = (
-    "t", "X", "X_true", "X_d", "q", "q_true", "q_d", "qd", "tau", "tau_applied",
+    "t", "X_d", "X_error", "X_true_error", "q_d", "q_error", "q_true_error", "qd", "tau", "tau_applied",
     "iterations", "compute_us", "cost", "status",
 )  # fmt: skip
 
+#: The arrays a log derives on access, ``desired - error`` in float64 (what ``SimResult.X``
+#: forms in C++, bit for bit): name -> (desired, error). Logs written before the errors were
+#: stored hold these arrays themselves; their errors are derived the other way round.
+LOG_DERIVED = {
+    "X": ("X_d", "X_error"),
+    "X_true": ("X_d", "X_true_error"),
+    "q": ("q_d", "q_error"),
+    "q_true": ("q_d", "q_true_error"),
+}
+
 #: Arrays stored as float32 in the .npz logs (docs/experiments.md, "Logs"): signals whose own
 #: resolution is far coarser than float32's relative 6e-8 (the filtered velocity, torques,
-#: timings, costs). Times and every pose and joint angle stay float64: the tracking errors of
-#: Table III are differences of those at the micrometre level, and the logs must reproduce the
-#: table exactly.
-LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost")
+#: timings, costs) and the tracking errors (6e-8 of the error itself: 0.06 nm of a 1 mm error).
+#: Times and the desired pose and joint angles stay float64, so the measured ones rebuilt from
+#: them reproduce Table III's micrometre-level errors.
+LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost", "X_error", "X_true_error", "q_error", "q_true_error")
 
 
 def write_npy(f: Any, a: np.ndarray, chunk_bytes: int = 1 << 20) -> None:
@@ -94,7 +107,27 @@ class RunLog:
         return self.meta.get("metrics", {})
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return self.arrays[key]
+        """A stored array, or one of ``LOG_DERIVED`` built now (float64, not kept: a 600 000-row
+        pose is 19 MB); an old log's stored ``X`` gives its ``X_error`` the same way."""
+        a = self.arrays
+        if key in a:
+            return a[key]
+        if key in LOG_DERIVED:
+            desired, error = LOG_DERIVED[key]
+            if desired in a and error in a:
+                return a[desired] - a[error].astype(np.float64)
+        for measured, (desired, error) in LOG_DERIVED.items():
+            if key == error and desired in a and measured in a:
+                return a[desired] - a[measured]
+        raise KeyError(key)
+
+    def __contains__(self, key: str) -> bool:
+        a = self.arrays
+        if key in a:
+            return True
+        if key in LOG_DERIVED:
+            return all(k in a for k in LOG_DERIVED[key])
+        return any(key == error and desired in a and measured in a for measured, (desired, error) in LOG_DERIVED.items())
 
     def save(self, path: Any) -> Path:
         """Writes the log as a compressed .npz (what np.savez_compressed writes, at zlib level

@@ -2,6 +2,7 @@
 //! Closed-loop simulation entirely in C++: controller + plant + reference, logged into buffers
 //! allocated before the loop. The tracking metrics of seed eq. (14)–(16).
 
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -17,9 +18,12 @@ namespace veloce {
 using LogMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
 //! The log's float columns: the measured velocity, the torques and the solver's figures, whose
 //! own resolution (an encoder difference, a torque command, a timer reading, a stopping
-//! tolerance) is far coarser than float's 6e-8 relative step; the metrics never read them (they
-//! are accumulated in double inside the loop). Half the memory of double.
+//! tolerance) is far coarser than float's 6e-8 relative step; and the tracking errors
+//! (desired − measured, desired − true), whose float rounding is 6e-8 of the error itself (a
+//! 1 mm error is kept to 0.06 nm), not of the pose. The metrics never read them (they are
+//! accumulated in double inside the loop). Half the memory of double.
 using LogMatrixF = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
+using LogStatus = Eigen::Matrix<std::int8_t, Eigen::Dynamic, 1>;
 
 //! Options of a closed-loop run.
 struct SimulationOptions {
@@ -31,17 +35,21 @@ struct SimulationOptions {
 };
 
 //! Everything a run records, one row per control period k (state at the start of the period).
+//! 193 B a row: the desired pose and joint angles in double; the measured and true pose and
+//! joint angles as float errors against them (X = X_d − X_error, formed in double by X(),
+//! is within 6e-8 |X_error| + 1 ulp of X_d of the double the loop saw); the velocity, torques,
+//! timing and cost in float; the iteration counts in int32 and the status in int8.
 struct SimulationLog {
   int steps = 0;             //!< rows filled
   int simulated_steps = 0;   //!< control periods simulated (steps * log_every, about)
   int log_every = 1;         //!< rows are the periods k = 0, log_every, 2 log_every, ...
   double period = 0.0;       //!< T_e [s]
-  LogMatrix X;               //!< measured pose: forward kinematics of the encoder readings
-  LogMatrix X_true;          //!< the plant's true pose
   LogMatrix X_d;             //!< desired pose
-  LogMatrix q;               //!< measured joint angles (encoders)
-  LogMatrix q_true;          //!< true joint angles
   LogMatrix q_d;             //!< desired joint angles
+  LogMatrixF X_error;        //!< X_d − measured pose (forward kinematics of the encoder readings), float
+  LogMatrixF X_true_error;   //!< X_d − the plant's true pose, float
+  LogMatrixF q_error;        //!< q_d − measured joint angles (encoders), float
+  LogMatrixF q_true_error;   //!< q_d − true joint angles, float
   LogMatrixF qd;             //!< measured joint velocities (float)
   LogMatrixF tau;            //!< torque commanded by the controller (float)
   LogMatrixF tau_applied;    //!< torque that reached the joints (float)
@@ -49,7 +57,7 @@ struct SimulationLog {
   Eigen::VectorXi iteration_bound;  //!< the solver's a-priori bound on iterations (−1: none)
   Eigen::VectorXf compute_us;  //!< the controller's own timing of its step [µs] (float)
   Eigen::VectorXf cost;        //!< the solver's cost at its solution (float)
-  Eigen::VectorXi status;    //!< ControllerStatus as int
+  LogStatus status;          //!< ControllerStatus as int8
   std::string error;         //!< why the run stopped early; empty when it ran to the end
   bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
   double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
@@ -58,6 +66,18 @@ struct SimulationLog {
   //! Time of row r [s]: the period k = r log_every starts at k T_e. Derived, not stored (8 B a
   //! row); the product is formed as the loop forms it, so it is bit-identical to the loop's t.
   double time(int row) const { return static_cast<double>(static_cast<long long>(row) * log_every) * period; }
+
+  //! The measured pose, the true pose, the measured and the true joint angles of the filled
+  //! rows, desired − error in double (built on each call: steps × 32 B).
+  LogMatrix X() const { return reconstructed(X_d, X_error); }
+  LogMatrix X_true() const { return reconstructed(X_d, X_true_error); }
+  LogMatrix q() const { return reconstructed(q_d, q_error); }
+  LogMatrix q_true() const { return reconstructed(q_d, q_true_error); }
+
+  //! desired − error of the filled rows, in double (the one reconstruction every reader uses).
+  LogMatrix reconstructed(const LogMatrix& desired, const LogMatrixF& deviation) const {
+    return desired.topRows(steps) - deviation.topRows(steps).cast<double>();
+  }
 };
 
 //! Runs the loop. Throws InvalidArgument for an invalid duration, log_every, start pose or metrics
@@ -76,7 +96,8 @@ struct TrackingMetrics {
   double max_abs_torque = 0.0;  //!< [N m]
 };
 
-//! Errors are desired − measured at the same instant (use_true_state: desired − true).
+//! Errors are desired − measured at the same instant (use_true_state: desired − true): the
+//! log's float errors, summed in double.
 TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state = false);
 
 }  // namespace veloce
