@@ -1,7 +1,6 @@
 //! simulate() and SimResult: the closed loop of simulation.hpp, run entirely in C++ (the GIL
 //! is released), and the RMSE criteria of seed eq. (14)-(16).
 
-#include <algorithm>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -44,11 +43,11 @@ py::array column(const py::object& self, Vector SimulationLog::*member) {
 }
 
 // measured = desired − error, formed in double by SimulationLog (one reconstruction for every
-// reader): a new read-only array of steps × 4 doubles, built on access.
-py::array reconstructed(const SimulationLog& l, LogMatrix (SimulationLog::*member)() const) {
-  LogMatrix m = (l.*member)();
+// reader) straight into a new read-only array of steps × 4 doubles, built on access.
+py::array reconstructed(const SimulationLog& l, const LogMatrix SimulationLog::*desired,
+                        const LogMatrixF SimulationLog::*error) {
   py::array_t<double> out({static_cast<py::ssize_t>(l.steps), py::ssize_t{4}});
-  if (l.steps > 0) std::copy(m.data(), m.data() + m.size(), out.mutable_data());
+  if (l.steps > 0) l.reconstruct(l.*desired, l.*error, out.mutable_data());
   out.attr("flags").attr("writeable") = false;
   return out;
 }
@@ -134,14 +133,14 @@ void wrap_simulation(py::module_& m) {
       "time of each row [s]: row r is the period k = r log_every, at k T_e (derived from the row index, not "
       "stored, so this is the one array that is built on access)");
   const char* built = "float64, built on access from the stored float32 error: desired - error in double";
-  log.def_property_readonly("X", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X); },
+  log.def_property_readonly("X", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X_d, &SimulationLog::X_error); },
                             (std::string("measured pose (forward kinematics of the encoders); ") + built).c_str());
-  log.def_property_readonly("X_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X_true); },
+  log.def_property_readonly("X_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X_d, &SimulationLog::X_true_error); },
                             (std::string("the plant's true pose; ") + built).c_str());
   log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); }, "desired pose (stored, float64)");
-  log.def_property_readonly("q", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q); },
+  log.def_property_readonly("q", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_d, &SimulationLog::q_error); },
                             (std::string("measured joint angles (encoders); ") + built).c_str());
-  log.def_property_readonly("q_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_true); },
+  log.def_property_readonly("q_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_d, &SimulationLog::q_true_error); },
                             (std::string("true joint angles; ") + built).c_str());
   log.def_property_readonly("q_d", [](const py::object& s) { return rows(s, &SimulationLog::q_d); }, "desired joint angles (stored, float64)");
   log.def_property_readonly("X_error", [](const py::object& s) { return rows(s, &SimulationLog::X_error); },

@@ -308,15 +308,39 @@ def test_the_log_converts_to_numpy_without_a_copy():
     assert X.shape == (200, 4) and np.isfinite(X).all()
 
 
-STORED_BYTES_PER_ROW = 6 * 4 * 8 + 3 * 4 * 4 + 3 * 4 + 2 * 4  # six float64 (X.., q..), three float32 (qd, tau..) 4-vectors; iterations, bound, status; compute_us, cost
+# Two float64 4-vectors (X_d, q_d); four float32 error 4-vectors (X_error, X_true_error, q_error,
+# q_true_error) and three float32 4-vectors (qd, tau, tau_applied); iterations and iteration_bound
+# (int32); compute_us and cost (float32); status (int8).
+STORED_BYTES_PER_ROW = 2 * 4 * 8 + 7 * 4 * 4 + 2 * 4 + 2 * 4 + 1
 
 
-def test_a_log_row_stores_260_bytes_and_time_is_derived():
+def test_a_log_row_stores_193_bytes_and_time_and_poses_are_derived():
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, log_every=1)
     stored = sum(getattr(r, name).nbytes for name in experiments.LOG_ARRAYS if name != "t")
     stored += r.iteration_bound.nbytes
-    assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 260
-    assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32
+    assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 193
+    assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32 and r.status.dtype == np.int8
+    for name in experiments.LOG_DERIVED:  # built on access: a new array each time, no view of the log
+        a, b = getattr(r, name), getattr(r, name)
+        assert a.dtype == np.float64 and not np.shares_memory(a, b) and not a.flags.writeable, name
+
+
+def test_the_measured_and_true_values_are_rebuilt_in_double_from_the_float_errors():
+    # X = X_d - X_error in double (SimResult, C++) and in RunLog (numpy): bit for bit the same, and
+    # within float32's 2^-24 of the error of the double pose the loop used (cpp/tests/test_simulation.cpp
+    # checks that bound against an independent recomputation).
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.3)
+    for name, (desired, error) in experiments.LOG_DERIVED.items():
+        d, e = getattr(r, desired), getattr(r, error)
+        assert d.dtype == np.float64 and e.dtype == np.float32
+        np.testing.assert_array_equal(getattr(r, name), d - e.astype(np.float64))
+        assert np.max(np.abs(e)) > 1e-6, name  # a real error is stored
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
+    for name in experiments.LOG_DERIVED:
+        assert name in lg and name not in lg.arrays
+        np.testing.assert_array_equal(lg[name], lg[experiments.LOG_DERIVED[name][0]] - lg[experiments.LOG_DERIVED[name][1]].astype(np.float64))
 
 
 def test_a_600000_row_log_peaks_under_200_mb():
@@ -334,8 +358,9 @@ def test_a_600000_row_log_peaks_under_200_mb():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     base_kib, peak_kib = (int(v) for v in out.split())
-    assert (peak_kib - base_kib) * 1024 < 600000 * STORED_BYTES_PER_ROW + 12e6  # the log, t and slack
-    assert peak_kib * 1024 < 200e6
+    # the log, t (8 B a row), the built X (32 B a row) and slack
+    assert (peak_kib - base_kib) * 1024 < 600000 * (STORED_BYTES_PER_ROW + 8 + 32) + 12e6
+    assert peak_kib * 1024 < 180e6
 
 
 def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
@@ -352,6 +377,9 @@ def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
     for k in ("t", "X", "X_d", "X_true", "q", "q_d", "q_true", "iterations", "status"):
         assert back[k].dtype == np.asarray(lg[k]).dtype and back[k].dtype != np.float32, k
         np.testing.assert_array_equal(back[k], lg[k])
+    with zipfile.ZipFile(p) as zf:  # the errors are stored, the measured values rebuilt on load
+        assert {"X_error.npy", "q_true_error.npy", "X_d.npy"} <= set(zf.namelist())
+        assert "X.npy" not in zf.namelist()
     raw = sum(np.asarray(lg[k]).nbytes for k in experiments.LOG_ARRAYS)
     assert p.stat().st_size < 0.6 * raw
 
@@ -482,9 +510,9 @@ def test_every_validation_message_names_the_python_keyword(cls):
 
 
 def test_the_log_keeps_velocity_and_torques_as_float32_and_poses_as_float64():
-    # 260 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
+    # 193 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01)
-    for name in ("qd", "tau", "tau_applied", "compute_us", "cost"):
+    for name in ("qd", "tau", "tau_applied", "compute_us", "cost", "X_error", "X_true_error", "q_error", "q_true_error"):
         assert getattr(r, name).dtype == np.float32, name
     for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d"):
         assert getattr(r, name).dtype == np.float64, name

@@ -484,7 +484,9 @@ def parse_controller(text: str) -> ControllerSpec:
     label = str(settings.pop("label", ""))
     kind = canonical_kind(kind.strip())
     settings_cls = _settings_class(kind)
-    if settings_cls is not None:  # flat keywords and dotted C++ paths, as the harness takes them
+    # Flat keywords and dotted C++ paths, as the harness takes them; none given, nothing to check
+    # (and pydantic, some 14 MB, is not imported by `--controller pd`).
+    if settings_cls is not None and settings:
         settings = validate_settings(settings_cls, settings, f"controller {kind} setting")
     spec = ControllerSpec(kind, settings, {}, label)
     _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")

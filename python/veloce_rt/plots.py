@@ -191,7 +191,7 @@ def _column(lg: Any, key: str, j: int) -> np.ndarray:
     if key in LOG_DERIVED:
         desired, error = LOG_DERIVED[key]
         if desired in a and error in a:
-            return a[desired][:, j] - a[error][:, j].astype(np.float64)
+            return np.subtract(a[desired][:, j], a[error][:, j], dtype=np.float64)
     for measured, (desired, error) in LOG_DERIVED.items():
         if key == error and desired in a and measured in a:
             return a[desired][:, j] - a[measured][:, j]
@@ -215,12 +215,14 @@ def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FI
     for key in ("X_d", "q_d", "X", "q", "X_error", "q_error", "tau", "tau_mean"):
         cols = []
         for j in range(4):
-            y = moving_mean(np.asarray(lg["tau"][:, j], dtype=np.float64), mean_window) if key == "tau_mean" else _column(lg, key, j)
+            y = moving_mean(lg["tau"][:, j], mean_window) if key == "tau_mean" else _column(lg, key, j)
             if key.endswith("_error"):
                 y64 = np.asarray(y, dtype=np.float64)
+                inside = y64[mask]
                 part = rms.setdefault(key, {"all": [], "window": []})
-                part["all"].append(float(np.sqrt(np.mean(y64**2))) if y64.size else float("nan"))
-                part["window"].append(float(np.sqrt(np.mean(y64[mask] ** 2))) if mask.any() else float("nan"))
+                part["all"].append(math.sqrt(float(np.dot(y64, y64)) / y64.size) if y64.size else float("nan"))
+                part["window"].append(math.sqrt(float(np.dot(inside, inside)) / inside.size) if inside.size else float("nan"))
+                del y64, inside
             cols.append(_reduce(y, seg))
         arrays[key] = np.column_stack(cols)
     Xd = lg["X_d"]
@@ -389,14 +391,26 @@ def fig10_joint_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
 
 
 def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving mean over `window` samples (shorter at the ends)."""
-    if window <= 1 or len(y) < window:
+    """Centred moving mean over `window` samples (shorter at the ends): the mean of
+    y[i - window // 2 : i + window - window // 2]. Differences of one float64 cumulative sum,
+    formed on slices (index arrays for the few rows at the ends only): a 600 000-row column
+    costs two float64 columns, not eight."""
+    n = len(y)
+    if window <= 1 or n < window:
         return y
-    c = np.cumsum(np.concatenate([[0.0], y]))
+    c = np.empty(n + 1)
+    c[0] = 0.0
+    np.cumsum(y, dtype=np.float64, out=c[1:])
     half = window // 2
-    lo = np.clip(np.arange(len(y)) - half, 0, len(y))
-    hi = np.clip(np.arange(len(y)) + window - half, 0, len(y))
-    return (c[hi] - c[lo]) / (hi - lo)
+    right = window - half
+    out = np.empty(n)
+    inner = out[half : n - right + 1]  # full windows: c[i + right] - c[i - half]
+    np.subtract(c[window:], c[: n - window + 1], out=inner)
+    inner /= window
+    ends = np.r_[0:half, n - right + 1 : n]
+    lo, hi = np.clip(ends - half, 0, n), np.clip(ends + right, 0, n)
+    out[ends] = (c[hi] - c[lo]) / (hi - lo)
+    return out
 
 
 #: Window of the bold moving mean of Fig. 11 [s].

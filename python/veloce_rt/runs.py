@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 import time
 import zipfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -115,7 +116,7 @@ class RunLog:
         if key in LOG_DERIVED:
             desired, error = LOG_DERIVED[key]
             if desired in a and error in a:
-                return a[desired] - a[error].astype(np.float64)
+                return np.subtract(a[desired], a[error], dtype=np.float64)  # no float64 copy of the error
         for measured, (desired, error) in LOG_DERIVED.items():
             if key == error and desired in a and measured in a:
                 return a[desired] - a[measured]
@@ -175,6 +176,17 @@ def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
     }
 
 
+def status_counts(status: np.ndarray) -> dict[str, int]:
+    """{ControllerStatus name: rows} of the rows that have it. One value at a time: np.bincount
+    would widen a 600 000-row int8 column to a 4.8 MB int64 copy."""
+    out = {}
+    for s in _core.ControllerStatus.__members__.values():
+        n = int(np.count_nonzero(status == int(s)))
+        if n:
+            out[str(s.name)] = n
+    return out
+
+
 def run(
     controller: ControllerSpec,
     plant: PlantSpec | None = None,
@@ -217,7 +229,7 @@ def run(
         "trip_time": result.trip_time,
         "compute": compute_stats(arrays["compute_us"]),
         "mean_iterations": float(iters.mean()) if iters.size else 0.0,
-        "status_counts": {str(_core.ControllerStatus(s).name): int(n) for s, n in enumerate(np.bincount(status)) if n},
+        "status_counts": status_counts(status),
         "wall_s": wall,
         **(dict(extra) if extra else {}),
     }
@@ -256,14 +268,32 @@ def default_workers() -> int:
     return max(1, min(4, os.cpu_count() or 1))
 
 
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def progress_bar(total: int, desc: str, progress: bool) -> Any:
+    """tqdm's bar where it would show (a terminal, a notebook), else one that does nothing:
+    tqdm.auto pulls in asyncio and ssl (7 MB) at import, which a log-writing command run from a
+    script or a test does not need."""
+    shown = progress and (sys.stderr.isatty() or "ipykernel" in sys.modules)
+    if not shown:
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="run", disable=None)
+
+
 def run_many(cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
     """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
-    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
-
     build_all(s for c in cases for s in c.specs())
     workers = workers or default_workers()
     out: list[RunLog | None] = [None] * len(cases)
-    bar = tqdm(total=len(cases), desc=desc, unit="run", disable=not progress or None)
+    bar = progress_bar(len(cases), desc, progress)
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futures = {

@@ -74,9 +74,15 @@ struct SimulationLog {
   LogMatrix q() const { return reconstructed(q_d, q_error); }
   LogMatrix q_true() const { return reconstructed(q_d, q_true_error); }
 
-  //! desired − error of the filled rows, in double (the one reconstruction every reader uses).
+  //! desired − error of the filled rows, in double, written to out (steps × 4, row-major): the
+  //! one reconstruction every reader uses (the bindings write it straight into a numpy array).
+  void reconstruct(const LogMatrix& desired, const LogMatrixF& deviation, double* out) const {
+    Eigen::Map<LogMatrix>(out, steps, 4) = desired.topRows(steps) - deviation.topRows(steps).cast<double>();
+  }
   LogMatrix reconstructed(const LogMatrix& desired, const LogMatrixF& deviation) const {
-    return desired.topRows(steps) - deviation.topRows(steps).cast<double>();
+    LogMatrix m(steps, 4);
+    reconstruct(desired, deviation, m.data());
+    return m;
   }
 };
 
