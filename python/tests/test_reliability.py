@@ -363,6 +363,77 @@ def test_a_600000_row_log_peaks_under_200_mb():
     assert peak_kib * 1024 < 180e6
 
 
+def test_the_command_line_with_figures_peaks_under_200_mb_on_600000_rows(tmp_path):
+    # `veloce-rt simulate --duration 600 --log-every 10 --controller pd --out DIR` of the issue keeps
+    # 600 000 rows; --duration 60 --log-every 1 keeps the same rows in a tenth of the time. A fresh
+    # interpreter, its own VmHWM: the run's log, the saved .npz, the figures' reductions, then (the
+    # log freed) matplotlib and the seven figures (docs/experiments.md, "Memory").
+    code = (
+        "import re, sys\n"
+        "from veloce_rt import cli\n"
+        "hwm = lambda: int(re.search(r'VmHWM:\\s+(\\d+) kB', open('/proc/self/status').read()).group(1))\n"
+        "rc = cli.main(['simulate', '--duration', '60', '--log-every', '1', '--controller', 'pd', '--no-progress',\n"
+        "               '--out', sys.argv[1]])\n"
+        "print(rc, hwm())\n"
+    )
+    out = tmp_path / "o"
+    res = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, check=True)
+    rc, peak_kib = (int(v) for v in res.stdout.split()[-2:])
+    assert rc == 0
+    assert len(list(out.glob("fig*.png"))) == 7
+    assert experiments.RunLog.load(out / "logs" / "pd.npz").meta["steps"] == 600000
+    assert peak_kib * 1024 < 200e6, peak_kib
+
+
+def test_figure_logs_keep_every_extreme_and_the_legends_rms_of_the_whole_log():
+    from veloce_rt import plots
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("paper", duration=13.0))
+    n = lg.meta["steps"]
+    window = plots.zoom_window([lg])
+    small = plots.figure_log(lg, window, max_points=2000)
+    rows = len(small["t"])
+    assert rows <= 2 * 2000 + 20 and rows < n / 10  # 130 000 rows drawn as about 4 000
+    assert small["t"][0] == lg["t"][0] and small["t"][-1] == lg["t"][-1]
+    assert np.all(np.diff(small["t"]) >= 0)
+    inside = (small["t"] >= window[0]) & (small["t"] <= window[1])
+    assert inside.sum() >= 1000  # the zoom window keeps its own resolution
+    for key in ("X_d", "q_d", "X", "q", "X_error", "q_error", "tau"):
+        full = np.asarray(lg[key], dtype=np.float64)
+        part = np.asarray(small[key], dtype=np.float64)
+        np.testing.assert_array_equal(part.max(axis=0), full.max(axis=0), err_msg=key)  # every spike stays
+        np.testing.assert_array_equal(part.min(axis=0), full.min(axis=0), err_msg=key)
+        assert np.isin(part[:, 0], full[:, 0]).all(), key  # real samples, no interpolation
+    np.testing.assert_array_equal(small["tau_mean"].max(axis=0), np.max([plots.moving_mean(lg["tau"][:, j], 100) for j in range(4)], axis=1))
+    m = (lg["t"] >= window[0]) & (lg["t"] <= window[1])
+    for key in ("X_error", "q_error"):
+        e = np.asarray(lg[key], dtype=np.float64)
+        rms = small.meta["figure"]["rms"][key]
+        np.testing.assert_allclose(rms["all"], np.sqrt(np.mean(e**2, axis=0)), rtol=1e-12)
+        np.testing.assert_allclose(rms["window"], np.sqrt(np.mean(e[m] ** 2, axis=0)), rtol=1e-12)
+    assert len(small.arrays["X_d_path"]) <= 2 * plots.PATH_POINTS  # a stride of n // PATH_POINTS: up to twice
+
+
+def test_a_log_written_before_the_errors_were_stored_still_loads_and_draws(tmp_path):
+    # Old .npz logs hold X, X_true, q, q_true as float64 and no errors: the errors are derived.
+    from veloce_rt import plots
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.3))
+    old = {k: v for k, v in lg.arrays.items() if not k.endswith("_error")}
+    old.update({k: lg[k] for k in experiments.LOG_DERIVED})
+    runs.RunLog("old", lg.meta, old).save(tmp_path / "old.npz")
+    back = experiments.RunLog.load(tmp_path / "old.npz")
+    assert "X" in back.arrays and "X_error" not in back.arrays and "X_error" in back
+    for measured, (desired, error) in experiments.LOG_DERIVED.items():
+        np.testing.assert_array_equal(back[measured], lg[measured])
+        np.testing.assert_array_equal(back[error], back[desired] - back[measured])
+        np.testing.assert_allclose(back[error], lg[error], rtol=1e-6, atol=1e-12)
+    paths = plots.paper_figures([back], tmp_path)
+    assert len(paths) == 7 and all(p.stat().st_size > 10000 for p in paths)
+
+
 def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
     from veloce_rt.config import ControllerSpec, ScenarioSpec
 

@@ -33,6 +33,7 @@ from .resultdir import INCOMPLETE, check_complete, load_logs, mark_incomplete, p
 from .runs import (
     IMPROVEMENT_FLOOR,
     LOG_ARRAYS,
+    LOG_DERIVED,
     LOG_FLOAT32,
     METRIC_LABELS,
     METRICS,
@@ -57,7 +58,7 @@ from .tables import (
 )
 
 __all__ = [
-    "IMPROVEMENT_FLOOR", "INCOMPLETE", "LOG_ARRAYS", "LOG_FLOAT32", "METRICS", "METRIC_LABELS", "PAPER_ROTATION_NOTE",
+    "IMPROVEMENT_FLOOR", "INCOMPLETE", "LOG_ARRAYS", "LOG_DERIVED", "LOG_FLOAT32", "METRICS", "METRIC_LABELS", "PAPER_ROTATION_NOTE",
     "PAPER_TABLE3", "REPRODUCE_CONTROLLERS", "REPRODUCE_LOG_EVERY", "REPRODUCE_VARIANTS", "SHORT", "SIMULATION_NOTE",
     "TIMING_HORIZONS", "TIMING_HORIZONS_QUICK", "Case", "RunLog", "bench", "bench_markdown", "check_complete",
     "compare", "comparison_markdown", "comparison_rows", "computation_time", "compute_stats", "controller_row",

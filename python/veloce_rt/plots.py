@@ -169,7 +169,7 @@ def _reduce(y: np.ndarray, segments: Sequence[tuple[int, int, int]], times: bool
     for lo, hi, k in segments:
         m = (hi - lo) // k if k > 1 else 0
         if m:
-            b = np.ascontiguousarray(y[lo : lo + m * k]).reshape(m, k)
+            b = y[lo : lo + m * k].reshape(m, k)  # a view, also of a strided column: no copy
             if times:
                 pair = np.column_stack([b[:, 0], b[:, -1]])
             else:
@@ -198,6 +198,17 @@ def _column(lg: Any, key: str, j: int) -> np.ndarray:
     return lg[key][:, j]
 
 
+def _rms_of(y: np.ndarray, lo: int, hi: int, chunk: int = 1 << 16) -> float:
+    """RMS of y[lo:hi] in float64, 64 k rows at a time (no float64 copy of a float32 column)."""
+    if hi <= lo:
+        return float("nan")
+    total = 0.0
+    for a in range(lo, hi, chunk):
+        c = np.asarray(y[a : min(a + chunk, hi)], dtype=np.float64)
+        total += float(np.dot(c, c))
+    return math.sqrt(total / (hi - lo))
+
+
 def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FIGURE_POINTS) -> RunLog:
     """What Fig. 5-11 draw of one log, small: the min/max envelope (``_reduce``) of t, X_d,
     q_d, X, q, their errors, tau and its 10 ms moving mean, on common rows, finer inside
@@ -207,7 +218,7 @@ def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FI
     log, to a pixel; the log itself may then be freed."""
     t = np.asarray(lg["t"])
     seg = _segments(t, window, max_points)
-    mask = _mask(t, window)
+    inside = (seg[1][0], seg[1][1]) if window is not None else (0, len(t))  # the rows in the window
     period = float(lg.meta.get("period", t[1] - t[0] if len(t) > 1 else 1e-4))
     mean_window = max(1, int(round(TORQUE_MEAN_WINDOW / period)))
     arrays: dict[str, np.ndarray] = {"t": _reduce(t, seg, times=True)}
@@ -217,13 +228,11 @@ def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FI
         for j in range(4):
             y = moving_mean(lg["tau"][:, j], mean_window) if key == "tau_mean" else _column(lg, key, j)
             if key.endswith("_error"):
-                y64 = np.asarray(y, dtype=np.float64)
-                inside = y64[mask]
                 part = rms.setdefault(key, {"all": [], "window": []})
-                part["all"].append(math.sqrt(float(np.dot(y64, y64)) / y64.size) if y64.size else float("nan"))
-                part["window"].append(math.sqrt(float(np.dot(inside, inside)) / inside.size) if inside.size else float("nan"))
-                del y64, inside
+                part["all"].append(_rms_of(y, 0, len(y)))
+                part["window"].append(_rms_of(y, *inside))
             cols.append(_reduce(y, seg))
+            del y  # before the next column is formed: one full column alive at a time
         arrays[key] = np.column_stack(cols)
     Xd = lg["X_d"]
     arrays["X_d_path"] = np.array(Xd[:: max(1, len(Xd) // PATH_POINTS)])
