@@ -252,8 +252,9 @@ def build_report(out_dir: Any, manifest: Mapping[str, Any] | None = None) -> str
     if runs:
         parts.append('<h2 id="runs">Runs and logs</h2>')
         parts.append(
-            "<p>Each run's arrays (t, X, X_true, X_d, q, q_true, q_d, qd, tau, tau_applied, iterations, "
-            "compute_us, cost, status) and its specs are in <code>logs/&lt;name&gt;.npz</code>; "
+            "<p>Each run's arrays (t, X_d, q_d, the tracking errors X_error = X_d - X, X_true_error, q_error, "
+            "q_true_error, qd, tau, tau_applied, iterations, compute_us, cost, status; RunLog.load rebuilds X, "
+            "X_true, q, q_true from them) and its specs are in <code>logs/&lt;name&gt;.npz</code>; "
             "<code>veloce-rt plot DIR</code> redraws every figure from them.</p>"
         )
         rows = "".join(
