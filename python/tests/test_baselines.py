@@ -243,15 +243,17 @@ def test_metrics_agree_with_numpy_over_the_full_log(scenario, kind):
     m = r.metrics()
     expected = numpy_metrics(r)
     # The log keeps q̇ and the torques as float32 (docs/scenarios.md): the torque figures agree
-    # with it to float32's resolution, the pose figures to double's.
+    # with it to float32's resolution; the pose and joint errors as float32 too (docs/experiments.md,
+    # "Logs"), exact to 2^-24 of each error: the error figures agree to a few 1e-8.
     torque_keys = {"chatter_rms_nm", "torque_tv_nm_per_s", "max_abs_torque_nm", "energy_mech_j", "energy_elec_j"}
     for key, value in expected.items():
-        rel = 1e-6 if key in torque_keys else 1e-9
+        rel = 1e-6 if key in torque_keys else 2e-7
         assert m[key] == pytest.approx(value, rel=rel, abs=1e-12), key
     assert m["duration_s"] == pytest.approx(1.5)
     assert set(r.rmse()) == {"rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg", "max_abs_torque"}
-    assert r.rmse()["rmse_tra_mm"] == pytest.approx(m["rmse_tra_mm"], rel=1e-9)
-    assert r.rmse(use_true_state=True)["rmse_q_deg"] == pytest.approx(m["true_rmse_q_deg"], rel=1e-9)
+    # rmse() sums the log's float32 errors in double; metrics() the loop's double errors
+    assert r.rmse()["rmse_tra_mm"] == pytest.approx(m["rmse_tra_mm"], rel=2e-7)
+    assert r.rmse(use_true_state=True)["rmse_q_deg"] == pytest.approx(m["true_rmse_q_deg"], rel=2e-7)
 
 
 def test_metrics_saturation_and_motor_constant_are_settable(scenario):

@@ -412,6 +412,13 @@ def test_figure_logs_keep_every_extreme_and_the_legends_rms_of_the_whole_log():
         rms = small.meta["figure"]["rms"][key]
         np.testing.assert_allclose(rms["all"], np.sqrt(np.mean(e**2, axis=0)), rtol=1e-12)
         np.testing.assert_allclose(rms["window"], np.sqrt(np.mean(e[m] ** 2, axis=0)), rtol=1e-12)
+        joint = key == "q_error"
+        for j in range(4):  # what the legends of Fig. 7-10 print: the whole log's, not the drawn rows'
+            scale = 180.0 / np.pi if joint else plots.TO_MM_DEG[j]
+            drawn = np.asarray(small[key][:, j], dtype=np.float64)
+            assert plots._rms(small, joint, j, None, drawn) == pytest.approx(rms["all"][j] * scale, rel=1e-12)
+            assert plots._rms(small, joint, j, window, drawn) == pytest.approx(rms["window"][j] * scale, rel=1e-12)
+            assert plots._rms(lg, joint, j, None, e[:, j] * scale) == pytest.approx(rms["all"][j] * scale, rel=1e-12)
     assert len(small.arrays["X_d_path"]) <= 2 * plots.PATH_POINTS  # a stride of n // PATH_POINTS: up to twice
 
 

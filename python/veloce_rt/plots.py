@@ -346,7 +346,7 @@ def _rms(lg: Any, joint: bool, j: int, window: tuple[float, float] | None, e: np
     """The legend's RMS over the window: figure_log's, from every row of the log, when it was
     reduced on this window; else that of the drawn samples e."""
     fig = lg.meta.get("figure")
-    if fig is not None and fig.get("window") == (list(window) if window is not None else None):
+    if fig is not None and (window is None or fig.get("window") == list(window)):
         value = fig["rms"]["q_error" if joint else "X_error"]["window" if window is not None else "all"][j]
         return math.degrees(value) if joint else value * float(TO_MM_DEG[j])
     return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
