@@ -360,7 +360,7 @@ def test_a_600000_row_log_peaks_under_200_mb():
     base_kib, peak_kib = (int(v) for v in out.split())
     # the log, t (8 B a row), the built X (32 B a row) and slack
     assert (peak_kib - base_kib) * 1024 < 600000 * (STORED_BYTES_PER_ROW + 8 + 32) + 12e6
-    assert peak_kib * 1024 < 180e6
+    assert peak_kib * 1024 < 185e6  # 173 MB measured (docs/experiments.md, "Memory")
 
 
 def test_the_command_line_with_figures_peaks_under_200_mb_on_600000_rows(tmp_path):

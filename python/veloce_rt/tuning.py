@@ -140,9 +140,15 @@ def tuning_cases(
     return [(s, realistic_plant(seed)) for s in scenarios for seed in seeds]
 
 
+#: log_every of a run whose log is not read: the log keeps its first row only (metrics() covers
+#: every period all the same), not 193 B a period (25 MB for 13 s at 10 kHz, per parallel run).
+METRICS_ONLY_LOG_EVERY = 1_000_000_000
+
+
 def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: PlantSpec) -> dict[str, Any]:
     """The metrics of one closed-loop run (SimResult.metrics(), tripped, trip_time); no log kept."""
-    result = _core.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration)
+    result = _core.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration,
+                            log_every=METRICS_ONLY_LOG_EVERY)  # fmt: skip
     m = {k: float(v) for k, v in result.metrics().items()}
     m["tripped"] = bool(result.tripped)
     m["trip_time"] = None if result.trip_time is None else float(result.trip_time)
