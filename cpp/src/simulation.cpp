@@ -1,5 +1,6 @@
 #include <veloce/simulation.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -101,9 +102,9 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   return log;
 }
 
-TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state) {
+TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state, int rows) {
   TrackingMetrics m;
-  const int n = log.steps;
+  const int n = rows < 0 ? log.steps : std::min(rows, log.steps);
   if (n <= 0) throw InvalidArgument("log: has no samples");
   const LogMatrixF& eX = use_true_state ? log.X_true_error : log.X_error;
   const LogMatrixF& eq = use_true_state ? log.q_true_error : log.q_error;

@@ -143,9 +143,7 @@ void compare_with_exfast(const SimulationLog& exfast, ComparisonRun& run) {
   const int n = std::min(run.steps, exfast.steps);
   if (n <= 0) return;
   run.exfast_window = timing_statistics(exfast.compute_us.cast<double>(), n);
-  SimulationLog window = exfast;
-  window.steps = n;
-  run.exfast_tracking_window = tracking_metrics(window);
+  run.exfast_tracking_window = tracking_metrics(exfast, false, n);  // no copy of the 13 s log
   if (run.exfast_window.median > 0.0) run.speed_ratio_median = run.compute_us.median / run.exfast_window.median;
   if (run.exfast_window.p99 > 0.0) run.speed_ratio_p99 = run.compute_us.p99 / run.exfast_window.p99;
 }

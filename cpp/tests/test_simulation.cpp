@@ -49,6 +49,11 @@ TEST(Simulation, MetricsAreEq14To16) {
   EXPECT_NEAR(m.rmse_tra_mm, std::sqrt((25.0 + 0.0) / 2.0), 1e-6);
   EXPECT_NEAR(m.rmse_rot_deg, 0.01 * 180 / M_PI, 1e-7);
   EXPECT_NEAR(m.rmse_q_deg, 0.02 * 180 / M_PI, 1e-7);
+  // Over the first rows only (the solver comparison's window of a longer run), with no copy.
+  const TrackingMetrics first = tracking_metrics(log, false, 1);
+  EXPECT_NEAR(first.rmse_tra_mm, 5.0, 1e-6);
+  EXPECT_NEAR(first.rmse_q_deg, 0.02 * 180 / M_PI, 1e-7);
+  EXPECT_EQ(tracking_metrics(log, false, 5).rmse_tra_mm, m.rmse_tra_mm);  // capped at the logged rows
 }
 
 // PD that keeps, in double, the encoder readings it was given (what the log stores as q_d − q).

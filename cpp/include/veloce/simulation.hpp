@@ -103,7 +103,7 @@ struct TrackingMetrics {
 };
 
 //! Errors are desired − measured at the same instant (use_true_state: desired − true): the
-//! log's float errors, summed in double.
-TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state = false);
+//! log's float errors, summed in double, over its first `rows` rows (−1: every logged row).
+TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state = false, int rows = -1);
 
 }  // namespace veloce
