@@ -186,7 +186,11 @@ def _reproduce(
     t0 = time.perf_counter()
     log("reproduce: figures 5-12")
     by_name = {lg.name: lg for lg in logs}
-    figures = plots.paper_figures([by_name[n] for n in main_runs], out, table=table)
+    drawn = plots.figure_logs([by_name[n] for n in main_runs])
+    for lg in logs:  # saved, tabled and reduced: nothing below reads the arrays (the report reads the files)
+        lg.arrays = {}
+    figures = plots.paper_figures(drawn, out, table=table)
+    del drawn
     stages["figures_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
