@@ -308,15 +308,39 @@ def test_the_log_converts_to_numpy_without_a_copy():
     assert X.shape == (200, 4) and np.isfinite(X).all()
 
 
-STORED_BYTES_PER_ROW = 6 * 4 * 8 + 3 * 4 * 4 + 3 * 4 + 2 * 4  # six float64 (X.., q..), three float32 (qd, tau..) 4-vectors; iterations, bound, status; compute_us, cost
+# Two float64 4-vectors (X_d, q_d); four float32 error 4-vectors (X_error, X_true_error, q_error,
+# q_true_error) and three float32 4-vectors (qd, tau, tau_applied); iterations and iteration_bound
+# (int32); compute_us and cost (float32); status (int8).
+STORED_BYTES_PER_ROW = 2 * 4 * 8 + 7 * 4 * 4 + 2 * 4 + 2 * 4 + 1
 
 
-def test_a_log_row_stores_260_bytes_and_time_is_derived():
+def test_a_log_row_stores_193_bytes_and_time_and_poses_are_derived():
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, log_every=1)
     stored = sum(getattr(r, name).nbytes for name in experiments.LOG_ARRAYS if name != "t")
     stored += r.iteration_bound.nbytes
-    assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 260
-    assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32
+    assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 193
+    assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32 and r.status.dtype == np.int8
+    for name in experiments.LOG_DERIVED:  # built on access: a new array each time, no view of the log
+        a, b = getattr(r, name), getattr(r, name)
+        assert a.dtype == np.float64 and not np.shares_memory(a, b) and not a.flags.writeable, name
+
+
+def test_the_measured_and_true_values_are_rebuilt_in_double_from_the_float_errors():
+    # X = X_d - X_error in double (SimResult, C++) and in RunLog (numpy): bit for bit the same, and
+    # within float32's 2^-24 of the error of the double pose the loop used (cpp/tests/test_simulation.cpp
+    # checks that bound against an independent recomputation).
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.3)
+    for name, (desired, error) in experiments.LOG_DERIVED.items():
+        d, e = getattr(r, desired), getattr(r, error)
+        assert d.dtype == np.float64 and e.dtype == np.float32
+        np.testing.assert_array_equal(getattr(r, name), d - e.astype(np.float64))
+        assert np.max(np.abs(e)) > 1e-6, name  # a real error is stored
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
+    for name in experiments.LOG_DERIVED:
+        assert name in lg and name not in lg.arrays
+        np.testing.assert_array_equal(lg[name], lg[experiments.LOG_DERIVED[name][0]] - lg[experiments.LOG_DERIVED[name][1]].astype(np.float64))
 
 
 def test_a_600000_row_log_peaks_under_200_mb():
@@ -334,8 +358,87 @@ def test_a_600000_row_log_peaks_under_200_mb():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     base_kib, peak_kib = (int(v) for v in out.split())
-    assert (peak_kib - base_kib) * 1024 < 600000 * STORED_BYTES_PER_ROW + 12e6  # the log, t and slack
-    assert peak_kib * 1024 < 200e6
+    # the log, t (8 B a row), the built X (32 B a row) and slack
+    assert (peak_kib - base_kib) * 1024 < 600000 * (STORED_BYTES_PER_ROW + 8 + 32) + 12e6
+    assert peak_kib * 1024 < 185e6  # 173 MB measured (docs/experiments.md, "Memory")
+
+
+def test_the_command_line_with_figures_peaks_under_200_mb_on_600000_rows(tmp_path):
+    # `veloce-rt simulate --duration 600 --log-every 10 --controller pd --out DIR` of the issue keeps
+    # 600 000 rows; --duration 60 --log-every 1 keeps the same rows in a tenth of the time. A fresh
+    # interpreter, its own VmHWM: the run's log, the saved .npz, the figures' reductions, then (the
+    # log freed) matplotlib and the seven figures (docs/experiments.md, "Memory").
+    code = (
+        "import re, sys\n"
+        "from veloce_rt import cli\n"
+        "hwm = lambda: int(re.search(r'VmHWM:\\s+(\\d+) kB', open('/proc/self/status').read()).group(1))\n"
+        "rc = cli.main(['simulate', '--duration', '60', '--log-every', '1', '--controller', 'pd', '--no-progress',\n"
+        "               '--out', sys.argv[1]])\n"
+        "print(rc, hwm())\n"
+    )
+    out = tmp_path / "o"
+    res = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, check=True)
+    rc, peak_kib = (int(v) for v in res.stdout.split()[-2:])
+    assert rc == 0
+    assert len(list(out.glob("fig*.png"))) == 7
+    assert experiments.RunLog.load(out / "logs" / "pd.npz").meta["steps"] == 600000
+    assert peak_kib * 1024 < 200e6, peak_kib
+
+
+def test_figure_logs_keep_every_extreme_and_the_legends_rms_of_the_whole_log():
+    from veloce_rt import plots
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("paper", duration=13.0))
+    n = lg.meta["steps"]
+    window = plots.zoom_window([lg])
+    small = plots.figure_log(lg, window, max_points=2000)
+    rows = len(small["t"])
+    assert rows <= 2 * 2000 + 20 and rows < n / 10  # 130 000 rows drawn as about 4 000
+    assert small["t"][0] == lg["t"][0] and small["t"][-1] == lg["t"][-1]
+    assert np.all(np.diff(small["t"]) >= 0)
+    inside = (small["t"] >= window[0]) & (small["t"] <= window[1])
+    assert inside.sum() >= 1000  # the zoom window keeps its own resolution
+    for key in ("X_d", "q_d", "X", "q", "X_error", "q_error", "tau"):
+        full = np.asarray(lg[key], dtype=np.float64)
+        part = np.asarray(small[key], dtype=np.float64)
+        np.testing.assert_array_equal(part.max(axis=0), full.max(axis=0), err_msg=key)  # every spike stays
+        np.testing.assert_array_equal(part.min(axis=0), full.min(axis=0), err_msg=key)
+        assert np.isin(part[:, 0], full[:, 0]).all(), key  # real samples, no interpolation
+    np.testing.assert_array_equal(small["tau_mean"].max(axis=0), np.max([plots.moving_mean(lg["tau"][:, j], 100) for j in range(4)], axis=1))
+    m = (lg["t"] >= window[0]) & (lg["t"] <= window[1])
+    for key in ("X_error", "q_error"):
+        e = np.asarray(lg[key], dtype=np.float64)
+        rms = small.meta["figure"]["rms"][key]
+        np.testing.assert_allclose(rms["all"], np.sqrt(np.mean(e**2, axis=0)), rtol=1e-12)
+        np.testing.assert_allclose(rms["window"], np.sqrt(np.mean(e[m] ** 2, axis=0)), rtol=1e-12)
+        joint = key == "q_error"
+        for j in range(4):  # what the legends of Fig. 7-10 print: the whole log's, not the drawn rows'
+            scale = 180.0 / np.pi if joint else plots.TO_MM_DEG[j]
+            drawn = np.asarray(small[key][:, j], dtype=np.float64)
+            assert plots._rms(small, joint, j, None, drawn) == pytest.approx(rms["all"][j] * scale, rel=1e-12)
+            assert plots._rms(small, joint, j, window, drawn) == pytest.approx(rms["window"][j] * scale, rel=1e-12)
+            assert plots._rms(lg, joint, j, None, e[:, j] * scale) == pytest.approx(rms["all"][j] * scale, rel=1e-12)
+    assert len(small.arrays["X_d_path"]) <= 2 * plots.PATH_POINTS  # a stride of n // PATH_POINTS: up to twice
+
+
+def test_a_log_written_before_the_errors_were_stored_still_loads_and_draws(tmp_path):
+    # Old .npz logs hold X, X_true, q, q_true as float64 and no errors: the errors are derived.
+    from veloce_rt import plots
+    from veloce_rt.config import ControllerSpec, ScenarioSpec
+
+    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.3))
+    old = {k: v for k, v in lg.arrays.items() if not k.endswith("_error")}
+    old.update({k: lg[k] for k in experiments.LOG_DERIVED})
+    runs.RunLog("old", lg.meta, old).save(tmp_path / "old.npz")
+    back = experiments.RunLog.load(tmp_path / "old.npz")
+    assert "X" in back.arrays and "X_error" not in back.arrays and "X_error" in back
+    for measured, (desired, error) in experiments.LOG_DERIVED.items():
+        np.testing.assert_array_equal(back[measured], lg[measured])
+        np.testing.assert_array_equal(back[error], back[desired] - back[measured])
+        np.testing.assert_allclose(back[error], lg[error], rtol=1e-6, atol=1e-12)
+    paths = plots.paper_figures([back], tmp_path)
+    assert len(paths) == 7 and all(p.stat().st_size > 10000 for p in paths)
 
 
 def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
@@ -352,6 +455,9 @@ def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
     for k in ("t", "X", "X_d", "X_true", "q", "q_d", "q_true", "iterations", "status"):
         assert back[k].dtype == np.asarray(lg[k]).dtype and back[k].dtype != np.float32, k
         np.testing.assert_array_equal(back[k], lg[k])
+    with zipfile.ZipFile(p) as zf:  # the errors are stored, the measured values rebuilt on load
+        assert {"X_error.npy", "q_true_error.npy", "X_d.npy"} <= set(zf.namelist())
+        assert "X.npy" not in zf.namelist()
     raw = sum(np.asarray(lg[k]).nbytes for k in experiments.LOG_ARRAYS)
     assert p.stat().st_size < 0.6 * raw
 
@@ -482,9 +588,9 @@ def test_every_validation_message_names_the_python_keyword(cls):
 
 
 def test_the_log_keeps_velocity_and_torques_as_float32_and_poses_as_float64():
-    # 260 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
+    # 193 B a logged row (docs/experiments.md, "Memory"); the metrics stay double.
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01)
-    for name in ("qd", "tau", "tau_applied", "compute_us", "cost"):
+    for name in ("qd", "tau", "tau_applied", "compute_us", "cost", "X_error", "X_true_error", "q_error", "q_true_error"):
         assert getattr(r, name).dtype == np.float32, name
     for name in ("t", "X", "X_true", "X_d", "q", "q_true", "q_d"):
         assert getattr(r, name).dtype == np.float64, name
