@@ -74,6 +74,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   a0_.setZero();
   B0_.setZero();
   for (Vec4& f : ff_) f.setZero();  // Eigen leaves fixed-size vectors uninitialized
+  inv_delta_max_ = parameterization_.settings().delta_max.cwiseInverse();
 }
 
 ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
@@ -94,7 +95,7 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
   if (s != ModelStatus::kOk) return s;
   a0_ += offset_;
 
-  reference_now_ = reference.sample(t);
+  reference_now_ = reference.sample_without_qdd(t);  // the PD term needs q and q̇ only
   const ReferenceSample& now = reference_now_;
 
   // Move suppression, scale-free (cost.hpp): the first move p δ_max applies a(T_e) of itself.
@@ -115,7 +116,8 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
     const double decay = decay_[i];
     // The joint part is only needed where the predicted PD term uses it.
     const bool need_joint = cost_.pd_in_prediction && i < n_;
-    const ReferenceSample r = need_joint ? reference.sample(t + i * h_) : reference.sample_cartesian(t + i * h_);
+    const ReferenceSample r =
+        need_joint ? reference.sample_without_qdd(t + i * h_) : reference.sample_cartesian(t + i * h_);
     if (need_joint) {
       ref_q_[i] = r.q;
       ref_qd_[i] = r.qd;
@@ -139,8 +141,8 @@ void ParameterizedNmpcProblem::bounds(DecisionVector& lower, DecisionVector& upp
   upper = DecisionVector::Constant(d, 1.0);
   const ParameterizationSettings& ps = parameterization_.settings();
   for (int j = 0; j < 4; ++j) {
-    const double lo = (-ps.torque_limit - last_[j]) / ps.delta_max[j];
-    const double hi = (ps.torque_limit - last_[j]) / ps.delta_max[j];
+    const double lo = (-ps.torque_limit - last_[j]) * inv_delta_max_[j];
+    const double hi = (ps.torque_limit - last_[j]) * inv_delta_max_[j];
     // If Γ(k−1) lies outside the limit (a setting changed), move towards it as fast as allowed.
     lower[j] = std::min(std::max(lower[j], lo), 1.0);
     upper[j] = std::max(std::min(upper[j], hi), -1.0);
