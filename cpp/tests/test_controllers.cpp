@@ -154,7 +154,10 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
     worst = std::max(worst, info.iterations);
     capped += info.status == ControllerStatus::kMaxIterations ? 1 : 0;
   });
-  EXPECT_EQ(worst, 3);  // one box QP (two models), three iterations at most
+  // At most two box QPs per model (its own and a two-piece one), of three iterations each; the
+  // last model's QP runs too (the stopping tests at the final point).
+  EXPECT_LE(worst, 2 * 2 * 3);
+  EXPECT_GE(worst, 2 * 3);  // both models' QPs ran to their cap on some step
   EXPECT_GT(capped, 1000);
   // Algorithm 1 on the cost itself (no Gauss–Newton model): the cap counts gradient steps.
   s.solver.gauss_newton = false;
@@ -173,7 +176,7 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
   closed_loop(active_set, 1000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
     worst = std::max(worst, info.iterations);
   });
-  EXPECT_EQ(worst, 3);
+  EXPECT_LE(worst, 2 * 2 * 3);
 }
 
 // The certificate in closed loop: on every step the measured fast gradient iterations stay
@@ -318,6 +321,100 @@ TEST(ExFastNmpcPd, WithoutTheNmpcTermItIsThePdOnTheObserver) {
     EXPECT_EQ(info.iterations, 0);
     EXPECT_EIGEN_NEAR(c.nmpc_torque(), Vec4::Zero(), 0.0);
   });
+}
+
+}  // namespace
+}  // namespace veloce
+
+namespace veloce {
+namespace {
+
+// Subproblems of the closed loop at N_p = 20 × 10 periods on the fast pick-and-place scenario,
+// default plant (solver_statistics 20 10 3 fast), recorded at the inputs of prepare() and the
+// warm start, on steps where the solver without kink steps stopped at its linearization cap
+// with a relative cost gap above 1e-4 (steps 9155, 9159 and 9171; 360 such steps in 3 s): the
+// predicted torque saturates, and the plain Gauss–Newton step crosses the switch
+// (docs/controllers.md, "Steps across a kink").
+struct RecordedKinkStep {
+  double t;
+  Vec4 X, Xd, q, qd, last, offset, p0;
+};
+
+const RecordedKinkStep kKinkSteps[] = {
+    {0.91550000000000009,
+     {0.099127167703164432, 0.099976949924097738, -0.57541994396093687, 0.51817838908681091},
+     {-0.15367330295451267, -0.00073904976297738774, -0.0770663154221672, -0.78816862243857977},
+     {-0.47029642024239204, -0.43196898986859655, 0.14388494353441253, 0.16964600329384882},
+     {0.67505505786261166, 0.25866924030917599, -0.17883044188217476, 0.052521728550165597},
+     {6.7662183988776521, 1.4481926773733398, -3.7460588226184472, 0.70501712961139595},
+     {0.045358951768926806, -0.41400632697407724, 0.28133286147443226, -22.591117870097587},
+     {0.53255179266391917, 0.11522869228726851, -0.14909812823961952, 0.087809180666627018}},
+    {0.91590000000000005,
+     {0.099064668642330503, 0.099984223230110789, -0.57545464676997304, 0.51802765458898115},
+     {-0.16113921054669383, 0.001438255441036017, -0.081225403570932081, -0.75890423572610644},
+     {-0.46998226097703305, -0.43196898986859655, 0.14357078426905354, 0.16996016255920782},
+     {0.6837240858927125, 0.20271530569301224, -0.32586958693631918, 0.20557347445716359},
+     {6.8699124486499601, 1.4706290486668534, -3.7750899684029733, 0.72211460196232824},
+     {0.053552814890492351, -0.26053882650091531, 0.21620253860534475, -18.876487128430693},
+     {0.49555589669342032, 0.10722385825722576, -0.13874041483458721, 0.081709155546164453}},
+    {0.91710000000000003,
+     {0.098856516005250555, 0.099989096268691388, -0.57555987356782889, 0.51717622347503256},
+     {-0.18337925758101958, 0.00052530204632763732, -0.091452825375186661, -0.97632497566180054},
+     {-0.46872562391559713, -0.43165483060323756, 0.14325662500369457, 0.16996016255920782},
+     {0.85844597951943646, 0.21163301096686246, -0.34256720752495451, 0.098944654239886687},
+     {7.211090371669596, 1.5182709900105895, -3.8562857654410183, 0.74861511810469727},
+     {0.026655238987530971, -0.18986040515833463, 0.19196782474905136, -15.45825340022569},
+     {0.98216103235830077, -0.05210777985063024, -0.21965993339815632, -0.051695658807220941}},
+};
+
+TEST(ExFastNmpcPd, LongHorizonStepsStuckAtASaturationKinkConverge) {
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = 20;
+  s.cost.prediction_step_periods = 10;
+  const PointToPointTrajectory fast(model(), paper_scenario_waypoints(), PointToPointTiming{0.2, 0.1});
+  const ExponentialParameterization parameterization(s.parameterization, s.period);
+  ParameterizedNmpcProblem problem(model(), parameterization, s.cost, s.pd);
+  // The tight reference: the better of Algorithm 1 on the cost (3000 iterations, tolerance
+  // 1e-13) and the Gauss–Newton solver with 200 models, both from the warm start and from
+  // the solution.
+  FastGradientSettings legacy;
+  legacy.gauss_newton = false;
+  legacy.tolerance = 1e-13;
+  legacy.max_iterations = 3000;
+  FastGradientSettings tight;
+  tight.max_linearizations = 200;
+  tight.max_qp_iterations = 5000;
+  tight.tolerance = 1e-12;
+  tight.cost_tolerance = 1e-16;
+  for (const RecordedKinkStep& r : kKinkSteps) {
+    SCOPED_TRACE(r.t);
+    ASSERT_EQ(problem.prepare(r.X, r.Xd, Measurement{r.q, r.qd}, fast, r.t, r.last, r.offset, PdVelocity::kFromState),
+              ModelStatus::kOk);
+    DecisionVector p = r.p0;
+    FastGradientSolver solver(s.solver);
+    SolveInfo info;
+    {
+      // The kink steps (truncation, two-piece step, kink test) run here: on the real-time path.
+      testing::AllocationCounter counter;
+      info = solver.solve(problem, p);
+      EXPECT_EQ(counter.count(), 0);
+    }
+    static_assert(noexcept(solver.solve(problem, p)));
+    EXPECT_EQ(info.status, SolverStatus::kConverged);
+    EXPECT_TRUE(info.kink);  // by the kink test: neither smooth test holds at a kink
+    EXPECT_LE(info.linearizations, s.solver.max_linearizations);
+    EXPECT_LE(info.iterations, info.iteration_bound);
+    double reference = problem.cost(p);
+    for (const DecisionVector& from : {DecisionVector(r.p0), p}) {
+      for (const FastGradientSettings& rs : {legacy, tight}) {
+        DecisionVector x = from;
+        FastGradientSolver(rs).solve(problem, x);
+        reference = std::min(reference, problem.cost(x));
+      }
+    }
+    EXPECT_LE(info.cost - reference, 1e-4 * std::abs(reference));
+    EXPECT_NEAR(info.cost, problem.cost(p), 1e-15);
+  }
 }
 
 }  // namespace
