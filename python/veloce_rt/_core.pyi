@@ -1371,7 +1371,7 @@ class FastGradientSettings:
     The fast gradient solver (Algorithm 1).
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
+    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
     @staticmethod
     def schema() -> list:
         """
@@ -1440,6 +1440,22 @@ class FastGradientSettings:
         """
     @gauss_newton.setter
     def gauss_newton(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kink_steps(self) -> typing.Any:
+        """
+        after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving
+        """
+    @kink_steps.setter
+    def kink_steps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kink_tolerance(self) -> typing.Any:
+        """
+        third stopping test: two-piece model decrease at most this times |J| [-]
+        """
+    @kink_tolerance.setter
+    def kink_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
     def lipschitz_safety(self) -> typing.Any:
@@ -1636,7 +1652,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
     @staticmethod
     def schema() -> list:
         """
@@ -1769,6 +1785,22 @@ class ExFastSettings:
         """
     @kd.setter
     def kd(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kink_steps(self) -> typing.Any:
+        """
+        after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving (solver.kink_steps)
+        """
+    @kink_steps.setter
+    def kink_steps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kink_tolerance(self) -> typing.Any:
+        """
+        third stopping test: two-piece model decrease at most this times |J| [-] (solver.kink_tolerance)
+        """
+    @kink_tolerance.setter
+    def kink_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
     def kp(self) -> typing.Any:
