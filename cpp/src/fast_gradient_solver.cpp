@@ -162,6 +162,18 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
   bool truncated = false;  // the candidate is a step truncated just past its first switch
   // A budget is "reached" when it is spent or the next linearization would overrun it.
   const auto out_of_time = [&]() noexcept { return budget && (now - start >= s.time_budget_us || now - start + pass_us > s.time_budget_us); };
+  // Before another linearization: stop at the cap or at the budget, with the status saying which.
+  const auto must_stop = [&]() noexcept {
+    if (info.linearizations >= s.max_linearizations) {
+      info.status = SolverStatus::kMaxIterations;
+      return true;
+    }
+    if (out_of_time()) {
+      info.status = SolverStatus::kTimeLimit;
+      return true;
+    }
+    return false;
+  };
   const auto add_qp = [&](const BoxQpResult& qp) noexcept {
     info.iterations += qp.iterations;
     info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
@@ -313,14 +325,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
         // switch, where the point is modelled by the adjacent piece, which either is better
         // (and becomes best, the old model the cut) or becomes the cut. (From halfway on,
         // halving does as well.)
-        if (info.linearizations >= s.max_linearizations) {
-          info.status = SolverStatus::kMaxIterations;
-          return;
-        }
-        if (out_of_time()) {
-          info.status = SolverStatus::kTimeLimit;
-          return;
-        }
+        if (must_stop()) return;
         candidate = best + past * (candidate - best);
         truncated = true;
         continue;
@@ -342,14 +347,7 @@ void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, doub
           return;
         }
       }
-      if (info.linearizations >= s.max_linearizations) {
-        info.status = SolverStatus::kMaxIterations;
-        return;
-      }
-      if (out_of_time()) {
-        info.status = SolverStatus::kTimeLimit;
-        return;
-      }
+      if (must_stop()) return;
       truncated = false;
       // Without a two-piece step: halve the step towards best.
       if (std::isnan(kink_promised)) candidate = best + 0.5 * (candidate - best);
