@@ -5,6 +5,19 @@
 #include <Eigen/LU>
 
 namespace veloce {
+namespace {
+
+// Ẋ = A⁻¹ B q̇ from the factors of A at a converged pose (docs/model.md §2). A non-finite solve
+// is a parallel singularity: info says so, and false is returned.
+inline bool closure_velocity(const detail::Lu4& lu, const Vec4& b, const Vec4& qd, Vec4& xd,
+                      ForwardKinematicsInfo& info) noexcept {
+  xd = detail::lu4_solve(lu, b.cwiseProduct(qd));
+  if (xd.allFinite()) return true;
+  info.status = ModelStatus::kParallelSingularity;
+  return false;
+}
+
+}  // namespace
 
 ModelConstants ModelConstants::from(const Params& p) {
   ModelConstants c;
@@ -115,11 +128,8 @@ ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, const
   info = closure_newton(q, cos_q, sin_q, x, lu, false, r, settings);
   if (info.status != ModelStatus::kOk) return info;
   // A Ẋ = B q̇ at the converged pose, with the factors Newton left there.
-  const Vec4 xd = detail::lu4_solve(lu, r.b.cwiseProduct(qd));
-  if (!xd.allFinite()) {
-    info.status = ModelStatus::kParallelSingularity;
-    return info;
-  }
+  Vec4 xd;
+  if (!closure_velocity(lu, r.b, qd, xd, info)) return info;
   X = x;
   Xd = xd;
   return info;
@@ -134,11 +144,8 @@ ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, Forwa
   }
   if (cache.valid && (q.array() == cache.q.array()).all()) {
     // The same joints as last time: the same pose (it passed the test for exactly this q).
-    const Vec4 xd = detail::lu4_solve(cache.lu, cache.b.cwiseProduct(qd));
-    if (!xd.allFinite()) {
-      info.status = ModelStatus::kParallelSingularity;
-      return info;
-    }
+    Vec4 xd;
+    if (!closure_velocity(cache.lu, cache.b, qd, xd, info)) return info;
     info.status = ModelStatus::kOk;
     info.residual = cache.residual;
     X = cache.X;
@@ -152,11 +159,8 @@ ForwardKinematicsInfo Model::measured_state(const Vec4& q, const Vec4& qd, Forwa
   detail::ClosureResidual r;
   info = closure_newton(q, cos_q, sin_q, x, lu, cache.valid, r, settings);
   if (info.status != ModelStatus::kOk) return info;
-  const Vec4 xd = detail::lu4_solve(lu, r.b.cwiseProduct(qd));
-  if (!xd.allFinite()) {
-    info.status = ModelStatus::kParallelSingularity;
-    return info;
-  }
+  Vec4 xd;
+  if (!closure_velocity(lu, r.b, qd, xd, info)) return info;
   X = x;
   Xd = xd;
   cache.X = x;
