@@ -84,6 +84,29 @@ py::dict run_metrics_dict(const RunMetrics& m) {
   return d;
 }
 
+// SimResult.step_statistics(): the controller's StepInfo over every simulated step, under the
+// names of the run logs' metadata (runs.run: "compute", "mean_iterations", "status_counts").
+py::dict step_statistics_dict(const RunMetrics& m) {
+  py::dict compute;
+  compute["median_us"] = m.compute_p50_us;
+  compute["p99_us"] = m.compute_p99_us;
+  compute["p99_9_us"] = m.compute_p99_9_us;
+  compute["max_us"] = m.compute_max_us;
+  compute["mean_us"] = m.compute_mean_us;
+  py::dict counts;  // the statuses that occurred, by ControllerStatus name
+  for (int s = 0; s < kControllerStatusCount; ++s) {
+    const int n = m.status_counts[static_cast<std::size_t>(s)];
+    if (n > 0) counts[py::cast(static_cast<ControllerStatus>(s)).attr("name")] = n;
+  }
+  py::dict d;
+  d["steps"] = m.steps;
+  d["compute"] = compute;
+  d["mean_iterations"] = m.mean_iterations;
+  d["max_iterations"] = m.max_iterations;
+  d["status_counts"] = counts;
+  return d;
+}
+
 // The saturation torque of the metrics: the caller's, else the controller's output limit
 // (settings.torque_limit of every controller class), else Table II's 8 N m.
 double saturation_torque_of(Controller& controller, const py::object& given) {
@@ -174,6 +197,21 @@ void wrap_simulation(py::module_& m) {
       "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
       "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
       "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).");
+
+  log.def(
+      "step_statistics", [](const SimulationLog& l) { return step_statistics_dict(l.metrics); },
+      "The controller's per-step figures over every simulated step, whatever log_every kept: steps; compute "
+      "{median_us, p99_us, p99_9_us, max_us, mean_us} of StepInfo.compute_us (mean and max exact; the percentiles "
+      "nearest-rank, within 0.481 % of the exact ones, from a log-spaced histogram); mean_iterations and "
+      "max_iterations (exact); status_counts {ControllerStatus name: steps} of the statuses that occurred.");
+  log.def(
+      "compute_percentile_us", [](const SimulationLog& l, double p) {
+        if (!(p >= 0.0 && p <= 100.0)) throw py::value_error("p: expected a percentile in [0, 100], got " + std::to_string(p));
+        return l.compute_histogram.percentile(p);
+      },
+      py::arg("p"),
+      "Nearest-rank percentile p in [0, 100] of the computation time over every simulated step [us], within "
+      "0.481 % of the exact value (the first and last ranks exact; NaN without steps).");
 
   m.def(
       "simulate",

@@ -55,12 +55,24 @@ void RunMetricsAccumulator::add(const RunSample& s) noexcept {
   energy_mech_ += s.tau_applied.cwiseProduct(s.qd_true).cwiseAbs().sum() * period_;
   const double km = settings_.motor_constant;
   energy_elec_ += s.tau_applied.squaredNorm() / (km * km) * period_;
+
+  const int status = static_cast<int>(s.step.status);
+  if (status >= 0 && status < kControllerStatusCount) ++status_counts_[static_cast<std::size_t>(status)];
+  iterations_sum_ += s.step.iterations;
+  max_iterations_ = steps_ == 0 ? s.step.iterations : std::max(max_iterations_, s.step.iterations);
+  compute_sum_us_ += s.step.compute_us;
+  compute_us_.add(s.step.compute_us);
   ++steps_;
 }
 
 RunMetrics RunMetricsAccumulator::result() const noexcept {
   RunMetrics m;
   m.steps = steps_;
+  m.compute_p50_us = compute_us_.percentile(50.0);
+  m.compute_p99_us = compute_us_.percentile(99.0);
+  m.compute_p99_9_us = compute_us_.percentile(99.9);
+  m.compute_max_us = compute_us_.max();  // NaN without steps, as the percentiles
+  m.compute_mean_us = steps_ > 0 ? compute_sum_us_ / steps_ : compute_us_.max();
   if (steps_ == 0) return m;
   const double n = steps_;
   constexpr double kDeg = 180.0 / M_PI;
@@ -80,6 +92,9 @@ RunMetrics RunMetricsAccumulator::result() const noexcept {
   m.max_abs_torque_nm = max_tau_;
   m.energy_mech_j = energy_mech_;
   m.energy_elec_j = energy_elec_;
+  m.status_counts = status_counts_;
+  m.mean_iterations = static_cast<double>(iterations_sum_) / n;
+  m.max_iterations = max_iterations_;
   return m;
 }
 

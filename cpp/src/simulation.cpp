@@ -82,7 +82,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     }
     // The metrics see every period, whatever the log keeps.
     RunSample sample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
-                     plant.joint_velocity(), torque, Vec4::Zero()};
+                     plant.joint_velocity(), torque, Vec4::Zero(), info};
     const PlantStepInfo step = plant.step(torque);
     sample.tau_applied = step.applied_torque;
     metrics.add(sample);
@@ -99,6 +99,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     }
   }
   log.metrics = metrics.result();
+  log.compute_histogram = metrics.compute_histogram();
   return log;
 }
 

@@ -1,10 +1,15 @@
 // RunMetricsAccumulator: each metric on hand-made samples, and simulate()'s metrics against
-// the same figures computed from its full log.
+// the same figures computed from its full log; LogHistogram's percentiles against exact ones.
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include <veloce/error.hpp>
+#include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/log_histogram.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/run_metrics.hpp>
 #include <veloce/simulation.hpp>
@@ -149,6 +154,142 @@ TEST(RunMetrics, SimulateAgreesWithItsFullLog) {
     EXPECT_GT(m.chatter_rms_nm, 0.0);
     EXPECT_GT(m.energy_mech_j, 0.0);
   }
+}
+
+// The harness's nearest rank (rt_harness statistics.hpp): the ⌈p/100 · n⌉-th smallest, at least the first.
+double nearest_rank(const std::vector<double>& sorted, double p) {
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(sorted.size()) - 1e-9);
+  const std::size_t i = rank < 1.0 ? 0 : std::min(sorted.size() - 1, static_cast<std::size_t>(rank) - 1);
+  return sorted[i];
+}
+
+const double kPercentiles[] = {0.0, 0.01, 1.0, 10.0, 25.0, 50.0, 75.0, 90.0, 99.0, 99.9, 99.99, 100.0};
+
+TEST(LogHistogram, PercentilesWithinTheStatedResolution) {
+  // Log-uniform samples over eight decades, and a narrow cluster (many samples per bin, the
+  // case of a controller's steady computation time), with one outlier.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> exponent(-2.0, 6.0);
+  std::normal_distribution<double> cluster(12.0, 0.3);
+  for (int shape = 0; shape < 2; ++shape) {
+    LogHistogram h;
+    std::vector<double> values;
+    for (int i = 0; i < 200000; ++i) values.push_back(shape == 0 ? std::pow(10.0, exponent(rng)) : cluster(rng));
+    if (shape == 1) values.push_back(900.0);
+    for (double v : values) h.add(v);
+    std::sort(values.begin(), values.end());
+    ASSERT_EQ(h.count(), static_cast<std::int64_t>(values.size()));
+    EXPECT_EQ(h.min(), values.front());
+    EXPECT_EQ(h.max(), values.back());
+    EXPECT_EQ(h.percentile(0.0), values.front());  // ranks 1 and n are the exact extremes
+    EXPECT_EQ(h.percentile(100.0), values.back());
+    for (double p : kPercentiles) {
+      const double exact = nearest_rank(values, p);
+      EXPECT_LE(std::abs(h.percentile(p) / exact - 1.0), LogHistogram::kRelativeResolution) << "p" << p;
+    }
+  }
+}
+
+TEST(LogHistogram, ResolutionIsHalfABin) {
+  // The stated bound is √ρ − 1 of the bin ratio ρ, and it is reached: a sample at a bin's lower
+  // edge reads as the bin's centre.
+  const double rho = std::pow(10.0, 1.0 / LogHistogram::kBinsPerDecade);
+  EXPECT_LT(std::sqrt(rho) - 1.0, LogHistogram::kRelativeResolution);
+  EXPECT_GT(std::sqrt(rho) - 1.0, 0.99 * LogHistogram::kRelativeResolution);
+  LogHistogram h;
+  // Just above the lower edge of bin 1000 (at the edge itself, rounding may pick either bin).
+  const double edge = (1.0 + 1e-12) * LogHistogram::kLowest * std::pow(10.0, 1000.0 / LogHistogram::kBinsPerDecade);
+  for (double v : {1e-6, edge, edge, edge, 1e9}) h.add(v);
+  EXPECT_NEAR(h.percentile(50.0) / edge - 1.0, std::sqrt(rho) - 1.0, 1e-9);
+}
+
+TEST(LogHistogram, OutOfRangeAndEmpty) {
+  LogHistogram empty;
+  EXPECT_TRUE(std::isnan(empty.percentile(50.0)));
+  EXPECT_TRUE(std::isnan(empty.max()));
+  LogHistogram h;
+  for (int i = 0; i < 6; ++i) h.add(0.0);  // below kLowest: the smallest sample
+  for (int i = 0; i < 4; ++i) h.add(2e8);  // above kHighest: the largest
+  h.add(3e8);
+  EXPECT_EQ(h.percentile(50.0), 0.0);
+  EXPECT_EQ(h.percentile(60.0), 3e8);
+  EXPECT_EQ(h.percentile(99.0), 3e8);
+}
+
+TEST(RunMetrics, StepStatisticsCoverEveryStep) {
+  // An Ex-Fast NMPC-PD with N_p = 10 capped at two linearizations: 159 of the 15 000 steps end
+  // at the cap, the others ok, so the counts have two non-zero entries. At log_every = 1 the
+  // accumulated figures equal the full log's; at log_every = 10 (a tenth of the rows) the
+  // deterministic ones are the same as at 1.
+  const Model model;
+  const PointToPointTrajectory traj = paper_scenario(model);
+  ExFastNmpcPdSettings settings;
+  settings.cost.horizon = 10;
+  settings.solver.max_linearizations = 2;
+  RunMetrics thinned_metrics;
+  SimulationLog full;
+  for (int every : {1, 10}) {
+    ExFastNmpcPd controller(model, settings);
+    Plant plant;
+    SimulationOptions o;
+    o.duration = 1.5;
+    o.log_every = every;
+    SimulationLog log = simulate(controller, traj, plant, o);
+    ASSERT_TRUE(log.error.empty()) << log.error;
+    EXPECT_EQ(log.compute_histogram.count(), log.simulated_steps);
+    if (every == 1) {
+      full = std::move(log);
+    } else {
+      thinned_metrics = log.metrics;
+      EXPECT_EQ(log.steps, (log.simulated_steps - 1) / 10 + 1);
+    }
+  }
+  const RunMetrics& m = full.metrics;
+  ASSERT_EQ(m.steps, full.steps);
+  std::array<int, kControllerStatusCount> counts{};
+  long long iterations = 0;
+  int max_iterations = 0;
+  double compute_sum = 0;
+  std::vector<double> compute;
+  for (int k = 0; k < full.steps; ++k) {
+    ++counts[static_cast<std::size_t>(full.status[k])];
+    iterations += full.iterations[k];
+    max_iterations = std::max(max_iterations, full.iterations[k]);
+    compute_sum += full.compute_us[k];
+    compute.push_back(full.compute_us[k]);
+  }
+  EXPECT_EQ(m.status_counts, counts);
+  EXPECT_GT(counts[static_cast<int>(ControllerStatus::kMaxIterations)], 0);
+  EXPECT_GT(counts[static_cast<int>(ControllerStatus::kOk)], 0);
+  EXPECT_EQ(m.mean_iterations, static_cast<double>(iterations) / full.steps);
+  EXPECT_EQ(m.max_iterations, max_iterations);
+  // The log keeps compute_us as float: the max is the same value rounded, the mean agrees to
+  // float's resolution, the percentiles to the histogram's.
+  EXPECT_EQ(static_cast<float>(m.compute_max_us), full.compute_us.maxCoeff());
+  EXPECT_NEAR(m.compute_mean_us, compute_sum / full.steps, 1e-6 * m.compute_mean_us);
+  std::sort(compute.begin(), compute.end());
+  const double kResolution = LogHistogram::kRelativeResolution + 1e-6;  // + the log's float rounding
+  EXPECT_LE(std::abs(m.compute_p50_us / nearest_rank(compute, 50.0) - 1.0), kResolution);
+  EXPECT_LE(std::abs(m.compute_p99_us / nearest_rank(compute, 99.0) - 1.0), kResolution);
+  EXPECT_LE(std::abs(m.compute_p99_9_us / nearest_rank(compute, 99.9) - 1.0), kResolution);
+  EXPECT_LE(m.compute_p50_us, m.compute_p99_us);
+  EXPECT_LE(m.compute_p99_us, m.compute_max_us);
+  // Thinned: the same counts and iterations (every step was counted, not every logged row).
+  EXPECT_EQ(thinned_metrics.status_counts, m.status_counts);
+  EXPECT_EQ(thinned_metrics.mean_iterations, m.mean_iterations);
+  EXPECT_EQ(thinned_metrics.max_iterations, m.max_iterations);
+  EXPECT_EQ(thinned_metrics.steps, m.steps);
+  int counted = 0;
+  for (int n : thinned_metrics.status_counts) counted += n;
+  EXPECT_EQ(counted, full.steps);  // 15 000 steps, from a log of 1 500 rows
+}
+
+TEST(RunMetrics, NoStepsGiveNanComputeFigures) {
+  const RunMetrics m = RunMetricsAccumulator(1e-4).result();
+  EXPECT_TRUE(std::isnan(m.compute_mean_us));
+  EXPECT_TRUE(std::isnan(m.compute_max_us));
+  EXPECT_TRUE(std::isnan(m.compute_p99_us));
+  EXPECT_EQ(m.mean_iterations, 0.0);
 }
 
 }  // namespace

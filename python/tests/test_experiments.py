@@ -150,6 +150,37 @@ def test_runs_are_deterministic():
     np.testing.assert_array_equal(a["tau"], b["tau"])
 
 
+def test_step_statistics_cover_every_step_whatever_log_every_keeps():
+    """Status counts, iterations and computation times come from C++ over every simulated step:
+    a log thinned to a tenth of its rows gives the same counts and iterations as the full log
+    (an Ex-Fast NMPC-PD capped at two linearizations, so two statuses occur), and the full
+    log's own columns agree with them."""
+    spec = ControllerSpec("exfast", {"horizon": 10, "max_linearizations": 2})
+    scenario = ScenarioSpec("paper", duration=1.5)
+    full = experiments.run(spec, scenario=scenario, log_every=1)
+    thinned = experiments.run(spec, scenario=scenario, log_every=10)
+    assert thinned.meta["steps"] == 1500 and full.meta["steps"] == 15000
+    counts = full.meta["status_counts"]
+    assert set(counts) == {"OK", "MAX_ITERATIONS"} and sum(counts.values()) == 15000
+    assert thinned.meta["status_counts"] == counts
+    status = full.arrays["status"]
+    assert counts == {name: int(np.count_nonzero(status == int(s))) for name, s in vr.ControllerStatus.__members__.items() if name in counts}
+    for key in ("mean_iterations", "max_iterations"):
+        assert thinned.meta[key] == full.meta[key]
+    assert full.meta["mean_iterations"] == pytest.approx(full.arrays["iterations"].mean(), rel=1e-12)
+    assert full.meta["max_iterations"] == int(full.arrays["iterations"].max())
+    c, column = full.meta["compute"], full.arrays["compute_us"]
+    assert np.float32(c["max_us"]) == column.max()
+    assert c["mean_us"] == pytest.approx(float(column.mean(dtype=np.float64)), rel=1e-6)
+    sorted_us = np.sort(column.astype(np.float64))
+    for key, p in (("median_us", 50), ("p99_us", 99)):  # nearest rank, within the histogram's 0.481 %
+        exact = sorted_us[max(0, int(np.ceil(p / 100 * sorted_us.size - 1e-9)) - 1)]
+        assert c[key] == pytest.approx(exact, rel=0.00481 + 1e-6)
+    assert experiments.compute_stats(full) == c
+    with pytest.raises(ValueError, match="compute_stats: expected a SimResult or a RunLog"):
+        experiments.compute_stats(column)
+
+
 def test_run_log_load_rejects_other_files(tmp_path):
     p = tmp_path / "other.npz"
     np.savez(p, a=np.zeros(3))

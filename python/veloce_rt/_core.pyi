@@ -2132,6 +2132,10 @@ class SimResult:
         float64 arrays built on access (desired - error in double, within 6e-8 of the error of the loop's values).
       
     """
+    def compute_percentile_us(self, p: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Nearest-rank percentile p in [0, 100] of the computation time over every simulated step [us], within 0.481 % of the exact value (the first and last ranks exact; NaN without steps).
+        """
     def metrics(self) -> dict:
         """
         The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).
@@ -2139,6 +2143,10 @@ class SimResult:
     def rmse(self, use_true_state: bool = False) -> dict:
         """
         {'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured (or desired - true).
+        """
+    def step_statistics(self) -> dict:
+        """
+        The controller's per-step figures over every simulated step, whatever log_every kept: steps; compute {median_us, p99_us, p99_9_us, max_us, mean_us} of StepInfo.compute_us (mean and max exact; the percentiles nearest-rank, within 0.481 % of the exact ones, from a log-spaced histogram); mean_iterations and max_iterations (exact); status_counts {ControllerStatus name: steps} of the statuses that occurred.
         """
     @property
     def X(self) -> numpy.ndarray:

@@ -38,6 +38,10 @@ METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
 SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
 METRIC_LABELS = {"rmse_tra_mm": "RMSE_tra [mm]", "rmse_rot_deg": "RMSE_rot [deg]", "rmse_q_deg": "RMSE_q [deg]"}
 
+#: The computation-time figures of a run's metadata ``compute`` [us], over every simulated step
+#: (``SimResult.step_statistics()``): nearest-rank median and p99, exact max and mean.
+COMPUTE_KEYS = ("median_us", "p99_us", "max_us", "mean_us")
+
 #: Below this reference RMSE (mm or deg) an improvement in % is meaningless (NaN): e.g. the
 #: rotation error of a run without any rotation is 1e-15 deg.
 IMPROVEMENT_FLOOR = 1e-9
@@ -160,31 +164,19 @@ class RunLog:
         return cls(meta.get("name", p.stem), meta, arrays)
 
 
-def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
-    """median, p99, max and mean of the per-step computation time [us]. Works on the log's own
-    float32 column (one partitioned copy for both percentiles, the mean accumulated in double):
-    a float64 copy of a 600 000-row column and a second one per percentile cost 10 MB."""
-    c = np.asarray(compute_us)
-    if c.size == 0:
-        return {"median_us": float("nan"), "p99_us": float("nan"), "max_us": float("nan"), "mean_us": float("nan")}
-    median, p99 = np.percentile(c, [50, 99])
-    return {
-        "median_us": float(median),
-        "p99_us": float(p99),
-        "max_us": float(np.max(c)),
-        "mean_us": float(np.mean(c, dtype=np.float64)),
-    }
-
-
-def status_counts(status: np.ndarray) -> dict[str, int]:
-    """{ControllerStatus name: rows} of the rows that have it. One value at a time: np.bincount
-    would widen a 600 000-row int8 column to a 4.8 MB int64 copy."""
-    out = {}
-    for s in _core.ControllerStatus.__members__.values():
-        n = int(np.count_nonzero(status == int(s)))
-        if n:
-            out[str(s.name)] = n
-    return out
+def compute_stats(source: Any) -> dict[str, float]:
+    """The ``compute`` figures (``COMPUTE_KEYS``) of a ``SimResult`` or a ``RunLog``, over every
+    simulated step. They are accumulated in C++ (``SimResult.step_statistics()``); a log's column
+    holds only the rows ``log_every`` kept, so an array is refused rather than summarized."""
+    if isinstance(source, RunLog):
+        return dict(source.meta["compute"])
+    if isinstance(source, _core.SimResult):
+        c = source.step_statistics()["compute"]
+        return {k: float(c[k]) for k in COMPUTE_KEYS}
+    raise ValueError(
+        f"compute_stats: expected a SimResult or a RunLog, got {type(source).__name__}; the statistics cover every "
+        "simulated step and come from C++ (SimResult.step_statistics()), not from a thinned log's column"
+    )
 
 
 def run(
@@ -206,9 +198,10 @@ def run(
     result = _core.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
     wall = time.perf_counter() - start
     full = {k: float(v) for k, v in result.metrics().items()}
+    # Over every simulated period too (C++, RunMetrics): exact counts, iterations, mean and max
+    # computation time, nearest-rank percentiles from a log-spaced histogram (within 0.481 %).
+    steps = result.step_statistics()
     arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}  # views of the C++ log, no copy
-    iters = arrays["iterations"]
-    status = arrays["status"]
     meta = {
         "name": name or controller.kind,
         "label": controller.display_label,
@@ -227,9 +220,10 @@ def run(
         "run_metrics": full,
         "tripped": bool(result.tripped),
         "trip_time": result.trip_time,
-        "compute": compute_stats(arrays["compute_us"]),
-        "mean_iterations": float(iters.mean()) if iters.size else 0.0,
-        "status_counts": status_counts(status),
+        "compute": {k: float(steps["compute"][k]) for k in COMPUTE_KEYS},
+        "mean_iterations": float(steps["mean_iterations"]),
+        "max_iterations": int(steps["max_iterations"]),
+        "status_counts": dict(steps["status_counts"]),
         "wall_s": wall,
         **(dict(extra) if extra else {}),
     }

@@ -1,13 +1,20 @@
 #pragma once
 //! The figures of merit of a closed-loop run, accumulated over every simulated step (not
 //! from a thinned log): tracking errors, torque chatter, saturation and energy
-//! (docs/scenarios.md, "Metrics").
+//! (docs/scenarios.md, "Metrics"), and the controller's per-step figures (status, iterations,
+//! computation time) over every step.
 
+#include <array>
 #include <string>
 
+#include <veloce/controller.hpp>
+#include <veloce/log_histogram.hpp>
 #include <veloce/types.hpp>
 
 namespace veloce {
+
+//! The number of ControllerStatus values (kOk .. kFault).
+constexpr int kControllerStatusCount = static_cast<int>(ControllerStatus::kFault) + 1;
 
 //! How the accumulator judges saturation and electrical energy.
 struct RunMetricsSettings {
@@ -46,6 +53,15 @@ struct RunMetrics {
   // The applied torque τ_a and the true joint velocity q̇ (held over each period).
   double energy_mech_j = 0.0;  //!< Σ_k Σ_i |τ_a,i q̇_i| T_e [J]
   double energy_elec_j = 0.0;  //!< Σ_k Σ_i τ_a,i² / k_m² T_e (copper loss) [J]
+  // The controller's StepInfo, every step counted.
+  std::array<int, kControllerStatusCount> status_counts{};  //!< steps per ControllerStatus (exact)
+  double mean_iterations = 0.0;  //!< exact mean of StepInfo::iterations
+  int max_iterations = 0;        //!< exact max of StepInfo::iterations
+  double compute_mean_us = 0.0;  //!< exact mean of StepInfo::compute_us [µs] (NaN without steps)
+  double compute_max_us = 0.0;   //!< exact max [µs] (NaN without steps)
+  //! Nearest-rank percentiles of compute_us from a LogHistogram: within 0.481 % of the exact
+  //! nearest-rank values (LogHistogram::kRelativeResolution) [µs]; NaN without steps.
+  double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_p99_9_us = 0.0;
 };
 
 //! What the accumulator reads at one step.
@@ -55,6 +71,7 @@ struct RunSample {
   Vec4 qd_true;                  //!< true joint velocity [rad/s]
   Vec4 tau;                      //!< commanded torque [N m]
   Vec4 tau_applied;              //!< torque that reached the joints [N m]
+  StepInfo step;                 //!< the controller's record of this step
 };
 
 //! Sums the metrics step by step: add() once per control period (noexcept, allocation-free,
@@ -65,8 +82,11 @@ class RunMetricsAccumulator {
   RunMetricsAccumulator(double period, const RunMetricsSettings& settings = RunMetricsSettings{});
 
   void add(const RunSample& s) noexcept;
-  //! The metrics of the steps added so far (all zero before the first).
+  //! The metrics of the steps added so far (before the first: zero, the compute-time figures
+  //! NaN).
   RunMetrics result() const noexcept;
+  //! The computation times of the steps added so far: any percentile (LogHistogram::percentile).
+  const LogHistogram& compute_histogram() const noexcept { return compute_us_; }
 
  private:
   double period_;
@@ -79,6 +99,11 @@ class RunMetricsAccumulator {
   int saturated_steps_ = 0;
   double energy_mech_ = 0, energy_elec_ = 0;
   Vec4 last_tau_ = Vec4::Zero();
+  std::array<int, kControllerStatusCount> status_counts_{};
+  long long iterations_sum_ = 0;
+  int max_iterations_ = 0;
+  double compute_sum_us_ = 0.0;
+  LogHistogram compute_us_;  // in the object: 10.6 kB, allocated with it, before any loop
 };
 
 }  // namespace veloce

@@ -62,6 +62,9 @@ struct SimulationLog {
   bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
   double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
   RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
+  //! Every simulated step's StepInfo::compute_us, binned: percentiles over the whole run
+  //! whatever log_every kept (LogHistogram::percentile; 10.6 kB, not per row).
+  LogHistogram compute_histogram;
 
   //! Time of row r [s]: the period k = r log_every starts at k T_e. Derived, not stored (8 B a
   //! row); the product is formed as the loop forms it, so it is bit-identical to the loop's t.
