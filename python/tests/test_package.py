@@ -131,7 +131,7 @@ def test_in_tree_imports_are_at_module_level_and_never_guarded():
 
 
 def test_no_private_name_is_imported_from_another_module():
-    allowed = {("sweep", "_controller_from_table")}  # config.py is being rewritten elsewhere; see docs/architecture.md
+    allowed: set[tuple[str, str]] = set()
     for name, imports in _imports().items():
         for target, node, _, _ in imports:
             if isinstance(node, ast.ImportFrom):

@@ -42,6 +42,7 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 from . import _core as vr
+from .jsonable import plain
 
 # --- controllers ----------------------------------------------------------------------
 
@@ -72,17 +73,12 @@ KIND_ALIASES = {
 
 
 def _class_of(kind: str):
-    cls = getattr(vr, CONTROLLER_KINDS[kind][1], None)
-    if cls is None:
-        raise ValueError(
-            f"controller {kind!r}: veloce_rt.{CONTROLLER_KINDS[kind][1]} is not available in this build"
-        )
-    return cls
+    return getattr(vr, CONTROLLER_KINDS[kind][1])
 
 
 def available_kinds() -> list[str]:
-    """Kinds whose class exists in this build of the extension."""
-    return [k for k, (_, cls, _) in CONTROLLER_KINDS.items() if hasattr(vr, cls)]
+    """Every controller kind (NLopt is a required dependency: each class exists in every build)."""
+    return list(CONTROLLER_KINDS)
 
 
 def canonical_kind(kind: str) -> str:
@@ -104,25 +100,8 @@ SETTINGS_CLASSES = {
 
 
 def setting_names(kind: str) -> tuple:
-    """The keyword settings a controller kind accepts (empty when the build does not say)."""
-    kind = canonical_kind(kind)
-    _class_of(kind)
-    settings_cls = getattr(vr, SETTINGS_CLASSES.get(CONTROLLER_KINDS[kind][1], ""), None)
-    names = getattr(settings_cls, "field_names", None)
-    return tuple(names) if names is not None else ()
-
-
-def _plain(value: Any) -> Any:
-    """A JSON-friendly copy: numpy arrays and scalars become lists and Python numbers."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    return value
+    """The keyword settings a controller kind accepts."""
+    return tuple(settings_class(canonical_kind(kind)).field_names)
 
 
 def _check_names(given: Mapping[str, Any], valid: Sequence[str], what: str) -> None:
@@ -157,8 +136,8 @@ class ControllerSpec:
 
     def __post_init__(self) -> None:
         self.kind = canonical_kind(self.kind)
-        self.settings = _plain(dict(self.settings))
-        self.model = _plain(dict(self.model))
+        self.settings = plain(dict(self.settings))
+        self.model = plain(dict(self.model))
 
     @property
     def display_label(self) -> str:
@@ -185,12 +164,7 @@ class ControllerSpec:
 
     def resolved_settings(self) -> dict[str, Any]:
         """Every setting of the built controller (defaults included), for the logs."""
-        controller = self.build()
-        s = getattr(controller, "settings", None)
-        names = setting_names(self.kind)
-        if s is None or not names:
-            return dict(self.all_settings())
-        return {k: _plain(v) for k, v in s.to_dict().items()}
+        return {k: plain(v) for k, v in self.build().settings.to_dict().items()}
 
     def with_settings(self, **settings: Any) -> ControllerSpec:
         return ControllerSpec(self.kind, {**self.settings, **settings}, dict(self.model), self.label)
@@ -232,9 +206,9 @@ class PlantSpec:
         self.seed = int(self.seed)
         self.realistic = bool(self.realistic)
         self.ideal = bool(self.ideal)
-        self.options = _plain(dict(self.options))
-        self.robot = _plain(dict(self.robot))
-        self.robot_error = _plain(dict(self.robot_error))
+        self.options = plain(dict(self.options))
+        self.robot = plain(dict(self.robot))
+        self.robot_error = plain(dict(self.robot_error))
 
     def true_params(self) -> vr.VeloceParams | None:
         """The plant's VeloceParams, or None for the nominal robot."""
@@ -244,7 +218,7 @@ class PlantSpec:
         _check_names(self.robot_error, vr.VeloceParams.field_names, "plant robot_error")
         nominal = vr.VeloceParams()
         for name, err in self.robot_error.items():
-            base = values.get(name, _plain(getattr(nominal, name)))
+            base = values.get(name, plain(getattr(nominal, name)))
             if isinstance(base, bool) or not isinstance(base, (int, float, list)):
                 raise ValueError(f"plant robot_error: {name!r} is not a numeric parameter")
             try:
@@ -346,7 +320,7 @@ class ScenarioSpec:
     def __post_init__(self) -> None:
         if self.waypoints_mm_deg is not None:
             mm_deg_to_si(self.waypoints_mm_deg)  # validates
-            self.waypoints_mm_deg = _plain(np.asarray(self.waypoints_mm_deg, dtype=float))
+            self.waypoints_mm_deg = plain(np.asarray(self.waypoints_mm_deg, dtype=float))
             self.preset = "custom"
         if self.preset not in SCENARIO_PRESETS:
             names = ", ".join(p for p in SCENARIO_PRESETS if p != "custom")
@@ -403,7 +377,7 @@ class ScenarioSpec:
     def to_dict(self) -> dict[str, Any]:
         return {
             "preset": self.preset,
-            "waypoints_mm_deg": None if self.preset in GENERATED_PRESETS else _plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
+            "waypoints_mm_deg": None if self.preset in GENERATED_PRESETS else plain(np.round(si_to_mm_deg(self.waypoints()), 9)),
             "move_time": self.move_time,
             "dwell": self.dwell,
             "duration": self.duration,
@@ -483,11 +457,10 @@ def parse_controller(text: str) -> ControllerSpec:
     settings = parse_assignments([rest], f"controller {kind.strip()} setting") if rest.strip() else {}
     label = str(settings.pop("label", ""))
     kind = canonical_kind(kind.strip())
-    settings_cls = _settings_class(kind)
     # Flat keywords and dotted C++ paths, as the harness takes them; none given, nothing to check
     # (and pydantic, some 14 MB, is not imported by `--controller pd`).
-    if settings_cls is not None and settings:
-        settings = validate_settings(settings_cls, settings, f"controller {kind} setting")
+    if settings:
+        settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
     spec = ControllerSpec(kind, settings, {}, label)
     _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
     return spec
@@ -638,8 +611,9 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     return out
 
 
-def _settings_class(kind: str) -> Any:
-    return getattr(vr, SETTINGS_CLASSES.get(CONTROLLER_KINDS[kind][1], ""), None)
+def settings_class(kind: str) -> Any:
+    """The settings class of a (canonical) controller kind, e.g. ``ExFastSettings`` for exfast."""
+    return getattr(vr, SETTINGS_CLASSES[CONTROLLER_KINDS[kind][1]])
 
 
 # --- TOML -------------------------------------------------------------------------------
@@ -673,15 +647,14 @@ def _table(value: Any, where: str) -> dict[str, Any]:
     return dict(value)
 
 
-def _controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
+def controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
     t = _table(table, where)
     kind = t.pop("kind", "exfast")
     label = t.pop("label", "")
     model = _table(t.pop("model", {}), f"{where}.model")
     try:
         kind = canonical_kind(kind)
-        settings_cls = _settings_class(kind)
-        settings = validate_settings(settings_cls, t, f"controller {kind} setting") if settings_cls else t
+        settings = validate_settings(settings_class(kind), t, f"controller {kind} setting")
         model = validate_settings(vr.VeloceParams, model, "model parameter")
         spec = ControllerSpec(kind, settings, model, str(label))
         _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
@@ -738,11 +711,11 @@ def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentCon
     if "controller" in data and "controllers" in data:
         raise ValueError("give either [controller] or [[controllers]], not both")
     if "controller" in data:
-        cfg.controllers = [_controller_from_table(data["controller"], "[controller]")]
+        cfg.controllers = [controller_from_table(data["controller"], "[controller]")]
     if "controllers" in data:
         if not isinstance(data["controllers"], list) or not data["controllers"]:
             raise ValueError("[[controllers]]: expected an array of tables")
-        cfg.controllers = [_controller_from_table(t, f"[[controllers]] #{i + 1}") for i, t in enumerate(data["controllers"])]
+        cfg.controllers = [controller_from_table(t, f"[[controllers]] #{i + 1}") for i, t in enumerate(data["controllers"])]
     if "plant" in data:
         cfg.plant = _plant_from_table(data["plant"])
     if "scenario" in data:

@@ -51,7 +51,7 @@ import numpy as np
 
 from . import plots
 from .atomic import write_json, write_text
-from .config import ControllerSpec, PlantSpec, ScenarioSpec, _controller_from_table, parse_value, setting_names, split_top_level
+from .config import ControllerSpec, PlantSpec, ScenarioSpec, controller_from_table, parse_value, setting_names, split_top_level
 from .jsonable import plain
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
 from .runs import METRICS, SHORT, build_all, improvement_pct, run
@@ -491,5 +491,5 @@ def spec_from_config(sweep_table: Mapping[str, Any], base: Any = None) -> dict[s
         out["samples"] = t["samples"]
     for role in ("reference", "candidate"):
         if role in t:
-            out[role] = _controller_from_table(t[role], f"[sweep.{role}]")
+            out[role] = controller_from_table(t[role], f"[sweep.{role}]")
     return out
