@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import Plant, PlantOptions, VeloceParams
+from veloce_rt import Plant, PlantOptions, VeloceParams, config, harness
 
 NEW_FIELDS = ("seed", "mass_tolerance", "inertia_tolerance", "length_tolerance", "torque_bandwidth_hz",
               "cogging_torque", "cogging_periods_per_rev", "torque_ripple", "torque_ripple_periods_per_rev",
@@ -192,3 +192,26 @@ def test_table2_controllers_run_stably_on_the_realistic_robot(make):
     assert not run.tripped and run.error == "" and run.steps == 20000
     m = run.rmse(use_true_state=True)
     assert m["rmse_q_deg"] < 0.2 and np.all(np.isfinite(run.q_true))
+
+
+def test_plant_seed_of_a_toml_file_reaches_the_plant_options_as_in_the_harness(tmp_path):
+    """``[plant] seed`` is PlantOptions.seed whatever the preset, as the harness reads it: with a
+    mass tolerance it draws the true robot (seed 3: plate mass 0.25851 kg, not seed 0's 0.24826),
+    realistic or not; the harness's report of the same file has the same true robot."""
+    path = tmp_path / "seed.toml"
+    path.write_text('[controller]\nkind = "pd"\n\n[plant]\nseed = 3\nmass_tolerance = 0.05\n')
+    spec = config.load_toml(path).plant
+    assert spec.seed == 3 and "seed" not in spec.options
+    plant = spec.build()
+    assert plant.options.seed == 3
+    expected = Plant(seed=3, mass_tolerance=0.05).true_params.plate_mass
+    assert plant.true_params.plate_mass == expected == pytest.approx(0.2585102859333157, rel=1e-12)
+    assert expected != Plant(seed=0, mass_tolerance=0.05).true_params.plate_mass
+    assert config.PlantSpec(ideal=True, seed=3, options={"mass_tolerance": 0.05}).build().options.seed == 3
+    assert config.PlantSpec(options={"seed": 3, "mass_tolerance": 0.05}).seed == 3  # options' seed moves to the field
+    assert config.PlantSpec(realistic=True, seed=3).build().true_params == Plant.realistic(seed=3).true_params
+    with pytest.raises(ValueError, match="seed given twice"):
+        config.PlantSpec(seed=2, options={"seed": 3})
+    report = harness.run("pd", config=path, cycles=100, duration_s=None, priority=0, cpu_dma_latency_us=-1)
+    assert report["plant"]["options"]["seed"] == 3
+    assert report["plant"]["true_params"]["plate_mass"] == pytest.approx(plant.true_params.plate_mass, rel=1e-12)

@@ -196,11 +196,20 @@ class PlantSpec:
     #: PlantOptions.realistic(seed): model error, actuator dynamics, Stribeck friction and the
     #: arm's structural mode, drawn from the seed (docs/model.md); options go on top of it.
     realistic: bool = False
+    #: PlantOptions.seed, whatever the preset: the true robot's draws (the tolerances' model
+    #: error, ripple phases), as the harness reads ``[plant] seed``. An options["seed"] moves here.
     seed: int = 0
 
     def __post_init__(self) -> None:
         if self.ideal and self.realistic:
             raise ValueError("plant: ideal and realistic exclude each other")
+        options = dict(self.options)
+        if "seed" in options:
+            given = options.pop("seed")
+            if self.seed not in (0, given):
+                raise ValueError(f"plant: seed given twice, {self.seed!r} and options seed {given!r}")
+            self.seed = given
+        self.options = options
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ValueError(f"plant: seed must be a non-negative integer, got {self.seed!r}")
         self.seed = int(self.seed)
@@ -232,6 +241,8 @@ class PlantSpec:
         _check_names(self.options, vr.PlantOptions.field_names, "plant option")
         params = self.true_params()
         opts = dict(self.options)
+        if not self.realistic:
+            opts["seed"] = self.seed  # realistic() takes it as its argument
         if self.ideal:
             return _construct("plant", lambda: vr.Plant.ideal(params=params, **opts))
         if self.realistic:
@@ -245,6 +256,8 @@ class PlantSpec:
             parts = [f"realistic robot (seed {self.seed})"]
         else:
             parts = ["ideal plant" if self.ideal else "default plant"]
+            if self.seed:
+                parts.append(f"seed {self.seed}")
         parts += [f"{k}={v}" for k, v in self.options.items()]
         parts += [f"robot.{k}={v}" for k, v in self.robot.items()]
         parts += [f"robot.{k} error {float(v) * 100:+g} %" for k, v in self.robot_error.items()]
