@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import cli, config, experiments
+from veloce_rt import _core, cli, comparison, config, experiments
 from veloce_rt.config import ControllerSpec, PlantSpec, ScenarioSpec
 
 FIGURES = (
@@ -181,6 +181,29 @@ def test_step_statistics_cover_every_step_whatever_log_every_keeps():
         experiments.compute_stats(column)
 
 
+def test_compare_builds_each_object_once(monkeypatch):
+    """A 2-controller compare builds 2 controllers, 2 plants (one per run: both have state) and
+    1 trajectory (shared: it is read-only), and checks the settings given on the command line
+    once (it built 8 controllers, 5 plants and 5 trajectories, and checked names 27 times)."""
+    counts = {"controllers": 0, "plants": 0, "trajectories": 0, "validations": 0}
+
+    def counting(group, fn):
+        def wrapper(*args, **kwargs):
+            counts[group] += 1
+            return fn(*args, **kwargs)
+
+        return wrapper
+
+    for name in ("PD", "ExFastNmpcPd"):
+        monkeypatch.setattr(_core, name, counting("controllers", getattr(_core, name)))
+    monkeypatch.setattr(_core, "Plant", counting("plants", _core.Plant))
+    monkeypatch.setattr(_core, "paper_scenario", counting("trajectories", _core.paper_scenario))
+    monkeypatch.setattr(config, "validate_settings", counting("validations", config.validate_settings))
+    specs = [config.parse_controller("pd"), config.parse_controller("exfast:horizon=2")]
+    comparison.compare(specs, scenario=ScenarioSpec("paper", duration=0.01), progress=False, figures=False, log=lambda s: None)
+    assert counts == {"controllers": 2, "plants": 2, "trajectories": 1, "validations": 1}
+
+
 def test_run_log_load_rejects_other_files(tmp_path):
     p = tmp_path / "other.npz"
     np.savez(p, a=np.zeros(3))
@@ -203,7 +226,7 @@ def test_plant_spec_mismatch_and_sensors():
     plant = PlantSpec(options=dict(config.IDEAL_SENSORS)).build()
     assert plant.options.encoder_counts_per_rev == 0 and plant.options.velocity == "exact"
     assert PlantSpec(ideal=True).build().options.coulomb_friction.tolist() == [0.0] * 4
-    with pytest.raises(ValueError, match="plant option"):
+    with pytest.raises(ValueError, match="plant: Plant: unknown option 'bogus'"):  # a spec made in code: the C++ check
         PlantSpec(options={"bogus": 1}).build()
 
 
@@ -213,7 +236,7 @@ def test_controller_spec_builds_each_kind_and_rejects_bad_settings():
     assert ControllerSpec("exfast", {"horizon": 3}, {"payload_mass": 0.05}).build().settings.horizon == 3
     with pytest.raises(ValueError, match="unknown kind"):
         ControllerSpec("fuzzy")
-    with pytest.raises(ValueError, match="unknown name 'bogus'"):
+    with pytest.raises(ValueError, match="controller exfast: ExFastNmpcPd: unknown setting 'bogus'"):  # the C++ check
         ControllerSpec("exfast", {"bogus": 1}).build()
     with pytest.raises(ValueError, match="horizon"):
         ControllerSpec("exfast", {"horizon": 0}).build()

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
-from ._core import __version__
+from ._core import PlantOptions, VeloceParams, __version__
 from .atomic import write_json, write_text
 from .bench import bench, bench_markdown
 from .comparison import compare
@@ -33,6 +33,8 @@ from .config import (
     parse_assignments,
     parse_controller,
     parse_waypoints,
+    settings_class,
+    validate_settings,
 )
 from .jsonable import plain
 from .redraw import redraw
@@ -176,18 +178,20 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
             args.duration if args.duration is not None else sc.duration,
         )
     if hasattr(args, "plant"):
+        # Names and types checked here, once, as the TOML file's were; values when the run
+        # builds the plant (before anything runs or is written).
         p = cfg.plant
-        options = {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **parse_assignments(args.plant, "--plant")}
+        plant_options = validate_settings(PlantOptions, parse_assignments(args.plant, "--plant"), "plant option")
+        robot = validate_settings(VeloceParams, parse_assignments(args.robot, "--robot"), "robot parameter")
         cfg.plant = PlantSpec(
             p.ideal or args.ideal_plant,
-            options,
-            {**p.robot, **parse_assignments(args.robot, "--robot")},
+            {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **plant_options},
+            {**p.robot, **robot},
             {**p.robot_error, **parse_assignments(args.robot_error, "--robot-error")},
             p.label,
             p.realistic or args.realistic,
             args.plant_seed if args.plant_seed is not None else p.seed,
         )
-        cfg.plant.build()  # a bad option fails here, with its name
     if args.seed is not None:
         cfg.seed = args.seed
     return cfg
@@ -239,8 +243,9 @@ def _args_simulate(parser: argparse.ArgumentParser) -> None:
 def cmd_simulate(args: argparse.Namespace) -> int:
     cfg = experiment_config(args, "paper")
     base = parse_controller(args.controller) if args.controller else (cfg.controllers[0] if cfg.controllers else ControllerSpec("exfast"))
-    spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
-                          {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
+    settings = validate_settings(settings_class(base.kind), parse_assignments(args.set, "--set"), f"controller {base.kind} setting")
+    model = validate_settings(VeloceParams, parse_assignments(args.model, "--model"), "model parameter")
+    spec = ControllerSpec(base.kind, {**base.settings, **settings}, {**base.model, **model}, base.label)
     result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
                      progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every,
                      keep_arrays=False)  # fmt: skip

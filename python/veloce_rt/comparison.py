@@ -18,7 +18,7 @@ from .config import ControllerSpec, PlantSpec, ScenarioSpec
 from .jsonable import plain
 from .machine import machine_info
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
-from .runs import Case, RunLog, build_all, run_many
+from .runs import Case, RunLog, build_cases, run_many
 from .tables import comparison_markdown, comparison_rows
 
 
@@ -59,13 +59,13 @@ def compare(
         raise ValueError(f"{command}: no controller given")
     plant = plant or PlantSpec()
     scenario = scenario or ScenarioSpec()
-    build_all([*controllers, plant, scenario])  # a bad setting fails before anything is printed
-    out = prepare_out_dir(out_dir) if out_dir is not None else None  # a bad --out fails before the runs
     names = unique_names(controllers)
     cases = [Case(n, c, plant, scenario, log_every=log_every) for n, c in zip(names, controllers)]
+    built = build_cases(cases)  # once, and run: a bad setting fails before anything is printed
+    out = prepare_out_dir(out_dir) if out_dir is not None else None  # a bad --out fails before the runs
     log(f"{command}: {len(cases)} run(s) on the {scenario.describe()}; plant: {plant.describe()}")
-    logs = run_many(cases, workers=workers, progress=progress, desc=command) if out is None else (
-        write_or_mark(out, lambda: run_many(cases, workers=workers, progress=progress, desc=command)))  # fmt: skip
+    logs = run_many(cases, workers=workers, progress=progress, desc=command, built=built) if out is None else (
+        write_or_mark(out, lambda: run_many(cases, workers=workers, progress=progress, desc=command, built=built)))  # fmt: skip
     rows = comparison_rows(logs)
     md = comparison_markdown(rows, logs[0].label)
     log(md)

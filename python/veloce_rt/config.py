@@ -121,7 +121,6 @@ def _construct(what: str, make):
 def _params(overrides: Mapping[str, Any], what: str) -> vr.VeloceParams | None:
     if not overrides:
         return None
-    _check_names(overrides, vr.VeloceParams.field_names, what)
     return _construct(what, lambda: vr.VeloceParams(**dict(overrides)))
 
 
@@ -148,10 +147,11 @@ class ControllerSpec:
         return {**CONTROLLER_KINDS[self.kind][2], **self.settings}
 
     def build(self) -> vr.Controller:
+        """The C++ controller. Its constructor is the one check of names (keywords) and values;
+        the text a spec came from (TOML, the command line) was checked for names and types once,
+        when it was read."""
         cls = _class_of(self.kind)
         settings = self.all_settings()
-        names = setting_names(self.kind)
-        _check_names(settings, names, f"controller {self.kind} setting")
         what = f"controller {self.kind}"
         if self.kind == "pd":
             if self.model:
@@ -162,9 +162,10 @@ class ControllerSpec:
             return _construct(what, lambda: cls(**settings))
         return _construct(what, lambda: cls(params=params, **settings))
 
-    def resolved_settings(self) -> dict[str, Any]:
-        """Every setting of the built controller (defaults included), for the logs."""
-        return {k: plain(v) for k, v in self.build().settings.to_dict().items()}
+    def resolved_settings(self, built: vr.Controller | None = None) -> dict[str, Any]:
+        """Every setting of the built controller (defaults included), for the logs: of
+        ``built`` when given (the controller this spec built), else of a new one."""
+        return resolved_settings(built if built is not None else self.build())
 
     def with_settings(self, **settings: Any) -> ControllerSpec:
         return ControllerSpec(self.kind, {**self.settings, **settings}, dict(self.model), self.label)
@@ -175,6 +176,11 @@ class ControllerSpec:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ControllerSpec:
         return cls(d.get("kind", "exfast"), dict(d.get("settings", {})), dict(d.get("model", {})), d.get("label", ""))
+
+
+def resolved_settings(controller: vr.Controller) -> dict[str, Any]:
+    """Every setting of a controller (defaults included), JSON-ready."""
+    return {k: plain(v) for k, v in controller.settings.to_dict().items()}
 
 
 # --- plant ------------------------------------------------------------------------------
@@ -224,10 +230,11 @@ class PlantSpec:
         if not self.robot and not self.robot_error:
             return None
         values = dict(self.robot)
-        _check_names(self.robot_error, vr.VeloceParams.field_names, "plant robot_error")
-        nominal = vr.VeloceParams()
+        nominal = vr.VeloceParams().to_dict()
         for name, err in self.robot_error.items():
-            base = values.get(name, plain(getattr(nominal, name)))
+            if name not in nominal:
+                raise ValueError(f"plant robot_error: unknown name {name!r}; valid names: {' '.join(nominal)}")
+            base = values.get(name, plain(nominal[name]))
             if isinstance(base, bool) or not isinstance(base, (int, float, list)):
                 raise ValueError(f"plant robot_error: {name!r} is not a numeric parameter")
             try:
@@ -238,7 +245,7 @@ class PlantSpec:
         return _params(values, "plant robot")
 
     def build(self) -> vr.Plant:
-        _check_names(self.options, vr.PlantOptions.field_names, "plant option")
+        """The C++ plant (its constructor checks the option names and values)."""
         params = self.true_params()
         opts = dict(self.options)
         if not self.realistic:
@@ -474,9 +481,7 @@ def parse_controller(text: str) -> ControllerSpec:
     # (and pydantic, some 14 MB, is not imported by `--controller pd`).
     if settings:
         settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
-    spec = ControllerSpec(kind, settings, {}, label)
-    _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
-    return spec
+    return ControllerSpec(kind, settings, {}, label)
 
 
 def parse_waypoints(text: str) -> list[list[float]]:
@@ -563,10 +568,15 @@ def settings_model(settings_cls: Any) -> Any:
     return model
 
 
-def _pydantic_message(error: Any, names: Sequence[str]) -> str:
+def _pydantic_message(error: Any, names: Sequence[str], keywords: Sequence[str] = ()) -> str:
     """'horizon: Input should be a valid integer': the first error at the names the user
-    typed (pydantic's locations also carry union branches and list indices)."""
-    first = error.errors()[0]
+    typed (pydantic's locations also carry union branches and list indices). An unknown name
+    at the top of the table lists the valid ones: "unknown name 'x'; valid names: ..."."""
+    errors = error.errors()
+    # An unknown name first (as a typo is the likelier mistake), then the first error.
+    first = next((e for e in errors if e["type"] == "extra_forbidden" and len(e["loc"]) == 1), errors[0])
+    if first["type"] == "extra_forbidden" and len(first["loc"]) == 1:
+        return f"unknown name {str(first['loc'][0])!r}; valid names: {' '.join(keywords)}"
     parts = [str(p) for p in first["loc"] if isinstance(p, str) and p in names]
     if first["type"] == "extra_forbidden" and first["loc"]:
         parts.append(str(first["loc"][-1]))  # the unknown name itself
@@ -599,7 +609,10 @@ def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], grou
 def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> dict[str, Any]:
     """The flat keyword settings of a TOML table checked against the settings class's schema:
     unknown names and wrong types raise ValueError naming them; a sub-table of a nested struct
-    becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``)."""
+    becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``). Nothing
+    given, nothing to check (and pydantic, some 14 MB, is not imported)."""
+    if not values:
+        return {}
     import pydantic
 
     model = settings_model(settings_cls)
@@ -607,12 +620,12 @@ def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -
     keywords = list(dict.fromkeys(leaf["keyword"] for leaf in leaves))
     groups = {leaf["path"].rpartition(".")[0] for leaf in leaves} - {""}
     values = _nested(values, leaves, groups)
-    _check_names({k: v for k, v in values.items() if not (k in groups and isinstance(v, Mapping))}, keywords, what)
     try:
-        model.model_validate(dict(values))
+        model.model_validate(dict(values))  # the one check of names and types (extra="forbid")
     except pydantic.ValidationError as e:
         names = {*keywords, *groups, *(leaf["name"] for leaf in leaves)}
-        raise ValueError(f"{what} {_pydantic_message(e, sorted(names))}") from None
+        message = _pydantic_message(e, sorted(names), keywords)
+        raise ValueError(f"{what}: {message}" if message.startswith("unknown name") else f"{what} {message}") from None
     out: dict[str, Any] = {}
     for key, value in values.items():
         if key in groups and isinstance(value, Mapping):
@@ -670,7 +683,6 @@ def controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpe
         settings = validate_settings(settings_class(kind), t, f"controller {kind} setting")
         model = validate_settings(vr.VeloceParams, model, "model parameter")
         spec = ControllerSpec(kind, settings, model, str(label))
-        _check_names(spec.all_settings(), setting_names(spec.kind), f"controller {spec.kind} setting")
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
     return spec

@@ -8,7 +8,9 @@ parallel on threads); this module chooses what to run and keeps what came out.
   and the specs and metrics as JSON (docs/experiments.md, "Logs"); ``log["X"]`` and the other
   ``LOG_DERIVED`` arrays are built on access from the stored desired values and errors.
 - ``Case`` and ``run_many(cases)``: several runs in parallel threads, with a progress bar.
-- ``build_all(specs)``: builds every spec once, so a bad setting fails before anything runs.
+- ``build_cases(cases)``: the C++ objects of every case, built once in this thread before
+  anything runs (a bad setting fails first, with its name) and then run; ``build_all(specs)``
+  only builds, to check specs that run elsewhere (another process).
 - ``METRICS``, ``SHORT``, ``improvement_pct``: the three criteria of Table III and the
   improvement in % (docs/model.md, section 8).
 """
@@ -30,7 +32,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from . import _core, atomic
-from .config import ControllerSpec, PlantSpec, ScenarioSpec
+from .config import ControllerSpec, PlantSpec, ScenarioSpec, resolved_settings
 from .jsonable import plain
 
 #: The three criteria of seed eq. (14)-(16), in Table III's order, and their short names.
@@ -179,6 +181,16 @@ def compute_stats(source: Any) -> dict[str, float]:
     )
 
 
+@dataclass
+class Built:
+    """The C++ objects of one run, built from its specs: a controller and a plant of its own
+    (both have state), and a trajectory that runs may share (it is read-only)."""
+
+    controller: _core.Controller
+    plant: _core.Plant
+    trajectory: _core.Trajectory
+
+
 def run(
     controller: ControllerSpec,
     plant: PlantSpec | None = None,
@@ -186,16 +198,17 @@ def run(
     name: str | None = None,
     extra: Mapping[str, Any] | None = None,
     log_every: int = 1,
+    built: Built | None = None,
 ) -> RunLog:
     """Runs one controller in closed loop with the plant on the scenario (in C++); the log
-    keeps every ``log_every``-th control period (the metrics cover every period)."""
+    keeps every ``log_every``-th control period (the metrics cover every period). ``built``:
+    the specs' objects, already built (``build_cases``); by default they are built here."""
     plant = plant or PlantSpec()
     scenario = scenario or ScenarioSpec()
-    ctrl = controller.build()
-    sim_plant = plant.build()
-    trajectory = scenario.build()
+    if built is None:
+        built = Built(controller.build(), plant.build(), scenario.build())
     start = time.perf_counter()
-    result = _core.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
+    result = _core.simulate(built.controller, built.trajectory, plant=built.plant, duration=scenario.duration, log_every=log_every)
     wall = time.perf_counter() - start
     full = {k: float(v) for k, v in result.metrics().items()}
     # Over every simulated period too (C++, RunMetrics): exact counts, iterations, mean and max
@@ -206,7 +219,7 @@ def run(
         "name": name or controller.kind,
         "label": controller.display_label,
         "controller": controller.to_dict(),
-        "controller_settings": controller.resolved_settings(),
+        "controller_settings": resolved_settings(built.controller),
         "plant": plant.to_dict(),
         "scenario": scenario.to_dict(),
         "steps": int(result.steps),
@@ -237,8 +250,9 @@ class Buildable(Protocol):
 
 
 def build_all(specs: Iterable[Buildable]) -> None:
-    """Builds every spec once, in this thread, before anything is run or dispatched: a bad
-    name or value fails fast, with its one-line ValueError, instead of inside a worker."""
+    """Builds every spec once, in this thread, and drops the objects: for specs that run
+    elsewhere (a worker process), so that a bad name or value fails fast, with its one-line
+    ValueError, instead of inside a worker. Runs in this process use ``build_cases``."""
     for spec in specs:
         spec.build()
 
@@ -256,6 +270,21 @@ class Case:
 
     def specs(self) -> tuple[ControllerSpec, PlantSpec, ScenarioSpec]:
         return self.controller, self.plant, self.scenario
+
+
+def build_cases(cases: Sequence[Case]) -> list[Built]:
+    """The C++ objects of every case, built once, in this thread, before anything runs: a bad
+    name or value fails fast with its one-line ValueError. Cases that share a scenario (the same
+    spec, or an equal one) share its trajectory."""
+    trajectories: list[tuple[ScenarioSpec, _core.Trajectory]] = []
+    out = []
+    for c in cases:
+        trajectory = next((t for s, t in trajectories if s is c.scenario or s == c.scenario), None)
+        if trajectory is None:
+            trajectory = c.scenario.build()
+            trajectories.append((c.scenario, trajectory))
+        out.append(Built(c.controller.build(), c.plant.build(), trajectory))
+    return out
 
 
 def default_workers() -> int:
@@ -282,16 +311,23 @@ def progress_bar(total: int, desc: str, progress: bool) -> Any:
     return tqdm(total=total, desc=desc, unit="run", disable=None)
 
 
-def run_many(cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
-    """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
-    build_all(s for c in cases for s in c.specs())
+def run_many(
+    cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs", built: Sequence[Built] | None = None
+) -> list[RunLog]:
+    """Runs the cases in parallel threads (simulate releases the GIL); results in order.
+    ``built``: ``build_cases(cases)`` when the caller built them already (to fail before it
+    printed or created anything); by default they are built here, before the first run."""
+    built = build_cases(cases) if built is None else built
+    if len(built) != len(cases):
+        raise ValueError(f"run_many: built: expected {len(cases)} built cases, got {len(built)}")
     workers = workers or default_workers()
     out: list[RunLog | None] = [None] * len(cases)
     bar = progress_bar(len(cases), desc, progress)
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futures = {
-                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every): i for i, c in enumerate(cases)
+                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every, b): i
+                for i, (c, b) in enumerate(zip(cases, built))
             }
             for f in as_completed(futures):
                 out[futures[f]] = f.result()

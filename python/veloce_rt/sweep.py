@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from . import plots
+from ._core import PlantOptions, VeloceParams
 from .atomic import write_json, write_text
 from .config import ControllerSpec, PlantSpec, ScenarioSpec, controller_from_table, parse_value, setting_names, split_top_level
 from .jsonable import plain
@@ -208,6 +209,17 @@ class SweepSpec:
             for a in self.axes:
                 if a.distribution is not None:
                     raise ValueError(f"sweep parameter {a.name}: a distribution needs Monte Carlo samples (--samples N)")
+        # The one check of the swept names, before any point is made (the values are the C++
+        # constructors' to check, when the points are built before anything runs).
+        valid = {
+            "plant": PlantOptions.field_names, "robot": VeloceParams.field_names, "error": VeloceParams.field_names,
+            "candidate": setting_names(self.candidate.kind), "reference": setting_names(self.reference.kind),
+            "controller": setting_names(self.candidate.kind), "scenario": SCENARIO_FIELDS,
+        }  # fmt: skip
+        for a in self.axes:
+            ns, f = _split_name(a.name)
+            if f not in valid[ns]:
+                raise ValueError(f"sweep parameter {a.name}: unknown name {f!r}; valid names: {' '.join(valid[ns])}")
 
     def points(self) -> list[dict[str, Any]]:
         """The parameter values of every point: the grid's product, or Monte Carlo samples."""
@@ -229,33 +241,33 @@ class SweepSpec:
         }
 
 
+#: Where a swept value goes, by namespace: the (spec, table) entries of apply_point's plain
+#: dicts (table None: the spec itself). ``controller.X`` goes to the reference only when the
+#: reference has that setting.
+TARGETS = {
+    "plant": (("plant", "options"),),
+    "robot": (("plant", "robot"),),
+    "error": (("plant", "robot_error"),),
+    "candidate": (("candidate", "settings"),),
+    "reference": (("reference", "settings"),),
+    "controller": (("candidate", "settings"), ("reference", "settings")),
+    "scenario": (("scenario", None),),
+}
+
+
 def apply_point(spec: SweepSpec, point: Mapping[str, Any]) -> tuple[ControllerSpec, ControllerSpec, PlantSpec, ScenarioSpec]:
     """The reference, candidate, plant and scenario of one point."""
-    ref = ControllerSpec.from_dict(spec.reference.to_dict())
-    cand = ControllerSpec.from_dict(spec.candidate.to_dict())
-    plant = PlantSpec.from_dict(spec.plant.to_dict())
-    sc = spec.scenario.to_dict()
+    d = {"reference": spec.reference.to_dict(), "candidate": spec.candidate.to_dict(), "plant": spec.plant.to_dict(),
+         "scenario": spec.scenario.to_dict()}  # fmt: skip
+    reference_names = setting_names(spec.reference.kind)
     for name, value in point.items():
         ns, f = _split_name(name)
-        if ns == "plant":
-            plant.options[f] = value
-        elif ns == "robot":
-            plant.robot[f] = value
-        elif ns == "error":
-            plant.robot_error[f] = value
-        elif ns == "candidate":
-            cand.settings[f] = value
-        elif ns == "reference":
-            ref.settings[f] = value
-        elif ns == "controller":
-            cand.settings[f] = value
-            if f in setting_names(ref.kind):
-                ref.settings[f] = value
-        elif ns == "scenario":
-            if f not in SCENARIO_FIELDS:
-                raise ValueError(f"sweep parameter {name}: scenario parameters are {', '.join(SCENARIO_FIELDS)}")
-            sc[f] = value
-    return ref, cand, plant, ScenarioSpec.from_dict(sc)
+        for part, table in TARGETS[ns]:
+            if ns == "controller" and part == "reference" and f not in reference_names:
+                continue
+            (d[part] if table is None else d[part][table])[f] = value
+    return (ControllerSpec.from_dict(d["reference"]), ControllerSpec.from_dict(d["candidate"]), PlantSpec.from_dict(d["plant"]),
+            ScenarioSpec.from_dict(d["scenario"]))  # fmt: skip
 
 
 def _task(controller: ControllerSpec, plant: PlantSpec, scenario: ScenarioSpec) -> dict[str, Any]:
