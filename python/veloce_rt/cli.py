@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import argparse
 import errno
+import math
 import sys
 import time
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
 from ._core import PlantOptions, VeloceParams, __version__
@@ -44,15 +45,36 @@ from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_con
 from .tables import fmt_pct
 
 
-def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (value > 0.0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return value
+def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
+    """An argparse type: text -> a ``kind`` (int or float) >= minimum (finite: > minimum and
+    finite); many: a comma-separated list of them, at least one. The one checker of every
+    numeric option: its message names what was expected and what was given."""
+    one, several = ("an integer", "integers") if kind is int else ("a number", "numbers")
+    if finite:
+        bound = "a positive finite number" if minimum == 0 else f"a finite number > {minimum:g}"
+    else:
+        bound = f"{one} >= {minimum:g}"
+    plural = f"{several} >= {minimum:g} separated by commas"
+
+    def parse(text: str) -> Any:
+        try:
+            values = [kind(v) for v in text.split(",") if v.strip()] if many else [kind(text)]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas' if many else one}, got {text!r}") from None
+        ok = (lambda v: minimum < v < math.inf) if finite else (lambda v: v >= minimum)
+        if not values or not all(ok(v) for v in values):
+            raise argparse.ArgumentTypeError(f"expected {plural if many else bound}, got {text!r}")
+        return values if many else values[0]
+
+    parse.__name__ = f"{'list of ' if many else ''}{kind.__name__}"
+    return parse
+
+
+#: argparse types: a finite number > 0, an integer >= 1, an integer >= 0, '1,5,10' (each >= 1).
+positive_float = number_type(float, 0.0, finite=True)
+positive_int = number_type(int, 1)
+non_negative_int = number_type(int, 0)
+int_list = number_type(int, 1, many=True)
 
 
 # --- demo -----------------------------------------------------------------------------
@@ -69,39 +91,6 @@ def _args_demo(parser: argparse.ArgumentParser) -> None:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     return demo.run(duration=args.duration, print_every=args.print_every)
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
-
-
-def non_negative_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
-
-
-def int_list(text: str) -> list:
-    """argparse type: '1,5,10' -> [1, 5, 10], each >= 1."""
-    try:
-        values = [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected integers separated by commas, got {text!r}") from None
-    if not values or any(v < 1 for v in values):
-        raise argparse.ArgumentTypeError(f"expected integers >= 1 separated by commas, got {text!r}")
-    return values
 
 
 # --- shared options of the experiment commands ----------------------------------------------

@@ -29,8 +29,9 @@ import numpy as np
 
 from . import _core, atomic, plots
 from .config import ControllerSpec, ScenarioSpec
+from .formatting import fmt_number
 from .jsonable import plain
-from .runs import build_all
+from .runs import METRIC_LABELS, METRICS, TRUE_METRICS, build_all, improvement_pct
 from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
 
 TEST_SEED0 = 100
@@ -41,12 +42,11 @@ TEST_SEED0 = 100
 CANDIDATES = ("exfast_tuned", "exfast_ff_tuned")
 BASELINES = ("pd_tuned", "pd_ff_tuned", "pd", "exfast", "pd_any", "pd_ff_any")
 
-#: Metrics of the tables, with their labels (SimResult.metrics() keys).
+#: Metrics of the tables, with their labels (SimResult.metrics() keys): the true-state criteria
+#: under Table III's labels, then the others.
 TABLE_METRICS = (
-    ("true_rmse_tra_mm", "RMSE_tra [mm]"),
-    ("true_rmse_rot_deg", "RMSE_rot [deg]"),
-    ("true_rmse_q_deg", "RMSE_q [deg]"),
-    ("rmse_tra_mm", "measured RMSE_tra [mm]"),
+    *((true, METRIC_LABELS[k]) for true, k in zip(TRUE_METRICS, METRICS)),
+    ("rmse_tra_mm", f"measured {METRIC_LABELS['rmse_tra_mm']}"),
     ("max_err_tra_mm", "max e_tra [mm]"),
     ("max_err_q_deg", "max e_q [deg]"),
     ("chatter_rms_nm", "chatter [N m]"),
@@ -56,7 +56,7 @@ TABLE_METRICS = (
     ("energy_elec_j", "E_elec [J]"),
 )
 #: The figures an improvement is computed for (true state: the primary figures).
-IMPROVEMENT_METRICS = ("true_rmse_tra_mm", "true_rmse_rot_deg", "true_rmse_q_deg")
+IMPROVEMENT_METRICS = TRUE_METRICS
 
 #: The issue's goals for the candidate: >= 30 % over the tuned PD and >= 10 % over the tuned
 #: PD+FF on true-state RMSE_tra and RMSE_q, at equal or lower chatter, and no extra trips.
@@ -118,10 +118,9 @@ def mean_ci(values: Sequence[float]) -> dict[str, float | None]:
 
 
 def paired_improvement(candidate: Sequence[Mapping[str, Any]], baseline: Sequence[Mapping[str, Any]], metric: str) -> dict[str, Any]:
-    """(baseline - candidate) / baseline in %, per seed, over the seeds where neither tripped."""
-    pct = [100.0 * (b[metric] - c[metric]) / b[metric] for c, b in zip(candidate, baseline)
-           if not c["tripped"] and not b["tripped"] and b[metric] > 0]  # fmt: skip
-    return mean_ci(pct)
+    """``improvement_pct(baseline, candidate)`` per seed, over the seeds where neither tripped
+    (and the improvement is defined: mean_ci leaves out NaN)."""
+    return mean_ci([improvement_pct(b[metric], c[metric]) for c, b in zip(candidate, baseline) if not c["tripped"] and not b["tripped"]])
 
 
 def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, Any]:
@@ -240,7 +239,7 @@ def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> dict[
 
 
 def _f(x: Any, d: int = 4) -> str:
-    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{d}g}"
+    return fmt_number(x, d, style="g")
 
 
 def _ci(c: Mapping[str, Any], d: int = 3, scale: float = 1.0) -> str:

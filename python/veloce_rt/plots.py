@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 import numpy as np
 
 from .atomic import atomic_path
-from .runs import LOG_DERIVED, METRIC_LABELS, METRICS, RunLog
+from .runs import METRIC_LABELS, METRICS, RunLog
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -123,21 +123,12 @@ def _colors(logs: Sequence[Any]) -> list[str]:
 
 
 def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """At most ~max_points samples of (t, y) keeping each bucket's min and max, in order."""
-    n = len(t)
-    if n <= max_points:
+    """At most ~max_points samples of (t, y) keeping each bucket's min and max, in order, at
+    their own times (``_kept_rows`` on the whole run)."""
+    if len(t) <= max_points:
         return t, y
-    k = int(math.ceil(2.0 * n / max_points))
-    m = n // k
-    tb = t[: m * k].reshape(m, k)
-    yb = y[: m * k].reshape(m, k)
-    i_min = yb.argmin(axis=1)
-    i_max = yb.argmax(axis=1)
-    lo, hi = np.minimum(i_min, i_max), np.maximum(i_min, i_max)
-    rows = np.arange(m)
-    tt = np.column_stack([tb[rows, lo], tb[rows, hi]]).ravel()
-    yy = np.column_stack([yb[rows, lo], yb[rows, hi]]).ravel()
-    return np.concatenate([tt, t[m * k :]]), np.concatenate([yy, y[m * k :]])
+    rows = _kept_rows(y, _segments(t, None, max_points))
+    return t[rows], y[rows]
 
 
 def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
@@ -162,40 +153,36 @@ def _segments(t: np.ndarray, window: tuple[float, float] | None, max_points: int
     return [(0, a, per_bin(n)), (a, b, per_bin(b - a)), (b, n, per_bin(n))]
 
 
-def _reduce(y: np.ndarray, segments: Sequence[tuple[int, int, int]], times: bool = False) -> np.ndarray:
-    """Per bin of each segment, its first and last time (times) or the min and max of y in the
-    order they occur; the rows after the last whole bin of a segment as they are."""
+def _kept_rows(y: np.ndarray, segments: Sequence[tuple[int, int, int]], ends: bool = False) -> np.ndarray:
+    """The rows the min/max decimation keeps, in order: per bin of each segment, the rows of
+    y's min and max in the order they occur (ends: the bin's first and last row); every row
+    after the last whole bin of a segment. The one decimator of the figures."""
     out = []
     for lo, hi, k in segments:
         m = (hi - lo) // k if k > 1 else 0
         if m:
-            b = y[lo : lo + m * k].reshape(m, k)  # a view, also of a strided column: no copy
-            if times:
-                pair = np.column_stack([b[:, 0], b[:, -1]])
+            start = lo + k * np.arange(m)
+            if ends:
+                first, last = start, start + (k - 1)
             else:
+                b = y[lo : lo + m * k].reshape(m, k)  # a view, also of a strided column: no copy
                 i_min, i_max = b.argmin(axis=1), b.argmax(axis=1)
-                r = np.arange(m)
-                first = i_min <= i_max
-                pair = np.column_stack([np.where(first, b[r, i_min], b[r, i_max]), np.where(first, b[r, i_max], b[r, i_min])])
-            out.append(pair.ravel())
-        out.append(y[lo + m * k : hi])
-    return np.concatenate(out) if out else y[:0]
+                first, last = start + np.minimum(i_min, i_max), start + np.maximum(i_min, i_max)
+            out.append(np.column_stack([first, last]).ravel())
+        out.append(np.arange(lo + m * k, hi))
+    return np.concatenate(out) if out else np.zeros(0, dtype=np.intp)
+
+
+def _reduce(y: np.ndarray, segments: Sequence[tuple[int, int, int]], times: bool = False) -> np.ndarray:
+    """Per bin of each segment, its first and last time (times) or the min and max of y in the
+    order they occur; the rows after the last whole bin of a segment as they are."""
+    return y[_kept_rows(y, segments, ends=times)]
 
 
 def _column(lg: Any, key: str, j: int) -> np.ndarray:
-    """Column j of a log's array, one column at a time: a derived X (runs.LOG_DERIVED), or an
-    old log's error, is not built whole."""
-    a = lg.arrays
-    if key in a:
-        return a[key][:, j]
-    if key in LOG_DERIVED:
-        desired, error = LOG_DERIVED[key]
-        if desired in a and error in a:
-            return np.subtract(a[desired][:, j], a[error][:, j], dtype=np.float64)
-    for measured, (desired, error) in LOG_DERIVED.items():
-        if key == error and desired in a and measured in a:
-            return a[desired][:, j] - a[measured][:, j]
-    return lg[key][:, j]
+    """Column j of a log's array, one column at a time (``RunLog.column``: a derived X, or an
+    old log's error, is not built whole)."""
+    return lg.column(key, j)
 
 
 def _rms_of(y: np.ndarray, lo: int, hi: int, chunk: int = 1 << 16) -> float:
@@ -349,7 +336,7 @@ def _rms(lg: Any, joint: bool, j: int, window: tuple[float, float] | None, e: np
     if fig is not None and (window is None or fig.get("window") == list(window)):
         value = fig["rms"]["q_error" if joint else "X_error"]["window" if window is not None else "all"][j]
         return math.degrees(value) if joint else value * float(TO_MM_DEG[j])
-    return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+    return _rms_of(e, 0, e.size)
 
 
 def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[float, float] | None, title: str) -> Path:

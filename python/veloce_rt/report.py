@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import write_text
+from .formatting import fmt_number
 from .jsonable import read_json
 from .resultdir import check_complete
 
@@ -145,7 +146,7 @@ HARNESS_STATS = (
 
 
 def _num(x: Any, digits: int = 2) -> str:
-    return f"{x:.{digits}f}" if isinstance(x, (int, float)) and not isinstance(x, bool) else html.escape(str(x))
+    return fmt_number(x, digits) if isinstance(x, (int, float)) and not isinstance(x, bool) else html.escape(str(x))
 
 
 def _harness_section(h: Mapping[str, Any]) -> str:

@@ -39,6 +39,9 @@ from .jsonable import plain
 METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
 SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
 METRIC_LABELS = {"rmse_tra_mm": "RMSE_tra [mm]", "rmse_rot_deg": "RMSE_rot [deg]", "rmse_q_deg": "RMSE_q [deg]"}
+#: The same criteria against the plant's true state (SimResult.metrics() keys): the primary
+#: figures of the tuning's score and of the fair evaluation's improvements.
+TRUE_METRICS = tuple(f"true_{k}" for k in METRICS)
 
 #: The computation-time figures of a run's metadata ``compute`` [us], over every simulated step
 #: (``SimResult.step_statistics()``): nearest-rank median and p99, exact max and mean.
@@ -116,16 +119,26 @@ class RunLog:
     def __getitem__(self, key: str) -> np.ndarray:
         """A stored array, or one of ``LOG_DERIVED`` built now (float64, not kept: a 600 000-row
         pose is 19 MB); an old log's stored ``X`` gives its ``X_error`` the same way."""
+        return self.column(key)
+
+    def column(self, key: str, j: int | None = None) -> np.ndarray:
+        """``log[key]``, or with ``j`` its column j alone: a derived array's column is formed by
+        itself (desired - error in float64, the one reconstruction of the Python side), so the
+        figures never build a whole derived array."""
         a = self.arrays
+
+        def part(name: str) -> np.ndarray:
+            return a[name] if j is None else a[name][:, j]
+
         if key in a:
-            return a[key]
+            return part(key)
         if key in LOG_DERIVED:
             desired, error = LOG_DERIVED[key]
             if desired in a and error in a:
-                return np.subtract(a[desired], a[error], dtype=np.float64)  # no float64 copy of the error
+                return np.subtract(part(desired), part(error), dtype=np.float64)  # no float64 copy of the error
         for measured, (desired, error) in LOG_DERIVED.items():
             if key == error and desired in a and measured in a:
-                return a[desired] - a[measured]
+                return part(desired) - part(measured)
         raise KeyError(key)
 
     def __contains__(self, key: str) -> bool:

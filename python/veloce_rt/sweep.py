@@ -53,7 +53,7 @@ from . import plots
 from ._core import PlantOptions, VeloceParams
 from .atomic import write_json, write_text
 from .config import ControllerSpec, PlantSpec, ScenarioSpec, controller_from_table, parse_value, setting_names, split_top_level
-from .jsonable import plain
+from .jsonable import finite_or_none, plain
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
 from .runs import METRICS, SHORT, build_all, improvement_pct, run
 
@@ -290,11 +290,6 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def _improvement(ref: float, other: float) -> float | None:
-    value = improvement_pct(ref, other)
-    return value if math.isfinite(value) else None
-
-
 def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool = True) -> dict[str, Any]:
     """Runs every point (reference and candidate) on the executor (in this process when None).
 
@@ -346,7 +341,7 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool 
         for k in METRICS:
             row[f"cand_{k}"] = c["metrics"][k]
         for k in METRICS:
-            row[f"improvement_{SHORT[k]}_pct"] = _improvement(r["metrics"][k], c["metrics"][k])
+            row[f"improvement_{SHORT[k]}_pct"] = finite_or_none(improvement_pct(r["metrics"][k], c["metrics"][k]))
         row["ref_max_abs_torque"] = r["metrics"].get("max_abs_torque")
         row["cand_max_abs_torque"] = c["metrics"].get("max_abs_torque")
         row["ref_error"] = r["error"]

@@ -9,10 +9,10 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from .formatting import fmt_number, fmt_pct
 from .jsonable import finite_or_none
 from .runs import METRIC_LABELS, METRICS, SHORT, RunLog, improvement_pct
 
@@ -96,18 +96,6 @@ def table3(logs: Sequence[RunLog]) -> dict[str, Any]:
     out["paper"] = {**PAPER_TABLE3, "note": PAPER_ROTATION_NOTE}
     out["notes"] = [SIMULATION_NOTE, PAPER_ROTATION_NOTE]
     return out
-
-
-def fmt_number(x: Any, digits: int = 3) -> str:
-    """x with `digits` decimals; "n/a" for None, NaN or infinity."""
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    return f"{x:.{digits}f}"
-
-
-def fmt_pct(x: Any) -> str:
-    """An improvement as "12.34 %"; "n/a" when undefined."""
-    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.2f} %"
 
 
 def table3_markdown(table: Mapping[str, Any]) -> str:

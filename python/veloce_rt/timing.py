@@ -22,7 +22,6 @@ shell::
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -30,6 +29,7 @@ from typing import Any
 
 from . import _core, plots
 from .atomic import write_json, write_text
+from .formatting import fmt_number
 from .jsonable import plain
 from .machine import machine_info
 
@@ -80,11 +80,7 @@ def summarize(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
 
 def _fmt(x: float | None, digits: int = 1) -> str:
-    if x is None or not math.isfinite(x):
-        return "-"
-    if x != 0 and (abs(x) >= 1e5 or abs(x) < 10 ** (-digits)):
-        return f"{x:.2e}"
-    return f"{x:.{digits}f}"
+    return fmt_number(x, digits, style="auto", missing="-")
 
 
 def markdown(data: Mapping[str, Any]) -> str:

@@ -40,6 +40,7 @@ import numpy as np
 from . import _core, atomic
 from .config import CONTROLLER_KINDS, ControllerSpec, PlantSpec, ScenarioSpec
 from .jsonable import plain
+from .runs import TRUE_METRICS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -127,7 +128,7 @@ TRIP_SCORE = 100.0
 #: of the paper's PD (5.2 N m, which chatters between the limits).
 CHATTER_BUDGET_NM = 0.5
 
-SCORE_METRICS = ("true_rmse_tra_mm", "true_rmse_rot_deg", "true_rmse_q_deg")
+SCORE_METRICS = TRUE_METRICS
 
 
 def realistic_plant(seed: int) -> PlantSpec:
