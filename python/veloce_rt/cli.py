@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
-from ._core import PlantOptions, VeloceParams, __version__
+from ._core import VeloceParams, __version__
 from .atomic import write_json, write_text
 from .bench import bench, bench_markdown
 from .comparison import compare
@@ -34,6 +34,8 @@ from .config import (
     parse_assignments,
     parse_controller,
     parse_waypoints,
+    plant_from_table,
+    scenario_from_table,
     settings_class,
     validate_settings,
 )
@@ -159,27 +161,29 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
             preset, waypoints = args.scenario, None
         else:
             preset, waypoints = sc.preset, (sc.waypoints_mm_deg if sc.preset == "custom" else None)
-        cfg.scenario = ScenarioSpec(
-            preset,
-            waypoints,
-            args.move_time if args.move_time is not None else sc.move_time,
-            args.dwell if args.dwell is not None else sc.dwell,
-            args.duration if args.duration is not None else sc.duration,
-        )
+        cfg.scenario = scenario_from_table({
+            "preset": preset,
+            "waypoints_mm_deg": waypoints,
+            "move_time": args.move_time if args.move_time is not None else sc.move_time,
+            "dwell": args.dwell if args.dwell is not None else sc.dwell,
+            "duration": args.duration if args.duration is not None else sc.duration,
+        })  # fmt: skip
     if hasattr(args, "plant"):
         # Names and types checked here, once, as the TOML file's were; values when the run
         # builds the plant (before anything runs or is written).
         p = cfg.plant
-        plant_options = validate_settings(PlantOptions, parse_assignments(args.plant, "--plant"), "plant option")
-        robot = validate_settings(VeloceParams, parse_assignments(args.robot, "--robot"), "robot parameter")
+        table = {**parse_assignments(args.plant, "--plant"), "robot": parse_assignments(args.robot, "--robot"),
+                 "robot_error": parse_assignments(args.robot_error, "--robot-error")}  # fmt: skip
+        # Checked once, here (nothing given: nothing to check, and pydantic is not imported).
+        given = plant_from_table(table) if any(table.values()) else PlantSpec()
         cfg.plant = PlantSpec(
             p.ideal or args.ideal_plant,
-            {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **plant_options},
-            {**p.robot, **robot},
-            {**p.robot_error, **parse_assignments(args.robot_error, "--robot-error")},
+            {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **given.options},
+            {**p.robot, **given.robot},
+            {**p.robot_error, **given.robot_error},
             p.label,
             p.realistic or args.realistic,
-            args.plant_seed if args.plant_seed is not None else p.seed,
+            args.plant_seed if args.plant_seed is not None else (given.seed or p.seed),
         )
     if args.seed is not None:
         cfg.seed = args.seed

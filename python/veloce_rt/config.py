@@ -104,12 +104,6 @@ def setting_names(kind: str) -> tuple:
     return tuple(settings_class(canonical_kind(kind)).field_names)
 
 
-def _check_names(given: Mapping[str, Any], valid: Sequence[str], what: str) -> None:
-    for name in given:
-        if valid and name not in valid:
-            raise ValueError(f"{what}: unknown name {name!r}; valid names: {' '.join(valid)}")
-
-
 def _construct(what: str, make):
     """Calls make(); the bindings' TypeError for an unknown keyword becomes a ValueError."""
     try:
@@ -207,21 +201,16 @@ class PlantSpec:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if self.ideal and self.realistic:
-            raise ValueError("plant: ideal and realistic exclude each other")
-        options = dict(self.options)
+        # Text (TOML, the command line) is checked when it is read (experiment_model); a spec made
+        # in code is checked by the C++ constructors when it is built.
+        options = plain(dict(self.options))
         if "seed" in options:
             given = options.pop("seed")
             if self.seed not in (0, given):
                 raise ValueError(f"plant: seed given twice, {self.seed!r} and options seed {given!r}")
             self.seed = given
         self.options = options
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise ValueError(f"plant: seed must be a non-negative integer, got {self.seed!r}")
-        self.seed = int(self.seed)
-        self.realistic = bool(self.realistic)
-        self.ideal = bool(self.ideal)
-        self.options = plain(dict(self.options))
+        self.seed = plain(self.seed)
         self.robot = plain(dict(self.robot))
         self.robot_error = plain(dict(self.robot_error))
 
@@ -232,20 +221,21 @@ class PlantSpec:
         values = dict(self.robot)
         nominal = vr.VeloceParams().to_dict()
         for name, err in self.robot_error.items():
+            # Read text was checked by experiment_model (names, numbers); the nominal value and
+            # the product are what the relative error needs, the C++ checks the result.
             if name not in nominal:
                 raise ValueError(f"plant robot_error: unknown name {name!r}; valid names: {' '.join(nominal)}")
             base = values.get(name, plain(nominal[name]))
-            if isinstance(base, bool) or not isinstance(base, (int, float, list)):
-                raise ValueError(f"plant robot_error: {name!r} is not a numeric parameter")
             try:
-                e = float(err)
+                values[name] = [b * (1.0 + float(err)) for b in base] if isinstance(base, list) else base * (1.0 + float(err))
             except (TypeError, ValueError):
                 raise ValueError(f"plant robot_error: {name}: expected a number, got {err!r}") from None
-            values[name] = [b * (1.0 + e) for b in base] if isinstance(base, list) else base * (1.0 + e)
         return _params(values, "plant robot")
 
     def build(self) -> vr.Plant:
         """The C++ plant (its constructor checks the option names and values)."""
+        if self.ideal and self.realistic:
+            raise ValueError("plant: ideal and realistic exclude each other")
         params = self.true_params()
         opts = dict(self.options)
         if not self.realistic:
@@ -310,16 +300,12 @@ GENERATED_PRESETS = ("pick_and_place", "contour")
 
 
 def mm_deg_to_si(points: Any) -> np.ndarray:
-    """Waypoints (n, 4) in mm and degrees -> metres and radians."""
+    """Waypoints (n, 4) in mm and degrees -> metres and radians (their shape and values are
+    checked where they are read, by experiment_model, and by the C++ trajectory)."""
     try:
-        a = np.asarray(points, dtype=float)
+        return np.asarray(points, dtype=float) * np.array([1e-3, 1e-3, 1e-3, math.pi / 180.0])
     except (TypeError, ValueError):
         raise ValueError("waypoints: expected rows of 4 numbers (x, y, z [mm], alpha [deg])") from None
-    if a.ndim != 2 or a.shape[1] != 4 or a.shape[0] < 2:
-        raise ValueError(f"waypoints: expected at least 2 rows of 4 numbers (x, y, z [mm], alpha [deg]), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError("waypoints: every value must be finite")
-    return a * np.array([1e-3, 1e-3, 1e-3, math.pi / 180.0])
 
 
 def si_to_mm_deg(points: Any) -> np.ndarray:
@@ -338,25 +324,17 @@ class ScenarioSpec:
     duration: float | None = None
 
     def __post_init__(self) -> None:
+        # Text (TOML, the command line) is checked when it is read (experiment_model); the
+        # values of a spec made in code by the C++ trajectory and simulate() when it is built
+        # and run. The preset is checked here: every method dispatches on it.
         if self.waypoints_mm_deg is not None:
-            mm_deg_to_si(self.waypoints_mm_deg)  # validates
-            self.waypoints_mm_deg = plain(np.asarray(self.waypoints_mm_deg, dtype=float))
+            self.waypoints_mm_deg = plain(self.waypoints_mm_deg)
             self.preset = "custom"
-        if self.preset not in SCENARIO_PRESETS:
+        if self.preset not in SCENARIO_PRESETS or (self.preset == "custom" and self.waypoints_mm_deg is None):
             names = ", ".join(p for p in SCENARIO_PRESETS if p != "custom")
-            raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {names}")
-        if self.preset == "custom" and self.waypoints_mm_deg is None:
-            raise ValueError("scenario: preset 'custom' needs waypoints")
-        for name in ("move_time", "dwell"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not (0.0 < float(v) < math.inf):
-                raise ValueError(f"scenario: {name} must be a positive number of seconds, got {v!r}")
-            setattr(self, name, float(v))
-        if self.duration is not None:
-            d = self.duration
-            if not isinstance(d, (int, float)) or isinstance(d, bool) or not (0.0 < float(d) < math.inf):
-                raise ValueError(f"scenario: duration must be a positive number of seconds, got {d!r}")
-            self.duration = float(d)
+            raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {names}, or waypoints")
+        self.move_time, self.dwell = plain(self.move_time), plain(self.dwell)
+        self.duration = plain(self.duration)
 
     def waypoints(self) -> np.ndarray:
         """Waypoints in SI units (m, rad); a generated preset (pick_and_place, contour) has
@@ -494,7 +472,6 @@ def parse_waypoints(text: str) -> list[list[float]]:
             rows.append([float(v) for v in chunk.replace(" ", ",").split(",") if v.strip()])
         except ValueError:
             raise ValueError(f"waypoints: cannot read {chunk.strip()!r} as x,y,z,alpha (mm, deg)") from None
-    mm_deg_to_si(rows)
     return rows
 
 
@@ -664,90 +641,223 @@ class ExperimentConfig:
 
 
 TOP_LEVEL_KEYS = ("seed", "scenario", "plant", "controller", "controllers", "sweep")
+#: The keys of a [scenario] table: ScenarioSpec's fields.
 SCENARIO_KEYS = ("preset", "waypoints_mm_deg", "move_time", "dwell", "duration")
+#: The keys of a [sweep] table and the distributions of its parameters (sweep.py).
+SWEEP_KEYS = ("params", "samples", "reference", "candidate")
+DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
 
 
-def _table(value: Any, where: str) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise ValueError(f"{where}: expected a table, got {type(value).__name__}")
-    return dict(value)
+def _settings_validator(settings_cls: Any, what: str) -> Any:
+    """A pydantic AfterValidator that checks a table against the generated model of a C++
+    settings class (``validate_settings``) and gives its flat keywords."""
+    import pydantic
+
+    return pydantic.AfterValidator(lambda v: validate_settings(settings_cls, v, what))
 
 
-def controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
-    t = _table(table, where)
+def _controller_table(table: dict[str, Any]) -> ControllerSpec:
+    """[controller]: kind, label, [controller.model] and the kind's settings (its generated model)."""
+    t = dict(table)
     kind = t.pop("kind", "exfast")
+    if not isinstance(kind, str):
+        raise ValueError(f"kind: expected a string, got {kind!r}")
+    kind = canonical_kind(kind)
     label = t.pop("label", "")
-    model = _table(t.pop("model", {}), f"{where}.model")
-    try:
-        kind = canonical_kind(kind)
-        settings = validate_settings(settings_class(kind), t, f"controller {kind} setting")
-        model = validate_settings(vr.VeloceParams, model, "model parameter")
-        spec = ControllerSpec(kind, settings, model, str(label))
-    except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
-    return spec
+    if not isinstance(label, str):
+        raise ValueError(f"label: expected a string, got {label!r}")
+    model = t.pop("model", {})
+    if not isinstance(model, dict):
+        raise ValueError(f"model: expected a table, got {type(model).__name__}")
+    settings = validate_settings(settings_class(kind), t, f"controller {kind} setting")
+    return ControllerSpec(kind, settings, validate_settings(vr.VeloceParams, model, "model parameter"), label)
 
 
-def _plant_from_table(table: Mapping[str, Any], where: str = "[plant]") -> PlantSpec:
-    t = _table(table, where)
-    ideal = t.pop("ideal", False)
-    if not isinstance(ideal, bool):
-        raise ValueError(f"{where}: ideal must be true or false, got {ideal!r}")
-    robot = _table(t.pop("robot", {}), f"{where[:-1]}.robot]")
-    robot_error = _table(t.pop("robot_error", {}), f"{where[:-1]}.robot_error]")
-    label = str(t.pop("label", ""))
-    realistic = t.pop("realistic", False)
-    if not isinstance(realistic, bool):
-        raise ValueError(f"{where}: realistic must be true or false, got {realistic!r}")
-    seed = t.pop("seed", 0)
-    try:
-        t = validate_settings(vr.PlantOptions, t, "plant option")
-        robot = validate_settings(vr.VeloceParams, robot, "robot parameter")
-        _check_names(robot_error, vr.VeloceParams.field_names, "robot_error parameter")
-    except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
-    try:
-        return PlantSpec(ideal, t, robot, robot_error, label, realistic, seed)
-    except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
+def _robot_error(values: dict[str, Any]) -> dict[str, Any]:
+    names = vr.VeloceParams.field_names
+    for name in values:
+        if name not in names:
+            raise ValueError(f"robot_error parameter: unknown name {name!r}; valid names: {' '.join(names)}")
+    return values
 
 
-def _scenario_from_table(table: Mapping[str, Any], where: str = "[scenario]") -> ScenarioSpec:
-    t = _table(table, where)
-    _check_names(t, SCENARIO_KEYS, f"{where} key")
+_EXPERIMENT_MODEL: list[Any] = []
+
+
+def experiment_model() -> Any:
+    """The pydantic model of an experiment file (docs/experiments.md, "Configuration files"):
+    the top level, [scenario], [plant] and [sweep] declared here, the settings tables (a
+    controller's, the plant's options, the robots' parameters) checked by the models generated
+    from the C++ field lists (``settings_model``). Built on first use (pydantic is imported
+    only when a file or a setting is read) and cached."""
+    if _EXPERIMENT_MODEL:
+        return _EXPERIMENT_MODEL[0]
+    import pydantic
+    from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
+
+    # Optional and Union, not X | None: pydantic evaluates these annotations when the classes are
+    # made, on Python 3.9 too (hence the noqa).
+    strict = ConfigDict(extra="forbid", strict=True)
+    number = Union[StrictFloat, StrictInt]  # a number: "Input should be a valid number" first
+    positive = Annotated[number, Field(gt=0, allow_inf_nan=False)]
+    finite = Annotated[number, Field(allow_inf_nan=False)]
+    table = dict[str, Any]
+    ControllerTable = Annotated[table, pydantic.AfterValidator(_controller_table)]
+
+    def preset_known(v: str) -> str:
+        if v not in SCENARIO_PRESETS:
+            raise ValueError(f"unknown preset {v!r}; expected one of {', '.join(p for p in SCENARIO_PRESETS if p != 'custom')}")
+        return v
+
+    class Scenario(BaseModel):
+        model_config = strict
+        preset: Annotated[StrictStr, pydantic.AfterValidator(preset_known)] = "paper"
+        waypoints_mm_deg: Optional[Annotated[list[Annotated[list[finite], Field(min_length=4, max_length=4)]], Field(min_length=2)]] = None  # noqa: UP007, UP045
+        move_time: positive = 0.5
+        dwell: positive = 0.5
+        duration: Optional[positive] = None  # noqa: UP007, UP045
+
+        @pydantic.model_validator(mode="after")
+        def custom_has_waypoints(self) -> Any:
+            if self.preset == "custom" and self.waypoints_mm_deg is None:
+                raise ValueError("preset 'custom' needs waypoints")
+            return self
+
+    class Plant(BaseModel):
+        # The keys of its own, and every PlantOptions field (the generated model checks those).
+        model_config = ConfigDict(extra="allow", strict=True)
+        ideal: StrictBool = False
+        realistic: StrictBool = False
+        label: StrictStr = ""
+        seed: Annotated[StrictInt, Field(ge=0)] = 0
+        robot: Annotated[table, _settings_validator(vr.VeloceParams, "robot parameter")] = {}
+        robot_error: Annotated[dict[str, number], pydantic.AfterValidator(_robot_error)] = {}
+        options: dict[str, Any] = {}
+
+        @pydantic.model_validator(mode="after")
+        def check(self) -> Any:
+            if self.ideal and self.realistic:
+                raise ValueError("ideal and realistic exclude each other")
+            extra = dict(self.model_extra or {})
+            self.__pydantic_extra__ = {}
+            self.options = validate_settings(vr.PlantOptions, extra, "plant option")
+            return self
+
+    class Sweep(BaseModel):
+        model_config = strict
+        params: dict[str, Union[Annotated[list[Any], Field(min_length=1)], dict[str, Any]]] = {}  # noqa: UP007, UP045
+        samples: Annotated[StrictInt, Field(ge=0)] = 0
+        reference: Optional[ControllerTable] = None  # noqa: UP007, UP045
+        candidate: Optional[ControllerTable] = None  # noqa: UP007, UP045
+
+    class Experiment(BaseModel):
+        model_config = ConfigDict(extra="forbid", strict=True, arbitrary_types_allowed=True)
+        seed: Annotated[StrictInt, Field(ge=0)] = 0
+        scenario: Scenario = Scenario()
+        plant: Plant = Plant()
+        controller: Optional[ControllerTable] = None  # noqa: UP007, UP045
+        controllers: Optional[Annotated[list[ControllerTable], Field(min_length=1)]] = None  # noqa: UP007, UP045
+        sweep: Optional[Sweep] = None  # noqa: UP007, UP045
+
+        @pydantic.model_validator(mode="after")
+        def one_controller_table(self) -> Any:
+            if self.controller is not None and self.controllers is not None:
+                raise ValueError("give either [controller] or [[controllers]], not both")
+            return self
+
+    _EXPERIMENT_MODEL.append(Experiment)
+    return Experiment
+
+
+def plant_from_table(table: Mapping[str, Any]) -> PlantSpec:
+    """A PlantSpec from a [plant] table (its own keys, robot, robot_error and PlantOptions
+    fields) or the command line's plant options, checked by the experiment model's [plant]."""
+    import pydantic
+
     try:
-        return ScenarioSpec(
-            t.get("preset", "paper"), t.get("waypoints_mm_deg"), t.get("move_time", 0.5), t.get("dwell", 0.5),
-            t.get("duration"),
-        )
-    except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
+        pl = experiment_model().model_validate({"plant": dict(table)}).plant
+    except pydantic.ValidationError as e:
+        raise ValueError(_experiment_message(e)) from None
+    return PlantSpec(pl.ideal, pl.options, pl.robot, pl.robot_error, pl.label, pl.realistic, pl.seed)
+
+
+def scenario_from_table(table: Mapping[str, Any]) -> ScenarioSpec:
+    """A ScenarioSpec from a [scenario] table or the command line's options, checked by the
+    experiment model's [scenario] (ValueError naming the key)."""
+    import pydantic
+
+    try:
+        sc = experiment_model().model_validate({"scenario": dict(table)}).scenario
+    except pydantic.ValidationError as e:
+        raise ValueError(_experiment_message(e)) from None
+    return ScenarioSpec(sc.preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration)
+
+
+def _where(loc: Sequence[Any]) -> str:
+    """'[controller]', '[[controllers]] #2', '[plant.robot]', '[sweep.candidate]' of a location."""
+    if not loc:
+        return ""
+    head = str(loc[0])
+    if head == "controllers":
+        return f"[[controllers]] #{loc[1] + 1}" if len(loc) > 1 and isinstance(loc[1], int) else "[[controllers]]"
+    if head in ("plant", "sweep") and len(loc) > 1 and loc[1] in ("robot", "robot_error", "reference", "candidate", "params"):
+        return f"[{head}.{loc[1]}]"
+    return f"[{head}]" if head in ("scenario", "plant", "controller", "sweep") else ""
+
+
+#: Location parts that name a table, not a key; and pydantic's names of union branches.
+_TABLES = ("scenario", "plant", "controller", "controllers", "sweep", "robot", "robot_error", "reference", "candidate", "params")
+_BRANCHES = ("int", "float", "str", "bool", "none")
+
+
+def _experiment_message(error: Any) -> str:
+    """One line for the first error of the experiment model: where (the table), what (the key)
+    and why; an unknown key lists the valid ones."""
+    errors = error.errors()
+    first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+    loc = [p for p in first["loc"] if not (isinstance(p, str) and (p in _BRANCHES or "[" in p))]
+    where = _where(loc)
+    msg = str(first["msg"]).removeprefix("Value error, ")
+    if first["type"] == "extra_forbidden":
+        valid = {(): TOP_LEVEL_KEYS, ("scenario",): SCENARIO_KEYS, ("sweep",): SWEEP_KEYS}.get(tuple(loc[:-1]), ())
+        label = "top-level key" if len(loc) == 1 else f"{where} key"
+        return f"{label}: unknown name {str(loc[-1])!r}; valid names: {' '.join(valid)}"
+    keys = [str(p) for p in loc if isinstance(p, str) and p not in _TABLES]
+    body = f"{keys[-1]}: {msg}" if keys else msg
+    return f"{where}: {body}" if where else body
 
 
 def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentConfig:
-    """An ExperimentConfig from parsed TOML (see docs/experiments.md for the format)."""
-    data = dict(data)
-    _check_names(data, TOP_LEVEL_KEYS, "top-level key")
-    cfg = ExperimentConfig(source=source, given=frozenset(data))
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    cfg.seed = seed
-    if "controller" in data and "controllers" in data:
-        raise ValueError("give either [controller] or [[controllers]], not both")
-    if "controller" in data:
-        cfg.controllers = [controller_from_table(data["controller"], "[controller]")]
-    if "controllers" in data:
-        if not isinstance(data["controllers"], list) or not data["controllers"]:
-            raise ValueError("[[controllers]]: expected an array of tables")
-        cfg.controllers = [controller_from_table(t, f"[[controllers]] #{i + 1}") for i, t in enumerate(data["controllers"])]
-    if "plant" in data:
-        cfg.plant = _plant_from_table(data["plant"])
-    if "scenario" in data:
-        cfg.scenario = _scenario_from_table(data["scenario"])
-    if "sweep" in data:
-        cfg.sweep = _table(data["sweep"], "[sweep]")
+    """An ExperimentConfig from parsed TOML (see docs/experiments.md for the format), checked
+    once, by ``experiment_model()``: ValueError naming the table and the key."""
+    import pydantic
+
+    try:
+        doc = experiment_model().model_validate(dict(data))
+    except pydantic.ValidationError as e:
+        raise ValueError(_experiment_message(e)) from None
+    sc, pl = doc.scenario, doc.plant
+    cfg = ExperimentConfig(source=source, given=frozenset(data), seed=doc.seed)
+    cfg.scenario = ScenarioSpec(sc.preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration) if "scenario" in data else ScenarioSpec()
+    cfg.plant = PlantSpec(pl.ideal, pl.options, pl.robot, pl.robot_error, pl.label, pl.realistic, pl.seed)
+    if doc.controller is not None:
+        cfg.controllers = [doc.controller]
+    if doc.controllers is not None:
+        cfg.controllers = list(doc.controllers)
+    if doc.sweep is not None:
+        cfg.sweep = {k: getattr(doc.sweep, k) for k in SWEEP_KEYS if k in data["sweep"]}  # roles: ControllerSpecs
     return cfg
+
+
+def controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
+    """A ControllerSpec from a TOML table ([controller], a [sweep] role), checked by the
+    controller kind's generated settings model; ValueError prefixed with ``where``."""
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: expected a table, got {type(table).__name__}")
+    try:
+        return _controller_table(dict(table))
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
 
 
 def load_toml(path: Any) -> ExperimentConfig:
