@@ -15,9 +15,10 @@ APT_PACKAGES=(
 )
 # The lint, the stub generator and the pybind11 that the stub describes are pinned: a new
 # release could otherwise change the checked-in _core.pyi or the lint verdict on a fresh machine.
-# pydantic too: the tests match its messages ("Input should be a valid integer").
+# pydantic too: the tests match its messages ("Input should be a valid integer"). markdown renders
+# the .md tables into report.html.
 PIP_PACKAGES=(
-  scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0' 'pydantic==2.14.4'
+  scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0' 'pydantic==2.14.4' markdown
 )
 
 log() { printf '[setup] %s\n' "$*"; }

@@ -116,6 +116,16 @@ def test_report_is_self_contained(reproduced):
     assert "Table III" in page and "<table>" in page
 
 
+def test_report_renders_our_markdown_with_python_markdown():
+    from veloce_rt import report
+
+    page = report.markdown_to_html("# Title\n\nSome `code` and **bold**.\n\n| a | b |\n|---|---:|\n| x | 1.5 |\n\n- one\n- two\n",
+                                   heading_offset=2)  # fmt: skip
+    assert "<h3>Title</h3>" in page and "<code>code</code>" in page and "<strong>bold</strong>" in page
+    assert "<table>" in page and "<th>a</th>" in page and '<td style="text-align: right;">1.5</td>' in page
+    assert "<li>one</li>" in page and "<li>two</li>" in page
+
+
 def test_plot_redraws_every_figure_from_the_saved_data(reproduced, tmp_path):
     out = tmp_path / "copy"
     shutil.copytree(reproduced, out)

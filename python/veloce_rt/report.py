@@ -52,7 +52,7 @@ h2 { border-bottom: 1px solid #ddd; padding-bottom: .1em; margin-top: 1.8em; }
 table { border-collapse: collapse; margin: .8em 0; font-size: 0.9em; display: block; overflow-x: auto; max-width: 100%; }
 th, td { border: 1px solid #ccc; padding: .25em .6em; }
 th { background: #f3f3f3; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num, td[style*="right"] { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 1.2em 0; }
 figure { max-width: 100%; }
 figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
@@ -72,53 +72,24 @@ def _inline(text: str) -> str:
 
 
 def markdown_to_html(md: str, heading_offset: int = 1) -> str:
-    """The small Markdown subset of our .md files: headings, pipe tables, bullets, paragraphs."""
-    out: list[str] = []
-    lines = md.splitlines()
-    i = 0
-    while i < len(lines):
-        line = lines[i].rstrip()
-        if not line.strip():
-            i += 1
-            continue
-        m = re.match(r"^(#+)\s+(.*)$", line)
-        if m:
-            level = min(6, len(m.group(1)) + heading_offset)
-            out.append(f"<h{level}>{_inline(m.group(2))}</h{level}>")
-            i += 1
-            continue
-        if line.lstrip().startswith("|"):
-            rows = []
-            while i < len(lines) and lines[i].lstrip().startswith("|"):
-                rows.append([c.strip() for c in lines[i].strip().strip("|").split("|")])
-                i += 1
-            aligns = []
-            if len(rows) > 1 and all(re.fullmatch(r":?-+:?", c) for c in rows[1]):
-                aligns = ["num" if c.endswith(":") else "" for c in rows[1]]
-                rows = [rows[0]] + rows[2:]
-            t = ["<table>", "<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in rows[0]) + "</tr>"]
-            for r in rows[1:]:
-                cells = []
-                for j, c in enumerate(r):
-                    cls = f' class="{aligns[j]}"' if j < len(aligns) and aligns[j] else ""
-                    cells.append(f"<td{cls}>{_inline(c)}</td>")
-                t.append("<tr>" + "".join(cells) + "</tr>")
-            t.append("</table>")
-            out.append("\n".join(t))
-            continue
-        if re.match(r"^\s*[-*]\s+", line):
-            items = []
-            while i < len(lines) and re.match(r"^\s*[-*]\s+", lines[i]):
-                items.append(re.sub(r"^\s*[-*]\s+", "", lines[i]).strip())
-                i += 1
-            out.append("<ul>" + "".join(f"<li>{_inline(x)}</li>" for x in items) + "</ul>")
-            continue
-        para = []
-        while i < len(lines) and lines[i].strip() and not re.match(r"^(#+\s|\s*\||\s*[-*]\s)", lines[i]):
-            para.append(lines[i].strip())
-            i += 1
-        out.append(f"<p>{_inline(' '.join(para))}</p>")
-    return "\n".join(out)
+    """Our .md files (headings, pipe tables, bullets, paragraphs) as HTML, by Python-Markdown
+    with its ``tables`` extension; headings move ``heading_offset`` levels down (a file's
+    ``#`` under the page's own ``<h1>``). Imported here: only the report needs it."""
+    import markdown
+    from markdown.extensions import Extension
+    from markdown.treeprocessors import Treeprocessor
+
+    class ShiftHeadings(Treeprocessor):
+        def run(self, root: Any) -> None:
+            for el in root.iter():
+                if re.fullmatch(r"h[1-6]", el.tag):
+                    el.tag = f"h{min(6, int(el.tag[1]) + heading_offset)}"
+
+    class Headings(Extension):
+        def extendMarkdown(self, md: Any) -> None:  # noqa: N802 (Python-Markdown's name)
+            md.treeprocessors.register(ShiftHeadings(md), "veloce_shift_headings", 0)
+
+    return markdown.markdown(md, extensions=["tables", Headings()], output_format="html")
 
 
 def _image(path: Path) -> str:
