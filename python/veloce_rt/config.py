@@ -30,7 +30,7 @@ import copy
 import math
 import sys
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
@@ -642,10 +642,9 @@ class ExperimentConfig:
 
 TOP_LEVEL_KEYS = ("seed", "scenario", "plant", "controller", "controllers", "sweep")
 #: The keys of a [scenario] table: ScenarioSpec's fields.
-SCENARIO_KEYS = ("preset", "waypoints_mm_deg", "move_time", "dwell", "duration")
-#: The keys of a [sweep] table and the distributions of its parameters (sweep.py).
+SCENARIO_KEYS = tuple(f.name for f in fields(ScenarioSpec))
+#: The keys of a [sweep] table (its parameters are checked by sweep.py's axis model).
 SWEEP_KEYS = ("params", "samples", "reference", "candidate")
-DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
 
 
 def _settings_validator(settings_cls: Any, what: str) -> Any:
@@ -685,7 +684,7 @@ _EXPERIMENT_MODEL: list[Any] = []
 
 
 def experiment_model() -> Any:
-    """The pydantic model of an experiment file (docs/experiments.md, "Configuration files"):
+    """The pydantic model of an experiment file (docs/experiments.md, "TOML settings"):
     the top level, [scenario], [plant] and [sweep] declared here, the settings tables (a
     controller's, the plant's options, the robots' parameters) checked by the models generated
     from the C++ field lists (``settings_model``). Built on first use (pydantic is imported
