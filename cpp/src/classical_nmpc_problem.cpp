@@ -50,12 +50,7 @@ ClassicalNmpcProblem::ClassicalNmpcProblem(const Model& model, const NmpcCostSet
   n_ = cost_.horizon;
   h_ = cost_.prediction_step_periods * period;
   torque_limit_ = sequence_.torque_limit;
-  X0_.setZero();
-  Xd0_.setZero();
-  last_.setZero();
-  pd0_.setZero();
-  a0_.setZero();
-  B0_.setZero();
+  decay_ = detail::filter_decay(cost_, h_);
 }
 
 int ClassicalNmpcProblem::constraint_count() const noexcept {
@@ -65,40 +60,25 @@ int ClassicalNmpcProblem::constraint_count() const noexcept {
 ModelStatus ClassicalNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, const Measurement& measurement,
                                           const Reference& reference, double t, const Vec4& last_torque,
                                           const Vec4& acceleration_offset, PdVelocity pd_velocity) noexcept {
-  if (!X.allFinite() || !Xd.allFinite() || !last_torque.allFinite() || !acceleration_offset.allFinite()) {
-    return ModelStatus::kNotFinite;
-  }
-  Vec4 a, qd;
-  Mat4 B;
-  const ModelStatus s = detail::input_affine_acceleration(model_.constants(), X, Xd, a, B, qd);
+  ModelStatus s = detail::prepare_state(model_.constants(), X, Xd, measurement, last_torque, acceleration_offset,
+                                        pd_velocity == PdVelocity::kFromState, state_);
   if (s != ModelStatus::kOk) return s;
-  X0_ = X;
-  Xd0_ = Xd;
-  last_ = last_torque;
-  offset_ = acceleration_offset;
-  a0_ = a;
-  B0_ = B;
-  rho_ = move_suppression_scale(cost_, h_, B0_, sequence_.move_scale);
-  detail::sample_targets(cost_, h_, X, Xd, reference, t, targets_);
-  pd_qd_ = pd_velocity == PdVelocity::kFromState ? qd : measurement.qd;
-  pd0_.setZero();
-  if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, targets_.now.q, targets_.now.qd);
+  // No feedforward: the classical NMPC optimizes the whole torque (ClassicalNmpcSettings).
+  s = detail::sample_targets(cost_, h_, decay_, X, Xd, reference, t, nullptr, targets_);
+  if (s != ModelStatus::kOk) return s;
+  detail::step0_torque(cost_, pd_, measurement, targets_, false, state_);
+  rho_ = move_suppression_scale(cost_, h_, state_.B, sequence_.move_scale);
   return ModelStatus::kOk;
 }
 
 void ClassicalNmpcProblem::bounds(SequenceVector& lower, SequenceVector& upper) const noexcept {
-  const int d = dimension();
-  lower = SequenceVector::Constant(d, -1.0);
-  upper = SequenceVector::Constant(d, 1.0);
-  if (!std::isfinite(sequence_.rate_limit)) return;
+  // Without a rate limit, lo = −inf and hi = inf leave the unit box as it is.
+  Vec4 lo, hi;
   for (int j = 0; j < 4; ++j) {
-    const double lo = (last_[j] - sequence_.rate_limit) / torque_limit_;
-    const double hi = (last_[j] + sequence_.rate_limit) / torque_limit_;
-    // If Γ(k−1) lies outside the box (a setting changed), move towards it as fast as allowed.
-    lower[j] = std::min(std::max(lower[j], lo), 1.0);
-    upper[j] = std::max(std::min(upper[j], hi), -1.0);
-    if (lower[j] > upper[j]) lower[j] = upper[j];
+    lo[j] = (state_.last[j] - sequence_.rate_limit) / torque_limit_;
+    hi[j] = (state_.last[j] + sequence_.rate_limit) / torque_limit_;
   }
+  detail::first_move_box(dimension(), lo, hi, lower, upper);
 }
 
 void ClassicalNmpcProblem::constraints(const double* u, double* c, double* jacobian) noexcept {
@@ -137,7 +117,7 @@ double ClassicalNmpcProblem::cost_scale() const noexcept {
   double largest = 0.0;
   for (int j = 0; j < 4; ++j) {
     const double move = (n_ > 1 ? 4.0 : 2.0) * rho_ / (sequence_.move_scale[j] * sequence_.move_scale[j]);
-    largest = std::max(largest, 2.0 * w.dot(B0_.col(j).cwiseAbs2()) + move);
+    largest = std::max(largest, 2.0 * w.dot(state_.B.col(j).cwiseAbs2()) + move);
   }
   largest *= torque_limit_ * torque_limit_;
   return (std::isfinite(largest) && largest > 0.0) ? 1.0 / largest : 1.0;
@@ -168,13 +148,11 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
   // --- Step 0, from the measured state: affine in u(0). ---
   Vec4 tau;
   for (int j = 0; j < 4; ++j) {
-    const double total = G * u[j] + pd0_[j];
+    const double total = G * u[j] + state_.added_torque[j];
     tau[j] = std::clamp(total, -lim_total, lim_total);
     active0_[j] = std::abs(total) < lim_total ? 1.0 : 0.0;
   }
-  const Vec4 acc0 = a0_ + offset_ + B0_ * tau;
-  X_[1] = h * Xd0_ + half_h2 * acc0;  // displacements from X(k), as the targets
-  V_[1] = Xd0_ + h * acc0;
+  detail::first_step(state_, h, tau, X_[1], V_[1]);  // displacements from X(k), as the targets
 
   // --- Steps 1..N−1: the model; with the gradient, each step's Jacobian by forward-mode AD. ---
   for (int i = 1; i < n; ++i) {
@@ -184,7 +162,7 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
       Vec4 X = X_[i], V = V_[i];
       Vec4 gamma;
       for (int j = 0; j < 4; ++j) gamma[j] = G * u[4 * i + j];
-      if (detail::predict_step<double>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, X0_, gamma, X, V) !=
+      if (detail::predict_step<double>(mc, pd_, pd_pred, ref_q, ref_qd, state_.offset, h, state_.X, gamma, X, V) !=
           ModelStatus::kOk) {
         return kNan;
       }
@@ -197,7 +175,7 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
         V[r] = Ad(V_[i][r], 12, 4 + r);
         gamma[r] = Ad(G * u[4 * i + r], 12, 8 + r);
       }
-      if (detail::predict_step<Ad>(mc, pd_, pd_pred, ref_q, ref_qd, offset_, h, X0_, gamma, X, V) !=
+      if (detail::predict_step<Ad>(mc, pd_, pd_pred, ref_q, ref_qd, state_.offset, h, state_.X, gamma, X, V) !=
           ModelStatus::kOk) {
         return kNan;
       }
@@ -212,20 +190,19 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
   }
 
   // --- Cost: stage terms at i = 1..N, terminal terms at N, move suppression. ---
-  const Vec4& W = cost_.pose_weight;
-  const Vec4 WN = last_stage_pose_weight(cost_);
-  const Vec4 WV = terminal_velocity_weight(cost_);
+  const StageWeights last = stage_weights(cost_, n, n);
+  const Vec4 WN = last.pose_total(), WV = last.velocity;
   double J = 0.0;
   for (int i = 1; i <= n; ++i) {
     const Vec4 r = X_[i] - targets_.pose[i];
-    J += ((i == n ? WN : W).array() * r.array().square()).sum();
+    J += (stage_weights(cost_, i, n).pose_total().array() * r.array().square()).sum();
   }
   const Vec4 rV = V_[n] - targets_.velocity;
   J += (WV.array() * rV.array().square()).sum();
   const Vec4& delta = sequence_.move_scale;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < 4; ++j) {
-      const double before = i == 0 ? last_[j] : G * u[4 * (i - 1) + j];
+      const double before = i == 0 ? state_.last[j] : G * u[4 * (i - 1) + j];
       const double move = (G * u[4 * i + j] - before) / delta[j];
       J += rho_ * move * move;
     }
@@ -242,16 +219,16 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
     const Vec4 dgamma = Jac.rightCols<4>().transpose() * mu;  // ∂J/∂Γ(i) [1/(N m)]
     for (int j = 0; j < 4; ++j) gradient[4 * i + j] = G * dgamma[j];
     Eigen::Matrix<double, 8, 1> next = Jac.leftCols<8>().transpose() * mu;
-    next.head<4>() += 2.0 * W.cwiseProduct(X_[i] - targets_.pose[i]);
+    next.head<4>() += 2.0 * stage_weights(cost_, i, n).pose_total().cwiseProduct(X_[i] - targets_.pose[i]);
     mu = next;
   }
   // Step 0: ∂(X(1), V(1))/∂Γ(0) = (½h², h) B0 diag(active).
   const Vec4 force = half_h2 * mu.head<4>() + h * mu.tail<4>();
-  const Vec4 dgamma0 = (B0_.transpose() * force).cwiseProduct(active0_);
+  const Vec4 dgamma0 = (state_.B.transpose() * force).cwiseProduct(active0_);
   for (int j = 0; j < 4; ++j) gradient[j] = G * dgamma0[j];
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < 4; ++j) {
-      const double before = i == 0 ? last_[j] : G * u[4 * (i - 1) + j];
+      const double before = i == 0 ? state_.last[j] : G * u[4 * (i - 1) + j];
       const double dmove = 2.0 * rho_ * (G * u[4 * i + j] - before) / (delta[j] * delta[j]);  // ∂/∂Γ(i)
       gradient[4 * i + j] += G * dmove;
       if (i > 0) gradient[4 * (i - 1) + j] -= G * dmove;

@@ -41,13 +41,6 @@ void add_residual(const typename Identity<Ad>::type& r, double w, Ad& cost, Fixe
   }
 }
 
-template <class Ad>
-Ad saturate(const Ad& x, double limit) {
-  if (x.value() > limit) return Ad(limit);
-  if (x.value() < -limit) return Ad(-limit);
-  return x;
-}
-
 }  // namespace
 
 ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
@@ -66,14 +59,7 @@ ParameterizedNmpcProblem::ParameterizedNmpcProblem(const Model& model,
   h_ = cost_.prediction_step_periods * Te;
   // Torque on prediction interval i is Γ(τ) at its start, τ = T_e + i h after k−1.
   for (int i = 0; i < n_; ++i) basis_[i] = parameterization_.basis(Te + i * h_);
-  for (int i = 0; i <= n_; ++i) decay_[i] = std::exp(-3.0 * i * h_ / cost_.settling_time);
-  X0_.setZero();
-  Xd0_.setZero();
-  last_.setZero();
-  pd0_.setZero();
-  a0_.setZero();
-  B0_.setZero();
-  for (Vec4& f : ff_) f.setZero();  // Eigen leaves fixed-size vectors uninitialized
+  decay_ = detail::filter_decay(cost_, h_);
   inv_delta_max_ = parameterization_.settings().delta_max.cwiseInverse();
 }
 
@@ -81,73 +67,28 @@ ModelStatus ParameterizedNmpcProblem::prepare(const Vec4& X, const Vec4& Xd, con
                                               const Reference& reference, double t,
                                               const Vec4& last_torque, const Vec4& acceleration_offset,
                                               PdVelocity pd_velocity) noexcept {
-  if (!X.allFinite() || !Xd.allFinite() || !last_torque.allFinite() || !acceleration_offset.allFinite()) {
-    return ModelStatus::kNotFinite;
-  }
-  offset_ = acceleration_offset;
-  X0_ = X;
-  Xd0_ = Xd;
-  last_ = last_torque;
-
-  // Ẍ = M_c^-1 (J_m^T Γ + h): keep the drift and the input matrix of the measured state.
-  Vec4 state_qd;
-  ModelStatus s = detail::input_affine_acceleration(model_.constants(), X, Xd, a0_, B0_, state_qd);
+  ModelStatus s = detail::prepare_state(model_.constants(), X, Xd, measurement, last_torque, acceleration_offset,
+                                        pd_velocity == PdVelocity::kFromState, state_);
   if (s != ModelStatus::kOk) return s;
-  a0_ += offset_;
-
-  reference_now_ = reference.sample_without_qdd(t);  // the PD term needs q and q̇ only
-  const ReferenceSample& now = reference_now_;
-
+  // Eq. (5), and the reference's inverse dynamics where the feedforward is on.
+  const bool feedforward = cost_.reference_feedforward;
+  s = detail::sample_targets(cost_, h_, decay_, X, Xd, reference, t, feedforward ? &model_ : nullptr, targets_);
+  if (s != ModelStatus::kOk) return s;
+  detail::step0_torque(cost_, pd_, measurement, targets_, feedforward, state_);
   // Move suppression, scale-free (cost.hpp): the first move p δ_max applies a(T_e) of itself.
-  move_scale_ = move_suppression_scale(cost_, h_, B0_, parameterization_.settings().delta_max, basis_[0].a);
-  pd_qd_ = pd_velocity == PdVelocity::kFromState ? state_qd : measurement.qd;
-  // pd0_: every torque added to Γ_NMPC at step 0, the PD term and the reference feedforward.
-  pd0_.setZero();
-  if (cost_.pd_in_prediction) pd0_ = pd_law(pd_, measurement.q, pd_qd_, now.q, now.qd);
-  if (cost_.reference_feedforward) {
-    s = model_.inverse_dynamics(now.X, now.Xd, now.Xdd, ff_[0]);
-    if (s != ModelStatus::kOk) return s;
-    pd0_ += ff_[0];
-  }
-  // Eq. (5): the filtered reference starts at the measured pose and joins Y_d at rate 3/t_r.
-  const Vec4 pose_error = X - now.X;
-  const Vec4 velocity_error = Xd - now.Xd;
-  for (int i = 1; i <= n_; ++i) {
-    const double decay = decay_[i];
-    // The joint part is only needed where the predicted PD term uses it.
-    const bool need_joint = cost_.pd_in_prediction && i < n_;
-    const ReferenceSample r =
-        need_joint ? reference.sample_without_qdd(t + i * h_) : reference.sample_cartesian(t + i * h_);
-    if (need_joint) {
-      ref_q_[i] = r.q;
-      ref_qd_[i] = r.qd;
-    }
-    if (cost_.reference_feedforward && i < n_) {
-      s = model_.inverse_dynamics(r.X, r.Xd, r.Xdd, ff_[i]);
-      if (s != ModelStatus::kOk) return s;
-    }
-    // Stored relative to X(k): the prediction moves the pose by ~h²Ẍ, far below the pose
-    // itself, so working with displacements keeps the cost free of cancellation.
-    pose_target_[i] = (r.X - X) + decay * pose_error;
-    if (i == n_) velocity_target_ = r.Xd + decay * velocity_error;
-  }
+  move_scale_ = move_suppression_scale(cost_, h_, state_.B, parameterization_.settings().delta_max, basis_[0].a);
   form_quadratic();
   return ModelStatus::kOk;
 }
 
 void ParameterizedNmpcProblem::bounds(DecisionVector& lower, DecisionVector& upper) const noexcept {
-  const int d = dimension();
-  lower = DecisionVector::Constant(d, -1.0);
-  upper = DecisionVector::Constant(d, 1.0);
-  const ParameterizationSettings& ps = parameterization_.settings();
+  const double limit = parameterization_.settings().torque_limit;
+  Vec4 lo, hi;
   for (int j = 0; j < 4; ++j) {
-    const double lo = (-ps.torque_limit - last_[j]) * inv_delta_max_[j];
-    const double hi = (ps.torque_limit - last_[j]) * inv_delta_max_[j];
-    // If Γ(k−1) lies outside the limit (a setting changed), move towards it as fast as allowed.
-    lower[j] = std::min(std::max(lower[j], lo), 1.0);
-    upper[j] = std::max(std::min(upper[j], hi), -1.0);
-    if (lower[j] > upper[j]) lower[j] = upper[j];
+    lo[j] = (-limit - state_.last[j]) * inv_delta_max_[j];
+    hi[j] = (limit - state_.last[j]) * inv_delta_max_[j];
   }
+  detail::first_move_box(dimension(), lo, hi, lower, upper);
 }
 
 double ParameterizedNmpcProblem::move_cost(const DecisionVector& p) const noexcept {
@@ -163,7 +104,7 @@ void ParameterizedNmpcProblem::add_move_hessian(HessianMatrix& hessian) const no
 }
 
 Vec4 ParameterizedNmpcProblem::first_torque(const DecisionVector& p) const noexcept {
-  return parameterization_.saturate(parameterization_.torque(p, last_, basis_[0]));
+  return parameterization_.saturate(parameterization_.torque(p, state_.last, basis_[0]));
 }
 
 void ParameterizedNmpcProblem::form_quadratic() noexcept {
@@ -171,16 +112,18 @@ void ParameterizedNmpcProblem::form_quadratic() noexcept {
   if (!quadratic_) return;
   const ExponentialBasis& b0 = basis_[0];
   const Vec4& delta = parameterization_.settings().delta_max;
-  quad_tau_base_ = b0.base_scale * last_ + pd0_;
+  quad_tau_base_ = b0.base_scale * state_.last + state_.added_torque;
   quad_slope_ = b0.a * delta;
-  const Mat4 G = B0_ * quad_slope_.asDiagonal();  // ∂Ẍ/∂p
-  const Vec4 acc = a0_ + B0_ * quad_tau_base_;
+  const Mat4 G = state_.B * quad_slope_.asDiagonal();  // ∂Ẍ/∂p
+  // Step 1 at p = 0, c = (X(1) − Y_f(1), V(1) − Ẏ_f(1)), and its change with p through G.
+  Vec4 X1, V1;
+  detail::first_step(state_, h_, quad_tau_base_, X1, V1);
+  const Vec4 cX = X1 - targets_.pose[1];
+  const Vec4 cV = V1 - targets_.velocity;
   const double h = h_, hh = 0.5 * h_ * h_;
-  const Vec4 cX = h * Xd0_ + hh * acc - pose_target_[1];
-  const Vec4 cV = Xd0_ + h * acc - velocity_target_;
-  const Vec4 wx = last_stage_pose_weight(cost_);
-  const Vec4 wv = terminal_velocity_weight(cost_);
-  const Vec4 curvature = (hh * hh) * wx + (h * h) * wv;
+  const StageWeights w = stage_weights(cost_, 1, 1);
+  const Vec4 wx = w.pose_total(), wv = w.velocity;
+  const Vec4 curvature = first_step_curvature(h, wx, wv);
   quad_H_.noalias() = 2.0 * G.transpose() * curvature.asDiagonal() * G;
   quad_H_.diagonal().array() += 2.0 * move_scale_;
   quad_g_.noalias() = 2.0 * G.transpose() * (hh * wx.cwiseProduct(cX) + h * wv.cwiseProduct(cV));
@@ -292,12 +235,12 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
 
   // --- Step 0, from the measured state: affine in the decision, in closed form. ---
   const ExponentialBasis& b0 = basis_[0];
-  const Vec4 gamma = parameterization_.torque(p, last_, b0);
+  const Vec4 gamma = parameterization_.torque(p, state_.last, b0);
   JacobianRows dtau = JacobianRows::Zero(4, d);  // ∂Γ_total(k)/∂p, diagonal blocks
   Vec4 tau;
   for (int j = 0; j < 4; ++j) {
     const double gn = std::clamp(gamma[j], -lim_nmpc, lim_nmpc);
-    const double total = gn + pd0_[j];
+    const double total = gn + state_.added_torque[j];
     tau[j] = std::clamp(total, -lim_total, lim_total);
     if (record_switches_ && n_ > 1) {
       DecisionVector slope = DecisionVector::Zero(d);
@@ -311,20 +254,15 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
       if (d == 8) dtau(j, 4 + j) = b0.b * ps.torque_limit;
     }
   }
-  const Vec4 Xdd = a0_ + B0_ * tau;
-  const JacobianRows dXdd = B0_ * dtau;
-  const Vec4 X1 = h * Xd0_ + half_h2 * Xdd;  // displacement from X(k)
-  const Vec4 V1 = Xd0_ + h * Xdd;
-
-  const Vec4& W = cost_.pose_weight;
-  const double lam = cost_.terminal_weight;
-  const Vec4& Wp = cost_.terminal_pose_weight;
-  const Vec4& Wv = cost_.terminal_velocity_weight;
+  const JacobianRows dXdd = state_.B * dtau;
+  Vec4 X1, V1;  // X1: displacement from X(k)
+  detail::first_step(state_, h, tau, X1, V1);
 
   if (n_ == 1) {
     // Stage and terminal terms both sit on step 1: a masked quadratic in the decision.
-    const Vec4 wx = W + lam * Wp, wv = lam * Wv;
-    const Vec4 rX = X1 - pose_target_[1], rV = V1 - velocity_target_;
+    const StageWeights w = stage_weights(cost_, 1, 1);
+    const Vec4 wx = w.pose_total(), wv = w.velocity;
+    const Vec4 rX = X1 - targets_.pose[1], rV = V1 - targets_.velocity;
     const double c = (wx.array() * rX.array().square()).sum() + (wv.array() * rV.array().square()).sum() +
                      move_cost(p);
     if (gradient != nullptr) {
@@ -335,7 +273,7 @@ double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, Decision
       add_move_gradient(p, *gradient);
     }
     if (hessian != nullptr) {
-      Vec4 curvature = (half_h2 * half_h2) * wx + (h * h) * wv;
+      const Vec4 curvature = first_step_curvature(h, wx, wv);
       hessian->noalias() = 2.0 * dXdd.transpose() * curvature.asDiagonal() * dXdd;
       add_move_hessian(*hessian);
     }
@@ -360,10 +298,9 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
   const ParameterizationSettings& ps = parameterization_.settings();
   const double lim_nmpc = ps.torque_limit;
   const double h = h_, half_h2 = 0.5 * h_ * h_;
-  const Vec4& W = cost_.pose_weight;
-  const double lam = cost_.terminal_weight;
-  const Vec4& Wp = cost_.terminal_pose_weight;
-  const Vec4& Wv = cost_.terminal_velocity_weight;
+  // Every stage weighs the pose with W; the terminal terms are added apart, after the last stage.
+  const StageWeights last = stage_weights(cost_, n_, n_);
+  const Vec4& W = last.pose;
   // Seeded with the closed-form sensitivities of step 1.
   Vec4T<Ad> Xs, Vs;  // Xs: displacement from X(k)
   for (int r = 0; r < 4; ++r) {
@@ -375,7 +312,7 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
   using FixedHessian = Eigen::Matrix<double, Der::RowsAtCompileTime, Der::RowsAtCompileTime>;
   FixedHessian fixed_hessian = FixedHessian::Zero();
   FixedHessian* const H = hessian != nullptr ? &fixed_hessian : nullptr;
-  for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[1][r], W[r], cost, H);
+  for (int r = 0; r < 4; ++r) add_residual(Xs[r] - targets_.pose[1][r], W[r], cost, H);
 
   const ModelConstants& mc = model_.constants();
   Vec4T<Ad> gamma;
@@ -385,24 +322,24 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
       Der dg = Der::Zero();
       dg[j] = bi.a * ps.delta_max[j];
       if constexpr (Der::RowsAtCompileTime == 8) dg[4 + j] = bi.b * ps.torque_limit;
-      const double value = bi.base_scale * last_[j] + dg.dot(p.head(d));
+      const double value = bi.base_scale * state_.last[j] + dg.dot(p.head(d));
       if (record_switches_) record_switch(value, dg, lim_nmpc);
-      gamma[j] = saturate(Ad(value, dg), lim_nmpc);
+      gamma[j] = detail::saturate_scalar(Ad(value, dg), lim_nmpc);
     }
     Vec4T<Ad> unsaturated;
-    if (detail::predict_step(mc, pd_, cost_.pd_in_prediction, ref_q_[i], ref_qd_[i], offset_, h, X0_, gamma, Xs, Vs,
-                             cost_.reference_feedforward ? &ff_[i] : nullptr,
+    if (detail::predict_step(mc, pd_, cost_.pd_in_prediction, targets_.ref_q[i], targets_.ref_qd[i], state_.offset, h,
+                             state_.X, gamma, Xs, Vs, cost_.reference_feedforward ? &targets_.feedforward[i] : nullptr,
                              record_switches_ ? &unsaturated : nullptr) != ModelStatus::kOk) {
       return std::numeric_limits<double>::quiet_NaN();
     }
     if (record_switches_) {
       for (int j = 0; j < 4; ++j) record_switch(unsaturated[j].value(), unsaturated[j].derivatives(), pd_.torque_limit);
     }
-    for (int r = 0; r < 4; ++r) add_residual(Xs[r] - pose_target_[i + 1][r], W[r], cost, H);
+    for (int r = 0; r < 4; ++r) add_residual(Xs[r] - targets_.pose[i + 1][r], W[r], cost, H);
   }
   for (int r = 0; r < 4; ++r) {
-    add_residual(Xs[r] - pose_target_[n_][r], lam * Wp[r], cost, H);
-    add_residual(Vs[r] - velocity_target_[r], lam * Wv[r], cost, H);
+    add_residual(Xs[r] - targets_.pose[n_][r], last.terminal_pose[r], cost, H);
+    add_residual(Vs[r] - targets_.velocity[r], last.velocity[r], cost, H);
   }
   if (gradient != nullptr) {
     gradient->resize(d);

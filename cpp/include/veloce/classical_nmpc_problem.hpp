@@ -109,16 +109,16 @@ class ClassicalNmpcProblem final : public NloptObjective {
   //! Γ_NMPC(k) = Γ_max u(0) [N m].
   Vec4 first_torque(const SequenceVector& u) const noexcept { return torque_limit_ * u.head<4>(); }
   //! Ẍ of the prepared state under a joint torque, without the acceleration offset.
-  Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ + B0_ * torque; }
+  Vec4 acceleration(const Vec4& torque) const noexcept { return state_.a + state_.B * torque; }
   //! Γ_PD(k) of the measured state (zero when pd_in_prediction is off).
-  const Vec4& pd_torque() const noexcept { return pd0_; }
+  const Vec4& pd_torque() const noexcept { return state_.added_torque; }
   //! The joint velocity the PD term uses at step 0 (see PdVelocity).
-  const Vec4& pd_velocity() const noexcept { return pd_qd_; }
+  const Vec4& pd_velocity() const noexcept { return state_.pd_qd; }
   const ReferenceSample& reference_now() const noexcept { return targets_.now; }
   //! No reference feedforward: the classical NMPC optimizes the whole torque, the feedforward
   //! included (ClassicalNmpcSettings rejects cost.reference_feedforward).
   Vec4 feedforward() const noexcept { return Vec4::Zero(); }
-  const Vec4& last_torque() const noexcept { return last_; }
+  const Vec4& last_torque() const noexcept { return state_.last; }
   const NmpcCostSettings& cost_settings() const noexcept { return cost_; }
   const TorqueSequenceSettings& sequence_settings() const noexcept { return sequence_; }
   double prediction_step() const noexcept { return h_; }
@@ -136,14 +136,12 @@ class ClassicalNmpcProblem final : public NloptObjective {
   double h_ = 0.0;
   int n_ = 1;
   double torque_limit_ = 8.0;
+  detail::FilterDecay decay_{};  // e^{−3 h i / t_r}, fixed by the settings
 
   // Per step (prepare)
-  Vec4 X0_, Xd0_, last_, pd0_, pd_qd_ = Vec4::Zero();
-  Vec4 offset_ = Vec4::Zero();
-  Vec4 a0_;  // drift of Ẍ at the measured state, without the offset
-  Mat4 B0_;  // ∂Ẍ/∂Γ at the measured state
-  double rho_ = 0.0;
+  detail::PreparedState state_;  // added_torque: Γ_PD(k) alone (no feedforward)
   detail::NmpcTargets targets_;
+  double rho_ = 0.0;
 
   // Per evaluation (forward pass)
   std::array<Vec4, kMaxHorizon + 1> X_{}, V_{};  // X_: displacement from X(k)

@@ -58,23 +58,45 @@ void visit_fields(S& s, V&& v) {
 }
 
 
-//! The pose weight of the last stage, where the terminal term adds to the stage term: W + λ_J W_p.
-inline Vec4 last_stage_pose_weight(const NmpcCostSettings& cost) noexcept {
-  return cost.pose_weight + cost.terminal_weight * cost.terminal_pose_weight;
+//! The weights of stage i (1..N_p) of the cost. Every stage weighs its pose residual with W; the
+//! last one (i = N_p) adds the terminal term: λ_J W_p on the same pose residual and λ_J W_v on the
+//! velocity residual (zero before it). A prediction that accumulates the terms one by one (the
+//! automatic-differentiation path) uses pose and terminal_pose apart; one that weighs each
+//! residual once uses pose_total().
+struct StageWeights {
+  Vec4 pose;           //!< W
+  Vec4 terminal_pose;  //!< λ_J W_p at the last stage, else 0
+  Vec4 velocity;       //!< λ_J W_v at the last stage, else 0
+
+  //! The pose residual's whole weight: W + λ_J W_p at the last stage, W before it.
+  Vec4 pose_total() const noexcept { return pose + terminal_pose; }
+};
+
+//! The weights of stage i of a horizon of `horizon` stages (StageWeights).
+inline StageWeights stage_weights(const NmpcCostSettings& cost, int i, int horizon) noexcept {
+  const bool last = i == horizon;
+  return StageWeights{cost.pose_weight,
+                      last ? Vec4(cost.terminal_weight * cost.terminal_pose_weight) : Vec4(Vec4::Zero()),
+                      last ? Vec4(cost.terminal_weight * cost.terminal_velocity_weight) : Vec4(Vec4::Zero())};
 }
 
-//! The weight of the terminal velocity residual: λ_J W_v.
-inline Vec4 terminal_velocity_weight(const NmpcCostSettings& cost) noexcept {
-  return cost.terminal_weight * cost.terminal_velocity_weight;
+//! The Gauss–Newton curvature weights of the residuals of step 1 in its acceleration Ẍ:
+//! X(1) = … + ½h² Ẍ and V(1) = … + h Ẍ, so (½h²)² on the pose weight and h² on the velocity's.
+inline Vec4 first_step_curvature(double h, const Vec4& pose_weight, const Vec4& velocity_weight) noexcept {
+  const double hh = 0.5 * h * h;
+  return (hh * hh) * pose_weight + (h * h) * velocity_weight;
 }
 
 //! Curvature per joint of the step-1 cost in the first torque, c_j = Σ_r w_r B_rj², with the
-//! Gauss–Newton weights of a pose residual (½h²)² (W + λ_J W_p) and of a velocity residual
-//! h² λ_J W_v; B = M_c⁻¹ J_mᵀ is the torque-to-acceleration map at the measured state.
+//! Gauss–Newton weights of step 1 as if it were the last stage (N_p = 1): (½h²)² (W + λ_J W_p)
+//! on the pose and h² λ_J W_v on the velocity; B = M_c⁻¹ J_mᵀ is the torque-to-acceleration map
+//! at the measured state.
 inline Vec4 first_move_curvature(const NmpcCostSettings& cost, double h, const Mat4& B) noexcept {
   const double hh = 0.5 * h * h;
-  // (h² λ_J) W_v, not h² (λ_J W_v): the rounding both problems have always had.
-  const Vec4 weights = (hh * hh) * last_stage_pose_weight(cost) + (h * h * cost.terminal_weight) * cost.terminal_velocity_weight;
+  // Not first_step_curvature(): (h² λ_J) W_v, not h² (λ_J W_v), the rounding ρ has always had
+  // (the two agree to the bit for λ_J = 1, the default).
+  const Vec4 weights =
+      (hh * hh) * stage_weights(cost, 1, 1).pose_total() + (h * h * cost.terminal_weight) * cost.terminal_velocity_weight;
   Vec4 c;
   for (int j = 0; j < 4; ++j) c[j] = weights.dot(B.col(j).cwiseAbs2());
   return c;

@@ -26,6 +26,7 @@
 
 #include <veloce/controller.hpp>
 #include <veloce/cost.hpp>
+#include <veloce/detail/nmpc_prediction.hpp>
 #include <veloce/model.hpp>
 #include <veloce/parameterization.hpp>
 #include <veloce/fast_gradient_solver.hpp>
@@ -98,17 +99,18 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   Vec4 first_torque(const DecisionVector& p) const noexcept;
 
   //! Ẍ of the prepared state under a joint torque: the model the observer propagates with.
-  //! Without the acceleration offset: the observer adds its own.
-  Vec4 acceleration(const Vec4& torque) const noexcept { return a0_ - offset_ + B0_ * torque; }
+  //! Without the acceleration offset: the observer adds its own. (drift − offset, not the model's
+  //! a: the rounding this problem's observer model has always had.)
+  Vec4 acceleration(const Vec4& torque) const noexcept { return state_.drift - state_.offset + state_.B * torque; }
 
   //! Γ_ff(0): the reference feedforward torque of this step (zero unless reference_feedforward).
-  const Vec4& feedforward() const noexcept { return ff_[0]; }
+  const Vec4& feedforward() const noexcept { return targets_.feedforward[0]; }
 
   //! The joint velocity the PD term uses at step 0 (see PdVelocity).
-  const Vec4& pd_velocity() const noexcept { return pd_qd_; }
+  const Vec4& pd_velocity() const noexcept { return state_.pd_qd; }
 
   //! The reference sampled at the step's time t (joint and Cartesian parts).
-  const ReferenceSample& reference_now() const noexcept { return reference_now_; }
+  const ReferenceSample& reference_now() const noexcept { return targets_.now; }
 
   const NmpcCostSettings& cost_settings() const noexcept { return cost_; }
   const ExponentialParameterization& parameterization() const noexcept { return parameterization_; }
@@ -148,12 +150,14 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   double h_ = 0.0;
   int n_ = 1;
 
-  // Per step (prepare)
-  Vec4 X0_, Xd0_, last_, pd0_, pd_qd_;
-  ReferenceSample reference_now_;
-  double move_scale_ = 0.0;  // ρ
+  detail::FilterDecay decay_{};  // e^{−3 h i / t_r}, fixed by the settings
   Vec4 inv_delta_max_ = Vec4::Ones();  // 1 / δ_max: bounds() multiplies (no divisions per step)
-  std::array<double, kMaxHorizon + 1> decay_{};  // e^{−3 h i / t_r}
+  std::array<ExponentialBasis, kMaxHorizon> basis_{};  // the torque basis at each prediction interval
+
+  // Per step (prepare)
+  detail::PreparedState state_;
+  detail::NmpcTargets targets_;
+  double move_scale_ = 0.0;  // ρ
 
   // N_p = 1, q = 1: while no bound is active the cost is the quadratic
   // J(p) = c + gᵀp + ½ pᵀHp, formed once per step in prepare() (the fast path).
@@ -165,14 +169,6 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   Mat4 quad_H_ = Mat4::Zero();
   Vec4 quad_g_ = Vec4::Zero(), quad_tau_base_ = Vec4::Zero(), quad_slope_ = Vec4::Zero();
   double quad_c_ = 0.0;
-  Vec4 offset_ = Vec4::Zero();  // acceleration offset
-  Vec4 a0_;   // Ẍ at step 0 for zero torque: M_c^-1 h
-  Mat4 B0_;   // ∂Ẍ/∂Γ at step 0: M_c^-1 J_m^T
-  std::array<ExponentialBasis, kMaxHorizon> basis_{};
-  std::array<Vec4, kMaxHorizon + 1> pose_target_{};   // Y_f(i) − X(k), i = 1..N
-  Vec4 velocity_target_ = Vec4::Zero();                // Ẏ_f(N)
-  std::array<Vec4, kMaxHorizon> ref_q_{}, ref_qd_{};   // joint reference at i = 1..N-1 (PD)
-  std::array<Vec4, kMaxHorizon> ff_{};                 // Γ_ff(i), i = 0..N-1 (reference_feedforward)
 };
 
 }  // namespace veloce
