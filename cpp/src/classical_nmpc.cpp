@@ -3,19 +3,13 @@
 #include <cmath>
 
 #include <veloce/error.hpp>
-#include <veloce/parameterized_nmpc_pd.hpp>
 
 namespace veloce {
 
 std::string ClassicalNmpcSettings::validation_error() const {
-  const std::string part_error = first_part_error({
-      {"pd", pd.validation_error()},
-      {"cost", cost.validation_error()},
-      {"sequence", sequence.validation_error()},
-      {"observer", observer.validation_error()},
-      {"solver", solver.validation_error()},
-      {"forward_kinematics", forward_kinematics.validation_error()},
-  });
+  const std::string part_error = law_part_error(*this, {{"cost", cost.validation_error()},
+                                                         {"sequence", sequence.validation_error()},
+                                                         {"solver", solver.validation_error()}});
   if (!part_error.empty()) return part_error;
   if (std::string e = observer_period_error(observer, period); !e.empty()) return e;
   if (cost.reference_feedforward) {
@@ -33,23 +27,12 @@ std::string ClassicalNmpcSettings::validation_error() const {
   return {};
 }
 
-NmpcPdLawSettings law_settings(const ClassicalNmpcSettings& s) {
-  NmpcPdLawSettings law;
-  law.pd = s.pd;
-  law.forward_kinematics = s.forward_kinematics;
-  law.observer = s.observer;
-  law.period = s.period;
-  law.pd_uses_observer = s.pd_uses_observer;
-  law.pd_term = s.pd_term;
-  return law;
-}
-
 ClassicalNmpc::ClassicalNmpc(const Model& model, const ClassicalNmpcSettings& settings)
     : settings_(validated(settings, "classical nmpc settings")),
       model_(model),
       problem_(model_, settings_.cost, settings_.sequence, settings_.pd, settings_.period, Prevalidated{}),
       optimizer_(settings_.solver, problem_.dimension(), problem_.constraint_count(), Prevalidated{}),
-      law_(model_, law_settings(settings_), Prevalidated{}),
+      law_(model_, law_settings(settings_, settings_.pd_term), Prevalidated{}),
       name_("classical_" + settings_.solver.algorithm) {
   u_ = SequenceVector::Zero(problem_.dimension());
   lower_ = SequenceVector::Constant(problem_.dimension(), -1.0);
@@ -77,7 +60,7 @@ StepInfo ClassicalNmpc::step(const Measurement& measurement, const Reference& re
     info.iterations = r.evaluations;
     info.cost = r.cost;
     info.projected_gradient_norm = r.projected_gradient_norm;
-    if (r.status == SolverStatus::kNotFinite || r.status == SolverStatus::kFailure) {
+    if (solve_failed(r.status)) {
       // Hold Γ_NMPC; restart the warm start from "hold".
       for (int i = 0; i < n; ++i) u_.segment<4>(4 * i) = nmpc_torque / settings_.sequence.torque_limit;
     } else {

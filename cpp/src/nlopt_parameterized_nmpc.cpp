@@ -1,32 +1,14 @@
 #include <veloce/nlopt_parameterized_nmpc.hpp>
 
-#include <memory>
-
-#include <veloce/error.hpp>
-
 namespace veloce {
 
-namespace {
-
-// The settings validated (once, for the whole controller), then the solver built from them:
-// one argument, so that nothing is built from settings not yet checked.
-std::unique_ptr<BoxSolver> validated_solver(const NloptParameterizedNmpcSettings& s) {
-  require_valid(s.validation_error(), "nlopt nmpc settings");
-  return std::make_unique<NloptBoxSolver>(s.solver, s.parameterization.dimension(), Prevalidated{});
-}
-
-}  // namespace
-
-std::string NloptParameterizedNmpcSettings::validation_error() const {
-  const std::string base = ParameterizedNmpcPdSettings::validation_error();
-  if (!base.empty()) return base;
-  const std::string error = solver.validation_error();
-  return error.empty() ? error : "solver." + error;
-}
+std::string NloptParameterizedNmpcSettings::validation_error() const { return validation_error_with_solver(*this); }
 
 NloptParameterizedNmpc::NloptParameterizedNmpc(const Model& model, const NloptParameterizedNmpcSettings& settings)
-    : ParameterizedNmpcPd(model, settings, validated_solver(settings), "nlopt_" + settings.solver.algorithm,
-                          Prevalidated{}),
+    : ParameterizedNmpcPd(model, settings,
+                          validated_solver<NloptBoxSolver>(settings, "nlopt nmpc settings",
+                                                           settings.parameterization.dimension()),
+                          "nlopt_" + settings.solver.algorithm, Prevalidated{}),
       settings_(settings),
       nlopt_solver_(static_cast<const NloptBoxSolver*>(&solver())) {}
 

@@ -6,43 +6,12 @@
 
 namespace veloce {
 
-ControllerStatus controller_status(SolverStatus s) noexcept {
-  switch (s) {
-    case SolverStatus::kConverged:
-      return ControllerStatus::kOk;
-    case SolverStatus::kMaxIterations:
-      return ControllerStatus::kMaxIterations;
-    case SolverStatus::kTimeLimit:
-      return ControllerStatus::kTimeLimit;
-    case SolverStatus::kNotFinite:
-    case SolverStatus::kFailure:
-      return ControllerStatus::kSolverFailure;
-  }
-  return ControllerStatus::kSolverFailure;
-}
-
 std::string ParameterizedNmpcPdSettings::validation_error() const {
-  const std::string part_error = first_part_error({
-      {"pd", pd.validation_error()},
-      {"parameterization", parameterization.validation_error()},
-      {"cost", cost.validation_error()},
-      {"observer", observer.validation_error()},
-      {"forward_kinematics", forward_kinematics.validation_error()},
-  });
+  const std::string part_error = law_part_error(
+      *this, {{"parameterization", parameterization.validation_error()}, {"cost", cost.validation_error()}});
   if (!part_error.empty()) return part_error;
   if (std::string e = parameterization_period_error(parameterization, period); !e.empty()) return e;
   return observer_period_error(observer, period);
-}
-
-NmpcPdLawSettings law_settings(const ParameterizedNmpcPdSettings& s) {
-  NmpcPdLawSettings law;
-  law.pd = s.pd;
-  law.forward_kinematics = s.forward_kinematics;
-  law.observer = s.observer;
-  law.period = s.period;
-  law.pd_uses_observer = s.pd_uses_observer;
-  law.pd_term = true;  // the parameterized law always has its PD term (eq. 13)
-  return law;
 }
 
 ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const ParameterizedNmpcPdSettings& settings,
@@ -56,7 +25,7 @@ ParameterizedNmpcPd::ParameterizedNmpcPd(const Model& model, const Parameterized
       parameterization_(settings_.parameterization, settings_.period, Prevalidated{}),
       problem_(model_, parameterization_, settings_.cost, settings_.pd, Prevalidated{}),
       solver_(std::move(solver)),
-      law_(model_, law_settings(settings_), Prevalidated{}),
+      law_(model_, law_settings(settings_), Prevalidated{}),  // always with the PD term (eq. 13)
       name_(std::move(name)) {
   if (!solver_) throw InvalidArgument("solver: must not be null");
   reset();
@@ -80,8 +49,8 @@ StepInfo ParameterizedNmpcPd::step(const Measurement& measurement, const Referen
     info.iteration_bound = solution.iteration_bound;
     info.cost = solution.cost;
     info.projected_gradient_norm = solution.projected_gradient_norm;
-    if (solution.status == SolverStatus::kNotFinite || solution.status == SolverStatus::kFailure) {
-      p_.setZero();  // the prediction left the model's domain: hold Γ_NMPC, restart cold next time
+    if (solve_failed(solution.status)) {
+      p_.setZero();  // hold Γ_NMPC; p = 0 is "hold" for the next warm start
     } else {
       nmpc_torque = problem_.first_torque(p_);
     }

@@ -16,9 +16,13 @@
 //! A fault gives zero torque, latched until reset() (docs/controllers.md, "Faults").
 
 #include <cmath>
+#include <initializer_list>
+#include <string>
 
+#include <veloce/box_solver.hpp>
 #include <veloce/clock.hpp>
 #include <veloce/controller.hpp>
+#include <veloce/error.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/nmpc_state_estimator.hpp>
@@ -36,6 +40,56 @@ struct NmpcPdLawSettings {
   bool pd_uses_observer = true;                 //!< the PD term's q̇ from the observer, not the drive
   bool pd_term = true;                          //!< add Γ_PD; false: Γ = Sat(Γ_NMPC [+ Γ_FF])
 };
+
+//! The law's part of an NMPC controller's settings: every such struct (ParameterizedNmpcPdSettings,
+//! ClassicalNmpcSettings) names these fields alike. pd_term: the controller's own switch, on
+//! where it has none (the parameterized law always has its PD term, eq. 13).
+template <class Settings>
+NmpcPdLawSettings law_settings(const Settings& s, bool pd_term = true) {
+  NmpcPdLawSettings law;
+  law.pd = s.pd;
+  law.forward_kinematics = s.forward_kinematics;
+  law.observer = s.observer;
+  law.period = s.period;
+  law.pd_uses_observer = s.pd_uses_observer;
+  law.pd_term = pd_term;
+  return law;
+}
+
+//! The first error among the parts of an NMPC controller's settings, as "<part>.<error>": the
+//! PD term, then the controller's own parts in their order, then the law's observer and forward
+//! kinematics. The checks across parts (the period, ...) follow in the controller's
+//! validation_error().
+template <class Settings>
+std::string law_part_error(const Settings& s, std::initializer_list<SettingsPart> own_parts) {
+  if (std::string e = first_part_error({{"pd", s.pd.validation_error()}}); !e.empty()) return e;
+  if (std::string e = first_part_error(own_parts); !e.empty()) return e;
+  return first_part_error({{"observer", s.observer.validation_error()},
+                           {"forward_kinematics", s.forward_kinematics.validation_error()}});
+}
+
+//! The controller status of a step whose solve ended with `status`.
+inline ControllerStatus controller_status(SolverStatus status) noexcept {
+  switch (status) {
+    case SolverStatus::kConverged:
+      return ControllerStatus::kOk;
+    case SolverStatus::kMaxIterations:
+      return ControllerStatus::kMaxIterations;
+    case SolverStatus::kTimeLimit:
+      return ControllerStatus::kTimeLimit;
+    case SolverStatus::kNotFinite:
+    case SolverStatus::kFailure:
+      return ControllerStatus::kSolverFailure;
+  }
+  return ControllerStatus::kSolverFailure;
+}
+
+//! True when a solve gave no torque: the solver failed (kFailure) or the prediction left the
+//! model's domain (kNotFinite). The solve then holds Γ_NMPC(k−1) and restarts its warm start
+//! from "hold"; every other outcome's iterate is feasible and applied.
+inline bool solve_failed(SolverStatus status) noexcept {
+  return status == SolverStatus::kNotFinite || status == SolverStatus::kFailure;
+}
 
 //! The law around a subproblem type Problem (ParameterizedNmpcProblem, ClassicalNmpcProblem),
 //! which provides prepare(), reference_now(), pd_velocity(), feedforward() and acceleration().

@@ -9,9 +9,11 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <veloce/box_solver.hpp>
 #include <veloce/controller.hpp>
+#include <veloce/error.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nmpc_pd_law.hpp>
 #include <veloce/nmpc_problem.hpp>
@@ -42,6 +44,16 @@ struct ParameterizedNmpcPdSettings {
   //! Empty when valid, otherwise a message naming the field.
   std::string validation_error() const;
 };
+
+//! validation_error() of settings that add a `solver` to ParameterizedNmpcPdSettings
+//! (ExFastNmpcPdSettings, NloptParameterizedNmpcSettings): the base's first error, else the
+//! solver's as "solver.<error>".
+template <class Settings>
+std::string validation_error_with_solver(const Settings& s) {
+  const std::string base = s.ParameterizedNmpcPdSettings::validation_error();
+  if (!base.empty()) return base;
+  return first_part_error({{"solver", s.solver.validation_error()}});
+}
 
 //! The field list of ParameterizedNmpcPdSettings (field_list.hpp).
 template <class S, class V, field_list_for<S, ParameterizedNmpcPdSettings> = 0>
@@ -93,6 +105,17 @@ class ParameterizedNmpcPd : public Controller {
   //! The subproblem of the last step, as prepared: to compare solvers on the same problem.
   ParameterizedNmpcProblem& problem() noexcept { return problem_; }
 
+ protected:
+  //! For a controller whose settings add a `solver` to these (ExFastNmpcPd,
+  //! NloptParameterizedNmpc): the settings validated once, for the whole controller, then the
+  //! Solver built from settings.solver and args. One argument of the Prevalidated constructor,
+  //! so that nothing is built from settings not yet checked.
+  template <class Solver, class Settings, class... Args>
+  static std::unique_ptr<BoxSolver> validated_solver(const Settings& settings, const char* what, Args&&... args) {
+    require_valid(settings.validation_error(), what);
+    return std::make_unique<Solver>(settings.solver, std::forward<Args>(args)..., Prevalidated{});
+  }
+
  private:
   ParameterizedNmpcPdSettings settings_;
   Model model_;
@@ -104,8 +127,5 @@ class ParameterizedNmpcPd : public Controller {
   DecisionVector p_;
   Vec4 solve_last_ = Vec4::Zero();  // Γ(k−1) of the last solve: the plan p_ starts from it
 };
-
-//! Maps a solver outcome to the controller status of the step.
-ControllerStatus controller_status(SolverStatus status) noexcept;
 
 }  // namespace veloce
