@@ -27,7 +27,8 @@ StepInfo PdFeedforwardController::step(const Measurement& measurement, const Ref
   const double start = monotonic_us();
   StepInfo info;
   const PdSettings& pd = settings_.pd;
-  bool ok = !faulted_ && measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
+  bool ok = !faulted_ && std::isfinite(t) &&  // a NaN or infinite time is a fault like a NaN measurement
+            measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
   ReferenceSample ref;
   Vec4 tau_id = Vec4::Zero();
   if (ok) {

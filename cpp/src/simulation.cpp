@@ -1,12 +1,24 @@
 #include <veloce/simulation.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include <veloce/error.hpp>
 
 namespace veloce {
+
+namespace {
+
+// The shortest text that reads back as x: two periods that differ print differently.
+std::string shortest(double x) {
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, result.ptr);
+}
+
+}  // namespace
 
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options, const RunMetricsSettings& metrics_settings) {
@@ -15,6 +27,11 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     throw InvalidArgument("duration: must be positive and finite");
   }
   const double period = plant.options().period;
+  if (const double controller_period = controller.period(); controller_period != 0.0 && controller_period != period) {
+    throw InvalidArgument("controller: its period T_e = " + shortest(controller_period) +
+                          " s differs from the plant's period " + shortest(period) +
+                          " s (PlantOptions::period); the loop has one control period, give both the same");
+  }
   const long n_long = std::lround(duration / period);
   if (n_long < 1 || n_long > 100000000) throw InvalidArgument("duration: gives no or too many steps");
   const int n = static_cast<int>(n_long);

@@ -86,6 +86,21 @@ TEST(PdFeedforward, ABadMeasurementLatchesAFault) {
   EXPECT_EQ(c.step({r.q, r.qd}, scenario(), 0.1, torque).status, ControllerStatus::kOk);
 }
 
+TEST(PdFeedforward, ANonFiniteTimeLatchesAFault) {
+  const ReferenceSample r = scenario().sample(0.1);
+  for (const double t : {static_cast<double>(NAN), static_cast<double>(INFINITY), -static_cast<double>(INFINITY)}) {
+    PdFeedforwardController c(model());
+    Vec4 torque = Vec4::Constant(1.0);
+    EXPECT_EQ(c.step({r.q, r.qd}, scenario(), t, torque).status, ControllerStatus::kFault) << t;
+    EXPECT_TRUE(c.faulted());
+    EXPECT_EIGEN_NEAR(torque, Vec4::Zero(), 0.0);
+    EXPECT_EIGEN_NEAR(c.feedforward_torque(), Vec4::Zero(), 0.0);
+    EXPECT_EQ(c.step({r.q, r.qd}, scenario(), 0.1, torque).status, ControllerStatus::kFault);  // latched
+    c.reset();
+    EXPECT_EQ(c.step({r.q, r.qd}, scenario(), 0.1, torque).status, ControllerStatus::kOk);
+  }
+}
+
 TEST(PdFeedforward, RejectsInvalidSettings) {
   PdFeedforwardSettings s;
   s.feedforward_scale = -1.0;

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <veloce/classical_nmpc.hpp>
 #include <veloce/error.hpp>
+#include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 #include <veloce/simulation.hpp>
 #include <veloce/trajectory.hpp>
 
@@ -152,6 +155,52 @@ TEST(Simulation, RejectsBadDurations) {
   EXPECT_THROW(simulate(pd, traj, plant, o), InvalidArgument);
   SimulationLog empty;
   EXPECT_THROW(tracking_metrics(empty), InvalidArgument);
+}
+
+// T_e is one setting: a controller built for another period than the plant's is refused before
+// the first step, with both periods in the message; a controller without a period runs at any.
+TEST(Simulation, RefusesAControllerBuiltForAnotherPeriod) {
+  const Model model;
+  const PointToPointTrajectory traj = paper_scenario(model);
+  const SimulationOptions brief{0.01, true};
+  ExFastNmpcPdSettings s;
+  s.period = 2e-4;
+  ExFastNmpcPd exfast(model, s);
+  EXPECT_EQ(exfast.period(), 2e-4);
+  Plant plant;  // T_e = 1e-4
+  try {
+    simulate(exfast, traj, plant, brief);
+    ADD_FAILURE() << "a period mismatch ran";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("controller: ", 0), 0u) << what;
+    EXPECT_NE(what.find("T_e = 2e-04 s"), std::string::npos) << what;
+    EXPECT_NE(what.find("plant's period 1e-04 s"), std::string::npos) << what;
+  }
+  ClassicalNmpcSettings cs;
+  cs.period = 2e-4;
+  ClassicalNmpc classical(model, cs);
+  EXPECT_EQ(classical.period(), 2e-4);
+  EXPECT_THROW(simulate(classical, traj, plant, brief), InvalidArgument);
+
+  // The same controllers on a plant of their period run.
+  PlantOptions slow;
+  slow.period = 2e-4;
+  Plant slow_plant(Params{}, slow);
+  const SimulationLog log = simulate(exfast, traj, slow_plant, brief);
+  EXPECT_EQ(log.steps, 50);
+  EXPECT_TRUE(log.error.empty()) << log.error;
+  ExFastNmpcPd default_exfast(model);
+  EXPECT_EQ(default_exfast.period(), plant.options().period);
+  EXPECT_NO_THROW(simulate(default_exfast, traj, plant, brief));
+
+  // PD and PD + feedforward have no period of their own (0).
+  PdController pd;
+  PdFeedforwardController pd_ff(model);
+  EXPECT_EQ(pd.period(), 0.0);
+  EXPECT_EQ(pd_ff.period(), 0.0);
+  EXPECT_NO_THROW(simulate(pd, traj, slow_plant, brief));
+  EXPECT_NO_THROW(simulate(pd_ff, traj, slow_plant, brief));
 }
 
 }  // namespace

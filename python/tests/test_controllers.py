@@ -186,6 +186,17 @@ def test_bad_timings_and_simulate_arguments(scenario):
         vr.PD().step(np.zeros(3), np.zeros(4), scenario, 0.0)
 
 
+def test_simulate_refuses_a_controller_built_for_another_period(scenario):
+    # T_e is one setting: the controller's period must be the plant's (a PD has none).
+    for controller in (vr.ExFastNmpcPd(period=2e-4), vr.ClassicalNmpc(period=2e-4)):
+        with pytest.raises(ValueError, match=r"^controller: its period T_e = 2e-04 s differs from the plant's period 1e-04 s"):
+            vr.simulate(controller, scenario, duration=0.01)
+    slow = vr.Plant(period=2e-4)
+    run = vr.simulate(vr.ExFastNmpcPd(period=2e-4), scenario, plant=slow, duration=0.01)
+    assert run.steps == 50
+    assert vr.simulate(vr.PD(), scenario, plant=vr.Plant(period=2e-4), duration=0.01).steps == 50
+
+
 def test_active_set_solves_keep_the_certificate_and_are_validated(scenario):
     # The opt-in active-set solves of the box QPs (docs/controllers.md, "Computation time"):
     # the certificate (now including their cap) holds on every step, and most steps converge.

@@ -67,6 +67,7 @@ class ClassicalNmpc final : public Controller {
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
   bool faulted() const noexcept override { return law_.faulted(); }
+  double period() const noexcept override { return settings_.period; }
 
   const ClassicalNmpcSettings& settings() const noexcept { return settings_; }
   //! Γ_NMPC applied at the last step (Γ(k−1) of the next one) [N m].

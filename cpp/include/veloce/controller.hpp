@@ -54,6 +54,11 @@ class Controller {
 
   //! True while a fault is latched.
   virtual bool faulted() const noexcept = 0;
+
+  //! The control period T_e [s] the controller was built for (its prediction, observer and
+  //! parameterization assume it), or 0 for a controller with no fixed period (PD, PD +
+  //! feedforward). simulate() and the real-time harness refuse a loop of another period.
+  virtual double period() const noexcept { return 0.0; }
 };
 
 }  // namespace veloce

@@ -87,6 +87,7 @@ class ParameterizedNmpcPd : public Controller {
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
   bool faulted() const noexcept override { return law_.faulted(); }
+  double period() const noexcept override { return settings_.period; }
 
   const ParameterizedNmpcPdSettings& nmpc_settings() const noexcept { return settings_; }
   const Model& model() const noexcept { return model_; }

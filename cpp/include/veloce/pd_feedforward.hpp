@@ -38,8 +38,8 @@ class PdFeedforwardController final : public Controller {
   explicit PdFeedforwardController(const Model& model = Model{},
                                    const PdFeedforwardSettings& settings = PdFeedforwardSettings{});
 
-  //! A bad measurement, or a reference sample the model cannot evaluate, latches a fault
-  //! (zero torque) as the PD does.
+  //! A bad measurement, a non-finite time, or a reference sample the model cannot evaluate,
+  //! latches a fault (zero torque) as the PD does.
   StepInfo step(const Measurement& measurement, const Reference& reference, double t,
                 Vec4& torque) noexcept override;
   void reset() noexcept override { faulted_ = false; }

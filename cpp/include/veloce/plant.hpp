@@ -32,7 +32,7 @@ enum class VelocityMeasurement {
 //! Options of the plant simulator. The default is the project's reference robot
 //! (docs/model.md): encoders, velocity by difference, friction, motor saturation.
 struct PlantOptions {
-  double period = 1e-4;                 //!< control period T_e [s]
+  double period = kDefaultPeriod;       //!< control period T_e [s]
   int substeps = 4;                     //!< RK4 steps per period [-]
   double torque_limit = 127.0;          //!< motor peak torque, symmetric [N m]; inf: none
   int encoder_counts_per_rev = 20000;   //!< 5000 pulses/rev x4 quadrature; 0: exact position
