@@ -1,8 +1,9 @@
 #pragma once
 //! The parameterized NMPC-PD of eq. (13) with NLopt as its solver: the same problem, cost and
-//! exact gradients as the Ex-Fast NMPC-PD (nmpc_problem.hpp), the same warm start (the last
-//! decision), solved by a general-purpose algorithm chosen by name (nlopt_solver.hpp). The
-//! paper's slower alternative; docs/nlopt.md has the measured comparison.
+//! exact gradients as the Ex-Fast NMPC-PD (nmpc_problem.hpp), the same warm start (the last plan
+//! shifted by one period, or the last decision with shift_warm_start off), solved by a
+//! general-purpose algorithm chosen by name (nlopt_solver.hpp). The paper's slower alternative;
+//! docs/nlopt.md has the measured comparison.
 
 #include <string>
 

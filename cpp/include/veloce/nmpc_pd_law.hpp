@@ -7,13 +7,16 @@
 //!
 //!   1. fault check: a latched fault, a non-finite time, an implausible measurement;
 //!   2. the measured state: forward kinematics of the encoders and the observer
-//!      (nmpc_state_estimator.hpp);
-//!   3. the problem prepared at the estimate, from Γ_NMPC(k−1);
+//!      (nmpc_state_estimator.hpp); a failed forward kinematics is a fault;
+//!   3. the problem prepared at the estimate, from Γ_NMPC(k−1); a failed prepare is a fault;
 //!   4. the caller's solve, which updates Γ_NMPC in place (or holds it when the solve failed);
 //!   5. the PD term at the measured joints (eq. 11), the problem's feedforward, Sat (eq. 13);
 //!   6. the observer's prediction under the torque applied.
 //!
-//! A fault gives zero torque, latched until reset() (docs/controllers.md, "Faults").
+//! A fault gives zero torque, latched until reset() (docs/controllers.md, "One control step",
+//! item 1). Beside the law: the parts of a controller's settings it reads (law_settings), the
+//! checks of those parts (law_part_error), and what a solver's outcome means for the step
+//! (controller_status, solve_failed).
 
 #include <cmath>
 #include <initializer_list>
