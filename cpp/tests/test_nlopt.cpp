@@ -23,6 +23,7 @@
 #include <veloce/solver_comparison.hpp>
 #include <veloce/trajectory.hpp>
 
+#include "alloc_counter.hpp"
 #include "eigen_testing.hpp"
 
 namespace veloce {
@@ -445,6 +446,28 @@ INSTANTIATE_TEST_SUITE_P(Classical, ClassicalGradient,
                          ::testing::Values(GradientCase{1, 1, true}, GradientCase{2, 1, true},
                                            GradientCase{5, 1, true}, GradientCase{5, 1, false},
                                            GradientCase{12, 1, true}, GradientCase{4, 3, true}));
+
+TEST(ClassicalNmpcProblem, PrepareBoundsAndEvaluateDoNotAllocate) {
+  const Model model;
+  const PointToPointTrajectory scenario = paper_scenario(model);
+  TorqueSequenceSettings seq;
+  seq.rate_limit = 0.05;
+  for (const int horizon : {1, 5}) {
+    NmpcCostSettings cost;
+    cost.horizon = horizon;
+    ClassicalNmpcProblem problem(model, cost, seq, PdSettings{});
+    const PreparedState s = mid_motion_state(scenario);
+    SequenceVector u = SequenceVector::Constant(problem.dimension(), 0.1), gradient, lower, upper;
+    testing::AllocationCounter counter;
+    ASSERT_EQ(problem.prepare(s.X, s.Xd, s.m, scenario, s.t, s.last, s.offset, PdVelocity::kFromState),
+              ModelStatus::kOk);
+    problem.bounds(lower, upper);
+    const double J = problem.evaluate(u, gradient);
+    const double c = problem.cost(u);
+    EXPECT_EQ(counter.count(), 0) << horizon;
+    EXPECT_TRUE(std::isfinite(J) && std::isfinite(c)) << horizon;
+  }
+}
 
 TEST(ClassicalNmpcProblem, WithOneStepAndARateBoundItIsTheParameterizedProblem) {
   // N_p = 1, q = 1 and rate_limit = δ_max: Γ(k) = Γ(k−1) + p δ_max = Γ_max u(0) maps one box

@@ -191,7 +191,8 @@ TEST(NmpcProblem, CostIsTheFilteredReferenceOfEq5) {
 }
 
 TEST(NmpcProblem, EvaluateDoesNotAllocate) {
-  for (const Variant& v : {Variant{1, 1, 1, true}, Variant{5, 2, 2, true}}) {
+  // The feedforward variant samples Γ_ff(i) in prepare (detail::sample_targets).
+  for (const Variant& v : {Variant{1, 1, 1, true}, Variant{5, 2, 2, true}, Variant{3, 1, 1, true, true}}) {
     Fixture f(v);
     DecisionVector p = DecisionVector::Constant(f.problem.dimension(), 0.1), g(f.problem.dimension());
     testing::AllocationCounter counter;
