@@ -190,8 +190,8 @@ double ClassicalNmpcProblem::evaluate_impl(const double* u, double* gradient) no
   }
 
   // --- Cost: stage terms at i = 1..N, terminal terms at N, move suppression. ---
-  const StageWeights last = stage_weights(cost_, n, n);
-  const Vec4 WN = last.pose_total(), WV = last.velocity;
+  const StageWeights final_stage = stage_weights(cost_, n, n);
+  const Vec4 WN = final_stage.pose_total(), WV = final_stage.velocity;
   double J = 0.0;
   for (int i = 1; i <= n; ++i) {
     const Vec4 r = X_[i] - targets_.pose[i];

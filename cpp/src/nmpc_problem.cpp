@@ -299,8 +299,8 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
   const double lim_nmpc = ps.torque_limit;
   const double h = h_, half_h2 = 0.5 * h_ * h_;
   // Every stage weighs the pose with W; the terminal terms are added apart, after the last stage.
-  const StageWeights last = stage_weights(cost_, n_, n_);
-  const Vec4& W = last.pose;
+  const StageWeights final_stage = stage_weights(cost_, n_, n_);
+  const Vec4& W = final_stage.pose;
   // Seeded with the closed-form sensitivities of step 1.
   Vec4T<Ad> Xs, Vs;  // Xs: displacement from X(k)
   for (int r = 0; r < 4; ++r) {
@@ -338,8 +338,8 @@ double ParameterizedNmpcProblem::predict_later_steps(const DecisionVector& p, co
     for (int r = 0; r < 4; ++r) add_residual(Xs[r] - targets_.pose[i + 1][r], W[r], cost, H);
   }
   for (int r = 0; r < 4; ++r) {
-    add_residual(Xs[r] - targets_.pose[n_][r], last.terminal_pose[r], cost, H);
-    add_residual(Vs[r] - targets_.velocity[r], last.velocity[r], cost, H);
+    add_residual(Xs[r] - targets_.pose[n_][r], final_stage.terminal_pose[r], cost, H);
+    add_residual(Vs[r] - targets_.velocity[r], final_stage.velocity[r], cost, H);
   }
   if (gradient != nullptr) {
     gradient->resize(d);
