@@ -28,6 +28,7 @@ namespace veloce::detail {
 //! settings, so each problem computes it once, at construction.
 using FilterDecay = std::array<double, kMaxHorizon + 1>;
 
+//! The FilterDecay of the settings' horizon, prediction step h and settling time t_r.
 inline FilterDecay filter_decay(const NmpcCostSettings& cost, double h) noexcept {
   FilterDecay decay{};
   for (int i = 0; i <= cost.horizon; ++i) decay[i] = std::exp(-3.0 * i * h / cost.settling_time);
