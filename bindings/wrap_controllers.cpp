@@ -125,6 +125,7 @@ void wrap_controllers(py::module_& m) {
     lambda_, observer, ...; docs/architecture.md, docs/controllers.md).
   )pbdoc");
   def_settings_from_list<ExFastNmpcPdSettings>(ex_settings, "ExFastNmpcPd");
+  m.attr("ExFastNmpcPdSettings") = ex_settings;  // the C++ name (ExFastSettings kept)
 
   py::class_<ExFastNmpcPd, Controller> ex(m, "ExFastNmpcPd", R"pbdoc(
     The paper's Ex-Fast NMPC-PD (eq. 13): the exponentially parameterized NMPC solved by the

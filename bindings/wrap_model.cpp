@@ -21,12 +21,6 @@ namespace veloce::bindings {
 
 namespace {
 
-// C++ names (max_iterations, tolerance), from the struct's field list.
-const FieldTable<ForwardKinematicsSettings>& fk_settings_fields() {
-  static const FieldTable<ForwardKinematicsSettings> table = direct_table<ForwardKinematicsSettings>();
-  return table;
-}
-
 ForwardKinematicsSettings fk_settings_from(const py::handle& obj) {
   if (obj.is_none()) return ForwardKinematicsSettings{};
   try {
@@ -35,11 +29,6 @@ ForwardKinematicsSettings fk_settings_from(const py::handle& obj) {
     throw py::value_error("settings: expected a ForwardKinematicsSettings or None, got " +
                           std::string(py::str(py::repr(obj))));
   }
-}
-
-void check_fk_settings(const ForwardKinematicsSettings& s) {
-  if (s.max_iterations < 0) throw py::value_error("settings: max_iterations must be >= 0");
-  if (!(s.tolerance > 0.0)) throw py::value_error("settings: tolerance must be positive");
 }
 
 std::string fk_failure(const ForwardKinematicsInfo& info) {
@@ -57,7 +46,9 @@ std::pair<py::object, ForwardKinematicsInfo> fk(const Model& model, const py::ha
   const Vec4 q = to_vec4(q_obj, "q");
   const Vec4 guess = guess_obj.is_none() ? model.home_pose() : to_vec4(guess_obj, "guess");
   const ForwardKinematicsSettings settings = fk_settings_from(settings_obj);
-  check_fk_settings(settings);
+  // The struct's own validation (a field may have been set after construction).
+  const std::string error = settings.validation_error();
+  if (!error.empty()) throw py::value_error("settings: " + error);
   Vec4 X = Vec4::Zero();
   const ForwardKinematicsInfo info = model.forward_kinematics(q, guess, X, settings);
   if (info.status != ModelStatus::kOk) return {py::none(), info};
@@ -79,14 +70,8 @@ void wrap_model(py::module_& m) {
   // --- ForwardKinematicsSettings / ForwardKinematicsInfo ----------------------------
   py::class_<ForwardKinematicsSettings> settings_cls(m, "ForwardKinematicsSettings",
                                                  "Settings of the forward kinematics Newton iteration.");
-  settings_cls.def(py::init([](const py::kwargs& kwargs) {
-                 ForwardKinematicsSettings s;
-                 apply_kwargs(s, fk_settings_fields(), kwargs, "ForwardKinematicsSettings");
-                 check_fk_settings(s);
-                 return s;
-               }),
-               "ForwardKinematicsSettings(**fields): the defaults with the given fields replaced.");
-  def_fields(settings_cls, fk_settings_fields(), "ForwardKinematicsSettings");
+  // C++ names (max_iterations, tolerance): the struct is used on its own, not flattened.
+  def_settings_from_list<ForwardKinematicsSettings>(settings_cls, "ForwardKinematicsSettings", false);
 
   py::class_<ForwardKinematicsInfo>(m, "ForwardKinematicsInfo", "Outcome of forward kinematics by Newton's method.")
       .def_readonly("status", &ForwardKinematicsInfo::status, "ModelStatus.ok when converged")

@@ -138,6 +138,7 @@ void wrap_nlopt(py::module_& m) {
     maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
   )pbdoc");
   def_settings_from_list<NloptParameterizedNmpcSettings>(ns, "NloptNmpcSettings");
+  m.attr("NloptParameterizedNmpcSettings") = ns;  // the C++ name (NloptNmpcSettings kept)
 
   py::class_<NloptParameterizedNmpc, Controller> nl(m, "NloptParameterizedNmpc", R"pbdoc(
     The exponentially parameterized NMPC-PD of the Ex-Fast NMPC-PD (same problem, cost, exact

@@ -452,8 +452,8 @@ def test_forward_kinematics_from_an_unreachable_guess_restarts_from_home(model):
     "settings, problem",
     [
         ("fast", "settings: expected a ForwardKinematicsSettings"),
-        (dict(max_iterations=-1), "settings: max_iterations"),
-        (dict(tolerance=0.0), "settings: tolerance"),
+        (dict(max_iterations=-1), "^max_iterations must lie in"),
+        (dict(tolerance=0.0), "^tolerance must be positive"),
         (dict(max_iterations=2.5), "max_iterations: expected an integer"),
     ],
 )

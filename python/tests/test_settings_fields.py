@@ -2,6 +2,7 @@
 Python classes, their flat keywords, the TOML schema and the harness's input and report are
 generated from the C++ lists, and a construction validates once."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -240,3 +241,46 @@ def test_a_cli_spec_takes_flat_keywords_and_cpp_paths_as_the_harness_does():
     assert s.cost.horizon == 3 and s.solver.diagonal_scaling is False and s.parameterization.lambda_ == 150
     with pytest.raises(ValueError, match=r"cost\.horizn: Extra inputs are not permitted"):
         config.parse_controller("exfast:cost.horizn=3")
+
+
+def test_forward_kinematics_settings_come_from_the_field_list():
+    # The C++ validation, [1, 100] (cpp/src/model.cpp), not a hand copy that drifted (>= 0).
+    with pytest.raises(ValueError, match=r"^max_iterations must lie in \[1, 100\], got 500$"):
+        vr.ForwardKinematicsSettings(max_iterations=500)
+    with pytest.raises(ValueError, match="^tolerance must be positive"):
+        vr.ForwardKinematicsSettings(tolerance=0.0)
+    assert [leaf["name"] for leaf in vr.ForwardKinematicsSettings.schema()] == ["max_iterations", "tolerance"]
+    assert vr.ForwardKinematicsSettings.field_names == ("max_iterations", "tolerance")
+    s = vr.ForwardKinematicsSettings(max_iterations=100)
+    assert s.validation_error() == ""
+    s.max_iterations = 101  # set after construction: the solve still checks
+    assert "max_iterations" in s.validation_error()
+    with pytest.raises(ValueError, match=r"^settings: max_iterations must lie in \[1, 100\]"):
+        vr.Veloce().forward_kinematics(np.zeros(4), settings=s)
+
+
+def _structs_with_field_lists():
+    names = set()
+    for header in (ROOT / "cpp" / "include" / "veloce").rglob("*.hpp"):
+        names.update(re.findall(r"field_list_for<S, (\w+)>", header.read_text()))
+    return sorted(names)
+
+
+# Bound only through the classes derived from it (ExFastNmpcPdSettings, NloptParameterizedNmpcSettings).
+NOT_BOUND_ALONE = {"ParameterizedNmpcPdSettings"}
+
+
+def test_every_cpp_settings_struct_name_resolves():
+    names = _structs_with_field_lists()
+    assert "ExFastNmpcPdSettings" in names and "Params" in names  # the scan finds the lists
+    for name in names:
+        if name in NOT_BOUND_ALONE:
+            continue
+        cls = getattr(vr, name, None)
+        assert cls is not None, name
+        assert name in vr.__all__, name
+        assert callable(getattr(cls, "schema", None)), name
+    # The old Python names stay, the same classes.
+    assert vr.ExFastNmpcPdSettings is vr.ExFastSettings
+    assert vr.NloptParameterizedNmpcSettings is vr.NloptNmpcSettings
+    assert vr.Params is vr.VeloceParams

@@ -94,6 +94,11 @@ __all__ = [
     "TorqueSequenceSettings",
 ]
 
+# The C++ names of the settings structs whose Python class has another name (both kept).
+from ._core import ExFastNmpcPdSettings, NloptParameterizedNmpcSettings, Params  # noqa: E402
+
+__all__ += ["ExFastNmpcPdSettings", "NloptParameterizedNmpcSettings", "Params"]
+
 # The tuning protocol of the fair evaluation (veloce_rt.tuning; docs/experiments.md). Imported
 # after the extension: tuning's settings specs use the classes above.
 from .tuning import tune  # noqa: E402
