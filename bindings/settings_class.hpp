@@ -35,14 +35,7 @@
 namespace veloce::bindings {
 
 //! The Python spelling of a C++ name: a Python keyword gets a trailing underscore.
-inline std::string python_name(const std::string& name) {
-  static const char* const keywords[] = {"lambda", "class", "def", "from", "global", "import", "in", "is",
-                                         "pass", "return", "with", "yield", "not", "and", "or", "del"};
-  for (const char* k : keywords) {
-    if (name == k) return name + "_";
-  }
-  return name;
-}
+inline std::string python_name(const std::string& name) { return python_spelling(name); }
 
 // --- values ------------------------------------------------------------------------------
 

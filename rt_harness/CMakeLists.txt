@@ -9,6 +9,7 @@ add_library(veloce_harness STATIC
   src/histogram.cpp
   src/statistics.cpp
   src/json_writer.cpp
+  src/settings_io.cpp
   src/controllers.cpp
   src/scenario.cpp
   src/dump.cpp

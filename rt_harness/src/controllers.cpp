@@ -16,39 +16,6 @@
 
 namespace veloce::harness {
 
-std::vector<std::string> split_assignments(const std::string& text) {
-  std::vector<std::string> parts;
-  std::string cur;
-  int depth = 0;
-  char quote = 0;
-  for (char c : text) {
-    if (quote != 0) {
-      if (c == quote) quote = 0;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '[' || c == '{' || c == '(') {
-      ++depth;
-    } else if (c == ']' || c == '}' || c == ')') {
-      --depth;
-    }
-    if (c == ',' && depth == 0 && quote == 0) {
-      parts.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  parts.push_back(cur);
-  std::vector<std::string> out;
-  for (std::string& p : parts) {
-    const std::size_t b = p.find_first_not_of(" \t");
-    if (b == std::string::npos) continue;
-    const std::size_t e = p.find_last_not_of(" \t");
-    out.push_back(p.substr(b, e - b + 1));
-  }
-  return out;
-}
-
 namespace {
 
 void check(const std::string& error, const std::string& where) {
@@ -92,19 +59,39 @@ const toml::table* controller_table(const toml::table& config, const HarnessOpti
 }
 
 template <class Settings>
+bool has_keyword(const Settings& s, const char* keyword) {
+  bool found = false;
+  for_each_leaf(s, [&](const LeafField& leaf, const auto&) { found |= python_spelling(leaf.flat) == keyword; });
+  return found;
+}
+
+template <class Settings>
 void apply_period(Settings& s, double period_s, const std::string& where) {
-  bool has_period = false;
-  for_each_leaf(s, [&has_period](const LeafField& leaf, const auto&) { has_period |= leaf.flat == "period"; });
-  if (!has_period) return;
+  if (!has_keyword(s, "period")) return;
   toml::value<double> v(period_s);
   check(assign_setting(s, "period", v), where);
+}
+
+// A legacy option (--horizon, --time-budget-us, --algorithm) is the spec assignment
+// keyword=value: it reaches the setting of that flat keyword in any kind that has one, and a
+// kind without it refuses the option.
+template <class Settings>
+void apply_option(Settings& s, const HarnessOptions& o, const char* option, const char* keyword,
+                  const toml::node& value, TypedKeys& typed) {
+  if (!has_keyword(s, keyword)) {
+    throw InvalidArgument(std::string(option) + ": the controller " + o.controller_kind + " has no setting " + keyword);
+  }
+  check(assign_setting(s, keyword, value, &typed), option);
+  for (auto& [path, key] : typed) {
+    if (key == keyword) key = option;  // a validation message names the option typed
+  }
 }
 
 // The settings of a controller: defaults, the period, the kind's, the config's, the legacy
 // options, the spec's. The period must stay the loop's.
 template <class Settings>
-Settings build_settings(const HarnessOptions& o, const toml::table* config_table, bool takes_horizon,
-                        bool takes_budget, TypedKeys& typed) {
+Settings build_settings(const HarnessOptions& o, const toml::table* config_table, const Assignments& spec,
+                        TypedKeys& typed) {
   Settings s;
   const double period_s = o.period_us / 1e6;
   apply_period(s, period_s, "period");
@@ -113,16 +100,15 @@ Settings build_settings(const HarnessOptions& o, const toml::table* config_table
   if (config_table != nullptr) {
     check(apply_table(s, *config_table, {"kind", "label", "model"}, "", &typed), "--config " + o.config_path);
   }
-  if (o.algorithm_given) check(assign_setting(s, "solver.algorithm", toml::value<std::string>(o.algorithm), &typed), "--algorithm");
-  if (o.horizon_given && takes_horizon) check(assign_setting(s, "cost.horizon", toml::value<int64_t>(o.horizon), &typed), "--horizon");
-  if (o.time_budget_given && takes_budget) {
-    check(assign_setting(s, "solver.time_budget_us", toml::value<double>(o.time_budget_us), &typed),
-          "--time-budget-us");
+  if (o.algorithm_given) apply_option(s, o, "--algorithm", "algorithm", toml::value<std::string>(o.algorithm), typed);
+  if (o.horizon_given) apply_option(s, o, "--horizon", "horizon", toml::value<int64_t>(o.horizon), typed);
+  if (o.time_budget_given) {
+    apply_option(s, o, "--time-budget-us", "time_budget_us", toml::value<double>(o.time_budget_us), typed);
   }
-  check(apply_assignments(s, o.controller_settings, &typed), "--controller " + o.controller_kind);
+  check(apply_assignments(s, spec, &typed), "--controller " + o.controller_kind);
   for_each_leaf(s, [&](const LeafField& leaf, const auto& member) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, double>) {
-      if (leaf.flat == "period" && member != period_s) {
+      if (leaf.flat == std::string("period") && member != period_s) {
         throw InvalidArgument("--controller " + o.controller_kind + ": " + leaf.path + " = " + json_number(member) +
                               " s differs from the loop's period (--period-us " + std::to_string(o.period_us) + ")");
       }
@@ -131,36 +117,16 @@ Settings build_settings(const HarnessOptions& o, const toml::table* config_table
   return s;
 }
 
-Model controller_model(const toml::table* config_table, const HarnessOptions& o) {
+// The parameters of the controller's model: [controller.model] of the config over the
+// defaults (validated once, by the Model the controller is built on).
+Params controller_params(const toml::table* config_table, const HarnessOptions& o) {
   Params params;
   if (config_table != nullptr) {
     if (const toml::table* m = (*config_table)["model"].as_table()) {
       check(apply_table(params, *m), "--config " + o.config_path + ": [controller.model]");
     }
   }
-  return Model(params);  // validates
-}
-
-template <class C>
-ControllerSetup setup_of(std::unique_ptr<C> c);
-
-// The settings, validated once: by the controller's constructor. Its message names the C++
-// path; the user reads the key typed.
-template <class C, class Settings, class... Model_>
-ControllerSetup build(const HarnessOptions& o, const toml::table* ct, bool takes_horizon, bool takes_budget,
-                      const Model_&... model) {
-  TypedKeys typed;
-  const Settings s = build_settings<Settings>(o, ct, takes_horizon, takes_budget, typed);
-  std::unique_ptr<C> c;
-  try {
-    c = std::make_unique<C>(model..., s);
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
-    const std::size_t colon = what.find(": ");  // "exfast settings: cost.horizon must ..."
-    const std::string body = colon == std::string::npos ? what : what.substr(colon + 2);
-    throw InvalidArgument("--controller " + o.controller_kind + ": " + name_as_typed(body, s, typed));
-  }
-  return setup_of(std::move(c));
+  return params;
 }
 
 template <class C>
@@ -168,6 +134,34 @@ ControllerSetup setup_of(std::unique_ptr<C> c) {
   ControllerSetup setup;
   setup.settings_json = fields_json(c->settings());
   setup.controller = std::move(c);
+  return setup;
+}
+
+// The settings, validated once: by the controller's constructor. Its message names the C++
+// path; the user reads the key typed. model_params: the model's parameters, for the models.
+template <class C, class Settings>
+ControllerSetup build(const HarnessOptions& o, const toml::table* ct, const Assignments& spec,
+                      const Params* model_params) {
+  TypedKeys typed;
+  const Settings s = build_settings<Settings>(o, ct, spec, typed);
+  std::unique_ptr<C> c;
+  try {
+    if constexpr (std::is_constructible_v<C, const Model&, const Settings&>) {
+      c = std::make_unique<C>(Model(*model_params), s);  // Model validates the parameters
+    } else {
+      c = std::make_unique<C>(s);
+    }
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    if (what.rfind("params: ", 0) == 0) {
+      throw InvalidArgument("--config " + o.config_path + ": [controller.model]: " + what.substr(8));
+    }
+    const std::size_t colon = what.find(": ");  // "exfast settings: cost.horizon must ..."
+    const std::string body = colon == std::string::npos ? what : what.substr(colon + 2);
+    throw InvalidArgument("--controller " + o.controller_kind + ": " + name_as_typed(body, s, typed));
+  }
+  ControllerSetup setup = setup_of(std::move(c));
+  if (model_params != nullptr) setup.model_json = fields_json(*model_params);
   return setup;
 }
 
@@ -195,29 +189,36 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   run.kind = o.controller;
   run.kind_name = o.controller_kind;
   const double period_s = o.period_us / 1e6;
+  Assignments spec = parse_assignments(o.controller_settings);
+  take_assignment(spec, "label");  // names the controller in the Python tables; the harness runs one
+  if (o.controller == ControllerKind::kPd && ct != nullptr && ct->contains("model")) {
+    throw InvalidArgument(where + ": pd has no model (it is model-free)");
+  }
+  const Params model = controller_params(ct, o);
   switch (o.controller) {
     case ControllerKind::kNone: {
+      if (!spec.items.empty() || !spec.error.empty() || o.horizon_given || o.time_budget_given || o.algorithm_given) {
+        throw InvalidArgument("--controller none: the baseline has no settings");
+      }
       run.controller.controller = std::make_unique<NullController>();
       run.controller.uses_plant = false;
       run.controller.settings_json = R"json({"description":"empty controller: zero torque, no plant (the OS floor)"})json";
       break;
     }
     case ControllerKind::kPd:
-      if (ct != nullptr && ct->contains("model")) throw InvalidArgument(where + ": pd has no model (it is model-free)");
-      run.controller = build<PdController, PdSettings>(o, ct, false, false);
+      run.controller = build<PdController, PdSettings>(o, ct, spec, nullptr);
       break;
     case ControllerKind::kPdFeedforward:
-      run.controller = build<PdFeedforwardController, PdFeedforwardSettings>(o, ct, false, false, controller_model(ct, o));
+      run.controller = build<PdFeedforwardController, PdFeedforwardSettings>(o, ct, spec, &model);
       break;
     case ControllerKind::kExFast:
-      run.controller = build<ExFastNmpcPd, ExFastNmpcPdSettings>(o, ct, true, true, controller_model(ct, o));
+      run.controller = build<ExFastNmpcPd, ExFastNmpcPdSettings>(o, ct, spec, &model);
       break;
     case ControllerKind::kNlopt:
-      run.controller = build<NloptParameterizedNmpc, NloptParameterizedNmpcSettings>(o, ct, true, false,
-                                                                                     controller_model(ct, o));
+      run.controller = build<NloptParameterizedNmpc, NloptParameterizedNmpcSettings>(o, ct, spec, &model);
       break;
     case ControllerKind::kClassical:
-      run.controller = build<ClassicalNmpc, ClassicalNmpcSettings>(o, ct, false, false, controller_model(ct, o));
+      run.controller = build<ClassicalNmpc, ClassicalNmpcSettings>(o, ct, spec, &model);
       break;
   }
 
@@ -239,7 +240,13 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   }
   if (o.payload_given) p.payload_mass = o.payload_kg;
   p.period = period_s;
-  const Params true_params = true_robot_params(run.plant_params, p);  // validates the options
+  // Built once here (its constructor validates the parameters and options once); the run
+  // steps this plant.
+  run.plant = std::make_unique<Plant>(run.plant_params, p);
+  // The drawn robot without the payload, as true_robot_params() gives it (the draw leaves the
+  // payload mass alone; the plant's model carries the payload on top).
+  Params true_params = run.plant->model().params();
+  true_params.payload_mass = run.plant_params.payload_mass;
   std::ostringstream plant;
   JsonWriter w(plant, 0);
   w.begin_object().field("model", "reference robot of docs/model.md").key("options");
@@ -249,44 +256,6 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   w.end_object();
   run.plant_json = plant.str();
   return run;
-}
-
-ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
-                                const std::string& algorithm, int horizon, double time_budget_us) {
-  switch (kind) {
-    case ControllerKind::kNone: {
-      ControllerSetup setup;
-      setup.controller = std::make_unique<NullController>();
-      setup.uses_plant = false;
-      setup.settings_json = R"json({"description":"empty controller: zero torque, no plant (the OS floor)"})json";
-      return setup;
-    }
-    case ControllerKind::kPd:
-      return setup_of(std::make_unique<PdController>());
-    case ControllerKind::kPdFeedforward:
-      return setup_of(std::make_unique<PdFeedforwardController>(model));
-    case ControllerKind::kExFast: {
-      ExFastNmpcPdSettings s;
-      s.period = period_s;
-      s.cost.horizon = horizon;
-      s.solver.time_budget_us = time_budget_us;
-      return setup_of(std::make_unique<ExFastNmpcPd>(model, s));
-    }
-    case ControllerKind::kNlopt: {
-      NloptParameterizedNmpcSettings s;
-      s.period = period_s;
-      s.solver.algorithm = algorithm;
-      s.cost.horizon = horizon;
-      return setup_of(std::make_unique<NloptParameterizedNmpc>(model, s));
-    }
-    case ControllerKind::kClassical: {
-      ClassicalNmpcSettings s;
-      s.period = period_s;
-      s.solver.algorithm = algorithm;
-      return setup_of(std::make_unique<ClassicalNmpc>(model, s));
-    }
-  }
-  throw InvalidArgument("controller: unknown kind");
 }
 
 }  // namespace veloce::harness

@@ -77,7 +77,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   }
   ControllerSetup& setup = built.controller;
   const PointToPointTrajectory reference = harness_scenario(model, static_cast<double>(cycles) * period_s);
-  Plant plant(built.plant_params, built.plant_options);
+  Plant& plant = *built.plant;  // built and validated once, by make_run_setup
   plant.reset(reference.sample(0.0).X, Vec4::Zero());
   setup.controller->reset();
   report.controller_name = setup.controller->name();
@@ -85,6 +85,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   report.options.controller = built.kind;  // a --config's [controller] kind when --controller was not given
   report.options.controller_kind = built.kind_name;
   report.controller_settings_json = setup.settings_json;
+  if (!setup.model_json.empty()) report.controller_model_json = setup.model_json;
   if (setup.uses_plant) {
     report.plant_json = built.plant_json;
     std::ostringstream ref;
@@ -162,6 +163,26 @@ int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostr
     return static_cast<int>(ExitCode::kBadArguments);
   }
   const HarnessOptions& o = parsed.options;
+  if (o.dry_run) {
+    // Build everything a run builds from its options, print the settings, run nothing.
+    try {
+      const RunSetup built = make_run_setup(o);
+      Report report;
+      report.controller_name = built.controller.controller->name();
+      report.controller_kind = built.kind_name;
+      report.controller_settings_json = built.controller.settings_json;
+      if (!built.controller.model_json.empty()) report.controller_model_json = built.controller.model_json;
+      if (built.controller.uses_plant) report.plant_json = built.plant_json;
+      write_settings_json(report, out);
+      return static_cast<int>(ExitCode::kOk);
+    } catch (const InvalidArgument& e) {
+      err << "veloce-rt-harness: error: " << e.what() << "\n";
+      return static_cast<int>(ExitCode::kBadArguments);
+    } catch (const std::exception& e) {
+      err << "veloce-rt-harness: error: " << e.what() << "\n";
+      return static_cast<int>(ExitCode::kRuntimeError);
+    }
+  }
   try {
     // Open the outputs first (temporary files beside them): a run must not end in an
     // unwritable place. They are renamed into place only once complete, so a failed run

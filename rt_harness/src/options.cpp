@@ -37,25 +37,30 @@ const char* to_string(ControllerKind kind) noexcept {
 const std::vector<ControllerKindInfo>& controller_kinds() {
   using K = ControllerKind;
   static const std::vector<ControllerKindInfo> kinds = {
-      {"none", K::kNone, ""},
-      {"pd", K::kPd, ""},
-      {"pd_ff", K::kPdFeedforward, ""},
-      {"exfast", K::kExFast, ""},
-      {"exfast_ff", K::kExFast, "reference_feedforward=true"},
-      {"pd_observer", K::kExFast, "nmpc=false"},
-      {"nlopt", K::kNlopt, ""},
-      {"classical", K::kClassical, ""},
+      {"none", K::kNone, "", "the baseline, an empty controller and no plant: the OS floor of this loop"},
+      {"pd", K::kPd, "", "the joint-space PD"},
+      {"pd_ff", K::kPdFeedforward, "", "PD plus inverse-dynamics feedforward"},
+      {"exfast", K::kExFast, "", "the Ex-Fast NMPC-PD"},
+      {"exfast_ff", K::kExFast, "reference_feedforward=true", "exfast with the reference feedforward"},
+      {"pd_observer", K::kExFast, "nmpc=false", "exfast without the NMPC term"},
+      {"nlopt", K::kNlopt, "", "the parameterized NMPC-PD solved by NLopt; NLopt allocates inside its solves"},
+      {"classical", K::kClassical, "", "the classical NMPC solved by NLopt; NLopt allocates inside its solves"},
   };
   return kinds;
 }
 
 const ControllerKindInfo* find_controller_kind(const std::string& name) {
+  // Python's kind.strip().lower().
+  std::size_t b = 0, e = name.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(name[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(name[e - 1]))) --e;
   std::string k;
-  for (char c : name) k += c == '-' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  // The other spellings veloce_rt.config.KIND_ALIASES accepts.
+  for (std::size_t i = b; i < e; ++i) k += static_cast<char>(std::tolower(static_cast<unsigned char>(name[i])));
+  // veloce_rt.config.KIND_ALIASES, the same spellings (python/tests/test_harness_spec_parity.py).
   static const std::pair<const char*, const char*> aliases[] = {
-      {"ablation", "pd_observer"}, {"ex_fast", "exfast"}, {"exfastnmpcpd", "exfast"},
-      {"classical_nmpc", "classical"}, {"pdff", "pd_ff"}, {"pd_feedforward", "pd_ff"},
+      {"ablation", "pd_observer"},    {"pd-observer", "pd_observer"}, {"ex-fast", "exfast"},
+      {"ex_fast", "exfast"},          {"exfastnmpcpd", "exfast"},     {"classical_nmpc", "classical"},
+      {"pd-ff", "pd_ff"},             {"pdff", "pd_ff"},              {"pd_feedforward", "pd_ff"},
       {"pdfeedforward", "pd_ff"},
   };
   for (const auto& [alias, canonical] : aliases) {
@@ -179,7 +184,7 @@ bool parse_double(const std::string& text, double& out) {
 struct Spec {
   const char* name;
   bool takes_value;
-  const char* expected;  // what the value must be, for the message
+  std::string expected;  // what the value must be, for the message
   std::function<bool(const std::string&, HarnessOptions&)> apply;  // false: bad value
 };
 
@@ -201,8 +206,7 @@ std::vector<Spec> specs() {
     return [field](const std::string&, HarnessOptions& o) { return (o.*field = true); };
   };
   return {
-      {"controller", true, "one of none, pd, exfast, nlopt, classical, pd_ff, exfast_ff, pd_observer, "
-                           "as KIND or KIND:name=value,...",
+      {"controller", true, "one of " + controller_kind_list() + ", as KIND or KIND:name=value,...",
        [](const std::string& v, HarnessOptions& o) {
          const std::size_t colon = v.find(':');
          const ControllerKindInfo* info = find_controller_kind(v.substr(0, colon));
@@ -223,15 +227,16 @@ std::vector<Spec> specs() {
          o.algorithm_given = true;
          return true;
        }},
-      {"horizon", true, "a whole number in [1, 64]",
+      // Their ranges are the settings' own (checked where the controller is built).
+      {"horizon", true, "a whole number",
        [](const std::string& v, HarnessOptions& o) {
          o.horizon_given = true;
-         return parse_int(v, o.horizon) && o.horizon >= 1 && o.horizon <= 64;
+         return parse_int(v, o.horizon);
        }},
-      {"time-budget-us", true, "a number of microseconds >= 0",
+      {"time-budget-us", true, "a number of microseconds",
        [](const std::string& v, HarnessOptions& o) {
          o.time_budget_given = true;
-         return parse_double(v, o.time_budget_us) && o.time_budget_us >= 0.0;
+         return parse_double(v, o.time_budget_us);
        }},
       {"duration-s", true, "a number of seconds", as_double(&HarnessOptions::duration_s)},
       {"cycles", true, "a whole number", as_long(&HarnessOptions::cycles)},
@@ -282,6 +287,7 @@ std::vector<Spec> specs() {
        }},
       {"histogram-us", true, "a whole number of 1 us bins", as_int(&HarnessOptions::histogram_bins)},
       {"quiet", false, "", flag(&HarnessOptions::quiet)},
+      {"dry-run", false, "", flag(&HarnessOptions::dry_run)},
   };
 }
 
@@ -350,6 +356,32 @@ ParseResult parse_options(int argc, const char* const* argv) {
   return result;
 }
 
+namespace {
+
+// "KIND: none (...), pd (...), ...", wrapped to the help's column.
+std::string kind_help() {
+  std::string text = "KIND:";
+  for (const ControllerKindInfo& info : controller_kinds()) {
+    text += std::string(" ") + info.name + " (" + info.description + "),";
+  }
+  text.back() = '.';
+  std::string out, line;
+  std::istringstream words(text);
+  std::string word;
+  const std::string indent(32, ' ');
+  while (words >> word) {
+    if (!line.empty() && line.size() + 1 + word.size() > 62) {
+      out += indent + line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty()) out += indent + line + "\n";
+  return out;
+}
+
+}  // namespace
+
 std::string usage() {
   return R"(usage: veloce-rt-harness [options]
 
@@ -362,21 +394,18 @@ loop
                                 controller (default exfast), with settings in the spec language
                                 of the Python CLI, e.g. exfast:horizon=5,delta_max=0.02 (flat
                                 keywords or C++ paths such as solver.diagonal_scaling=false).
-                                KIND: none (the baseline, an empty controller and no plant: the
-                                OS floor of this loop), pd, pd_ff (PD plus inverse-dynamics
-                                feedforward), exfast, exfast_ff (with the reference feedforward),
-                                pd_observer (exfast without the NMPC term), nlopt (the
-                                parameterized NMPC-PD solved by NLopt), classical (the classical
-                                NMPC solved by NLopt); NLopt allocates inside its solves
-  --config FILE.toml            settings from a TOML file in the layout of veloce-rt's
+)" + kind_help() + R"(  --config FILE.toml            settings from a TOML file in the layout of veloce-rt's
                                 experiment files ([controller] with kind and settings, [plant])
                                 or of its tuned file ([KIND.settings], e.g. the package's
                                 tuned.toml with --controller exfast); --controller's settings,
                                 --horizon, --time-budget-us and --payload go on top
-  --algorithm NAME              NLopt algorithm of nlopt and classical (default LD_SLSQP)
-  --horizon N                   prediction horizon N_p of exfast and nlopt (default 1, Table II)
-  --time-budget-us U            exfast: solver time budget per step; the step then returns its
-                                best iterate with status time_limit (default 0: none)
+  --algorithm NAME              the setting algorithm (nlopt, classical), as KIND:algorithm=NAME
+  --horizon N                   the setting horizon N_p (exfast, nlopt, classical; Table II: 1),
+                                as KIND:horizon=N
+  --time-budget-us U            the setting time_budget_us (exfast): the solver's budget per
+                                step; the step then returns its best iterate with status
+                                time_limit (default 0: none). These three are refused by a
+                                kind without the setting
   --duration-s T                run time [s] (default 1)
   --cycles N                    run N periods instead of --duration-s
   --period-us P                 control period [us] (default 100: 10 kHz)
@@ -407,6 +436,9 @@ output
   --dump PATH                   write every cycle to PATH (.csv or .npy)
   --histogram-us H              latency histogram bins of 1 us (default 400, as cyclictest -h 400)
   --quiet                       no summary on stdout
+  --dry-run                     build the controller and the plant from the options, print
+                                their settings as JSON (the report's controller and plant
+                                objects) and exit without running the loop
   --help                        this text
 
 exit status: 0 done, 1 runtime error, 2 bad arguments, 3 real time refused under

@@ -40,7 +40,24 @@ void optional_string(JsonWriter& w, const char* name, const std::string& s) {
 
 double cycle_time_s(const Report& r, long cycle) { return static_cast<double>(cycle) * r.options.period_us / 1e6; }
 
+// The controller object: name, kind, every setting and every parameter of its model.
+void write_controller(JsonWriter& w, const Report& r) {
+  w.key("controller").begin_object().field("name", r.controller_name).field("kind", r.controller_kind);
+  w.key("settings").raw(r.controller_settings_json);
+  w.key("model").raw(r.controller_model_json);
+  w.end_object();
+}
+
 }  // namespace
+
+void write_settings_json(const Report& r, std::ostream& out) {
+  JsonWriter w(out, 2);
+  w.begin_object();
+  write_controller(w, r);
+  w.key("plant").raw(r.plant_json);
+  w.end_object();
+  out << "\n";
+}
 
 std::string Report::reaction() const {
   std::ostringstream s;
@@ -160,9 +177,7 @@ void write_json(const Report& r, std::ostream& out) {
   optional_string(w, "dump", o.dump_path);
   w.end_object();
 
-  w.key("controller").begin_object().field("name", r.controller_name).field("kind", r.controller_kind);
-  w.key("settings").raw(r.controller_settings_json);
-  w.end_object();
+  write_controller(w, r);
   w.key("plant").raw(r.plant_json);
   w.field("reference", r.reference);
 

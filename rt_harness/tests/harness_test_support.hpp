@@ -13,6 +13,7 @@ namespace veloce::harness::testing {
 inline HarnessOptions short_run(ControllerKind controller, long cycles) {
   HarnessOptions o;
   o.controller = controller;
+  o.controller_kind = to_string(controller);
   o.cycles = cycles;
   o.priority = 0;
   o.cpu_dma_latency_us = -1;

@@ -262,25 +262,32 @@ TEST(HaltAfterMisses, StopsTheLoopAndSaysSo) {
 
 namespace {
 
-// The loop's parts, built as run_harness builds them.
+// The loop's parts, built as run_harness builds them: the kind's defaults through the spec
+// path (make_run_setup), the harness's scenario.
+vh::HarnessOptions options_for(vh::ControllerKind kind) {
+  vh::HarnessOptions o;
+  o.controller = kind;
+  o.controller_kind = vh::to_string(kind);
+  return o;
+}
+
 struct Rig {
   veloce::Model model;
   veloce::PointToPointTrajectory reference;
-  veloce::Plant plant;
-  vh::ControllerSetup setup;
+  vh::RunSetup run;
   std::vector<vh::CycleRecord> records;
 
   Rig(vh::ControllerKind kind, long cycles)
       : reference(vh::harness_scenario(model, static_cast<double>(cycles) * 1e-4)),
-        setup(vh::make_controller(kind, model, 1e-4)),
+        run(vh::make_run_setup(options_for(kind))),
         records(static_cast<std::size_t>(cycles)) {
-    plant.reset(reference.sample(0.0).X);
-    setup.controller->reset();
+    run.plant->reset(reference.sample(0.0).X);
+    run.controller.controller->reset();
   }
   vh::LoopParts parts() {
     vh::LoopParts p;
-    p.controller = setup.controller.get();
-    p.plant = setup.uses_plant ? &plant : nullptr;
+    p.controller = run.controller.controller.get();
+    p.plant = run.controller.uses_plant ? run.plant.get() : nullptr;
     p.reference = &reference;
     return p;
   }

@@ -130,7 +130,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{{"--duration-s", "nan"}, "--duration-s: expected"},
                       BadCase{{"--duration-s", "1e-9"}, "shorter than one period"},
                       BadCase{{"--duration-s", "1e9"}, "fit in locked memory"},
-                      BadCase{{"--controller", "mpc"}, "one of none, pd, exfast"},
+                      BadCase{{"--controller", "mpc"}, "one of none, pd, pd_ff, exfast"},
                       BadCase{{"--priority", "100"}, "--priority must lie in [0, 99]"},
                       BadCase{{"--priority", "-1"}, "--priority must lie in [0, 99]"},
                       BadCase{{"--cycles", "0"}, "--cycles must be positive"},

@@ -6,10 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 
+#include <veloce/classical_nmpc.hpp>
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
+#include <veloce/nlopt_parameterized_nmpc.hpp>
+#include <veloce/pd_controller.hpp>
+#include <veloce/pd_feedforward.hpp>
 #include <veloce/plant.hpp>
 
 #include <veloce/harness/controllers.hpp>
@@ -72,10 +77,19 @@ TEST(HarnessSettings, AFieldOfTheListIsSetBySpecFlatOrByPath) {
   EXPECT_FALSE(t.enabled);
   EXPECT_EQ(t.mode, test_only::Mode::kSlow);
   EXPECT_EQ(t.weights, veloce::Vec4::Constant(1.0));
-  EXPECT_EQ(vh::apply_assignments(t, "weights=[1, 2, 3, 4],limit=inf,enabled=true"), "");
+  EXPECT_EQ(vh::apply_assignments(t, "weights=[1, 2, 3, 4],limit=inf,toy=true"), "");
   EXPECT_EQ(t.weights, veloce::Vec4(1, 2, 3, 4));
   EXPECT_TRUE(std::isinf(t.limit));
   EXPECT_TRUE(t.enabled);
+  // As in the Python CLI: a top-level field by its flat keyword only, a nested one also by
+  // its dotted path; a nested struct's name takes a table; the last of two values counts.
+  EXPECT_NE(vh::apply_assignments(t, "enabled=false"), "");
+  EXPECT_EQ(vh::apply_assignments(t, "inner={gain=4.0, steps=5},inner_gain=3,inner_gain=6"), "");
+  EXPECT_DOUBLE_EQ(t.inner.gain, 6.0);
+  EXPECT_EQ(t.inner.steps, 5);
+  // No "none" or "inf" word: Python's None is inf, and a string is not a number.
+  EXPECT_NE(vh::apply_assignments(t, "limit=none"), "");
+  EXPECT_NE(vh::apply_assignments(t, "limit='inf'"), "");
 }
 
 TEST(HarnessSettings, AFieldOfTheListIsSetByTomlFlatOrBySubTable) {
@@ -109,20 +123,111 @@ TEST(HarnessSettings, FlatKeywordsReachTheirFields) {
   EXPECT_FALSE(s.nmpc_enabled);
 }
 
-TEST(HarnessSettings, TheReportHasEveryFieldOfTheControllerSettings) {
-  // diagonal_scaling was missing from the hand-written report; the list has it.
-  const std::string json = vh::fields_json(veloce::ExFastNmpcPdSettings{});
-  EXPECT_NE(json.find("\"diagonal_scaling\":true"), std::string::npos) << json;
+namespace {
+
+// The JSON text of member `key` of the object `json` (compact, as fields_json writes it), or
+// "" when the object has no such member at its top level.
+std::string member_of(const std::string& json, const std::string& key) {
+  int depth = 0;
+  bool in_string = false;
+  std::string current;  // the last string read at depth 1
+  for (std::size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      } else if (depth == 1) {
+        current += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      current.clear();
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if (c == '}' || c == ']') {
+      --depth;
+    } else if (c == ':' && depth == 1 && current == key) {
+      // The value: up to the comma or brace that closes it at this depth.
+      std::size_t j = i + 1;
+      int d = 0;
+      bool str = false;
+      for (; j < json.size(); ++j) {
+        const char e = json[j];
+        if (str) {
+          if (e == '\\') ++j;
+          else if (e == '"') str = false;
+        } else if (e == '"') {
+          str = true;
+        } else if (e == '{' || e == '[') {
+          ++d;
+        } else if (e == '}' || e == ']') {
+          if (d == 0) break;
+          --d;
+        } else if (e == ',' && d == 0) {
+          break;
+        }
+      }
+      return json.substr(i + 1, j - i - 1);
+    }
+  }
+  return {};
+}
+
+// The JSON of one value, as the report writes it.
+template <class T>
+std::string value_json(const T& v) {
+  std::ostringstream out;
+  vh::JsonWriter w(out, 0);
+  vh::detail::JsonFieldWriter{w}.write(v);
+  return out.str();
+}
+
+// Every leaf of s is in fields_json(s) at its C++ path, with its value.
+template <class S>
+int expect_every_leaf_at_its_path(const S& s) {
+  const std::string json = vh::fields_json(s);
   int leaves = 0;
-  const veloce::ExFastNmpcPdSettings defaults;
-  veloce::for_each_leaf(defaults, [&](const veloce::LeafField& leaf, const auto&) {
+  veloce::for_each_leaf(s, [&](const veloce::LeafField& leaf, const auto& member) {
     ++leaves;
-    EXPECT_NE(json.find("\"" + std::string(leaf.name) + "\":"), std::string::npos) << leaf.path;
+    std::string node = json, path = leaf.path;
+    for (std::size_t dot; (dot = path.find('.')) != std::string::npos; path = path.substr(dot + 1)) {
+      node = member_of(node, path.substr(0, dot));
+    }
+    EXPECT_EQ(member_of(node, path), value_json(member)) << leaf.path;
   });
-  EXPECT_GT(leaves, 40);  // every leaf of the list, whatever it holds today
+  return leaves;
+}
+
+}  // namespace
+
+TEST(HarnessSettings, TheJsonWalkerFindsMembersAtTheirDepthOnly) {
+  const std::string json = R"({"a":{"max_iterations":3,"b":[1, 2]},"max_iterations":7,"s":"x,}"})";
+  EXPECT_EQ(member_of(json, "max_iterations"), "7");
+  EXPECT_EQ(member_of(member_of(json, "a"), "max_iterations"), "3");
+  EXPECT_EQ(member_of(member_of(json, "a"), "b"), "[1, 2]");
+  EXPECT_EQ(member_of(json, "s"), "\"x,}\"");
+  EXPECT_EQ(member_of(json, "b"), "");
+}
+
+TEST(HarnessSettings, TheReportHasEveryFieldOfTheControllerSettings) {
+  // diagonal_scaling was missing from the hand-written report; the list has it. Each leaf is
+  // looked up at its path (solver.max_iterations, forward_kinematics.max_iterations, ...), so
+  // a dropped field is caught even when its name appears elsewhere.
+  EXPECT_EQ(member_of(member_of(vh::fields_json(veloce::ExFastNmpcPdSettings{}), "solver"), "diagonal_scaling"), "true");
+  EXPECT_GT(expect_every_leaf_at_its_path(veloce::ExFastNmpcPdSettings{}), 40);
+  expect_every_leaf_at_its_path(veloce::NloptParameterizedNmpcSettings{});
+  expect_every_leaf_at_its_path(veloce::ClassicalNmpcSettings{});
+  expect_every_leaf_at_its_path(veloce::PdSettings{});
+  expect_every_leaf_at_its_path(veloce::PdFeedforwardSettings{});
+  expect_every_leaf_at_its_path(veloce::PlantOptions::realistic());
+  expect_every_leaf_at_its_path(veloce::Params{});
   const std::string plant = vh::fields_json(veloce::PlantOptions{});
-  EXPECT_NE(plant.find("\"coulomb_friction\":[0.02, 0.02, 0.02, 0.02]"), std::string::npos) << plant;
-  EXPECT_NE(plant.find("\"stribeck_friction\""), std::string::npos) << plant;
+  EXPECT_EQ(member_of(plant, "coulomb_friction"), "[0.02, 0.02, 0.02, 0.02]");
+  EXPECT_NE(member_of(plant, "stribeck_friction"), "");
 }
 
 TEST(HarnessSettings, TheRunSetupBuildsAnyKindFromTheSpec) {
@@ -178,4 +283,103 @@ TEST(HarnessSettings, WithoutControllerTheConfigNamesTheKind) {
   EXPECT_EQ(run.plant_options.encoder_counts_per_rev, 0);  // PlantOptions::ideal()
   o.controller_given = true;  // --controller exfast given: the config's pd_observer conflicts
   EXPECT_THROW(vh::make_run_setup(o), veloce::InvalidArgument);
+}
+
+namespace {
+
+vh::HarnessOptions kind(const char* name) {
+  vh::HarnessOptions o;
+  const vh::ControllerKindInfo* info = vh::find_controller_kind(name);
+  o.controller = info->kind;
+  o.controller_kind = info->name;
+  o.controller_given = true;
+  return o;
+}
+
+std::string error_of(const vh::HarnessOptions& o) {
+  try {
+    vh::make_run_setup(o);
+  } catch (const veloce::InvalidArgument& e) {
+    return e.what();
+  }
+  return {};
+}
+
+}  // namespace
+
+TEST(HarnessSettings, LegacyOptionsAreTheSpecAssignmentOfTheirKeyword) {
+  vh::HarnessOptions o = kind("classical");
+  o.horizon = 3;
+  o.horizon_given = true;  // was ignored for classical (the report said 1)
+  const vh::RunSetup run = vh::make_run_setup(o);
+  const auto* c = dynamic_cast<const veloce::ClassicalNmpc*>(run.controller.controller.get());
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->settings().cost.horizon, 3);
+  EXPECT_EQ(member_of(member_of(run.controller.settings_json, "cost"), "horizon"), "3");
+
+  o = kind("pd");
+  o.horizon_given = true;
+  EXPECT_EQ(error_of(o), "--horizon: the controller pd has no setting horizon");
+  o = kind("pd");
+  o.time_budget_us = 5;
+  o.time_budget_given = true;
+  EXPECT_EQ(error_of(o), "--time-budget-us: the controller pd has no setting time_budget_us");
+  o = kind("nlopt");
+  o.time_budget_given = true;
+  EXPECT_EQ(error_of(o), "--time-budget-us: the controller nlopt has no setting time_budget_us");
+  o = kind("exfast");
+  o.algorithm_given = true;
+  EXPECT_EQ(error_of(o), "--algorithm: the controller exfast has no setting algorithm");
+  // The range is the setting's own (NmpcCostSettings, FastGradientSettings), named as typed.
+  o = kind("exfast");
+  o.horizon = 65;
+  o.horizon_given = true;
+  EXPECT_EQ(error_of(o), "--controller exfast: --horizon must lie in [1, 64], got 65");
+  o = kind("exfast");
+  o.time_budget_us = -1;
+  o.time_budget_given = true;
+  EXPECT_EQ(error_of(o).rfind("--controller exfast: --time-budget-us must be >= 0", 0), 0u) << error_of(o);
+  o = kind("exfast");
+  o.time_budget_us = 5;
+  o.time_budget_given = true;
+  o.controller_settings = "horizon=4";
+  const vh::RunSetup budget = vh::make_run_setup(o);
+  const auto* e = dynamic_cast<const veloce::ExFastNmpcPd*>(budget.controller.controller.get());
+  ASSERT_NE(e, nullptr);
+  EXPECT_DOUBLE_EQ(e->settings().solver.time_budget_us, 5.0);
+  EXPECT_EQ(e->settings().cost.horizon, 4);
+  o = kind("none");
+  o.horizon_given = true;
+  EXPECT_NE(error_of(o), "");
+}
+
+TEST(HarnessSettings, TheControllerModelIsInTheSetup) {
+  const std::string path = ::testing::TempDir() + "harness_settings_model.toml";
+  {
+    std::ofstream f(path);
+    f << "[controller]\nkind = 'exfast'\n[controller.model]\nplate_mass = 2.5\n";
+  }
+  vh::HarnessOptions o;
+  o.config_path = path;
+  const vh::RunSetup run = vh::make_run_setup(o);
+  EXPECT_EQ(member_of(run.controller.model_json, "plate_mass"), "2.5");
+  veloce::Params p;
+  p.plate_mass = 2.5;
+  EXPECT_EQ(run.controller.model_json, vh::fields_json(p));  // every parameter, from the list
+  const auto* c = dynamic_cast<const veloce::ExFastNmpcPd*>(run.controller.controller.get());
+  ASSERT_NE(c, nullptr);
+  EXPECT_DOUBLE_EQ(c->model().params().plate_mass, 2.5);
+  EXPECT_EQ(vh::make_run_setup(kind("pd")).controller.model_json, "");  // model-free
+  EXPECT_EQ(vh::make_run_setup(kind("classical")).controller.model_json, vh::fields_json(veloce::Params{}));
+}
+
+TEST(HarnessSettings, ARunSetupValidatesTheControllerAndThePlantOnce) {
+  for (const char* k : {"pd", "pd_ff", "exfast", "nlopt", "classical"}) {
+    const std::uint64_t before = veloce::settings_validations();
+    const vh::RunSetup run = vh::make_run_setup(kind(k));
+    // One for the controller's settings, one for the plant's options (the plant is built once,
+    // here; run_harness steps this one).
+    EXPECT_EQ(veloce::settings_validations() - before, 2u) << k;
+    EXPECT_NE(run.plant, nullptr) << k;
+  }
 }

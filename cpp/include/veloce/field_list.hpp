@@ -131,6 +131,18 @@ std::string enum_choices() {
   return s;
 }
 
+//! The Python spelling of a field or keyword name: a Python keyword gets a trailing underscore
+//! ("lambda" -> "lambda_"). The bindings, the harness's spec and its TOML input all spell the
+//! flat keywords this way, so the three accept the same names.
+inline std::string python_spelling(const std::string& name) {
+  static const char* const keywords[] = {"lambda", "class", "def", "from", "global", "import", "in", "is",
+                                         "pass", "return", "with", "yield", "not", "and", "or", "del"};
+  for (const char* k : keywords) {
+    if (name == k) return name + "_";
+  }
+  return name;
+}
+
 //! One leaf field of a settings tree (a field that is not itself a settings struct).
 struct LeafField {
   std::string path;  //!< dotted C++ path from the root, "cost.horizon"

@@ -32,31 +32,28 @@ class NullController final : public Controller {
 struct ControllerSetup {
   std::unique_ptr<Controller> controller;
   std::string settings_json;   //!< a JSON object with every setting
+  std::string model_json;      //!< every parameter of the controller's model; "" when it has none (pd, none)
   bool uses_plant = true;      //!< false for the baseline: no plant is stepped
 };
 
 //! Everything a run builds from its options before the loop: the controller on its model, and
-//! the plant's parameters and options.
+//! the plant, each validated once (by its constructor).
 struct RunSetup {
   ControllerSetup controller;
   ControllerKind kind = ControllerKind::kExFast;  //!< as run: --controller's, else the config's
   std::string kind_name = "exfast";               //!< its name (pd_observer, ...)
   Params plant_params;         //!< the nominal robot the plant draws its true robot from
   PlantOptions plant_options;  //!< with period = the loop's
+  std::unique_ptr<Plant> plant;  //!< built from plant_params and plant_options
   std::string plant_json;      //!< {"model", "options", "true_params"}: every field
 };
 
 //! Builds the controller and the plant of a run: the kind's defaults (Table II), its fixed
-//! settings (pd_observer: nmpc=false), the --config file's, --horizon / --time-budget-us, then
-//! the --controller spec's; the control period is the loop's. Throws InvalidArgument with a
-//! one-line message naming the setting or the file when anything is bad.
+//! settings (pd_observer: nmpc=false), the --config file's, --algorithm / --horizon /
+//! --time-budget-us (each the spec assignment of its flat keyword; refused by a kind without
+//! it), then the --controller spec's; the control period is the loop's. Throws
+//! InvalidArgument with a one-line message naming the setting, the option or the file when
+//! anything is bad.
 RunSetup make_run_setup(const HarnessOptions& options);
-
-//! Builds the controller of `kind` on `model` with its default settings (the paper's Table II),
-//! the control period T_e [s] set to period_s, the horizon N_p of exfast and nlopt to horizon
-//! and the exfast solver's time budget to time_budget_us [µs] (0: none).
-ControllerSetup make_controller(ControllerKind kind, const Model& model, double period_s,
-                                const std::string& algorithm = "LD_SLSQP", int horizon = 1,
-                                double time_budget_us = 0.0);
 
 }  // namespace veloce::harness

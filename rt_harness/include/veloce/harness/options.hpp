@@ -38,10 +38,12 @@ struct ControllerKindInfo {
   const char* name;
   ControllerKind kind;
   const char* fixed_settings;  //!< "name=value,..." applied before the user's
+  const char* description;     //!< for --help
 };
 //! Every kind, canonical names first.
 const std::vector<ControllerKindInfo>& controller_kinds();
-//! The kind of a name or alias (case-insensitive, "-" as "_"); nullptr when unknown.
+//! The kind of a name or alias, as veloce_rt.config.canonical_kind reads it (stripped,
+//! case-insensitive, the aliases of KIND_ALIASES); nullptr when unknown.
 const ControllerKindInfo* find_controller_kind(const std::string& name);
 //! "none, pd, pd_ff, exfast, ...": the canonical names, for messages.
 std::string controller_kind_list();
@@ -87,6 +89,7 @@ struct HarnessOptions {
   std::uint64_t seed = 1;     //!< --seed: picks the injected joint when --inject-joint is not given
   int histogram_bins = 400;   //!< --histogram-us: 1 µs latency bins, as cyclictest -h
   bool quiet = false;         //!< --quiet: no human summary on stdout
+  bool dry_run = false;       //!< --dry-run: build the controller and plant, print their settings, run nothing
 
   //! Control periods the loop runs: cycles, or duration_s / period rounded.
   long total_cycles() const noexcept;

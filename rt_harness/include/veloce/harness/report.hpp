@@ -26,6 +26,7 @@ struct Report {
   std::string controller_name;
   std::string controller_kind;                  //!< as --controller named it (pd_observer, ...)
   std::string controller_settings_json = "{}";  //!< a JSON object
+  std::string controller_model_json = "null";   //!< the model's parameters (Params), or null (pd, none)
   std::string plant_json = "null";              //!< {model, options, true_params}, or null (baseline)
   std::string reference;                        //!< what the controller tracks
   FaultPlan faults;
@@ -39,6 +40,10 @@ struct Report {
 
 //! The JSON document.
 void write_json(const Report& report, std::ostream& out);
+
+//! {"controller": {name, kind, settings, model}, "plant": ...}: the settings objects of the
+//! report, printed by --dry-run.
+void write_settings_json(const Report& report, std::ostream& out);
 
 //! A cyclictest-like human summary.
 void write_summary(const Report& report, std::ostream& out);

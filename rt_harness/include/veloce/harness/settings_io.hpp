@@ -5,11 +5,16 @@
 //! (docs/harness.md). Nothing here names a setting: a field added to a list shows up in the
 //! report, the spec and the TOML input with no other edit (rt_harness/tests/test_harness_settings.cpp).
 //!
-//! Keys: a dotted C++ path ("cost.horizon", "solver.diagonal_scaling") or a flat keyword
-//! ("horizon", "observer", "nmpc_torque_limit"; FieldDoc::flat). A flat keyword that several
-//! fields share sets all of them. A trailing underscore is dropped when the name without it matches ("lambda_", the Python
-//! spelling of a C++ name that is a Python keyword).
-//! Values: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "text", inf), a bare word as a string.
+//! The language is exactly the Python CLI's (python/veloce_rt/config.py parse_controller and
+//! validate_settings; python/tests/test_harness_spec_parity.py feeds both the same specs):
+//! - Keys: a flat keyword in its Python spelling ("horizon", "observer", "nmpc_torque_limit",
+//!   "lambda_"; FieldDoc::flat, python_spelling()), or the dotted C++ path of a field inside a
+//!   nested struct ("cost.horizon", "solver.diagonal_scaling", "parameterization.lambda" or
+//!   ".lambda_"). A flat keyword that several fields share sets all of them. A nested struct's
+//!   name takes a table of its fields ("cost={horizon=5}", [controller.cost]).
+//! - Values: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "text", inf), a bare word as a string.
+//!   A field that allows infinity takes inf (there is no "none" word: Python's None is inf).
+//! - A key given twice: the last value counts (a Python dict).
 
 #include <array>
 #include <cmath>
@@ -139,13 +144,7 @@ template <class T>
 std::string convert(const toml::node& n, T& member, const FieldDoc& doc) {
   if constexpr (std::is_same_v<T, double>) {
     double x = 0.0;
-    if (!number_of(n, x)) {
-      if (doc.infinity_allowed && n.is_string() && (n.as_string()->get() == "inf" || n.as_string()->get() == "none")) {
-        member = std::numeric_limits<double>::infinity();
-        return {};
-      }
-      return doc.infinity_allowed ? "a number, or inf" : "a number";
-    }
+    if (!number_of(n, x)) return doc.infinity_allowed ? "a number, or inf" : "a number";
     if (std::isnan(x) || (std::isinf(x) && !doc.infinity_allowed)) return "a finite number";
     member = x;
     return {};
@@ -205,7 +204,16 @@ std::string convert(const toml::node& n, T& member, const FieldDoc& doc) {
   }
 }
 
-// Assigns every leaf whose path or flat keyword is key.
+// True when key names leaf: its flat keyword (Python spelling), or, for a leaf of a nested
+// struct, its dotted path with the last name in C++ or Python spelling.
+inline bool names_leaf(const std::string& key, const LeafField& leaf) {
+  if (key == python_spelling(leaf.flat)) return true;
+  const std::size_t dot = leaf.path.rfind('.');
+  if (dot == std::string::npos) return false;  // a top-level field is reached by its flat keyword
+  return key == leaf.path || key == leaf.path.substr(0, dot + 1) + python_spelling(leaf.name);
+}
+
+// Assigns every leaf key names.
 struct LeafAssigner {
   const std::string& key;
   const toml::node& value;
@@ -214,7 +222,7 @@ struct LeafAssigner {
   std::vector<std::string>* paths = nullptr;  // the paths set, when wanted
   template <class T>
   void operator()(const LeafField& leaf, T& member) {
-    if (!error.empty() || (leaf.path != key && leaf.flat != key)) return;
+    if (!error.empty() || !names_leaf(key, leaf)) return;
     ++matched;
     if (paths != nullptr) paths->push_back(leaf.path);
     const std::string expected = convert(value, member, leaf.doc);
@@ -256,8 +264,10 @@ std::vector<std::string> setting_keys(const S& s) {
     }
     keys.push_back(k);
   };
-  for_each_leaf(s, [&](const LeafField& leaf, const auto&) { add(leaf.flat); });
-  for_each_leaf(s, [&](const LeafField& leaf, const auto&) { add(leaf.path); });
+  for_each_leaf(s, [&](const LeafField& leaf, const auto&) { add(python_spelling(leaf.flat)); });
+  for_each_leaf(s, [&](const LeafField& leaf, const auto&) {
+    if (leaf.path.find('.') != std::string::npos) add(leaf.path);
+  });
   return keys;
 }
 
@@ -269,23 +279,20 @@ using TypedKeys = std::vector<std::pair<std::string, std::string>>;  // (path, k
 
 template <class S>
 std::string assign_setting(S& s, const std::string& key, const toml::node& value, TypedKeys* typed = nullptr) {
-  // As typed, then with a trailing underscore dropped ("lambda_" -> "lambda").
-  const bool underscored = key.size() > 1 && key.back() == '_';
-  for (const std::string& name : {key, underscored ? key.substr(0, key.size() - 1) : key}) {
-    std::vector<std::string> paths;
-    detail::LeafAssigner a{name, value, 0, {}, &paths};
-    for_each_leaf(s, a);
-    if (!a.error.empty()) return key + a.error.substr(name.size());  // the key as typed
-    if (a.matched > 0) {
-      if (typed != nullptr) {
-        for (const std::string& p : paths) typed->emplace_back(p, key);
-      }
-      return {};
+  std::vector<std::string> paths;
+  detail::LeafAssigner a{key, value, 0, {}, &paths};
+  for_each_leaf(s, a);
+  if (!a.error.empty()) return a.error;
+  if (a.matched > 0) {
+    if (typed != nullptr) {
+      for (const std::string& p : paths) typed->emplace_back(p, key);
     }
+    return {};
   }
   std::string msg = "unknown setting '" + key + "'; the settings are";
   for_each_leaf(s, [&msg](const LeafField& leaf, const auto&) {
-    if (msg.find(" " + leaf.flat + ",") == std::string::npos) msg += " " + leaf.flat + ",";
+    const std::string flat = python_spelling(leaf.flat);
+    if (msg.find(" " + flat + ",") == std::string::npos) msg += " " + flat + ",";
   });
   msg.pop_back();
   return msg + " (or a dotted path such as cost.horizon)";
@@ -319,20 +326,35 @@ std::vector<std::string> split_assignments(const std::string& text);
 
 //! Applies "name=value,name=value" (the part after "kind:" of a controller spec). Returns ""
 //! or the first error, naming the setting as typed.
+//! The assignments of a spec, parsed: (name, value) in the order of first appearance, a name
+//! given twice holding its last value (as the Python dict of parse_assignments). "" or the
+//! first error in `error`.
+struct Assignments {
+  std::vector<std::pair<std::string, toml::table>> items;  //!< value under key "v"
+  std::string error;
+};
+Assignments parse_assignments(const std::string& text);
+
+//! Removes `name` from a spec ("label", which names a controller in the Python tables; the
+//! harness runs one and reports its kind); false when absent.
+bool take_assignment(Assignments& a, const std::string& name);
+
+//! Applies parsed assignments: a key that names a nested struct takes a table of its fields.
 template <class S>
-std::string apply_assignments(S& s, const std::string& text, TypedKeys* typed = nullptr) {
-  for (const std::string& part : split_assignments(text)) {
-    const std::size_t eq = part.find('=');
-    if (eq == std::string::npos || eq == 0) return "'" + part + "': expected NAME=VALUE";
-    std::string name = part.substr(0, eq), value = part.substr(eq + 1);
-    while (!name.empty() && name.back() == ' ') name.pop_back();
-    while (!value.empty() && value.front() == ' ') value.erase(value.begin());
-    if (value.empty()) return name + ": empty value";
-    const toml::table v = spec_value(value);
-    const std::string error = assign_setting(s, name, *v.get("v"), typed);
+std::string apply_assignments(S& s, const Assignments& parsed, TypedKeys* typed = nullptr) {
+  if (!parsed.error.empty()) return parsed.error;
+  for (const auto& [name, v] : parsed.items) {
+    toml::table one;
+    one.insert(name, *v.get("v"));
+    const std::string error = apply_table(s, one, {}, "", typed);
     if (!error.empty()) return error;
   }
   return {};
+}
+
+template <class S>
+std::string apply_assignments(S& s, const std::string& text, TypedKeys* typed = nullptr) {
+  return apply_assignments(s, parse_assignments(text), typed);
 }
 
 //! A validation_error() message ("cost.horizon must lie in [1, 64], got 0") with its leading
@@ -347,7 +369,7 @@ std::string name_as_typed(const std::string& message, const S& s, const TypedKey
   }
   std::string flat;
   for_each_leaf(s, [&](const LeafField& leaf, const auto&) {
-    if (leaf.path == path) flat = leaf.flat;
+    if (leaf.path == path) flat = python_spelling(leaf.flat);
   });
   return flat.empty() ? message : flat + rest;
 }
