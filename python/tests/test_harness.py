@@ -62,7 +62,16 @@ def test_the_installed_package_ships_the_binary():
 @pytest.mark.parametrize("controller", harness.CONTROLLERS)
 def test_a_short_run_gives_a_consistent_report(controller):
     report = harness.run(controller, duration_s=0.3, ignore_first=50, **QUIET)
-    assert report["controller"]["name"].startswith(controller)  # e.g. nlopt_LD_SLSQP
+    assert report["controller"]["kind"] == controller
+    if controller in ("none", "pd", "nlopt", "classical"):
+        assert report["controller"]["name"].startswith(controller)  # e.g. nlopt_LD_SLSQP
+    # Every parameter of the controller's model, from the field list; null when model-free.
+    if controller in ("none", "pd"):
+        assert report["controller"]["model"] is None
+    else:
+        model = report["controller"]["model"]
+        assert list(model) == [leaf["path"] for leaf in veloce_rt.VeloceParams.schema()]
+        assert veloce_rt.VeloceParams(**model) == veloce_rt.VeloceParams()
     assert report["cycles"]["executed"] == report["cycles"]["requested"] == 3000
     assert report["cycles"]["ignored"] == 50
     assert report["cycles"]["halted"] is False
@@ -141,7 +150,7 @@ def test_require_rt_either_gets_real_time_or_refuses():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(controller="mpc"), "controller: expected one of none, pd, exfast"),
+        (dict(controller="mpc"), "controller: expected one of none, pd, pd_ff, exfast"),
         (dict(duration_s=-1.0), "duration_s must be positive"),
         (dict(duration_s=float("nan")), "duration_s: expected a number of seconds"),
         (dict(duration_s="1"), "duration_s must be a number"),

@@ -3,7 +3,10 @@
 The harness is a C++ binary (``rt_harness/``, docs/harness.md): it runs a controller against
 the plant simulator in a periodic SCHED_FIFO loop and writes a JSON report of wake-up
 latency, execution time (TET), jitter and deadline misses. :func:`run` calls it and returns
-that report as a dict; :func:`add_cli` registers ``veloce-rt harness``.
+that report as a dict; :func:`settings_report` builds the controller and the plant without
+running the loop (``--dry-run``) and returns their settings. ``veloce-rt harness`` is the
+command of :func:`add_arguments` and :func:`cmd_harness` (veloce_rt.cli's registry; :func:`add_cli`
+registers the same pair on another parser).
 
 The binary is looked for, in order: ``bin/`` inside this package (where ``pip install .``
 puts it), ``$VELOCE_RT_HARNESS``, ``PATH``, and the ``build/*/rt_harness/`` directories of a
@@ -17,6 +20,7 @@ Bad arguments raise ``ValueError``; a refused SCHED_FIFO or mlockall under
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import os
@@ -30,20 +34,18 @@ from pathlib import Path
 from typing import Any
 
 from . import _core
-from .config import split_top_level
+from .config import CONTROLLER_KINDS, SETTINGS_CLASSES, split_top_level
 
 __all__ = [
     "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
-    "sweep", "sweep_markdown",
+    "settings_report", "sweep", "sweep_markdown",
 ]  # fmt: skip
 
 BINARY_NAME = "veloce-rt-harness"
-#: The controller classes of the binary (none: the baseline, an empty controller and no plant).
-#: --controller also takes the other kinds of veloce_rt.config (exfast_ff, pd_observer) and
-#: settings: "exfast:horizon=5,delta_max=0.02".
-CONTROLLERS = ("none", "pd", "exfast", "nlopt", "classical", "pd_ff")
-OVERRUN_POLICIES = ("skip", "catchup")
-FAULT_REACTIONS = ("continue", "halt")
+#: The kinds --controller takes: the baseline "none" (an empty controller and no plant) and
+#: every kind of veloce_rt.config (the binary reads the same kinds, aliases and settings:
+#: "exfast:horizon=5,delta_max=0.02"; python/tests/test_harness_spec_parity.py).
+CONTROLLERS = ("none", *CONTROLLER_KINDS)
 
 # Exit codes of the binary (rt_harness/include/veloce/harness/errors.hpp).
 EXIT_OK = 0
@@ -112,7 +114,10 @@ def _flag(name: str, value: Any) -> bool:
 
 
 def _spec_value(value: Any) -> str:
-    """A setting's value in the spec language (TOML syntax): 5, 0.02, true, [1, 2, 3, 4], "text"."""
+    """A setting's value in the spec language (TOML syntax): 5, 0.02, true, [1, 2, 3, 4], "text".
+    None is inf, as for the Python classes (a setting that allows infinity: no limit)."""
+    if value is None:
+        return "inf"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -215,65 +220,86 @@ def _message(stderr: str) -> str:
     return "\n".join(lines) or "(no message)"
 
 
-def run(
-    controller: str = "exfast",
-    duration_s: float | None = 1.0,
-    period_us: int = 100,
-    priority: int = 80,
-    cpu: int | None = None,
-    require_rt: bool = False,
-    extra_args: Sequence[str] = (),
-    *,
-    cycles: int | None = None,
-    policy_overrun: str = "skip",
-    ignore_first: int = 0,
-    halt_after_misses: int = 0,
-    on_fault: str = "continue",
-    cpu_dma_latency_us: int | None = None,
-    json_path: os.PathLike | None = None,
-    dump: os.PathLike | None = None,
-    binary: os.PathLike | None = None,
-    timeout: float | None = None,
-    config: os.PathLike | None = None,
-    settings: Mapping[str, Any] | None = None,
-) -> dict[str, Any]:
+def _given(args: tuple, kwargs: Mapping[str, Any]) -> list[str]:
+    """The keywords of build_args whose options the command line carries (for messages)."""
+    bound = inspect.signature(build_args).bind(*args, **kwargs)
+    bound.apply_defaults()
+    a = bound.arguments
+    given = ["controller", "cycles" if a["cycles"] is not None else "duration_s", "period_us", "priority",
+             "require_rt", "policy_overrun", "ignore_first", "halt_after_misses", "on_fault"]  # fmt: skip
+    return given + [k for k in ("cpu", "cpu_dma_latency_us", "dump", "config") if a[k] is not None]
+
+
+def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> subprocess.CompletedProcess:
+    """Runs the binary; its exit codes as the exceptions of :func:`run`."""
+    proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=timeout)
+    if proc.returncode == EXIT_BAD_ARGUMENTS:
+        raise ValueError(_python_names(_message(proc.stderr), given))
+    if proc.returncode == EXIT_REALTIME_REFUSED:
+        raise PermissionError(_message(proc.stderr))
+    if proc.returncode not in (EXIT_OK, EXIT_HALTED):
+        raise HarnessError(f"{BINARY_NAME} exited with {proc.returncode}: {_message(proc.stderr)}", proc.returncode,
+                           proc.stderr)  # fmt: skip
+    return proc
+
+
+def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
     """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
 
+    The arguments are those of :func:`build_args` (one signature: controller, duration_s,
+    period_us, priority, cpu, require_rt, extra_args, then cycles, policy_overrun, ...,
+    json_path, dump, config, settings), plus binary (default :func:`find_binary`) and timeout.
     priority=0 runs under SCHED_OTHER (no privileges needed); a refused SCHED_FIFO or
     mlockall is a warning in ``report["realtime"]["warnings"]`` unless require_rt is set.
     extra_args go to the binary as they are (e.g. ``("--inject-nan-at-s", "0.5")``).
     A run halted by halt_after_misses or on_fault="halt" still returns its report
     (``report["cycles"]["halted"]``). timeout defaults to the run's length plus a minute.
     controller, settings and config: see :func:`build_args` (``run("exfast:horizon=5")``,
-    ``run("exfast", config=tuned_toml)``); the report echoes every setting the controller ran.
+    ``run("exfast", config=tuned_toml)``); the report echoes every setting the controller ran
+    and every parameter of its model.
     """
-    args = build_args(
-        controller, duration_s, period_us, priority, cpu, require_rt, extra_args,
-        cycles=cycles, policy_overrun=policy_overrun, ignore_first=ignore_first,
-        halt_after_misses=halt_after_misses, on_fault=on_fault, cpu_dma_latency_us=cpu_dma_latency_us,
-        dump=dump, config=config, settings=settings,
-    )  # fmt: skip
-    given = ["controller", "cycles" if cycles is not None else "duration_s", "period_us", "priority",
-             "require_rt", "policy_overrun", "ignore_first", "halt_after_misses", "on_fault"]  # fmt: skip
-    given += [k for k, v in (("cpu", cpu), ("cpu_dma_latency_us", cpu_dma_latency_us), ("dump", dump),
-                             ("config", config)) if v is not None]  # fmt: skip
+    json_path = kwargs.pop("json_path", None)
+    argv = build_args(*args, **kwargs)
+    given = _given(args, kwargs)
+    bound = inspect.signature(build_args).bind(*args, **kwargs)
+    bound.apply_defaults()
+    cycles, period_us, duration_s = (bound.arguments[k] for k in ("cycles", "period_us", "duration_s"))
     exe = Path(binary) if binary is not None else find_binary()
-    run_s = cycles * period_us * 1e-6 if cycles is not None else float(duration_s)  # type: ignore[arg-type]
+    run_s = cycles * period_us * 1e-6 if cycles is not None else float(duration_s)
     run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
     with tempfile.TemporaryDirectory(prefix="veloce-harness-") as tmp:
         report_path = Path(json_path) if json_path is not None else Path(tmp) / "report.json"
-        command = [str(exe), *args, "--json", str(report_path), "--quiet"]
-        proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout or run_s + 60.0)
-        if proc.returncode == EXIT_BAD_ARGUMENTS:
-            raise ValueError(_python_names(_message(proc.stderr), given))
-        if proc.returncode == EXIT_REALTIME_REFUSED:
-            raise PermissionError(_message(proc.stderr))
-        if proc.returncode not in (EXIT_OK, EXIT_HALTED):
-            raise HarnessError(
-                f"{BINARY_NAME} exited with {proc.returncode}: {_message(proc.stderr)}", proc.returncode, proc.stderr
-            )
+        _call(exe, [*argv, "--json", str(report_path), "--quiet"], given, timeout or run_s + 60.0)
         with open(report_path, encoding="utf-8") as f:
             return json.load(f)
+
+
+# run's signature for help() and IDEs: build_args' keywords, then binary and timeout.
+run.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+    [*inspect.signature(build_args).parameters.values(),
+     inspect.Parameter("binary", inspect.Parameter.KEYWORD_ONLY, default=None),
+     inspect.Parameter("timeout", inspect.Parameter.KEYWORD_ONLY, default=None)],
+    return_annotation=dict,
+)  # fmt: skip
+
+
+def settings_report(
+    controller: str = "exfast",
+    settings: Mapping[str, Any] | None = None,
+    config: os.PathLike | None = None,
+    period_us: int = 100,
+    binary: os.PathLike | None = None,
+) -> dict[str, Any]:
+    """The controller and the plant the binary would run, built and validated but not run
+    (``veloce-rt-harness --dry-run``): ``{"controller": {name, kind, settings, model},
+    "plant": ...}``, the report's objects. Bad settings raise ValueError with the binary's
+    message."""
+    argv = ["--controller", controller_spec(controller, settings), "--period-us", _whole("period_us", period_us)]
+    if config is not None:
+        argv += ["--config", os.fspath(config)]
+    exe = Path(binary) if binary is not None else find_binary()
+    proc = _call(exe, [*argv, "--dry-run"], ["controller", "period_us", "config"], 60.0)
+    return json.loads(proc.stdout)
 
 
 # --- sweeps: one setting over several values, each in the real-time loop ----------------
@@ -298,11 +324,12 @@ def _parse_sweep(spec: str) -> tuple[str, list[str]]:
     return name, items
 
 
-def _applied(settings: Mapping[str, Any], setting: str) -> Any:
-    """The value a report's settings (nested, C++ names) hold for a flat keyword or a path."""
-    paths = [setting] + [leaf["path"] for cls in (_core.ExFastSettings, _core.NloptNmpcSettings,
-                                                  _core.ClassicalNmpcSettings, _core.PdFeedforwardSettings)
-                         for leaf in cls.schema() if leaf["keyword"] == setting]  # fmt: skip
+def _applied(settings: Mapping[str, Any], setting: str, kind: str) -> Any:
+    """The value a report's settings (nested, C++ names) hold for a flat keyword or a path.
+    The keyword's path comes from the schema of the kind's settings class (config.py has no
+    public keyword -> path lookup; validate_settings does the same walk inside)."""
+    cls = getattr(_core, SETTINGS_CLASSES.get(CONTROLLER_KINDS.get(kind, ("", ""))[1], ""), None)
+    paths = [setting] + [leaf["path"] for leaf in (cls.schema() if cls is not None else ()) if leaf["keyword"] == setting]
     for path in paths:
         node: Any = settings
         for part in path.split("."):
@@ -323,7 +350,8 @@ def _sweep_row(setting: str, value: str, report: dict[str, Any], baseline: dict[
     # Pass: the step fits the period with margin at p99.9 and the loop misses no more deadlines
     # than the empty loop does on this machine (at the same rate, plus one per thousand).
     passed = tet["p99_9"] < period and dl["misses"] / counted <= base_rate + 1e-3
-    applied = _applied(report.get("controller", {}).get("settings", {}), setting)
+    controller = report.get("controller", {})
+    applied = _applied(controller.get("settings", {}), setting, controller.get("kind", ""))
     return {
         setting: value,
         "applied": applied,
@@ -471,7 +499,8 @@ def cmd_harness(args: argparse.Namespace) -> int:
 
 
 def add_cli(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Registers ``harness`` on an argparse subparsers object; the command runs
+    """Registers ``harness`` on another argparse subparsers object with the pair veloce_rt.cli's
+    registry uses (:func:`add_arguments`, :func:`cmd_harness`); the command runs
     ``args._run(args)`` as veloce_rt.cli dispatches."""
     parser = subparsers.add_parser("harness", help=CLI_HELP, description=CLI_HELP)
     add_arguments(parser)
@@ -479,11 +508,7 @@ def add_cli(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     return parser
 
 
-if __name__ == "__main__":
-    _parser = argparse.ArgumentParser(prog="python -m veloce_rt.harness", description=CLI_HELP)
-    add_arguments(_parser)
-    try:
-        sys.exit(cmd_harness(_parser.parse_args()))
-    except ValueError as e:
-        print(f"{_parser.prog}: error: {e}", file=sys.stderr)
-        sys.exit(2)
+if __name__ == "__main__":  # python -m veloce_rt.harness: the same as veloce-rt harness
+    from veloce_rt.cli import main
+
+    sys.exit(main(["harness", *sys.argv[1:]]))

@@ -295,7 +295,11 @@ std::string assign_setting(S& s, const std::string& key, const toml::node& value
     if (msg.find(" " + flat + ",") == std::string::npos) msg += " " + flat + ",";
   });
   msg.pop_back();
-  return msg + " (or a dotted path such as cost.horizon)";
+  std::string example;  // a field of a nested struct, when there is one
+  for_each_leaf(s, [&example](const LeafField& leaf, const auto&) {
+    if (example.empty() && leaf.path.find('.') != std::string::npos) example = leaf.path;
+  });
+  return example.empty() ? msg : msg + " (or a dotted path such as " + example + ")";
 }
 
 //! Applies a TOML table: key = value pairs (paths or flat keywords) and sub-tables for nested
