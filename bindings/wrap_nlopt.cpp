@@ -133,9 +133,9 @@ void wrap_nlopt(py::module_& m) {
 
   // --- The parameterized NMPC-PD solved by NLopt ------------------------------------------
   py::class_<NloptParameterizedNmpcSettings> ns(m, "NloptNmpcSettings", R"pbdoc(
-    Settings of NloptParameterizedNmpc, flat: every setting of ExFastSettings but the fast
-    gradient solver's, plus the NLopt ones (algorithm, xtol_rel, xtol_abs, ftol_rel, ftol_abs,
-    maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
+    Settings of NloptParameterizedNmpc (C++ NloptParameterizedNmpcSettings): those of the
+    Ex-Fast NMPC-PD but the fast gradient solver's, with the NLopt settings as solver. Nested
+    as in C++ and flat as keywords; field_names and schema() list them (from the field list).
   )pbdoc");
   def_settings_from_list<NloptParameterizedNmpcSettings>(ns, "NloptNmpcSettings");
   m.attr("NloptParameterizedNmpcSettings") = ns;  // the C++ name (NloptNmpcSettings kept)
@@ -164,9 +164,9 @@ void wrap_nlopt(py::module_& m) {
 
   // --- The classical NMPC -----------------------------------------------------------------
   py::class_<ClassicalNmpcSettings> cs(m, "ClassicalNmpcSettings", R"pbdoc(
-    Settings of ClassicalNmpc, flat: the PD term (kp, kd, torque_limit, ...), pd_term, the torque
-    sequence (period, nmpc_torque_limit, rate_limit, move_scale), the cost (horizon, weights, ...,
-    as ExFastSettings), forward kinematics, the observer and the NLopt settings.
+    Settings of ClassicalNmpc: the PD term, the torque sequence, the cost, forward kinematics,
+    the observer and the NLopt solver. Nested as in C++ and flat as keywords; field_names and
+    schema() list them (from the field list).
   )pbdoc");
   def_settings_from_list<ClassicalNmpcSettings>(cs, "ClassicalNmpcSettings");
 
