@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct Field {
   std::string doc;
   std::function<py::object(const Owner&)> get;
   std::function<void(Owner&, const py::handle&)> set;  //!< raises ValueError naming the field
+  //! Defines the property with the field's Python types in its signature (int, float, bool,
+  //! str, a numpy array, ...), so that the generated stub (_core.pyi) carries them; empty: the
+  //! property is untyped (object).
+  std::function<void(py::class_<Owner>&, const Field<Owner>&)> define = {};
 };
 
 template <class Owner>
@@ -85,16 +90,27 @@ bool fields_equal(const Owner& a, const Owner& b, const FieldTable<Owner>& table
   return true;
 }
 
+//! The property of one field: typed when the field says how (Field::define), else untyped.
+template <class Owner, class PyClass>
+void def_field_property(PyClass& cls, const Field<Owner>& f) {
+  if constexpr (std::is_same_v<PyClass, py::class_<Owner>>) {
+    if (f.define) {
+      f.define(cls, f);
+      return;
+    }
+  }
+  cls.def_property(
+      f.name.c_str(), [get = f.get](const Owner& o) { return get(o); },
+      [set = f.set](Owner& o, const py::object& v) { set(o, v); }, f.doc.c_str());
+}
+
 //! Properties for every field plus to_dict, __repr__, __eq__, __copy__, __deepcopy__ and
 //! pickling. The constructor is left to the caller (it usually takes **kwargs and
 //! validates): see make_from_kwargs.
 template <class Owner, class PyClass>
 void def_fields(PyClass& cls, const FieldTable<Owner>& table, const char* type_name) {
   for (std::size_t i = 0; i < table.size(); ++i) {
-    const Field<Owner>& f = table[i];
-    cls.def_property(
-        f.name.c_str(), [get = f.get](const Owner& o) { return get(o); },
-        [set = f.set](Owner& o, const py::object& v) { set(o, v); }, f.doc.c_str());
+    def_field_property(cls, table[i]);
   }
   cls.def(
       "to_dict", [&table](const Owner& o) { return fields_to_dict(o, table); },

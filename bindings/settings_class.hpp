@@ -24,7 +24,9 @@
 #include <type_traits>
 #include <vector>
 
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/typing.h>
 
 #include <veloce/error.hpp>
 #include <veloce/field_list.hpp>
@@ -138,6 +140,69 @@ const char* type_name_of() {
   else return "bool4";
 }
 
+// --- typed properties ----------------------------------------------------------------------
+
+//! The Python types of a field of type T in a property's signature: what the getter returns
+//! (G) and what the setter takes (S; typing::Union checks nothing itself, value_from_py does).
+template <class T>
+struct PyTypes {  // Vec4: a number for all four, or 4 numbers
+  using G = py::array_t<double>;
+  using S = py::typing::Union<py::float_, py::int_, py::typing::Iterable<py::float_>>;
+};
+template <>
+struct PyTypes<std::array<double, 4>> {
+  using G = py::array_t<double>;
+  using S = py::typing::Union<py::typing::Iterable<py::float_>>;  // Union: checked by value_from_py (ValueError)
+};
+template <>
+struct PyTypes<double> {
+  using G = py::float_;
+  using S = py::typing::Union<py::float_, py::int_>;
+};
+template <>
+struct PyTypes<bool> {
+  using G = py::bool_;
+  using S = py::typing::Union<py::bool_>;
+};
+template <>
+struct PyTypes<int> {
+  using G = py::int_;
+  using S = py::typing::Union<py::int_>;
+};
+template <>
+struct PyTypes<std::uint64_t> : PyTypes<int> {};
+template <>
+struct PyTypes<std::string> {
+  using G = py::str;
+  using S = py::typing::Union<py::str>;
+};
+template <>
+struct PyTypes<std::array<bool, 4>> {
+  using G = py::typing::Tuple<bool, bool, bool, bool>;
+  using S = py::typing::Union<py::typing::Iterable<py::bool_>>;
+};
+
+//! Field::define for a field of type T (infinity allowed: the setter also takes None).
+template <class Owner, class T>
+std::function<void(py::class_<Owner>&, const Field<Owner>&)> typed_property(bool infinity_allowed) {
+  using Types = std::conditional_t<std::is_enum_v<T>, PyTypes<std::string>, PyTypes<T>>;
+  using G = typename Types::G;
+  return [infinity_allowed](py::class_<Owner>& cls, const Field<Owner>& f) {
+    const auto get = [get = f.get](const Owner& o) -> G { return py::reinterpret_borrow<G>(get(o)); };
+    if constexpr (std::is_same_v<T, double>) {
+      if (infinity_allowed) {
+        cls.def_property(
+            f.name.c_str(), get,
+            [set = f.set](Owner& o, const py::typing::Optional<py::typing::Union<py::float_, py::int_>>& v) { set(o, v); },
+            f.doc.c_str());
+        return;
+      }
+    }
+    cls.def_property(
+        f.name.c_str(), get, [set = f.set](Owner& o, const typename Types::S& v) { set(o, v); }, f.doc.c_str());
+  };
+}
+
 // --- reaching a member of any Owner by its position in the list --------------------------
 
 namespace detail {
@@ -219,7 +284,8 @@ FieldTable<Owner> flat_table() {
     if (leaf.path != leaf.flat) text += " (" + leaf.path + ")";
     t.push_back(Field<Owner>{
         name, text, [i](const Owner& o) -> py::object { return value_to_py(leaf_at<T>(const_cast<Owner&>(o), i)); },
-        [i, doc, name](Owner& o, const py::handle& v) { value_from_py(v, leaf_at<T>(o, i), name.c_str(), doc); }});
+        [i, doc, name](Owner& o, const py::handle& v) { value_from_py(v, leaf_at<T>(o, i), name.c_str(), doc); },
+        typed_property<Owner, T>(doc.infinity_allowed)});
   });
   return t;
 }
@@ -237,7 +303,8 @@ FieldTable<Owner> direct_table() {
       const std::string name = python_name(cname);
       t.push_back(Field<Owner>{
           name, doc.doc, [i](const Owner& o) -> py::object { return value_to_py(direct_at<T>(const_cast<Owner&>(o), i)); },
-          [i, doc, name](Owner& o, const py::handle& v) { value_from_py(v, direct_at<T>(o, i), name.c_str(), doc); }});
+          [i, doc, name](Owner& o, const py::handle& v) { value_from_py(v, direct_at<T>(o, i), name.c_str(), doc); },
+          typed_property<Owner, T>(doc.infinity_allowed)});
     }
   });
   return t;
@@ -377,11 +444,7 @@ void def_settings_from_list(PyClass& cls, const char* type_name, bool flat = tru
   for (const Field<Settings>& f : direct_table<Settings>()) {
     bool is_flat = false;
     for (const Field<Settings>& g : table) is_flat |= g.name == f.name;
-    if (!is_flat) {
-      cls.def_property(
-          f.name.c_str(), [get = f.get](const Settings& o) { return get(o); },
-          [set = f.set](Settings& o, const py::object& v) { set(o, v); }, f.doc.c_str());
-    }
+    if (!is_flat) def_field_property(cls, f);
   }
   def_fields(cls, table, type_name);
   // def_fields defined the flat properties; the nested structs take their names back (and a

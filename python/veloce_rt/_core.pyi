@@ -11,7 +11,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
 class ModelStatus:
     """
     Outcome of a kinematic or dynamic evaluation of the model.
@@ -122,138 +122,144 @@ class VeloceParams:
         An empty string when valid, else the message validate() would raise.
         """
     @property
-    def actuator_azimuths(self) -> typing.Any:
+    def actuator_azimuths(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         theta_i: azimuth of each actuator, shape (4,) [rad]
         """
     @actuator_azimuths.setter
-    def actuator_azimuths(self, arg1: typing.Any) -> None:
+    def actuator_azimuths(self, arg1: collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def actuator_inertia(self) -> typing.Any:
+    def actuator_inertia(self) -> float:
         """
         I_act: one motor rotor [kg m^2]
         """
     @actuator_inertia.setter
-    def actuator_inertia(self, arg1: typing.Any) -> None:
+    def actuator_inertia(self, arg1: float | int) -> None:
         ...
     @property
-    def arm_inertia(self) -> typing.Any:
+    def arm_inertia(self) -> float:
         """
         I_arm: one arm about the motor axis [kg m^2]
         """
     @arm_inertia.setter
-    def arm_inertia(self, arg1: typing.Any) -> None:
+    def arm_inertia(self, arg1: float | int) -> None:
         ...
     @property
-    def arm_length(self) -> typing.Any:
+    def arm_length(self) -> float:
         """
         L_a: motor axis to elbow [m]
         """
     @arm_length.setter
-    def arm_length(self, arg1: typing.Any) -> None:
+    def arm_length(self, arg1: float | int) -> None:
         ...
     @property
-    def base_radius(self) -> typing.Any:
+    def base_radius(self) -> float:
         """
         R: distance of each motor axis from the centre [m]
         """
     @base_radius.setter
-    def base_radius(self, arg1: typing.Any) -> None:
+    def base_radius(self, arg1: float | int) -> None:
         ...
     @property
-    def drives_upper(self) -> typing.Any:
+    def drives_upper(self) -> tuple[bool, bool, bool, bool]:
         """
         delta_i: whether chain i drives the upper plate part, 4 bools
         """
     @drives_upper.setter
-    def drives_upper(self, arg1: typing.Any) -> None:
+    def drives_upper(self, arg1: collections.abc.Iterable[bool]) -> None:
         ...
     @property
-    def forearm_length(self) -> typing.Any:
+    def forearm_length(self) -> float:
         """
         L_f: elbow to plate joint [m]
         """
     @forearm_length.setter
-    def forearm_length(self, arg1: typing.Any) -> None:
+    def forearm_length(self, arg1: float | int) -> None:
         ...
     @property
-    def forearm_mass(self) -> typing.Any:
+    def forearm_mass(self) -> float:
         """
         M_forearm: one forearm [kg]
         """
     @forearm_mass.setter
-    def forearm_mass(self, arg1: typing.Any) -> None:
+    def forearm_mass(self, arg1: float | int) -> None:
         ...
     @property
-    def gravity(self) -> typing.Any:
+    def gravity(self) -> float:
         """
         g, acting along -z [m/s^2]
         """
     @gravity.setter
-    def gravity(self, arg1: typing.Any) -> None:
+    def gravity(self, arg1: float | int) -> None:
         ...
     @property
-    def payload_mass(self) -> typing.Any:
+    def payload_mass(self) -> float:
         """
         extra mass carried by the lower plate part [kg]
         """
     @payload_mass.setter
-    def payload_mass(self, arg1: typing.Any) -> None:
+    def payload_mass(self, arg1: float | int) -> None:
         ...
     @property
-    def plate_mass(self) -> typing.Any:
+    def plate_mass(self) -> float:
         """
         M_tp: travelling plate, both parts [kg]
         """
     @plate_mass.setter
-    def plate_mass(self, arg1: typing.Any) -> None:
+    def plate_mass(self, arg1: float | int) -> None:
         ...
     @property
-    def plate_radius(self) -> typing.Any:
+    def plate_radius(self) -> float:
         """
         r: plate joint distance from the plate centre [m]
         """
     @plate_radius.setter
-    def plate_radius(self, arg1: typing.Any) -> None:
+    def plate_radius(self, arg1: float | int) -> None:
         ...
     @property
-    def screw_lead(self) -> typing.Any:
+    def screw_lead(self) -> float:
         """
         lead of the screw between the plate parts [m/rev]
         """
     @screw_lead.setter
-    def screw_lead(self, arg1: typing.Any) -> None:
+    def screw_lead(self, arg1: float | int) -> None:
         ...
     @property
-    def tool_inertia(self) -> typing.Any:
+    def tool_inertia(self) -> float:
         """
         I_tool: rotating tool about z [kg m^2]
         """
     @tool_inertia.setter
-    def tool_inertia(self, arg1: typing.Any) -> None:
+    def tool_inertia(self, arg1: float | int) -> None:
         ...
     @property
-    def upper_mass_share(self) -> typing.Any:
+    def upper_mass_share(self) -> float:
         """
         share of the plate mass M carried by the upper part, in (0, 1) [-]
         """
     @upper_mass_share.setter
-    def upper_mass_share(self, arg1: typing.Any) -> None:
+    def upper_mass_share(self, arg1: float | int) -> None:
         ...
     @property
-    def upper_offset(self) -> typing.Any:
+    def upper_offset(self) -> float:
         """
         h_0: height of the upper plate part over the lower one at alpha = 0 [m]
         """
     @upper_offset.setter
-    def upper_offset(self, arg1: typing.Any) -> None:
+    def upper_offset(self, arg1: float | int) -> None:
         ...
 class ForwardKinematicsSettings:
     """
     Settings of the forward kinematics Newton iteration.
     """
     __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
     def __copy__(self) -> ForwardKinematicsSettings:
         ...
     def __deepcopy__(self, memo: typing.Any) -> ForwardKinematicsSettings:
@@ -264,7 +270,7 @@ class ForwardKinematicsSettings:
         ...
     def __init__(self, **kwargs) -> None:
         """
-        ForwardKinematicsSettings(**fields): the defaults with the given fields replaced.
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
         """
     def __repr__(self) -> str:
         ...
@@ -274,21 +280,25 @@ class ForwardKinematicsSettings:
         """
         The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
         """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
     @property
-    def max_iterations(self) -> typing.Any:
+    def max_iterations(self) -> int:
         """
         Newton cap of the forward kinematics
         """
     @max_iterations.setter
-    def max_iterations(self, arg1: typing.Any) -> None:
+    def max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def tolerance(self) -> typing.Any:
+    def tolerance(self) -> float:
         """
         forward kinematics tolerance [rad]
         """
     @tolerance.setter
-    def tolerance(self, arg1: typing.Any) -> None:
+    def tolerance(self, arg1: float | int) -> None:
         ...
 class ForwardKinematicsInfo:
     """
@@ -566,204 +576,204 @@ class PlantOptions:
         An empty string when valid, else why not.
         """
     @property
-    def cogging_periods_per_rev(self) -> typing.Any:
+    def cogging_periods_per_rev(self) -> int:
         """
         cogging periods per motor revolution [-]
         """
     @cogging_periods_per_rev.setter
-    def cogging_periods_per_rev(self, arg1: typing.Any) -> None:
+    def cogging_periods_per_rev(self, arg1: int) -> None:
         ...
     @property
-    def cogging_torque(self) -> typing.Any:
+    def cogging_torque(self) -> float:
         """
         amplitude of the current-independent cogging torque [N m]
         """
     @cogging_torque.setter
-    def cogging_torque(self, arg1: typing.Any) -> None:
+    def cogging_torque(self, arg1: float | int) -> None:
         ...
     @property
-    def coulomb_friction(self) -> typing.Any:
+    def coulomb_friction(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         Coulomb friction per joint, scalar or (4,) [N m]
         """
     @coulomb_friction.setter
-    def coulomb_friction(self, arg1: typing.Any) -> None:
+    def coulomb_friction(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def encoder_counts_per_rev(self) -> typing.Any:
+    def encoder_counts_per_rev(self) -> int:
         """
         encoder counts per revolution (5000 pulses x4 quadrature); 0: exact position
         """
     @encoder_counts_per_rev.setter
-    def encoder_counts_per_rev(self, arg1: typing.Any) -> None:
+    def encoder_counts_per_rev(self, arg1: int) -> None:
         ...
     @property
-    def following_error_limit(self) -> typing.Any:
+    def following_error_limit(self) -> float:
         """
         following-error trip of simulate(): |q_d - q| per joint [rad]; inf, None or 0: off
         """
     @following_error_limit.setter
-    def following_error_limit(self, arg1: typing.Any) -> None:
+    def following_error_limit(self, arg1: float | int | None) -> None:
         ...
     @property
-    def friction_smoothing(self) -> typing.Any:
+    def friction_smoothing(self) -> float:
         """
         qd scale of the tanh Coulomb model [rad/s]
         """
     @friction_smoothing.setter
-    def friction_smoothing(self, arg1: typing.Any) -> None:
+    def friction_smoothing(self, arg1: float | int) -> None:
         ...
     @property
-    def inertia_tolerance(self) -> typing.Any:
+    def inertia_tolerance(self) -> float:
         """
         true inertias drawn uniformly in nominal * (1 +- tol) [-]
         """
     @inertia_tolerance.setter
-    def inertia_tolerance(self, arg1: typing.Any) -> None:
+    def inertia_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def length_tolerance(self) -> typing.Any:
+    def length_tolerance(self) -> float:
         """
         true lengths drawn uniformly in nominal +- tol [m]
         """
     @length_tolerance.setter
-    def length_tolerance(self, arg1: typing.Any) -> None:
+    def length_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def mass_tolerance(self) -> typing.Any:
+    def mass_tolerance(self) -> float:
         """
         true masses drawn uniformly in nominal * (1 +- tol) [-]
         """
     @mass_tolerance.setter
-    def mass_tolerance(self, arg1: typing.Any) -> None:
+    def mass_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def one_period_delay(self) -> typing.Any:
+    def one_period_delay(self) -> bool:
         """
         apply each torque one period late
         """
     @one_period_delay.setter
-    def one_period_delay(self, arg1: typing.Any) -> None:
+    def one_period_delay(self, arg1: bool) -> None:
         ...
     @property
-    def payload_mass(self) -> typing.Any:
+    def payload_mass(self) -> float:
         """
         extra mass on the lower plate part that a controller's model may not know [kg]
         """
     @payload_mass.setter
-    def payload_mass(self, arg1: typing.Any) -> None:
+    def payload_mass(self, arg1: float | int) -> None:
         ...
     @property
-    def period(self) -> typing.Any:
+    def period(self) -> float:
         """
         control period T_e [s]
         """
     @period.setter
-    def period(self, arg1: typing.Any) -> None:
+    def period(self, arg1: float | int) -> None:
         ...
     @property
-    def seed(self) -> typing.Any:
+    def seed(self) -> int:
         """
         seed of the true robot's draws (model error, ripple phases), in [0, 2**64)
         """
     @seed.setter
-    def seed(self, arg1: typing.Any) -> None:
+    def seed(self, arg1: int) -> None:
         ...
     @property
-    def stribeck_friction(self) -> typing.Any:
+    def stribeck_friction(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         static minus Coulomb friction F_s - F_c per joint, scalar or (4,) [N m]; 0: none
         """
     @stribeck_friction.setter
-    def stribeck_friction(self, arg1: typing.Any) -> None:
+    def stribeck_friction(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def stribeck_velocity(self) -> typing.Any:
+    def stribeck_velocity(self) -> float:
         """
         qd scale of the Stribeck decay exp(-(qd/v_s)^2) [rad/s]
         """
     @stribeck_velocity.setter
-    def stribeck_velocity(self, arg1: typing.Any) -> None:
+    def stribeck_velocity(self, arg1: float | int) -> None:
         ...
     @property
-    def structural_damping(self) -> typing.Any:
+    def structural_damping(self) -> float:
         """
         damping ratio of that mode [-]
         """
     @structural_damping.setter
-    def structural_damping(self, arg1: typing.Any) -> None:
+    def structural_damping(self, arg1: float | int) -> None:
         ...
     @property
-    def structural_mode_hz(self) -> typing.Any:
+    def structural_mode_hz(self) -> float:
         """
         first structural mode of the nominal robot at home (rotor-arm compliance) [Hz]; 0: rigid
         """
     @structural_mode_hz.setter
-    def structural_mode_hz(self, arg1: typing.Any) -> None:
+    def structural_mode_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def substeps(self) -> typing.Any:
+    def substeps(self) -> int:
         """
         RK4 steps per period, in [1, 1000]
         """
     @substeps.setter
-    def substeps(self, arg1: typing.Any) -> None:
+    def substeps(self, arg1: int) -> None:
         ...
     @property
-    def torque_bandwidth_hz(self) -> typing.Any:
+    def torque_bandwidth_hz(self) -> float:
         """
         current loop as a first-order lag of this bandwidth [Hz]; 0: off
         """
     @torque_bandwidth_hz.setter
-    def torque_bandwidth_hz(self, arg1: typing.Any) -> None:
+    def torque_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         motor torque limit, symmetric [N m]; inf or None: none
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int | None) -> None:
         ...
     @property
-    def torque_ripple(self) -> typing.Any:
+    def torque_ripple(self) -> float:
         """
         relative amplitude of the current-proportional ripple [-]
         """
     @torque_ripple.setter
-    def torque_ripple(self, arg1: typing.Any) -> None:
+    def torque_ripple(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_ripple_periods_per_rev(self) -> typing.Any:
+    def torque_ripple_periods_per_rev(self) -> int:
         """
         torque ripple periods per motor revolution [-]
         """
     @torque_ripple_periods_per_rev.setter
-    def torque_ripple_periods_per_rev(self, arg1: typing.Any) -> None:
+    def torque_ripple_periods_per_rev(self, arg1: int) -> None:
         ...
     @property
-    def velocity(self) -> typing.Any:
+    def velocity(self) -> str:
         """
         'backward_difference' (from the encoder, as the drive does) or 'exact'
         """
     @velocity.setter
-    def velocity(self, arg1: typing.Any) -> None:
+    def velocity(self, arg1: str) -> None:
         ...
     @property
-    def velocity_filter_hz(self) -> typing.Any:
+    def velocity_filter_hz(self) -> float:
         """
         cut-off of the first-order low pass on the measured velocity [Hz]; 0: off
         """
     @velocity_filter_hz.setter
-    def velocity_filter_hz(self, arg1: typing.Any) -> None:
+    def velocity_filter_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def viscous_friction(self) -> typing.Any:
+    def viscous_friction(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         viscous friction per joint, scalar or (4,) [N m s/rad]
         """
     @viscous_friction.setter
-    def viscous_friction(self, arg1: typing.Any) -> None:
+    def viscous_friction(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
 class Plant:
     """
@@ -1074,44 +1084,44 @@ class PdSettings:
         An empty string when valid, else why not.
         """
     @property
-    def kd(self) -> typing.Any:
+    def kd(self) -> float:
         """
         derivative gain [N m s/rad]
         """
     @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    def kd(self, arg1: float | int) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def kp(self) -> float:
         """
         proportional gain [N m/rad]
         """
     @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    def kp(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def max_joint_angle(self) -> float:
         """
         |q| beyond this is a bad measurement (fault) [rad]
         """
     @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
+    def max_joint_angle(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_velocity(self) -> typing.Any:
+    def max_joint_velocity(self) -> float:
         """
         |qd| beyond this is a bad measurement (fault) [rad/s]
         """
     @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    def max_joint_velocity(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         saturation of the output torque [N m]
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
 class ParameterizationSettings:
     """
@@ -1149,36 +1159,36 @@ class ParameterizationSettings:
         An empty string when valid, else why not.
         """
     @property
-    def delta_max(self) -> typing.Any:
+    def delta_max(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         largest NMPC torque change per period, eq. (9), scalar or (4,) [N m]
         """
     @delta_max.setter
-    def delta_max(self, arg1: typing.Any) -> None:
+    def delta_max(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def lambda_(self) -> typing.Any:
+    def lambda_(self) -> float:
         """
         λ, decay rate of the exponential parameterization [1/s] (Table II: 180)
         """
     @lambda_.setter
-    def lambda_(self, arg1: typing.Any) -> None:
+    def lambda_(self, arg1: float | int) -> None:
         ...
     @property
-    def q(self) -> typing.Any:
+    def q(self) -> int:
         """
         ratio of the second exponential's rate: 1 (Table II) or >= 2
         """
     @q.setter
-    def q(self, arg1: typing.Any) -> None:
+    def q(self, arg1: int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         bound on the NMPC torque sequence, eq. (7) [N m]
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
 class NmpcCostSettings:
     """
@@ -1216,84 +1226,84 @@ class NmpcCostSettings:
         An empty string when valid, else why not.
         """
     @property
-    def horizon(self) -> typing.Any:
+    def horizon(self) -> int:
         """
         N_p, prediction steps
         """
     @horizon.setter
-    def horizon(self, arg1: typing.Any) -> None:
+    def horizon(self, arg1: int) -> None:
         ...
     @property
-    def move_weight(self) -> typing.Any:
+    def move_weight(self) -> float:
         """
         move suppression, relative to the first move's curvature [-]
         """
     @move_weight.setter
-    def move_weight(self, arg1: typing.Any) -> None:
+    def move_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def pd_in_prediction(self) -> typing.Any:
+    def pd_in_prediction(self) -> bool:
         """
         predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone
         """
     @pd_in_prediction.setter
-    def pd_in_prediction(self, arg1: typing.Any) -> None:
+    def pd_in_prediction(self, arg1: bool) -> None:
         ...
     @property
-    def pose_weight(self) -> typing.Any:
+    def pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²]
         """
     @pose_weight.setter
-    def pose_weight(self, arg1: typing.Any) -> None:
+    def pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def prediction_step_periods(self) -> typing.Any:
+    def prediction_step_periods(self) -> int:
         """
         prediction step h in control periods
         """
     @prediction_step_periods.setter
-    def prediction_step_periods(self, arg1: typing.Any) -> None:
+    def prediction_step_periods(self, arg1: int) -> None:
         ...
     @property
-    def reference_feedforward(self) -> typing.Any:
+    def reference_feedforward(self) -> bool:
         """
         add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output)
         """
     @reference_feedforward.setter
-    def reference_feedforward(self, arg1: typing.Any) -> None:
+    def reference_feedforward(self, arg1: bool) -> None:
         ...
     @property
-    def settling_time(self) -> typing.Any:
+    def settling_time(self) -> float:
         """
         t_r of the reference filter, eq. (5) [s]
         """
     @settling_time.setter
-    def settling_time(self, arg1: typing.Any) -> None:
+    def settling_time(self, arg1: float | int) -> None:
         ...
     @property
-    def terminal_pose_weight(self) -> typing.Any:
+    def terminal_pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_p on the pose
         """
     @terminal_pose_weight.setter
-    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+    def terminal_pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_velocity_weight(self) -> typing.Any:
+    def terminal_velocity_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_v on the velocity [s²/m², s²/rad²]
         """
     @terminal_velocity_weight.setter
-    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+    def terminal_velocity_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_weight(self) -> typing.Any:
+    def terminal_weight(self) -> float:
         """
         λ_J, weight of the terminal term [-]
         """
     @terminal_weight.setter
-    def terminal_weight(self, arg1: typing.Any) -> None:
+    def terminal_weight(self, arg1: float | int) -> None:
         ...
 class ObserverSettings:
     """
@@ -1335,36 +1345,36 @@ class ObserverSettings:
         An empty string when valid, else why not.
         """
     @property
-    def bandwidth_hz(self) -> typing.Any:
+    def bandwidth_hz(self) -> float:
         """
         observer error-dynamics bandwidth [Hz]
         """
     @bandwidth_hz.setter
-    def bandwidth_hz(self, arg1: typing.Any) -> None:
+    def bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def damping(self) -> typing.Any:
+    def damping(self) -> float:
         """
         observer damping (second-order observer only) [-]
         """
     @damping.setter
-    def damping(self, arg1: typing.Any) -> None:
+    def damping(self, arg1: float | int) -> None:
         ...
     @property
-    def enabled(self) -> typing.Any:
+    def enabled(self) -> bool:
         """
         model-based state observer on (True) or the raw measurement
         """
     @enabled.setter
-    def enabled(self, arg1: typing.Any) -> None:
+    def enabled(self, arg1: bool) -> None:
         ...
     @property
-    def estimate_disturbance(self) -> typing.Any:
+    def estimate_disturbance(self) -> bool:
         """
         observer estimates an acceleration offset (offset-free prediction)
         """
     @estimate_disturbance.setter
-    def estimate_disturbance(self, arg1: typing.Any) -> None:
+    def estimate_disturbance(self, arg1: bool) -> None:
         ...
 class FastGradientSettings:
     """
@@ -1402,124 +1412,124 @@ class FastGradientSettings:
         An empty string when valid, else why not.
         """
     @property
-    def active_set_solves(self) -> typing.Any:
+    def active_set_solves(self) -> int:
         """
         active-set solves per box QP before the fast gradient iteration, 0..64; 0: none
         """
     @active_set_solves.setter
-    def active_set_solves(self, arg1: typing.Any) -> None:
+    def active_set_solves(self, arg1: int) -> None:
         ...
     @property
-    def beta(self) -> typing.Any:
+    def beta(self) -> float:
         """
         constant momentum β in [0, 1) (momentum='constant')
         """
     @beta.setter
-    def beta(self, arg1: typing.Any) -> None:
+    def beta(self, arg1: float | int) -> None:
         ...
     @property
-    def cost_tolerance(self) -> typing.Any:
+    def cost_tolerance(self) -> float:
         """
         second stopping test: model decrease at most this times |J| [-]
         """
     @cost_tolerance.setter
-    def cost_tolerance(self, arg1: typing.Any) -> None:
+    def cost_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def diagonal_scaling(self) -> typing.Any:
+    def diagonal_scaling(self) -> bool:
         """
         step along the gradient divided by the problem's diagonal majorizer when it has one
         """
     @diagonal_scaling.setter
-    def diagonal_scaling(self, arg1: typing.Any) -> None:
+    def diagonal_scaling(self, arg1: bool) -> None:
         ...
     @property
-    def gauss_newton(self) -> typing.Any:
+    def gauss_newton(self) -> bool:
         """
         projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost
         """
     @gauss_newton.setter
-    def gauss_newton(self, arg1: typing.Any) -> None:
+    def gauss_newton(self, arg1: bool) -> None:
         ...
     @property
-    def kink_steps(self) -> typing.Any:
+    def kink_steps(self) -> bool:
         """
         after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving
         """
     @kink_steps.setter
-    def kink_steps(self, arg1: typing.Any) -> None:
+    def kink_steps(self, arg1: bool) -> None:
         ...
     @property
-    def kink_tolerance(self) -> typing.Any:
+    def kink_tolerance(self) -> float:
         """
         third stopping test: two-piece model decrease at most this times |J| [-]
         """
     @kink_tolerance.setter
-    def kink_tolerance(self, arg1: typing.Any) -> None:
+    def kink_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def lipschitz_safety(self) -> typing.Any:
+    def lipschitz_safety(self) -> float:
         """
         factor on the Lipschitz estimate [-]
         """
     @lipschitz_safety.setter
-    def lipschitz_safety(self, arg1: typing.Any) -> None:
+    def lipschitz_safety(self, arg1: float | int) -> None:
         ...
     @property
-    def max_iterations(self) -> typing.Any:
+    def max_iterations(self) -> int:
         """
         fast gradient iteration cap
         """
     @max_iterations.setter
-    def max_iterations(self, arg1: typing.Any) -> None:
+    def max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def max_linearizations(self) -> typing.Any:
+    def max_linearizations(self) -> int:
         """
         cap on Gauss-Newton models (evaluations with sensitivities) per step
         """
     @max_linearizations.setter
-    def max_linearizations(self, arg1: typing.Any) -> None:
+    def max_linearizations(self, arg1: int) -> None:
         ...
     @property
-    def max_qp_iterations(self) -> typing.Any:
+    def max_qp_iterations(self) -> int:
         """
         cap on fast gradient iterations per box QP
         """
     @max_qp_iterations.setter
-    def max_qp_iterations(self, arg1: typing.Any) -> None:
+    def max_qp_iterations(self, arg1: int) -> None:
         ...
     @property
-    def momentum(self) -> typing.Any:
+    def momentum(self) -> str:
         """
         'nesterov' (default) or 'constant' (uses beta)
         """
     @momentum.setter
-    def momentum(self, arg1: typing.Any) -> None:
+    def momentum(self, arg1: str) -> None:
         ...
     @property
-    def restart(self) -> typing.Any:
+    def restart(self) -> bool:
         """
         gradient restart of the momentum
         """
     @restart.setter
-    def restart(self, arg1: typing.Any) -> None:
+    def restart(self, arg1: bool) -> None:
         ...
     @property
-    def time_budget_us(self) -> typing.Any:
+    def time_budget_us(self) -> float:
         """
         solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)
         """
     @time_budget_us.setter
-    def time_budget_us(self, arg1: typing.Any) -> None:
+    def time_budget_us(self, arg1: float | int) -> None:
         ...
     @property
-    def tolerance(self) -> typing.Any:
+    def tolerance(self) -> float:
         """
         fast gradient tolerance on the projected step [decision units]
         """
     @tolerance.setter
-    def tolerance(self, arg1: typing.Any) -> None:
+    def tolerance(self, arg1: float | int) -> None:
         ...
 class PD(Controller):
     """
@@ -1569,44 +1579,44 @@ class PdFeedforwardSettings:
         An empty string when valid, else why not.
         """
     @property
-    def feedforward_scale(self) -> typing.Any:
+    def feedforward_scale(self) -> float:
         """
         factor on the inverse-dynamics feedforward (1: full, 0: plain PD) [-]
         """
     @feedforward_scale.setter
-    def feedforward_scale(self, arg1: typing.Any) -> None:
+    def feedforward_scale(self, arg1: float | int) -> None:
         ...
     @property
-    def kd(self) -> typing.Any:
+    def kd(self) -> float:
         """
         derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    def kd(self, arg1: float | int) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def kp(self) -> float:
         """
         proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    def kp(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def max_joint_angle(self) -> float:
         """
         |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
+    def max_joint_angle(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_velocity(self) -> typing.Any:
+    def max_joint_velocity(self) -> float:
         """
         |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    def max_joint_velocity(self, arg1: float | int) -> None:
         ...
     @property
     def pd(self) -> PdSettings:
@@ -1617,12 +1627,12 @@ class PdFeedforwardSettings:
     def pd(self, arg1: typing.Any) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
 class PDFeedforward(Controller):
     """
@@ -1683,20 +1693,20 @@ class ExFastSettings:
         An empty string when valid, else why not.
         """
     @property
-    def active_set_solves(self) -> typing.Any:
+    def active_set_solves(self) -> int:
         """
         active-set solves per box QP before the fast gradient iteration, 0..64; 0: none (solver.active_set_solves)
         """
     @active_set_solves.setter
-    def active_set_solves(self, arg1: typing.Any) -> None:
+    def active_set_solves(self, arg1: int) -> None:
         ...
     @property
-    def beta(self) -> typing.Any:
+    def beta(self) -> float:
         """
         constant momentum β in [0, 1) (momentum='constant') (solver.beta)
         """
     @beta.setter
-    def beta(self, arg1: typing.Any) -> None:
+    def beta(self, arg1: float | int) -> None:
         ...
     @property
     def cost(self) -> NmpcCostSettings:
@@ -1707,52 +1717,52 @@ class ExFastSettings:
     def cost(self, arg1: typing.Any) -> None:
         ...
     @property
-    def cost_tolerance(self) -> typing.Any:
+    def cost_tolerance(self) -> float:
         """
         second stopping test: model decrease at most this times |J| [-] (solver.cost_tolerance)
         """
     @cost_tolerance.setter
-    def cost_tolerance(self, arg1: typing.Any) -> None:
+    def cost_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def delta_max(self) -> typing.Any:
+    def delta_max(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         largest NMPC torque change per period, eq. (9), scalar or (4,) [N m] (parameterization.delta_max)
         """
     @delta_max.setter
-    def delta_max(self, arg1: typing.Any) -> None:
+    def delta_max(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def diagonal_scaling(self) -> typing.Any:
+    def diagonal_scaling(self) -> bool:
         """
         step along the gradient divided by the problem's diagonal majorizer when it has one (solver.diagonal_scaling)
         """
     @diagonal_scaling.setter
-    def diagonal_scaling(self, arg1: typing.Any) -> None:
+    def diagonal_scaling(self, arg1: bool) -> None:
         ...
     @property
-    def estimate_disturbance(self) -> typing.Any:
+    def estimate_disturbance(self) -> bool:
         """
         observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
         """
     @estimate_disturbance.setter
-    def estimate_disturbance(self, arg1: typing.Any) -> None:
+    def estimate_disturbance(self, arg1: bool) -> None:
         ...
     @property
-    def fk_max_iterations(self) -> typing.Any:
+    def fk_max_iterations(self) -> int:
         """
         Newton cap of the forward kinematics (forward_kinematics.max_iterations)
         """
     @fk_max_iterations.setter
-    def fk_max_iterations(self, arg1: typing.Any) -> None:
+    def fk_max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def fk_tolerance(self) -> typing.Any:
+    def fk_tolerance(self) -> float:
         """
         forward kinematics tolerance [rad] (forward_kinematics.tolerance)
         """
     @fk_tolerance.setter
-    def fk_tolerance(self, arg1: typing.Any) -> None:
+    def fk_tolerance(self, arg1: float | int) -> None:
         ...
     @property
     def forward_kinematics(self) -> ForwardKinematicsSettings:
@@ -1763,148 +1773,148 @@ class ExFastSettings:
     def forward_kinematics(self, arg1: typing.Any) -> None:
         ...
     @property
-    def gauss_newton(self) -> typing.Any:
+    def gauss_newton(self) -> bool:
         """
         projected Gauss-Newton with fast-gradient box QPs (True) or Algorithm 1 on the cost (solver.gauss_newton)
         """
     @gauss_newton.setter
-    def gauss_newton(self, arg1: typing.Any) -> None:
+    def gauss_newton(self, arg1: bool) -> None:
         ...
     @property
-    def horizon(self) -> typing.Any:
+    def horizon(self) -> int:
         """
         N_p, prediction steps (cost.horizon)
         """
     @horizon.setter
-    def horizon(self, arg1: typing.Any) -> None:
+    def horizon(self, arg1: int) -> None:
         ...
     @property
-    def kd(self) -> typing.Any:
+    def kd(self) -> float:
         """
         derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    def kd(self, arg1: float | int) -> None:
         ...
     @property
-    def kink_steps(self) -> typing.Any:
+    def kink_steps(self) -> bool:
         """
         after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving (solver.kink_steps)
         """
     @kink_steps.setter
-    def kink_steps(self, arg1: typing.Any) -> None:
+    def kink_steps(self, arg1: bool) -> None:
         ...
     @property
-    def kink_tolerance(self) -> typing.Any:
+    def kink_tolerance(self) -> float:
         """
         third stopping test: two-piece model decrease at most this times |J| [-] (solver.kink_tolerance)
         """
     @kink_tolerance.setter
-    def kink_tolerance(self, arg1: typing.Any) -> None:
+    def kink_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def kp(self) -> float:
         """
         proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    def kp(self, arg1: float | int) -> None:
         ...
     @property
-    def lambda_(self) -> typing.Any:
+    def lambda_(self) -> float:
         """
         λ, decay rate of the exponential parameterization [1/s] (Table II: 180) (parameterization.lambda)
         """
     @lambda_.setter
-    def lambda_(self, arg1: typing.Any) -> None:
+    def lambda_(self, arg1: float | int) -> None:
         ...
     @property
-    def lipschitz_safety(self) -> typing.Any:
+    def lipschitz_safety(self) -> float:
         """
         factor on the Lipschitz estimate [-] (solver.lipschitz_safety)
         """
     @lipschitz_safety.setter
-    def lipschitz_safety(self, arg1: typing.Any) -> None:
+    def lipschitz_safety(self, arg1: float | int) -> None:
         ...
     @property
-    def max_iterations(self) -> typing.Any:
+    def max_iterations(self) -> int:
         """
         fast gradient iteration cap (solver.max_iterations)
         """
     @max_iterations.setter
-    def max_iterations(self, arg1: typing.Any) -> None:
+    def max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def max_joint_angle(self) -> float:
         """
         |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
+    def max_joint_angle(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_velocity(self) -> typing.Any:
+    def max_joint_velocity(self) -> float:
         """
         |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    def max_joint_velocity(self, arg1: float | int) -> None:
         ...
     @property
-    def max_linearizations(self) -> typing.Any:
+    def max_linearizations(self) -> int:
         """
         cap on Gauss-Newton models (evaluations with sensitivities) per step (solver.max_linearizations)
         """
     @max_linearizations.setter
-    def max_linearizations(self, arg1: typing.Any) -> None:
+    def max_linearizations(self, arg1: int) -> None:
         ...
     @property
-    def max_qp_iterations(self) -> typing.Any:
+    def max_qp_iterations(self) -> int:
         """
         cap on fast gradient iterations per box QP (solver.max_qp_iterations)
         """
     @max_qp_iterations.setter
-    def max_qp_iterations(self, arg1: typing.Any) -> None:
+    def max_qp_iterations(self, arg1: int) -> None:
         ...
     @property
-    def momentum(self) -> typing.Any:
+    def momentum(self) -> str:
         """
         'nesterov' (default) or 'constant' (uses beta) (solver.momentum)
         """
     @momentum.setter
-    def momentum(self, arg1: typing.Any) -> None:
+    def momentum(self, arg1: str) -> None:
         ...
     @property
-    def move_weight(self) -> typing.Any:
+    def move_weight(self) -> float:
         """
         move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
-    def move_weight(self, arg1: typing.Any) -> None:
+    def move_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def nmpc(self) -> typing.Any:
+    def nmpc(self) -> bool:
         """
         False: no NMPC term (the ablation 'PD on the observer's velocity') (nmpc_enabled)
         """
     @nmpc.setter
-    def nmpc(self, arg1: typing.Any) -> None:
+    def nmpc(self, arg1: bool) -> None:
         ...
     @property
-    def nmpc_enabled(self) -> typing.Any:
+    def nmpc_enabled(self) -> bool:
         """
         False: no NMPC term (the ablation 'PD on the observer's velocity')
         """
     @nmpc_enabled.setter
-    def nmpc_enabled(self, arg1: typing.Any) -> None:
+    def nmpc_enabled(self, arg1: bool) -> None:
         ...
     @property
-    def nmpc_torque_limit(self) -> typing.Any:
+    def nmpc_torque_limit(self) -> float:
         """
         bound on the NMPC torque sequence, eq. (7) [N m] (parameterization.torque_limit)
         """
     @nmpc_torque_limit.setter
-    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+    def nmpc_torque_limit(self, arg1: float | int) -> None:
         ...
     @property
     def observer(self) -> ObserverSettings:
@@ -1915,20 +1925,20 @@ class ExFastSettings:
     def observer(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer_bandwidth_hz(self) -> typing.Any:
+    def observer_bandwidth_hz(self) -> float:
         """
         observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
-    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+    def observer_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def observer_damping(self) -> typing.Any:
+    def observer_damping(self) -> float:
         """
         observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
-    def observer_damping(self, arg1: typing.Any) -> None:
+    def observer_damping(self, arg1: float | int) -> None:
         ...
     @property
     def parameterization(self) -> ParameterizationSettings:
@@ -1947,84 +1957,84 @@ class ExFastSettings:
     def pd(self, arg1: typing.Any) -> None:
         ...
     @property
-    def pd_in_prediction(self) -> typing.Any:
+    def pd_in_prediction(self) -> bool:
         """
         predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
-    def pd_in_prediction(self, arg1: typing.Any) -> None:
+    def pd_in_prediction(self, arg1: bool) -> None:
         ...
     @property
-    def pd_uses_observer(self) -> typing.Any:
+    def pd_uses_observer(self) -> bool:
         """
         the PD term's velocity from the observer (True) or the drive
         """
     @pd_uses_observer.setter
-    def pd_uses_observer(self, arg1: typing.Any) -> None:
+    def pd_uses_observer(self, arg1: bool) -> None:
         ...
     @property
-    def period(self) -> typing.Any:
+    def period(self) -> float:
         """
         control period T_e [s]: of the parameterization, the prediction and the observer
         """
     @period.setter
-    def period(self, arg1: typing.Any) -> None:
+    def period(self, arg1: float | int) -> None:
         ...
     @property
-    def pose_weight(self) -> typing.Any:
+    def pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
-    def pose_weight(self, arg1: typing.Any) -> None:
+    def pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def prediction_step_periods(self) -> typing.Any:
+    def prediction_step_periods(self) -> int:
         """
         prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
-    def prediction_step_periods(self, arg1: typing.Any) -> None:
+    def prediction_step_periods(self, arg1: int) -> None:
         ...
     @property
-    def q(self) -> typing.Any:
+    def q(self) -> int:
         """
         ratio of the second exponential's rate: 1 (Table II) or >= 2 (parameterization.q)
         """
     @q.setter
-    def q(self, arg1: typing.Any) -> None:
+    def q(self, arg1: int) -> None:
         ...
     @property
-    def reference_feedforward(self) -> typing.Any:
+    def reference_feedforward(self) -> bool:
         """
         add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
-    def reference_feedforward(self, arg1: typing.Any) -> None:
+    def reference_feedforward(self, arg1: bool) -> None:
         ...
     @property
-    def restart(self) -> typing.Any:
+    def restart(self) -> bool:
         """
         gradient restart of the momentum (solver.restart)
         """
     @restart.setter
-    def restart(self, arg1: typing.Any) -> None:
+    def restart(self, arg1: bool) -> None:
         ...
     @property
-    def settling_time(self) -> typing.Any:
+    def settling_time(self) -> float:
         """
         t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
-    def settling_time(self, arg1: typing.Any) -> None:
+    def settling_time(self, arg1: float | int) -> None:
         ...
     @property
-    def shift_warm_start(self) -> typing.Any:
+    def shift_warm_start(self) -> bool:
         """
         warm start from the last plan shifted by one period (True) or the last decision
         """
     @shift_warm_start.setter
-    def shift_warm_start(self, arg1: typing.Any) -> None:
+    def shift_warm_start(self, arg1: bool) -> None:
         ...
     @property
     def solver(self) -> FastGradientSettings:
@@ -2035,52 +2045,52 @@ class ExFastSettings:
     def solver(self, arg1: typing.Any) -> None:
         ...
     @property
-    def terminal_pose_weight(self) -> typing.Any:
+    def terminal_pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
-    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+    def terminal_pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_velocity_weight(self) -> typing.Any:
+    def terminal_velocity_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
-    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+    def terminal_velocity_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_weight(self) -> typing.Any:
+    def terminal_weight(self) -> float:
         """
         λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
-    def terminal_weight(self, arg1: typing.Any) -> None:
+    def terminal_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def time_budget_us(self) -> typing.Any:
+    def time_budget_us(self) -> float:
         """
         solver time budget per step [us]; 0: none (status TIME_LIMIT when hit) (solver.time_budget_us)
         """
     @time_budget_us.setter
-    def time_budget_us(self, arg1: typing.Any) -> None:
+    def time_budget_us(self, arg1: float | int) -> None:
         ...
     @property
-    def tolerance(self) -> typing.Any:
+    def tolerance(self) -> float:
         """
         fast gradient tolerance on the projected step [decision units] (solver.tolerance)
         """
     @tolerance.setter
-    def tolerance(self, arg1: typing.Any) -> None:
+    def tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
 class ExFastNmpcPd(Controller):
     """
@@ -2291,84 +2301,84 @@ class NloptSettings:
         An empty string when valid, else why not.
         """
     @property
-    def algorithm(self) -> typing.Any:
+    def algorithm(self) -> str:
         """
         NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'
         """
     @algorithm.setter
-    def algorithm(self, arg1: typing.Any) -> None:
+    def algorithm(self, arg1: str) -> None:
         ...
     @property
-    def constraint_tolerance(self) -> typing.Any:
+    def constraint_tolerance(self) -> float:
         """
         tolerance on inequality (rate) constraints
         """
     @constraint_tolerance.setter
-    def constraint_tolerance(self, arg1: typing.Any) -> None:
+    def constraint_tolerance(self, arg1: float | int) -> None:
         ...
     @property
-    def ftol_abs(self) -> typing.Any:
+    def ftol_abs(self) -> float:
         """
         absolute tolerance on the scaled cost (0: off)
         """
     @ftol_abs.setter
-    def ftol_abs(self, arg1: typing.Any) -> None:
+    def ftol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def ftol_rel(self) -> typing.Any:
+    def ftol_rel(self) -> float:
         """
         relative tolerance on the cost (0: off) [-]
         """
     @ftol_rel.setter
-    def ftol_rel(self, arg1: typing.Any) -> None:
+    def ftol_rel(self, arg1: float | int) -> None:
         ...
     @property
-    def initial_step(self) -> typing.Any:
+    def initial_step(self) -> float:
         """
         first step of derivative-free algorithms (0: NLopt's default)
         """
     @initial_step.setter
-    def initial_step(self, arg1: typing.Any) -> None:
+    def initial_step(self, arg1: float | int) -> None:
         ...
     @property
-    def maxeval(self) -> typing.Any:
+    def maxeval(self) -> int:
         """
         cost evaluations per solve (0: no cap)
         """
     @maxeval.setter
-    def maxeval(self, arg1: typing.Any) -> None:
+    def maxeval(self, arg1: int) -> None:
         ...
     @property
-    def maxtime(self) -> typing.Any:
+    def maxtime(self) -> float:
         """
         wall-time budget per solve [s] (0: none)
         """
     @maxtime.setter
-    def maxtime(self, arg1: typing.Any) -> None:
+    def maxtime(self, arg1: float | int) -> None:
         ...
     @property
-    def scale_cost(self) -> typing.Any:
+    def scale_cost(self) -> bool:
         """
         minimize J / L (unit curvature) instead of J
         """
     @scale_cost.setter
-    def scale_cost(self, arg1: typing.Any) -> None:
+    def scale_cost(self, arg1: bool) -> None:
         ...
     @property
-    def xtol_abs(self) -> typing.Any:
+    def xtol_abs(self) -> float:
         """
         absolute tolerance on the decision, in its normalized units (0: off)
         """
     @xtol_abs.setter
-    def xtol_abs(self, arg1: typing.Any) -> None:
+    def xtol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def xtol_rel(self) -> typing.Any:
+    def xtol_rel(self) -> float:
         """
         relative tolerance on the decision (0: off) [-]
         """
     @xtol_rel.setter
-    def xtol_rel(self, arg1: typing.Any) -> None:
+    def xtol_rel(self, arg1: float | int) -> None:
         ...
 class TorqueSequenceSettings:
     """
@@ -2406,34 +2416,34 @@ class TorqueSequenceSettings:
         An empty string when valid, else why not.
         """
     @property
-    def move_scale(self) -> typing.Any:
+    def move_scale(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         δ of the move suppression, scalar or (4,) [N m]
         """
     @move_scale.setter
-    def move_scale(self, arg1: typing.Any) -> None:
+    def move_scale(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def rate_limit(self) -> typing.Any:
+    def rate_limit(self) -> float:
         """
         |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound
         """
     @rate_limit.setter
-    def rate_limit(self, arg1: typing.Any) -> None:
+    def rate_limit(self, arg1: float | int | None) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m]
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
 class NloptNmpcSettings:
     """
-        Settings of NloptParameterizedNmpc, flat: every setting of ExFastSettings but the fast
-        gradient solver's, plus the NLopt ones (algorithm, xtol_rel, xtol_abs, ftol_rel, ftol_abs,
-        maxeval, maxtime, initial_step, constraint_tolerance, scale_cost).
+        Settings of NloptParameterizedNmpc (C++ NloptParameterizedNmpcSettings): those of the
+        Ex-Fast NMPC-PD but the fast gradient solver's, with the NLopt settings as solver. Nested
+        as in C++ and flat as keywords; field_names and schema() list them (from the field list).
       
     """
     __hash__: typing.ClassVar[None] = None
@@ -2468,20 +2478,20 @@ class NloptNmpcSettings:
         An empty string when valid, else why not.
         """
     @property
-    def algorithm(self) -> typing.Any:
+    def algorithm(self) -> str:
         """
         NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA' (solver.algorithm)
         """
     @algorithm.setter
-    def algorithm(self, arg1: typing.Any) -> None:
+    def algorithm(self, arg1: str) -> None:
         ...
     @property
-    def constraint_tolerance(self) -> typing.Any:
+    def constraint_tolerance(self) -> float:
         """
         tolerance on inequality (rate) constraints (solver.constraint_tolerance)
         """
     @constraint_tolerance.setter
-    def constraint_tolerance(self, arg1: typing.Any) -> None:
+    def constraint_tolerance(self, arg1: float | int) -> None:
         ...
     @property
     def cost(self) -> NmpcCostSettings:
@@ -2492,36 +2502,36 @@ class NloptNmpcSettings:
     def cost(self, arg1: typing.Any) -> None:
         ...
     @property
-    def delta_max(self) -> typing.Any:
+    def delta_max(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         largest NMPC torque change per period, eq. (9), scalar or (4,) [N m] (parameterization.delta_max)
         """
     @delta_max.setter
-    def delta_max(self, arg1: typing.Any) -> None:
+    def delta_max(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def estimate_disturbance(self) -> typing.Any:
+    def estimate_disturbance(self) -> bool:
         """
         observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
         """
     @estimate_disturbance.setter
-    def estimate_disturbance(self, arg1: typing.Any) -> None:
+    def estimate_disturbance(self, arg1: bool) -> None:
         ...
     @property
-    def fk_max_iterations(self) -> typing.Any:
+    def fk_max_iterations(self) -> int:
         """
         Newton cap of the forward kinematics (forward_kinematics.max_iterations)
         """
     @fk_max_iterations.setter
-    def fk_max_iterations(self, arg1: typing.Any) -> None:
+    def fk_max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def fk_tolerance(self) -> typing.Any:
+    def fk_tolerance(self) -> float:
         """
         forward kinematics tolerance [rad] (forward_kinematics.tolerance)
         """
     @fk_tolerance.setter
-    def fk_tolerance(self, arg1: typing.Any) -> None:
+    def fk_tolerance(self, arg1: float | int) -> None:
         ...
     @property
     def forward_kinematics(self) -> ForwardKinematicsSettings:
@@ -2532,124 +2542,124 @@ class NloptNmpcSettings:
     def forward_kinematics(self, arg1: typing.Any) -> None:
         ...
     @property
-    def ftol_abs(self) -> typing.Any:
+    def ftol_abs(self) -> float:
         """
         absolute tolerance on the scaled cost (0: off) (solver.ftol_abs)
         """
     @ftol_abs.setter
-    def ftol_abs(self, arg1: typing.Any) -> None:
+    def ftol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def ftol_rel(self) -> typing.Any:
+    def ftol_rel(self) -> float:
         """
         relative tolerance on the cost (0: off) [-] (solver.ftol_rel)
         """
     @ftol_rel.setter
-    def ftol_rel(self, arg1: typing.Any) -> None:
+    def ftol_rel(self, arg1: float | int) -> None:
         ...
     @property
-    def horizon(self) -> typing.Any:
+    def horizon(self) -> int:
         """
         N_p, prediction steps (cost.horizon)
         """
     @horizon.setter
-    def horizon(self, arg1: typing.Any) -> None:
+    def horizon(self, arg1: int) -> None:
         ...
     @property
-    def initial_step(self) -> typing.Any:
+    def initial_step(self) -> float:
         """
         first step of derivative-free algorithms (0: NLopt's default) (solver.initial_step)
         """
     @initial_step.setter
-    def initial_step(self, arg1: typing.Any) -> None:
+    def initial_step(self, arg1: float | int) -> None:
         ...
     @property
-    def kd(self) -> typing.Any:
+    def kd(self) -> float:
         """
         derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    def kd(self, arg1: float | int) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def kp(self) -> float:
         """
         proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    def kp(self, arg1: float | int) -> None:
         ...
     @property
-    def lambda_(self) -> typing.Any:
+    def lambda_(self) -> float:
         """
         λ, decay rate of the exponential parameterization [1/s] (Table II: 180) (parameterization.lambda)
         """
     @lambda_.setter
-    def lambda_(self, arg1: typing.Any) -> None:
+    def lambda_(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def max_joint_angle(self) -> float:
         """
         |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
+    def max_joint_angle(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_velocity(self) -> typing.Any:
+    def max_joint_velocity(self) -> float:
         """
         |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    def max_joint_velocity(self, arg1: float | int) -> None:
         ...
     @property
-    def maxeval(self) -> typing.Any:
+    def maxeval(self) -> int:
         """
         cost evaluations per solve (0: no cap) (solver.maxeval)
         """
     @maxeval.setter
-    def maxeval(self, arg1: typing.Any) -> None:
+    def maxeval(self, arg1: int) -> None:
         ...
     @property
-    def maxtime(self) -> typing.Any:
+    def maxtime(self) -> float:
         """
         wall-time budget per solve [s] (0: none) (solver.maxtime)
         """
     @maxtime.setter
-    def maxtime(self, arg1: typing.Any) -> None:
+    def maxtime(self, arg1: float | int) -> None:
         ...
     @property
-    def move_weight(self) -> typing.Any:
+    def move_weight(self) -> float:
         """
         move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
-    def move_weight(self, arg1: typing.Any) -> None:
+    def move_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def nmpc(self) -> typing.Any:
+    def nmpc(self) -> bool:
         """
         False: no NMPC term (the ablation 'PD on the observer's velocity') (nmpc_enabled)
         """
     @nmpc.setter
-    def nmpc(self, arg1: typing.Any) -> None:
+    def nmpc(self, arg1: bool) -> None:
         ...
     @property
-    def nmpc_enabled(self) -> typing.Any:
+    def nmpc_enabled(self) -> bool:
         """
         False: no NMPC term (the ablation 'PD on the observer's velocity')
         """
     @nmpc_enabled.setter
-    def nmpc_enabled(self, arg1: typing.Any) -> None:
+    def nmpc_enabled(self, arg1: bool) -> None:
         ...
     @property
-    def nmpc_torque_limit(self) -> typing.Any:
+    def nmpc_torque_limit(self) -> float:
         """
         bound on the NMPC torque sequence, eq. (7) [N m] (parameterization.torque_limit)
         """
     @nmpc_torque_limit.setter
-    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+    def nmpc_torque_limit(self, arg1: float | int) -> None:
         ...
     @property
     def observer(self) -> ObserverSettings:
@@ -2660,20 +2670,20 @@ class NloptNmpcSettings:
     def observer(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer_bandwidth_hz(self) -> typing.Any:
+    def observer_bandwidth_hz(self) -> float:
         """
         observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
-    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+    def observer_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def observer_damping(self) -> typing.Any:
+    def observer_damping(self) -> float:
         """
         observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
-    def observer_damping(self, arg1: typing.Any) -> None:
+    def observer_damping(self, arg1: float | int) -> None:
         ...
     @property
     def parameterization(self) -> ParameterizationSettings:
@@ -2692,84 +2702,84 @@ class NloptNmpcSettings:
     def pd(self, arg1: typing.Any) -> None:
         ...
     @property
-    def pd_in_prediction(self) -> typing.Any:
+    def pd_in_prediction(self) -> bool:
         """
         predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
-    def pd_in_prediction(self, arg1: typing.Any) -> None:
+    def pd_in_prediction(self, arg1: bool) -> None:
         ...
     @property
-    def pd_uses_observer(self) -> typing.Any:
+    def pd_uses_observer(self) -> bool:
         """
         the PD term's velocity from the observer (True) or the drive
         """
     @pd_uses_observer.setter
-    def pd_uses_observer(self, arg1: typing.Any) -> None:
+    def pd_uses_observer(self, arg1: bool) -> None:
         ...
     @property
-    def period(self) -> typing.Any:
+    def period(self) -> float:
         """
         control period T_e [s]: of the parameterization, the prediction and the observer
         """
     @period.setter
-    def period(self, arg1: typing.Any) -> None:
+    def period(self, arg1: float | int) -> None:
         ...
     @property
-    def pose_weight(self) -> typing.Any:
+    def pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
-    def pose_weight(self, arg1: typing.Any) -> None:
+    def pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def prediction_step_periods(self) -> typing.Any:
+    def prediction_step_periods(self) -> int:
         """
         prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
-    def prediction_step_periods(self, arg1: typing.Any) -> None:
+    def prediction_step_periods(self, arg1: int) -> None:
         ...
     @property
-    def q(self) -> typing.Any:
+    def q(self) -> int:
         """
         ratio of the second exponential's rate: 1 (Table II) or >= 2 (parameterization.q)
         """
     @q.setter
-    def q(self, arg1: typing.Any) -> None:
+    def q(self, arg1: int) -> None:
         ...
     @property
-    def reference_feedforward(self) -> typing.Any:
+    def reference_feedforward(self) -> bool:
         """
         add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
-    def reference_feedforward(self, arg1: typing.Any) -> None:
+    def reference_feedforward(self, arg1: bool) -> None:
         ...
     @property
-    def scale_cost(self) -> typing.Any:
+    def scale_cost(self) -> bool:
         """
         minimize J / L (unit curvature) instead of J (solver.scale_cost)
         """
     @scale_cost.setter
-    def scale_cost(self, arg1: typing.Any) -> None:
+    def scale_cost(self, arg1: bool) -> None:
         ...
     @property
-    def settling_time(self) -> typing.Any:
+    def settling_time(self) -> float:
         """
         t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
-    def settling_time(self, arg1: typing.Any) -> None:
+    def settling_time(self, arg1: float | int) -> None:
         ...
     @property
-    def shift_warm_start(self) -> typing.Any:
+    def shift_warm_start(self) -> bool:
         """
         warm start from the last plan shifted by one period (True) or the last decision
         """
     @shift_warm_start.setter
-    def shift_warm_start(self, arg1: typing.Any) -> None:
+    def shift_warm_start(self, arg1: bool) -> None:
         ...
     @property
     def solver(self) -> NloptSettings:
@@ -2780,52 +2790,52 @@ class NloptNmpcSettings:
     def solver(self, arg1: typing.Any) -> None:
         ...
     @property
-    def terminal_pose_weight(self) -> typing.Any:
+    def terminal_pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
-    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+    def terminal_pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_velocity_weight(self) -> typing.Any:
+    def terminal_velocity_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
-    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+    def terminal_velocity_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_weight(self) -> typing.Any:
+    def terminal_weight(self) -> float:
         """
         λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
-    def terminal_weight(self, arg1: typing.Any) -> None:
+    def terminal_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
     @property
-    def xtol_abs(self) -> typing.Any:
+    def xtol_abs(self) -> float:
         """
         absolute tolerance on the decision, in its normalized units (0: off) (solver.xtol_abs)
         """
     @xtol_abs.setter
-    def xtol_abs(self, arg1: typing.Any) -> None:
+    def xtol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def xtol_rel(self) -> typing.Any:
+    def xtol_rel(self) -> float:
         """
         relative tolerance on the decision (0: off) [-] (solver.xtol_rel)
         """
     @xtol_rel.setter
-    def xtol_rel(self, arg1: typing.Any) -> None:
+    def xtol_rel(self, arg1: float | int) -> None:
         ...
 class NloptParameterizedNmpc(Controller):
     """
@@ -2877,9 +2887,9 @@ class NloptParameterizedNmpc(Controller):
         ...
 class ClassicalNmpcSettings:
     """
-        Settings of ClassicalNmpc, flat: the PD term (kp, kd, torque_limit, ...), pd_term, the torque
-        sequence (period, nmpc_torque_limit, rate_limit, move_scale), the cost (horizon, weights, ...,
-        as ExFastSettings), forward kinematics, the observer and the NLopt settings.
+        Settings of ClassicalNmpc: the PD term, the torque sequence, the cost, forward kinematics,
+        the observer and the NLopt solver. Nested as in C++ and flat as keywords; field_names and
+        schema() list them (from the field list).
       
     """
     __hash__: typing.ClassVar[None] = None
@@ -2914,20 +2924,20 @@ class ClassicalNmpcSettings:
         An empty string when valid, else why not.
         """
     @property
-    def algorithm(self) -> typing.Any:
+    def algorithm(self) -> str:
         """
         NLopt algorithm, e.g. 'LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA' (solver.algorithm)
         """
     @algorithm.setter
-    def algorithm(self, arg1: typing.Any) -> None:
+    def algorithm(self, arg1: str) -> None:
         ...
     @property
-    def constraint_tolerance(self) -> typing.Any:
+    def constraint_tolerance(self) -> float:
         """
         tolerance on inequality (rate) constraints (solver.constraint_tolerance)
         """
     @constraint_tolerance.setter
-    def constraint_tolerance(self, arg1: typing.Any) -> None:
+    def constraint_tolerance(self, arg1: float | int) -> None:
         ...
     @property
     def cost(self) -> NmpcCostSettings:
@@ -2938,28 +2948,28 @@ class ClassicalNmpcSettings:
     def cost(self, arg1: typing.Any) -> None:
         ...
     @property
-    def estimate_disturbance(self) -> typing.Any:
+    def estimate_disturbance(self) -> bool:
         """
         observer estimates an acceleration offset (offset-free prediction) (observer.estimate_disturbance)
         """
     @estimate_disturbance.setter
-    def estimate_disturbance(self, arg1: typing.Any) -> None:
+    def estimate_disturbance(self, arg1: bool) -> None:
         ...
     @property
-    def fk_max_iterations(self) -> typing.Any:
+    def fk_max_iterations(self) -> int:
         """
         Newton cap of the forward kinematics (forward_kinematics.max_iterations)
         """
     @fk_max_iterations.setter
-    def fk_max_iterations(self, arg1: typing.Any) -> None:
+    def fk_max_iterations(self, arg1: int) -> None:
         ...
     @property
-    def fk_tolerance(self) -> typing.Any:
+    def fk_tolerance(self) -> float:
         """
         forward kinematics tolerance [rad] (forward_kinematics.tolerance)
         """
     @fk_tolerance.setter
-    def fk_tolerance(self, arg1: typing.Any) -> None:
+    def fk_tolerance(self, arg1: float | int) -> None:
         ...
     @property
     def forward_kinematics(self) -> ForwardKinematicsSettings:
@@ -2970,108 +2980,108 @@ class ClassicalNmpcSettings:
     def forward_kinematics(self, arg1: typing.Any) -> None:
         ...
     @property
-    def ftol_abs(self) -> typing.Any:
+    def ftol_abs(self) -> float:
         """
         absolute tolerance on the scaled cost (0: off) (solver.ftol_abs)
         """
     @ftol_abs.setter
-    def ftol_abs(self, arg1: typing.Any) -> None:
+    def ftol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def ftol_rel(self) -> typing.Any:
+    def ftol_rel(self) -> float:
         """
         relative tolerance on the cost (0: off) [-] (solver.ftol_rel)
         """
     @ftol_rel.setter
-    def ftol_rel(self, arg1: typing.Any) -> None:
+    def ftol_rel(self, arg1: float | int) -> None:
         ...
     @property
-    def horizon(self) -> typing.Any:
+    def horizon(self) -> int:
         """
         N_p, prediction steps (cost.horizon)
         """
     @horizon.setter
-    def horizon(self, arg1: typing.Any) -> None:
+    def horizon(self, arg1: int) -> None:
         ...
     @property
-    def initial_step(self) -> typing.Any:
+    def initial_step(self) -> float:
         """
         first step of derivative-free algorithms (0: NLopt's default) (solver.initial_step)
         """
     @initial_step.setter
-    def initial_step(self, arg1: typing.Any) -> None:
+    def initial_step(self, arg1: float | int) -> None:
         ...
     @property
-    def kd(self) -> typing.Any:
+    def kd(self) -> float:
         """
         derivative gain [N m s/rad] (pd.kd)
         """
     @kd.setter
-    def kd(self, arg1: typing.Any) -> None:
+    def kd(self, arg1: float | int) -> None:
         ...
     @property
-    def kp(self) -> typing.Any:
+    def kp(self) -> float:
         """
         proportional gain [N m/rad] (pd.kp)
         """
     @kp.setter
-    def kp(self, arg1: typing.Any) -> None:
+    def kp(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_angle(self) -> typing.Any:
+    def max_joint_angle(self) -> float:
         """
         |q| beyond this is a bad measurement (fault) [rad] (pd.max_joint_angle)
         """
     @max_joint_angle.setter
-    def max_joint_angle(self, arg1: typing.Any) -> None:
+    def max_joint_angle(self, arg1: float | int) -> None:
         ...
     @property
-    def max_joint_velocity(self) -> typing.Any:
+    def max_joint_velocity(self) -> float:
         """
         |qd| beyond this is a bad measurement (fault) [rad/s] (pd.max_joint_velocity)
         """
     @max_joint_velocity.setter
-    def max_joint_velocity(self, arg1: typing.Any) -> None:
+    def max_joint_velocity(self, arg1: float | int) -> None:
         ...
     @property
-    def maxeval(self) -> typing.Any:
+    def maxeval(self) -> int:
         """
         cost evaluations per solve (0: no cap) (solver.maxeval)
         """
     @maxeval.setter
-    def maxeval(self, arg1: typing.Any) -> None:
+    def maxeval(self, arg1: int) -> None:
         ...
     @property
-    def maxtime(self) -> typing.Any:
+    def maxtime(self) -> float:
         """
         wall-time budget per solve [s] (0: none) (solver.maxtime)
         """
     @maxtime.setter
-    def maxtime(self, arg1: typing.Any) -> None:
+    def maxtime(self, arg1: float | int) -> None:
         ...
     @property
-    def move_scale(self) -> typing.Any:
+    def move_scale(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         δ of the move suppression, scalar or (4,) [N m] (sequence.move_scale)
         """
     @move_scale.setter
-    def move_scale(self, arg1: typing.Any) -> None:
+    def move_scale(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def move_weight(self) -> typing.Any:
+    def move_weight(self) -> float:
         """
         move suppression, relative to the first move's curvature [-] (cost.move_weight)
         """
     @move_weight.setter
-    def move_weight(self, arg1: typing.Any) -> None:
+    def move_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def nmpc_torque_limit(self) -> typing.Any:
+    def nmpc_torque_limit(self) -> float:
         """
         Γ_max: box on every NMPC torque of the sequence, eq. (7) [N m] (sequence.torque_limit)
         """
     @nmpc_torque_limit.setter
-    def nmpc_torque_limit(self, arg1: typing.Any) -> None:
+    def nmpc_torque_limit(self, arg1: float | int) -> None:
         ...
     @property
     def observer(self) -> ObserverSettings:
@@ -3082,20 +3092,20 @@ class ClassicalNmpcSettings:
     def observer(self, arg1: typing.Any) -> None:
         ...
     @property
-    def observer_bandwidth_hz(self) -> typing.Any:
+    def observer_bandwidth_hz(self) -> float:
         """
         observer error-dynamics bandwidth [Hz] (observer.bandwidth_hz)
         """
     @observer_bandwidth_hz.setter
-    def observer_bandwidth_hz(self, arg1: typing.Any) -> None:
+    def observer_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
-    def observer_damping(self) -> typing.Any:
+    def observer_damping(self) -> float:
         """
         observer damping (second-order observer only) [-] (observer.damping)
         """
     @observer_damping.setter
-    def observer_damping(self, arg1: typing.Any) -> None:
+    def observer_damping(self, arg1: float | int) -> None:
         ...
     @property
     def pd(self) -> PdSettings:
@@ -3106,76 +3116,76 @@ class ClassicalNmpcSettings:
     def pd(self, arg1: typing.Any) -> None:
         ...
     @property
-    def pd_in_prediction(self) -> typing.Any:
+    def pd_in_prediction(self) -> bool:
         """
         predict under Γ_NMPC + Γ_PD (True) or Γ_NMPC alone (cost.pd_in_prediction)
         """
     @pd_in_prediction.setter
-    def pd_in_prediction(self, arg1: typing.Any) -> None:
+    def pd_in_prediction(self, arg1: bool) -> None:
         ...
     @property
-    def pd_term(self) -> typing.Any:
+    def pd_term(self) -> bool:
         """
         add the PD term (eq. 13); False needs pd_in_prediction=False
         """
     @pd_term.setter
-    def pd_term(self, arg1: typing.Any) -> None:
+    def pd_term(self, arg1: bool) -> None:
         ...
     @property
-    def pd_uses_observer(self) -> typing.Any:
+    def pd_uses_observer(self) -> bool:
         """
         the PD term's velocity from the observer (True) or the drive
         """
     @pd_uses_observer.setter
-    def pd_uses_observer(self, arg1: typing.Any) -> None:
+    def pd_uses_observer(self, arg1: bool) -> None:
         ...
     @property
-    def period(self) -> typing.Any:
+    def period(self) -> float:
         """
         control period T_e [s]: of the torque sequence, the prediction and the observer
         """
     @period.setter
-    def period(self, arg1: typing.Any) -> None:
+    def period(self, arg1: float | int) -> None:
         ...
     @property
-    def pose_weight(self) -> typing.Any:
+    def pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         stage weight W on the pose error (x, y, z, alpha) [1/m², 1/rad²] (cost.pose_weight)
         """
     @pose_weight.setter
-    def pose_weight(self, arg1: typing.Any) -> None:
+    def pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def prediction_step_periods(self) -> typing.Any:
+    def prediction_step_periods(self) -> int:
         """
         prediction step h in control periods (cost.prediction_step_periods)
         """
     @prediction_step_periods.setter
-    def prediction_step_periods(self, arg1: typing.Any) -> None:
+    def prediction_step_periods(self, arg1: int) -> None:
         ...
     @property
-    def rate_limit(self) -> typing.Any:
+    def rate_limit(self) -> float:
         """
         |Γ(k+i) − Γ(k+i−1)| per control period [N m]; None or inf: no rate bound (sequence.rate_limit)
         """
     @rate_limit.setter
-    def rate_limit(self, arg1: typing.Any) -> None:
+    def rate_limit(self, arg1: float | int | None) -> None:
         ...
     @property
-    def reference_feedforward(self) -> typing.Any:
+    def reference_feedforward(self) -> bool:
         """
         add the reference's inverse-dynamics torque to Γ_NMPC + Γ_PD (prediction and output) (cost.reference_feedforward)
         """
     @reference_feedforward.setter
-    def reference_feedforward(self, arg1: typing.Any) -> None:
+    def reference_feedforward(self, arg1: bool) -> None:
         ...
     @property
-    def scale_cost(self) -> typing.Any:
+    def scale_cost(self) -> bool:
         """
         minimize J / L (unit curvature) instead of J (solver.scale_cost)
         """
     @scale_cost.setter
-    def scale_cost(self, arg1: typing.Any) -> None:
+    def scale_cost(self, arg1: bool) -> None:
         ...
     @property
     def sequence(self) -> TorqueSequenceSettings:
@@ -3186,12 +3196,12 @@ class ClassicalNmpcSettings:
     def sequence(self, arg1: typing.Any) -> None:
         ...
     @property
-    def settling_time(self) -> typing.Any:
+    def settling_time(self) -> float:
         """
         t_r of the reference filter, eq. (5) [s] (cost.settling_time)
         """
     @settling_time.setter
-    def settling_time(self, arg1: typing.Any) -> None:
+    def settling_time(self, arg1: float | int) -> None:
         ...
     @property
     def solver(self) -> NloptSettings:
@@ -3202,52 +3212,52 @@ class ClassicalNmpcSettings:
     def solver(self, arg1: typing.Any) -> None:
         ...
     @property
-    def terminal_pose_weight(self) -> typing.Any:
+    def terminal_pose_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_p on the pose (cost.terminal_pose_weight)
         """
     @terminal_pose_weight.setter
-    def terminal_pose_weight(self, arg1: typing.Any) -> None:
+    def terminal_pose_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_velocity_weight(self) -> typing.Any:
+    def terminal_velocity_weight(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         terminal weight W_v on the velocity [s²/m², s²/rad²] (cost.terminal_velocity_weight)
         """
     @terminal_velocity_weight.setter
-    def terminal_velocity_weight(self, arg1: typing.Any) -> None:
+    def terminal_velocity_weight(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
         ...
     @property
-    def terminal_weight(self) -> typing.Any:
+    def terminal_weight(self) -> float:
         """
         λ_J, weight of the terminal term [-] (cost.terminal_weight)
         """
     @terminal_weight.setter
-    def terminal_weight(self, arg1: typing.Any) -> None:
+    def terminal_weight(self, arg1: float | int) -> None:
         ...
     @property
-    def torque_limit(self) -> typing.Any:
+    def torque_limit(self) -> float:
         """
         saturation of the output torque [N m] (pd.torque_limit)
         """
     @torque_limit.setter
-    def torque_limit(self, arg1: typing.Any) -> None:
+    def torque_limit(self, arg1: float | int) -> None:
         ...
     @property
-    def xtol_abs(self) -> typing.Any:
+    def xtol_abs(self) -> float:
         """
         absolute tolerance on the decision, in its normalized units (0: off) (solver.xtol_abs)
         """
     @xtol_abs.setter
-    def xtol_abs(self, arg1: typing.Any) -> None:
+    def xtol_abs(self, arg1: float | int) -> None:
         ...
     @property
-    def xtol_rel(self) -> typing.Any:
+    def xtol_rel(self) -> float:
         """
         relative tolerance on the decision (0: off) [-] (solver.xtol_rel)
         """
     @xtol_rel.setter
-    def xtol_rel(self, arg1: typing.Any) -> None:
+    def xtol_rel(self, arg1: float | int) -> None:
         ...
 class ClassicalNmpc(Controller):
     """
@@ -3354,3 +3364,6 @@ def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = 
     Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
     """
 __version__: str = '0.1.0'
+Params = VeloceParams
+ExFastNmpcPdSettings = ExFastSettings
+NloptParameterizedNmpcSettings = NloptNmpcSettings
