@@ -64,6 +64,8 @@ Model::Model(const Params& params) : params_(params) {
   c_ = ModelConstants::from(params_);
 }
 
+Model::Model(const Params& params, Prevalidated) : params_(params) { c_ = ModelConstants::from(params_); }
+
 Vec4 Model::home_pose() const noexcept {
   const double reach = c_.R + c_.La - c_.r;
   return Vec4(0.0, 0.0, -std::sqrt(c_.Lf * c_.Lf - reach * reach), 0.0);

@@ -65,8 +65,7 @@ std::string Params::validation_error() const {
 }
 
 void Params::validate() const {
-  const std::string error = validation_error();
-  if (!error.empty()) throw InvalidArgument("params: " + error);
+  require_valid(validation_error(), "params");  // counted, as every settings check
 }
 
 }  // namespace veloce

@@ -58,7 +58,7 @@ Params with_payload(Params p, const PlantOptions& options) {
 // f [Hz]. With d = θ - q, gravity's stiffness neglected: d̈ = -k (I_act^-1 + M_L^-1) d, M_L the
 // load-side joint mass matrix, so ω_1^2 = k (1/I_act + 1/μ_max(M_L)) (docs/model.md §6.4).
 double stiffness_for(const Params& nominal, double f_hz) {
-  const Model model(nominal);
+  const Model model(nominal, Prevalidated{});  // validated by the Plant constructor that calls this
   JointDynamics jd;
   throw_if_error(model.joint_dynamics(model.home_pose(), Vec4::Zero(), jd), "structural_mode_hz");
   Mat4 M_load = jd.M;
@@ -169,8 +169,10 @@ Params true_robot_params(const Params& nominal, const PlantOptions& options) {
 }
 
 Plant::Plant(const Params& params, const PlantOptions& options)
-    : model_(with_payload(true_robot_params(params, options), options)),
-      nominal_(with_payload(params, options)),
+    // true_robot_params validates the options and the nominal params once; the drawn robot
+    // and the payload (>= 0, checked with the options) keep them valid.
+    : model_(with_payload(true_robot_params(params, options), options), Prevalidated{}),
+      nominal_(with_payload(params, options), Prevalidated{}),
       options_(options) {
   load_ = model_.constants();
   const RobotDraw draw = draw_robot(params, options_);

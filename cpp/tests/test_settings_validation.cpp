@@ -33,7 +33,10 @@ TEST(SettingsValidation, EveryControllerConstructionValidatesOnce) {
   EXPECT_EQ(validations_of([&] { veloce::ExFastNmpcPd c(model); }), 1u);
   EXPECT_EQ(validations_of([&] { veloce::NloptParameterizedNmpc c(model); }), 1u);
   EXPECT_EQ(validations_of([&] { veloce::ClassicalNmpc c(model); }), 1u);
-  EXPECT_EQ(validations_of([] { veloce::Plant p(veloce::Params{}, veloce::PlantOptions{}); }), 1u);
+  // The plant: its options and its robot's parameters, once each.
+  EXPECT_EQ(validations_of([] { veloce::Plant p(veloce::Params{}, veloce::PlantOptions{}); }), 2u);
+  EXPECT_EQ(validations_of([] { veloce::Plant p(veloce::Params{}, veloce::PlantOptions::realistic()); }), 2u);
+  EXPECT_EQ(validations_of([] { veloce::Model m; }), 1u);  // Params::validate is counted too
 }
 
 TEST(SettingsValidation, APartBuiltOnItsOwnStillValidates) {

@@ -77,22 +77,25 @@ def test_the_control_period_is_one_setting():
 
 
 @pytest.mark.parametrize(
-    "make",
+    "make, structs",
     [
-        lambda: vr.PD(kp=3000),
-        lambda: vr.PDFeedforward(kd=50),
-        lambda: vr.ExFastNmpcPd(horizon=5, lambda_=150),
-        lambda: vr.ExFastNmpcPd(vr.ExFastSettings(horizon=2), observer=False),
-        lambda: vr.NloptParameterizedNmpc(algorithm="LD_MMA"),
-        lambda: vr.ClassicalNmpc(horizon=2),
-        lambda: vr.Plant(substeps=8),
-        lambda: vr.Plant.realistic(seed=3),
+        # Each struct once: the settings, and the Params of the model (none for the PD); the
+        # plant's options and its robot's Params.
+        (lambda: vr.PD(kp=3000), 1),
+        (lambda: vr.PDFeedforward(kd=50), 2),
+        (lambda: vr.ExFastNmpcPd(horizon=5, lambda_=150), 2),
+        (lambda: vr.ExFastNmpcPd(vr.ExFastSettings(horizon=2), observer=False), 2),
+        (lambda: vr.NloptParameterizedNmpc(algorithm="LD_MMA"), 2),
+        (lambda: vr.ClassicalNmpc(horizon=2), 2),
+        (lambda: vr.Plant(substeps=8), 2),
+        (lambda: vr.Plant.realistic(seed=3), 2),
+        (lambda: vr.Veloce(), 1),
     ],
 )
-def test_a_controller_construction_validates_once(make):
+def test_a_controller_construction_validates_once(make, structs):
     before = _core._settings_validations()
     make()
-    assert _core._settings_validations() - before == 1
+    assert _core._settings_validations() - before == structs
 
 
 @pytest.mark.parametrize(

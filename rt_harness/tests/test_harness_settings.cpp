@@ -373,13 +373,15 @@ TEST(HarnessSettings, TheControllerModelIsInTheSetup) {
   EXPECT_EQ(vh::make_run_setup(kind("classical")).controller.model_json, vh::fields_json(veloce::Params{}));
 }
 
-TEST(HarnessSettings, ARunSetupValidatesTheControllerAndThePlantOnce) {
+TEST(HarnessSettings, ARunSetupValidatesEachStructOnce) {
   for (const char* k : {"pd", "pd_ff", "exfast", "nlopt", "classical"}) {
     const std::uint64_t before = veloce::settings_validations();
     const vh::RunSetup run = vh::make_run_setup(kind(k));
-    // One for the controller's settings, one for the plant's options (the plant is built once,
-    // here; run_harness steps this one).
-    EXPECT_EQ(veloce::settings_validations() - before, 2u) << k;
+    // The controller's settings, the parameters of its model (not pd's: model-free), the
+    // plant's options and its robot's parameters: once each (the plant is built once, here;
+    // run_harness steps this one).
+    const std::uint64_t model = std::string(k) == "pd" ? 0 : 1;
+    EXPECT_EQ(veloce::settings_validations() - before, 3u + model) << k;
     EXPECT_NE(run.plant, nullptr) << k;
   }
 }

@@ -9,6 +9,7 @@
 
 #include <veloce/detail/closure_kinematics.hpp>
 #include <veloce/detail/model_kernels.hpp>
+#include <veloce/error.hpp>
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
@@ -68,6 +69,8 @@ class Model {
  public:
   //! Throws InvalidArgument when the parameters are invalid.
   explicit Model(const Params& params = Params{});
+  //! For an owner that has validated params itself (Plant): no second check.
+  Model(const Params& params, Prevalidated);
 
   const Params& params() const noexcept { return params_; }
   const ModelConstants& constants() const noexcept { return c_; }
