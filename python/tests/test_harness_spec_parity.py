@@ -110,3 +110,14 @@ def test_settings_report_returns_what_the_controller_would_run():
     assert classical["controller"]["settings"]["sequence"]["rate_limit"] is None  # JSON null: inf
     with pytest.raises(ValueError, match="horizon must lie in"):
         harness.settings_report("exfast", {"horizon": 0})
+
+
+def test_every_kind_and_alias_of_the_cli_is_the_binarys():
+    # The binary keeps its own copy of config.KIND_ALIASES (C++ cannot read the Python table):
+    # a kind or alias added on one side only fails here.
+    for name in [*config.CONTROLLER_KINDS, *config.KIND_ALIASES]:
+        ok, message = _harness_accepts(["--controller", name])
+        assert ok, f"{name}: {message}"
+        report = json.loads(subprocess.run([str(harness.find_binary()), "--controller", name, "--dry-run"],
+                                           capture_output=True, text=True, check=True).stdout)  # fmt: skip
+        assert report["controller"]["kind"] == config.canonical_kind(name)
