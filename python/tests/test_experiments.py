@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import cli, config, experiments
+from veloce_rt import _core, cli, comparison, config, experiments
 from veloce_rt.config import ControllerSpec, PlantSpec, ScenarioSpec
 
 FIGURES = (
@@ -116,6 +116,16 @@ def test_report_is_self_contained(reproduced):
     assert "Table III" in page and "<table>" in page
 
 
+def test_report_renders_our_markdown_with_python_markdown():
+    from veloce_rt import report
+
+    page = report.markdown_to_html("# Title\n\nSome `code` and **bold**.\n\n| a | b |\n|---|---:|\n| x | 1.5 |\n\n- one\n- two\n",
+                                   heading_offset=2)  # fmt: skip
+    assert "<h3>Title</h3>" in page and "<code>code</code>" in page and "<strong>bold</strong>" in page
+    assert "<table>" in page and "<th>a</th>" in page and '<td style="text-align: right;">1.5</td>' in page
+    assert "<li>one</li>" in page and "<li>two</li>" in page
+
+
 def test_plot_redraws_every_figure_from_the_saved_data(reproduced, tmp_path):
     out = tmp_path / "copy"
     shutil.copytree(reproduced, out)
@@ -150,6 +160,60 @@ def test_runs_are_deterministic():
     np.testing.assert_array_equal(a["tau"], b["tau"])
 
 
+def test_step_statistics_cover_every_step_whatever_log_every_keeps():
+    """Status counts, iterations and computation times come from C++ over every simulated step:
+    a log thinned to a tenth of its rows gives the same counts and iterations as the full log
+    (an Ex-Fast NMPC-PD capped at two linearizations, so two statuses occur), and the full
+    log's own columns agree with them."""
+    spec = ControllerSpec("exfast", {"horizon": 10, "max_linearizations": 2})
+    scenario = ScenarioSpec("paper", duration=1.5)
+    full = experiments.run(spec, scenario=scenario, log_every=1)
+    thinned = experiments.run(spec, scenario=scenario, log_every=10)
+    assert thinned.meta["steps"] == 1500 and full.meta["steps"] == 15000
+    counts = full.meta["status_counts"]
+    assert set(counts) == {"OK", "MAX_ITERATIONS"} and sum(counts.values()) == 15000
+    assert thinned.meta["status_counts"] == counts
+    status = full.arrays["status"]
+    assert counts == {name: int(np.count_nonzero(status == int(s))) for name, s in vr.ControllerStatus.__members__.items() if name in counts}
+    for key in ("mean_iterations", "max_iterations"):
+        assert thinned.meta[key] == full.meta[key]
+    assert full.meta["mean_iterations"] == pytest.approx(full.arrays["iterations"].mean(), rel=1e-12)
+    assert full.meta["max_iterations"] == int(full.arrays["iterations"].max())
+    c, column = full.meta["compute"], full.arrays["compute_us"]
+    assert np.float32(c["max_us"]) == column.max()
+    assert c["mean_us"] == pytest.approx(float(column.mean(dtype=np.float64)), rel=1e-6)
+    sorted_us = np.sort(column.astype(np.float64))
+    for key, p in (("median_us", 50), ("p99_us", 99)):  # nearest rank, within the histogram's 0.481 %
+        exact = sorted_us[max(0, int(np.ceil(p / 100 * sorted_us.size - 1e-9)) - 1)]
+        assert c[key] == pytest.approx(exact, rel=0.00481 + 1e-6)
+    assert experiments.compute_stats(full) == c
+    with pytest.raises(ValueError, match="compute_stats: expected a SimResult or a RunLog"):
+        experiments.compute_stats(column)
+
+
+def test_compare_builds_each_object_once(monkeypatch):
+    """A 2-controller compare builds 2 controllers, 2 plants (one per run: both have state) and
+    1 trajectory (shared: it is read-only), and checks the settings given on the command line
+    once (it built 8 controllers, 5 plants and 5 trajectories, and checked names 27 times)."""
+    counts = {"controllers": 0, "plants": 0, "trajectories": 0, "validations": 0}
+
+    def counting(group, fn):
+        def wrapper(*args, **kwargs):
+            counts[group] += 1
+            return fn(*args, **kwargs)
+
+        return wrapper
+
+    for name in ("PD", "ExFastNmpcPd"):
+        monkeypatch.setattr(_core, name, counting("controllers", getattr(_core, name)))
+    monkeypatch.setattr(_core, "Plant", counting("plants", _core.Plant))
+    monkeypatch.setattr(_core, "paper_scenario", counting("trajectories", _core.paper_scenario))
+    monkeypatch.setattr(config, "validate_settings", counting("validations", config.validate_settings))
+    specs = [config.parse_controller("pd"), config.parse_controller("exfast:horizon=2")]
+    comparison.compare(specs, scenario=ScenarioSpec("paper", duration=0.01), progress=False, figures=False, log=lambda s: None)
+    assert counts == {"controllers": 2, "plants": 2, "trajectories": 1, "validations": 1}
+
+
 def test_run_log_load_rejects_other_files(tmp_path):
     p = tmp_path / "other.npz"
     np.savez(p, a=np.zeros(3))
@@ -172,7 +236,7 @@ def test_plant_spec_mismatch_and_sensors():
     plant = PlantSpec(options=dict(config.IDEAL_SENSORS)).build()
     assert plant.options.encoder_counts_per_rev == 0 and plant.options.velocity == "exact"
     assert PlantSpec(ideal=True).build().options.coulomb_friction.tolist() == [0.0] * 4
-    with pytest.raises(ValueError, match="plant option"):
+    with pytest.raises(ValueError, match="plant: Plant: unknown option 'bogus'"):  # a spec made in code: the C++ check
         PlantSpec(options={"bogus": 1}).build()
 
 
@@ -182,7 +246,7 @@ def test_controller_spec_builds_each_kind_and_rejects_bad_settings():
     assert ControllerSpec("exfast", {"horizon": 3}, {"payload_mass": 0.05}).build().settings.horizon == 3
     with pytest.raises(ValueError, match="unknown kind"):
         ControllerSpec("fuzzy")
-    with pytest.raises(ValueError, match="unknown name 'bogus'"):
+    with pytest.raises(ValueError, match="controller exfast: ExFastNmpcPd: unknown setting 'bogus'"):  # the C++ check
         ControllerSpec("exfast", {"bogus": 1}).build()
     with pytest.raises(ValueError, match="horizon"):
         ControllerSpec("exfast", {"horizon": 0}).build()

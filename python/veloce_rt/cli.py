@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import argparse
 import errno
+import math
 import sys
 import time
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
-from ._core import __version__
+from ._core import VeloceParams, __version__
 from .atomic import write_json, write_text
 from .bench import bench, bench_markdown
 from .comparison import compare
@@ -33,6 +34,10 @@ from .config import (
     parse_assignments,
     parse_controller,
     parse_waypoints,
+    plant_from_table,
+    scenario_from_table,
+    settings_class,
+    validate_settings,
 )
 from .jsonable import plain
 from .redraw import redraw
@@ -42,15 +47,36 @@ from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_con
 from .tables import fmt_pct
 
 
-def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (value > 0.0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return value
+def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
+    """An argparse type: text -> a ``kind`` (int or float) >= minimum (finite: > minimum and
+    finite); many: a comma-separated list of them, at least one. The one checker of every
+    numeric option: its message names what was expected and what was given."""
+    one, several = ("an integer", "integers") if kind is int else ("a number", "numbers")
+    if finite:
+        bound = "a positive finite number" if minimum == 0 else f"a finite number > {minimum:g}"
+    else:
+        bound = f"{one} >= {minimum:g}"
+    plural = f"{several} >= {minimum:g} separated by commas"
+
+    def parse(text: str) -> Any:
+        try:
+            values = [kind(v) for v in text.split(",") if v.strip()] if many else [kind(text)]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas' if many else one}, got {text!r}") from None
+        ok = (lambda v: minimum < v < math.inf) if finite else (lambda v: v >= minimum)
+        if not values or not all(ok(v) for v in values):
+            raise argparse.ArgumentTypeError(f"expected {plural if many else bound}, got {text!r}")
+        return values if many else values[0]
+
+    parse.__name__ = f"{'list of ' if many else ''}{kind.__name__}"
+    return parse
+
+
+#: argparse types: a finite number > 0, an integer >= 1, an integer >= 0, '1,5,10' (each >= 1).
+positive_float = number_type(float, 0.0, finite=True)
+positive_int = number_type(int, 1)
+non_negative_int = number_type(int, 0)
+int_list = number_type(int, 1, many=True)
 
 
 # --- demo -----------------------------------------------------------------------------
@@ -67,39 +93,6 @@ def _args_demo(parser: argparse.ArgumentParser) -> None:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     return demo.run(duration=args.duration, print_every=args.print_every)
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
-
-
-def non_negative_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
-
-
-def int_list(text: str) -> list:
-    """argparse type: '1,5,10' -> [1, 5, 10], each >= 1."""
-    try:
-        values = [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected integers separated by commas, got {text!r}") from None
-    if not values or any(v < 1 for v in values):
-        raise argparse.ArgumentTypeError(f"expected integers >= 1 separated by commas, got {text!r}")
-    return values
 
 
 # --- shared options of the experiment commands ----------------------------------------------
@@ -168,26 +161,30 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
             preset, waypoints = args.scenario, None
         else:
             preset, waypoints = sc.preset, (sc.waypoints_mm_deg if sc.preset == "custom" else None)
-        cfg.scenario = ScenarioSpec(
-            preset,
-            waypoints,
-            args.move_time if args.move_time is not None else sc.move_time,
-            args.dwell if args.dwell is not None else sc.dwell,
-            args.duration if args.duration is not None else sc.duration,
-        )
+        cfg.scenario = scenario_from_table({
+            "preset": preset,
+            "waypoints_mm_deg": waypoints,
+            "move_time": args.move_time if args.move_time is not None else sc.move_time,
+            "dwell": args.dwell if args.dwell is not None else sc.dwell,
+            "duration": args.duration if args.duration is not None else sc.duration,
+        })  # fmt: skip
     if hasattr(args, "plant"):
+        # Names and types checked here, once, as the TOML file's were; values when the run
+        # builds the plant (before anything runs or is written).
         p = cfg.plant
-        options = {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **parse_assignments(args.plant, "--plant")}
+        table = {**parse_assignments(args.plant, "--plant"), "robot": parse_assignments(args.robot, "--robot"),
+                 "robot_error": parse_assignments(args.robot_error, "--robot-error")}  # fmt: skip
+        # Checked once, here (nothing given: nothing to check, and pydantic is not imported).
+        given = plant_from_table(table) if any(table.values()) else PlantSpec()
         cfg.plant = PlantSpec(
             p.ideal or args.ideal_plant,
-            options,
-            {**p.robot, **parse_assignments(args.robot, "--robot")},
-            {**p.robot_error, **parse_assignments(args.robot_error, "--robot-error")},
+            {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **given.options},
+            {**p.robot, **given.robot},
+            {**p.robot_error, **given.robot_error},
             p.label,
             p.realistic or args.realistic,
-            args.plant_seed if args.plant_seed is not None else p.seed,
+            args.plant_seed if args.plant_seed is not None else (given.seed or p.seed),
         )
-        cfg.plant.build()  # a bad option fails here, with its name
     if args.seed is not None:
         cfg.seed = args.seed
     return cfg
@@ -239,8 +236,9 @@ def _args_simulate(parser: argparse.ArgumentParser) -> None:
 def cmd_simulate(args: argparse.Namespace) -> int:
     cfg = experiment_config(args, "paper")
     base = parse_controller(args.controller) if args.controller else (cfg.controllers[0] if cfg.controllers else ControllerSpec("exfast"))
-    spec = ControllerSpec(base.kind, {**base.settings, **parse_assignments(args.set, "--set")},
-                          {**base.model, **parse_assignments(args.model, "--model")}, base.label)  # fmt: skip
+    settings = validate_settings(settings_class(base.kind), parse_assignments(args.set, "--set"), f"controller {base.kind} setting")
+    model = validate_settings(VeloceParams, parse_assignments(args.model, "--model"), "model parameter")
+    spec = ControllerSpec(base.kind, {**base.settings, **settings}, {**base.model, **model}, base.label)
     result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
                      progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every,
                      keep_arrays=False)  # fmt: skip

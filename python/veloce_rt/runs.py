@@ -8,7 +8,9 @@ parallel on threads); this module chooses what to run and keeps what came out.
   and the specs and metrics as JSON (docs/experiments.md, "Logs"); ``log["X"]`` and the other
   ``LOG_DERIVED`` arrays are built on access from the stored desired values and errors.
 - ``Case`` and ``run_many(cases)``: several runs in parallel threads, with a progress bar.
-- ``build_all(specs)``: builds every spec once, so a bad setting fails before anything runs.
+- ``build_cases(cases)``: the C++ objects of every case, built once in this thread before
+  anything runs (a bad setting fails first, with its name) and then run; ``build_all(specs)``
+  only builds, to check specs that run elsewhere (another process).
 - ``METRICS``, ``SHORT``, ``improvement_pct``: the three criteria of Table III and the
   improvement in % (docs/model.md, section 8).
 """
@@ -30,13 +32,20 @@ from typing import Any, Protocol
 import numpy as np
 
 from . import _core, atomic
-from .config import ControllerSpec, PlantSpec, ScenarioSpec
+from .config import ControllerSpec, PlantSpec, ScenarioSpec, resolved_settings
 from .jsonable import plain
 
 #: The three criteria of seed eq. (14)-(16), in Table III's order, and their short names.
 METRICS = ("rmse_tra_mm", "rmse_rot_deg", "rmse_q_deg")
 SHORT = {"rmse_tra_mm": "tra", "rmse_rot_deg": "rot", "rmse_q_deg": "q"}
 METRIC_LABELS = {"rmse_tra_mm": "RMSE_tra [mm]", "rmse_rot_deg": "RMSE_rot [deg]", "rmse_q_deg": "RMSE_q [deg]"}
+#: The same criteria against the plant's true state (SimResult.metrics() keys): the primary
+#: figures of the tuning's score and of the fair evaluation's improvements.
+TRUE_METRICS = tuple(f"true_{k}" for k in METRICS)
+
+#: The computation-time figures of a run's metadata ``compute`` [us], over every simulated step
+#: (``SimResult.step_statistics()``): nearest-rank median and p99, exact max and mean.
+COMPUTE_KEYS = ("median_us", "p99_us", "max_us", "mean_us")
 
 #: Below this reference RMSE (mm or deg) an improvement in % is meaningless (NaN): e.g. the
 #: rotation error of a run without any rotation is 1e-15 deg.
@@ -110,16 +119,26 @@ class RunLog:
     def __getitem__(self, key: str) -> np.ndarray:
         """A stored array, or one of ``LOG_DERIVED`` built now (float64, not kept: a 600 000-row
         pose is 19 MB); an old log's stored ``X`` gives its ``X_error`` the same way."""
+        return self.column(key)
+
+    def column(self, key: str, j: int | None = None) -> np.ndarray:
+        """``log[key]``, or with ``j`` its column j alone: a derived array's column is formed by
+        itself (desired - error in float64, the one reconstruction of the Python side), so the
+        figures never build a whole derived array."""
         a = self.arrays
+
+        def part(name: str) -> np.ndarray:
+            return a[name] if j is None else a[name][:, j]
+
         if key in a:
-            return a[key]
+            return part(key)
         if key in LOG_DERIVED:
             desired, error = LOG_DERIVED[key]
             if desired in a and error in a:
-                return np.subtract(a[desired], a[error], dtype=np.float64)  # no float64 copy of the error
+                return np.subtract(part(desired), part(error), dtype=np.float64)  # no float64 copy of the error
         for measured, (desired, error) in LOG_DERIVED.items():
             if key == error and desired in a and measured in a:
-                return a[desired] - a[measured]
+                return part(desired) - part(measured)
         raise KeyError(key)
 
     def __contains__(self, key: str) -> bool:
@@ -160,31 +179,29 @@ class RunLog:
         return cls(meta.get("name", p.stem), meta, arrays)
 
 
-def compute_stats(compute_us: np.ndarray) -> dict[str, float]:
-    """median, p99, max and mean of the per-step computation time [us]. Works on the log's own
-    float32 column (one partitioned copy for both percentiles, the mean accumulated in double):
-    a float64 copy of a 600 000-row column and a second one per percentile cost 10 MB."""
-    c = np.asarray(compute_us)
-    if c.size == 0:
-        return {"median_us": float("nan"), "p99_us": float("nan"), "max_us": float("nan"), "mean_us": float("nan")}
-    median, p99 = np.percentile(c, [50, 99])
-    return {
-        "median_us": float(median),
-        "p99_us": float(p99),
-        "max_us": float(np.max(c)),
-        "mean_us": float(np.mean(c, dtype=np.float64)),
-    }
+def compute_stats(source: Any) -> dict[str, float]:
+    """The ``compute`` figures (``COMPUTE_KEYS``) of a ``SimResult`` or a ``RunLog``, over every
+    simulated step. They are accumulated in C++ (``SimResult.step_statistics()``); a log's column
+    holds only the rows ``log_every`` kept, so an array is refused rather than summarized."""
+    if isinstance(source, RunLog):
+        return dict(source.meta["compute"])
+    if isinstance(source, _core.SimResult):
+        c = source.step_statistics()["compute"]
+        return {k: float(c[k]) for k in COMPUTE_KEYS}
+    raise ValueError(
+        f"compute_stats: expected a SimResult or a RunLog, got {type(source).__name__}; the statistics cover every "
+        "simulated step and come from C++ (SimResult.step_statistics()), not from a thinned log's column"
+    )
 
 
-def status_counts(status: np.ndarray) -> dict[str, int]:
-    """{ControllerStatus name: rows} of the rows that have it. One value at a time: np.bincount
-    would widen a 600 000-row int8 column to a 4.8 MB int64 copy."""
-    out = {}
-    for s in _core.ControllerStatus.__members__.values():
-        n = int(np.count_nonzero(status == int(s)))
-        if n:
-            out[str(s.name)] = n
-    return out
+@dataclass
+class Built:
+    """The C++ objects of one run, built from its specs: a controller and a plant of its own
+    (both have state), and a trajectory that runs may share (it is read-only)."""
+
+    controller: _core.Controller
+    plant: _core.Plant
+    trajectory: _core.Trajectory
 
 
 def run(
@@ -194,26 +211,28 @@ def run(
     name: str | None = None,
     extra: Mapping[str, Any] | None = None,
     log_every: int = 1,
+    built: Built | None = None,
 ) -> RunLog:
     """Runs one controller in closed loop with the plant on the scenario (in C++); the log
-    keeps every ``log_every``-th control period (the metrics cover every period)."""
+    keeps every ``log_every``-th control period (the metrics cover every period). ``built``:
+    the specs' objects, already built (``build_cases``); by default they are built here."""
     plant = plant or PlantSpec()
     scenario = scenario or ScenarioSpec()
-    ctrl = controller.build()
-    sim_plant = plant.build()
-    trajectory = scenario.build()
+    if built is None:
+        built = Built(controller.build(), plant.build(), scenario.build())
     start = time.perf_counter()
-    result = _core.simulate(ctrl, trajectory, plant=sim_plant, duration=scenario.duration, log_every=log_every)
+    result = _core.simulate(built.controller, built.trajectory, plant=built.plant, duration=scenario.duration, log_every=log_every)
     wall = time.perf_counter() - start
     full = {k: float(v) for k, v in result.metrics().items()}
+    # Over every simulated period too (C++, RunMetrics): exact counts, iterations, mean and max
+    # computation time, nearest-rank percentiles from a log-spaced histogram (within 0.481 %).
+    steps = result.step_statistics()
     arrays = {k: np.asarray(getattr(result, k)) for k in LOG_ARRAYS}  # views of the C++ log, no copy
-    iters = arrays["iterations"]
-    status = arrays["status"]
     meta = {
         "name": name or controller.kind,
         "label": controller.display_label,
         "controller": controller.to_dict(),
-        "controller_settings": controller.resolved_settings(),
+        "controller_settings": resolved_settings(built.controller),
         "plant": plant.to_dict(),
         "scenario": scenario.to_dict(),
         "steps": int(result.steps),
@@ -227,9 +246,10 @@ def run(
         "run_metrics": full,
         "tripped": bool(result.tripped),
         "trip_time": result.trip_time,
-        "compute": compute_stats(arrays["compute_us"]),
-        "mean_iterations": float(iters.mean()) if iters.size else 0.0,
-        "status_counts": status_counts(status),
+        "compute": {k: float(steps["compute"][k]) for k in COMPUTE_KEYS},
+        "mean_iterations": float(steps["mean_iterations"]),
+        "max_iterations": int(steps["max_iterations"]),
+        "status_counts": dict(steps["status_counts"]),
         "wall_s": wall,
         **(dict(extra) if extra else {}),
     }
@@ -243,8 +263,9 @@ class Buildable(Protocol):
 
 
 def build_all(specs: Iterable[Buildable]) -> None:
-    """Builds every spec once, in this thread, before anything is run or dispatched: a bad
-    name or value fails fast, with its one-line ValueError, instead of inside a worker."""
+    """Builds every spec once, in this thread, and drops the objects: for specs that run
+    elsewhere (a worker process), so that a bad name or value fails fast, with its one-line
+    ValueError, instead of inside a worker. Runs in this process use ``build_cases``."""
     for spec in specs:
         spec.build()
 
@@ -262,6 +283,21 @@ class Case:
 
     def specs(self) -> tuple[ControllerSpec, PlantSpec, ScenarioSpec]:
         return self.controller, self.plant, self.scenario
+
+
+def build_cases(cases: Sequence[Case]) -> list[Built]:
+    """The C++ objects of every case, built once, in this thread, before anything runs: a bad
+    name or value fails fast with its one-line ValueError. Cases that share a scenario (the same
+    spec, or an equal one) share its trajectory."""
+    trajectories: list[tuple[ScenarioSpec, _core.Trajectory]] = []
+    out = []
+    for c in cases:
+        trajectory = next((t for s, t in trajectories if s is c.scenario or s == c.scenario), None)
+        if trajectory is None:
+            trajectory = c.scenario.build()
+            trajectories.append((c.scenario, trajectory))
+        out.append(Built(c.controller.build(), c.plant.build(), trajectory))
+    return out
 
 
 def default_workers() -> int:
@@ -288,16 +324,23 @@ def progress_bar(total: int, desc: str, progress: bool) -> Any:
     return tqdm(total=total, desc=desc, unit="run", disable=None)
 
 
-def run_many(cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs") -> list[RunLog]:
-    """Runs the cases in parallel threads (simulate releases the GIL); results in order."""
-    build_all(s for c in cases for s in c.specs())
+def run_many(
+    cases: Sequence[Case], workers: int | None = None, progress: bool = True, desc: str = "runs", built: Sequence[Built] | None = None
+) -> list[RunLog]:
+    """Runs the cases in parallel threads (simulate releases the GIL); results in order.
+    ``built``: ``build_cases(cases)`` when the caller built them already (to fail before it
+    printed or created anything); by default they are built here, before the first run."""
+    built = build_cases(cases) if built is None else built
+    if len(built) != len(cases):
+        raise ValueError(f"run_many: built: expected {len(cases)} built cases, got {len(built)}")
     workers = workers or default_workers()
     out: list[RunLog | None] = [None] * len(cases)
     bar = progress_bar(len(cases), desc, progress)
     try:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futures = {
-                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every): i for i, c in enumerate(cases)
+                pool.submit(run, c.controller, c.plant, c.scenario, c.name, c.extra, c.log_every, b): i
+                for i, (c, b) in enumerate(zip(cases, built))
             }
             for f in as_completed(futures):
                 out[futures[f]] = f.result()
