@@ -44,15 +44,6 @@ py::dict timing_dict(const TimingStatistics& t) {
   return d;
 }
 
-py::dict tracking_dict(const TrackingMetrics& m) {
-  py::dict d;
-  d["rmse_tra_mm"] = m.rmse_tra_mm;
-  d["rmse_rot_deg"] = m.rmse_rot_deg;
-  d["rmse_q_deg"] = m.rmse_q_deg;
-  d["max_abs_torque"] = m.max_abs_torque;
-  return d;
-}
-
 py::dict run_dict(const ComparisonRun& r) {
   py::dict d;
   d["family"] = r.family;
@@ -75,8 +66,8 @@ py::dict run_dict(const ComparisonRun& r) {
   status["solver_failure"] = r.count_solver_failure;
   status["fault"] = r.count_fault;
   d["status_counts"] = status;
-  d["tracking"] = tracking_dict(r.tracking);
-  d["exfast_window_tracking"] = tracking_dict(r.exfast_tracking_window);
+  d["tracking"] = tracking_metrics_dict(r.tracking);
+  d["exfast_window_tracking"] = tracking_metrics_dict(r.exfast_tracking_window);
   py::dict gap;
   gap["samples"] = r.cost_gap.samples;
   gap["relative_median"] = r.cost_gap.relative_median;

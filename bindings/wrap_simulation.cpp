@@ -52,15 +52,6 @@ py::array reconstructed(const SimulationLog& l, const LogMatrix SimulationLog::*
   return out;
 }
 
-py::dict metrics_dict(const TrackingMetrics& m) {
-  py::dict d;
-  d["rmse_tra_mm"] = m.rmse_tra_mm;
-  d["rmse_rot_deg"] = m.rmse_rot_deg;
-  d["rmse_q_deg"] = m.rmse_q_deg;
-  d["max_abs_torque"] = m.max_abs_torque;
-  return d;
-}
-
 // SimResult.metrics(): stable snake_case keys with the unit in the name (docs/scenarios.md).
 py::dict run_metrics_dict(const RunMetrics& m) {
   py::dict d;
@@ -118,6 +109,15 @@ double saturation_torque_of(Controller& controller, const py::object& given) {
 }
 
 }  // namespace
+
+py::dict tracking_metrics_dict(const TrackingMetrics& m) {
+  py::dict d;
+  d["rmse_tra_mm"] = m.rmse_tra_mm;
+  d["rmse_rot_deg"] = m.rmse_rot_deg;
+  d["rmse_q_deg"] = m.rmse_q_deg;
+  d["max_abs_torque"] = m.max_abs_torque;
+  return d;
+}
 
 void wrap_simulation(py::module_& m) {
   py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
@@ -185,7 +185,10 @@ void wrap_simulation(py::module_& m) {
   log.def_property_readonly("status", [](const py::object& s) { return column(s, &SimulationLog::status); },
                             "ControllerStatus per step, as int8");
   log.def(
-      "rmse", [](const SimulationLog& l, bool use_true_state) { return metrics_dict(tracking_metrics(l, use_true_state)); },
+      "rmse",
+      [](const SimulationLog& l, bool use_true_state) {
+        return tracking_metrics_dict(tracking_metrics(l, use_true_state));
+      },
       py::arg("use_true_state") = false,
       "{'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured "
       "(or desired - true).");

@@ -6,6 +6,10 @@
 
 #include <pybind11/pybind11.h>
 
+namespace veloce {
+struct TrackingMetrics;
+}
+
 namespace veloce::bindings {
 
 namespace py = pybind11;
@@ -19,5 +23,9 @@ void wrap_trajectory(py::module_& m);   //!< Reference, Trajectory, paper_scenar
 void wrap_controllers(py::module_& m);  //!< Controller, PD, ExFastNmpcPd and their settings
 void wrap_simulation(py::module_& m);   //!< simulate, SimResult
 void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNmpc, compare_solvers
+
+//! SimResult.rmse() and the solver comparison's tracking figures: {rmse_tra_mm, rmse_rot_deg,
+//! rmse_q_deg, max_abs_torque} (wrap_simulation.cpp).
+py::dict tracking_metrics_dict(const TrackingMetrics& m);
 
 }  // namespace veloce::bindings
