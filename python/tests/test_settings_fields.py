@@ -176,6 +176,14 @@ def test_a_field_added_to_a_list_shows_up_in_python_and_the_toml_schema(probe):
         "added_later": 2.0, "inner_gain": 3.0}  # fmt: skip
     with pytest.raises(ValueError, match="added_later: Input should be a valid"):
         config.validate_settings(cls, {"added_later": "x"}, "probe")
+    # A controller built on the struct takes the field as a keyword, beside a settings object.
+    c = probe.ProbeController(added_later=0.75, inner_gain=4.0)
+    assert c.settings.added_later == 0.75 and c.settings.inner.gain == 4.0 and c.settings.inner.steps == 3
+    assert probe.ProbeController(cls(added_later=0.125)).settings.added_later == 0.125
+    with pytest.raises(ValueError, match="^added_later must be >= 0"):
+        probe.ProbeController(added_later=-2.0)
+    with pytest.raises(TypeError, match="^ProbeController: unknown setting 'added_latr'"):  # as f(bogus=1)
+        probe.ProbeController(added_latr=1.0)
 
 
 # --- the harness ------------------------------------------------------------------------

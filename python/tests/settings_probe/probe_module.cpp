@@ -1,13 +1,15 @@
-// A test-only extension module: one settings struct that exists nowhere else, bound by the
-// same generic code as veloce_rt._core's settings classes (bindings/settings_class.hpp). The
-// test python/tests/test_settings_fields.py compiles it and checks that every field of the
-// list below shows up in Python (attributes, keywords, field_names, schema) and in the TOML
-// schema of veloce_rt.config, with no other edit.
+// A test-only extension module: one settings struct that exists nowhere else, and a controller
+// built on it, bound by the same generic code as veloce_rt._core's settings classes and
+// controller constructors (bindings/settings_class.hpp). The test
+// python/tests/test_settings_fields.py compiles it and checks that every field of the list
+// below shows up in Python (attributes, keywords, field_names, schema, the controller's
+// keywords) and in the TOML schema of veloce_rt.config, with no other edit.
 
 #include <limits>
 
 #include <pybind11/pybind11.h>
 
+#include <veloce/error.hpp>
 #include <veloce/field_list.hpp>
 
 #include "settings_class.hpp"
@@ -55,6 +57,20 @@ void visit_fields(S& s, V&& v) {
   v("added_later", s.added_later, veloce::field_doc("the field the test adds [s]"));
 }
 
+// A controller as the library's are: it owns its settings and validates them once, at
+// construction, throwing InvalidArgument with the settings' message (as veloce::validated does;
+// this module does not link the library, so it throws itself).
+class ProbeController {
+ public:
+  explicit ProbeController(const ProbeSettings& s) : settings_(s) {
+    if (const std::string e = s.validation_error(); !e.empty()) throw veloce::InvalidArgument("probe settings: " + e);
+  }
+  const ProbeSettings& settings() const { return settings_; }
+
+ private:
+  ProbeSettings settings_;
+};
+
 }  // namespace probe
 
 PYBIND11_MODULE(settings_probe, m) {
@@ -63,4 +79,12 @@ PYBIND11_MODULE(settings_probe, m) {
   vb::def_settings_from_list<probe::InnerSettings>(inner, "InnerSettings", false);
   py::class_<probe::ProbeSettings> cls(m, "ProbeSettings");
   vb::def_settings_from_list<probe::ProbeSettings>(cls, "ProbeSettings");
+  py::class_<probe::ProbeController> controller(m, "ProbeController");
+  controller.def(py::init([](const py::object& settings, const py::kwargs& kwargs) {
+                   const probe::ProbeSettings s =
+                       vb::controller_settings<probe::ProbeSettings>(settings, kwargs, "ProbeController");
+                   return vb::construct_validated(s, kwargs, [&] { return probe::ProbeController(s); });
+                 }),
+                 py::arg("settings") = py::none());
+  controller.def_property_readonly("settings", &probe::ProbeController::settings);
 }
