@@ -60,11 +60,12 @@ py::dict run_dict(const ComparisonRun& r) {
   d["speed_ratio_p99"] = r.speed_ratio_p99;
   d["mean_iterations"] = r.mean_iterations;
   py::dict status;
-  status["ok"] = r.count_ok;
-  status["max_iterations"] = r.count_max_iterations;
-  status["time_limit"] = r.count_time_limit;
-  status["solver_failure"] = r.count_solver_failure;
-  status["fault"] = r.count_fault;
+  const auto count = [&r](ControllerStatus st) { return r.status_counts[static_cast<std::size_t>(st)]; };
+  status["ok"] = count(ControllerStatus::kOk);
+  status["max_iterations"] = count(ControllerStatus::kMaxIterations);
+  status["time_limit"] = count(ControllerStatus::kTimeLimit);
+  status["solver_failure"] = count(ControllerStatus::kSolverFailure);
+  status["fault"] = count(ControllerStatus::kFault);
   d["status_counts"] = status;
   d["tracking"] = tracking_metrics_dict(r.tracking);
   d["exfast_window_tracking"] = tracking_metrics_dict(r.exfast_tracking_window);

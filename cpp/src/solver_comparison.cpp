@@ -114,28 +114,9 @@ void fill_from_log(const SimulationLog& log, ComparisonRun& run) {
   run.duration = log.steps * log.period;
   run.error = log.error;
   run.compute_us = timing_statistics(log.compute_us.cast<double>(), log.steps);
-  double iterations = 0.0;
-  for (int k = 0; k < log.steps; ++k) {
-    iterations += log.iterations[k];
-    switch (static_cast<ControllerStatus>(log.status[k])) {
-      case ControllerStatus::kOk:
-        ++run.count_ok;
-        break;
-      case ControllerStatus::kMaxIterations:
-        ++run.count_max_iterations;
-        break;
-      case ControllerStatus::kTimeLimit:
-        ++run.count_time_limit;
-        break;
-      case ControllerStatus::kSolverFailure:
-        ++run.count_solver_failure;
-        break;
-      case ControllerStatus::kFault:
-        ++run.count_fault;
-        break;
-    }
-  }
-  run.mean_iterations = log.steps > 0 ? iterations / log.steps : 0.0;
+  // Counted over every step by the simulation itself (RunMetrics).
+  run.status_counts = log.metrics.status_counts;
+  run.mean_iterations = log.metrics.mean_iterations;
   if (log.steps > 0) run.tracking = tracking_metrics(log);
 }
 

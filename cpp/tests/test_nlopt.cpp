@@ -676,7 +676,10 @@ TEST(SolverComparison, ASmallRunReportsEveryController) {
     EXPECT_TRUE(std::isfinite(r.tracking.rmse_tra_mm));
     EXPECT_EQ(r.cost_gap.samples, 3);
     EXPECT_GE(r.cost_gap.relative_median, 0.0);
-    EXPECT_EQ(r.count_fault, 0);
+    EXPECT_EQ(r.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)], 0);
+    int counted = 0;  // every simulated step has one status
+    for (int n : r.status_counts) counted += n;
+    EXPECT_EQ(counted, r.steps);
     EXPECT_EQ(r.decision_size, r.family == "classical" ? 4 * r.horizon : 4);
   }
   EXPECT_GT(c.wall_time_s, 0.0);

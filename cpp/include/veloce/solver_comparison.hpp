@@ -15,6 +15,7 @@
 //! same window, made right before it, and its speed ratios are taken against that pair, so that
 //! both sides of a ratio see the same machine load.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -87,7 +88,8 @@ struct ComparisonRun {
   double speed_ratio_median = 0.0;  //!< compute_us.median / exfast_window.median
   double speed_ratio_p99 = 0.0;     //!< compute_us.p99 / exfast_window.p99
   double mean_iterations = 0.0;     //!< solver iterations (NLopt: cost evaluations) per step
-  int count_ok = 0, count_max_iterations = 0, count_time_limit = 0, count_solver_failure = 0, count_fault = 0;
+  //! Steps per ControllerStatus (indexed by its value), as the run's RunMetrics counted them.
+  std::array<int, kControllerStatusCount> status_counts{};
   TrackingMetrics tracking;         //!< RMSE over the run (eq. 14–16)
   TrackingMetrics exfast_tracking_window;  //!< the paired Ex-Fast run's RMSE
   CostGap cost_gap;
