@@ -10,6 +10,7 @@
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/log_histogram.hpp>
+#include <veloce/nearest_rank.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/run_metrics.hpp>
 #include <veloce/simulation.hpp>
@@ -164,6 +165,17 @@ double nearest_rank(const std::vector<double>& sorted, double p) {
 }
 
 const double kPercentiles[] = {0.0, 0.01, 1.0, 10.0, 25.0, 50.0, 75.0, 90.0, 99.0, 99.9, 99.99, 100.0};
+
+TEST(NearestRank, CeilOfTheShareAtLeastOneAtMostN) {
+  EXPECT_EQ(veloce::nearest_rank(99.0, 1000), 990);  // an exact multiple of 100/n keeps its rank
+  EXPECT_EQ(veloce::nearest_rank(99.9, 1000), 999);
+  EXPECT_EQ(veloce::nearest_rank(50.0, 5), 3);        // ceil(2.5)
+  EXPECT_EQ(veloce::nearest_rank(0.0, 7), 1);
+  EXPECT_EQ(veloce::nearest_rank(100.0, 7), 7);
+  EXPECT_EQ(veloce::nearest_rank(-5.0, 7), 1);        // p clamped to [0, 100]
+  EXPECT_EQ(veloce::nearest_rank(150.0, 7), 7);
+  EXPECT_EQ(veloce::nearest_rank(99.0, 1), 1);
+}
 
 TEST(LogHistogram, PercentilesWithinTheStatedResolution) {
   // Log-uniform samples over eight decades, and a narrow cluster (many samples per bin, the

@@ -4,16 +4,14 @@
 #include <cmath>
 
 #include <veloce/controller.hpp>
+#include <veloce/nearest_rank.hpp>
 
 namespace veloce::harness {
 
 double percentile_of_sorted(const std::vector<double>& sorted, double p) noexcept {
   const std::size_t n = sorted.size();
   if (n == 0) return 0.0;
-  // Nearest rank: the ceil(p/100 · n)-th smallest value (1-based), at least the first.
-  const double rank = std::ceil(std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(n) - 1e-9);
-  const std::size_t index = rank < 1.0 ? 0 : std::min(n - 1, static_cast<std::size_t>(rank) - 1);
-  return sorted[index];
+  return sorted[static_cast<std::size_t>(nearest_rank(p, static_cast<std::int64_t>(n)) - 1)];
 }
 
 Summary summarize(std::vector<double> values) {

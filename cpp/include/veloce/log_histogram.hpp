@@ -1,14 +1,16 @@
 #pragma once
 //! A fixed log-spaced histogram of positive samples (a step's computation time [µs]): counts
 //! every sample of a run in constant memory, so its quantiles cover every step without storing
-//! the samples. Quantiles are nearest-rank, the definition of the harness's statistics
-//! (rt_harness/include/veloce/harness/statistics.hpp).
+//! the samples. Quantiles are nearest-rank (nearest_rank.hpp), the definition of the harness's
+//! statistics too.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+
+#include <veloce/nearest_rank.hpp>
 
 namespace veloce {
 
@@ -55,9 +57,7 @@ class LogHistogram {
   //! least the first), to the resolution above. NaN without samples.
   double percentile(double p) const noexcept {
     if (count_ == 0) return std::numeric_limits<double>::quiet_NaN();
-    const double n = static_cast<double>(count_);
-    const double r = std::ceil(std::clamp(p, 0.0, 100.0) / 100.0 * n - 1e-9);  // as the harness
-    const std::int64_t rank = r < 1.0 ? 1 : std::min(count_, static_cast<std::int64_t>(r));
+    const std::int64_t rank = nearest_rank(p, count_);
     if (rank == 1) return min_;
     if (rank == count_) return max_;
     std::int64_t seen = 0;
