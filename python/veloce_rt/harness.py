@@ -33,8 +33,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from . import _core
-from .config import CONTROLLER_KINDS, SETTINGS_CLASSES, split_top_level
+from .config import CONTROLLER_KINDS, settings_class, split_top_level
 
 __all__ = [
     "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
@@ -326,10 +325,9 @@ def _parse_sweep(spec: str) -> tuple[str, list[str]]:
 
 def _applied(settings: Mapping[str, Any], setting: str, kind: str) -> Any:
     """The value a report's settings (nested, C++ names) hold for a flat keyword or a path.
-    The keyword's path comes from the schema of the kind's settings class (config.py has no
-    public keyword -> path lookup; validate_settings does the same walk inside)."""
-    cls = getattr(_core, SETTINGS_CLASSES.get(CONTROLLER_KINDS.get(kind, ("", ""))[1], ""), None)
-    paths = [setting] + [leaf["path"] for leaf in (cls.schema() if cls is not None else ()) if leaf["keyword"] == setting]
+    The keyword's path comes from the schema of the kind's settings class ("none" has none)."""
+    leaves = settings_class(kind).schema() if kind in CONTROLLER_KINDS else ()
+    paths = [setting] + [leaf["path"] for leaf in leaves if leaf["keyword"] == setting]
     for path in paths:
         node: Any = settings
         for part in path.split("."):
