@@ -13,10 +13,12 @@ APT_PACKAGES=(
   ca-certificates python3 python3-venv python3-dev g++ make git
   libeigen3-dev libnlopt-cxx-dev libgtest-dev libbenchmark-dev rt-tests valgrind libtomlplusplus-dev
 )
-# The lint, the stub generator and the pybind11 that the stub describes are pinned: a new
-# release could otherwise change the checked-in _core.pyi or the lint verdict on a fresh machine.
-# pydantic too: the tests match its messages ("Input should be a valid integer"). markdown renders
-# the .md tables into report.html.
+# What the project asks for; every version, these and what they pull in, is pinned by
+# scripts/constraints.txt, so a fresh machine installs what CI passed with: a new release of the
+# test tools (Hypothesis, pytest), the lint, the stub generator or pydantic (whose messages the
+# tests match) cannot change a verdict. The pins written here too are the ones the checked-in
+# _core.pyi and the lint depend on. markdown renders the .md tables into report.html.
+CONSTRAINTS="$ROOT/scripts/constraints.txt"
 PIP_PACKAGES=(
   scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0' 'pydantic==2.14.4' markdown
 )
@@ -49,10 +51,11 @@ if [[ ! -x "$VENV/bin/python" ]]; then
 fi
 PY="$VENV/bin/python"
 STAMP="$VENV/.veloce-pip-packages"
-if [[ ! -f "$STAMP" || "$(cat "$STAMP")" != "${PIP_PACKAGES[*]}" ]]; then
-  log "installing Python packages into .venv: ${PIP_PACKAGES[*]}"
-  "$PY" -m pip install -q "${PIP_PACKAGES[@]}"
-  printf '%s' "${PIP_PACKAGES[*]}" > "$STAMP"
+WANTED="${PIP_PACKAGES[*]} $(sha256sum "$CONSTRAINTS" | cut -d' ' -f1)"
+if [[ ! -f "$STAMP" || "$(cat "$STAMP")" != "$WANTED" ]]; then
+  log "installing Python packages into .venv (pinned by scripts/constraints.txt): ${PIP_PACKAGES[*]}"
+  "$PY" -m pip install -q -c "$CONSTRAINTS" "${PIP_PACKAGES[@]}"
+  printf '%s' "$WANTED" > "$STAMP"
 else
   log "Python packages: installed (remove $STAMP to reinstall)"
 fi
@@ -60,5 +63,5 @@ fi
 # --- 3. the package -------------------------------------------------------------------
 # scikit-build-core builds incrementally in build/{wheel_tag} (pyproject.toml).
 log "building and installing veloce-rt into .venv"
-PATH="$VENV/bin:$PATH" "$PY" -m pip install -q --no-build-isolation "$ROOT"
+PATH="$VENV/bin:$PATH" "$PY" -m pip install -q --no-build-isolation -c "$CONSTRAINTS" "$ROOT"
 "$PY" -c 'import veloce_rt; print("[setup] veloce_rt", veloce_rt.__version__, "ready:", veloce_rt.__file__)'

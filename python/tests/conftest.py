@@ -8,16 +8,33 @@ z in [-0.72, -0.52] m, |alpha| <= 45 deg). A test that takes a ``pose`` (or ``st
 a (pose, velocity) pair) argument is parametrized over ``--samples`` of them (default 25,
 more on demand: ``pytest --samples 1000``), seeded by ``--seed`` (default 0) and the
 test's name, so that every run sees the same samples unless asked otherwise.
+
+Hypothesis runs under one of two profiles, chosen by HYPOTHESIS_PROFILE: "ci" (the default)
+is derandomized, so a commit draws the same examples on every machine and a failure
+reproduces; "nightly" draws 50 times as many, afresh each run, for a longer search on a
+developer's machine. The Hypothesis release itself is pinned (scripts/constraints.txt): a new
+release may validate strategies more strictly (6.177 refuses a float64 value drawn into a
+float32 array that the cast would change).
 """
 
 from __future__ import annotations
 
 import zlib
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 
 import veloce_rt  # noqa: F401  (a failing import must fail the run, never skip it)
+
+
+settings.register_profile(
+    "ci", max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile("nightly", max_examples=2000, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def pytest_addoption(parser):

@@ -5,29 +5,25 @@ of the documented shape or raises ValueError/TypeError whose message starts with
 the argument; it never crashes, never hands back a NaN or an infinity and never silently
 accepts a complex, string, bool or object array. The "ci" profile keeps the suite to a few
 seconds (few examples, no deadline: the first call of a module may be slow); set
-HYPOTHESIS_PROFILE=thorough for a longer search.
+HYPOTHESIS_PROFILE=nightly for a longer search (the profiles: conftest.py).
 """
 
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import veloce_rt as vr
 
-# Magnitudes like 1e300 drawn into float16/float32 arrays overflow to inf on purpose.
+# Magnitudes like 1e300 are cast to float16/float32 before they are drawn into such arrays
+# (magnitudes_of): they become inf there on purpose, and the cast warns of the overflow.
 pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
 
-# derandomize: the same examples on every CI run (a failure reproduces); "thorough" searches afresh.
-settings.register_profile("ci", max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("thorough", max_examples=2000, deadline=None)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 MODEL = vr.Veloce()
 HOME = MODEL.home_pose()
@@ -36,6 +32,14 @@ TRAJ = vr.paper_scenario()
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
 magnitudes = st.sampled_from([0.0, 1e-300, 1e-3, 0.1, 1.0, 1e3, 1e150, 1e300, -1e300, math.nan, math.inf, -math.inf])
+
+
+
+def magnitudes_of(dtype):
+    """The magnitudes as values of dtype: 1e300 is inf in float32 and 1e-300 is 0. An element
+    that the array's cast would change is invalid for Hypothesis (newer releases refuse it)."""
+    return magnitudes.map(lambda v: float(np.asarray(v, dtype=np.float64).astype(dtype)))
+
 
 # Arrays of any of the dtypes numpy has, of shapes near the right one.
 shapes = st.sampled_from([(), (1,), (3,), (4,), (5,), (4, 1), (1, 4), (4, 4), (2, 4), (0,)])
@@ -48,7 +52,7 @@ def real_arrays(draw, shape=None):
     shp = draw(shapes) if shape is None else shape
     dt = draw(real_dtypes)
     if np.issubdtype(dt, np.floating):
-        elements = st.one_of(magnitudes, st.floats(width=np.dtype(dt).itemsize * 8, allow_nan=True, allow_infinity=True))
+        elements = st.one_of(magnitudes_of(dt), st.floats(width=np.dtype(dt).itemsize * 8, allow_nan=True, allow_infinity=True))
     else:
         info = np.iinfo(dt)
         elements = st.integers(int(info.min), int(info.max))
