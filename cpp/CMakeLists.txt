@@ -6,6 +6,7 @@ add_library(veloce
   src/trajectory.cpp
   src/sampled_trajectory.cpp
   src/pd_feedforward.cpp
+  src/structural_compliance.cpp
   src/run_metrics.cpp
   src/pd_controller.cpp
   src/parameterization.cpp

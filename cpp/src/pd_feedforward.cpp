@@ -14,13 +14,14 @@ std::string PdFeedforwardSettings::validation_error() const {
     msg << "feedforward_scale must be >= 0 and finite, got " << feedforward_scale;
     return msg.str();
   }
-  return first_part_error({{"pd", pd.validation_error()}});
+  if (std::string e = first_part_error({{"pd", pd.validation_error()}}); !e.empty()) return e;
+  return structural_mode_error(structural_mode_hz);
 }
 
 PdFeedforwardController::PdFeedforwardController(const Model& model, const PdFeedforwardSettings& settings)
-    : model_(model), settings_(settings) {
-  require_valid(settings_.validation_error(), "pd_ff settings");
-}
+    : model_(model),
+      settings_(validated(settings, "pd_ff settings")),
+      compensation_(model_.params(), settings_.structural_mode_hz, Prevalidated{}) {}
 
 StepInfo PdFeedforwardController::step(const Measurement& measurement, const Reference& reference, double t,
                                        Vec4& torque) noexcept {
@@ -33,7 +34,8 @@ StepInfo PdFeedforwardController::step(const Measurement& measurement, const Ref
   Vec4 tau_id = Vec4::Zero();
   if (ok) {
     ref = reference.sample(t);
-    ok = model_.inverse_dynamics(ref.X, ref.Xd, ref.Xdd, tau_id) == ModelStatus::kOk;
+    ok = model_.inverse_dynamics(ref.X, ref.Xd, ref.Xdd, tau_id) == ModelStatus::kOk;  // the arm's motion
+    ref = compensation_.shifted(reference, t, ref);  // what the motors' encoders must read
   }
   if (!ok) {
     faulted_ = true;

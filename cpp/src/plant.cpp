@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include <veloce/error.hpp>
+#include <veloce/structural_compliance.hpp>
 
 namespace veloce {
 
@@ -52,21 +53,6 @@ RobotDraw draw_robot(const Params& nominal, const PlantOptions& o) {
 Params with_payload(Params p, const PlantOptions& options) {
   p.payload_mass += options.payload_mass;
   return p;
-}
-
-// Rotor-arm stiffness that puts the lowest flexible mode of the nominal robot at home at
-// f [Hz]. With d = θ - q, gravity's stiffness neglected: d̈ = -k (I_act^-1 + M_L^-1) d, M_L the
-// load-side joint mass matrix, so ω_1^2 = k (1/I_act + 1/μ_max(M_L)) (docs/model.md §6.4).
-double stiffness_for(const Params& nominal, double f_hz) {
-  const Model model(nominal, Prevalidated{});  // validated by the Plant constructor that calls this
-  JointDynamics jd;
-  throw_if_error(model.joint_dynamics(model.home_pose(), Vec4::Zero(), jd), "structural_mode_hz");
-  Mat4 M_load = jd.M;
-  M_load.diagonal().array() -= nominal.actuator_inertia;
-  const Eigen::SelfAdjointEigenSolver<Mat4> eig(M_load, Eigen::EigenvaluesOnly);
-  const double mu_max = eig.eigenvalues().maxCoeff();
-  const double w1 = 2.0 * M_PI * f_hz;
-  return w1 * w1 / (1.0 / nominal.actuator_inertia + 1.0 / mu_max);
 }
 
 }  // namespace
@@ -195,7 +181,7 @@ Plant::Plant(const Params& params, const PlantOptions& options)
   rotor_inertia_ = model_.params().actuator_inertia;
   if (options_.structural_mode_hz > 0.0) {
     // The stiffness is the nominal structure's; the true robot's mode moves with its draw.
-    stiffness_ = stiffness_for(params, options_.structural_mode_hz);
+    stiffness_ = joint_stiffness_for_mode(params, options_.structural_mode_hz);
     // c = 2 ζ k / ω_1: modal damping ζ on the first mode (stiffness-proportional).
     damping_ = 2.0 * options_.structural_damping * stiffness_ / (2.0 * M_PI * options_.structural_mode_hz);
     load_.I_tot -= rotor_inertia_;  // the rotor is its own body now

@@ -89,6 +89,13 @@ class Dimension:
 
 _PD_GAINS = (Dimension("kp", 500.0, 64000.0), Dimension("kd", 2.0, 400.0))
 
+#: The realistic robot's first structural mode [Hz]: a datasheet (or tap-test) value the
+#: controllers are told, never tuned. Whether a controller compensates the arms' deflection
+#: with it (structural_compliance.hpp) is searched, on or off, for every kind that has the
+#: setting: the PD + feedforward baseline is offered the same compensation as the Ex-Fast NMPC-PD.
+STRUCTURAL_MODE_HZ = int(round(_core.PlantOptions.realistic(0).structural_mode_hz))
+_COMPENSATION = Dimension("structural_mode_hz", choices=(0, STRUCTURAL_MODE_HZ))
+
 _EXFAST = _PD_GAINS + (
     Dimension("delta_max", 0.005, 0.5, vector=True),
     Dimension("observer_bandwidth_hz", 10.0, 200.0),
@@ -98,6 +105,7 @@ _EXFAST = _PD_GAINS + (
     # The preview: Table II's one step of 0.1 ms, or 5 steps of 1 ms (5 ms ahead).
     Dimension("horizon", choices=(1, 5)),
     Dimension("prediction_step_periods", choices=(1, 10)),
+    _COMPENSATION,
 )
 
 #: What is searched for each kind. The Ex-Fast NMPC-PD gets the same budget over more
@@ -105,7 +113,7 @@ _EXFAST = _PD_GAINS + (
 #: preview): a handicap against it, not an advantage.
 SEARCH_SPACES: dict[str, tuple[Dimension, ...]] = {
     "pd": _PD_GAINS,
-    "pd_ff": _PD_GAINS,
+    "pd_ff": (*_PD_GAINS, _COMPENSATION),
     "exfast": _EXFAST,
     "exfast_ff": _EXFAST,
 }

@@ -34,6 +34,7 @@ struct ClassicalNmpcSettings {
   ForwardKinematicsSettings forward_kinematics{10, 1e-12};  //!< measured pose from q
   ObserverSettings observer;       //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;    //!< the PD term's q̇ from the observer, not the drive
+  double structural_mode_hz = 0.0;  //!< first structural mode [Hz]: deflection compensation; 0: rigid
   NloptSettings solver;            //!< algorithm and tolerances ("to convergence")
 
   //! Empty when valid, otherwise a message naming the field.
@@ -52,6 +53,8 @@ void visit_fields(S& s, V&& v) {
   v("observer", s.observer, field_doc("model-based state estimate for the prediction"));
   v("pd_uses_observer", s.pd_uses_observer,
     field_doc("the PD term's velocity from the observer (True) or the drive"));
+  v("structural_mode_hz", s.structural_mode_hz,
+    field_doc("the arm chains' first structural mode [Hz] (datasheet or tap test): the motors track the reference shifted by the deflection it needs; 0: rigid"));
   v("solver", s.solver, field_doc("the NLopt solve"));
 }
 

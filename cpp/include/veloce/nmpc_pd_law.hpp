@@ -8,7 +8,9 @@
 //!   1. fault check: a latched fault, a non-finite time, an implausible measurement;
 //!   2. the measured state: forward kinematics of the encoders and the observer
 //!      (nmpc_state_estimator.hpp); a failed forward kinematics is a fault;
-//!   3. the problem prepared at the estimate, from Γ_NMPC(k−1); a failed prepare is a fault;
+//!   3. the problem prepared at the estimate, from Γ_NMPC(k−1), on the reference the motors must
+//!      track (shifted by the arms' deflection on a compliant robot, structural_compliance.hpp);
+//!      a failed prepare is a fault;
 //!   4. the caller's solve, which updates Γ_NMPC in place (or holds it when the solve failed);
 //!   5. the PD term at the measured joints (eq. 11), the problem's feedforward, Sat (eq. 13);
 //!   6. the observer's prediction under the torque applied.
@@ -31,6 +33,7 @@
 #include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/pd_controller.hpp>
 #include <veloce/state_observer.hpp>
+#include <veloce/structural_compliance.hpp>
 
 namespace veloce {
 
@@ -42,6 +45,9 @@ struct NmpcPdLawSettings {
   double period = kDefaultPeriod;               //!< T_e [s], the observer's step
   bool pd_uses_observer = true;                 //!< the PD term's q̇ from the observer, not the drive
   bool pd_term = true;                          //!< add Γ_PD; false: Γ = Sat(Γ_NMPC [+ Γ_FF])
+  //! The arm chains' first structural mode [Hz] (structural_compliance.hpp): the NMPC and the PD
+  //! term track the reference shifted by the deflection it needs; 0: a rigid robot.
+  double structural_mode_hz = 0.0;
 };
 
 //! The law's part of an NMPC controller's settings: every such struct (ParameterizedNmpcPdSettings,
@@ -56,19 +62,24 @@ NmpcPdLawSettings law_settings(const Settings& s, bool pd_term = true) {
   law.period = s.period;
   law.pd_uses_observer = s.pd_uses_observer;
   law.pd_term = pd_term;
+  law.structural_mode_hz = s.structural_mode_hz;
   return law;
 }
 
 //! The first error among the parts of an NMPC controller's settings, as "<part>.<error>": the
 //! PD term, then the controller's own parts in their order, then the law's observer and forward
-//! kinematics. The checks across parts (the period, ...) follow in the controller's
-//! validation_error().
+//! kinematics; then the law's own structural_mode_hz. The checks across parts (the period, ...)
+//! follow in the controller's validation_error().
 template <class Settings>
 std::string law_part_error(const Settings& s, std::initializer_list<SettingsPart> own_parts) {
   if (std::string e = first_part_error({{"pd", s.pd.validation_error()}}); !e.empty()) return e;
   if (std::string e = first_part_error(own_parts); !e.empty()) return e;
-  return first_part_error({{"observer", s.observer.validation_error()},
-                           {"forward_kinematics", s.forward_kinematics.validation_error()}});
+  if (std::string e = first_part_error({{"observer", s.observer.validation_error()},
+                                        {"forward_kinematics", s.forward_kinematics.validation_error()}});
+      !e.empty()) {
+    return e;
+  }
+  return structural_mode_error(s.structural_mode_hz);
 }
 
 //! The controller status of a step whose solve ended with `status`.
@@ -102,11 +113,16 @@ class NmpcPdLaw {
  public:
   //! Throws InvalidArgument on invalid observer settings (NmpcStateEstimator).
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings)
-      : settings_(settings), estimator_(model, settings.forward_kinematics, settings.observer, settings.period) {}
+      : settings_(settings),
+        estimator_(model, settings.forward_kinematics, settings.observer, settings.period),
+        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}) {
+    require_valid(structural_mode_error(settings.structural_mode_hz), "structural_mode_hz");
+  }
   //! Settings validated by the owner (error.hpp): the observer's are not checked again.
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings, Prevalidated)
       : settings_(settings),
-        estimator_(model, settings.forward_kinematics, settings.observer, settings.period, Prevalidated{}) {}
+        estimator_(model, settings.forward_kinematics, settings.observer, settings.period, Prevalidated{}),
+        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}) {}
 
   //! One control step. solve(info, nmpc_torque) runs on the prepared problem: it fills the
   //! solver's part of info (status, iterations, bound, cost) and sets nmpc_torque to Γ_NMPC(k),
@@ -120,10 +136,14 @@ class NmpcPdLaw {
     bool fault = faulted_ || !std::isfinite(t) ||
                  !measurement_plausible(measurement, pd.max_joint_angle, pd.max_joint_velocity);
     if (!fault) fault = !estimator_.update(measurement);
+    // What the motors track: the reference itself, or on a compliant robot the reference
+    // shifted by the deflection its motion needs (the encoders see the motors, not the arms).
+    const CompensatedReference compensated(reference, compensation_);
+    const Reference& target = compensation_.enabled() ? static_cast<const Reference&>(compensated) : reference;
     if (!fault) {
       const StateObserver& observer = estimator_.observer();
       const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
-      fault = problem.prepare(observer.pose(), observer.velocity(), measurement, reference, t, nmpc_torque_,
+      fault = problem.prepare(observer.pose(), observer.velocity(), measurement, target, t, nmpc_torque_,
                               observer.disturbance(), pd_velocity) != ModelStatus::kOk;
     }
     if (fault) {  // safe torque off, latched until reset()
@@ -159,10 +179,12 @@ class NmpcPdLaw {
   //! Γ_PD of the last step [N m].
   const Vec4& pd_torque() const noexcept { return pd_torque_; }
   const NmpcStateEstimator& estimator() const noexcept { return estimator_; }
+  const DeflectionCompensation& compensation() const noexcept { return compensation_; }
 
  private:
   NmpcPdLawSettings settings_;
   NmpcStateEstimator estimator_;
+  DeflectionCompensation compensation_;
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   bool faulted_ = false;
 };

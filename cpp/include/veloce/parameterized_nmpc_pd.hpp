@@ -36,6 +36,9 @@ struct ParameterizedNmpcPdSettings {
   ForwardKinematicsSettings forward_kinematics{10, 1e-9};
   ObserverSettings observer;                  //!< model-based state estimate for the prediction
   bool pd_uses_observer = true;               //!< the PD term's q̇ from the observer, not the drive
+  //! The arm chains' first structural mode [Hz] (structural_compliance.hpp): the NMPC and the PD
+  //! term track the reference shifted by the deflection it needs; 0: a rigid robot (Table II).
+  double structural_mode_hz = 0.0;
   bool nmpc_enabled = true;                   //!< false: Γ_NMPC = 0, the ablation "PD on the observer"
   //! Warm start from the last plan shifted by one period (ExponentialParameterization::shifted),
   //! not the last decision itself.
@@ -66,6 +69,8 @@ void visit_fields(S& s, V&& v) {
   v("observer", s.observer, field_doc("model-based state estimate for the prediction"));
   v("pd_uses_observer", s.pd_uses_observer,
     field_doc("the PD term's velocity from the observer (True) or the drive"));
+  v("structural_mode_hz", s.structural_mode_hz,
+    field_doc("the arm chains' first structural mode [Hz] (datasheet or tap test): the motors track the reference shifted by the deflection it needs; 0: rigid"));
   v("nmpc_enabled", s.nmpc_enabled,
     field_doc("False: no NMPC term (the ablation 'PD on the observer's velocity')").flat_name("nmpc"));
   v("shift_warm_start", s.shift_warm_start,

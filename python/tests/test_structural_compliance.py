@@ -1,0 +1,41 @@
+"""The deflection compensation (docs/controllers.md, "Deflection compensation"): the setting is
+checked where it is set, and on the realistic robot (whose arms have their first mode at 80 Hz,
+encoders on the motors) it lowers the true arm error of the Ex-Fast NMPC-PD at speed."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import veloce_rt as vr
+from veloce_rt.config import ControllerSpec
+from veloce_rt.fair import speed_scenario
+from veloce_rt.tuning import STRUCTURAL_MODE_HZ, case_metrics, realistic_plant
+
+
+@pytest.mark.parametrize("make", [vr.ExFastNmpcPd, vr.PDFeedforward])
+@pytest.mark.parametrize("value", [-1.0, 0.5, 2e4, math.nan, math.inf])
+def test_a_bad_structural_mode_is_a_value_error_naming_it(make, value):
+    with pytest.raises(ValueError, match="structural_mode_hz"):
+        make(structural_mode_hz=value)
+
+
+@pytest.mark.parametrize("make", [vr.ExFastNmpcPd, vr.PDFeedforward])
+def test_a_structural_mode_must_be_a_number(make):
+    with pytest.raises((TypeError, ValueError), match="structural_mode_hz"):
+        make(structural_mode_hz="80 Hz")
+
+
+def test_the_tuning_is_told_the_realistic_robots_mode():
+    assert STRUCTURAL_MODE_HZ == vr.PlantOptions.realistic(0).structural_mode_hz == 80
+
+
+def test_compensation_lowers_the_true_arm_error_of_exfast_on_the_realistic_robot():
+    scenario = speed_scenario(0.2)  # 2.9 g
+    rigid = case_metrics(ControllerSpec("exfast"), scenario, realistic_plant(100))
+    compensated = case_metrics(ControllerSpec("exfast", {"structural_mode_hz": 80.0}), scenario, realistic_plant(100))
+    assert not rigid["tripped"] and not compensated["tripped"]
+    # Measured: 0.137 -> 0.063 mm and 0.0334 -> 0.0154 deg (Table II's settings, robot 100).
+    assert compensated["true_rmse_tra_mm"] < 0.6 * rigid["true_rmse_tra_mm"]
+    assert compensated["true_rmse_q_deg"] < 0.5 * rigid["true_rmse_q_deg"]
