@@ -66,6 +66,10 @@ py::dict run_metrics_dict(const RunMetrics& m) {
   d["max_err_tra_mm"] = m.max_err_tra_mm;
   d["max_err_rot_deg"] = m.max_err_rot_deg;
   d["max_err_q_deg"] = m.max_err_q_deg;
+  d["floor_rmse_tra_mm"] = m.floor_rmse_tra_mm;
+  d["floor_rmse_rot_deg"] = m.floor_rmse_rot_deg;
+  d["above_floor_rmse_tra_mm"] = m.above_floor_rmse_tra_mm;
+  d["above_floor_rmse_rot_deg"] = m.above_floor_rmse_rot_deg;
   d["chatter_rms_nm"] = m.chatter_rms_nm;
   d["torque_tv_nm_per_s"] = m.torque_tv_nm_per_s;
   d["saturation_share"] = m.saturation_share;
@@ -196,7 +200,9 @@ void wrap_simulation(py::module_& m) {
       "metrics", [](const SimulationLog& l) { return run_metrics_dict(l.metrics); },
       "The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; "
       "the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, "
-      "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded "
+      "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor "
+      "floor_rmse_tra_mm, floor_rmse_rot_deg (X_d - FK_true(q_d): the robot's length error) and the error above it, "
+      "above_floor_rmse_tra_mm, above_floor_rmse_rot_deg (FK_true(q_d) - X_true); of the commanded "
       "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
       "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
       "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <veloce/error.hpp>
@@ -40,6 +41,14 @@ void RunMetricsAccumulator::add(const RunSample& s) noexcept {
   max_tra_ = std::max(max_tra_, std::sqrt(tra2));
   max_rot_ = std::max(max_rot_, std::abs(e_true[3]));
   max_q_ = std::max(max_q_, std::sqrt(eq2_true));
+  if (s.X_reachable.allFinite()) {
+    const Vec4 floor = s.X_d - s.X_reachable, above = s.X_reachable - s.X_true;
+    sq_tra_floor_ += floor.head<3>().squaredNorm();
+    sq_rot_floor_ += floor[3] * floor[3];
+    sq_tra_above_ += above.head<3>().squaredNorm();
+    sq_rot_above_ += above[3] * above[3];
+    ++floor_steps_;
+  }
 
   if (steps_ > 0) {
     const Vec4 d = s.tau - last_tau_;
@@ -86,6 +95,11 @@ RunMetrics RunMetricsAccumulator::result() const noexcept {
   m.max_err_tra_mm = 1e3 * max_tra_;
   m.max_err_rot_deg = kDeg * max_rot_;
   m.max_err_q_deg = kDeg * max_q_;
+  const double nf = floor_steps_ > 0 ? static_cast<double>(floor_steps_) : std::numeric_limits<double>::quiet_NaN();
+  m.floor_rmse_tra_mm = 1e3 * std::sqrt(sq_tra_floor_ / nf);
+  m.floor_rmse_rot_deg = kDeg * std::sqrt(sq_rot_floor_ / nf);
+  m.above_floor_rmse_tra_mm = 1e3 * std::sqrt(sq_tra_above_ / nf);
+  m.above_floor_rmse_rot_deg = kDeg * std::sqrt(sq_rot_above_ / nf);
   if (steps_ > 1) m.chatter_rms_nm = std::sqrt(sq_dtau_ / (4.0 * (n - 1.0)));
   m.torque_tv_nm_per_s = abs_dtau_ / m.duration_s;
   m.saturation_share = saturated_steps_ / n;

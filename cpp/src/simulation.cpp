@@ -56,6 +56,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   controller.reset();
   const Model& model = plant.nominal_model();  // the measured pose uses the identified kinematics
   Vec4 X_meas = plant.pose();
+  Vec4 X_reach = plant.pose();  // FK_true(q_d), warm-started from the last one (RunMetrics' floor)
   RunMetricsAccumulator metrics(period, metrics_settings);
   for (int k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * period;  // SimulationLog::time() forms the same product
@@ -100,6 +101,12 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     // The metrics see every period, whatever the log keeps.
     RunSample sample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
                      plant.joint_velocity(), torque, Vec4::Zero(), info};
+    // Where the true robot would be with its arms exactly at q_d: the floor's target.
+    Vec4 X_r;
+    if (plant.model().forward_kinematics(ref.q, X_reach, X_r).status == ModelStatus::kOk) {
+      X_reach = X_r;
+      sample.X_reachable = X_r;
+    }
     const PlantStepInfo step = plant.step(torque);
     sample.tau_applied = step.applied_torque;
     metrics.add(sample);

@@ -12,6 +12,7 @@
 #include <veloce/log_histogram.hpp>
 #include <veloce/nearest_rank.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/plant.hpp>
 #include <veloce/run_metrics.hpp>
 #include <veloce/simulation.hpp>
 #include <veloce/trajectory.hpp>
@@ -28,6 +29,43 @@ RunSample zero_sample() {
     v->setZero();
   }
   return s;
+}
+
+TEST(RunMetrics, TheFloorSplitsTheTrueErrorAtTheReachablePose) {
+  RunMetricsAccumulator acc(1e-4);
+  RunSample a = zero_sample();
+  a.X_d = Vec4(3e-3, 0.0, 0.0, 0.0);
+  a.X_reachable = Vec4(0.0, 4e-3, 0.0, 0.0);  // floor 5 mm
+  a.X_true = Vec4(0.0, 4e-3, 0.0, 0.02);     // 0.02 rad above the floor, none in translation
+  RunSample b = zero_sample();                // no X_reachable: counts for no floor figure
+  b.X_true = Vec4(1.0, 1.0, 1.0, 1.0);
+  acc.add(a);
+  acc.add(b);
+  const RunMetrics m = acc.result();
+  EXPECT_NEAR(m.floor_rmse_tra_mm, 5.0, 1e-12);
+  EXPECT_NEAR(m.floor_rmse_rot_deg, 0.0, 1e-15);
+  EXPECT_NEAR(m.above_floor_rmse_tra_mm, 0.0, 1e-15);
+  EXPECT_NEAR(m.above_floor_rmse_rot_deg, 0.02 * 180 / M_PI, 1e-12);
+  RunMetricsAccumulator none(1e-4);
+  none.add(b);
+  EXPECT_TRUE(std::isnan(none.result().floor_rmse_tra_mm));  // no sample knew X_reachable
+}
+
+TEST(RunMetrics, TheFloorOfTheNominalRobotIsZeroAndOfTheRealisticRobotItsLengthError) {
+  const Model model;
+  const PointToPointTrajectory traj = pick_and_place(model, 0.3);
+  SimulationOptions run;
+  run.duration = 0.5;
+  PdController nominal_pd;
+  Plant nominal;
+  const SimulationLog a = simulate(nominal_pd, traj, nominal, run);
+  EXPECT_LT(a.metrics.floor_rmse_tra_mm, 1e-9);  // FK(IK(X_d)) = X_d to the FK's tolerance
+  EXPECT_NEAR(a.metrics.above_floor_rmse_tra_mm, a.metrics.true_rmse_tra_mm, 1e-6);
+  PdController realistic_pd;
+  Plant realistic(Params{}, PlantOptions::realistic(1));
+  const SimulationLog b = simulate(realistic_pd, traj, realistic, run);
+  EXPECT_GT(b.metrics.floor_rmse_tra_mm, 0.01);  // lengths off by up to 0.05 mm
+  EXPECT_LT(b.metrics.floor_rmse_tra_mm, 0.2);
 }
 
 TEST(RunMetrics, EachFigureOnHandMadeSamples) {

@@ -123,6 +123,13 @@ def test_fair_evaluation_on_a_tiny_test_set(tmp_path):
     assert table["speed"][0]["peak_acceleration_g"] > 0
     md = fair.markdown(table)
     assert "Monte Carlo over model error" in md and "Verdict" in md
+    # the floor, the equal-chatter comparison and the verdict per speed (reproduce --quick runs this path)
+    for c in mc["controllers"].values():
+        assert c["floor_rmse_tra_mm"]["mean"] > 0 and c["above_floor_rmse_tra_mm"]["mean"] > 0
+    assert set(mc["equal_chatter"]) == {f"{c}:{b}" for c, b in fair.EQUAL_CHATTER_PAIRS if c in mc["controllers"] and b in mc["controllers"]}
+    assert "exfast_tuned:pd_ff_eq" in mc["equal_chatter"]
+    assert [r["move_time_s"] for r in table["speed_verdict"]] == [0.4]
+    assert "## The floor" in md and "## At equal chatter" in md and "## Verdict per speed" in md
     paths = fair.write(tmp_path, table, tuned)
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
     assert (tmp_path / "fair_table.md").read_text() == md
@@ -135,9 +142,11 @@ def test_every_search_starts_from_the_default_setting(kind):
     got = {k: (v[0] if isinstance(v, list) else v) for k, v in r.trials[0].settings.items()}
     assert got == pytest.approx(point)
     if kind in ("pd", "pd_ff"):
-        assert point == {"kp": 4000.0, "kd": 110.0}
+        assert {k: point[k] for k in ("kp", "kd")} == {"kp": 4000.0, "kd": 110.0}
     else:  # Table II's preview: one step of one period
         assert point["horizon"] == 1 and point["prediction_step_periods"] == 1
+    if kind != "pd":  # the deflection compensation is searched, and starts off (a rigid robot)
+        assert point["structural_mode_hz"] == 0
 
 
 def test_tune_is_exported_at_the_package_level():

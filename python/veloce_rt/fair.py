@@ -55,8 +55,32 @@ TABLE_METRICS = (
     ("energy_mech_j", "E_mech [J]"),
     ("energy_elec_j", "E_elec [J]"),
 )
-#: The figures an improvement is computed for (true state: the primary figures).
-IMPROVEMENT_METRICS = TRUE_METRICS
+#: The floor of a run and its error above it (SimResult.metrics(), accumulated in C++): the
+#: floor is X_d - FK_true(q_d), where the true robot is with its arms exactly at the joint
+#: reference (its length error, which no controller on the nominal kinematics can see); above
+#: it is FK_true(q_d) - X_true, what a controller can change (docs/experiments.md, "The floor").
+FLOOR_METRICS = (
+    ("floor_rmse_tra_mm", "floor RMSE_tra [mm]"),
+    ("above_floor_rmse_tra_mm", "RMSE_tra above the floor [mm]"),
+    ("floor_rmse_rot_deg", "floor RMSE_rot [deg]"),
+    ("above_floor_rmse_rot_deg", "RMSE_rot above the floor [deg]"),
+)
+TABLE_METRICS = TABLE_METRICS + FLOOR_METRICS
+#: The figures an improvement is computed for (true state: the primary figures; then the
+#: translation and rotation above the floor: what a controller can change).
+IMPROVEMENT_METRICS = (*TRUE_METRICS, "above_floor_rmse_tra_mm", "above_floor_rmse_rot_deg")
+
+#: The common chatter budget below the protocol's where both kinds are compared too: where a
+#: drive engineer would want the torque [N m RMS of the change per period].
+LOW_CHATTER_NM = 0.25
+
+#: Pairs compared at equal chatter (candidate, baseline): the tuned Ex-Fast NMPC-PD against
+#: PD + feedforward selected at the Ex-Fast's own chatter, and both at LOW_CHATTER_NM.
+EQUAL_CHATTER_PAIRS = (("exfast_tuned", "pd_ff_eq"), ("exfast_low", "pd_ff_low"))
+
+#: Goals per speed (issue "control at speed"): from this peak acceleration up [g], the larger one.
+SPEED_GOAL_FROM_G = 1.9
+SPEED_GOALS = {"low": 10.0, "high": 30.0}
 
 #: The issue's goals for the candidate: >= 30 % over the tuned PD and >= 10 % over the tuned
 #: PD+FF on true-state RMSE_tra and RMSE_q, at equal or lower chatter, and no extra trips.
@@ -76,8 +100,25 @@ class TestSet:
         return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2)
 
 
+def at_chatter(tuned: Mapping[str, Any], kind: str, budget_nm: float, label: str) -> ControllerSpec | None:
+    """The kind's tuning trial of lowest score within chatter budget_nm, from its Pareto front
+    (the protocol's selection with that budget, over the same trials); None when no trial of
+    the front is that smooth."""
+    front = tuned[kind]["front"]
+    within = [(sc, st) for sc, ch, st in zip(front["score"], front["chatter_nm"], front["settings"]) if ch <= budget_nm]
+    if not within:
+        return None
+    return ControllerSpec(kind, dict(min(within, key=lambda x: x[0])[1]), label=label)
+
+
 def controllers(tuned: Mapping[str, Any]) -> dict[str, ControllerSpec]:
-    """Table II's PD and Ex-Fast, and the tuned PD, PD+FF and Ex-Fast."""
+    """Table II's PD and Ex-Fast, the tuned PD, PD+FF and Ex-Fast, and the points of equal
+    chatter (EQUAL_CHATTER_PAIRS) where the fronts have them."""
+    equal = {
+        "pd_ff_eq": at_chatter(tuned, "pd_ff", tuned["exfast"]["chatter_nm"], "PD + feedforward (tuned, at Ex-Fast's chatter)"),
+        "pd_ff_low": at_chatter(tuned, "pd_ff", LOW_CHATTER_NM, f"PD + feedforward (tuned, chatter <= {LOW_CHATTER_NM:g} N m)"),
+        "exfast_low": at_chatter(tuned, "exfast", LOW_CHATTER_NM, f"Ex-Fast NMPC-PD (tuned, chatter <= {LOW_CHATTER_NM:g} N m)"),
+    }
     return {
         "pd": ControllerSpec("pd", label="Standard PD (Table II)"),
         "exfast": ControllerSpec("exfast", label="Ex-Fast NMPC-PD (Table II)"),
@@ -87,6 +128,7 @@ def controllers(tuned: Mapping[str, Any]) -> dict[str, ControllerSpec]:
         "exfast_ff_tuned": tuned_spec("exfast_ff", tuned),
         "pd_any": tuned_spec("pd", tuned, unconstrained=True),
         "pd_ff_any": tuned_spec("pd_ff", tuned, unconstrained=True),
+        **{k: v for k, v in equal.items() if v is not None},
     }
 
 
@@ -142,6 +184,12 @@ def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, Any]
             if b in runs:
                 imps[b] = {k: paired_improvement(runs[cand], runs[b], k) for k in IMPROVEMENT_METRICS}
                 imps[b]["extra_trips"] = sum(bool(c["tripped"]) and not bool(x["tripped"]) for c, x in zip(runs[cand], runs[b]))
+    out["equal_chatter"] = {}
+    for cand, b in EQUAL_CHATTER_PAIRS:
+        if cand in runs and b in runs:
+            pair = {k: paired_improvement(runs[cand], runs[b], k) for k in IMPROVEMENT_METRICS}
+            pair["extra_trips"] = sum(bool(c["tripped"]) and not bool(x["tripped"]) for c, x in zip(runs[cand], runs[b]))
+            out["equal_chatter"][f"{cand}:{b}"] = pair
     return out
 
 
@@ -172,7 +220,8 @@ def evaluate(
     mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
     speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
     contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
-    speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES)}
+    speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES, "pd_ff_eq", "pd_ff_low", "exfast_low")
+                   if k in specs}  # fmt: skip
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds)
     from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
@@ -203,6 +252,7 @@ def evaluate(
         "speed": speeds,
         "contour": {"scenario": sc.to_dict(), "seeds": contour_seeds, "runs": contour_runs, "summary": summarize(contour_runs)},
         "verdict": verdict(mc_summary, speeds),
+        "speed_verdict": speed_verdict(speeds),
     }
 
 
@@ -232,6 +282,33 @@ def verdict(mc: Mapping[str, Any], speeds: Sequence[Mapping[str, Any]]) -> dict[
             extra += sum(x["extra_trips"] for x in sp["summary"]["improvement_pct"].get(cand, {}).values())
         v["no_extra_trips"] = extra == 0
         out[cand] = v
+    return out
+
+
+def speed_verdict(speeds: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per speed, the tuned Ex-Fast NMPC-PD against the tuned PD + feedforward, at the protocol's
+    budget and at equal chatter: the improvement on RMSE_q and on RMSE_tra above the floor
+    against SPEED_GOALS (met: the CI's low end reaches the goal), and 'not worse': the CI's
+    high end is not below zero on any primary figure (RMSE_tra, RMSE_rot, RMSE_q)."""
+    out = []
+    for sp in speeds:
+        goal = SPEED_GOALS["high"] if sp["peak_acceleration_g"] >= SPEED_GOAL_FROM_G else SPEED_GOALS["low"]
+        summary = sp["summary"]
+        pairs = {"pd_ff_tuned": summary["improvement_pct"].get("exfast_tuned", {}).get("pd_ff_tuned")}
+        pairs["pd_ff_eq"] = summary["equal_chatter"].get("exfast_tuned:pd_ff_eq")
+        row: dict[str, Any] = {"move_time_s": sp["move_time_s"], "peak_acceleration_g": sp["peak_acceleration_g"], "goal_pct": goal}
+        for b, imp in pairs.items():
+            if imp is None:
+                continue
+            figures = {}
+            for k in ("above_floor_rmse_tra_mm", "true_rmse_q_deg"):
+                lo = imp[k]["lo"] if imp[k]["lo"] is not None else imp[k]["mean"]
+                figures[k] = {"mean_pct": imp[k]["mean"], "ci_lo_pct": imp[k]["lo"], "met": lo is not None and lo >= goal}
+            his = [imp[k]["hi"] if imp[k]["hi"] is not None else imp[k]["mean"] for k in TRUE_METRICS]
+            not_worse = all(h is not None and h >= 0.0 for h in his)
+            row[b] = {**figures, "not_worse": not_worse, "extra_trips": imp["extra_trips"],
+                      "met": all(f["met"] for f in figures.values()) and imp["extra_trips"] == 0}  # fmt: skip
+        out.append(row)
     return out
 
 
@@ -284,6 +361,8 @@ def markdown(table: Mapping[str, Any]) -> str:
                 f"| {labels[b]} | {_pct_ci(imp['true_rmse_tra_mm'])} | {_pct_ci(imp['true_rmse_rot_deg'])} | "
                 f"{_pct_ci(imp['true_rmse_q_deg'])} | {'-' if goal is None else f'>= {goal:g} %'} | {met} |"
             )
+    lines += _floor_lines(table)
+    lines += _equal_chatter_lines(table)
     lines += ["", "## Speed: pick-and-place cycles, up to and past the torque limit", ""]
     names = list(table["speed"][0]["summary"]["controllers"]) if table["speed"] else []
     lines.append("| move time [s] | peak acc. [g] | " + " | ".join(f"{labels[n]}: RMSE_tra [mm] / chatter [N m] / trips" for n in names)
@@ -316,11 +395,74 @@ def markdown(table: Mapping[str, Any]) -> str:
                     f"higher: {'yes' if r['chatter_not_higher'] else 'no'}; **{'met' if r['met'] else 'not met'}**"
                 )
         lines.append(f"- {labels[cand]} never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
+    lines += _speed_verdict_lines(table)
     lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
     for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "exfast_ff_tuned"):
         s = table["settings"][name]
         lines.append(f"- {labels[name]}: " + ", ".join(f"{k} = {_f(v[0] if isinstance(v, list) else v, 4)}" for k, v in s.items()))
     return "\n".join(lines) + "\n"
+
+
+def _groups(table: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
+    """(name, summary) of the Monte Carlo and of each speed."""
+    out = [(f"Monte Carlo ({table['monte_carlo']['scenario']['description']})", table["monte_carlo"]["summary"])]
+    out += [(f"{sp['move_time_s']:g} s moves ({sp['peak_acceleration_g']:.2f} g)", sp["summary"]) for sp in table["speed"]]
+    return out
+
+
+def _floor_lines(table: Mapping[str, Any]) -> list[str]:
+    lines = ["", "## The floor: what no controller on the nominal kinematics can remove", ""]
+    lines.append("The floor of a robot on a motion is the error of arms that track the nominal joint reference q_d exactly: "
+                 "X_d - FK_true(q_d), the robot's length error. A controller's error above it is FK_true(q_d) - X_true, "
+                 "both accumulated over every period of the run.")  # fmt: skip
+    lines += ["", "| test case | floor RMSE_tra [mm] | floor RMSE_rot [deg] | " + " | ".join(
+        f"{table['labels'][n]}: RMSE_tra above the floor [mm]" for n in ("pd_ff_tuned", "exfast_tuned")) + " |",
+        "|---|---:|---:|---:|---:|"]  # fmt: skip
+    for name, summ in _groups(table):
+        cs = summ["controllers"]
+        ref = cs.get("exfast_tuned") or next(iter(cs.values()))
+        lines.append(f"| {name} | {_ci(ref['floor_rmse_tra_mm'])} | {_ci(ref['floor_rmse_rot_deg'])} | "
+                     + " | ".join(_ci(cs[n]["above_floor_rmse_tra_mm"]) if n in cs else "n/a" for n in ("pd_ff_tuned", "exfast_tuned")) + " |")  # fmt: skip
+    return lines
+
+
+def _equal_chatter_lines(table: Mapping[str, Any]) -> list[str]:
+    labels = table["labels"]
+    lines = ["", "## At equal chatter", ""]
+    lines.append("Each baseline at the chatter of the candidate it is paired with: the point of its Pareto front (tuning set) "
+                 "of lowest score within that chatter, evaluated on the test set. Improvements paired per seed, 95 % CI.")  # fmt: skip
+    lines += ["", "| test case | candidate (chatter) | over (chatter) | RMSE_tra | RMSE_tra above the floor | RMSE_rot | RMSE_q |",
+              "|---|---|---|---:|---:|---:|---:|"]  # fmt: skip
+    for name, summ in _groups(table):
+        cs = summ["controllers"]
+        for key, imp in summ.get("equal_chatter", {}).items():
+            cand, b = key.split(":")
+            lines.append(
+                f"| {name} | {labels[cand]} ({_f(cs[cand]['chatter_rms_nm']['mean'], 3)}) | {labels[b]} "
+                f"({_f(cs[b]['chatter_rms_nm']['mean'], 3)}) | {_pct_ci(imp['true_rmse_tra_mm'])} | "
+                f"{_pct_ci(imp['above_floor_rmse_tra_mm'])} | {_pct_ci(imp['true_rmse_rot_deg'])} | {_pct_ci(imp['true_rmse_q_deg'])} |"
+            )
+    return lines
+
+
+def _speed_verdict_lines(table: Mapping[str, Any]) -> list[str]:
+    labels = table["labels"]
+    lines = ["", "## Verdict per speed (tuned Ex-Fast NMPC-PD against the tuned PD + feedforward)", ""]
+    lines.append(f"Goal: >= {SPEED_GOALS['low']:g} % below {SPEED_GOAL_FROM_G:g} g and >= {SPEED_GOALS['high']:g} % from "
+                 f"{SPEED_GOAL_FROM_G:g} g up, on RMSE_q and on RMSE_tra above the floor (the CI's low end), with no extra "
+                 "trip; 'not worse': no primary figure worse beyond the CI.")  # fmt: skip
+    lines += ["", "| move time [s] | peak acc. [g] | over | RMSE_tra above the floor | RMSE_q | goal | not worse | met |",
+              "|---:|---:|---|---:|---:|---:|---|---|"]  # fmt: skip
+    for row in table.get("speed_verdict", []):
+        for b in ("pd_ff_tuned", "pd_ff_eq"):
+            if b not in row:
+                continue
+            r = row[b]
+            cell = lambda f: "n/a" if f["mean_pct"] is None else f"{f['mean_pct']:.1f} % (CI low {_f(f['ci_lo_pct'], 3)} %)"  # noqa: E731
+            lines.append(f"| {row['move_time_s']:g} | {row['peak_acceleration_g']:.2f} | {labels[b]} | {cell(r['above_floor_rmse_tra_mm'])} | "
+                         f"{cell(r['true_rmse_q_deg'])} | >= {row['goal_pct']:g} % | {'yes' if r['not_worse'] else 'no'} | "
+                         f"**{'yes' if r['met'] else 'no'}** |")  # fmt: skip
+    return lines
 
 
 def strip_runs(table: Mapping[str, Any]) -> dict[str, Any]:

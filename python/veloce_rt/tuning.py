@@ -8,8 +8,8 @@ between tuning efforts:
 - the same **tuning set**: ``TUNING_SCENARIOS`` x ``TUNING_SEEDS`` on the realistic robot
   (``PlantOptions.realistic(seed)``); the test set of ``veloce_rt.fair`` uses other scenarios
   and other seeds, so nothing is evaluated where it was tuned;
-- the same **two objectives**: the tracking score (true-state RMSE of translation, rotation and
-  joints, each relative to the paper's PD on the same case, averaged: 1.0 is "as good as
+- the same **two objectives**: the tracking score (true-state RMSE of translation and rotation
+  above the floor, and of the joints, each relative to the paper's PD on the same case, averaged: 1.0 is "as good as
   Table II's PD", lower is better) and the torque chatter (RMS of the commanded torque's change
   per period [N m], averaged over the cases). A run that trips its drives' following-error
   limit scores ``TRIP_SCORE``;
@@ -40,7 +40,6 @@ import numpy as np
 from . import _core, atomic
 from .config import CONTROLLER_KINDS, ControllerSpec, PlantSpec, ScenarioSpec
 from .jsonable import plain
-from .runs import TRUE_METRICS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -136,7 +135,13 @@ TRIP_SCORE = 100.0
 #: of the paper's PD (5.2 N m, which chatters between the limits).
 CHATTER_BUDGET_NM = 0.5
 
-SCORE_METRICS = TRUE_METRICS
+#: The score's figures: what a controller can change, true-state RMSE_tra and RMSE_rot above
+#: the floor (FK_true(q_d) - X_true, RunMetrics) and RMSE_q. Not the total pose error: its
+#: floor, the robot's length error, is a bias of either sign, and on the two tuning robots it
+#: happens to point down in z (0.08 and 0.04 mm), where an uncompensated arm sags under gravity
+#: (0.044 mm): scored on the total, a controller was rewarded for a sag that cancels a bias of
+#: these two robots and of no others (docs/experiments.md, "The floor").
+SCORE_METRICS = ("above_floor_rmse_tra_mm", "above_floor_rmse_rot_deg", "true_rmse_q_deg")
 
 
 def realistic_plant(seed: int) -> PlantSpec:
@@ -165,7 +170,7 @@ def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: Plan
 
 
 def score(metrics: Mapping[str, Any], reference: Mapping[str, Any]) -> float:
-    """The tracking score of one case: mean of the true-state RMSEs relative to the reference's."""
+    """The tracking score of one case: mean of the SCORE_METRICS relative to the reference's."""
     if metrics["tripped"]:
         return TRIP_SCORE
     return float(np.mean([metrics[k] / reference[k] for k in SCORE_METRICS]))
@@ -382,7 +387,7 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
             "chatter_budget_nm": any_result.chatter_budget_nm,
             "tuning_scenarios": [s.describe() for s in TUNING_SCENARIOS],
             "tuning_plant_seeds": list(TUNING_SEEDS),
-            "score": "mean over cases of the mean of true-state RMSE tra, rot, q relative to Table II's PD (1.0 = that PD)",
+            "score": "mean over cases of the mean of true-state RMSE tra and rot above the floor and RMSE q, relative to Table II's PD (1.0 = that PD)",
         }
     }
     for kind, r in results.items():

@@ -5,6 +5,7 @@
 //! computation time) over every step.
 
 #include <array>
+#include <limits>
 #include <string>
 
 #include <veloce/controller.hpp>
@@ -45,6 +46,13 @@ struct RunMetrics {
   double max_err_tra_mm = 0.0;     //!< max over steps of the true translation error [mm]
   double max_err_rot_deg = 0.0;    //!< max true |α error| [deg]
   double max_err_q_deg = 0.0;      //!< max true joint error norm [deg]
+  // The floor: the pose the true robot reaches with its arms exactly at q_d, X_r = FK_true(q_d).
+  // X_d − X_r is its length error, which no controller on the nominal kinematics can see; X_r −
+  // X_true is the error a controller can change. NaN when no sample had X_r.
+  double floor_rmse_tra_mm = 0.0;        //!< RMS of X_d − X_r, translation [mm]
+  double floor_rmse_rot_deg = 0.0;       //!< RMS of X_d − X_r, rotation [deg]
+  double above_floor_rmse_tra_mm = 0.0;  //!< RMS of X_r − X_true, translation [mm]
+  double above_floor_rmse_rot_deg = 0.0; //!< RMS of X_r − X_true, rotation [deg]
   // The commanded torque τ_k.
   double chatter_rms_nm = 0.0;      //!< sqrt(mean over k ≥ 1 and joints of (τ_k,i − τ_k−1,i)²) [N m]
   double torque_tv_nm_per_s = 0.0;  //!< Σ_k Σ_i |τ_k,i − τ_k−1,i| / duration [N m/s]
@@ -72,6 +80,9 @@ struct RunSample {
   Vec4 tau;                      //!< commanded torque [N m]
   Vec4 tau_applied;              //!< torque that reached the joints [N m]
   StepInfo step;                 //!< the controller's record of this step
+  //! FK_true(q_d): the pose of the true robot with its arms at the joint reference (the floor's
+  //! target, RunMetrics); NaN where unknown (the sample then counts for no floor figure).
+  Vec4 X_reachable = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 //! Sums the metrics step by step: add() once per control period (noexcept, allocation-free,
@@ -94,6 +105,8 @@ class RunMetricsAccumulator {
   int steps_ = 0;
   double sq_tra_ = 0, sq_rot_ = 0, sq_q_ = 0;                 // measured
   double sq_tra_true_ = 0, sq_rot_true_ = 0, sq_q_true_ = 0;  // true
+  double sq_tra_floor_ = 0, sq_rot_floor_ = 0, sq_tra_above_ = 0, sq_rot_above_ = 0;  // the floor (X_reachable)
+  long floor_steps_ = 0;
   double max_tra_ = 0, max_rot_ = 0, max_q_ = 0;
   double sq_dtau_ = 0, abs_dtau_ = 0, max_tau_ = 0;
   int saturated_steps_ = 0;
