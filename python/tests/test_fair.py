@@ -55,6 +55,40 @@ def test_tune_is_deterministic_for_a_seed(kind):
             assert v in d.choices if d.choices else d.low <= v <= d.high
 
 
+def test_the_convergence_record_is_written_and_deterministic_for_a_seed(tmp_path):
+    runs = [tuning.tune("pd", trials=4, seed=3, scenarios=TINY, plant_seeds=(1,), progress=False) for _ in range(2)]
+    docs = [tuning.to_toml_dict({"pd": r}) for r in runs]
+    conv = docs[0]["pd"]["convergence"]
+    assert conv == docs[1]["pd"]["convergence"]
+    assert len(conv["best_within_budget"]) == 4
+    finite = [b for b in conv["best_within_budget"] if b == b]
+    assert finite == sorted(finite, reverse=True)  # the best so far never gets worse
+    assert 0 <= conv["trials_needed"] <= 4
+    path = tuning.write_toml({"pd": runs[0]}, tmp_path / "t.toml", "test")
+    assert "[pd.convergence]" in path.read_text()
+
+
+def test_convergence_flattens_only_without_late_improvement():
+    flat = tuning.convergence([3.0, 2.0, 1.0, 1.0, 1.0, 1.0], [0.1] * 6, [False] * 6, 0.5)
+    assert flat["flattened"] and flat["trials_needed"] == 3
+    late = tuning.convergence([3.0, 3.0, 3.0, 3.0, 3.0, 1.0], [0.1] * 6, [False] * 6, 0.5)
+    assert not late["flattened"] and late["trials_needed"] == 6
+    none = tuning.convergence([1.0, 1.0], [0.9, 0.9], [False, False], 0.5)  # nothing within the budget
+    assert none["trials_needed"] == 0 and not none["flattened"]
+
+
+def test_the_ablation_runs_every_variant_for_both_kinds():
+    from veloce_rt import ablation
+
+    table = ablation.evaluate(tuning.load_tuned(), move_time=0.4, seeds=1)
+    assert set(table["rows"]) == set(ablation.KINDS)
+    for rows in table["rows"].values():
+        assert [n for n, _, _ in ablation.VARIANTS] == list(rows)
+        assert rows["as tuned"]["change_pct"]["true_rmse_tra_mm"]["mean"] == 0.0
+        assert all(r["true_rmse_tra_mm"]["mean"] > 0 for r in rows.values())
+    assert "robot: rigid arms" in ablation.markdown(table)
+
+
 def test_tune_rejects_bad_arguments():
     with pytest.raises(ValueError, match="kind"):
         tuning.tune("lqr")

@@ -659,6 +659,29 @@ def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
 
 
 @styled
+def fig_convergence(tuned: Mapping[str, Any], path: Path) -> Path:
+    """Each kind's best score within the chatter budget against the number of trials: where the
+    search flattened (tuning.convergence)."""
+    fig, ax = subplots(figsize=(8.5, 4.8))
+    labels = {"pd": "PD", "pd_ff": "PD + feedforward", "exfast": "Ex-Fast NMPC-PD", "exfast_ff": "Ex-Fast NMPC-PD + feedforward"}
+    for kind, label in labels.items():
+        conv = tuned.get(kind, {}).get("convergence")
+        if not conv:
+            continue
+        curve = np.asarray(conv["best_within_budget"], dtype=float)
+        n = np.arange(1, curve.size + 1)
+        flat = "flattened" if conv["flattened"] else "not flattened"
+        ax.step(n, curve, where="post", color=FAIR_COLORS[kind], label=f"{label} ({flat}; within 1 % from trial {conv['trials_needed']})")
+    ax.set_yscale("log")
+    ax.set_xlabel("trials")
+    ax.set_ylabel("best score within the chatter budget (log)")
+    ax.set_title("Convergence of the tuning searches (tuning set, realistic robot)")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    return save(fig, path)
+
+
+@styled
 def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     """True-state RMSE_tra of each controller, and the candidate's improvement over each tuned
     baseline (95 % CI), against the peak acceleration of the pick-and-place cycle."""

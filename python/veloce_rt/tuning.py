@@ -407,8 +407,33 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
             },
             "all_trials": {"score": [t.score for t in r.trials], "chatter_nm": [t.chatter_nm for t in r.trials],
                            "tripped": [t.tripped for t in r.trials]},  # fmt: skip
+            "convergence": convergence([t.score for t in r.trials], [t.chatter_nm for t in r.trials],
+                                       [t.tripped for t in r.trials], r.chatter_budget_nm),  # fmt: skip
         }
     return doc
+
+
+#: A search has flattened when its best score within the budget improved by less than this
+#: share over the last third of its trials.
+FLAT_SHARE = 0.01
+
+
+def convergence(scores: Sequence[float], chatters: Sequence[float], tripped: Sequence[bool], budget_nm: float) -> dict[str, Any]:
+    """The search's convergence record: the best score within the chatter budget after each trial
+    (the selection's figure; NaN before the first trial within it), the trial from which it stayed
+    within FLAT_SHARE of the final best (the budget the kind needed; 0: no trial within the
+    budget), and whether it flattened:
+    less than FLAT_SHARE improvement over the last third of the trials."""
+    best, curve = math.inf, []
+    for score_, chatter, trip in zip(scores, chatters, tripped):
+        if not trip and chatter <= budget_nm:
+            best = min(best, score_)
+        curve.append(best if math.isfinite(best) else math.nan)
+    final = curve[-1] if curve else math.nan
+    needed = next((i + 1 for i, b in enumerate(curve) if math.isfinite(b) and b <= final * (1.0 + FLAT_SHARE)), 0)
+    third = curve[len(curve) - max(1, len(curve) // 3) - 1] if len(curve) > 1 else math.nan
+    flattened = math.isfinite(final) and math.isfinite(third) and third <= final * (1.0 + FLAT_SHARE)
+    return {"best_within_budget": curve, "trials_needed": needed, "flattened": bool(flattened), "flat_share": FLAT_SHARE}
 
 
 def write_toml(results: Mapping[str, TuneResult], path: Any, command: str = REGENERATE_COMMAND) -> Path:
