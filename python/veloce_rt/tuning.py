@@ -259,7 +259,7 @@ def _positive_int(value: Any, name: str) -> int:
 
 def tune(
     kind: str,
-    trials: int = 60,
+    trials: int = 200,
     seed: int = 0,
     chatter_budget_nm: float = CHATTER_BUDGET_NM,
     scenarios: Sequence[ScenarioSpec] = TUNING_SCENARIOS,
@@ -350,7 +350,7 @@ def default_point(kind: str) -> dict[str, float]:
 
 def tune_all(
     kinds: Sequence[str] = TUNED_KINDS,
-    trials: int = 60,
+    trials: int = 200,
     seed: int = 0,
     chatter_budget_nm: float = CHATTER_BUDGET_NM,
     workers: int = 2,
@@ -479,7 +479,7 @@ CLI_HELP = "tune PD, PD+FF and Ex-Fast NMPC-PD by one protocol (same budget, tun
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``veloce-rt tune``."""
     p.add_argument("--kind", action="append", choices=TUNED_KINDS, default=None, help="a kind to tune (repeatable; default all)")
-    p.add_argument("--trials", type=int, default=60, help="search budget per kind (default 60)")
+    p.add_argument("--trials", type=int, default=200, help="search budget per kind (default 200: every kind's search flattened within it, Fig. 15)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
     p.add_argument("--chatter-budget", type=float, default=CHATTER_BUDGET_NM, help=f"selection's chatter budget [N m] (default {CHATTER_BUDGET_NM})")
     p.add_argument("--workers", type=int, default=2, help="parallel runs per trial (default 2)")
