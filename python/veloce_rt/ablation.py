@@ -11,8 +11,9 @@ settings on top of the tuned ones.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 from typing import Any
 
 from . import atomic
@@ -20,7 +21,7 @@ from .config import ControllerSpec, PlantSpec
 from .fair import TEST_SEED0, mean_ci, paired_improvement, speed_scenario
 from .formatting import fmt_number
 from .jsonable import plain
-from .tuning import STRUCTURAL_MODE_HZ, case_metrics, tuned_spec
+from .tuning import STRUCTURAL_MODE_HZ, case_metrics, load_tuned, tuned_spec
 
 #: (name, plant options on the realistic robot, controller settings on the tuned ones)
 VARIANTS: tuple[tuple[str, dict[str, Any], dict[str, Any]], ...] = (
@@ -93,10 +94,15 @@ def markdown(table: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(out_dir: Any, table: Mapping[str, Any]) -> Sequence[str]:
-    from pathlib import Path
-
+def write(out_dir: Any, table: Mapping[str, Any]) -> list[str]:
     out = Path(out_dir)
     atomic.write_json(out / "ablation.json", plain(table))
     atomic.write_text(out / "ablation.md", markdown(table))
     return ["ablation.json", "ablation.md"]
+
+
+def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2) -> dict[str, Any]:
+    """The ablation inside ``veloce-rt reproduce`` (one robot with --quick, else five), written
+    to ``out_dir``; returns the manifest's entry."""
+    files = write(out_dir, evaluate(load_tuned(), seeds=1 if quick else 5, workers=workers))
+    return {"files": files, "quick": quick}

@@ -491,14 +491,11 @@ def write(out_dir: Any, table: Mapping[str, Any], tuned: Mapping[str, Any]) -> l
 def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2, progress: bool = True) -> dict[str, Any]:
     """The fair evaluation inside ``veloce-rt reproduce``: the test set (TestSet.quick() with
     --quick), written to ``out_dir``; returns the manifest's entry."""
-    from . import ablation  # it builds on this module
-
     tuned = load_tuned()
     table = evaluate(tuned, TestSet.quick() if quick else TestSet(), workers=workers, progress=progress)
     paths = write(out_dir, table, tuned)
-    ablation_files = ablation.write(out_dir, ablation.evaluate(tuned, seeds=1 if quick else 5, workers=workers))
     return {
-        "files": ["fair_table.json", "fair_table.md", *ablation_files] + [p.name for p in paths],
+        "files": ["fair_table.json", "fair_table.md"] + [p.name for p in paths],
         "figures": [p.name for p in paths],
         "verdict": table["verdict"],
         "quick": quick,

@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable
 
-from . import atomic, fair, harness, plots, report, timing
+from . import ablation, atomic, fair, harness, plots, report, timing
 from .bench import bench, bench_markdown
 from .config import IDEAL_SENSORS, ControllerSpec, PlantSpec, ScenarioSpec
 from .jsonable import plain
@@ -206,6 +206,11 @@ def _reproduce(
     stages["fair_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    log("reproduce: the ablation (each effect of the realistic robot alone, the compensation switched)")
+    ablation_entry = ablation.reproduce_stage(out, quick, workers=workers or default_workers())
+    stages["ablation_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
     if harness:
         log("reproduce: real-time harness run")
         h = harness_run(out, quick)
@@ -239,6 +244,7 @@ def _reproduce(
         "main_runs": main_runs,
         "figures": [p.name for p in figures] + ["fig4_timing.png"] + fair_entry["figures"],
         "fair": fair_entry,
+        "ablation": ablation_entry,
         "timing": {"source": fig4["source"], "note": fig4["note"]},
         "harness": {"ran": h["ran"], "note": h["note"], **harness_summary(h.get("report"))},
         "stages": stages,
