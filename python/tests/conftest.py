@@ -19,16 +19,14 @@ float32 array that the cast would change).
 
 from __future__ import annotations
 
-import zlib
-
 import os
+import zlib
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
 import veloce_rt  # noqa: F401  (a failing import must fail the run, never skip it)
-
 
 settings.register_profile(
     "ci", max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
