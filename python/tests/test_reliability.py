@@ -624,3 +624,81 @@ def test_saving_a_log_copies_no_array_whole(tmp_path):
         tracemalloc.stop()
     assert peak < 4e6, peak
     np.testing.assert_array_equal(runs.RunLog.load(tmp_path / "big.npz")["X"], lg["X"])
+
+
+# --- Reliability, round two -----------------------------------------------------------------
+# --- 1. only a regular file is replaced: a symlink's target is written, a device straight through
+
+
+def test_write_text_through_a_symlink_keeps_the_link_and_updates_its_target(tmp_path):
+    target = tmp_path / "real" / "t.json"
+    target.parent.mkdir()
+    target.write_text("earlier")
+    link = tmp_path / "link.json"
+    link.symlink_to(Path("real") / "t.json")  # relative: resolved from the link's directory
+    atomic.write_text(link, "new")
+    assert link.is_symlink() and os.readlink(link) == str(Path("real") / "t.json")
+    assert target.read_text() == "new"
+    assert not [p for p in target.parent.iterdir() if p.name.endswith(".tmp")]
+    dangling = tmp_path / "dangling.json"
+    dangling.symlink_to(tmp_path / "created.json")
+    atomic.write_text(dangling, "made")
+    assert dangling.is_symlink() and (tmp_path / "created.json").read_text() == "made"
+    loop = tmp_path / "loop.json"
+    loop.symlink_to(loop)
+    with pytest.raises(OSError):
+        atomic.write_text(loop, "x")
+    assert loop.is_symlink()
+
+
+def test_write_text_into_a_fifo_goes_to_its_reader(tmp_path):
+    import stat
+    import threading
+
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()))
+    reader.start()
+    atomic.write_json(fifo, {"fifo": True})
+    reader.join(timeout=10)
+    assert received == ['{\n  "fifo": true\n}\n']
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert [p.name for p in tmp_path.iterdir()] == ["out.fifo"]
+
+
+def test_dev_null_stays_a_character_device_and_dev_full_is_a_write_error():
+    import stat
+
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    atomic.write_text("/dev/null", "discarded")
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full here")
+    with pytest.raises(OSError) as e:
+        atomic.write_text("/dev/full", "x")
+    assert e.value.errno == errno.ENOSPC and e.value.filename == "/dev/full"
+    assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+
+
+def test_the_harness_binary_writes_devices_through_and_reports_dev_full(tmp_path):
+    import stat
+
+    from veloce_rt import harness
+
+    exe = str(harness.find_binary())
+    fast = ["--controller", "pd", "--priority", "0", "--cpu-dma-latency", "-1", "--duration-s", "0.05", "--quiet"]
+    assert subprocess.run([exe, *fast, "--json", "/dev/null"]).returncode == 0
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    if os.path.exists("/dev/full"):
+        proc = subprocess.run([exe, *fast, "--json", "/dev/full"], capture_output=True, text=True)
+        assert proc.returncode == harness.EXIT_RUNTIME_ERROR, proc.stderr
+        assert "--json /dev/full: write failed (No space left on device)" in proc.stderr
+        assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+    target = tmp_path / "report.json"
+    target.write_text("earlier")
+    (tmp_path / "link.json").symlink_to("report.json")
+    assert subprocess.run([exe, *fast, "--json", str(tmp_path / "link.json")]).returncode == 0
+    assert (tmp_path / "link.json").is_symlink()
+    assert json.loads(target.read_text())["cycles"]["executed"] == 500
+

@@ -9,6 +9,13 @@ leaves the previous state (and no temporary file) behind.
   (``fig.savefig``, ``zipfile``); renamed on success, deleted on failure.
 - ``write_text(path, text)``, ``write_bytes(path, data)``, ``write_json(path, obj)``.
 
+Only a regular file (or a new name) is replaced by a rename. A symlink is followed and its
+target written atomically (the temporary file in the target's directory), so the link
+survives, as editors do. A character device or a FIFO (``/dev/null``, ``/dev/stdout``, a pipe)
+is written straight through: a rename would put a regular file in place of the device. Its
+write errors (ENOSPC from ``/dev/full``) are raised as OSError naming the path, like a full
+disk's. A block device or a socket is refused (OSError EINVAL).
+
 A result directory is complete only once its ``manifest.json`` exists: the experiment writers
 remove a stale manifest before they start and write the new one last (``resultdir.py``).
 """
@@ -16,8 +23,11 @@ remove a stale manifest before they start and write the new one last (``resultdi
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
+import shutil
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -33,21 +43,58 @@ def _umask() -> int:
 _UMASK = _umask()
 
 
+def output_target(path: Any) -> tuple[Path, bool]:
+    """(the file a write to ``path`` goes to, whether it is written straight through): a
+    symlink's target (a dangling one's too, which the write creates), and True for a character
+    device or a FIFO. Raises OSError for a symlink loop, a block device or a socket."""
+    final = Path(path)
+    if final.is_symlink():
+        final = Path(os.path.realpath(final))
+        if final.is_symlink():  # realpath gives up on a loop and returns a link
+            raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), os.fspath(path))
+    try:
+        mode = os.stat(final).st_mode
+    except FileNotFoundError:
+        return final, False
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return final, True
+    if stat.S_ISBLK(mode) or stat.S_ISSOCK(mode):
+        raise OSError(errno.EINVAL, "not a regular file, a character device or a FIFO", os.fspath(path))
+    return final, False  # a regular file; a directory fails at the rename (IsADirectoryError)
+
+
+def _write_through(tmp: Path, device: Path, given: Any) -> None:
+    """Copies the finished temporary file into a device or FIFO; its write error (ENOSPC from
+    /dev/full, EPIPE) as OSError naming the path given."""
+    try:
+        with open(tmp, "rb") as src, open(device, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+    except OSError as e:
+        raise OSError(e.errno, e.strerror or str(e), os.fspath(given)) from e
+
+
 @contextlib.contextmanager
 def atomic_path(path: Any, suffix: str | None = None) -> Iterator[Path]:
     """Yields a temporary path beside ``path``; on a clean exit it is fsynced and renamed to
     ``path``, on any exception (KeyboardInterrupt included) it is deleted and the exception
     goes on. ``suffix`` (default: that of ``path``) keeps tools that pick the format from the
-    extension (matplotlib) happy."""
-    final = Path(path)
-    final.parent.mkdir(parents=True, exist_ok=True)
+    extension (matplotlib) happy. A symlink's target is the file renamed over; a device or
+    FIFO gets the temporary file's content copied into it (the temporary file then lives in
+    the system's temporary directory, not in /dev)."""
+    final, direct = output_target(path)
+    if not direct:
+        final.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=(final.suffix if suffix is None else suffix) + ".tmp",
-                                    dir=final.parent)  # fmt: skip
+                                    dir=None if direct else final.parent)  # fmt: skip
     os.close(fd)
     tmp = Path(tmp_name)
     os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp's 0600 would otherwise become the file's mode
     try:
         yield tmp
+        if direct:
+            _write_through(tmp, final, path)
+            tmp.unlink()
+            return
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
         os.replace(tmp, final)

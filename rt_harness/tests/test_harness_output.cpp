@@ -1,14 +1,18 @@
 // Reliability of the harness's command line and outputs (issue 12): the true cycle count in
 // the too-long message, negative joints and CPUs refused, and report files written atomically
-// so that a failed run leaves no file (or the earlier one untouched).
+// so that a failed run leaves no file (or the earlier one untouched); only a regular file is
+// replaced (reliability, round two): a symlink's target is written, a device or FIFO straight
+// through.
 
 #include <dirent.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -169,4 +173,107 @@ TEST(HarnessMainReliability, AFailedRunLeavesNoReportAndKeepsAnEarlierOne) {
   EXPECT_NE(report.find("\"executed\": 100"), std::string::npos);
   EXPECT_EQ(report.back(), '\n');
   std::remove(json.c_str());
+}
+
+namespace {
+
+bool is_symlink(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+}
+
+bool is_char_device(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+}  // namespace
+
+TEST(AtomicFile, ASymlinkSurvivesAndItsTargetIsWritten) {
+  const std::string dir = temp_dir();
+  const std::string target = dir + "/target.json", link = dir + "/link.json";
+  { std::ofstream(target) << "earlier\n"; }
+  ASSERT_EQ(::symlink("target.json", link.c_str()), 0);  // relative: resolved from the link's directory
+  {
+    vh::AtomicFile f(link, "--json");
+    EXPECT_EQ(f.path(), dir + "/target.json");
+    f.stream() << "{}\n";
+    f.commit();
+  }
+  EXPECT_TRUE(is_symlink(link)) << "the link was replaced by a regular file";
+  EXPECT_EQ(read(target), "{}\n");
+  EXPECT_EQ(leftovers(dir, "target.json"), 0);
+  // A dangling link: its target is created, the link kept.
+  const std::string dangling = dir + "/dangling.json";
+  ASSERT_EQ(::symlink((dir + "/new.json").c_str(), dangling.c_str()), 0);
+  {
+    vh::AtomicFile f(dangling, "--json");
+    f.stream() << "new\n";
+    f.commit();
+  }
+  EXPECT_TRUE(is_symlink(dangling));
+  EXPECT_EQ(read(dir + "/new.json"), "new\n");
+  // A loop is an error naming the option, not a hang.
+  const std::string loop = dir + "/loop.json";
+  ASSERT_EQ(::symlink("loop.json", loop.c_str()), 0);
+  EXPECT_THROW(vh::AtomicFile(loop, "--json"), vh::HarnessError);
+  for (const std::string& p : {target, link, dangling, dir + "/new.json", loop}) std::remove(p.c_str());
+}
+
+TEST(AtomicFile, AFifoIsWrittenStraightThroughToItsReader) {
+  const std::string dir = temp_dir();
+  const std::string fifo = dir + "/report.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = read(fifo); });
+  {
+    vh::AtomicFile f(fifo, "--json");
+    EXPECT_TRUE(f.direct());
+    f.stream() << "{\"fifo\": true}\n";
+    f.commit();
+  }
+  reader.join();
+  EXPECT_EQ(received, "{\"fifo\": true}\n");
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced by a regular file";
+  EXPECT_EQ(leftovers(dir, "report.fifo"), 0);
+  std::remove(fifo.c_str());
+}
+
+TEST(AtomicFile, DevNullStaysACharacterDeviceAndDevFullIsAWriteError) {
+  ASSERT_TRUE(is_char_device("/dev/null"));
+  {
+    vh::AtomicFile f("/dev/null", "--json");
+    EXPECT_TRUE(f.direct());
+    f.stream() << "{}\n";
+    f.commit();
+  }
+  EXPECT_TRUE(is_char_device("/dev/null"));
+  if (!is_char_device("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  try {
+    vh::AtomicFile f("/dev/full", "--json");
+    f.stream() << "{}\n";
+    f.commit();
+    FAIL() << "a write to /dev/full succeeded";
+  } catch (const vh::HarnessError& e) {
+    EXPECT_EQ(e.code(), vh::ExitCode::kRuntimeError);
+    EXPECT_NE(std::string(e.what()).find("--json /dev/full: write failed"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(is_char_device("/dev/full"));
+}
+
+TEST(HarnessMainReliability, ARunIntoDevFullFailsAndDevNullIsKept) {
+  if (!is_char_device("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  std::string err;
+  EXPECT_EQ(run_main({"--controller", "pd", "--cycles", "100", "--priority", "0", "--cpu-dma-latency", "-1", "--quiet",
+                      "--json", "/dev/full"},
+                     &err),
+            static_cast<int>(vh::ExitCode::kRuntimeError));
+  EXPECT_NE(err.find("--json /dev/full: write failed"), std::string::npos) << err;
+  EXPECT_TRUE(is_char_device("/dev/full"));
+  EXPECT_EQ(run_main({"--controller", "pd", "--cycles", "100", "--priority", "0", "--cpu-dma-latency", "-1", "--quiet",
+                      "--json", "/dev/null"}),
+            static_cast<int>(vh::ExitCode::kOk));
+  EXPECT_TRUE(is_char_device("/dev/null"));
 }
