@@ -72,6 +72,11 @@ py::dict run_metrics_dict(const RunMetrics& m) {
   d["max_abs_torque_nm"] = m.max_abs_torque_nm;
   d["energy_mech_j"] = m.energy_mech_j;
   d["energy_elec_j"] = m.energy_elec_j;
+  // Numbers only (runs.run reads every value as a float): the fault's time and reason are
+  // SimResult.fault_time and fault_reason.
+  const int faults = m.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
+  d["fault_steps"] = faults;
+  d["faulted"] = faults > 0;
   return d;
 }
 
@@ -139,6 +144,16 @@ void wrap_simulation(py::module_& m) {
       "trip_time",
       [](const SimulationLog& l) -> py::object { return l.tripped ? py::object(py::float_(l.trip_time)) : py::none(); },
       "time of the sample that tripped [s]; None when the run did not trip");
+  log.def_property_readonly("faulted", [](const SimulationLog& l) { return l.faulted; },
+                            "the controller reported ControllerStatus.FAULT on some step (it then outputs zero "
+                            "torque, latched): the run went on without control, its metrics describe that");
+  log.def_property_readonly(
+      "fault_time",
+      [](const SimulationLog& l) -> py::object { return l.faulted ? py::object(py::float_(l.fault_time)) : py::none(); },
+      "time of the first fault step [s]; None when the controller never faulted");
+  log.def_property_readonly("fault_reason", [](const SimulationLog& l) { return l.fault_reason; },
+                            "the first fault: its time and step, what was measured, how many steps were in fault; "
+                            "empty when the controller never faulted");
   log.def_property_readonly("simulated_steps", [](const SimulationLog& l) { return l.simulated_steps; },
                             "control periods simulated (steps is the number of logged rows)");
   log.def_property_readonly("log_every", [](const SimulationLog& l) { return l.log_every; },
@@ -199,7 +214,8 @@ void wrap_simulation(py::module_& m) {
       "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded "
       "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
       "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
-      "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).");
+      "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps "
+      "the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0).");
 
   log.def(
       "step_statistics", [](const SimulationLog& l) { return step_statistics_dict(l.metrics); },

@@ -18,6 +18,23 @@ std::string shortest(double x) {
   return std::string(buf, result.ptr);
 }
 
+// Why the first fault step faulted, as far as the loop can tell (the controller reports only
+// the status): a non-finite reading, else the largest readings for the user to set against
+// the controller's plausibility limits (max_joint_angle, max_joint_velocity).
+std::string fault_reason(const SimulationLog& log, int step, const Measurement& m, int steps) {
+  std::ostringstream msg;
+  msg << "controller fault at t = " << log.fault_time << " s (step " << step << "): ";
+  if (!m.q.allFinite() || !m.qd.allFinite()) {
+    msg << "a non-finite measurement";
+  } else {
+    msg << "a bad measurement or a model failure (measured max |q| = " << m.q.cwiseAbs().maxCoeff()
+        << " rad, max |qd| = " << m.qd.cwiseAbs().maxCoeff() << " rad/s)";
+  }
+  const int faults = log.metrics.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
+  msg << "; in fault (zero torque) on " << faults << " of " << steps << " steps";
+  return msg.str();
+}
+
 }  // namespace
 
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
@@ -57,6 +74,8 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   const Model& model = plant.nominal_model();  // the measured pose uses the identified kinematics
   Vec4 X_meas = plant.pose();
   RunMetricsAccumulator metrics(period, metrics_settings);
+  int fault_step = -1;
+  Measurement fault_measurement{Vec4::Zero(), Vec4::Zero()};
   for (int k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * period;  // SimulationLog::time() forms the same product
     const Measurement measurement{plant.measured_position(), plant.measured_velocity()};
@@ -75,6 +94,14 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
         log.trip_time = t;
         break;
       }
+    }
+    if (info.status == ControllerStatus::kFault && fault_step < 0) {
+      // Recorded, not stopped (the safe torque is the controller's documented reaction); after
+      // the trip check, as a tripping sample is not counted in the metrics either.
+      fault_step = k;
+      fault_measurement = measurement;
+      log.faulted = true;
+      log.fault_time = t;
     }
     // The measured pose as the paper's criteria see it: FK of the encoder readings.
     Vec4 X_fk;
@@ -117,6 +144,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   }
   log.metrics = metrics.result();
   log.compute_histogram = metrics.compute_histogram();
+  if (log.faulted) log.fault_reason = fault_reason(log, fault_step, fault_measurement, log.metrics.steps);
   return log;
 }
 

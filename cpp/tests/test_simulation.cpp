@@ -1,5 +1,7 @@
 // The closed-loop simulation and the metrics of eq. (14)–(16).
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -201,6 +203,39 @@ TEST(Simulation, RefusesAControllerBuiltForAnotherPeriod) {
   EXPECT_EQ(pd_ff.period(), 0.0);
   EXPECT_NO_THROW(simulate(pd, traj, slow_plant, brief));
   EXPECT_NO_THROW(simulate(pd_ff, traj, slow_plant, brief));
+}
+
+// A controller in kFault outputs zero torque (latched), so the run goes on uncontrolled: the log
+// says so (reliability, round two), with the first fault's time and a reason, and a run without
+// a fault says nothing and is unchanged.
+TEST(Simulation, AFaultedControllerIsRecordedWithItsFirstTimeAndAReason) {
+  const PointToPointTrajectory traj = paper_scenario(Model{});
+  PdSettings s;
+  s.max_joint_velocity = 0.001;  // every real motion reads as an implausible velocity
+  PdController faulting(s);
+  Plant plant;
+  const SimulationLog log = simulate(faulting, traj, plant, SimulationOptions{0.5, true});
+  ASSERT_TRUE(log.faulted);
+  EXPECT_TRUE(log.error.empty()) << "a fault does not stop the run: " << log.error;
+  EXPECT_EQ(log.simulated_steps, 5000);
+  const int faults = log.metrics.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
+  EXPECT_GT(faults, 4000);
+  int first = -1;
+  for (int k = 0; k < log.steps && first < 0; ++k) {
+    if (log.status[k] == static_cast<std::int8_t>(ControllerStatus::kFault)) first = k;
+  }
+  ASSERT_GE(first, 0);
+  EXPECT_EQ(log.fault_time, log.time(first));
+  EXPECT_NE(log.fault_reason.find("controller fault at t = "), std::string::npos) << log.fault_reason;
+  EXPECT_NE(log.fault_reason.find("(step " + std::to_string(first) + ")"), std::string::npos) << log.fault_reason;
+  EXPECT_NE(log.fault_reason.find(std::to_string(faults) + " of 5000 steps"), std::string::npos) << log.fault_reason;
+
+  PdController pd;
+  Plant fresh;
+  const SimulationLog ok = simulate(pd, traj, fresh, SimulationOptions{0.5, true});
+  EXPECT_FALSE(ok.faulted);
+  EXPECT_TRUE(std::isnan(ok.fault_time));
+  EXPECT_TRUE(ok.fault_reason.empty());
 }
 
 }  // namespace

@@ -166,8 +166,8 @@ def test_an_unexpected_exception_is_one_line_with_exit_70_and_debug_shows_it(tmp
 def test_exit_codes_are_documented():
     doc = (Path(__file__).resolve().parents[2] / "docs" / "experiments.md").read_text()
     section = doc.split("## Exit codes", 1)[1].split("\n## ", 1)[0]
-    for code in (cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_INTERNAL,
-                 cli.EXIT_INTERRUPTED):  # fmt: skip
+    for code in (cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_FAULTED,
+                 cli.EXIT_INTERNAL, cli.EXIT_INTERRUPTED):  # fmt: skip
         assert f"| {code} |" in section, code
 
 
@@ -701,4 +701,66 @@ def test_the_harness_binary_writes_devices_through_and_reports_dev_full(tmp_path
     assert subprocess.run([exe, *fast, "--json", str(tmp_path / "link.json")]).returncode == 0
     assert (tmp_path / "link.json").is_symlink()
     assert json.loads(target.read_text())["cycles"]["executed"] == 500
+
+
+# --- 2. a run whose controller faulted is not reported as a success ----------------------------
+
+FAULTING = ["--controller", "pd", "--set", "max_joint_velocity=0.001", "--scenario", "short", "--duration", "0.5",
+            "--no-progress"]  # fmt: skip
+
+
+def _short_trajectory():
+    from veloce_rt.config import ScenarioSpec
+
+    return ScenarioSpec("short").build()
+
+
+def test_sim_result_records_the_first_fault_and_counts_the_steps():
+    r = vr.simulate(vr.PD(max_joint_velocity=0.001), _short_trajectory(), duration=0.5)
+    status = np.asarray(r.status)
+    fault = int(vr.ControllerStatus.FAULT)
+    first = int(np.argmax(status == fault))
+    assert r.faulted and r.error == "" and not r.tripped
+    assert r.fault_time == pytest.approx(float(r.t[first]), abs=0.0)
+    assert f"(step {first})" in r.fault_reason and f"{int(np.sum(status == fault))} of 5000 steps" in r.fault_reason
+    m = r.metrics()
+    assert m["faulted"] is True and m["fault_steps"] == int(np.sum(status == fault)) > 4000
+    assert r.step_statistics()["status_counts"]["FAULT"] == m["fault_steps"]
+    ok = vr.simulate(vr.PD(), _short_trajectory(), duration=0.5)
+    assert not ok.faulted and ok.fault_time is None and ok.fault_reason == ""
+    assert ok.metrics()["fault_steps"] == 0 and ok.metrics()["faulted"] is False
+
+
+def test_simulate_with_a_faulting_controller_warns_and_exits_5(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert _run(["simulate", *FAULTING, "--out", str(out), "--no-figures"]) == cli.EXIT_FAULTED
+    captured = capsys.readouterr()
+    lines = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("veloce-rt simulate: warning: the controller of ") and "faulted" in lines[0]
+    assert "controller fault at t = " in lines[0]
+    header = next(ln for ln in captured.out.splitlines() if ln.startswith("| controller"))
+    assert header.rstrip().endswith("| faults |")
+    (row,) = json.loads((out / "simulate.json").read_text())["rows"]
+    assert row["fault_steps"] > 4000 and row["fault_time"] > 0 and "controller fault" in row["fault_reason"]
+    assert "| faults |" in (out / "simulate.md").read_text()
+    assert (out / "manifest.json").is_file()  # the outputs are written all the same
+
+
+def test_compare_names_the_faulted_run_only_and_exits_5(capsys):
+    argv = ["compare", "pd", "pd:max_joint_velocity=0.001,label='slow limit'", "--scenario", "short", "--duration", "0.2",
+            "--no-progress"]  # fmt: skip
+    assert _run(argv) == cli.EXIT_FAULTED
+    captured = capsys.readouterr()
+    lines = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "the controller of slow limit faulted" in lines[0], captured.err
+    rows = [ln for ln in captured.out.splitlines() if ln.startswith("| ") and not ln.startswith("| controller")]
+    assert rows[0].rstrip().endswith("| 0 |") and not rows[1].rstrip().endswith("| 0 |")
+
+
+def test_a_run_without_fault_still_exits_0_with_a_zero_faults_column(capsys):
+    assert _run(["simulate", *FAST]) == cli.EXIT_OK
+    captured = capsys.readouterr()
+    assert "warning" not in captured.err
+    row = next(ln for ln in captured.out.splitlines() if ln.startswith("| ") and not ln.startswith("| controller"))
+    assert row.rstrip().endswith("| 0 |")
 

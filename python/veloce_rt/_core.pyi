@@ -2148,7 +2148,7 @@ class SimResult:
         """
     def metrics(self) -> dict:
         """
-        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2).
+        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0).
         """
     def rmse(self, use_true_state: bool = False) -> dict:
         """
@@ -2193,6 +2193,21 @@ class SimResult:
     def error(self) -> str:
         """
         why the run stopped early; empty when it ran to the end
+        """
+    @property
+    def fault_reason(self) -> str:
+        """
+        the first fault: its time and step, what was measured, how many steps were in fault; empty when the controller never faulted
+        """
+    @property
+    def fault_time(self) -> typing.Any:
+        """
+        time of the first fault step [s]; None when the controller never faulted
+        """
+    @property
+    def faulted(self) -> bool:
+        """
+        the controller reported ControllerStatus.FAULT on some step (it then outputs zero torque, latched): the run went on without control, its metrics describe that
         """
     @property
     def iteration_bound(self) -> numpy.ndarray:

@@ -42,6 +42,7 @@ def bench(
                 "mean_iterations": log.meta["mean_iterations"],
                 "steps": log.meta["steps"],
                 **{k: log.metrics[k] for k in METRICS},
+                "fault_steps": int(log.meta.get("fault_steps", 0)),  # a faulted run times the safe path
             }
         )
     return {
@@ -58,13 +59,13 @@ def bench(
 def bench_markdown(b: Mapping[str, Any]) -> str:
     """The rows of bench as a Markdown table."""
     lines = [
-        "| controller | N_p | median [us] | p99 [us] | max [us] | mean iterations | RMSE_tra [mm] |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| controller | N_p | median [us] | p99 [us] | max [us] | mean iterations | RMSE_tra [mm] | faults |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in b["rows"]:
         lines.append(
             f"| {r['controller']} | {r['horizon'] or '-'} | {r['median_us']:.2f} | {r['p99_us']:.2f} | {r['max_us']:.2f} | "
-            f"{r['mean_iterations']:.2f} | {r['rmse_tra_mm']:.4f} |"
+            f"{r['mean_iterations']:.2f} | {r['rmse_tra_mm']:.4f} | {r.get('fault_steps', 0)} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -44,7 +44,7 @@ from .redraw import redraw
 from .reproduce import reproduce
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
 from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_config, write_results
-from .tables import fmt_pct
+from .tables import faulted_runs, fmt_pct
 
 
 def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
@@ -242,7 +242,20 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     result = compare([spec], cfg.plant, cfg.scenario, args.out, command="simulate", seed=cfg.seed,
                      progress=_progress(args), workers=1, figures=not args.no_figures, log_every=args.log_every,
                      keep_arrays=False)  # fmt: skip
-    return 3 if result["logs"][0].meta["error"] else 0
+    return run_outcome("simulate", result["logs"])
+
+
+def run_outcome(command: str, logs: Sequence[Any]) -> int:
+    """The exit code of simulate and compare once their outputs are written: EXIT_RUN_STOPPED
+    when a run stopped early, else EXIT_FAULTED when a controller faulted (its run went on with
+    zero torque: the figures are of an uncontrolled robot), with one warning line on stderr per
+    faulted run; else EXIT_OK."""
+    for lg in faulted_runs(logs):
+        reason = " ".join(str(lg.meta.get("fault_reason") or "status fault").split())
+        print(f"veloce-rt {command}: warning: the controller of {lg.label} faulted: {reason}", file=sys.stderr)
+    if any(lg.meta["error"] for lg in logs):
+        return EXIT_RUN_STOPPED
+    return EXIT_FAULTED if faulted_runs(logs) else EXIT_OK
 
 
 # --- compare --------------------------------------------------------------------------------
@@ -270,7 +283,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     result = compare(specs, cfg.plant, cfg.scenario, args.out, command="compare", seed=cfg.seed,
                      progress=_progress(args), workers=args.workers, figures=not args.no_figures,
                      log_every=args.log_every, keep_arrays=False)  # fmt: skip
-    return 3 if any(lg.meta["error"] for lg in result["logs"]) else 0
+    return run_outcome("compare", result["logs"])
 
 
 # --- bench ----------------------------------------------------------------------------------
@@ -457,6 +470,7 @@ EXIT_ERROR = 1  #: bad input: an option, a setting, a configuration file, a resu
 EXIT_USAGE = 2  #: the command line itself (argparse)
 EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
 EXIT_OUTPUT = 4  #: the output could not be written: disk full, read-only, permission, not a directory
+EXIT_FAULTED = 5  #: a controller faulted during a closed-loop run (zero torque from then on); the outputs are written
 EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
 EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
 

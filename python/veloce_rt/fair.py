@@ -132,6 +132,7 @@ def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, Any]
         out["controllers"][name] = {
             "runs": len(ms),
             "trips": sum(bool(m["tripped"]) for m in ms),
+            "faults": sum(bool(m.get("faulted", 0.0)) for m in ms),  # runs whose controller faulted
             **{k: mean_ci([m[k] for m in ok]) for k, _ in TABLE_METRICS},
         }
     for cand in CANDIDATES:
@@ -269,11 +270,11 @@ def markdown(table: Mapping[str, Any]) -> str:
         "runs that tripped are left out of the means and counted under trips."
     )
     lines += ["", f"## Monte Carlo over model error: {mc['scenario']['description']}", ""]
-    head = "| Controller | " + " | ".join(lbl for _, lbl in TABLE_METRICS) + " | trips |"
-    lines += [head, "|---|" + "---:|" * (len(TABLE_METRICS) + 1)]
+    head = "| Controller | " + " | ".join(lbl for _, lbl in TABLE_METRICS) + " | trips | faults |"
+    lines += [head, "|---|" + "---:|" * (len(TABLE_METRICS) + 2)]
     for name, c in mc["summary"]["controllers"].items():
         cells = [_ci(c[k], scale=100.0 if k == "saturation_share" else 1.0) for k, _ in TABLE_METRICS]
-        lines.append(f"| {labels[name]} | " + " | ".join(cells) + f" | {c['trips']}/{c['runs']} |")
+        lines.append(f"| {labels[name]} | " + " | ".join(cells) + f" | {c['trips']}/{c['runs']} | {c.get('faults', 0)}/{c['runs']} |")
     for cand, imps in mc["summary"]["improvement_pct"].items():
         lines += ["", f"Improvement of {labels[cand]} (paired per seed, 95 % CI):", ""]
         lines += ["| over | RMSE_tra | RMSE_rot | RMSE_q | goal (tra, q) | met |", "|---|---:|---:|---:|---:|---|"]
@@ -300,10 +301,11 @@ def markdown(table: Mapping[str, Any]) -> str:
     lines += ["", f"The two improvement columns are those of {labels[first]} (RMSE_tra, paired per seed)."]
     ct = table["contour"]
     lines += ["", f"## Contour: {ct['scenario']['description']}", ""]
-    lines += ["| Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | chatter [N m] | trips |", "|---|---:|---:|---:|---:|---:|"]
+    lines += ["| Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | chatter [N m] | trips | faults |",
+              "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for name, c in ct["summary"]["controllers"].items():
         lines.append(f"| {labels[name]} | {_ci(c['true_rmse_tra_mm'])} | {_ci(c['true_rmse_rot_deg'])} | {_ci(c['true_rmse_q_deg'])} | "
-                     f"{_ci(c['chatter_rms_nm'])} | {c['trips']}/{c['runs']} |")  # fmt: skip
+                     f"{_ci(c['chatter_rms_nm'])} | {c['trips']}/{c['runs']} | {c.get('faults', 0)}/{c['runs']} |")  # fmt: skip
     lines += ["", "## Verdict (goals of the fair evaluation, on the Monte Carlo)", ""]
     for cand, v in table["verdict"].items():
         for b in GOALS:

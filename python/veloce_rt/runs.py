@@ -246,6 +246,12 @@ def run(
         "run_metrics": full,
         "tripped": bool(result.tripped),
         "trip_time": result.trip_time,
+        # The controller in ControllerStatus.FAULT (zero torque, latched): the run went on
+        # uncontrolled, so its metrics say little about the controller (the CLI exits 5).
+        "faulted": bool(result.faulted),
+        "fault_time": result.fault_time,
+        "fault_reason": str(result.fault_reason),
+        "fault_steps": int(full["fault_steps"]),
         "compute": {k: float(steps["compute"][k]) for k in COMPUTE_KEYS},
         "mean_iterations": float(steps["mean_iterations"]),
         "max_iterations": int(steps["max_iterations"]),

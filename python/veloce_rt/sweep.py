@@ -345,6 +345,7 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
         "error": log.meta["error"],
         "compute": log.meta["compute"],
         "mean_iterations": log.meta["mean_iterations"],
+        "fault_steps": log.meta["fault_steps"],
     }
 
 
@@ -404,6 +405,10 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool 
         row["cand_max_abs_torque"] = c["metrics"].get("max_abs_torque")
         row["ref_error"] = r["error"]
         row["cand_error"] = c["error"]
+        # Steps each controller spent in ControllerStatus.FAULT (zero torque): a point where one
+        # faulted compares an uncontrolled robot.
+        row["ref_faults"] = r["fault_steps"]
+        row["cand_faults"] = c["fault_steps"]
         rows.append(row)
         timing.append(
             {

@@ -52,7 +52,23 @@ def controller_row(log: RunLog, reference: RunLog | None) -> dict[str, Any]:
     row["true_state"] = {k: float(log.meta["metrics_true"][k]) for k in METRICS}
     row["compute"] = log.meta.get("compute", {})
     row["error"] = log.meta.get("error", "")
+    row.update(fault_fields(log))
     return row
+
+
+def fault_fields(log: RunLog) -> dict[str, Any]:
+    """The run's controller faults: steps in ControllerStatus.FAULT, the first one's time and
+    reason (a log written before they were recorded: none)."""
+    return {
+        "fault_steps": int(log.meta.get("fault_steps", 0)),
+        "fault_time": log.meta.get("fault_time"),
+        "fault_reason": str(log.meta.get("fault_reason", "")),
+    }
+
+
+def faulted_runs(logs: Sequence[RunLog]) -> list[RunLog]:
+    """The runs whose controller faulted at least once."""
+    return [lg for lg in logs if fault_fields(lg)["fault_steps"] > 0 or lg.meta.get("faulted")]
 
 
 def table3(logs: Sequence[RunLog]) -> dict[str, Any]:
@@ -134,8 +150,8 @@ def table3_markdown(table: Mapping[str, Any]) -> str:
     lines.append("Improvements are over the standard PD on the same plant.")
     lines.append("")
     lines += [
-        "| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | Impr. tra | Impr. rot | Impr. q | max abs torque [N m] |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | Impr. tra | Impr. rot | Impr. q | max abs torque [N m] | faults |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for v in table["variants"].values():
         for kind, row in v["controllers"].items():
@@ -143,35 +159,42 @@ def table3_markdown(table: Mapping[str, Any]) -> str:
                 f"| {v['description']} | {row['label']} | {fmt_number(row['rmse_tra_mm'], 4)} | {fmt_number(row['rmse_rot_deg'], 4)} | "
                 f"{fmt_number(row['rmse_q_deg'], 4)} | {fmt_pct(row['improvement_tra_pct']) if kind != 'pd' else '-'} | "
                 f"{fmt_pct(row['improvement_rot_pct']) if kind != 'pd' else '-'} | "
-                f"{fmt_pct(row['improvement_q_pct']) if kind != 'pd' else '-'} | {fmt_number(row['max_abs_torque'], 2)} |"
+                f"{fmt_pct(row['improvement_q_pct']) if kind != 'pd' else '-'} | {fmt_number(row['max_abs_torque'], 2)} | "
+                f"{row.get('fault_steps', 0)} |"
             )
     lines += ["", "## The same against the true state (no encoder quantization in the error)", ""]
-    lines += ["| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] |", "|---|---|---:|---:|---:|"]
+    lines += ["| Plant | Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | faults |", "|---|---|---:|---:|---:|---:|"]
     for v in table["variants"].values():
         for row in v["controllers"].values():
             t = row["true_state"]
             lines.append(
                 f"| {v['description']} | {row['label']} | {fmt_number(t['rmse_tra_mm'], 5)} | {fmt_number(t['rmse_rot_deg'], 5)} | "
-                f"{fmt_number(t['rmse_q_deg'], 5)} |"
+                f"{fmt_number(t['rmse_q_deg'], 5)} | {row.get('fault_steps', 0)} |"
             )
     errors = [(k, kind, row["error"]) for k, v in table["variants"].items() for kind, row in v["controllers"].items() if row["error"]]
     if errors:
         lines += ["", "Runs that stopped early:", ""]
         lines += [f"- {k} / {kind}: {e}" for k, kind, e in errors]
+    faults = [(k, kind, row["fault_reason"]) for k, v in table["variants"].items() for kind, row in v["controllers"].items()
+              if row.get("fault_steps", 0) > 0]  # fmt: skip
+    if faults:
+        lines += ["", "Runs whose controller faulted (their figures are of an uncontrolled robot):", ""]
+        lines += [f"- {k} / {kind}: {e}" for k, kind, e in faults]
     return "\n".join(lines) + "\n"
 
 
 
 def comparison_rows(logs: Sequence[RunLog]) -> list[dict[str, Any]]:
-    """One row per run: RMSE figures, improvements over the first run, torque, timing."""
+    """One row per run: RMSE figures, improvements over the first run, torque, timing, faults
+    (fault_steps: steps the controller was in ControllerStatus.FAULT)."""
     return [controller_row(lg, logs[0]) | {"name": lg.name, "mean_iterations": lg.meta["mean_iterations"]} for lg in logs]
 
 
 def comparison_markdown(rows: Sequence[Mapping[str, Any]], reference_label: str) -> str:
     """The table of compare and simulate: one row per run, improvements over the first."""
     lines = [
-        "| controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | impr. tra | impr. rot | impr. q | max abs torque [N m] | median step [us] | p99 step [us] | mean iterations |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | impr. tra | impr. rot | impr. q | max abs torque [N m] | median step [us] | p99 step [us] | mean iterations | faults |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for i, r in enumerate(rows):
         imp = ["-"] * 3 if i == 0 else [fmt_pct(r[f"improvement_{SHORT[k]}_pct"]) for k in METRICS]
@@ -179,7 +202,7 @@ def comparison_markdown(rows: Sequence[Mapping[str, Any]], reference_label: str)
         lines.append(
             f"| {r['label']} | {fmt_number(r['rmse_tra_mm'], 4)} | {fmt_number(r['rmse_rot_deg'], 4)} | {fmt_number(r['rmse_q_deg'], 4)} | "
             f"{imp[0]} | {imp[1]} | {imp[2]} | {fmt_number(r['max_abs_torque'], 2)} | {fmt_number(c.get('median_us'), 2)} | "
-            f"{fmt_number(c.get('p99_us'), 2)} | {fmt_number(r['mean_iterations'], 2)} |"
+            f"{fmt_number(c.get('p99_us'), 2)} | {fmt_number(r['mean_iterations'], 2)} | {r.get('fault_steps', 0)} |"
         )
     if len(rows) > 1:
         lines.append("")

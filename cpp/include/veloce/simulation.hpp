@@ -61,6 +61,13 @@ struct SimulationLog {
   std::string error;         //!< why the run stopped early; empty when it ran to the end
   bool tripped = false;      //!< the following-error trip (PlantOptions::following_error_limit) stopped the run
   double trip_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the tripping sample [s]; NaN: none
+  //! The controller returned ControllerStatus::kFault on some step (a bad measurement or a
+  //! model failure: it outputs zero torque, latched until reset, so the run went on without
+  //! control). The run is not stopped (a fault is the controller's reaction, not a plant
+  //! failure), but its metrics then describe an uncontrolled robot.
+  bool faulted = false;
+  double fault_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the first fault step [s]; NaN: none
+  std::string fault_reason;  //!< the first fault: when, what was measured, how many steps; empty: none
   RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
   //! Every simulated step's StepInfo::compute_us, binned: percentiles over the whole run
   //! whatever log_every kept (LogHistogram::percentile; 10.6 kB, not per row).
@@ -93,7 +100,8 @@ struct SimulationLog {
 //! settings (the saturation torque and motor constant of log.metrics); a plant failure during
 //! the run ends it early with log.error set. With the plant's following_error_limit on, a
 //! sample with |q_d - q_measured| past it on any joint trips the drives: the run stops there
-//! (that sample is neither logged nor torqued), with tripped, trip_time and error set.
+//! (that sample is neither logged nor torqued), with tripped, trip_time and error set. A step
+//! the controller reports as kFault sets faulted, fault_time and fault_reason (the first one).
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options = {}, const RunMetricsSettings& metrics = {});
 
