@@ -174,6 +174,8 @@ def test_bad_arguments_raise_value_error(kwargs, message):
     # The binary checks every value (harness.py only passes them through, checking the Python
     # types it cannot see); its message names the keyword given to run().
     args = dict(duration_s=0.05, **QUIET)
+    if "cycles" in kwargs:
+        del args["duration_s"]  # the two together are refused (not one dropped)
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):
         harness.run(**args)

@@ -764,3 +764,110 @@ def test_a_run_without_fault_still_exits_0_with_a_zero_faults_column(capsys):
     row = next(ln for ln in captured.out.splitlines() if ln.startswith("| ") and not ln.startswith("| controller"))
     assert row.rstrip().endswith("| 0 |")
 
+
+# --- 3. input silently ignored or dropped is an error ------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", *FAST, "--plant", "period=0"], "period must be positive"),
+        (["simulate", "--controller", "pd", "--waypoints", "", "--duration", "0.05", "--no-progress"], "--waypoints: no waypoints given"),
+        (["simulate", "--controller", "pd", "--waypoints", " ; ", "--duration", "0.05", "--no-progress"], "--waypoints: no waypoints given"),
+        (["simulate", *FAST, "--waypoints", "0,0,-580,0; 0,0,-625,0"], "--scenario short and --waypoints: give one or the other"),
+        (["simulate", *FAST, "--out", ""], "--out: empty path"),
+        (["compare", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress", "--out", ""], "--out: empty path"),
+        (["bench", "--horizons", "1", "--duration", "0.05", "--no-progress", "--out", ""], "--out: empty path"),
+        (["sweep", "--param", "plant.payload_mass=0,0.1", "--no-progress", "--out", ""], "--out: empty path"),
+        (["reproduce", "--quick", "--no-progress", "--out", ""], "--out: empty path"),
+        (["harness", "--controller", "pd", "--priority", "0", "--duration-s", "0.05", "--cycles", "10"],
+         "give --cycles or --duration-s, not both"),
+    ],
+)  # fmt: skip
+def test_input_that_was_dropped_is_a_one_line_error(argv, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # an empty --out used to write here
+    assert _run(argv) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert message in line, line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plant_option_of_zero_is_used_not_dropped(capsys):
+    # encoder_counts_per_rev=0 (exact angles) was dropped with every other falsy value.
+    assert _run(["simulate", *FAST, "--plant", "encoder_counts_per_rev=0"]) == cli.EXIT_OK
+    exact = capsys.readouterr().out
+    assert _run(["simulate", *FAST]) == cli.EXIT_OK
+    assert "plant: default plant, encoder_counts_per_rev=0\n" in exact
+    assert "encoder_counts_per_rev" not in capsys.readouterr().out
+
+
+def test_bench_horizons_with_an_empty_item_is_refused(capsys):
+    assert _run(["bench", "--horizons", "1,,5", "--duration", "0.05", "--no-progress"]) == cli.EXIT_USAGE
+    assert "expected integers separated by commas (no empty item), got '1,,5'" in capsys.readouterr().err
+    assert cli.int_list("1, 5") == [1, 5]
+
+
+def _toml(tmp_path, text):
+    path = tmp_path / "exp.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_simulate_refuses_a_config_with_two_controllers_unless_one_is_chosen(tmp_path, capsys):
+    cfg = _toml(tmp_path, '[scenario]\npreset = "short"\nduration = 0.05\n[[controllers]]\nkind = "pd"\n'
+                          '[[controllers]]\nkind = "pd_observer"\n')  # fmt: skip
+    assert _run(["simulate", "--config", cfg, "--no-progress"]) == cli.EXIT_ERROR
+    assert "2 [[controllers]] tables, simulate runs one; use veloce-rt compare" in _one_line_error(capsys)
+    assert _run(["simulate", "--config", cfg, "--controller", "pd", "--no-progress"]) == cli.EXIT_OK
+    assert _run(["compare", "--config", cfg, "--no-progress"]) == cli.EXIT_OK
+
+
+def test_a_scenario_with_a_preset_and_waypoints_is_refused(tmp_path, capsys):
+    from veloce_rt.config import ScenarioSpec
+
+    waypoints = "waypoints_mm_deg = [[0, 0, -580, 0], [0, 0, -625, 0]]\nduration = 0.05\n"
+    cfg = _toml(tmp_path, f'[scenario]\npreset = "short"\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", cfg, "--no-progress"]) == cli.EXIT_ERROR
+    assert "[scenario]: preset 'short' and waypoints_mm_deg: give one or the other" in _one_line_error(capsys)
+    custom = _toml(tmp_path, f'[scenario]\npreset = "custom"\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", custom, "--no-progress"]) == cli.EXIT_OK
+    bare = _toml(tmp_path, f'[scenario]\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", bare, "--no-progress"]) == cli.EXIT_OK
+    with pytest.raises(ValueError, match="preset 'short' and waypoints_mm_deg"):
+        ScenarioSpec("short", [[0, 0, -580, 0], [0, 0, -625, 0]])
+    assert ScenarioSpec(waypoints_mm_deg=[[0, 0, -580, 0], [0, 0, -625, 0]]).preset == "custom"
+
+
+def test_the_harness_refuses_one_path_for_the_report_and_the_dump(tmp_path):
+    from veloce_rt import harness
+
+    same = tmp_path / "x.csv"
+    with pytest.raises(ValueError, match="json_path and dump name the same file"):
+        harness.run("pd", cycles=10, priority=0, json_path=same, dump=same)
+    assert not same.exists()
+    exe = str(harness.find_binary())
+    proc = subprocess.run([exe, "--controller", "pd", "--priority", "0", "--cycles", "10", "--dump", str(same), "--json",
+                           str(same)], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == harness.EXIT_BAD_ARGUMENTS and "--json and --dump name the same file" in proc.stderr
+    assert not same.exists()
+
+
+def test_harness_run_refuses_a_duration_and_a_cycle_count_together():
+    from veloce_rt import harness
+
+    with pytest.raises(ValueError, match="give duration_s or cycles, not both"):
+        harness.run(duration_s=0.05, cycles=10, priority=0)
+    with pytest.raises(ValueError, match="give duration_s or cycles, not both"):
+        harness.build_args("pd", 0.05, cycles=10)
+    assert harness.run("pd", cycles=10, priority=0)["cycles"]["executed"] == 10
+    assert "--duration-s" in harness.build_args("pd")  # neither: the default second
+    with pytest.raises(ValueError, match="out: empty path"):
+        harness.sweep("horizon=1", out="", priority=0)
+
+
+def test_atomic_writes_refuse_an_empty_path(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="empty path"):
+        atomic.write_text("", "x")
+    assert list(tmp_path.iterdir()) == []
+

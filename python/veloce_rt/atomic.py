@@ -43,6 +43,15 @@ def _umask() -> int:
 _UMASK = _umask()
 
 
+def out_dir_path(out_dir: Any, option: str = "--out") -> Path:
+    """``out_dir`` as a Path; ValueError naming ``option`` for an empty one, which Path would
+    read as the current directory (``--out ''`` writing a whole result set where the command
+    was run)."""
+    if out_dir is None or not os.fspath(out_dir).strip():
+        raise ValueError(f"{option}: empty path; give a directory")
+    return Path(out_dir)
+
+
 def output_target(path: Any) -> tuple[Path, bool]:
     """(the file a write to ``path`` goes to, whether it is written straight through): a
     symlink's target (a dangling one's too, which the write creates), and True for a character
@@ -81,6 +90,8 @@ def atomic_path(path: Any, suffix: str | None = None) -> Iterator[Path]:
     extension (matplotlib) happy. A symlink's target is the file renamed over; a device or
     FIFO gets the temporary file's content copied into it (the temporary file then lives in
     the system's temporary directory, not in /dev)."""
+    if not os.fspath(path).strip():
+        raise ValueError("empty path; give a file name")  # Path("") is the current directory
     final, direct = output_target(path)
     if not direct:
         final.parent.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ from typing import Any, Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
 from ._core import VeloceParams, __version__
-from .atomic import write_json, write_text
+from .atomic import out_dir_path, write_json, write_text
 from .bench import bench, bench_markdown
 from .comparison import compare
 from .config import (
@@ -60,9 +60,12 @@ def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool 
 
     def parse(text: str) -> Any:
         try:
-            values = [kind(v) for v in text.split(",") if v.strip()] if many else [kind(text)]
+            # Every item of a list must be there: '1,,5' is a typo, not the list 1,5.
+            if many and any(not v.strip() for v in text.split(",")):
+                raise ValueError(text)
+            values = [kind(v) for v in text.split(",")] if many else [kind(text)]
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas' if many else one}, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas (no empty item)' if many else one}, got {text!r}") from None
         ok = (lambda v: minimum < v < math.inf) if finite else (lambda v: v >= minimum)
         if not values or not all(ok(v) for v in values):
             raise argparse.ArgumentTypeError(f"expected {plural if many else bound}, got {text!r}")
@@ -155,8 +158,10 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
         cfg.scenario = ScenarioSpec(default_scenario)
     sc = cfg.scenario
     if any(getattr(args, k, None) is not None for k in ("scenario", "waypoints", "move_time", "dwell", "duration")):
-        if args.waypoints:
-            preset, waypoints = "custom", parse_waypoints(args.waypoints)
+        if args.waypoints is not None and args.scenario is not None:
+            raise ValueError(f"--scenario {args.scenario} and --waypoints: give one or the other")
+        if args.waypoints is not None:  # '' too: an empty list of waypoints is an error, not the paper's
+            preset, waypoints = "custom", parse_waypoints(args.waypoints, "--waypoints")
         elif args.scenario:
             preset, waypoints = args.scenario, None
         else:
@@ -175,7 +180,9 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
         table = {**parse_assignments(args.plant, "--plant"), "robot": parse_assignments(args.robot, "--robot"),
                  "robot_error": parse_assignments(args.robot_error, "--robot-error")}  # fmt: skip
         # Checked once, here (nothing given: nothing to check, and pydantic is not imported).
-        given = plant_from_table(table) if any(table.values()) else PlantSpec()
+        # "Given" is an option on the command line, not a truthy value: period=0 or
+        # encoder_counts_per_rev=0 are values to check (and refuse or use), not absences.
+        given = plant_from_table(table) if (args.plant or args.robot or args.robot_error) else PlantSpec()
         cfg.plant = PlantSpec(
             p.ideal or args.ideal_plant,
             {**p.options, **(dict(IDEAL_SENSORS) if args.ideal_sensors else {}), **given.options},
@@ -235,6 +242,10 @@ def _args_simulate(parser: argparse.ArgumentParser) -> None:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     cfg = experiment_config(args, "paper")
+    if not args.controller and len(cfg.controllers) > 1:
+        # simulate runs one controller: running the first of several would drop the others.
+        raise ValueError(f"config {args.config}: {len(cfg.controllers)} [[controllers]] tables, simulate runs one; "
+                         "use veloce-rt compare, or choose one with --controller")  # fmt: skip
     base = parse_controller(args.controller) if args.controller else (cfg.controllers[0] if cfg.controllers else ControllerSpec("exfast"))
     settings = validate_settings(settings_class(base.kind), parse_assignments(args.set, "--set"), f"controller {base.kind} setting")
     model = validate_settings(VeloceParams, parse_assignments(args.model, "--model"), "model parameter")
@@ -298,6 +309,8 @@ def _args_bench(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.out is not None:
+        out_dir_path(args.out)  # an empty --out fails before the runs, not after
     if not any(getattr(args, k) is not None for k in ("scenario", "waypoints", "duration")):
         args.scenario, args.duration = "short", 2.0
     cfg = experiment_config(args, "short")
@@ -307,7 +320,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f"bench: per-step computation time on the {cfg.scenario.describe()}; plant: {cfg.plant.describe()}\n")
     print(md)
     print(f"Note: {b['note']}")
-    if args.out:
+    if args.out is not None:  # '' is refused by prepare_out_dir, not taken for "no --out"
         out = prepare_out_dir(args.out)
 
         def write() -> None:
@@ -351,6 +364,7 @@ def _args_sweep(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    out_dir_path(args.out)  # an empty --out fails before the runs, not after
     cfg = experiment_config(args, "short")
     from_file = spec_from_config(cfg.sweep) if cfg.sweep else {"axes": []}
     axes = {a.name: a for a in from_file["axes"]}

@@ -328,6 +328,10 @@ class ScenarioSpec:
         # values of a spec made in code by the C++ trajectory and simulate() when it is built
         # and run. The preset is checked here: every method dispatches on it.
         if self.waypoints_mm_deg is not None:
+            # "paper" is the default, i.e. no preset chosen; any other preset beside waypoints
+            # would be dropped.
+            if self.preset not in ("paper", "custom"):
+                raise ValueError(f"scenario: preset {self.preset!r} and waypoints_mm_deg: give one or the other")
             self.waypoints_mm_deg = plain(self.waypoints_mm_deg)
             self.preset = "custom"
         if self.preset not in SCENARIO_PRESETS or (self.preset == "custom" and self.waypoints_mm_deg is None):
@@ -462,8 +466,11 @@ def parse_controller(text: str) -> ControllerSpec:
     return ControllerSpec(kind, settings, {}, label)
 
 
-def parse_waypoints(text: str) -> list[list[float]]:
-    """'x,y,z,a; x,y,z,a; ...' in mm and degrees -> rows."""
+def parse_waypoints(text: str, what: str = "waypoints") -> list[list[float]]:
+    """'x,y,z,a; x,y,z,a; ...' in mm and degrees -> rows; ValueError naming ``what`` for text
+    without any row (an empty --waypoints is a mistake, not "no custom waypoints")."""
+    if not text.strip(" ;\t\n"):
+        raise ValueError(f"{what}: no waypoints given; expected rows 'x,y,z,alpha; ...' (mm, deg)")
     rows = []
     for chunk in text.split(";"):
         if not chunk.strip():
@@ -720,6 +727,11 @@ def experiment_model() -> Any:
         def custom_has_waypoints(self) -> Any:
             if self.preset == "custom" and self.waypoints_mm_deg is None:
                 raise ValueError("preset 'custom' needs waypoints")
+            # Waypoints make the scenario custom: beside another preset one of the two would be
+            # dropped (it was the preset, silently).
+            if self.waypoints_mm_deg is not None and "preset" in self.model_fields_set and self.preset != "custom":
+                raise ValueError(f"preset {self.preset!r} and waypoints_mm_deg: give one or the other "
+                                 "(waypoints are the preset 'custom')")  # fmt: skip
             return self
 
     class Plant(BaseModel):

@@ -33,6 +33,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .atomic import out_dir_path, write_text
 from .config import CONTROLLER_KINDS, settings_class, split_top_level
 
 __all__ = [
@@ -52,6 +53,9 @@ EXIT_RUNTIME_ERROR = 1
 EXIT_BAD_ARGUMENTS = 2
 EXIT_REALTIME_REFUSED = 3
 EXIT_HALTED = 4  # the loop ran and was halted: the report says why
+
+#: The run's length when neither duration_s nor cycles is given [s] (the binary's default).
+DEFAULT_DURATION_S = 1.0
 
 
 class HarnessError(RuntimeError):
@@ -141,7 +145,7 @@ def controller_spec(controller: str, settings: Mapping[str, Any] | None = None) 
 
 def build_args(
     controller: str = "exfast",
-    duration_s: float | None = 1.0,
+    duration_s: float | None = None,
     period_us: int = 100,
     priority: int = 80,
     cpu: int | None = None,
@@ -166,14 +170,17 @@ def build_args(
     controller is ``KIND[:name=value,...]`` as ``--controller`` takes it (e.g.
     ``"exfast:horizon=5,delta_max=0.02"``, ``"pd_observer"``), settings more of them as a dict,
     config a TOML file (``--config``: an experiment file's [controller]/[plant], or the tuned
-    file's [KIND.settings])."""
+    file's [KIND.settings]). duration_s or cycles sets the run's length (neither: 1 s); both
+    are refused, as the binary refuses --duration-s with --cycles (one would be dropped)."""
     args = ["--controller", controller_spec(controller, settings)]
     if config is not None:
         args += ["--config", os.fspath(config)]
+    if cycles is not None and duration_s is not None:
+        raise ValueError(f"give duration_s or cycles, not both (got duration_s={duration_s!r}, cycles={cycles!r})")
     if cycles is not None:
         args += ["--cycles", _whole("cycles", cycles)]
     else:
-        args += ["--duration-s", _number("duration_s", duration_s)]
+        args += ["--duration-s", _number("duration_s", DEFAULT_DURATION_S if duration_s is None else duration_s)]
     args += ["--period-us", _whole("period_us", period_us)]
     args += ["--priority", _whole("priority", priority)]
     if cpu is not None:
@@ -259,12 +266,12 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
     """
     json_path = kwargs.pop("json_path", None)
     argv = build_args(*args, **kwargs)
-    given = _given(args, kwargs)
+    given = _given(args, kwargs) + (["json_path"] if json_path is not None else [])
     bound = inspect.signature(build_args).bind(*args, **kwargs)
     bound.apply_defaults()
     cycles, period_us, duration_s = (bound.arguments[k] for k in ("cycles", "period_us", "duration_s"))
     exe = Path(binary) if binary is not None else find_binary()
-    run_s = cycles * period_us * 1e-6 if cycles is not None else float(duration_s)
+    run_s = cycles * period_us * 1e-6 if cycles is not None else float(DEFAULT_DURATION_S if duration_s is None else duration_s)
     run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
     with tempfile.TemporaryDirectory(prefix="veloce-harness-") as tmp:
         report_path = Path(json_path) if json_path is not None else Path(tmp) / "report.json"
@@ -390,6 +397,7 @@ def sweep(
     status (time_limit counted) and pass/fail against the period. With ``out`` (a directory) it
     writes ``sweep_<setting>.json`` and ``sweep_<setting>.md`` there."""
     setting, values = _parse_sweep(spec)
+    out_dir = out_dir_path(out, "out") if out is not None else None  # empty: refused before the runs
     common = dict(duration_s=duration_s, period_us=period_us, priority=priority, cpu=cpu, require_rt=require_rt,
                   binary=binary, cpu_dma_latency_us=cpu_dma_latency_us, config=config)  # fmt: skip
     baseline = run("none", **{**common, "config": None})  # type: ignore[arg-type]
@@ -413,11 +421,12 @@ def sweep(
         "realtime": baseline.get("realtime", {}),
         "rows": rows,
     }
-    if out is not None:
-        out_dir = Path(out)
+    if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-        (out_dir / f"sweep_{setting}.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
-        (out_dir / f"sweep_{setting}.md").write_text(sweep_markdown(result), encoding="utf-8")
+        # Through veloce_rt.atomic, as every other output: no half-written table on a full disk,
+        # a symlink's target written, a device written through.
+        write_text(out_dir / f"sweep_{setting}.json", json.dumps(result, indent=2))
+        write_text(out_dir / f"sweep_{setting}.md", sweep_markdown(result))
     return result
 
 
@@ -459,8 +468,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", default=None, metavar="FILE.toml",
                         help="settings from a TOML file: [controller] and [plant] of an experiment file, or "
                              "[KIND.settings] of a tuned file (e.g. the package's tuned.toml)")  # fmt: skip
-    parser.add_argument("--duration-s", type=float, default=1.0, help="run time [s] (default 1)")
-    parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s")
+    parser.add_argument("--duration-s", type=float, default=None, help="run time [s] (default 1)")
+    parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s (not both)")
     parser.add_argument("--period-us", type=int, default=100, help="control period [us] (default 100)")
     parser.add_argument("--priority", type=int, default=80, help="SCHED_FIFO priority (default 80); 0: SCHED_OTHER")
     parser.add_argument("--cpu", type=int, default=None, help="pin the loop to this CPU")
@@ -476,9 +485,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def cmd_harness(args: argparse.Namespace) -> int:
     """Runs the binary with its summary on stdout; returns its exit code."""
+    # The binary refuses the two together; said here with the options' names (and before a
+    # sweep, which takes a duration only).
+    if args.cycles is not None and (args.duration_s is not None or getattr(args, "sweep", None)):
+        other = "--sweep (a sweep runs --duration-s per value)" if getattr(args, "sweep", None) else "--duration-s"
+        raise ValueError(f"give --cycles or {other}, not both")
     if getattr(args, "sweep", None):
         result = sweep(
-            args.sweep, controller=args.controller, duration_s=args.duration_s, period_us=args.period_us,
+            args.sweep, controller=args.controller,
+            duration_s=DEFAULT_DURATION_S if args.duration_s is None else args.duration_s, period_us=args.period_us,
             priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out, config=args.config,
         )  # fmt: skip
         print(sweep_markdown(result))

@@ -27,8 +27,8 @@ T = TypeVar("T")
 def prepare_out_dir(out_dir: Any, option: str = "--out") -> Path:
     """The output directory, created, checked writable-as-a-directory, and marked as not yet
     complete: a stale manifest.json of an earlier run is removed (the new one is written last)
-    and so is an earlier INCOMPLETE marker. ValueError when the path is a file."""
-    out = Path(out_dir)
+    and so is an earlier INCOMPLETE marker. ValueError when the path is a file or empty."""
+    out = atomic.out_dir_path(out_dir, option)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{option} {out}: is a file, not a directory; remove it or choose another {option}")
     for parent in out.parents:

@@ -24,11 +24,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 from . import _core, plots
-from .atomic import write_json, write_text
+from .atomic import out_dir_path, write_json, write_text
 from .formatting import fmt_number
 from .jsonable import plain
 from .machine import machine_info
@@ -175,7 +174,7 @@ def compare(
     than run_budget_s of wall time is shortened further (to no fewer than min_slow_steps steps;
     'budget_limited' in its record). An unknown algorithm raises ValueError listing the valid
     ones. Returns the data written to timing.json."""
-    out = Path(out_dir)
+    out = out_dir_path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     fast, slow, samples, budget, min_steps, probe = QUICK if quick else FULL
     run_budget_s = budget if run_budget_s is None else float(run_budget_s)

@@ -451,6 +451,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def cmd_tune(args: argparse.Namespace) -> int:
     """Runs ``veloce-rt tune``; returns the exit code."""
+    if not args.out.strip():  # fails now, not after the whole search
+        raise ValueError("--out: empty path; give the TOML file to write")
     kinds = tuple(args.kind) if args.kind else TUNED_KINDS
     results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress)
     command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g} --out {args.out}"

@@ -31,6 +31,15 @@ std::string base_of(const std::string& path) {
 // The kernel's own limit on links followed in one lookup (Linux: 40).
 constexpr int kMaxSymlinks = 40;
 
+// `path` with its directory made absolute and free of links (realpath), so that two names of
+// one new file compare equal; unchanged when the directory does not exist.
+std::string canonical_directory(const std::string& path) {
+  char buffer[PATH_MAX];
+  if (::realpath(directory_of(path).c_str(), buffer) == nullptr) return path;
+  const std::string dir = buffer;
+  return (dir == "/" ? "" : dir) + "/" + base_of(path);
+}
+
 }  // namespace
 
 std::string follow_symlinks(const std::string& path, const std::string& option) {
@@ -46,6 +55,20 @@ std::string follow_symlinks(const std::string& path, const std::string& option) 
     current = (!link.empty() && link[0] == '/') ? link : directory_of(current) + "/" + link;
   }
   throw HarnessError(ExitCode::kRuntimeError, option + " " + path + ": too many levels of symbolic links");
+}
+
+bool same_output_file(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;
+  std::string ra, rb;
+  try {
+    ra = follow_symlinks(a, "");
+    rb = follow_symlinks(b, "");
+  } catch (const HarnessError&) {
+    return a == b;  // a symlink loop: opening it reports that
+  }
+  if (ra == rb || canonical_directory(ra) == canonical_directory(rb)) return true;
+  struct stat sa {}, sb {};
+  return ::stat(ra.c_str(), &sa) == 0 && ::stat(rb.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
 AtomicFile::AtomicFile(const std::string& path, const std::string& option, std::ios::openmode mode)

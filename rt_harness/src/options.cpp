@@ -12,6 +12,7 @@
 
 #include <veloce/nlopt_solver.hpp>
 
+#include <veloce/harness/atomic_file.hpp>
 #include <veloce/harness/dump.hpp>
 
 namespace veloce::harness {
@@ -147,7 +148,12 @@ std::string HarnessOptions::validation_error() const {
            "(--controller pd, exfast, nlopt, classical or pd_ff), the baseline reads none";
   } else if (!dump_path.empty()) {
     DumpFormat format;
-    if (!dump_format_for(dump_path, format)) msg << "--dump must name a .csv or .npy file, got " << dump_path;
+    if (!dump_format_for(dump_path, format)) {
+      msg << "--dump must name a .csv or .npy file, got " << dump_path;
+    } else if (same_output_file(json_path, dump_path)) {
+      // The second output would overwrite the first (the report replaced by the dump).
+      msg << "--json and --dump name the same file (" << dump_path << "); give two paths";
+    }
   }
   return msg.str();
 }

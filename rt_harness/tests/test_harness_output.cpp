@@ -273,7 +273,23 @@ TEST(HarnessMainReliability, ARunIntoDevFullFailsAndDevNullIsKept) {
   EXPECT_NE(err.find("--json /dev/full: write failed"), std::string::npos) << err;
   EXPECT_TRUE(is_char_device("/dev/full"));
   EXPECT_EQ(run_main({"--controller", "pd", "--cycles", "100", "--priority", "0", "--cpu-dma-latency", "-1", "--quiet",
+                      "--json", "/dev/null", "--dump", "/dev/null"}),
+            static_cast<int>(vh::ExitCode::kBadArguments));  // one device for two outputs: refused
+  EXPECT_EQ(run_main({"--controller", "pd", "--cycles", "100", "--priority", "0", "--cpu-dma-latency", "-1", "--quiet",
                       "--json", "/dev/null"}),
             static_cast<int>(vh::ExitCode::kOk));
   EXPECT_TRUE(is_char_device("/dev/null"));
+}
+
+TEST(OptionsReliability, TheReportAndTheDumpMustBeTwoFiles) {
+  const std::string dir = temp_dir();
+  const vh::ParseResult same = parse({"--json", dir + "/x.csv", "--dump", dir + "/x.csv"});
+  ASSERT_FALSE(same.ok());
+  EXPECT_NE(same.error.find("--json and --dump name the same file"), std::string::npos) << same.error;
+  // The same file under two names: through a symlink, or with ./ in the path.
+  ASSERT_EQ(::symlink((dir + "/x.csv").c_str(), (dir + "/alias.csv").c_str()), 0);
+  EXPECT_FALSE(parse({"--json", dir + "/alias.csv", "--dump", dir + "/x.csv"}).ok());
+  EXPECT_FALSE(parse({"--json", dir + "/./x.csv", "--dump", dir + "/x.csv"}).ok());
+  EXPECT_TRUE(parse({"--json", dir + "/x.json", "--dump", dir + "/x.csv"}).ok());
+  std::remove((dir + "/alias.csv").c_str());
 }

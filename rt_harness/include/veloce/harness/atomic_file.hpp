@@ -21,6 +21,10 @@ namespace veloce::harness {
 //! HarnessError(kRuntimeError) naming `option` on a symlink loop.
 std::string follow_symlinks(const std::string& path, const std::string& option);
 
+//! True when the two output paths would write the same file: equal once their symlinks are
+//! followed, or the same existing file (device and inode) under two names.
+bool same_output_file(const std::string& a, const std::string& b);
+
 class AtomicFile {
  public:
   //! Creates the temporary file (or opens the device or FIFO); throws
