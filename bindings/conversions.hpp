@@ -127,11 +127,14 @@ inline Mat4 to_mat4(const py::handle& obj, const char* name) {
   return m;
 }
 
-//! A real number; finite unless allow_inf (then +-inf pass, NaN never does).
+//! A real number; finite unless allow_inf (then +-inf pass, NaN never does). A scalar only:
+//! a Python or numpy number or a 0-d array; a sequence or array of one element ([1.0],
+//! np.array([1.0])) is refused, not unwrapped (a scalar setting given as a list is a mistake).
 inline double to_double(const py::handle& obj, const char* name, bool allow_inf = false) {
   const DoubleArray a = as_double_array(obj, name);
-  if (a.ndim() != 0 && !(a.ndim() == 1 && a.shape(0) == 1)) {
-    throw py::value_error(std::string(name) + ": expected a number, got shape " + shape_string(a));
+  if (a.ndim() != 0) {
+    throw py::value_error(std::string(name) + ": expected a number, not a sequence or array, got shape " +
+                          shape_string(a));
   }
   const double v = *a.data();
   if (std::isnan(v) || (!allow_inf && std::isinf(v))) {

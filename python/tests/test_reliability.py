@@ -1,7 +1,9 @@
 """Reliability (issue 12): one-line CLI errors with documented exit codes, atomic outputs and
 complete result directories, strict input at the bindings, bounded simulation logs.
 
-Every "Found" case of the issue is a test here (or in test_properties.py / the C++ suites)."""
+Every "Found" case of the issue is a test here (or in test_properties.py / the C++ suites), and
+so is every case of "Reliability, round two" (the sections at the end: outputs that are not
+regular files, faulted runs, dropped input, scalars given as one-element lists)."""
 
 from __future__ import annotations
 
@@ -871,3 +873,42 @@ def test_atomic_writes_refuse_an_empty_path(tmp_path, monkeypatch):
         atomic.write_text("", "x")
     assert list(tmp_path.iterdir()) == []
 
+
+# --- 4. a scalar setting is a scalar -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make, name",
+    [
+        (lambda v: vr.PD(kp=v), "kp"),
+        (lambda v: vr.VeloceParams(plate_mass=v), "plate_mass"),
+        (lambda v: vr.PlantOptions(payload_mass=v), "payload_mass"),
+        (lambda v: vr.Plant(payload_mass=v), "payload_mass"),
+        (lambda v: vr.paper_scenario().sample(v), "t"),
+    ],
+)
+@pytest.mark.parametrize("one", [[0.1], (0.1,), np.array([0.1]), np.array([[0.1]])], ids=["list", "tuple", "array1", "array11"])
+def test_a_one_element_sequence_is_not_a_scalar(make, name, one):
+    with pytest.raises(ValueError, match=f"^{name}: expected a number"):
+        make(one)
+
+
+@pytest.mark.parametrize("scalar", [0.1, 1, np.float64(0.1), np.float32(0.1), np.int64(1), np.array(0.1)],
+                         ids=["float", "int", "f64", "f32", "i64", "0d"])  # fmt: skip
+def test_numpy_scalars_and_0d_arrays_stay_accepted(scalar):
+    assert vr.PD(kp=scalar).settings.kp == pytest.approx(float(scalar))
+    assert vr.VeloceParams(plate_mass=scalar).plate_mass == pytest.approx(float(scalar))
+    vr.paper_scenario().sample(scalar)
+
+
+def test_every_float_int_and_bool_setting_of_exfast_refuses_a_one_element_list():
+    cls = vr.ExFastSettings
+    defaults = vr.ExFastSettings().to_dict()
+    checked = 0
+    for name in cls.field_names:
+        value = defaults[name]
+        if isinstance(value, (bool, int, float)) and not isinstance(value, np.ndarray):
+            with pytest.raises(ValueError, match=f"{name}"):
+                vr.ExFastNmpcPd(**{name: [value]})
+            checked += 1
+    assert checked > 10
