@@ -705,6 +705,26 @@ def test_the_harness_binary_writes_devices_through_and_reports_dev_full(tmp_path
     assert json.loads(target.read_text())["cycles"]["executed"] == 500
 
 
+
+def test_harness_run_with_a_device_or_fifo_as_json_path_returns_the_report_and_writes_it_through(tmp_path):
+    import stat
+    import threading
+
+    from veloce_rt import harness
+
+    report = harness.run("pd", cycles=10, priority=0, json_path="/dev/null")
+    assert report["cycles"]["executed"] == 10 and stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    fifo = tmp_path / "report.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()))
+    reader.start()
+    report = harness.run("pd", cycles=10, priority=0, json_path=fifo)
+    reader.join(timeout=30)
+    assert json.loads(received[0]) == report and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    with pytest.raises(ValueError, match="json_path and dump name the same file"):
+        harness.run("pd", cycles=10, priority=0, json_path="/dev/null", dump="/dev/null")
+
 # --- 2. a run whose controller faulted is not reported as a success ----------------------------
 
 FAULTING = ["--controller", "pd", "--set", "max_joint_velocity=0.001", "--scenario", "short", "--duration", "0.5",

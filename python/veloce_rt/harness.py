@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .atomic import out_dir_path, write_text
+from .atomic import out_dir_path, output_target, write_text
 from .config import CONTROLLER_KINDS, settings_class, split_top_level
 
 __all__ = [
@@ -273,11 +273,19 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
     exe = Path(binary) if binary is not None else find_binary()
     run_s = cycles * period_us * 1e-6 if cycles is not None else float(DEFAULT_DURATION_S if duration_s is None else duration_s)
     run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
+    # A device or FIFO (/dev/null, a pipe) cannot be read back: the binary writes the report to
+    # a temporary file, which is parsed and then written through to json_path.
+    direct = json_path is not None and output_target(json_path)[1]
+    dump = bound.arguments["dump"]
+    if direct and dump is not None and os.path.realpath(dump) == os.path.realpath(json_path):
+        raise ValueError(f"json_path and dump name the same file ({os.fspath(json_path)}); give two paths")
     with tempfile.TemporaryDirectory(prefix="veloce-harness-") as tmp:
-        report_path = Path(json_path) if json_path is not None else Path(tmp) / "report.json"
+        report_path = Path(json_path) if json_path is not None and not direct else Path(tmp) / "report.json"
         _call(exe, [*argv, "--json", str(report_path), "--quiet"], given, timeout or run_s + 60.0)
-        with open(report_path, encoding="utf-8") as f:
-            return json.load(f)
+        text = report_path.read_text(encoding="utf-8")
+        if direct:
+            write_text(json_path, text)
+        return json.loads(text)
 
 
 # run's signature for help() and IDEs: build_args' keywords, then binary and timeout.
