@@ -1,7 +1,9 @@
 """Reliability (issue 12): one-line CLI errors with documented exit codes, atomic outputs and
 complete result directories, strict input at the bindings, bounded simulation logs.
 
-Every "Found" case of the issue is a test here (or in test_properties.py / the C++ suites)."""
+Every "Found" case of the issue is a test here (or in test_properties.py / the C++ suites), and
+so is every case of "Reliability, round two" (the sections at the end: outputs that are not
+regular files, faulted runs, dropped input, scalars given as one-element lists)."""
 
 from __future__ import annotations
 
@@ -166,8 +168,8 @@ def test_an_unexpected_exception_is_one_line_with_exit_70_and_debug_shows_it(tmp
 def test_exit_codes_are_documented():
     doc = (Path(__file__).resolve().parents[2] / "docs" / "experiments.md").read_text()
     section = doc.split("## Exit codes", 1)[1].split("\n## ", 1)[0]
-    for code in (cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_INTERNAL,
-                 cli.EXIT_INTERRUPTED):  # fmt: skip
+    for code in (cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_FAULTED,
+                 cli.EXIT_INTERNAL, cli.EXIT_INTERRUPTED):  # fmt: skip
         assert f"| {code} |" in section, code
 
 
@@ -624,3 +626,309 @@ def test_saving_a_log_copies_no_array_whole(tmp_path):
         tracemalloc.stop()
     assert peak < 4e6, peak
     np.testing.assert_array_equal(runs.RunLog.load(tmp_path / "big.npz")["X"], lg["X"])
+
+
+# --- Reliability, round two -----------------------------------------------------------------
+# --- 1. only a regular file is replaced: a symlink's target is written, a device straight through
+
+
+def test_write_text_through_a_symlink_keeps_the_link_and_updates_its_target(tmp_path):
+    target = tmp_path / "real" / "t.json"
+    target.parent.mkdir()
+    target.write_text("earlier")
+    link = tmp_path / "link.json"
+    link.symlink_to(Path("real") / "t.json")  # relative: resolved from the link's directory
+    atomic.write_text(link, "new")
+    assert link.is_symlink() and os.readlink(link) == str(Path("real") / "t.json")
+    assert target.read_text() == "new"
+    assert not [p for p in target.parent.iterdir() if p.name.endswith(".tmp")]
+    dangling = tmp_path / "dangling.json"
+    dangling.symlink_to(tmp_path / "created.json")
+    atomic.write_text(dangling, "made")
+    assert dangling.is_symlink() and (tmp_path / "created.json").read_text() == "made"
+    loop = tmp_path / "loop.json"
+    loop.symlink_to(loop)
+    with pytest.raises(OSError):
+        atomic.write_text(loop, "x")
+    assert loop.is_symlink()
+
+
+def test_write_text_into_a_fifo_goes_to_its_reader(tmp_path):
+    import stat
+    import threading
+
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()))
+    reader.start()
+    atomic.write_json(fifo, {"fifo": True})
+    reader.join(timeout=10)
+    assert received == ['{\n  "fifo": true\n}\n']
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert [p.name for p in tmp_path.iterdir()] == ["out.fifo"]
+
+
+def test_dev_null_stays_a_character_device_and_dev_full_is_a_write_error():
+    import stat
+
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    atomic.write_text("/dev/null", "discarded")
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full here")
+    with pytest.raises(OSError) as e:
+        atomic.write_text("/dev/full", "x")
+    assert e.value.errno == errno.ENOSPC and e.value.filename == "/dev/full"
+    assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+
+
+def test_the_harness_binary_writes_devices_through_and_reports_dev_full(tmp_path):
+    import stat
+
+    from veloce_rt import harness
+
+    exe = str(harness.find_binary())
+    fast = ["--controller", "pd", "--priority", "0", "--cpu-dma-latency", "-1", "--duration-s", "0.05", "--quiet"]
+    assert subprocess.run([exe, *fast, "--json", "/dev/null"]).returncode == 0
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    if os.path.exists("/dev/full"):
+        proc = subprocess.run([exe, *fast, "--json", "/dev/full"], capture_output=True, text=True)
+        assert proc.returncode == harness.EXIT_RUNTIME_ERROR, proc.stderr
+        assert "--json /dev/full: write failed (No space left on device)" in proc.stderr
+        assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+    target = tmp_path / "report.json"
+    target.write_text("earlier")
+    (tmp_path / "link.json").symlink_to("report.json")
+    assert subprocess.run([exe, *fast, "--json", str(tmp_path / "link.json")]).returncode == 0
+    assert (tmp_path / "link.json").is_symlink()
+    assert json.loads(target.read_text())["cycles"]["executed"] == 500
+
+
+
+def test_harness_run_with_a_device_or_fifo_as_json_path_returns_the_report_and_writes_it_through(tmp_path):
+    import stat
+    import threading
+
+    from veloce_rt import harness
+
+    report = harness.run("pd", cycles=10, priority=0, json_path="/dev/null")
+    assert report["cycles"]["executed"] == 10 and stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    fifo = tmp_path / "report.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()))
+    reader.start()
+    report = harness.run("pd", cycles=10, priority=0, json_path=fifo)
+    reader.join(timeout=30)
+    assert json.loads(received[0]) == report and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    with pytest.raises(ValueError, match="json_path and dump name the same file"):
+        harness.run("pd", cycles=10, priority=0, json_path="/dev/null", dump="/dev/null")
+
+# --- 2. a run whose controller faulted is not reported as a success ----------------------------
+
+FAULTING = ["--controller", "pd", "--set", "max_joint_velocity=0.001", "--scenario", "short", "--duration", "0.5",
+            "--no-progress"]  # fmt: skip
+
+
+def _short_trajectory():
+    from veloce_rt.config import ScenarioSpec
+
+    return ScenarioSpec("short").build()
+
+
+def test_sim_result_records_the_first_fault_and_counts_the_steps():
+    r = vr.simulate(vr.PD(max_joint_velocity=0.001), _short_trajectory(), duration=0.5)
+    status = np.asarray(r.status)
+    fault = int(vr.ControllerStatus.FAULT)
+    first = int(np.argmax(status == fault))
+    assert r.faulted and r.error == "" and not r.tripped
+    assert r.fault_time == pytest.approx(float(r.t[first]), abs=0.0)
+    assert f"(step {first})" in r.fault_reason and f"{int(np.sum(status == fault))} of 5000 steps" in r.fault_reason
+    m = r.metrics()
+    assert m["faulted"] is True and m["fault_steps"] == int(np.sum(status == fault)) > 4000
+    assert r.step_statistics()["status_counts"]["FAULT"] == m["fault_steps"]
+    ok = vr.simulate(vr.PD(), _short_trajectory(), duration=0.5)
+    assert not ok.faulted and ok.fault_time is None and ok.fault_reason == ""
+    assert ok.metrics()["fault_steps"] == 0 and ok.metrics()["faulted"] is False
+
+
+def test_simulate_with_a_faulting_controller_warns_and_exits_5(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert _run(["simulate", *FAULTING, "--out", str(out), "--no-figures"]) == cli.EXIT_FAULTED
+    captured = capsys.readouterr()
+    lines = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("veloce-rt simulate: warning: the controller of ") and "faulted" in lines[0]
+    assert "controller fault at t = " in lines[0]
+    header = next(ln for ln in captured.out.splitlines() if ln.startswith("| controller"))
+    assert header.rstrip().endswith("| faults |")
+    (row,) = json.loads((out / "simulate.json").read_text())["rows"]
+    assert row["fault_steps"] > 4000 and row["fault_time"] > 0 and "controller fault" in row["fault_reason"]
+    assert "| faults |" in (out / "simulate.md").read_text()
+    assert (out / "manifest.json").is_file()  # the outputs are written all the same
+
+
+def test_compare_names_the_faulted_run_only_and_exits_5(capsys):
+    argv = ["compare", "pd", "pd:max_joint_velocity=0.001,label='slow limit'", "--scenario", "short", "--duration", "0.2",
+            "--no-progress"]  # fmt: skip
+    assert _run(argv) == cli.EXIT_FAULTED
+    captured = capsys.readouterr()
+    lines = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "the controller of slow limit faulted" in lines[0], captured.err
+    rows = [ln for ln in captured.out.splitlines() if ln.startswith("| ") and not ln.startswith("| controller")]
+    assert rows[0].rstrip().endswith("| 0 |") and not rows[1].rstrip().endswith("| 0 |")
+
+
+def test_a_run_without_fault_still_exits_0_with_a_zero_faults_column(capsys):
+    assert _run(["simulate", *FAST]) == cli.EXIT_OK
+    captured = capsys.readouterr()
+    assert "warning" not in captured.err
+    row = next(ln for ln in captured.out.splitlines() if ln.startswith("| ") and not ln.startswith("| controller"))
+    assert row.rstrip().endswith("| 0 |")
+
+
+# --- 3. input silently ignored or dropped is an error ------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", *FAST, "--plant", "period=0"], "period must be positive"),
+        (["simulate", "--controller", "pd", "--waypoints", "", "--duration", "0.05", "--no-progress"], "--waypoints: no waypoints given"),
+        (["simulate", "--controller", "pd", "--waypoints", " ; ", "--duration", "0.05", "--no-progress"], "--waypoints: no waypoints given"),
+        (["simulate", *FAST, "--waypoints", "0,0,-580,0; 0,0,-625,0"], "--scenario short and --waypoints: give one or the other"),
+        (["simulate", *FAST, "--out", ""], "--out: empty path"),
+        (["compare", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress", "--out", ""], "--out: empty path"),
+        (["bench", "--horizons", "1", "--duration", "0.05", "--no-progress", "--out", ""], "--out: empty path"),
+        (["sweep", "--param", "plant.payload_mass=0,0.1", "--no-progress", "--out", ""], "--out: empty path"),
+        (["reproduce", "--quick", "--no-progress", "--out", ""], "--out: empty path"),
+        (["harness", "--controller", "pd", "--priority", "0", "--duration-s", "0.05", "--cycles", "10"],
+         "give --cycles or --duration-s, not both"),
+    ],
+)  # fmt: skip
+def test_input_that_was_dropped_is_a_one_line_error(argv, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # an empty --out used to write here
+    assert _run(argv) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert message in line, line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plant_option_of_zero_is_used_not_dropped(capsys):
+    # encoder_counts_per_rev=0 (exact angles) was dropped with every other falsy value.
+    assert _run(["simulate", *FAST, "--plant", "encoder_counts_per_rev=0"]) == cli.EXIT_OK
+    exact = capsys.readouterr().out
+    assert _run(["simulate", *FAST]) == cli.EXIT_OK
+    assert "plant: default plant, encoder_counts_per_rev=0\n" in exact
+    assert "encoder_counts_per_rev" not in capsys.readouterr().out
+
+
+def test_bench_horizons_with_an_empty_item_is_refused(capsys):
+    assert _run(["bench", "--horizons", "1,,5", "--duration", "0.05", "--no-progress"]) == cli.EXIT_USAGE
+    assert "expected integers separated by commas (no empty item), got '1,,5'" in capsys.readouterr().err
+    assert cli.int_list("1, 5") == [1, 5]
+
+
+def _toml(tmp_path, text):
+    path = tmp_path / "exp.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_simulate_refuses_a_config_with_two_controllers_unless_one_is_chosen(tmp_path, capsys):
+    cfg = _toml(tmp_path, '[scenario]\npreset = "short"\nduration = 0.05\n[[controllers]]\nkind = "pd"\n'
+                          '[[controllers]]\nkind = "pd_observer"\n')  # fmt: skip
+    assert _run(["simulate", "--config", cfg, "--no-progress"]) == cli.EXIT_ERROR
+    assert "2 [[controllers]] tables, simulate runs one; use veloce-rt compare" in _one_line_error(capsys)
+    assert _run(["simulate", "--config", cfg, "--controller", "pd", "--no-progress"]) == cli.EXIT_OK
+    assert _run(["compare", "--config", cfg, "--no-progress"]) == cli.EXIT_OK
+
+
+def test_a_scenario_with_a_preset_and_waypoints_is_refused(tmp_path, capsys):
+    from veloce_rt.config import ScenarioSpec
+
+    waypoints = "waypoints_mm_deg = [[0, 0, -580, 0], [0, 0, -625, 0]]\nduration = 0.05\n"
+    cfg = _toml(tmp_path, f'[scenario]\npreset = "short"\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", cfg, "--no-progress"]) == cli.EXIT_ERROR
+    assert "[scenario]: preset 'short' and waypoints_mm_deg: give one or the other" in _one_line_error(capsys)
+    custom = _toml(tmp_path, f'[scenario]\npreset = "custom"\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", custom, "--no-progress"]) == cli.EXIT_OK
+    bare = _toml(tmp_path, f'[scenario]\n{waypoints}[controller]\nkind = "pd"\n')
+    assert _run(["simulate", "--config", bare, "--no-progress"]) == cli.EXIT_OK
+    with pytest.raises(ValueError, match="preset 'short' and waypoints_mm_deg"):
+        ScenarioSpec("short", [[0, 0, -580, 0], [0, 0, -625, 0]])
+    assert ScenarioSpec(waypoints_mm_deg=[[0, 0, -580, 0], [0, 0, -625, 0]]).preset == "custom"
+
+
+def test_the_harness_refuses_one_path_for_the_report_and_the_dump(tmp_path):
+    from veloce_rt import harness
+
+    same = tmp_path / "x.csv"
+    with pytest.raises(ValueError, match="json_path and dump name the same file"):
+        harness.run("pd", cycles=10, priority=0, json_path=same, dump=same)
+    assert not same.exists()
+    exe = str(harness.find_binary())
+    proc = subprocess.run([exe, "--controller", "pd", "--priority", "0", "--cycles", "10", "--dump", str(same), "--json",
+                           str(same)], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == harness.EXIT_BAD_ARGUMENTS and "--json and --dump name the same file" in proc.stderr
+    assert not same.exists()
+
+
+def test_harness_run_refuses_a_duration_and_a_cycle_count_together():
+    from veloce_rt import harness
+
+    with pytest.raises(ValueError, match="give duration_s or cycles, not both"):
+        harness.run(duration_s=0.05, cycles=10, priority=0)
+    with pytest.raises(ValueError, match="give duration_s or cycles, not both"):
+        harness.build_args("pd", 0.05, cycles=10)
+    assert harness.run("pd", cycles=10, priority=0)["cycles"]["executed"] == 10
+    assert "--duration-s" in harness.build_args("pd")  # neither: the default second
+    with pytest.raises(ValueError, match="out: empty path"):
+        harness.sweep("horizon=1", out="", priority=0)
+
+
+def test_atomic_writes_refuse_an_empty_path(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="empty path"):
+        atomic.write_text("", "x")
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- 4. a scalar setting is a scalar -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make, name",
+    [
+        (lambda v: vr.PD(kp=v), "kp"),
+        (lambda v: vr.VeloceParams(plate_mass=v), "plate_mass"),
+        (lambda v: vr.PlantOptions(payload_mass=v), "payload_mass"),
+        (lambda v: vr.Plant(payload_mass=v), "payload_mass"),
+        (lambda v: vr.paper_scenario().sample(v), "t"),
+    ],
+)
+@pytest.mark.parametrize("one", [[0.1], (0.1,), np.array([0.1]), np.array([[0.1]])], ids=["list", "tuple", "array1", "array11"])
+def test_a_one_element_sequence_is_not_a_scalar(make, name, one):
+    with pytest.raises(ValueError, match=f"^{name}: expected a number"):
+        make(one)
+
+
+@pytest.mark.parametrize("scalar", [0.1, 1, np.float64(0.1), np.float32(0.1), np.int64(1), np.array(0.1)],
+                         ids=["float", "int", "f64", "f32", "i64", "0d"])  # fmt: skip
+def test_numpy_scalars_and_0d_arrays_stay_accepted(scalar):
+    assert vr.PD(kp=scalar).settings.kp == pytest.approx(float(scalar))
+    assert vr.VeloceParams(plate_mass=scalar).plate_mass == pytest.approx(float(scalar))
+    vr.paper_scenario().sample(scalar)
+
+
+def test_every_float_int_and_bool_setting_of_exfast_refuses_a_one_element_list():
+    cls = vr.ExFastSettings
+    defaults = vr.ExFastSettings().to_dict()
+    checked = 0
+    for name in cls.field_names:
+        value = defaults[name]
+        if isinstance(value, (bool, int, float)) and not isinstance(value, np.ndarray):
+            with pytest.raises(ValueError, match=f"{name}"):
+                vr.ExFastNmpcPd(**{name: [value]})
+            checked += 1
+    assert checked > 10
