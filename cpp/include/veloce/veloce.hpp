@@ -20,5 +20,6 @@
 #include <veloce/simulation.hpp>
 #include <veloce/state_observer.hpp>
 #include <veloce/status.hpp>
+#include <veloce/structural_compliance.hpp>
 #include <veloce/trajectory.hpp>
 #include <veloce/types.hpp>
