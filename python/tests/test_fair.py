@@ -89,6 +89,30 @@ def test_the_ablation_runs_every_variant_for_both_kinds():
     assert "robot: rigid arms" in ablation.markdown(table)
 
 
+def test_a_series_fixes_its_torque_limit_in_every_trial_and_in_the_reference():
+    ser = tuning.SERIES["40nm"]
+    assert ser.fixed_settings("pd") == {"torque_limit": 40.0}
+    assert ser.fixed_settings("exfast") == {"torque_limit": 40.0, "nmpc_torque_limit": 40.0}
+    assert tuning.SERIES["8nm"].fixed_settings("exfast") == {}
+    r = tuning.tune("exfast", trials=2, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False, fixed=ser.fixed_settings("exfast"))
+    for t in r.trials:
+        assert t.settings["torque_limit"] == 40.0 and t.settings["nmpc_torque_limit"] == 40.0
+    doc = tuning.to_toml_dict({"exfast": r}, "test", "40nm")
+    assert doc["protocol"]["series"] == "40nm" and doc["protocol"]["torque_limit_nm"] == 40.0
+    assert doc["protocol"]["tuning_scenarios"] == [s.describe() for s in tuning.FAST_TUNING_SCENARIOS]
+    with pytest.raises(ValueError, match="series"):
+        tuning.tune_all(("pd",), trials=1, series="20nm", progress=False)
+
+
+def test_the_shipped_fast_series_is_tuned_at_its_limit():
+    data = tuning.load_tuned(tuning.TUNED_40NM_TOML)
+    assert data["protocol"]["series"] == "40nm" and data["protocol"]["trials"] >= 100
+    for k in tuning.TUNED_KINDS:
+        assert data[k]["settings"]["torque_limit"] == 40.0
+        tuning.tuned_spec(k, data).build()
+        assert data[k]["convergence"]["flattened"]
+
+
 def test_tune_rejects_bad_arguments():
     with pytest.raises(ValueError, match="kind"):
         tuning.tune("lqr")
@@ -145,7 +169,7 @@ def test_paired_improvement_leaves_out_tripped_pairs():
 def test_fair_evaluation_on_a_tiny_test_set(tmp_path):
     tuned = tuning.load_tuned()
     test = fair.TestSet(mc_seeds=2, mc_scenario=ScenarioSpec("short", duration=0.3), speed_move_times=(0.4,), speed_seeds=1,
-                        contour_seeds=1)  # fmt: skip
+                        contour_seeds=1, fast_move_times=(0.12,))  # fmt: skip
     table = fair.evaluate(tuned, test, progress=False)
     mc = table["monte_carlo"]["summary"]
     assert set(mc["controllers"]) == set(fair.controllers(tuned))
@@ -164,6 +188,13 @@ def test_fair_evaluation_on_a_tiny_test_set(tmp_path):
     assert "exfast_tuned:pd_ff_eq" in mc["equal_chatter"]
     assert [r["move_time_s"] for r in table["speed_verdict"]] == [0.4]
     assert "## The floor" in md and "## At equal chatter" in md and "## Verdict per speed" in md
+    # the series with the drives' real torque, from its own tuned file
+    fs = table["fast_series"]
+    assert fs["torque_limit_nm"] == 40.0 and [s["move_time_s"] for s in fs["speed"]] == [0.12]
+    assert set(fs["speed"][0]["summary"]["controllers"]) == set(fair.FAST_SERIES_CONTROLLERS)
+    for st in fs["settings"].values():
+        assert st["torque_limit"] == 40.0
+    assert "## Speed with the drives' real torque" in md
     paths = fair.write(tmp_path, table, tuned)
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
     assert (tmp_path / "fair_table.md").read_text() == md

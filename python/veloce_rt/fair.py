@@ -32,7 +32,7 @@ from .config import ControllerSpec, ScenarioSpec
 from .formatting import fmt_number
 from .jsonable import plain
 from .runs import METRIC_LABELS, METRICS, TRUE_METRICS, build_all, improvement_pct
-from .tuning import case_metrics, load_tuned, realistic_plant, tuned_spec
+from .tuning import SERIES, case_metrics, load_tuned, realistic_plant, tuned_spec
 
 TEST_SEED0 = 100
 
@@ -98,10 +98,14 @@ class TestSet:
     speed_move_times: tuple[float, ...] = (0.5, 0.35, 0.25, 0.2, 0.15)
     speed_seeds: int = 5
     contour_seeds: int = 5
+    #: The series with the drives' real torque (tuning.SERIES["40nm"], its own tuned file):
+    #: 5.2, 8.2 and 11.8 g, on the speed_seeds robots.
+    fast_move_times: tuple[float, ...] = (0.15, 0.12, 0.1)
 
     @staticmethod
     def quick() -> TestSet:
-        return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2)
+        return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2,
+                       fast_move_times=(0.12,))  # fmt: skip
 
 
 def at_chatter(tuned: Mapping[str, Any], kind: str, budget_nm: float, label: str) -> ControllerSpec | None:
@@ -211,24 +215,34 @@ def _run_group(
     return out
 
 
+#: The controllers of the series with the drives' real torque (keys of controllers()).
+FAST_SERIES_CONTROLLERS = ("pd_tuned", "pd_ff_tuned", *CANDIDATES, "pd_ff_eq")
+
+
 def evaluate(
     tuned: Mapping[str, Any] | None = None,
     test: TestSet | None = None,
     workers: int = 2,
     progress: bool = True,
+    tuned_fast: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Runs the test set (module docstring) and returns the fair table as a plain dict."""
+    """Runs the test set (module docstring) and returns the fair table as a plain dict.
+    tuned_fast: the tuned file of the series with the drives' real torque (default: the
+    package's tuned_40nm.toml)."""
     tuned = tuned if tuned is not None else load_tuned()
+    tuned_fast = tuned_fast if tuned_fast is not None else load_tuned(SERIES["40nm"].toml)
     test = test or TestSet()
     specs = controllers(tuned)
-    build_all(specs.values())  # a bad tuned setting fails here, before any run
+    all_fast = controllers(tuned_fast)
+    fast_specs = {k: all_fast[k] for k in FAST_SERIES_CONTROLLERS if k in all_fast}
+    build_all([*specs.values(), *fast_specs.values()])  # a bad tuned setting fails here, before any run
     mc_seeds = [TEST_SEED0 + i for i in range(test.mc_seeds)]
     speed_seeds = [TEST_SEED0 + i for i in range(test.speed_seeds)]
     contour_seeds = [TEST_SEED0 + i for i in range(test.contour_seeds)]
     speed_specs = {k: specs[k] for k in ("pd_tuned", "pd_ff_tuned", "pd_ff_any", *CANDIDATES, "pd_ff_eq", "pd_ff_low", "exfast_low")
                    if k in specs}  # fmt: skip
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
-    total += len(speed_specs) * len(contour_seeds)
+    total += len(speed_specs) * len(contour_seeds) + len(test.fast_move_times) * len(fast_specs) * len(speed_seeds)
     from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
 
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
@@ -241,6 +255,12 @@ def evaluate(
                 runs = _run_group(speed_specs, sc, speed_seeds, pool, lambda: bar.update(1))
                 speeds.append({"move_time_s": mt, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
                                "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
+            fast = []
+            for mt in test.fast_move_times:
+                sc = speed_scenario(mt)
+                runs = _run_group(fast_specs, sc, speed_seeds, pool, lambda: bar.update(1))
+                fast.append({"move_time_s": mt, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
+                             "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
             sc = contour_scenario()
             contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
     finally:
@@ -256,8 +276,17 @@ def evaluate(
         "monte_carlo": {"scenario": test.mc_scenario.to_dict(), "seeds": mc_seeds, "runs": mc, "summary": mc_summary},
         "speed": speeds,
         "contour": {"scenario": sc.to_dict(), "seeds": contour_seeds, "runs": contour_runs, "summary": summarize(contour_runs)},
-        "verdict": verdict(mc_summary, speeds),
+        "verdict": verdict(mc_summary, [*speeds, *fast]),
         "speed_verdict": speed_verdict(speeds),
+        "fast_series": {
+            "description": SERIES["40nm"].description,
+            "torque_limit_nm": SERIES["40nm"].torque_limit_nm,
+            "protocol": dict(tuned_fast.get("protocol", {})),
+            "labels": {k: s.display_label for k, s in fast_specs.items()},
+            "settings": {k: s.settings for k, s in fast_specs.items()},
+            "speed": fast,
+            "speed_verdict": speed_verdict(fast),
+        },
     }
 
 
@@ -403,6 +432,7 @@ def markdown(table: Mapping[str, Any]) -> str:
                 )
         lines.append(f"- {labels[cand]} never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
     lines += _speed_verdict_lines(table)
+    lines += _fast_series_lines(table)
     lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
     for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "exfast_ff_tuned"):
         s = table["settings"][name]
@@ -452,9 +482,34 @@ def _equal_chatter_lines(table: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _speed_verdict_lines(table: Mapping[str, Any]) -> list[str]:
+def _fast_series_lines(table: Mapping[str, Any]) -> list[str]:
+    fs = table.get("fast_series")
+    if not fs:
+        return []
+    labels = fs["labels"]
+    lines = ["", f"## Speed with {fs['description']}", ""]
+    lines.append(f"Every controller tuned by the same protocol with its torque limit at {fs['torque_limit_nm']:g} N m, on its "
+                 f"own tuning motions ({'; '.join(fs['protocol'].get('tuning_scenarios', []))}), in tuned_40nm.toml. "
+                 "Each cell: RMSE_tra / above the floor [mm] / chatter [N m] / trips.")  # fmt: skip
+    names = list(fs["speed"][0]["summary"]["controllers"]) if fs["speed"] else []
+    lines += ["", "| move time [s] | peak acc. [g] | " + " | ".join(labels[n] for n in names) + " |",
+              "|---:|---:|" + "---:|" * len(names)]  # fmt: skip
+    for sp in fs["speed"]:
+        cs = sp["summary"]["controllers"]
+        cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['above_floor_rmse_tra_mm']['mean'])} / "
+                 f"{_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']}" for n in names]  # fmt: skip
+        lines.append(f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | " + " | ".join(cells) + " |")
+    lines += _speed_verdict_lines({"labels": labels, "speed_verdict": fs["speed_verdict"]},
+                                  f"Verdict per speed with {fs['description']}")  # fmt: skip
+    lines += ["", "Settings of the tuned controllers of this series (veloce_rt/tuned_40nm.toml):", ""]
+    for name, st in fs["settings"].items():
+        lines.append(f"- {labels[name]}: " + ", ".join(f"{k} = {_f(v[0] if isinstance(v, list) else v, 4)}" for k, v in st.items()))
+    return lines
+
+
+def _speed_verdict_lines(table: Mapping[str, Any], title: str = "Verdict per speed") -> list[str]:
     labels = table["labels"]
-    lines = ["", "## Verdict per speed (tuned Ex-Fast NMPC-PD against the tuned PD + feedforward)", ""]
+    lines = ["", f"## {title} (tuned Ex-Fast NMPC-PD against the tuned PD + feedforward)", ""]
     lines.append(f"Goal: >= {SPEED_GOALS['low']:g} % below {SPEED_GOAL_FROM_G:g} g and >= {SPEED_GOALS['high']:g} % from "
                  f"{SPEED_GOAL_FROM_G:g} g up, on RMSE_q and on RMSE_tra above the floor (the CI's low end), with no extra "
                  "trip; 'not worse': no primary figure worse beyond the CI.")  # fmt: skip
@@ -478,6 +533,9 @@ def strip_runs(table: Mapping[str, Any]) -> dict[str, Any]:
     t["monte_carlo"] = {k: v for k, v in table["monte_carlo"].items() if k != "runs"}
     t["contour"] = {k: v for k, v in table["contour"].items() if k != "runs"}
     t["speed"] = [{k: v for k, v in s.items() if k != "runs"} for s in table["speed"]]
+    if "fast_series" in table:
+        t["fast_series"] = {**table["fast_series"],
+                            "speed": [{k: v for k, v in s.items() if k != "runs"} for s in table["fast_series"]["speed"]]}  # fmt: skip
     return plain(t)
 
 

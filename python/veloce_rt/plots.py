@@ -684,42 +684,51 @@ def fig_convergence(tuned: Mapping[str, Any], path: Path) -> Path:
 @styled
 def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     """True-state RMSE_tra of each controller, and the candidate's improvement over each tuned
-    baseline (95 % CI), against the peak acceleration of the pick-and-place cycle."""
-    speeds = table["speed"]
-    g = np.array([s["peak_acceleration_g"] for s in speeds])
-    labels = table["labels"]
+    baseline (95 % CI), against the peak acceleration of the pick-and-place cycle: the paper's
+    ±8 N m series (solid) and, where the table has it, the series with the drives' real torque
+    (dashed, its own tuned controllers)."""
     fig, (a1, a2) = subplots(1, 2, figsize=(12, 4.6))
-    names = list(speeds[0]["summary"]["controllers"]) if speeds else []
-    for i, n in enumerate(names):
-        y = [s["summary"]["controllers"][n]["true_rmse_tra_mm"]["mean"] for s in speeds]
-        y = [np.nan if v is None else v for v in y]
-        trips = [s["summary"]["controllers"][n]["trips"] for s in speeds]
-        a1.plot(g, y, "-o", color=CYCLE[i % len(CYCLE)], label=labels[n])
-        for gx, yv, tr in zip(g, y, trips):
-            if tr:
-                a1.annotate(f"{tr} trip(s)", (gx, yv if np.isfinite(yv) else 0), fontsize=7, color=CYCLE[i % len(CYCLE)])
+    fast = table.get("fast_series") or {}
+    all_series = [("±8 N m", "-", table["speed"], table["labels"])]
+    if fast.get("speed"):
+        all_series.append((f"±{fast['torque_limit_nm']:g} N m", "--", fast["speed"], fast["labels"]))
+    colors: dict[str, str] = {}
+    for tag, ls, speeds, labels in all_series:
+        g = np.array([s["peak_acceleration_g"] for s in speeds])
+        names = list(speeds[0]["summary"]["controllers"]) if speeds else []
+        for n in names:
+            c = colors.setdefault(n, CYCLE[len(colors) % len(CYCLE)])
+            y = [s["summary"]["controllers"][n]["true_rmse_tra_mm"]["mean"] for s in speeds]
+            y = [np.nan if v is None else v for v in y]
+            trips = [s["summary"]["controllers"][n]["trips"] for s in speeds]
+            a1.plot(g, y, ls, marker="o", color=c, label=f"{labels[n]}, {tag}")
+            for gx, yv, tr in zip(g, y, trips):
+                if tr:
+                    a1.annotate(f"{tr} trip(s)", (gx, yv if np.isfinite(yv) else 0), fontsize=7, color=c)
+        pairs = [(cand, b) for cand in table["candidates"] for b in ("pd_tuned", "pd_ff_tuned")]
+        for j, (cand, b) in enumerate(pairs):
+            m, lo, hi = [], [], []
+            for s in speeds:
+                ci = s["summary"]["improvement_pct"].get(cand, {}).get(b, {}).get("true_rmse_tra_mm", {})
+                m.append(np.nan if ci.get("mean") is None else ci["mean"])
+                lo.append(np.nan if ci.get("lo") is None else ci["lo"])
+                hi.append(np.nan if ci.get("hi") is None else ci["hi"])
+            if all(np.isnan(m)):
+                continue
+            m, lo, hi = map(np.array, (m, lo, hi))
+            err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
+            a2.errorbar(g + 0.02 * j, m, yerr=err, fmt=ls, marker="o", capsize=3, label=f"{labels[cand]} over {labels[b]}, {tag}")
     a1.set_yscale("log")
     a1.set_xlabel("peak acceleration of the cycle [g]")
     a1.set_ylabel("true-state RMSE_tra [mm] (log)")
     a1.set_title("Tracking error against speed")
-    a1.legend()
-    series = [(c, b) for c in table["candidates"] for b in ("pd_tuned", "pd_ff_tuned")]
-    for j, (cand, b) in enumerate(series):
-        m, lo, hi = [], [], []
-        for s in speeds:
-            c = s["summary"]["improvement_pct"].get(cand, {}).get(b, {}).get("true_rmse_tra_mm", {})
-            m.append(np.nan if c.get("mean") is None else c["mean"])
-            lo.append(np.nan if c.get("lo") is None else c["lo"])
-            hi.append(np.nan if c.get("hi") is None else c["hi"])
-        m, lo, hi = map(np.array, (m, lo, hi))
-        err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
-        a2.errorbar(g + 0.02 * j, m, yerr=err, fmt="-o", capsize=3, label=f"{labels[cand]} over {labels[b]}")
+    a1.legend(fontsize=6)
     for goal in table.get("goals", {}).values():
         a2.axhline(goal, color="gray", ls=":", lw=1)
     a2.axhline(0.0, color="black", lw=0.8)
     a2.set_xlabel("peak acceleration of the cycle [g]")
     a2.set_ylabel("improvement of RMSE_tra [%] (95 % CI)")
     a2.set_title("Improvement of the tuned Ex-Fast NMPC-PD (paired per seed)")
-    a2.legend()
+    a2.legend(fontsize=6)
     fig.tight_layout()
     return save(fig, path)

@@ -127,6 +127,47 @@ TUNING_SCENARIOS: tuple[ScenarioSpec, ...] = (
 #: Plant seeds of the tuning set (the test set's seeds start at 100).
 TUNING_SEEDS: tuple[int, ...] = (1, 2)
 
+#: The tuning motions of the series with the drives' real torque: one pick-and-place cycle at
+#: 0.14 s and one at 0.11 s moves (6.7 and 10.8 g), between the test set's 0.15, 0.12 and 0.1 s.
+FAST_TUNING_SCENARIOS: tuple[ScenarioSpec, ...] = (
+    ScenarioSpec("pick_and_place", move_time=0.14, dwell=0.1, duration=6 * 0.24),
+    ScenarioSpec("pick_and_place", move_time=0.11, dwell=0.1, duration=6 * 0.21),
+)
+
+#: The file of the series with the drives' real torque (``veloce-rt tune --series 40nm``).
+TUNED_40NM_TOML = TUNED_TOML.with_name("tuned_40nm.toml")
+
+
+@dataclass(frozen=True)
+class Series:
+    """One tuning series: the controllers' torque limit, the tuning motions and the file. The
+    limit is a fixed setting of every kind (and of the score's reference, Table II's PD), never
+    searched; None keeps the kinds' defaults (Table II's 8 N m)."""
+
+    name: str
+    torque_limit_nm: float | None
+    scenarios: tuple[ScenarioSpec, ...]
+    toml: Path
+    description: str
+
+    def fixed_settings(self, kind: str) -> dict[str, float]:
+        """The settings every trial of `kind` gets: the torque limit, and for the Ex-Fast kinds
+        the NMPC term's own bound (Table II's 8 N m too)."""
+        if self.torque_limit_nm is None:
+            return {}
+        fixed = {"torque_limit": float(self.torque_limit_nm)}
+        if kind in ("exfast", "exfast_ff"):
+            fixed["nmpc_torque_limit"] = float(self.torque_limit_nm)
+        return fixed
+
+
+#: The series: the paper's +-8 N m with the tuning set above, and the drives' real torque
+#: (VELOCE's motors give 127 N m peak; +-40 N m keeps a margin) on fast pick-and-place.
+SERIES: dict[str, Series] = {
+    "8nm": Series("8nm", None, TUNING_SCENARIOS, TUNED_TOML, "the paper's torque limit, +-8 N m"),
+    "40nm": Series("40nm", 40.0, FAST_TUNING_SCENARIOS, TUNED_40NM_TOML, "the drives' real torque, +-40 N m"),
+}
+
 #: Score of a run that tripped (the paper's PD scores 1.0).
 TRIP_SCORE = 100.0
 
@@ -267,8 +308,10 @@ def tune(
     workers: int = 2,
     progress: bool = True,
     reference_metrics: list[dict[str, Any]] | None = None,
+    fixed: Mapping[str, Any] | None = None,
 ) -> TuneResult:
-    """Tunes one controller kind by the protocol (module docstring). Deterministic for a seed."""
+    """Tunes one controller kind by the protocol (module docstring). Deterministic for a seed.
+    `fixed`: settings every trial gets, never searched (a series' torque limit)."""
     import optuna  # here, not at the top: it takes a second to import, and vr.tune is re-exported by the package
 
     kind = _check_kind(kind)
@@ -282,16 +325,17 @@ def tune(
     cases = tuning_cases(scenarios, plant_seeds)
     if not cases:
         raise ValueError("scenarios, plant_seeds: the tuning set is empty")
+    fixed_settings = dict(fixed or {})
     pool = ThreadPoolExecutor(max_workers=workers)  # simulate releases the GIL
     try:
         if reference_metrics is None:
-            reference_metrics = reference_case_metrics(cases, pool)
+            reference_metrics = reference_case_metrics(cases, pool, fixed_settings.get("torque_limit"))
         space = SEARCH_SPACES[kind]
         evaluated: list[Trial] = []
 
         def objective(trial: optuna.Trial) -> tuple[float, float]:
             values = {d.name: d.suggest(trial) for d in space}
-            settings = {d.name: d.value(values[d.name]) for d in space}
+            settings = {**fixed_settings, **{d.name: d.value(values[d.name]) for d in space}}
             spec = ControllerSpec(kind, settings)
             metrics = list(pool.map(lambda c: case_metrics(spec, c[0], c[1]), cases))
             scores = [score(m, r) for m, r in zip(metrics, reference_metrics)]
@@ -324,9 +368,12 @@ def tune(
     return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials)
 
 
-def reference_case_metrics(cases: Sequence[tuple[ScenarioSpec, PlantSpec]], pool: ThreadPoolExecutor) -> list[dict[str, Any]]:
-    """Table II's PD on every case: the scale of the tracking score. It must not trip there."""
-    pd = ControllerSpec("pd")
+def reference_case_metrics(
+    cases: Sequence[tuple[ScenarioSpec, PlantSpec]], pool: ThreadPoolExecutor, torque_limit_nm: float | None = None
+) -> list[dict[str, Any]]:
+    """Table II's PD on every case (at the series' torque limit): the scale of the tracking
+    score. It must not trip there."""
+    pd = ControllerSpec("pd", {} if torque_limit_nm is None else {"torque_limit": float(torque_limit_nm)})
     metrics = list(pool.map(lambda c: case_metrics(pd, c[0], c[1]), cases))
     for (scenario, plant), m in zip(cases, metrics):
         if m["tripped"]:
@@ -356,16 +403,22 @@ def tune_all(
     workers: int = 2,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    series: str = "8nm",
 ) -> dict[str, TuneResult]:
-    """Every kind by the same protocol: same budget, same tuning set, same selection."""
+    """Every kind by the same protocol: same budget, same tuning set, same selection; the
+    series (SERIES) sets the torque limit and the tuning motions."""
     for k in kinds:
         _check_kind(k)
-    cases = tuning_cases()
+    if series not in SERIES:
+        raise ValueError(f"series: expected one of {', '.join(SERIES)}, got {series!r}")
+    ser = SERIES[series]
+    cases = tuning_cases(ser.scenarios)
     with ThreadPoolExecutor(max_workers=_positive_int(workers, "workers")) as pool:
-        reference = reference_case_metrics(cases, pool)
+        reference = reference_case_metrics(cases, pool, ser.torque_limit_nm)
     out = {}
     for k in kinds:
-        r = tune(k, trials, seed, chatter_budget_nm, workers=workers, progress=progress, reference_metrics=reference)
+        r = tune(k, trials, seed, chatter_budget_nm, scenarios=ser.scenarios, workers=workers, progress=progress,
+                 reference_metrics=reference, fixed=ser.fixed_settings(k))  # fmt: skip
         b = r.best
         log(f"tune {k}: score {b.score:.3f}, chatter {b.chatter_nm:.3f} N m "
             f"({'within' if r.within_budget else 'OUTSIDE'} the {r.chatter_budget_nm:g} N m budget), {len(r.pareto)} Pareto points")  # fmt: skip
@@ -376,8 +429,9 @@ def tune_all(
 # --- the TOML file -----------------------------------------------------------------------
 
 
-def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_COMMAND) -> dict[str, Any]:
+def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_COMMAND, series: str = "8nm") -> dict[str, Any]:
     any_result = next(iter(results.values()))
+    ser = SERIES[series]
     doc: dict[str, Any] = {
         "protocol": {
             "command": command,
@@ -385,7 +439,9 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
             "trials": any_result.budget,
             "seed": any_result.seed,
             "chatter_budget_nm": any_result.chatter_budget_nm,
-            "tuning_scenarios": [s.describe() for s in TUNING_SCENARIOS],
+            "series": ser.name,
+            "torque_limit_nm": 8.0 if ser.torque_limit_nm is None else ser.torque_limit_nm,
+            "tuning_scenarios": [s.describe() for s in ser.scenarios],
             "tuning_plant_seeds": list(TUNING_SEEDS),
             "score": "mean over cases of the mean of true-state RMSE tra and rot above the floor and RMSE q, relative to Table II's PD (1.0 = that PD)",
         }
@@ -436,14 +492,14 @@ def convergence(scores: Sequence[float], chatters: Sequence[float], tripped: Seq
     return {"best_within_budget": curve, "trials_needed": needed, "flattened": bool(flattened), "flat_share": FLAT_SHARE}
 
 
-def write_toml(results: Mapping[str, TuneResult], path: Any, command: str = REGENERATE_COMMAND) -> Path:
+def write_toml(results: Mapping[str, TuneResult], path: Any, command: str = REGENERATE_COMMAND, series: str = "8nm") -> Path:
     import tomli_w
 
     header = (
         "# Tuned controller settings of veloce-rt's fair evaluation (docs/experiments.md).\n"
         f"# Generated by: {command}\n# Do not edit by hand: regenerate with that command.\n\n"
     )
-    return atomic.write_text(Path(path), header + tomli_w.dumps(to_toml_dict(results, command)))
+    return atomic.write_text(Path(path), header + tomli_w.dumps(to_toml_dict(results, command, series)))
 
 
 def load_tuned(path: Any = None) -> dict[str, Any]:
@@ -483,19 +539,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
     p.add_argument("--chatter-budget", type=float, default=CHATTER_BUDGET_NM, help=f"selection's chatter budget [N m] (default {CHATTER_BUDGET_NM})")
     p.add_argument("--workers", type=int, default=2, help="parallel runs per trial (default 2)")
-    p.add_argument("--out", metavar="FILE", default=str(TUNED_TOML), help="the TOML file to write (default: the package's tuned.toml)")
+    p.add_argument("--series", choices=tuple(SERIES), default="8nm",
+                   help="8nm: the paper's torque limit and tuning set (default); 40nm: the drives' real torque on fast pick-and-place")  # fmt: skip
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="the TOML file to write (default: the package's tuned.toml, or tuned_40nm.toml for --series 40nm)")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
     """Runs ``veloce-rt tune``; returns the exit code."""
-    if not args.out.strip():  # fails now, not after the whole search
+    out = str(SERIES[args.series].toml) if args.out is None else args.out
+    if not out.strip():  # fails now, not after the whole search
         raise ValueError("--out: empty path; give the TOML file to write")
     kinds = tuple(args.kind) if args.kind else TUNED_KINDS
-    results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress)
-    command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g} --out {args.out}"
+    results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress,
+                       series=args.series)  # fmt: skip
+    command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g}"
+    if args.series != "8nm":
+        command += f" --series {args.series}"
+    command += f" --out {out}"
     if args.kind:
         command += "".join(f" --kind {k}" for k in kinds)
-    path = write_toml(results, args.out, command)
+    path = write_toml(results, out, command, args.series)
     print(f"tune: wrote {path}")
     return 0
