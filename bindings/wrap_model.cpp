@@ -55,6 +55,29 @@ std::pair<py::object, ForwardKinematicsInfo> fk(const Model& model, const py::ha
   return {to_numpy(X), info};
 }
 
+// inverse_dynamics reports a non-finite torque as a singularity; outside the real-time path
+// the argument to blame is found by evaluating again at rest: finite there, the pose is fine
+// and the overflow came from Xd (the velocity terms) or else from Xdd.
+std::string inverse_dynamics_blame(const Model& model, const Vec4& X, const Vec4& Xd) {
+  Vec4 tau;
+  if (model.inverse_dynamics(X, Vec4::Zero(), Vec4::Zero(), tau) != ModelStatus::kOk) {
+    return std::string("X: ") + to_string(ModelStatus::kParallelSingularity);
+  }
+  const char* culprit = model.inverse_dynamics(X, Xd, Vec4::Zero(), tau) != ModelStatus::kOk ? "Xd" : "Xdd";
+  return std::string(culprit) + ": too large in magnitude: the result of inverse_dynamics is not finite in float64";
+}
+
+// The Newton iteration fails at once from a guess the chains cannot reach (1e308): the
+// guess is to blame, not q.
+std::string fk_failure(const Model& model, const Vec4& guess, const ForwardKinematicsInfo& info) {
+  Vec4 q_guess;
+  const ModelStatus g = model.inverse_kinematics(guess, q_guess);
+  if (g != ModelStatus::kOk) {
+    return std::string("guess: ") + to_string(g) + " (the Newton iteration starts there: give a reachable pose, or None for the home pose)";
+  }
+  return fk_failure(info);
+}
+
 JointDynamics joint_dynamics(const Model& model, const Vec4& X, const Vec4& Xd) {
   JointDynamics jd;
   check(model.joint_dynamics(X, Xd, jd), "X");
@@ -148,7 +171,9 @@ void wrap_model(py::module_& m) {
       "forward_kinematics",
       [](const Model& model, const py::object& q, const py::object& guess, const py::object& settings) {
         auto [X, info] = fk(model, q, guess, settings);
-        if (info.status != ModelStatus::kOk) throw py::value_error(fk_failure(info));
+        if (info.status != ModelStatus::kOk) {
+          throw py::value_error(fk_failure(model, guess.is_none() ? model.home_pose() : to_vec4(guess, "guess"), info));
+        }
         return X;
       },
       py::arg("q"), py::arg("guess") = py::none(), py::kw_only(), py::arg("settings") = py::none(),
@@ -251,7 +276,9 @@ void wrap_model(py::module_& m) {
         const Vec4 Xd = to_vec4(Xd_obj, "Xd");
         const Vec4 Xdd = to_vec4(Xdd_obj, "Xdd");
         Vec4 tau;
-        check(model.inverse_dynamics(X, Xd, Xdd, tau), "X");
+        const ModelStatus s = model.inverse_dynamics(X, Xd, Xdd, tau);
+        if (s == ModelStatus::kParallelSingularity) throw py::value_error(inverse_dynamics_blame(model, X, Xd));
+        check(s, "X");
         require_finite_result(tau, "Xd or Xdd", "inverse_dynamics");
         return to_numpy(tau);
       },

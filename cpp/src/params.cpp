@@ -15,18 +15,30 @@ bool non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
 }  // namespace
 
 std::string Params::validation_error() const {
+  // Upper bounds: a robot of this kind, generously (a 1e308 kg plate passed the sign check
+  // and surfaced later as a "singular" pose when M_tot overflowed). 10 m, 1000 kg, 100 kg m^2
+  // and 100 m/s^2 keep every product of the dynamics far inside float64.
+  constexpr double kMaxLength = 10.0, kMaxMass = 1000.0, kMaxInertia = 100.0, kMaxGravity = 100.0;
   struct Field {
     const char* name;
     double value;
     bool strictly_positive;
+    double max;
+    const char* unit;
   };
   const Field fields[] = {
-      {"base_radius", base_radius, true},     {"arm_length", arm_length, true},
-      {"forearm_length", forearm_length, true}, {"plate_radius", plate_radius, false},
-      {"screw_lead", screw_lead, true},       {"plate_mass", plate_mass, true},
-      {"forearm_mass", forearm_mass, false},  {"actuator_inertia", actuator_inertia, true},
-      {"arm_inertia", arm_inertia, false},    {"tool_inertia", tool_inertia, true},
-      {"payload_mass", payload_mass, false},  {"gravity", gravity, false},
+      {"base_radius", base_radius, true, kMaxLength, "m"},
+      {"arm_length", arm_length, true, kMaxLength, "m"},
+      {"forearm_length", forearm_length, true, kMaxLength, "m"},
+      {"plate_radius", plate_radius, false, kMaxLength, "m"},
+      {"screw_lead", screw_lead, true, kMaxLength, "m"},
+      {"plate_mass", plate_mass, true, kMaxMass, "kg"},
+      {"forearm_mass", forearm_mass, false, kMaxMass, "kg"},
+      {"actuator_inertia", actuator_inertia, true, kMaxInertia, "kg m^2"},
+      {"arm_inertia", arm_inertia, false, kMaxInertia, "kg m^2"},
+      {"tool_inertia", tool_inertia, true, kMaxInertia, "kg m^2"},
+      {"payload_mass", payload_mass, false, kMaxMass, "kg"},
+      {"gravity", gravity, false, kMaxGravity, "m/s^2"},
   };
   for (const Field& f : fields) {
     const bool good = f.strictly_positive ? positive(f.value) : non_negative(f.value);
@@ -36,8 +48,17 @@ std::string Params::validation_error() const {
           << " and finite, got " << f.value;
       return msg.str();
     }
+    if (f.value > f.max) {
+      std::ostringstream msg;
+      msg << f.name << " must be <= " << f.max << " " << f.unit << ", got " << f.value;
+      return msg.str();
+    }
   }
-  if (!std::isfinite(upper_offset)) return "upper_offset must be finite";
+  if (!(std::abs(upper_offset) <= kMaxLength)) {
+    std::ostringstream msg;
+    msg << "upper_offset must be finite with |upper_offset| <= " << kMaxLength << " m, got " << upper_offset;
+    return msg.str();
+  }
   if (!(upper_mass_share > 0.0 && upper_mass_share < 1.0)) {
     std::ostringstream msg;
     msg << "upper_mass_share must lie in (0, 1), got " << upper_mass_share;

@@ -23,8 +23,14 @@ std::string observer_period_error(const ObserverSettings& settings, double perio
   if (!(std::isfinite(period) && period > 0.0)) {
     msg << "period must be positive and finite, got " << period;
   } else if (2.0 * M_PI * settings.bandwidth_hz * period * std::max(settings.damping, 1.5) > 0.5) {
-    msg << "observer.bandwidth_hz is too high for the period: max(2ζ, 3) ω T_e must be <= 1, got "
-        << 2.0 * M_PI * settings.bandwidth_hz * period * std::max(2.0 * settings.damping, 3.0);
+    const double wT = 2.0 * M_PI * settings.bandwidth_hz * period;
+    // The bound is max(2ζ, 3) ω T_e: when ω T_e alone passes (3 ω T_e <= 1), the damping is what
+    // is too high, and the message names it (not the bandwidth the user did not change).
+    const bool damping_to_blame = 3.0 * wT <= 1.0;
+    msg << (damping_to_blame ? "observer.damping is too high for observer.bandwidth_hz and the period: "
+                             : "observer.bandwidth_hz is too high for the period: ")
+        << "max(2ζ, 3) ω T_e must be <= 1, got " << wT * std::max(2.0 * settings.damping, 3.0);
+    if (damping_to_blame) msg << " (ζ <= " << 0.5 / wT << " at this bandwidth)";
   }
   return msg.str();
 }

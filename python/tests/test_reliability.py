@@ -932,3 +932,153 @@ def test_every_float_int_and_bool_setting_of_exfast_refuses_a_one_element_list()
                 vr.ExFastNmpcPd(**{name: [value]})
             checked += 1
     assert checked > 10
+
+
+# --- 6. internal errors (exit 70) on bad input -------------------------------------------------
+
+
+def test_a_toml_nested_thousands_deep_is_a_one_line_error(tmp_path, capsys):
+    from veloce_rt import config
+
+    p = tmp_path / "deep.toml"
+    p.write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(ValueError, match="nested"):
+        config.load_toml(p)
+    assert _run(["simulate", "--config", str(p), "--no-progress"]) == cli.EXIT_ERROR
+    assert "nested" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("closed", [True, False], ids=["closed", "unterminated"])
+def test_a_controller_setting_nested_thousands_deep_is_a_one_line_error(closed, capsys):
+    value = "[" * 5000 + ("]" * 5000 if closed else "")
+    assert _run(["simulate", "--controller", f"pd:kp={value}", *FAST[2:]]) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert "kp" in line or "nested" in line, line
+
+
+@pytest.mark.parametrize("bad", [None, 5, ["pd"]])
+def test_parse_controller_of_a_non_string_is_a_type_error(bad):
+    from veloce_rt import config
+
+    with pytest.raises(TypeError, match="controller"):
+        config.parse_controller(bad)
+
+
+def test_plot_of_a_log_whose_columns_differ_in_length_is_a_one_line_error(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "ragged")
+    (log_path,) = (out / "logs").glob("*.npz")
+    log = runs.RunLog.load(log_path)
+    log.arrays["tau"] = log.arrays["tau"][:-3]
+    log.save(log_path)
+    with pytest.raises(ValueError, match="differ in length"):
+        runs.RunLog.load(log_path)
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "differ in length" in _one_line_error(capsys)
+
+
+def test_harness_run_bad_settings_binary_and_timeout_name_the_argument(tmp_path):
+    from veloce_rt import harness
+
+    with pytest.raises(TypeError, match="settings"):
+        harness.run("pd", settings="horizon=5", priority=0)
+    with pytest.raises(ValueError, match="binary"):
+        harness.run("pd", binary="/nonexistent", priority=0)
+    with pytest.raises(ValueError, match="binary"):
+        harness.run("pd", binary=tmp_path, priority=0)  # a directory
+    for bad in (0, -1.0, float("nan"), "1"):
+        with pytest.raises(ValueError, match="timeout"):
+            harness.run("pd", timeout=bad, priority=0)
+    try:
+        exe = harness.find_binary()
+    except Exception:
+        pytest.skip("veloce-rt-harness is not built")
+    with pytest.raises(ValueError, match=r"timeout=0\.001"):
+        harness.run("pd", binary=exe, timeout=0.001, priority=0, duration_s=2.0)
+
+
+# --- 7. errors that name the argument that is wrong ------------------------------------------
+
+
+X_HOME = np.array([0.0, 0.0, -0.575, 0.0])
+
+
+def test_inverse_dynamics_blames_xd_or_xdd_not_the_pose():
+    model = vr.Veloce()
+    X = np.array([0.1, 0.1, -0.575, np.radians(30)])
+    with pytest.raises(ValueError, match=r"^Xd: too large"):
+        model.inverse_dynamics(X, np.full(4, 1e308), np.zeros(4))
+    with pytest.raises(ValueError, match=r"^Xdd: too large"):
+        model.inverse_dynamics(X, np.zeros(4), np.full(4, 1e308))
+    with pytest.raises(ValueError, match=r"^X: "):
+        model.inverse_dynamics([0, 0, -2.0, 0], np.zeros(4), np.zeros(4))
+
+
+def test_forward_kinematics_blames_an_unreachable_guess():
+    model = vr.Veloce()
+    q = model.inverse_kinematics(X_HOME)
+    with pytest.raises(ValueError, match=r"^guess: "):
+        model.forward_kinematics(q, guess=np.full(4, 1e308))
+    assert np.allclose(model.forward_kinematics(q, guess=X_HOME), X_HOME)
+
+
+def test_a_high_observer_damping_blames_the_damping():
+    with pytest.raises(ValueError, match="observer_damping|observer.damping") as e:
+        vr.ExFastNmpcPd(observer_damping=1e3)
+    assert "damping is too high" in str(e.value)
+    with pytest.raises(ValueError, match="bandwidth_hz is too high for the period"):
+        vr.ExFastNmpcPd(period=1e-2)
+
+
+@pytest.mark.parametrize("name", ["plate_mass", "forearm_mass", "payload_mass", "actuator_inertia", "arm_length",
+                                  "gravity", "upper_offset"])  # fmt: skip
+def test_a_huge_robot_parameter_is_refused_where_it_is_set(name):
+    with pytest.raises(ValueError, match=name):
+        vr.VeloceParams(**{name: 1e308})
+
+
+# --- 8. plot does not trust its manifest -----------------------------------------------------
+
+
+def _edit_manifest(out: Path, edit) -> None:
+    m = json.loads((out / "manifest.json").read_text())
+    edit(m)
+    (out / "manifest.json").write_text(json.dumps(m))
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda m: m.update(runs=[]), "lists no runs"),
+        (lambda m: m["runs"][0].update(file="/etc/passwd"), "outside the result directory"),
+        (lambda m: m["runs"][0].update(file="../../x.npz"), "outside the result directory"),
+        (lambda m: m.update(runs="logs/a.npz"), "not a list"),
+        (lambda m: m.update(main_runs=["../../x"]), "main_runs"),
+    ],
+    ids=["empty", "absolute", "dotdot", "not-a-list", "main-runs"],
+)
+def test_plot_refuses_a_manifest_listing_no_runs_or_files_outside(edit, message, complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "m")
+    _edit_manifest(out, edit)
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert message in _one_line_error(capsys)
+
+
+def test_plot_refuses_a_listed_file_that_is_not_a_log(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "notlog")
+    (out / "logs" / "fake.npz").write_text("not a log")
+    _edit_manifest(out, lambda m: m["runs"][0].update(file="logs/fake.npz"))
+    assert _run(["plot", str(out)]) == cli.EXIT_ERROR
+    assert "not a veloce-rt run log" in _one_line_error(capsys)
+
+
+def test_plot_draws_a_log_with_nan_and_inf_after_one_warning_line(complete_dir, tmp_path, capsys):
+    out = _copy(complete_dir, tmp_path / "nonfinite")
+    (log_path,) = (out / "logs").glob("*.npz")
+    log = runs.RunLog.load(log_path)
+    log.arrays["X_error"][5:50] = np.nan
+    log.arrays["tau"][10:20] = np.inf
+    log.save(log_path)
+    capsys.readouterr()
+    assert _run(["plot", str(out)]) == cli.EXIT_OK
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "warning: non-finite values" in lines[0] and "tau" in lines[0], lines

@@ -396,6 +396,10 @@ class ScenarioSpec:
 # --- values from text -------------------------------------------------------------------
 
 
+#: What a RecursionError of tomllib (or of the checks after it) means to the user.
+_TOO_DEEP = "arrays or tables nested thousands deep; no setting is nested more than one level"
+
+
 def parse_value(text: str) -> Any:
     """A value written on the command line: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "s"),
     and anything else as a plain string (so ``momentum=constant`` works)."""
@@ -406,6 +410,8 @@ def parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:  # tomllib recurses once per bracket: a value nested thousands deep
+        raise ValueError(f"value nested too deeply ({_TOO_DEEP})") from None
 
 
 def split_top_level(text: str, sep: str = ",") -> list[str]:
@@ -455,6 +461,8 @@ def parse_assignments(items: Sequence[str] | None, what: str = "setting") -> dic
 def parse_controller(text: str) -> ControllerSpec:
     """'KIND[:name=value,...]' -> ControllerSpec, e.g. 'exfast:horizon=5,lambda_=100'.
     A 'label=...' entry names the controller in tables and legends."""
+    if not isinstance(text, str):
+        raise TypeError(f"controller: expected a str such as 'exfast:horizon=5', got {type(text).__name__}")
     kind, _, rest = text.partition(":")
     settings = parse_assignments([rest], f"controller {kind.strip()} setting") if rest.strip() else {}
     label = str(settings.pop("label", ""))
@@ -462,7 +470,10 @@ def parse_controller(text: str) -> ControllerSpec:
     # Flat keywords and dotted C++ paths, as the harness takes them; none given, nothing to check
     # (and pydantic, some 14 MB, is not imported by `--controller pd`).
     if settings:
-        settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
+        try:
+            settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
+        except RecursionError:  # a value just under tomllib's limit: the model's checks recursed
+            raise ValueError(f"controller {kind} setting: {_TOO_DEEP}") from None
     return ControllerSpec(kind, settings, {}, label)
 
 
@@ -882,7 +893,11 @@ def load_toml(path: Any) -> ExperimentConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"config {p}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise ValueError(f"config {p}: not valid here: {_TOO_DEEP}") from None
     try:
         return config_from_dict(data, source=str(p))
     except ValueError as e:
         raise ValueError(f"config {p}: {e}") from None
+    except RecursionError:  # nested just under tomllib's limit: the validation recursed too deep
+        raise ValueError(f"config {p}: not valid here: {_TOO_DEEP}") from None

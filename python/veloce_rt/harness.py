@@ -137,6 +137,8 @@ def controller_spec(controller: str, settings: Mapping[str, Any] | None = None) 
     settings dict in the spec language. The binary checks the kind, the names and the values."""
     if not isinstance(controller, str):
         raise ValueError(f"controller must be a str such as 'exfast:horizon=5', got {controller!r}")
+    if settings is not None and not isinstance(settings, Mapping):
+        raise TypeError(f"settings must be a dict such as {{'horizon': 5}}, got {type(settings).__name__} {settings!r}")
     if not settings:
         return controller
     extra = ",".join(f"{k}={_spec_value(v)}" for k, v in settings.items())
@@ -237,8 +239,17 @@ def _given(args: tuple, kwargs: Mapping[str, Any]) -> list[str]:
 
 
 def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> subprocess.CompletedProcess:
-    """Runs the binary; its exit codes as the exceptions of :func:`run`."""
-    proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=timeout)
+    """Runs the binary; its exit codes as the exceptions of :func:`run`. A binary that cannot be
+    started is the binary argument's fault, a run cut short by the timeout the timeout's."""
+    if not exe.is_file() or not os.access(exe, os.X_OK):
+        raise ValueError(f"binary {os.fspath(exe)}: not an executable file; build it (cmake) or give the path of {BINARY_NAME}")
+    try:
+        proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise ValueError(f"timeout={timeout:g}: {BINARY_NAME} did not finish within {timeout:g} s (killed); give a longer "
+                         "timeout, or none (the run's length plus a minute)") from None
+    except OSError as e:  # not an executable format, permissions changed in between
+        raise ValueError(f"binary {os.fspath(exe)}: cannot be run ({e.strerror or e})") from None
     if proc.returncode == EXIT_BAD_ARGUMENTS:
         raise ValueError(_python_names(_message(proc.stderr), given))
     if proc.returncode == EXIT_REALTIME_REFUSED:
@@ -264,6 +275,9 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
     ``run("exfast", config=tuned_toml)``); the report echoes every setting the controller ran
     and every parameter of its model.
     """
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
+                                or not math.isfinite(timeout) or timeout <= 0):
+        raise ValueError(f"timeout must be a positive number of seconds (or None), got {timeout!r}")
     json_path = kwargs.pop("json_path", None)
     argv = build_args(*args, **kwargs)
     given = _given(args, kwargs) + (["json_path"] if json_path is not None else [])

@@ -96,10 +96,35 @@ def check_complete(out_dir: Any, command: str = "plot") -> dict[str, Any]:
     manifest = read_manifest(out)
     if not isinstance(manifest, dict):
         raise ValueError(f"{command}: {out}/manifest.json is not a manifest; the directory is corrupted: run the command again")
-    missing = [r["file"] for r in manifest.get("runs", []) if isinstance(r, dict) and "file" in r and not (out / r["file"]).is_file()]
-    if missing:
-        raise ValueError(f"{command}: {out} is missing {missing[0]} (listed in manifest.json); run the command again")
+    for f in listed_logs(out, manifest, command):
+        if not f.is_file():
+            raise ValueError(f"{command}: {out} is missing {f.relative_to(out.resolve())} (listed in manifest.json); run the command again")
     return manifest
+
+
+def _corrupted(command: str, out: Path, what: str) -> ValueError:
+    return ValueError(f"{command}: {out}/manifest.json {what}; the directory is corrupted: run the command again")
+
+
+def listed_logs(out: Path, manifest: Mapping[str, Any], command: str = "plot") -> list[Path]:
+    """The files of the manifest's ``runs``, resolved; ValueError when an entry is not a run, or
+    its file lies outside the result directory (``/etc/passwd``, ``../../x.npz``, a symlink out):
+    a manifest is data, and plot reads only the directory it was given."""
+    runs = manifest.get("runs", [])
+    if not isinstance(runs, list):
+        raise _corrupted(command, out, f"has runs of type {type(runs).__name__}, not a list")
+    root = out.resolve()
+    files = []
+    for r in runs:
+        if not isinstance(r, dict) or not isinstance(r.get("file", ""), str):
+            raise _corrupted(command, out, f"lists a run that is not a {{name, file}} object: {r!r:.80}")
+        if "file" not in r:
+            continue
+        f = (root / r["file"]).resolve()
+        if f == root or root not in f.parents:
+            raise _corrupted(command, out, f"lists the log {r['file']!r:.80}, outside the result directory")
+        files.append(f)
+    return files
 
 
 def load_logs(out_dir: Path, names: Iterable[str] | None = None) -> list[RunLog]:

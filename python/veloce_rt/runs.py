@@ -176,7 +176,28 @@ class RunLog:
                 arrays = {k: data[k] for k in data.files if k != "_meta"}
         except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile) as e:
             raise ValueError(f"{p}: not a veloce-rt run log, or a truncated one ({type(e).__name__}: {e}); run the command again") from None
+        _check_arrays(p, meta, arrays)
         return cls(meta.get("name", p.stem), meta, arrays)
+
+    def nonfinite_columns(self) -> list[str]:
+        """The stored arrays holding a NaN or an inf (a diverged or corrupted run)."""
+        return [k for k, a in self.arrays.items() if a.dtype.kind == "f" and not np.isfinite(a).all()]
+
+
+def _check_arrays(p: Path, meta: Any, arrays: Mapping[str, np.ndarray]) -> None:
+    """A log's arrays are one row per logged period, numbers: a log whose columns differ in
+    length (or hold objects or text) is corrupted, refused here rather than met as an
+    IndexError in a figure."""
+    if not isinstance(meta, dict):
+        raise ValueError(f"{p}: not a veloce-rt run log (its _meta is not a JSON object); run the command again")
+    rows = {}
+    for k, a in arrays.items():
+        if a.ndim == 0 or a.dtype.kind not in "biuf":
+            raise ValueError(f"{p}: not a veloce-rt run log (array {k!r} is {a.dtype} of shape {a.shape}, not numeric rows)")
+        rows[k] = a.shape[0]
+    if len(set(rows.values())) > 1:
+        detail = ", ".join(f"{k} {n}" for k, n in rows.items())
+        raise ValueError(f"{p}: corrupted run log: its arrays differ in length ({detail} rows); run the command again")
 
 
 def compute_stats(source: Any) -> dict[str, float]:
