@@ -25,13 +25,15 @@ std::string Params::validation_error() const {
     bool strictly_positive;
     double max;
     const char* unit;
+    double min = 0.0;  // > 0: a lower bound too (a 1e-300 m arm is no chain)
   };
+  constexpr double kMinLength = 1e-3;
   const Field fields[] = {
-      {"base_radius", base_radius, true, kMaxLength, "m"},
-      {"arm_length", arm_length, true, kMaxLength, "m"},
-      {"forearm_length", forearm_length, true, kMaxLength, "m"},
+      {"base_radius", base_radius, true, kMaxLength, "m", kMinLength},
+      {"arm_length", arm_length, true, kMaxLength, "m", kMinLength},
+      {"forearm_length", forearm_length, true, kMaxLength, "m", kMinLength},
       {"plate_radius", plate_radius, false, kMaxLength, "m"},
-      {"screw_lead", screw_lead, true, kMaxLength, "m"},
+      {"screw_lead", screw_lead, true, kMaxLength, "m", kMinLength},
       {"plate_mass", plate_mass, true, kMaxMass, "kg"},
       {"forearm_mass", forearm_mass, false, kMaxMass, "kg"},
       {"actuator_inertia", actuator_inertia, true, kMaxInertia, "kg m^2"},
@@ -48,9 +50,11 @@ std::string Params::validation_error() const {
           << " and finite, got " << f.value;
       return msg.str();
     }
-    if (f.value > f.max) {
+    if (f.value > f.max || f.value < f.min) {
       std::ostringstream msg;
-      msg << f.name << " must be <= " << f.max << " " << f.unit << ", got " << f.value;
+      msg << f.name << " must be ";
+      if (f.min > 0.0) msg << ">= " << f.min << " and ";
+      msg << "<= " << f.max << " " << f.unit << ", got " << f.value;
       return msg.str();
     }
   }

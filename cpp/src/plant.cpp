@@ -93,8 +93,14 @@ PlantOptions PlantOptions::realistic(std::uint64_t seed) {
 std::string PlantOptions::validation_error() const {
   std::ostringstream msg;
   const auto fraction = [](double v) { return std::isfinite(v) && v >= 0.0 && v < 1.0; };
+  // Upper bounds that the arithmetic survives (docs/model.md §5): a first-order filter needs
+  // ω T finite and small (Nyquist: f T <= 0.5), a torque or a mass a physical size.
+  constexpr double kMaxTorque = 1e4;  // N m, N m s/rad: a hundred times the drives' torque_limit
+  constexpr double kMaxMass = 1000.0;  // kg, as Params
   if (!(std::isfinite(period) && period > 0.0)) {
     msg << "period must be positive and finite, got " << period;
+  } else if (!(period >= 1e-7 && period <= 0.1)) {
+    msg << "period must lie in [1e-7, 0.1] s, got " << period;
   } else if (substeps < 1 || substeps > 1000) {
     msg << "substeps must lie in [1, 1000], got " << substeps;
   } else if (!(torque_limit > 0.0)) {
@@ -104,14 +110,19 @@ std::string PlantOptions::validation_error() const {
         << encoder_counts_per_rev;
   } else if (!(std::isfinite(velocity_filter_hz) && velocity_filter_hz >= 0.0)) {
     msg << "velocity_filter_hz must be >= 0 and finite, got " << velocity_filter_hz;
-  } else if (!coulomb_friction.allFinite() || (coulomb_friction.array() < 0.0).any()) {
-    msg << "coulomb_friction must be finite and >= 0";
-  } else if (!viscous_friction.allFinite() || (viscous_friction.array() < 0.0).any()) {
-    msg << "viscous_friction must be finite and >= 0";
+  } else if (velocity_filter_hz * period > 0.5) {
+    msg << "velocity_filter_hz must be <= the Nyquist rate 0.5/period (" << 0.5 / period << " Hz), got "
+        << velocity_filter_hz;
+  } else if (!coulomb_friction.allFinite() || (coulomb_friction.array() < 0.0).any() ||
+             (coulomb_friction.array() > kMaxTorque).any()) {
+    msg << "coulomb_friction must be finite and in [0, " << kMaxTorque << "] N m";
+  } else if (!viscous_friction.allFinite() || (viscous_friction.array() < 0.0).any() ||
+             (viscous_friction.array() > kMaxTorque).any()) {
+    msg << "viscous_friction must be finite and in [0, " << kMaxTorque << "] N m s/rad";
   } else if (!(std::isfinite(friction_smoothing) && friction_smoothing > 0.0)) {
     msg << "friction_smoothing must be positive and finite, got " << friction_smoothing;
-  } else if (!(std::isfinite(payload_mass) && payload_mass >= 0.0)) {
-    msg << "payload_mass must be >= 0 and finite, got " << payload_mass;
+  } else if (!(std::isfinite(payload_mass) && payload_mass >= 0.0 && payload_mass <= kMaxMass)) {
+    msg << "payload_mass must lie in [0, " << kMaxMass << "] kg, got " << payload_mass;
   } else if (!fraction(mass_tolerance)) {
     msg << "mass_tolerance must lie in [0, 1), got " << mass_tolerance;
   } else if (!fraction(inertia_tolerance)) {
@@ -120,16 +131,20 @@ std::string PlantOptions::validation_error() const {
     msg << "length_tolerance must lie in [0, 0.01] m, got " << length_tolerance;
   } else if (!(std::isfinite(torque_bandwidth_hz) && torque_bandwidth_hz >= 0.0)) {
     msg << "torque_bandwidth_hz must be >= 0 and finite, got " << torque_bandwidth_hz;
-  } else if (!(std::isfinite(cogging_torque) && cogging_torque >= 0.0)) {
-    msg << "cogging_torque must be >= 0 and finite, got " << cogging_torque;
+  } else if (torque_bandwidth_hz * period > 0.5 * substeps) {
+    msg << "torque_bandwidth_hz must be <= the Nyquist rate of the substeps 0.5 substeps/period ("
+        << 0.5 * substeps / period << " Hz), got " << torque_bandwidth_hz;
+  } else if (!(std::isfinite(cogging_torque) && cogging_torque >= 0.0 && cogging_torque <= kMaxTorque)) {
+    msg << "cogging_torque must lie in [0, " << kMaxTorque << "] N m, got " << cogging_torque;
   } else if (cogging_periods_per_rev < 1) {
     msg << "cogging_periods_per_rev must be >= 1, got " << cogging_periods_per_rev;
   } else if (!fraction(torque_ripple)) {
     msg << "torque_ripple must lie in [0, 1), got " << torque_ripple;
   } else if (torque_ripple_periods_per_rev < 1) {
     msg << "torque_ripple_periods_per_rev must be >= 1, got " << torque_ripple_periods_per_rev;
-  } else if (!stribeck_friction.allFinite() || (stribeck_friction.array() < 0.0).any()) {
-    msg << "stribeck_friction must be finite and >= 0";
+  } else if (!stribeck_friction.allFinite() || (stribeck_friction.array() < 0.0).any() ||
+             (stribeck_friction.array() > kMaxTorque).any()) {
+    msg << "stribeck_friction must be finite and in [0, " << kMaxTorque << "] N m";
   } else if (!(std::isfinite(stribeck_velocity) && stribeck_velocity > 0.0)) {
     msg << "stribeck_velocity must be positive and finite, got " << stribeck_velocity;
   } else if (!(std::isfinite(structural_mode_hz) && structural_mode_hz >= 0.0)) {

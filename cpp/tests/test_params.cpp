@@ -66,5 +66,18 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// Finite is not enough: a value the dynamics overflow on is refused where it is set, by name
+// (a 1e308 kg plate used to pass and fail later as a "parallel singularity").
+INSTANTIATE_TEST_SUITE_P(
+    Bounds, ParamsRejects,
+    ::testing::Values(BadField{"plate_mass", [](Params& p) { p.plate_mass = 1e308; }},
+                      BadField{"payload_mass", [](Params& p) { p.payload_mass = 1e30; }},
+                      BadField{"actuator_inertia", [](Params& p) { p.actuator_inertia = 1e150; }},
+                      BadField{"arm_length", [](Params& p) { p.arm_length = 1e-300; }},
+                      BadField{"screw_lead", [](Params& p) { p.screw_lead = 1e-300; }},
+                      BadField{"gravity", [](Params& p) { p.gravity = 1e308; }},
+                      BadField{"upper_offset", [](Params& p) { p.upper_offset = -1e308; }}),
+    [](const ::testing::TestParamInfo<BadField>& param_info) { return std::string(param_info.param.name); });
+
 }  // namespace
 }  // namespace veloce

@@ -182,6 +182,29 @@ TEST(Plant, RejectsBadStatesAndOptions) {
   }
 }
 
+// A filter frequency of 1e308 Hz made ω_c T infinite and q̇ NaN after a step: each numeric
+// option has a range the arithmetic survives, refused by name when set.
+TEST(Plant, RejectsFiniteOptionsTheArithmeticDoesNotSurvive) {
+  const auto rejects = [](const char* name, void (*set)(PlantOptions&)) {
+    PlantOptions o;
+    set(o);
+    const std::string error = o.validation_error();
+    EXPECT_NE(error.find(name), std::string::npos) << name << ": " << error;
+  };
+  rejects("velocity_filter_hz", [](PlantOptions& o) { o.velocity_filter_hz = 1e308; });
+  rejects("velocity_filter_hz", [](PlantOptions& o) { o.velocity_filter_hz = 5001.0; });
+  rejects("torque_bandwidth_hz", [](PlantOptions& o) { o.torque_bandwidth_hz = 1e30; });
+  rejects("period", [](PlantOptions& o) { o.period = 1e150; });
+  rejects("payload_mass", [](PlantOptions& o) { o.payload_mass = 1e308; });
+  rejects("coulomb_friction", [](PlantOptions& o) { o.coulomb_friction.setConstant(1e308); });
+  PlantOptions nyquist;
+  nyquist.velocity_filter_hz = 5000.0;  // the highest accepted at 10 kHz: q̇ stays finite
+  Plant plant(Params{}, nyquist);
+  plant.reset(kStart);
+  for (int k = 0; k < 200; ++k) plant.step(Vec4::Constant(1.0));
+  EXPECT_TRUE(plant.measured_velocity().allFinite());
+}
+
 TEST(Plant, RunawayStateStopsWithAStatusAndKeepsTheLastGoodState) {
   Plant plant(Params{}, PlantOptions::ideal());
   ModelStatus status = ModelStatus::kOk;

@@ -1082,3 +1082,68 @@ def test_plot_draws_a_log_with_nan_and_inf_after_one_warning_line(complete_dir, 
     assert _run(["plot", str(out)]) == cli.EXIT_OK
     lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
     assert len(lines) == 1 and "warning: non-finite values" in lines[0] and "tau" in lines[0], lines
+
+
+# --- 3. every numeric setting has a range the arithmetic survives ------------------------------
+
+#: Large finite values (and a tiny and a negative one): each is refused where it is set, with
+#: the field's name, or a short closed loop on it stays finite or ends in a clear fault or error.
+SWEEP_FLOATS = (1e308, 1e150, 1e30, 1e-300, -1e308)
+SWEEP_INTS = (2**62, 2**31, -(2**31))
+SWEEP_STEPS = 300  # 30 ms at 10 kHz
+
+
+def _sweep_makers():
+    """(settings class, kw -> (controller, plant or None)): every settings struct, run in closed
+    loop as itself (controllers) or under the PD (the plant and the robot)."""
+    yield vr.PdSettings, lambda kw: (vr.PD(**kw), None)
+    yield vr.PdFeedforwardSettings, lambda kw: (vr.PDFeedforward(**kw), None)
+    yield vr.ExFastSettings, lambda kw: (vr.ExFastNmpcPd(**kw), None)
+    yield vr.PlantOptions, lambda kw: (vr.PD(), vr.Plant(**kw))
+    yield vr.VeloceParams, lambda kw: (vr.PD(), vr.Plant(vr.VeloceParams(**kw)))
+    if hasattr(vr, "ClassicalNmpc"):
+        yield vr.ClassicalNmpcSettings, lambda kw: (vr.ClassicalNmpc(**kw), None)
+    if hasattr(vr, "NloptParameterizedNmpc"):
+        yield vr.NloptParameterizedNmpcSettings, lambda kw: (vr.NloptParameterizedNmpc(**kw), None)
+
+
+def _sweep_cases():
+    for cls, make in _sweep_makers():
+        for leaf in cls.schema():
+            values = {"float": SWEEP_FLOATS, "vec4": SWEEP_FLOATS, "float4": SWEEP_FLOATS, "int": SWEEP_INTS}
+            for v in values.get(leaf["type"], ()):
+                yield pytest.param(make, leaf["keyword"], v, id=f"{cls.__name__}.{leaf['keyword']}={v:g}")
+
+
+def _outcome(make, name, value):
+    """None when the setting is handled (refused by name, or a finite run / a clear fault or
+    error); else what went wrong."""
+    try:
+        controller, plant = make({name: value})
+    except (ValueError, TypeError, OverflowError) as e:
+        return None if name in str(e) else f"refused without naming {name}: {e}"
+    try:
+        r = vr.simulate(controller, vr.paper_scenario(), plant=plant, duration=SWEEP_STEPS * 1e-4)
+    except ValueError as e:  # a clear refusal of the combination (a period the plant does not share)
+        return None if str(e) else "an empty ValueError"
+    if r.error or r.faulted:  # stopped early or a controller fault: said, not a NaN passed on
+        return None if (r.error or r.fault_reason) else "a fault without a reason"
+    bad = [k for k in ("X_true", "qd", "tau", "tau_applied") if not np.isfinite(getattr(r, k)).all()]
+    if not all(np.isfinite(v) for v in r.metrics().values() if isinstance(v, float)):
+        bad.append("metrics")
+    return f"accepted, and the run's {', '.join(bad)} are not finite" if bad else None
+
+
+@pytest.mark.parametrize("make, name, value", list(_sweep_cases()))
+def test_a_large_finite_setting_is_refused_by_name_or_survived(make, name, value):
+    assert _outcome(make, name, value) is None
+
+
+def test_the_velocity_filter_of_1e308_is_refused_not_a_nan():
+    with pytest.raises(ValueError, match="velocity_filter_hz"):
+        vr.PlantOptions(velocity_filter_hz=1e308)
+    plant = vr.Plant(velocity_filter_hz=5000.0)  # the Nyquist rate of 10 kHz, the highest accepted
+    plant.reset(vr.Veloce().home_pose())
+    for _ in range(200):
+        plant.step(np.ones(4))
+    assert np.isfinite(plant.qd).all()
