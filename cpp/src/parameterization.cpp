@@ -25,6 +25,8 @@ std::string parameterization_period_error(const ParameterizationSettings& settin
   std::ostringstream msg;
   if (!(std::isfinite(period) && period > 0.0)) {
     msg << "period must be positive and finite, got " << period;
+  } else if (!(period >= 1e-7 && period <= 0.1)) {  // the plant's range (PlantOptions), as the observer's
+    msg << "period must lie in [1e-7, 0.1] s, got " << period;
   } else if (settings.lambda * period > 50.0) {
     msg << "parameterization.lambda * period must be <= 50 (the exponentials vanish in one period), got "
         << settings.lambda * period;

@@ -22,6 +22,8 @@ std::string observer_period_error(const ObserverSettings& settings, double perio
   std::ostringstream msg;
   if (!(std::isfinite(period) && period > 0.0)) {
     msg << "period must be positive and finite, got " << period;
+  } else if (!(period >= 1e-7 && period <= 0.1)) {  // the plant's range (PlantOptions): one loop, one period
+    msg << "period must lie in [1e-7, 0.1] s, got " << period;
   } else if (2.0 * M_PI * settings.bandwidth_hz * period * std::max(settings.damping, 1.5) > 0.5) {
     const double wT = 2.0 * M_PI * settings.bandwidth_hz * period;
     // The bound is max(2ζ, 3) ω T_e: when ω T_e alone passes (3 ω T_e <= 1), the damping is what

@@ -102,7 +102,12 @@ TEST(Parameterization, RejectsInvalidSettings) {
   s = ParameterizationSettings{};
   EXPECT_EQ(ExponentialParameterization(s).period(), kDefaultPeriod);
   EXPECT_NE(parameterization_period_error(s, 0.0).find("period"), std::string::npos);
-  EXPECT_NE(parameterization_period_error(s, 1.0).find("lambda * period"), std::string::npos);  // λ T_e = 180
+  EXPECT_NE(parameterization_period_error(s, 1.0).find("period must lie in"), std::string::npos);  // the plant's range
+  {
+    ParameterizationSettings fast = s;
+    fast.lambda = 1000.0;
+    EXPECT_NE(parameterization_period_error(fast, 0.1).find("lambda * period"), std::string::npos);  // λ T_e = 100
+  }
   EXPECT_TRUE(parameterization_period_error(s, 2e-4).empty());
   EXPECT_THROW(ExponentialParameterization(s, -1e-4), InvalidArgument);
   EXPECT_DOUBLE_EQ(ExponentialParameterization(s, 2e-4).period(), 2e-4);

@@ -1147,3 +1147,10 @@ def test_the_velocity_filter_of_1e308_is_refused_not_a_nan():
     for _ in range(200):
         plant.step(np.ones(4))
     assert np.isfinite(plant.qd).all()
+
+
+@pytest.mark.parametrize("make", [vr.ExFastNmpcPd, vr.ClassicalNmpc], ids=["exfast", "classical"])
+@pytest.mark.parametrize("period", [1e-300, 1.0, 1e308])
+def test_a_controller_period_outside_the_plants_range_is_refused_by_name(make, period):
+    with pytest.raises(ValueError, match="period must lie in"):
+        make(period=period)
