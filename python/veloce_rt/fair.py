@@ -215,6 +215,16 @@ def _run_group(
     return out
 
 
+def _speed_case(
+    specs: Mapping[str, ControllerSpec], move_time: float, seeds: Sequence[int], pool: ThreadPoolExecutor, tick: Callable[[], None]
+) -> dict[str, Any]:
+    """One pick-and-place speed of a series: its runs, their summary and the cycle's peak g."""
+    sc = speed_scenario(move_time)
+    runs = _run_group(specs, sc, seeds, pool, tick)
+    return {"move_time_s": move_time, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
+            "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)}  # fmt: skip
+
+
 #: The controllers of the series with the drives' real torque (keys of controllers()).
 FAST_SERIES_CONTROLLERS = ("pd_tuned", "pd_ff_tuned", *CANDIDATES, "pd_ff_eq")
 
@@ -249,18 +259,8 @@ def evaluate(
     try:
         with ThreadPoolExecutor(max_workers=max(1, int(workers))) as pool:
             mc = _run_group(specs, test.mc_scenario, mc_seeds, pool, lambda: bar.update(1))
-            speeds = []
-            for mt in test.speed_move_times:
-                sc = speed_scenario(mt)
-                runs = _run_group(speed_specs, sc, speed_seeds, pool, lambda: bar.update(1))
-                speeds.append({"move_time_s": mt, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
-                               "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
-            fast = []
-            for mt in test.fast_move_times:
-                sc = speed_scenario(mt)
-                runs = _run_group(fast_specs, sc, speed_seeds, pool, lambda: bar.update(1))
-                fast.append({"move_time_s": mt, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
-                             "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)})  # fmt: skip
+            speeds = [_speed_case(speed_specs, mt, speed_seeds, pool, lambda: bar.update(1)) for mt in test.speed_move_times]
+            fast = [_speed_case(fast_specs, mt, speed_seeds, pool, lambda: bar.update(1)) for mt in test.fast_move_times]
             sc = contour_scenario()
             contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
     finally:
