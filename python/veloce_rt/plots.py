@@ -684,7 +684,8 @@ def fig_convergence(tuned: Mapping[str, Any], path: Path) -> Path:
 @styled
 def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
     """True-state RMSE_tra of each controller, and the candidate's improvement over each tuned
-    baseline (95 % CI), against the peak acceleration of the pick-and-place cycle: the paper's
+    baseline above the floor (95 % CI, what the verdict judges), against the peak acceleration
+    of the pick-and-place cycle: the paper's
     ±8 N m series (solid) and, where the table has it, the series with the drives' real torque
     (dashed, its own tuned controllers)."""
     fig, (a1, a2) = subplots(1, 2, figsize=(12, 4.6))
@@ -709,7 +710,7 @@ def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
         for j, (cand, b) in enumerate(pairs):
             m, lo, hi = [], [], []
             for s in speeds:
-                ci = s["summary"]["improvement_pct"].get(cand, {}).get(b, {}).get("true_rmse_tra_mm", {})
+                ci = s["summary"]["improvement_pct"].get(cand, {}).get(b, {}).get("above_floor_rmse_tra_mm", {})
                 m.append(np.nan if ci.get("mean") is None else ci["mean"])
                 lo.append(np.nan if ci.get("lo") is None else ci["lo"])
                 hi.append(np.nan if ci.get("hi") is None else ci["hi"])
@@ -727,7 +728,7 @@ def fig_speed(table: Mapping[str, Any], path: Path) -> Path:
         a2.axhline(goal, color="gray", ls=":", lw=1)
     a2.axhline(0.0, color="black", lw=0.8)
     a2.set_xlabel("peak acceleration of the cycle [g]")
-    a2.set_ylabel("improvement of RMSE_tra [%] (95 % CI)")
+    a2.set_ylabel("improvement of RMSE_tra above the floor [%] (95 % CI)")
     a2.set_title("Improvement of the tuned Ex-Fast NMPC-PD (paired per seed)")
     a2.legend(fontsize=6)
     fig.tight_layout()

@@ -23,7 +23,7 @@ from .resultdir import check_complete
 #: The fair evaluation's figures (veloce_rt.fair), shown with its table.
 FAIR_FIGURES = (
     ("fig13_pareto.png", "Fig. 13: tracking score against torque chatter of every tuning trial, each controller's Pareto front and its selected point."),
-    ("fig14_speed.png", "Fig. 14: tracking error and improvement against the pick-and-place cycle's peak acceleration (95 % CI)."),
+    ("fig14_speed.png", "Fig. 14: tracking error, and the improvement above the floor, against the pick-and-place cycle's peak acceleration, in both torque series (95 % CI)."),
     ("fig15_convergence.png", "Fig. 15: each kind's best tuning score within the chatter budget against the number of trials."),
 )
 
