@@ -42,19 +42,6 @@ TEST_SEED0 = 100
 CANDIDATES = ("exfast_tuned", "exfast_ff_tuned")
 BASELINES = ("pd_tuned", "pd_ff_tuned", "pd", "exfast", "pd_any", "pd_ff_any")
 
-#: Metrics of the tables, with their labels (SimResult.metrics() keys): the true-state criteria
-#: under Table III's labels, then the others.
-TABLE_METRICS = (
-    *((true, METRIC_LABELS[k]) for true, k in zip(TRUE_METRICS, METRICS)),
-    ("rmse_tra_mm", f"measured {METRIC_LABELS['rmse_tra_mm']}"),
-    ("max_err_tra_mm", "max e_tra [mm]"),
-    ("max_err_q_deg", "max e_q [deg]"),
-    ("chatter_rms_nm", "chatter [N m]"),
-    ("torque_tv_nm_per_s", "TV [N m/s]"),
-    ("saturation_share", "saturated [%]"),
-    ("energy_mech_j", "E_mech [J]"),
-    ("energy_elec_j", "E_elec [J]"),
-)
 #: The floor of a run and its error above it (SimResult.metrics(), accumulated in C++): the
 #: floor is X_d - FK_true(q_d), where the true robot is with its arms exactly at the joint
 #: reference (its length error, which no controller on the nominal kinematics can see); above
@@ -65,7 +52,20 @@ FLOOR_METRICS = (
     ("floor_rmse_rot_deg", "floor RMSE_rot [deg]"),
     ("above_floor_rmse_rot_deg", "RMSE_rot above the floor [deg]"),
 )
-TABLE_METRICS = TABLE_METRICS + FLOOR_METRICS
+#: Metrics of the tables, with their labels (SimResult.metrics() keys): the true-state criteria
+#: under Table III's labels, then the others, then the floor.
+TABLE_METRICS = (
+    *((true, METRIC_LABELS[k]) for true, k in zip(TRUE_METRICS, METRICS)),
+    ("rmse_tra_mm", f"measured {METRIC_LABELS['rmse_tra_mm']}"),
+    ("max_err_tra_mm", "max e_tra [mm]"),
+    ("max_err_q_deg", "max e_q [deg]"),
+    ("chatter_rms_nm", "chatter [N m]"),
+    ("torque_tv_nm_per_s", "TV [N m/s]"),
+    ("saturation_share", "saturated [%]"),
+    ("energy_mech_j", "E_mech [J]"),
+    ("energy_elec_j", "E_elec [J]"),
+    *FLOOR_METRICS,
+)
 #: The figures an improvement is computed for (true state: the primary figures; then the
 #: translation and rotation above the floor: what a controller can change).
 IMPROVEMENT_METRICS = (*TRUE_METRICS, "above_floor_rmse_tra_mm", "above_floor_rmse_rot_deg")
