@@ -152,6 +152,12 @@ void wrap_controllers(py::module_& m) {
       "estimated_velocity", [](const ExFastNmpcPd& c) { return to_numpy(c.observer().velocity()); },
       "the observer's velocity estimate of the last step");
   ex.def_property_readonly(
+      "estimated_disturbance", [](const ExFastNmpcPd& c) { return to_numpy(c.observer().disturbance()); },
+      "the observer's acceleration offset d of the last step");
+  ex.def_property_readonly(
+      "estimated_inertia_error", [](const ExFastNmpcPd& c) { return c.inertia_estimate().inertia_error(); },
+      "the observer's rotor-inertia estimate θ = ΔI_act / I_act (0 unless inertia_adaptation_hz > 0)");
+  ex.def_property_readonly(
       "decision", [](const ExFastNmpcPd& c) { return to_numpy_vector(c.decision()); },
       "the decision p (and s for q >= 2) of the last step");
 }

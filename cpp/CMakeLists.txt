@@ -7,6 +7,7 @@ add_library(veloce
   src/sampled_trajectory.cpp
   src/pd_feedforward.cpp
   src/structural_compliance.cpp
+  src/rotor_inertia_estimate.cpp
   src/run_metrics.cpp
   src/pd_controller.cpp
   src/parameterization.cpp

@@ -14,6 +14,12 @@ std::string ObserverSettings::validation_error() const {
     msg << "bandwidth_hz must be positive and finite, got " << bandwidth_hz;
   } else if (!(std::isfinite(damping) && damping > 0.0)) {
     msg << "damping must be positive and finite, got " << damping;
+  } else if (!(std::isfinite(inertia_adaptation_hz) && inertia_adaptation_hz >= 0.0 && inertia_adaptation_hz <= bandwidth_hz)) {
+    msg << "inertia_adaptation_hz must lie in [0, bandwidth_hz] (it learns from the observer's offset, which must "
+           "settle first), got "
+        << inertia_adaptation_hz;
+  } else if (inertia_adaptation_hz > 0.0 && !(enabled && estimate_disturbance)) {
+    msg << "inertia_adaptation_hz needs the observer on with estimate_disturbance (it learns from the offset d)";
   }
   return msg.str();
 }

@@ -39,3 +39,38 @@ def test_compensation_lowers_the_true_arm_error_of_exfast_on_the_realistic_robot
     # Measured: 0.137 -> 0.063 mm and 0.0334 -> 0.0154 deg (Table II's settings, robot 100).
     assert compensated["true_rmse_tra_mm"] < 0.6 * rigid["true_rmse_tra_mm"]
     assert compensated["true_rmse_q_deg"] < 0.5 * rigid["true_rmse_q_deg"]
+
+
+# --- the rotor-inertia estimate (docs/controllers.md, "The rotor-inertia estimate") ---------
+
+
+@pytest.mark.parametrize("value", [-1.0, math.nan, math.inf, 1e3])  # 1e3 Hz: above the observer's bandwidth
+def test_a_bad_inertia_adaptation_rate_is_a_value_error_naming_it(value):
+    with pytest.raises(ValueError, match="inertia_adaptation_hz"):
+        vr.ExFastNmpcPd(inertia_adaptation_hz=value)
+
+
+def test_the_inertia_estimate_needs_the_observers_offset():
+    with pytest.raises(ValueError, match="inertia_adaptation_hz"):
+        vr.ExFastNmpcPd(inertia_adaptation_hz=1.0, estimate_disturbance=False)
+    with pytest.raises((TypeError, ValueError), match="inertia_adaptation_hz"):
+        vr.ExFastNmpcPd(inertia_adaptation_hz="fast")
+
+
+def test_the_inertia_estimate_learns_heavier_rotors_and_evens_out_the_robots():
+    """Robot 102 has rotors 7.4 % heavier than the model's: the estimate finds about that, and the
+    errors of robots 102 and 103 (rotors -1.3 %), far apart without it, come together."""
+    scenario = speed_scenario(0.2)  # 2.9 g
+    settings = {"structural_mode_hz": 80.0, "kp": 962.0, "kd": 101.6, "observer_bandwidth_hz": 45.4}  # near the tuned point
+    errors = {}
+    for rate in (0.0, 3.0):
+        spec = ControllerSpec("exfast", {**settings, "inertia_adaptation_hz": rate})
+        errors[rate] = [case_metrics(spec, scenario, realistic_plant(seed))["above_floor_rmse_tra_mm"] for seed in (102, 103)]
+    truth = vr.Plant.realistic(102).true_params.actuator_inertia / vr.VeloceParams().actuator_inertia - 1.0
+    controller = ControllerSpec("exfast", {**settings, "inertia_adaptation_hz": 3.0}).build()
+    result = vr.simulate(controller, scenario.build(), vr.Plant.realistic(102), duration=scenario.duration)
+    assert not result.tripped
+    assert controller.estimated_inertia_error == pytest.approx(truth, abs=0.04)
+    spread_off = abs(errors[0.0][0] - errors[0.0][1])
+    spread_on = abs(errors[3.0][0] - errors[3.0][1])
+    assert spread_on < 0.5 * spread_off, (errors, truth)

@@ -108,6 +108,9 @@ class ClassicalNmpcProblem final : public NloptObjective {
 
   //! Γ_NMPC(k) = Γ_max u(0) [N m].
   Vec4 first_torque(const SequenceVector& u) const noexcept { return torque_limit_ * u.head<4>(); }
+  //! B = ∂Ẍ/∂Γ of the prepared state.
+  const Mat4& input_gain() const noexcept { return state_.B; }
+
   //! Ẍ of the prepared state under a joint torque, without the acceleration offset.
   Vec4 acceleration(const Vec4& torque) const noexcept { return state_.a + state_.B * torque; }
   //! Γ_PD(k) of the measured state (zero when pd_in_prediction is off).

@@ -15,6 +15,10 @@
 //!   5. the PD term at the measured joints (eq. 11), the problem's feedforward, Sat (eq. 13);
 //!   6. the observer's prediction under the torque applied.
 //!
+//! Where the observer's settings ask for it (inertia_adaptation_hz), the rotor-inertia estimate
+//! (rotor_inertia_estimate.hpp) learns after step 3 and adds its offset to the observer's: in the
+//! observer's prediction of this step and in the next step's problem.
+//!
 //! A fault gives zero torque, latched until reset() (docs/controllers.md, "One control step",
 //! item 1). Beside the law: the parts of a controller's settings it reads (law_settings), the
 //! checks of those parts (law_part_error), and what a solver's outcome means for the step
@@ -32,6 +36,7 @@
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/nmpc_state_estimator.hpp>
 #include <veloce/pd_controller.hpp>
+#include <veloce/rotor_inertia_estimate.hpp>
 #include <veloce/state_observer.hpp>
 #include <veloce/structural_compliance.hpp>
 
@@ -115,14 +120,16 @@ class NmpcPdLaw {
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings)
       : settings_(settings),
         estimator_(model, settings.forward_kinematics, settings.observer, settings.period),
-        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}) {
+        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}),
+        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia) {
     require_valid(structural_mode_error(settings.structural_mode_hz), "structural_mode_hz");
   }
   //! Settings validated by the owner (error.hpp): the observer's are not checked again.
   NmpcPdLaw(const Model& model, const NmpcPdLawSettings& settings, Prevalidated)
       : settings_(settings),
         estimator_(model, settings.forward_kinematics, settings.observer, settings.period, Prevalidated{}),
-        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}) {}
+        compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}),
+        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia) {}
 
   //! One control step. solve(info, nmpc_torque) runs on the prepared problem: it fills the
   //! solver's part of info (status, iterations, bound, cost) and sets nmpc_torque to Γ_NMPC(k),
@@ -143,8 +150,10 @@ class NmpcPdLaw {
     if (!fault) {
       const StateObserver& observer = estimator_.observer();
       const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
-      fault = problem.prepare(observer.pose(), observer.velocity(), measurement, target, t, nmpc_torque_,
-                              observer.disturbance(), pd_velocity) != ModelStatus::kOk;
+      const Vec4 offset = observer.disturbance() + inertia_.acceleration_offset();
+      fault = problem.prepare(observer.pose(), observer.velocity(), measurement, target, t, nmpc_torque_, offset,
+                              pd_velocity) != ModelStatus::kOk;
+      if (!fault) inertia_.update(problem.input_gain(), observer.disturbance(), problem.reference_now().qd);
     }
     if (fault) {  // safe torque off, latched until reset()
       faulted_ = true;
@@ -160,7 +169,7 @@ class NmpcPdLaw {
       pd_torque_ = pd_law(pd, measurement.q, problem.pd_velocity(), ref.q, ref.qd);
     }
     torque = (nmpc_torque_ + pd_torque_ + problem.feedforward()).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
-    estimator_.predict(problem.acceleration(torque));
+    estimator_.predict(problem.acceleration(torque) + inertia_.acceleration_offset());
     info.compute_us = monotonic_us() - start;
     return info;
   }
@@ -171,6 +180,7 @@ class NmpcPdLaw {
     pd_torque_.setZero();
     faulted_ = false;
     estimator_.reset();
+    inertia_.reset();
   }
 
   bool faulted() const noexcept { return faulted_; }
@@ -180,11 +190,13 @@ class NmpcPdLaw {
   const Vec4& pd_torque() const noexcept { return pd_torque_; }
   const NmpcStateEstimator& estimator() const noexcept { return estimator_; }
   const DeflectionCompensation& compensation() const noexcept { return compensation_; }
+  const RotorInertiaEstimate& inertia_estimate() const noexcept { return inertia_; }
 
  private:
   NmpcPdLawSettings settings_;
   NmpcStateEstimator estimator_;
   DeflectionCompensation compensation_;
+  RotorInertiaEstimate inertia_;
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   bool faulted_ = false;
 };

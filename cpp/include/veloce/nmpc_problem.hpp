@@ -103,6 +103,9 @@ class ParameterizedNmpcProblem final : public BoxProblem {
   //! a: the rounding this problem's observer model has always had.)
   Vec4 acceleration(const Vec4& torque) const noexcept { return state_.drift - state_.offset + state_.B * torque; }
 
+  //! B = ∂Ẍ/∂Γ of the prepared state.
+  const Mat4& input_gain() const noexcept { return state_.B; }
+
   //! Γ_ff(0): the reference feedforward torque of this step (zero unless reference_feedforward).
   const Vec4& feedforward() const noexcept { return targets_.feedforward[0]; }
 

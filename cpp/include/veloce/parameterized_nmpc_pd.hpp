@@ -106,6 +106,8 @@ class ParameterizedNmpcPd : public Controller {
   const Vec4& measured_pose() const noexcept { return law_.estimator().measured_pose(); }
   //! The state estimate of the last step.
   const StateObserver& observer() const noexcept { return law_.estimator().observer(); }
+  //! The rotor-inertia estimate (rotor_inertia_estimate.hpp; disabled unless observer.inertia_adaptation_hz > 0).
+  const RotorInertiaEstimate& inertia_estimate() const noexcept { return law_.inertia_estimate(); }
   //! The decision of the last step (the next warm start).
   const DecisionVector& decision() const noexcept { return p_; }
   //! The subproblem of the last step, as prepared: to compare solvers on the same problem.

@@ -27,6 +27,9 @@ struct ObserverSettings {
   double bandwidth_hz = 40.0;   //!< ω / 2π of the estimation error dynamics [Hz]
   double damping = 1.0;         //!< ζ (second-order observer only)
   bool estimate_disturbance = true;  //!< third state: constant acceleration offset d
+  //! Rate γ/2π of the rotor-inertia estimate θ [Hz] (rotor_inertia_estimate.hpp); 0: off.
+  //! Needs estimate_disturbance: θ learns from d.
+  double inertia_adaptation_hz = 0.0;
 
   std::string validation_error() const;
 };
@@ -41,6 +44,8 @@ void visit_fields(S& s, V&& v) {
   v("damping", s.damping, field_doc("observer damping (second-order observer only) [-]").flat_name("observer_damping"));
   v("estimate_disturbance", s.estimate_disturbance,
     field_doc("observer estimates an acceleration offset (offset-free prediction)"));
+  v("inertia_adaptation_hz", s.inertia_adaptation_hz,
+    field_doc("rate of the observer's rotor-inertia estimate [Hz] (0: off)").flat_name("inertia_adaptation_hz"));
 }
 
 //! What the period T_e [s] must satisfy for these settings, or empty: positive and finite, and
