@@ -19,16 +19,27 @@ std::string shortest(double x) {
 }
 
 // Why the first fault step faulted, as far as the loop can tell (the controller reports only
-// the status): a non-finite reading, else the largest readings for the user to set against
-// the controller's plausibility limits (max_joint_angle, max_joint_velocity).
-std::string fault_reason(const SimulationLog& log, int step, const Measurement& m, int steps) {
+// the status): a non-finite reading; a reading beyond the controller's plausibility limit
+// (max_joint_velocity, max_joint_angle), named with both values; else a model failure (the
+// observer's forward kinematics or the model could not be evaluated there).
+std::string fault_reason(const SimulationLog& log, int step, const Measurement& m, int steps,
+                         const PlausibilityLimits& limits) {
   std::ostringstream msg;
   msg << "controller fault at t = " << log.fault_time << " s (step " << step << "): ";
+  const double q_max = m.q.cwiseAbs().maxCoeff();
+  const double qd_max = m.qd.cwiseAbs().maxCoeff();
   if (!m.q.allFinite() || !m.qd.allFinite()) {
     msg << "a non-finite measurement";
+  } else if (qd_max > limits.max_joint_velocity) {
+    msg << "the measured joint velocity max |qd| = " << qd_max << " rad/s exceeds the controller's max_joint_velocity = "
+        << limits.max_joint_velocity << " rad/s (a bad measurement, or a limit below the motion's velocities)";
+  } else if (q_max > limits.max_joint_angle) {
+    msg << "the measured joint angle max |q| = " << q_max << " rad exceeds the controller's max_joint_angle = "
+        << limits.max_joint_angle << " rad (a bad measurement, or a limit below the motion's angles)";
   } else {
-    msg << "a bad measurement or a model failure (measured max |q| = " << m.q.cwiseAbs().maxCoeff()
-        << " rad, max |qd| = " << m.qd.cwiseAbs().maxCoeff() << " rad/s)";
+    msg << "a model failure: the controller's model or observer could not be evaluated at the measured state "
+           "(max |q| = "
+        << q_max << " rad, max |qd| = " << qd_max << " rad/s)";
   }
   const int faults = log.metrics.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
   msg << "; in fault (zero torque) on " << faults << " of " << steps << " steps";
@@ -151,7 +162,9 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   }
   log.metrics = metrics.result();
   log.compute_histogram = metrics.compute_histogram();
-  if (log.faulted) log.fault_reason = fault_reason(log, fault_step, fault_measurement, log.metrics.steps);
+  if (log.faulted) {
+    log.fault_reason = fault_reason(log, fault_step, fault_measurement, log.metrics.steps, controller.plausibility_limits());
+  }
   return log;
 }
 

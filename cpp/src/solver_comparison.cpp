@@ -55,6 +55,7 @@ class SampledController final : public Controller {
   }
   const char* name() const noexcept override { return inner_.name(); }
   bool faulted() const noexcept override { return inner_.faulted(); }
+  PlausibilityLimits plausibility_limits() const noexcept override { return inner_.plausibility_limits(); }
   double period() const noexcept override { return inner_.period(); }
 
   std::vector<Snapshot<Problem, Decision>>& snapshots() noexcept { return snapshots_; }

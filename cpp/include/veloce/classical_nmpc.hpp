@@ -70,6 +70,7 @@ class ClassicalNmpc final : public Controller {
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
   bool faulted() const noexcept override { return law_.faulted(); }
+  PlausibilityLimits plausibility_limits() const noexcept override { return law_.plausibility_limits(); }
   double period() const noexcept override { return settings_.period; }
 
   const ClassicalNmpcSettings& settings() const noexcept { return settings_; }

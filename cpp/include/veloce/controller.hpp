@@ -2,6 +2,8 @@
 //! The interface every controller of veloce-rt implements, so that the closed-loop
 //! simulation, the benchmarks and the real-time harness can run any of them.
 
+#include <limits>
+
 #include <veloce/reference.hpp>
 #include <veloce/types.hpp>
 
@@ -36,6 +38,14 @@ struct StepInfo {
   double compute_us = 0.0;             //!< wall time of the step [µs]
 };
 
+//! The readings a controller takes for a bad measurement and faults on (PdSettings'
+//! max_joint_angle and max_joint_velocity): what a fault's reason compares the measurement with.
+//! Infinite for a controller without such limits.
+struct PlausibilityLimits {
+  double max_joint_angle = std::numeric_limits<double>::infinity();     //!< [rad]
+  double max_joint_velocity = std::numeric_limits<double>::infinity();  //!< [rad/s]
+};
+
 //! A torque controller running at a fixed period. step() is the real-time path:
 //! noexcept, allocation-free, lock-free, with a bounded amount of work.
 class Controller {
@@ -59,6 +69,9 @@ class Controller {
   //! parameterization assume it), or 0 for a controller with no fixed period (PD, PD +
   //! feedforward). simulate() and the real-time harness refuse a loop of another period.
   virtual double period() const noexcept { return 0.0; }
+
+  //! The limits beyond which a measurement is a fault (for the reason simulate() gives).
+  virtual PlausibilityLimits plausibility_limits() const noexcept { return {}; }
 };
 
 }  // namespace veloce

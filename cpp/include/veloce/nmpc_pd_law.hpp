@@ -174,6 +174,9 @@ class NmpcPdLaw {
   }
 
   bool faulted() const noexcept { return faulted_; }
+  PlausibilityLimits plausibility_limits() const noexcept {
+    return {settings_.pd.max_joint_angle, settings_.pd.max_joint_velocity};
+  }
   //! Γ_NMPC applied at the last step (Γ(k−1) of the next one) [N m].
   const Vec4& nmpc_torque() const noexcept { return nmpc_torque_; }
   //! Γ_PD of the last step [N m].

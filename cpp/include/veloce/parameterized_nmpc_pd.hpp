@@ -92,6 +92,7 @@ class ParameterizedNmpcPd : public Controller {
   void reset() noexcept override;
   const char* name() const noexcept override { return name_.c_str(); }
   bool faulted() const noexcept override { return law_.faulted(); }
+  PlausibilityLimits plausibility_limits() const noexcept override { return law_.plausibility_limits(); }
   double period() const noexcept override { return settings_.period; }
 
   const ParameterizedNmpcPdSettings& nmpc_settings() const noexcept { return settings_; }

@@ -41,6 +41,9 @@ class PdController final : public Controller {
   void reset() noexcept override { faulted_ = false; }
   const char* name() const noexcept override { return "pd"; }
   bool faulted() const noexcept override { return faulted_; }
+  PlausibilityLimits plausibility_limits() const noexcept override {
+    return {settings_.max_joint_angle, settings_.max_joint_velocity};
+  }
 
   const PdSettings& settings() const noexcept { return settings_; }
 

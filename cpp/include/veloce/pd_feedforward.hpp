@@ -52,6 +52,9 @@ class PdFeedforwardController final : public Controller {
   void reset() noexcept override { faulted_ = false; }
   const char* name() const noexcept override { return "pd_ff"; }
   bool faulted() const noexcept override { return faulted_; }
+  PlausibilityLimits plausibility_limits() const noexcept override {
+    return {settings_.pd.max_joint_angle, settings_.pd.max_joint_velocity};
+  }
 
   const PdFeedforwardSettings& settings() const noexcept { return settings_; }
   const Model& model() const noexcept { return model_; }
