@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, Callable
 
@@ -43,7 +43,29 @@ def _manifest_logs(out: Path, manifest: dict[str, Any]) -> list[RunLog]:
                          "is corrupted: run the command again")  # fmt: skip
     listed = listed_logs(out, manifest)  # resolved, each inside out (ValueError otherwise)
     files = dict(zip([r["file"] for r in manifest["runs"] if "file" in r], listed))
-    return [RunLog.load(files[by_name[n]]) for n in main]
+    # Opened, not loaded: each array is read when a figure's reduction needs it (RunLog.open).
+    return [RunLog.open(files[by_name[n]]) for n in main]
+
+
+class _Finite(Mapping[str, np.ndarray]):
+    """A log's arrays with NaN in place of every non-finite value, formed when an array is read
+    (an opened log stays one array at a time)."""
+
+    def __init__(self, arrays: Mapping[str, np.ndarray]) -> None:
+        self._arrays = arrays
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        a = self._arrays[key]
+        return np.where(np.isfinite(a), a, np.nan) if a.dtype.kind == "f" else a
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._arrays
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
 
 
 def _finite_or_warned(logs: list[RunLog], warn: Callable[[str], None]) -> list[RunLog]:
@@ -55,10 +77,18 @@ def _finite_or_warned(logs: list[RunLog], warn: Callable[[str], None]) -> list[R
         return logs
     what = "; ".join(f"{n} ({', '.join(cols)})" for n, cols in bad.items())
     warn(f"veloce-rt plot: warning: non-finite values (NaN or inf) drawn as gaps in {what}")
+    return [RunLog(lg.name, lg.meta, _Finite(lg.arrays)) if lg.name in bad else lg for lg in logs]  # type: ignore[arg-type]
+
+
+def _reduced(logs: list[RunLog]) -> list[RunLog]:
+    """What the figures draw of each log (plots.figure_log, on the set's zoom window), one log
+    at a time: each opened log's arrays are let go once it is reduced, before the next is read,
+    so that ``plot`` holds at most one log's column arrays, whatever the logs' length."""
+    window = plots.zoom_window(logs)
     out = []
     for lg in logs:
-        arrays = {k: np.where(np.isfinite(a), a, np.nan) if a.dtype.kind == "f" else a for k, a in lg.arrays.items()}
-        out.append(RunLog(lg.name, lg.meta, arrays) if lg.name in bad else lg)
+        out.append(plots.figure_log(lg, window))
+        lg.arrays = {}
     return out
 
 
@@ -84,10 +114,13 @@ def redraw(out_dir: Any, log: Callable[[str], None] = print, warn: Callable[[str
     manifest = check_complete(out, "plot")
     if not (out / "logs").is_dir() or not any((out / "logs").glob("*.npz")):
         raise ValueError(f"plot: {out} has no logs/*.npz (the output of veloce-rt reproduce, compare or simulate)")
-    logs = _manifest_logs(out, manifest)
+    logs = _finite_or_warned(_manifest_logs(out, manifest), warn)
     table = read_json(out / "table3.json", "plot") if (out / "table3.json").exists() else None
     with _quiet_numpy():
-        figures = plots.paper_figures(_finite_or_warned(logs, warn), out, table=table)
+        drawn = _reduced(logs)
+        del logs
+        figures = plots.paper_figures(drawn, out, table=table)
+    del drawn
     tj = out / "timing.json"
     if tj.exists():
         data = read_json(tj, "plot")

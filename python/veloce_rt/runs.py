@@ -23,7 +23,8 @@ import os
 import sys
 import time
 import zipfile
-from collections.abc import Iterable, Mapping, Sequence
+import zlib
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -179,9 +180,80 @@ class RunLog:
         _check_arrays(p, meta, arrays)
         return cls(meta.get("name", p.stem), meta, arrays)
 
+    @classmethod
+    def open(cls, path: Any) -> RunLog:
+        """A saved log whose arrays are read from the file when used, one at a time
+        (``LazyArrays``): its meta and every array's header (shape, dtype) are read and checked
+        now, as ``load`` checks them, but no array's data, so that a long log is drawn (reduced
+        one column at a time, ``plots.figure_log``) without being held whole."""
+        p = Path(path)
+        if not p.is_file():
+            raise ValueError(f"{p}: no such run log")
+        try:
+            with zipfile.ZipFile(p) as zf:
+                names = [n[: -len(".npy")] for n in zf.namelist() if n.endswith(".npy")]
+                if "_meta" not in names:
+                    raise KeyError("_meta is not a file in the archive")
+                with np.load(p, allow_pickle=False) as data:
+                    meta = json.loads(str(data["_meta"]))
+                headers = {k: _npy_header(zf, f"{k}.npy") for k in names if k != "_meta"}
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile) as e:
+            raise ValueError(f"{p}: not a veloce-rt run log, or a truncated one ({type(e).__name__}: {e}); run the command again") from None
+        _check_arrays(p, meta, headers)
+        return cls(meta.get("name", p.stem), meta, LazyArrays(p, list(headers)))
+
     def nonfinite_columns(self) -> list[str]:
         """The stored arrays holding a NaN or an inf (a diverged or corrupted run)."""
         return [k for k, a in self.arrays.items() if a.dtype.kind == "f" and not np.isfinite(a).all()]
+
+
+def _npy_header(zf: zipfile.ZipFile, member: str) -> np.ndarray:
+    """A stand-in of the array stored in ``member`` of the archive: its shape and dtype, no data
+    (a zero-stride view of one element), read from the .npy header alone."""
+    with zf.open(member) as f:
+        version = np.lib.format.read_magic(f)
+        read = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}.get(version)
+        if read is None:
+            raise ValueError(f"{member}: .npy format version {version} is not supported")
+        shape, _, dtype = read(f)
+    return np.lib.stride_tricks.as_strided(np.zeros(1, dtype=dtype), shape=shape, strides=(0,) * len(shape), writeable=False)
+
+
+class LazyArrays(Mapping[str, np.ndarray]):
+    """The arrays of a saved log (``RunLog.open``), each read from the .npz when asked for and
+    the last two kept: a figure's reduction reads a column's array, its desired and its error,
+    never the whole log. Membership and iteration need no read."""
+
+    KEEP = 2
+
+    def __init__(self, path: Path, names: Sequence[str]) -> None:
+        self.path = Path(path)
+        self._names = list(names)
+        self._kept: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key not in self._names:
+            raise KeyError(key)
+        if key not in self._kept:
+            try:
+                with np.load(self.path, allow_pickle=False) as data:
+                    a = data[key]
+            except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+                raise ValueError(f"{self.path}: not a veloce-rt run log, or a truncated one ({type(e).__name__}: {e}); "
+                                 "run the command again") from None  # fmt: skip
+            while len(self._kept) >= self.KEEP:
+                del self._kept[next(iter(self._kept))]
+            self._kept[key] = a
+        return self._kept[key]
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
 
 
 def _check_arrays(p: Path, meta: Any, arrays: Mapping[str, np.ndarray]) -> None:

@@ -33,14 +33,14 @@ Identical runs (e.g. the PD baseline when only the candidate's settings change) 
 from __future__ import annotations
 
 import csv
-import io
 import itertools
 import json
 import math
 import multiprocessing
 import os
 import re
-from collections.abc import Iterator, Mapping, Sequence
+import tempfile
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -51,7 +51,7 @@ import numpy as np
 
 from . import plots
 from ._core import PlantOptions, VeloceParams
-from .atomic import write_json, write_text
+from .atomic import atomic_path
 from .config import ControllerSpec, PlantSpec, ScenarioSpec, controller_from_table, parse_value, setting_names, split_top_level
 from .jsonable import finite_or_none, plain
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
@@ -279,13 +279,25 @@ class SweepSpec:
             if f not in valid[ns]:
                 raise ValueError(f"sweep parameter {a.name}: unknown name {f!r}; valid names: {' '.join(valid[ns])}")
 
+    def size(self) -> int:
+        """The number of points: the grid's product, or the Monte Carlo samples (no point made)."""
+        return math.prod(len(a.values) for a in self.axes) if self.samples == 0 else self.samples
+
+    def iter_points(self) -> Iterator[dict[str, Any]]:
+        """The parameter values of each point in turn (the same as ``points()``, one at a time):
+        the grid's product, or Monte Carlo samples drawn in order from one generator."""
+        names = [a.name for a in self.axes]
+        if self.samples == 0:
+            for combo in itertools.product(*(a.values for a in self.axes)):
+                yield dict(zip(names, combo))
+            return
+        rng = np.random.default_rng(self.seed)
+        for _ in range(self.samples):
+            yield {a.name: a.sample(rng) for a in self.axes}
+
     def points(self) -> list[dict[str, Any]]:
         """The parameter values of every point: the grid's product, or Monte Carlo samples."""
-        if self.samples == 0:
-            combos = itertools.product(*(a.values for a in self.axes))
-            return [dict(zip((a.name for a in self.axes), c)) for c in combos]
-        rng = np.random.default_rng(self.seed)
-        return [{a.name: a.sample(rng) for a in self.axes} for _ in range(self.samples)]
+        return list(self.iter_points())
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -349,15 +361,39 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool = True) -> dict[str, Any]:
-    """Runs every point (reference and candidate) on the executor (in this process when None).
+#: The most points a sweep runs unless forced (``--force``, ``force=True``): 10 000 points are
+#: 20 000 closed-loop runs, hours on a few cores. Past it a sweep still runs, in chunks of this
+#: many points, each checked before it is dispatched and its rows written out as they come
+#: (``write_streamed``), so that memory stays flat whatever the grid's size (docs/experiments.md,
+#: "Sweeps").
+MAX_POINTS = 10_000
 
-    Returns {'spec', 'rows', 'timing'}: one row per point, in point order, with the swept
-    values, both controllers' RMSE figures, the improvements in % and any run error; 'timing'
-    holds the per-step computation times, which (unlike the rows) depend on the machine."""
-    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
 
-    points = spec.points()
+def check_size(spec: SweepSpec, force: bool = False) -> int:
+    """The number of points of ``spec``; ValueError past MAX_POINTS unless ``force``."""
+    n = spec.size()
+    if n > MAX_POINTS and not force:
+        what = " x ".join(str(len(a.values)) for a in spec.axes) + " grid" if spec.samples == 0 else "Monte Carlo samples"
+        raise ValueError(f"sweep: {n} points ({what}) exceed the limit of {MAX_POINTS}; sweep fewer, or give --force "
+                         "(force=True) to run them all (rows are written as they come, memory stays flat)")  # fmt: skip
+    return n
+
+
+@dataclass
+class _Chunk:
+    """Points first .. first + len(points) - 1 of a sweep, as distinct runs (``tasks``) and, per
+    point, the (reference, candidate) indices into them."""
+
+    first: int
+    points: list[dict[str, Any]]
+    tasks: list[dict[str, Any]]
+    pairs: list[tuple[int, int]]
+
+
+def _prepare(spec: SweepSpec, first: int, points: list[dict[str, Any]]) -> _Chunk:
+    """The distinct runs of some points (identical runs, e.g. the PD baseline when only the
+    candidate changes, run once), every spec built once: a bad name or value fails here,
+    before anything is dispatched."""
     keys: dict[str, int] = {}
     tasks: list[dict[str, Any]] = []
     pairs: list[tuple[int, int]] = []
@@ -372,27 +408,15 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool 
                 tasks.append(t)
             idx.append(keys[k])
         pairs.append((idx[0], idx[1]))
-    # Every bad name or value fails here, before anything is dispatched.
     build_all(spec for t in tasks for spec in (ControllerSpec.from_dict(t["controller"]), PlantSpec.from_dict(t["plant"]),
                                                ScenarioSpec.from_dict(t["scenario"])))  # fmt: skip
+    return _Chunk(first, points, tasks, pairs)
 
-    results: list[dict[str, Any] | None] = [None] * len(tasks)
-    bar = tqdm(total=len(tasks), desc="sweep runs", unit="run", disable=not progress or None)
-    try:
-        if executor is None:
-            for i, t in enumerate(tasks):
-                results[i] = run_task(t)
-                bar.update(1)
-        else:
-            futures = {executor.submit(run_task, t): i for i, t in enumerate(tasks)}
-            for f in as_completed(futures):
-                results[futures[f]] = f.result()
-                bar.update(1)
-    finally:
-        bar.close()
 
+def _rows(chunk: _Chunk, results: Sequence[Mapping[str, Any]]) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The rows and timing rows of a chunk's points from its runs' results."""
     rows, timing = [], []
-    for i, (point, (ri, ci)) in enumerate(zip(points, pairs)):
+    for i, (point, (ri, ci)) in enumerate(zip(chunk.points, chunk.pairs), start=chunk.first):
         r, c = results[ri], results[ci]
         row: dict[str, Any] = {"point": i, **point}
         for k in METRICS:
@@ -419,7 +443,71 @@ def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool 
                 "cand_mean_iterations": c["mean_iterations"],
             }
         )
-    return {"spec": spec.to_dict(), "rows": rows, "timing": timing, "runs": len(tasks)}
+    return rows, timing
+
+
+#: What a chunk of a sweep gives: its rows, its timing rows and how many runs it took.
+Chunk = tuple[list[dict[str, Any]], list[dict[str, Any]], int]
+
+
+def iter_sweep(
+    spec: SweepSpec, executor: Executor | None = None, progress: bool = True, force: bool = False, chunk_points: int = MAX_POINTS
+) -> Iterator[Chunk]:
+    """The sweep chunk by chunk, in point order: (rows, timing rows, runs) of ``chunk_points``
+    points at a time, run on the executor (in this process when None). Its size is checked
+    (``check_size``) and its first chunk (the whole sweep up to MAX_POINTS points) built and
+    checked when this is called, before anything runs; each later chunk before it is
+    dispatched. Memory holds one chunk, whatever the number of points."""
+    check_size(spec, force)
+    points = spec.iter_points()
+    first = _prepare(spec, 0, list(itertools.islice(points, chunk_points)))
+    return _run_chunks(spec, first, points, executor, progress, chunk_points)
+
+
+def _run_chunks(spec: SweepSpec, chunk: _Chunk, points: Iterator[dict[str, Any]], executor: Executor | None, progress: bool,
+                chunk_points: int) -> Iterator[Chunk]:  # fmt: skip
+    from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
+
+    bar = tqdm(total=len(chunk.tasks), desc="sweep runs", unit="run", disable=not progress or None)
+    try:
+        while chunk.points:
+            results: list[dict[str, Any] | None] = [None] * len(chunk.tasks)
+            if executor is None:
+                for i, t in enumerate(chunk.tasks):
+                    results[i] = run_task(t)
+                    bar.update(1)
+            else:
+                futures = {executor.submit(run_task, t): i for i, t in enumerate(chunk.tasks)}
+                for f in as_completed(futures):
+                    results[futures[f]] = f.result()
+                    bar.update(1)
+                del futures
+            yield (*_rows(chunk, results), len(chunk.tasks))  # type: ignore[arg-type]
+            first = chunk.first + len(chunk.points)
+            chunk = _prepare(spec, first, list(itertools.islice(points, chunk_points)))
+            if chunk.tasks:
+                bar.total += len(chunk.tasks)
+                bar.refresh()
+    finally:
+        bar.close()
+
+
+def run_sweep(spec: SweepSpec, executor: Executor | None = None, progress: bool = True, force: bool = False) -> dict[str, Any]:
+    """Runs every point (reference and candidate) on the executor (in this process when None).
+
+    Returns {'spec', 'rows', 'timing', 'runs'}: one row per point, in point order, with the
+    swept values, both controllers' RMSE figures, the improvements in % and any run error;
+    'timing' holds the per-step computation times, which (unlike the rows) depend on the
+    machine. Past MAX_POINTS points, ValueError unless ``force`` (the rows are all kept here;
+    ``iter_sweep`` and ``write_streamed`` keep one chunk)."""
+    rows: list[dict[str, Any]] = []
+    timing: list[dict[str, Any]] = []
+    runs = 0
+    for r, t, n in iter_sweep(spec, executor, progress, force):
+        rows += r
+        timing += t
+        runs += n
+    return {"spec": spec.to_dict(), "rows": rows, "timing": timing, "runs": runs}
 
 
 @contextmanager
@@ -455,19 +543,63 @@ def executor_for(scheduler: str | None = None, workers: int | None = None) -> It
 def write_results(result: Mapping[str, Any], out_dir: Any) -> list[Path]:
     """sweep.json (everything), sweep.csv (the rows) and the plots, each written atomically,
     then manifest.json last (the directory is complete); returns the paths."""
-    out = prepare_out_dir(out_dir)
+    rows = result["rows"]
+    chunks = [(list(rows), list(result.get("timing", [])), int(result.get("runs", 0)))]
+    return write_streamed(chunks, result["spec"], len(rows), prepare_out_dir(out_dir))
+
+
+def plot_stride(points: int) -> int:
+    """Every how many points a sweep's figures draw: 1 up to MAX_POINTS, then enough to draw at
+    most MAX_POINTS (a forced sweep of a million points is drawn from 10 000 of them)."""
+    return max(1, math.ceil(points / MAX_POINTS))
+
+
+def _json_lines(f: Any, items: Iterator[str]) -> None:
+    for i, item in enumerate(items):
+        f.write(("," if i else "") + "\n    " + item)
+
+
+def write_streamed(chunks: Iterable[Chunk], spec: Mapping[str, Any], points: int, out: Path,
+                   on_rows: Callable[[list[dict[str, Any]]], None] | None = None) -> list[Path]:  # fmt: skip
+    """The files of ``write_results`` from a sweep's chunks (``iter_sweep``), written as they
+    come into the prepared directory ``out``: the rows go to sweep.json and sweep.csv (through
+    ``atomic_path``, renamed once complete), the timing rows to a temporary file, and only the
+    rows the figures draw (every ``plot_stride(points)``-th) stay in memory; then the figures and
+    manifest.json. ``on_rows`` sees each chunk's rows. A failure or Ctrl-C leaves no sweep.json
+    or sweep.csv and marks the directory INCOMPLETE. Returns the paths."""
+    stride = plot_stride(points)
+    names = [a["name"] for a in spec["axes"]]
+    drawn_keys = (*names, "ref_rmse_tra_mm", "cand_rmse_tra_mm", *(f"improvement_{SHORT[k]}_pct" for k in METRICS))
 
     def write() -> list[Path]:
-        write_json(out / "sweep.json", plain(result))
-        rows = result["rows"]
-        buf = io.StringIO(newline="")
-        w = csv.DictWriter(buf, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: json.dumps(v) if isinstance(v, (list, dict)) else v for k, v in r.items()})
-        write_text(out / "sweep.csv", buf.getvalue())
-        paths = [out / "sweep.json", out / "sweep.csv"] + plot_results(result, out)
-        write_manifest(out, {"command": "sweep", "files": [p.name for p in paths]})
+        drawn: list[dict[str, Any]] = []
+        runs = 0
+        with atomic_path(out / "sweep.json") as json_tmp, atomic_path(out / "sweep.csv") as csv_tmp, \
+                open(json_tmp, "w", encoding="utf-8") as jf, open(csv_tmp, "w", encoding="utf-8", newline="") as cf, \
+                tempfile.TemporaryFile("w+", encoding="utf-8") as timing_f:  # fmt: skip
+            jf.write('{\n  "spec": ' + json.dumps(plain(spec), indent=2).replace("\n", "\n  ") + ',\n  "rows": [')
+            writer = None
+            n_rows = 0
+            for rows, timing, n in chunks:
+                runs += n
+                for r in rows:
+                    if writer is None:
+                        writer = csv.DictWriter(cf, fieldnames=list(r.keys()))
+                        writer.writeheader()
+                    writer.writerow({k: json.dumps(v) if isinstance(v, (list, dict)) else v for k, v in r.items()})
+                    jf.write(("," if n_rows else "") + "\n    " + json.dumps(plain(r)))
+                    if n_rows % stride == 0:  # the rows are in point order
+                        drawn.append(r if stride == 1 else {k: r[k] for k in drawn_keys})
+                    n_rows += 1
+                timing_f.writelines(json.dumps(plain(t)) + "\n" for t in timing)
+                if on_rows is not None:
+                    on_rows(rows)
+            jf.write('\n  ],\n  "timing": [')
+            timing_f.seek(0)
+            _json_lines(jf, (line.rstrip("\n") for line in timing_f))
+            jf.write(f'\n  ],\n  "runs": {runs}\n}}\n')
+        paths = [out / "sweep.json", out / "sweep.csv"] + plot_results({"spec": spec, "rows": drawn, "points": points}, out)
+        write_manifest(out, {"command": "sweep", "points": points, "sweep_runs": runs, "files": [p.name for p in paths]})
         return paths
 
     return write_or_mark(out, write)
@@ -509,6 +641,9 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> list[Path]:
     """Per swept parameter, sweep_<name>.png: both controllers' RMSE and the improvements."""
     out = Path(out_dir)
     rows = result["rows"]
+    points = int(result.get("points", len(rows)))
+    if len(rows) > MAX_POINTS:  # sweep.json of a forced sweep, redrawn: as write_streamed drew it
+        rows = rows[:: plot_stride(len(rows))]
     spec = result["spec"]
     axes_names = [a["name"] for a in spec["axes"]]
     grid_1d = spec["samples"] == 0 and len(axes_names) == 1
@@ -539,6 +674,8 @@ def plot_results(result: Mapping[str, Any], out_dir: Any) -> list[Path]:
                 ax.set_xticks(range(len(cats)))
                 ax.set_xticklabels(cats)
         kind = "grid" if spec["samples"] == 0 else f"Monte Carlo, {spec['samples']} samples, seed {spec['seed']}"
+        if len(rows) < points:
+            kind += f"; {len(rows)} of its {points} points drawn, every {plot_stride(points)}-th"
         fig.suptitle(f"Sweep of {name} ({kind}): {cand_label} vs {ref_label}\n{spec['scenario']['description']}", fontsize=11)
         fig.tight_layout()
         p = out / f"sweep_{re.sub(r'[^A-Za-z0-9_.-]', '_', name)}.png"
