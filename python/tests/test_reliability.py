@@ -67,7 +67,7 @@ def test_out_naming_an_existing_file_is_one_line(command, tmp_path, capsys):
         "compare": ["compare", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress", "--out", str(f)],
         "reproduce": ["reproduce", "--quick", "--no-harness", "--no-progress", "--out", str(f)],
     }[command]
-    assert _run(argv) == cli.EXIT_ERROR
+    assert _run(argv) == cli.EXIT_OUTPUT  # an output that cannot be written (docs/experiments.md, "Exit codes")
     line = _one_line_error(capsys)
     assert "is a file, not a directory" in line and "--out" in line
     assert f.read_text() == "keep me"
@@ -76,7 +76,7 @@ def test_out_naming_an_existing_file_is_one_line(command, tmp_path, capsys):
 def test_out_below_an_existing_file_is_one_line(tmp_path, capsys):
     f = tmp_path / "afile"
     f.write_text("x")
-    assert _run(["simulate", *FAST, "--out", str(f / "sub")]) == cli.EXIT_ERROR
+    assert _run(["simulate", *FAST, "--out", str(f / "sub")]) == cli.EXIT_OUTPUT
     assert "is a file, not a directory" in _one_line_error(capsys)
 
 
@@ -178,7 +178,7 @@ def test_a_subprocess_error_has_no_traceback(tmp_path):
     f.write_text("x")
     r = subprocess.run([sys.executable, "-m", "veloce_rt.cli", "simulate", *FAST, "--out", str(f)],
                        capture_output=True, text=True, timeout=120)  # fmt: skip
-    assert r.returncode == cli.EXIT_ERROR
+    assert r.returncode == cli.EXIT_OUTPUT
     assert "Traceback" not in r.stderr and r.stderr.strip().count("\n") == 0, r.stderr
 
 
@@ -824,7 +824,7 @@ def test_a_plant_option_of_zero_is_used_not_dropped(capsys):
 
 
 def test_bench_horizons_with_an_empty_item_is_refused(capsys):
-    assert _run(["bench", "--horizons", "1,,5", "--duration", "0.05", "--no-progress"]) == cli.EXIT_USAGE
+    assert _run(["bench", "--horizons", "1,,5", "--duration", "0.05", "--no-progress"]) == cli.EXIT_ERROR  # a bad value
     assert "expected integers separated by commas (no empty item), got '1,,5'" in capsys.readouterr().err
     assert cli.int_list("1, 5") == [1, 5]
 
@@ -1154,3 +1154,379 @@ def test_the_velocity_filter_of_1e308_is_refused_not_a_nan():
 def test_a_controller_period_outside_the_plants_range_is_refused_by_name(make, period):
     with pytest.raises(ValueError, match="period must lie in"):
         make(period=period)
+
+
+# --- round two, item 9: memory and bounds --------------------------------------------------------
+
+#: 600 000 rows: the 600 s run at --log-every 10 of the issue, on which `plot` peaked at 235 MB.
+LONG_ROWS = 600_000
+
+
+def _long_log(src: runs.RunLog, rows: int) -> runs.RunLog:
+    """A log of ``rows`` rows with the stored dtypes of a real one (its meta kept), with noise in
+    quantization steps, as the encoders give, so that it compresses about as a real run's does
+    (40 MB for 600 000 rows); made in seconds, not simulated for a minute."""
+    rng = np.random.default_rng(0)
+    t = np.arange(rows) * float(src.meta["period"])
+    smooth = np.round(np.sin(np.outer(t, [0.5, 0.7, 1.1, 1.3])), 4)  # a desired path on a 0.1 mm grid
+    arrays = {}
+    for k, a in src.arrays.items():
+        if a.ndim == 2:
+            steps = rng.integers(-3, 4, (rows // 10 + 1, a.shape[1])).repeat(10, axis=0)[:rows]  # a count held 1 ms
+            arrays[k] = (smooth * 0.1 + 1e-5 * steps).astype(a.dtype)
+        elif k == "t":
+            arrays[k] = t
+        else:
+            arrays[k] = rng.integers(0, 3, rows).astype(a.dtype)
+    return runs.RunLog(src.name, {**src.meta, "steps": rows, "simulated_steps": rows}, arrays)
+
+
+def test_plot_of_a_600000_row_log_peaks_under_200_mb(complete_dir, tmp_path):
+    out = _copy(complete_dir, tmp_path / "long")
+    (log_path,) = (out / "logs").glob("*.npz")
+    _long_log(runs.RunLog.load(log_path), LONG_ROWS).save(log_path)
+    assert log_path.stat().st_size > 30e6  # about the issue's log (116 MB of arrays): it must not be read whole
+    # A fresh interpreter, its own VmHWM (ru_maxrss of a child forked from pytest would carry
+    # pytest's own size across the exec: test_a_600000_row_log_peaks_under_200_mb).
+    code = (
+        "import re, sys\n"
+        "from veloce_rt import cli\n"
+        "rc = cli.main(['plot', sys.argv[1]])\n"
+        "print(rc, re.search(r'VmHWM:\\s+(\\d+) kB', open('/proc/self/status').read()).group(1))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    rc, peak_kib = (int(v) for v in res.stdout.split()[-2:])
+    assert rc == 0 and len(list(out.glob("fig*.png"))) == 7
+    assert peak_kib * 1024 < 200e6, peak_kib  # 235 MB before: every log loaded whole, kept while drawing
+
+
+def test_an_opened_log_reads_one_array_at_a_time_and_draws_as_a_loaded_one(complete_dir, tmp_path):
+    from veloce_rt import plots
+
+    (log_path,) = (complete_dir / "logs").glob("*.npz")
+    loaded, opened = runs.RunLog.load(log_path), runs.RunLog.open(log_path)
+    assert isinstance(opened.arrays, runs.LazyArrays) and set(opened.arrays) == set(loaded.arrays)
+    assert "X" in opened and "X_error" in opened.arrays and "bogus" not in opened.arrays
+    assert not opened.arrays._kept  # nothing read yet: membership needs no read
+    for k in ("X_d", "q_d", "tau"):
+        np.testing.assert_array_equal(opened[k], loaded[k])
+    assert len(opened.arrays._kept) == runs.LazyArrays.KEEP  # the last two only
+    window = plots.zoom_window([loaded])
+    a, b = plots.figure_log(loaded, window), plots.figure_log(opened, window)
+    assert a.meta["figure"] == b.meta["figure"]
+    for k in a.arrays:
+        np.testing.assert_array_equal(a.arrays[k], b.arrays[k])
+
+
+def test_an_opened_log_checks_its_arrays_without_reading_them(complete_dir, tmp_path):
+    out = _copy(complete_dir, tmp_path / "ragged")
+    (log_path,) = (out / "logs").glob("*.npz")
+    log = runs.RunLog.load(log_path)
+    log.arrays["tau"] = log.arrays["tau"][:-3]
+    log.save(log_path)
+    with pytest.raises(ValueError, match="its arrays differ in length"):
+        runs.RunLog.open(log_path)
+    log_path.write_bytes(b"PK\x03\x04garbage")
+    with pytest.raises(ValueError, match="not a veloce-rt run log, or a truncated one"):
+        runs.RunLog.open(log_path)
+
+
+def test_a_sweep_past_the_limit_needs_force_and_says_so_in_one_line(tmp_path, capsys):
+    from veloce_rt import sweep
+
+    out = tmp_path / "huge"
+    argv = ["sweep", "--param", "plant.payload_mass=0:1:1000000", "--no-progress", "--out", str(out)]
+    assert _run(argv) == cli.EXIT_ERROR
+    line = _one_line_error(capsys)
+    assert f"1000000 points (1000000 grid) exceed the limit of {sweep.MAX_POINTS}" in line and "--force" in line
+    assert not out.exists()  # refused before anything is made
+    samples = ["sweep", "--param", "plant.payload_mass=uniform(0,1)", "--samples", str(sweep.MAX_POINTS + 1), "--no-progress"]
+    assert _run([*samples, "--out", str(out)]) == cli.EXIT_ERROR
+    assert "Monte Carlo samples" in _one_line_error(capsys)
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "experiments.md").read_text()
+    assert f"{sweep.MAX_POINTS:,}".replace(",", " ") in doc and "--force" in doc  # the documented limit
+
+
+def _fake_sweep(monkeypatch):
+    """run_task and build_all that cost nothing: what the sweep itself holds, without the runs."""
+    from veloce_rt import sweep
+
+    result = {"metrics": {"rmse_tra_mm": 1.0, "rmse_rot_deg": 1.0, "rmse_q_deg": 1.0, "max_abs_torque": 1.0},
+              "metrics_true": {}, "error": "", "compute": {"median_us": 1.0, "p99_us": 1.0}, "mean_iterations": 0.0,
+              "fault_steps": 0}  # fmt: skip
+    monkeypatch.setattr(sweep, "run_task", lambda task: result)
+    monkeypatch.setattr(sweep, "build_all", lambda specs: None)
+    monkeypatch.setattr(sweep, "plot_results", lambda r, out: [])
+
+
+def test_a_forced_sweep_streams_its_rows_and_its_memory_stays_flat(tmp_path, monkeypatch):
+    import tracemalloc
+
+    from veloce_rt import sweep
+    from veloce_rt.config import ControllerSpec
+
+    _fake_sweep(monkeypatch)
+
+    def peak(points: int) -> int:
+        spec = sweep.SweepSpec([sweep.parse_axis(f"reference.kp=1:1000:{points}")], reference=ControllerSpec("pd"),
+                               candidate=ControllerSpec("pd"))  # fmt: skip
+        out = experiments.prepare_out_dir(tmp_path / str(points))
+        tracemalloc.start()
+        chunks = sweep.iter_sweep(spec, None, progress=False, force=True, chunk_points=100)
+        sweep.write_streamed(chunks, spec.to_dict(), points, out)
+        top = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        doc = json.loads((out / "sweep.json").read_text())
+        assert [r["point"] for r in doc["rows"]] == list(range(points)) and len(doc["timing"]) == points
+        assert doc["runs"] == points + points // 100  # the candidate, the same at every point, runs once a chunk
+        assert len((out / "sweep.csv").read_text().splitlines()) == points + 1
+        return top
+
+    small, large = peak(300), peak(3000)
+    # Ten times the points, the same chunks of 100 points in memory (the axis's values and the
+    # rows kept for the figures grow, by a few hundred bytes a point).
+    assert large < small + 3000 * 600, (small, large)
+
+
+def test_run_sweep_keeps_its_rows_and_refuses_a_sweep_past_the_limit_unless_forced(monkeypatch):
+    from veloce_rt import sweep
+
+    _fake_sweep(monkeypatch)
+    spec = sweep.SweepSpec([sweep.parse_axis(f"plant.payload_mass=0:1:{sweep.MAX_POINTS + 1}")])
+    with pytest.raises(ValueError, match="exceed the limit"):
+        sweep.run_sweep(spec, progress=False)
+    small = sweep.SweepSpec([sweep.parse_axis("plant.payload_mass=0:1:5"), sweep.parse_axis("candidate.lambda_=100,200")])
+    assert small.size() == 10 and list(small.iter_points()) == small.points()
+    result = sweep.run_sweep(small, progress=False)
+    assert len(result["rows"]) == 10 and result["runs"] == 15  # the PD baseline once per payload
+
+
+@pytest.mark.parametrize(
+    "target, code, message",
+    [
+        ("dir", cli.EXIT_OUTPUT, "is a directory, not a file"),
+        ("below_file", cli.EXIT_OUTPUT, "is a file, not a directory"),
+        ("proc", cli.EXIT_OUTPUT, "cannot"),
+        ("empty", cli.EXIT_ERROR, "--out: empty path"),
+    ],
+)
+def test_tune_checks_its_out_path_before_tuning(target, code, message, tmp_path, capsys, monkeypatch):
+    from veloce_rt import tuning
+
+    def never(*a, **k):
+        raise AssertionError("tune_all ran before --out was checked")
+
+    monkeypatch.setattr(tuning, "tune_all", never)
+    (tmp_path / "afile").write_text("x")
+    out = {"dir": str(tmp_path), "below_file": str(tmp_path / "afile" / "t.toml"), "proc": "/proc/veloce-rt/t.toml", "empty": ""}[target]
+    assert _run(["tune", "--kind", "pd", "--trials", "1", "--no-progress", "--out", out]) == code
+    assert message in _one_line_error(capsys)
+    assert (tmp_path / "afile").read_text() == "x"
+
+
+def test_tune_starts_once_its_out_path_is_writable(tmp_path, capsys, monkeypatch):
+    from veloce_rt import tuning
+
+    def reached(*a, **k):
+        raise KeyboardInterrupt  # far enough: the search would start here
+
+    monkeypatch.setattr(tuning, "tune_all", reached)
+    out = tmp_path / "new" / "t.toml"
+    assert _run(["tune", "--kind", "pd", "--trials", "1", "--no-progress", "--out", str(out)]) == cli.EXIT_INTERRUPTED
+    assert out.parent.is_dir() and not out.exists() and not list(out.parent.iterdir())  # the probe file is gone
+
+
+# --- round two, item 10: exit codes as documented ------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["simulate", "compare", "bench", "sweep", "reproduce", "timing"])
+@pytest.mark.parametrize("where", ["file", "below_file", "proc"])
+def test_every_out_that_cannot_be_written_exits_4_before_anything_runs(command, where, tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("keep me")
+    out = {"file": str(f), "below_file": str(f / "sub"), "proc": "/proc/veloce-rt-out"}[where]
+    argv = {
+        "simulate": ["simulate", *FAST],
+        "compare": ["compare", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"],
+        "bench": ["bench", "--horizons", "1", "--duration", "0.05", "--no-progress"],
+        "sweep": ["sweep", "--param", "plant.payload_mass=0,0.1", "--duration", "0.05", "--workers", "1", "--no-progress"],
+        "reproduce": ["reproduce", "--quick", "--no-harness", "--no-progress"],
+        "timing": ["timing", "--quick", "--horizons", "1"],
+    }[command]
+    assert _run([*argv, "--out", out]) == cli.EXIT_OUTPUT
+    line = _one_line_error(capsys)
+    assert "--out" in line and ("is a file, not a directory" in line or "cannot create" in line), line
+    assert f.read_text() == "keep me"
+
+
+def _exit_table() -> dict[int, str]:
+    """docs/experiments.md's exit-code table: code -> meaning."""
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "experiments.md").read_text()
+    section = doc.split("## Exit codes", 1)[1].split("\n## ", 1)[0]
+    rows = [ln.split("|") for ln in section.splitlines() if ln.startswith("| ") and ln.split("|")[1].strip().isdigit()]
+    return {int(r[1]): r[2].strip() for r in rows}
+
+
+def _raise(exc):
+    def f(*a, **k):
+        raise exc
+
+    return f
+
+
+#: For each documented exit code, commands that must give it, each keyed by words of the meaning
+#: the table gives that code: a code or a meaning changed in the doc alone fails the walk.
+EXIT_CASES = {
+    "done": [["simulate", *FAST]],
+    "bad input": [
+        ["simulate", *FAST, "--set", "horizon=0"],  # a setting
+        ["simulate", *FAST, "--duration", "-1"],  # an option's value refused by the parser
+        ["simulate", *FAST, "--scenario", "moon"],  # not one of the choices
+        ["bench", "--horizons", "1,,5", "--duration", "0.05", "--no-progress"],  # a number list with an empty item
+        ["tune", "--trials", "x"],
+        ["sweep", "--param", "plant.payload_mass=0:1:1000000"],  # past the sweep's limit without --force
+        ["plot", "/nonexistent/dir"],
+    ],
+    "a malformed command line": [["simulate", *FAST, "--bogus"], ["simulate", "--duration"], ["nope"], []],
+    "stopped early": [["simulate", "--controller", "pd", "--scenario", "short", "--duration", "0.5", "--no-progress",
+                       "--plant", "payload_mass=1000"]],  # fmt: skip
+    "could not be written": [["simulate", *FAST, "--out", "{file}"], ["simulate", *FAST, "--out", "{file}/sub"],
+                             ["simulate", *FAST, "--out", "/proc/veloce-rt-out"]],  # fmt: skip
+    "faulted": [["simulate", *FAULTING], ["compare", "pd", "pd:max_joint_velocity=0.001", "--scenario", "short", "--duration",
+                                           "0.2", "--no-progress"]],  # fmt: skip
+    "internal error": [("simulate", _raise(RuntimeError("kaboom")))],
+    "interrupted": [("simulate", _raise(KeyboardInterrupt()))],
+}
+
+
+def test_the_exit_code_table_of_the_docs_is_what_the_commands_return(tmp_path, capsys, monkeypatch):
+    table = _exit_table()
+    assert set(table) == {cli.EXIT_OK, cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_RUN_STOPPED, cli.EXIT_OUTPUT, cli.EXIT_FAULTED,
+                          cli.EXIT_INTERNAL, cli.EXIT_INTERRUPTED}  # fmt: skip
+    f = tmp_path / "afile"
+    f.write_text("x")
+    walked = set()
+    for words, cases in EXIT_CASES.items():
+        (code,) = [c for c, meaning in table.items() if words in meaning]  # the words name one row
+        walked.add(code)
+        for case in cases:
+            with monkeypatch.context() as m:
+                if isinstance(case, tuple):  # (command, what its run raises)
+                    m.setattr(comparison, "run_many", case[1])
+                    case = ["simulate", *FAST]
+                argv = [a.replace("{file}", str(f)) for a in case]
+                got = _run(argv)
+            err = capsys.readouterr().err
+            assert got == code, (argv, got, err)
+            lines = [ln for ln in err.splitlines() if ln.strip()]
+            assert "Traceback" not in err and "usage:" not in err, err
+            if code in (cli.EXIT_FAULTED, cli.EXIT_INTERRUPTED):
+                assert len(lines) >= 1, (argv, err)  # the warning per faulted run, or the interruption
+            if code in (cli.EXIT_ERROR, cli.EXIT_USAGE, cli.EXIT_OUTPUT, cli.EXIT_INTERNAL):
+                assert len(lines) == 1, (argv, err)  # one line: no usage block above it
+    assert walked == set(table)  # every documented code walked
+
+
+def test_a_malformed_command_line_is_one_line_without_the_usage_block(capsys):
+    for argv, message in ((["simulate", "--bogus"], "unrecognized arguments: --bogus"), (["simulate", "--duration"], "expected one argument"),
+                          (["nope"], "invalid choice"), ([], "a command is required")):  # fmt: skip
+        assert _run(argv) == cli.EXIT_USAGE
+        line = _one_line_error(capsys)
+        assert message in line and "--help" in line and line.startswith("veloce-rt"), line
+
+
+def test_a_value_refused_by_the_parser_is_bad_input_like_the_same_value_in_a_setting(capsys):
+    assert _run(["simulate", *FAST, "--duration", "-1"]) == cli.EXIT_ERROR
+    assert "argument --duration: expected a positive finite number, got '-1'" in _one_line_error(capsys)
+    assert _run(["simulate", *FAST, "--set", "kp=-1"]) == cli.EXIT_ERROR
+    assert "kp" in _one_line_error(capsys)
+    for argv in (["tune", "--trials", "x"], ["tune", "--trials", "0", "--out", "/nonexistent-dir/t.toml"], ["harness", "--cycles", "x"],
+                 ["timing", "--out", "x", "--horizons", "y"], ["simulate", "--scenario", "moon"]):  # fmt: skip
+        assert _run(argv) == cli.EXIT_ERROR, argv
+        _one_line_error(capsys)
+
+
+# --- round two, leftovers ------------------------------------------------------------------------
+
+
+def test_a_scenario_spec_with_the_paper_preset_and_waypoints_is_refused():
+    from veloce_rt.config import ScenarioSpec
+
+    w = [[0, 0, -580, 0], [0, 0, -625, 0]]
+    with pytest.raises(ValueError, match="preset 'paper' and waypoints_mm_deg: give one or the other"):
+        ScenarioSpec("paper", w)
+    assert ScenarioSpec(waypoints_mm_deg=w).preset == "custom" and ScenarioSpec("custom", w).preset == "custom"
+    assert ScenarioSpec().preset == "paper" and ScenarioSpec.from_dict(ScenarioSpec(waypoints_mm_deg=w).to_dict()).preset == "custom"
+
+
+def test_a_faulted_tuning_trial_scores_as_a_tripped_one_and_is_never_selected():
+    from veloce_rt import tuning
+    from veloce_rt.config import ControllerSpec, PlantSpec, ScenarioSpec
+
+    # The default plant has no following-error trip: the faulted run is not a tripped one too
+    # (on the realistic robot the uncontrolled arms trip it as well).
+    scenario, plant = ScenarioSpec("short", duration=0.2), PlantSpec()
+    reference = tuning.case_metrics(ControllerSpec("pd"), scenario, plant)
+    faulted = tuning.case_metrics(ControllerSpec("pd", {"max_joint_velocity": 0.001}), scenario, plant)
+    assert faulted["faulted"] and not faulted["tripped"] and not reference["faulted"]
+    assert tuning.score(faulted, reference) == tuning.TRIP_SCORE > tuning.score(reference, reference)
+    trials = [tuning.Trial(0, {}, 0.01, 0.1, False, [], True), tuning.Trial(1, {}, 0.9, 0.1, False), tuning.Trial(2, {}, 0.5, 0.2, True)]
+    assert tuning.select(trials, 0.5) == (1, True)  # not the faulted trial's lower score, nor the tripped one
+    assert trials[0].to_dict()["faulted"] is True and trials[0].failed and not trials[1].failed
+    with pytest.raises(ValueError, match="every trial tripped or faulted"):
+        tuning.select([trials[0], trials[2]], 0.5)
+
+
+def test_reproduce_reports_a_faulted_run_and_exits_5(tmp_path, capsys, monkeypatch):
+    from veloce_rt import ablation, fair
+    from veloce_rt.config import ControllerSpec
+
+    monkeypatch.setattr(reproduce_module, "REPRODUCE_VARIANTS", reproduce_module.REPRODUCE_VARIANTS[:1])
+    monkeypatch.setattr(reproduce_module, "REPRODUCE_CONTROLLERS",
+                        (ControllerSpec("pd"), ControllerSpec("exfast", {"max_joint_velocity": 0.001})))  # fmt: skip
+    monkeypatch.setattr(reproduce_module, "ScenarioSpec", lambda *a, **k: vr_scenario_short())
+    monkeypatch.setattr(reproduce_module, "computation_time", lambda *a, **k: {"source": reproduce_module.TIMING_SOURCE, "note": ""})
+    monkeypatch.setattr(fair, "reproduce_stage", lambda *a, **k: {"figures": [], "faults": 2})
+    monkeypatch.setattr(ablation, "reproduce_stage", lambda *a, **k: {"files": [], "faults": 0})
+    monkeypatch.setattr(reproduce_module.report, "write_report", lambda *a, **k: None)
+    out = tmp_path / "r"
+    assert _run(["reproduce", "--quick", "--no-harness", "--no-progress", "--out", str(out)]) == cli.EXIT_FAULTED
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert len(lines) == 2, lines
+    assert lines[0].startswith("veloce-rt reproduce: warning: nominal_exfast faulted: controller fault at t = ")
+    assert "the fair evaluation (2 runs) faulted" in lines[1]
+    manifest = json.loads((out / "manifest.json").read_text())  # the outputs are written all the same
+    assert [f["run"] for f in manifest["faults"]][0] == "nominal_exfast" and manifest["stopped_early"] == []
+
+
+@pytest.mark.parametrize("field, value, reading", [("max_joint_velocity", 1e-300, "joint velocity max |qd|"),
+                                                   ("max_joint_angle", 1e-300, "joint angle max |q|")])  # fmt: skip
+@pytest.mark.parametrize("make", [vr.PD, vr.ExFastNmpcPd, vr.PDFeedforward])
+def test_a_fault_on_a_plausibility_limit_names_the_limit_and_the_reading(make, field, value, reading):
+    r = vr.simulate(make(**{field: value}), _short_trajectory(), duration=0.05)
+    assert r.faulted
+    assert f"the measured {reading} = " in r.fault_reason and f"exceeds the controller's {field} = 1e-300" in r.fault_reason, r.fault_reason
+
+
+def test_the_fair_speed_tables_have_a_faults_column_beside_trips():
+    from veloce_rt import fair
+
+    c = {"true_rmse_tra_mm": {"mean": 0.1}, "above_floor_rmse_tra_mm": {"mean": 0.05}, "chatter_rms_nm": {"mean": 0.3}, "trips": 1,
+         "faults": 2, "runs": 5}  # fmt: skip
+    sp = {"move_time_s": 0.2, "peak_acceleration_g": 2.9, "summary": {"controllers": {"pd_tuned": c}, "improvement_pct": {}}}
+    labels = {"pd_tuned": "PD", **{k: k for k in fair.CANDIDATES}}
+    speed = fair._speed_lines({"labels": labels, "speed": [sp]})
+    assert any("PD: RMSE_tra [mm] / chatter [N m] / trips / faults" in ln for ln in speed), speed
+    assert any(ln.startswith("| 0.2 | 2.90 | 0.1 / 0.3 / 1 / 2 |") for ln in speed), speed
+    fast = fair._fast_series_lines({"fast_series": {"labels": labels, "description": "40 N m", "torque_limit_nm": 40.0,
+                                                    "protocol": {}, "speed": [sp], "speed_verdict": [], "settings": {}}})  # fmt: skip
+    assert any(ln.endswith("| 0.1 / 0.05 / 0.3 / 1 / 2 |") for ln in fast) and any("trips / faults" in ln for ln in fast), fast
+    table = {"monte_carlo": {"scenario": {"description": "x"}, "summary": {"controllers": {"a": c}}}, "speed": [sp],
+             "contour": {"summary": {"controllers": {"a": c}}}}  # fmt: skip
+    assert fair.fault_count(table) == 6
+    # a faulted run is counted, and left out of the means like a tripped one
+    ok = {"tripped": False, "faulted": False, **{k: 1.0 for k, _ in fair.TABLE_METRICS}}
+    bad = {**ok, "faulted": True, **{k: 100.0 for k, _ in fair.TABLE_METRICS}}
+    summary = fair.summarize({"pd_tuned": [ok, bad]})["controllers"]["pd_tuned"]
+    assert summary["faults"] == 1 and summary["trips"] == 0 and summary["true_rmse_tra_mm"]["mean"] == 1.0

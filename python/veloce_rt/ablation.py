@@ -67,9 +67,10 @@ def evaluate(tuned: Mapping[str, Any], move_time: float = 0.2, seeds: int = 5, w
             name: {
                 "settings": dict(settings),
                 "plant": dict(plant_options),
-                **{k: mean_ci([m[k] for m in runs[kind][name] if not m["tripped"]]) for k, _ in FIGURES},
+                **{k: mean_ci([m[k] for m in runs[kind][name] if not m["tripped"] and not m["faulted"]]) for k, _ in FIGURES},
                 "change_pct": {k: paired_improvement(runs[kind][name], base_runs, k) for k, _ in FIGURES},
                 "trips": sum(bool(m["tripped"]) for m in runs[kind][name]),
+                "faults": sum(bool(m["faulted"]) for m in runs[kind][name]),  # runs whose controller faulted
             }
             for name, plant_options, settings in VARIANTS
         }
@@ -84,13 +85,13 @@ def markdown(table: Mapping[str, Any]) -> str:
                  "better). A robot effect removed bounds what a controller modelling it could gain.")  # fmt: skip
     for kind, rows in table["rows"].items():
         lines += ["", f"## {'PD + feedforward' if kind == 'pd_ff' else 'Ex-Fast NMPC-PD'} (tuned)", ""]
-        lines.append("| variant | " + " | ".join(lbl for _, lbl in FIGURES) + " | change of RMSE_tra above the floor | trips |")
-        lines.append("|---|" + "---:|" * (len(FIGURES) + 2))
+        lines.append("| variant | " + " | ".join(lbl for _, lbl in FIGURES) + " | change of RMSE_tra above the floor | trips | faults |")
+        lines.append("|---|" + "---:|" * (len(FIGURES) + 3))
         for name, r in rows.items():
             ch = r["change_pct"]["above_floor_rmse_tra_mm"]
             change = "n/a" if ch["mean"] is None else (f"{ch['mean']:.1f} %" + ("" if ch["lo"] is None else f" [{ch['lo']:.1f}, {ch['hi']:.1f}]"))
             cells = [fmt_number(r[k]["mean"], 4, style="g") for k, _ in FIGURES]
-            lines.append(f"| {name} | " + " | ".join(cells) + f" | {change} | {r['trips']} |")
+            lines.append(f"| {name} | " + " | ".join(cells) + f" | {change} | {r['trips']} | {r.get('faults', 0)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -104,5 +105,7 @@ def write(out_dir: Any, table: Mapping[str, Any]) -> list[str]:
 def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2) -> dict[str, Any]:
     """The ablation inside ``veloce-rt reproduce`` (one robot with --quick, else five), written
     to ``out_dir``; returns the manifest's entry."""
-    files = write(out_dir, evaluate(load_tuned(), seeds=1 if quick else 5, workers=workers))
-    return {"files": files, "quick": quick}
+    table = evaluate(load_tuned(), seeds=1 if quick else 5, workers=workers)
+    files = write(out_dir, table)
+    faults = sum(int(r.get("faults", 0)) for rows in table["rows"].values() for r in rows.values())
+    return {"files": files, "quick": quick, "faults": faults}

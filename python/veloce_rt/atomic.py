@@ -8,6 +8,10 @@ leaves the previous state (and no temporary file) behind.
 - ``atomic_path(path)``: a context manager giving a temporary path to write with any library
   (``fig.savefig``, ``zipfile``); renamed on success, deleted on failure.
 - ``write_text(path, text)``, ``write_bytes(path, data)``, ``write_json(path, obj)``.
+- ``ensure_out_dir(path)`` and ``check_out_file(path)``: an output directory or file checked
+  before a command computes anything (``OutputPathError``, the command line's exit 4, when it
+  cannot be written: a file where a directory goes, a path below a file, ``/proc``, a
+  read-only or full file system, no permission).
 
 Only a regular file (or a new name) is replaced by a rename. A symlink is followed and its
 target written atomically (the temporary file in the target's directory), so the link
@@ -50,6 +54,64 @@ def out_dir_path(out_dir: Any, option: str = "--out") -> Path:
     if out_dir is None or not os.fspath(out_dir).strip():
         raise ValueError(f"{option}: empty path; give a directory")
     return Path(out_dir)
+
+
+class OutputPathError(OSError):
+    """An output path that cannot be written, said whole in its message (the command line's exit
+    4, as a write that fails: docs/experiments.md, "Exit codes")."""
+
+
+def _probe(directory: Path, option: str, shown: Any) -> None:
+    """A file created and removed in ``directory``: what a write will need (the permission, a
+    writable file system with room for an inode), found out before the work, not after it."""
+    try:
+        fd, name = tempfile.mkstemp(prefix=".veloce-probe.", dir=directory)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as e:
+        raise OutputPathError(f"{option} {shown}: cannot write in {directory} ({e.strerror or e}); choose another {option}") from None
+
+
+def _make_dir(out: Path, option: str, shown: Any) -> None:
+    """Creates ``out`` (and its parents) and probes it; OutputPathError naming ``option`` and the
+    path given (``shown``) when it cannot be a writable directory."""
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            if p == Path(shown):
+                raise OutputPathError(f"{option} {shown}: is a file, not a directory; remove it or choose another {option}")
+            raise OutputPathError(f"{option} {shown}: {p} is a file, not a directory; choose another {option}")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputPathError(f"{option} {shown}: cannot create {out} ({e.strerror or e}); choose another {option}") from None
+    _probe(out, option, shown)
+
+
+def ensure_out_dir(out_dir: Any, option: str = "--out") -> Path:
+    """The output directory ``out_dir``, created (with its parents) and checked writable by a
+    probe file; ValueError naming ``option`` for an empty path, OutputPathError when it cannot
+    be written: a file of that name, a path below a file, a place where no directory can be
+    made (``/proc``), a read-only file system, no permission."""
+    out = out_dir_path(out_dir, option)
+    _make_dir(out, option, out)
+    return out
+
+
+def check_out_file(path: Any, option: str = "--out") -> Path:
+    """The output file ``path``, checked before the work that fills it: ValueError naming
+    ``option`` for an empty path, OutputPathError for a directory, a path below a file, or a
+    directory it cannot be written in (tested by a probe file there; a missing parent is
+    created, as the write would). A device or a FIFO is written straight through (no probe:
+    opening a FIFO would wait for its reader)."""
+    if path is None or not os.fspath(path).strip():
+        raise ValueError(f"{option}: empty path; give a file name")
+    final, direct = output_target(path)
+    if direct:
+        return Path(path)
+    if final.is_dir():
+        raise OutputPathError(f"{option} {path}: is a directory, not a file; choose a file name")
+    _make_dir(final.parent, option, path)
+    return Path(path)
 
 
 def output_target(path: Any) -> tuple[Path, bool]:

@@ -17,11 +17,11 @@ import time
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, NoReturn
 
 from . import demo, harness, timing, tuning
 from ._core import VeloceParams, __version__
-from .atomic import out_dir_path, write_json, write_text
+from .atomic import OutputPathError, out_dir_path, write_json, write_text
 from .bench import bench, bench_markdown
 from .comparison import compare
 from .config import (
@@ -42,9 +42,48 @@ from .config import (
 from .jsonable import plain
 from .redraw import redraw
 from .reproduce import reproduce
-from .resultdir import prepare_out_dir, write_manifest, write_or_mark
-from .sweep import SweepSpec, executor_for, parse_axis, run_sweep, spec_from_config, write_results
+from .resultdir import prepare_out_dir, read_manifest, write_manifest, write_or_mark
+from .sweep import MAX_POINTS as SWEEP_MAX_POINTS
+from .sweep import SweepSpec, check_size, executor_for, iter_sweep, parse_axis, spec_from_config, write_streamed
 from .tables import faulted_runs, fmt_pct
+
+#: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
+EXIT_OK = 0
+EXIT_ERROR = 1  #: bad input: any value (of an option, a setting, a file), a result directory
+EXIT_USAGE = 2  #: the command line's shape: an unknown command or option, a missing value or argument
+EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
+EXIT_OUTPUT = 4  #: an output path that cannot be written: a file where a directory goes, below a file, /proc, read-only, full
+EXIT_FAULTED = 5  #: a controller faulted during a closed-loop run (zero torque from then on); the outputs are written
+EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
+EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes"): a
+    command line of the wrong shape (an unknown command or option, an option without its value,
+    a missing argument) is EXIT_USAGE, and one line on stderr, not the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(self._code(), f"{self.prog}: error: {' '.join(message.split())}; see {self.prog} --help\n")
+
+    def _code(self) -> int:
+        return EXIT_USAGE
+
+
+class CommandParser(Parser):
+    """A command's parser: a value the parser refuses (not a number, out of its range, not one
+    of the choices) is bad input, EXIT_ERROR, as the same value refused anywhere else is (a
+    setting, a TOML file); only the shape of the command line is EXIT_USAGE."""
+
+    def _code(self) -> int:
+        # argparse calls error() while it handles the ArgumentError of a value: its type
+        # function raised (the ArgumentError's context), or the value is not among the choices.
+        err = sys.exc_info()[1]
+        if isinstance(err, argparse.ArgumentError) and (
+            isinstance(err.__context__, (argparse.ArgumentTypeError, ValueError, TypeError)) or err.message.startswith("invalid choice")
+        ):
+            return EXIT_ERROR
+        return EXIT_USAGE
 
 
 def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
@@ -220,7 +259,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     print(table)
     print(f"reproduce: wrote {args.out}/: table3.json, table3.md, timing.json, timing.md, harness.json, manifest.json, "
           f"report.html, {len(manifest['figures'])} figures and {len(manifest['runs'])} logs in {time.perf_counter() - start:.1f} s")  # fmt: skip
-    return 0
+    # As simulate and compare: the outputs are written; a stopped or faulted run is not a success.
+    for what, verb in (("stopped_early", "stopped early"), ("faults", "faulted")):
+        for r in manifest.get(what, []):
+            print(f"veloce-rt reproduce: warning: {r['run']} {verb}: {' '.join(r['reason'].split())}", file=sys.stderr)
+    if manifest.get("stopped_early"):
+        return EXIT_RUN_STOPPED
+    return EXIT_FAULTED if manifest.get("faults") else EXIT_OK
 
 
 # --- simulate -------------------------------------------------------------------------------
@@ -309,19 +354,22 @@ def _args_bench(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    if args.out is not None:
-        out_dir_path(args.out)  # an empty --out fails before the runs, not after
     if not any(getattr(args, k) is not None for k in ("scenario", "waypoints", "duration")):
         args.scenario, args.duration = "short", 2.0
     cfg = experiment_config(args, "short")
-    b = bench(args.horizons, cfg.scenario, cfg.plant, parse_assignments(args.set, "--set"), progress=_progress(args),
-              workers=args.workers or 1)  # fmt: skip
+    # '' is refused, not taken for "no --out"; a path that cannot be written fails before the runs
+    out = prepare_out_dir(args.out) if args.out is not None else None
+
+    def run() -> dict[str, Any]:
+        return bench(args.horizons, cfg.scenario, cfg.plant, parse_assignments(args.set, "--set"), progress=_progress(args),
+                     workers=args.workers or 1)  # fmt: skip
+
+    b = run() if out is None else write_or_mark(out, run)
     md = bench_markdown(b)
     print(f"bench: per-step computation time on the {cfg.scenario.describe()}; plant: {cfg.plant.describe()}\n")
     print(md)
     print(f"Note: {b['note']}")
-    if args.out is not None:  # '' is refused by prepare_out_dir, not taken for "no --out"
-        out = prepare_out_dir(args.out)
+    if out is not None:
 
         def write() -> None:
             write_json(out / "bench.json", plain(b))
@@ -358,13 +406,16 @@ def _args_sweep(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--candidate", metavar="KIND[:NAME=VALUE,...]", default=None, help="the compared controller (default exfast)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on a Dask distributed cluster (e.g. tcp://10.0.0.1:8786) instead of a local process pool")  # fmt: skip
+    parser.add_argument("--force", action="store_true",
+                        help=f"run a sweep of more than {SWEEP_MAX_POINTS} points (grid or samples); its rows are written as "
+                             "they come, memory stays flat")  # fmt: skip
     _args_scenario(parser, "short")
     _args_plant(parser)
     _args_common(parser, out_default="sweep-results")
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    out_dir_path(args.out)  # an empty --out fails before the runs, not after
+    out_dir_path(args.out)  # an empty --out fails before anything else, not after the runs
     cfg = experiment_config(args, "short")
     from_file = spec_from_config(cfg.sweep) if cfg.sweep else {"axes": []}
     axes = {a.name: a for a in from_file["axes"]}
@@ -375,20 +426,27 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     cand = parse_controller(args.candidate) if args.candidate else from_file.get("candidate", ControllerSpec("exfast"))
     samples = args.samples if args.samples is not None else from_file.get("samples", 0)
     spec = SweepSpec(list(axes.values()), samples, cfg.seed, ref, cand, cfg.plant, cfg.scenario)
-    n = len(spec.points())
+    n = check_size(spec, args.force)  # past sweep.MAX_POINTS only with --force
     where = f"the Dask cluster at {args.scheduler}" if args.scheduler else f"{args.workers or 'all'} local worker process(es)"
-    print(f"sweep: {n} point(s) x 2 controllers on {where}; {cfg.scenario.describe()}")
-    start = time.perf_counter()
     with executor_for(args.scheduler, args.workers) as executor:
-        result = run_sweep(spec, executor, progress=_progress(args))
-    paths = write_results(result, args.out)
-    for r in result["rows"][:20]:
-        values = ", ".join(f"{a.name}={r[a.name]}" for a in spec.axes)
-        print(f"  {values}: RMSE_tra {r['ref_rmse_tra_mm']:.4f} -> {r['cand_rmse_tra_mm']:.4f} mm "
-              f"({fmt_pct(r['improvement_tra_pct'])}), RMSE_q improvement {fmt_pct(r['improvement_q_pct'])}")  # fmt: skip
-    if len(result["rows"]) > 20:
-        print(f"  ... {len(result['rows']) - 20} more rows in {args.out}/sweep.csv")
-    print(f"sweep: {result['runs']} runs in {time.perf_counter() - start:.1f} s; wrote {', '.join(p.name for p in paths)} in {args.out}")
+        chunks = iter_sweep(spec, executor, progress=_progress(args), force=args.force)  # the first chunk checked: before anything runs
+        out = prepare_out_dir(args.out)  # an --out that cannot be written fails here, before the runs
+        print(f"sweep: {n} point(s) x 2 controllers on {where}; {cfg.scenario.describe()}")
+        start = time.perf_counter()
+        shown: list[int] = []
+
+        def show(rows: list[dict[str, Any]]) -> None:  # the first 20 rows, as they come
+            for r in rows[: max(0, 20 - len(shown))]:
+                values = ", ".join(f"{a.name}={r[a.name]}" for a in spec.axes)
+                print(f"  {values}: RMSE_tra {r['ref_rmse_tra_mm']:.4f} -> {r['cand_rmse_tra_mm']:.4f} mm "
+                      f"({fmt_pct(r['improvement_tra_pct'])}), RMSE_q improvement {fmt_pct(r['improvement_q_pct'])}")  # fmt: skip
+                shown.append(r["point"])
+
+        paths = write_streamed(chunks, spec.to_dict(), n, out, on_rows=show)
+    if n > 20:
+        print(f"  ... {n - 20} more rows in {args.out}/sweep.csv")
+    runs = read_manifest(out).get("sweep_runs")
+    print(f"sweep: {runs} runs in {time.perf_counter() - start:.1f} s; wrote {', '.join(p.name for p in paths)} in {args.out}")
     return 0
 
 
@@ -463,12 +521,10 @@ SUBCOMMANDS = [
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``veloce-rt``, one subparser per row of SUBCOMMANDS."""
-    parser = argparse.ArgumentParser(
-        prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot."
-    )
+    parser = Parser(prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error instead of one line")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CommandParser)
     for command in SUBCOMMANDS:
         p = sub.add_parser(command.name, help=command.help, description=command.description or command.help)
         command.add_arguments(p)
@@ -476,17 +532,6 @@ def build_parser() -> argparse.ArgumentParser:
                        help="show the Python traceback of an error instead of one line")  # fmt: skip
         p.set_defaults(_run=command.run)
     return parser
-
-
-#: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
-EXIT_OK = 0
-EXIT_ERROR = 1  #: bad input: an option, a setting, a configuration file, a result directory
-EXIT_USAGE = 2  #: the command line itself (argparse)
-EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
-EXIT_OUTPUT = 4  #: the output could not be written: disk full, read-only, permission, not a directory
-EXIT_FAULTED = 5  #: a controller faulted during a closed-loop run (zero torque from then on); the outputs are written
-EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
-EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
 
 
 def _output_hint(e: OSError) -> str:
@@ -506,6 +551,8 @@ def _output_hint(e: OSError) -> str:
 
 def describe_error(e: BaseException) -> tuple[int, str]:
     """(exit code, one-line message) of an exception escaping a command."""
+    if isinstance(e, OutputPathError):  # an output path checked before the work (atomic.ensure_out_dir)
+        return EXIT_OUTPUT, str(e)
     if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
         return EXIT_ERROR, str(e) or type(e).__name__
     if isinstance(e, FileNotFoundError):
@@ -526,8 +573,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.print_usage(sys.stderr)
-        print("veloce-rt: error: a command is required", file=sys.stderr)
+        print("veloce-rt: error: a command is required; see veloce-rt --help", file=sys.stderr)
         return EXIT_USAGE
     try:
         return int(args._run(args))

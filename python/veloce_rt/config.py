@@ -317,7 +317,8 @@ class ScenarioSpec:
     """The reference motion: a preset or custom waypoints (mm, deg), the timing, and how
     long the closed loop runs (None: the trajectory's whole duration)."""
 
-    preset: str = "paper"
+    #: None (the default): "custom" with waypoints, else "paper"
+    preset: str | None = None
     waypoints_mm_deg: list[list[float]] | None = None
     move_time: float = 0.5
     dwell: float = 0.5
@@ -328,12 +329,15 @@ class ScenarioSpec:
         # values of a spec made in code by the C++ trajectory and simulate() when it is built
         # and run. The preset is checked here: every method dispatches on it.
         if self.waypoints_mm_deg is not None:
-            # "paper" is the default, i.e. no preset chosen; any other preset beside waypoints
-            # would be dropped.
-            if self.preset not in ("paper", "custom"):
-                raise ValueError(f"scenario: preset {self.preset!r} and waypoints_mm_deg: give one or the other")
+            # Waypoints are the preset "custom": a preset given beside them (the paper's too)
+            # would be dropped, silently.
+            if self.preset not in (None, "custom"):
+                raise ValueError(f"scenario: preset {self.preset!r} and waypoints_mm_deg: give one or the other "
+                                 "(waypoints are the preset 'custom')")  # fmt: skip
             self.waypoints_mm_deg = plain(self.waypoints_mm_deg)
             self.preset = "custom"
+        elif self.preset is None:
+            self.preset = "paper"
         if self.preset not in SCENARIO_PRESETS or (self.preset == "custom" and self.waypoints_mm_deg is None):
             names = ", ".join(p for p in SCENARIO_PRESETS if p != "custom")
             raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {names}, or waypoints")
@@ -812,7 +816,14 @@ def scenario_from_table(table: Mapping[str, Any]) -> ScenarioSpec:
         sc = experiment_model().model_validate({"scenario": dict(table)}).scenario
     except pydantic.ValidationError as e:
         raise ValueError(_experiment_message(e)) from None
-    return ScenarioSpec(sc.preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration)
+    return _scenario_spec(sc)
+
+
+def _scenario_spec(sc: Any) -> ScenarioSpec:
+    """The ScenarioSpec of a checked [scenario] model: its preset defaults to "paper", and
+    beside waypoints (which the model allows only with no preset or "custom") it is "custom"."""
+    preset = "custom" if sc.waypoints_mm_deg is not None else sc.preset
+    return ScenarioSpec(preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration)
 
 
 def _where(loc: Sequence[Any]) -> str:
@@ -860,7 +871,7 @@ def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentCon
         raise ValueError(_experiment_message(e)) from None
     sc, pl = doc.scenario, doc.plant
     cfg = ExperimentConfig(source=source, given=frozenset(data), seed=doc.seed)
-    cfg.scenario = ScenarioSpec(sc.preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration) if "scenario" in data else ScenarioSpec()
+    cfg.scenario = _scenario_spec(sc) if "scenario" in data else ScenarioSpec()
     cfg.plant = PlantSpec(pl.ideal, pl.options, pl.robot, pl.robot_error, pl.label, pl.realistic, pl.seed)
     if doc.controller is not None:
         cfg.controllers = [doc.controller]

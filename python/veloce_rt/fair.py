@@ -167,18 +167,24 @@ def mean_ci(values: Sequence[float]) -> dict[str, float | None]:
     return {"mean": m, "lo": m - half, "hi": m + half, "n": int(v.size)}
 
 
+def _failed(m: Mapping[str, Any]) -> bool:
+    """A run that tripped, or whose controller faulted (zero torque from then on): its figures
+    are not the controller's, so it is counted (trips, faults) and left out of the means."""
+    return bool(m["tripped"]) or bool(m.get("faulted", False))
+
+
 def paired_improvement(candidate: Sequence[Mapping[str, Any]], baseline: Sequence[Mapping[str, Any]], metric: str) -> dict[str, Any]:
     """``improvement_pct(baseline, candidate)`` per seed, over the seeds where neither tripped
-    (and the improvement is defined: mean_ci leaves out NaN)."""
-    return mean_ci([improvement_pct(b[metric], c[metric]) for c, b in zip(candidate, baseline) if not c["tripped"] and not b["tripped"]])
+    nor faulted (and the improvement is defined: mean_ci leaves out NaN)."""
+    return mean_ci([improvement_pct(b[metric], c[metric]) for c, b in zip(candidate, baseline) if not _failed(c) and not _failed(b)])
 
 
 def summarize(runs: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, Any]:
-    """Per controller: mean and CI of every metric (untripped runs), and its trips; the
-    candidate's paired improvements over each baseline."""
+    """Per controller: mean and CI of every metric (runs that neither tripped nor faulted), its
+    trips and faults; the candidate's paired improvements over each baseline."""
     out: dict[str, Any] = {"controllers": {}, "improvement_pct": {}}
     for name, ms in runs.items():
-        ok = [m for m in ms if not m["tripped"]]
+        ok = [m for m in ms if not _failed(m)]
         out["controllers"][name] = {
             "runs": len(ms),
             "trips": sum(bool(m["tripped"]) for m in ms),
@@ -377,7 +383,7 @@ def markdown(table: Mapping[str, Any]) -> str:
         f"Test set: {mc['scenario']['description']} on {len(mc['seeds'])} realistic robots (plant seeds "
         f"{mc['seeds'][0]}-{mc['seeds'][-1]}; the tuning used seeds {table['protocol'].get('tuning_plant_seeds', '?')} and "
         "other motions). Errors are desired - true state. Each cell: mean over seeds [95 % CI of the mean]; "
-        "runs that tripped are left out of the means and counted under trips."
+        "runs that tripped or whose controller faulted are left out of the means and counted under trips and faults."
     )
     lines += ["", f"## Monte Carlo over model error: {mc['scenario']['description']}", ""]
     head = "| Controller | " + " | ".join(lbl for _, lbl in TABLE_METRICS) + " | trips | faults |"
@@ -398,20 +404,7 @@ def markdown(table: Mapping[str, Any]) -> str:
             )
     lines += _floor_lines(table)
     lines += _equal_chatter_lines(table)
-    lines += ["", "## Speed: pick-and-place cycles, up to and past the torque limit", ""]
-    names = list(table["speed"][0]["summary"]["controllers"]) if table["speed"] else []
-    lines.append("| move time [s] | peak acc. [g] | " + " | ".join(f"{labels[n]}: RMSE_tra [mm] / chatter [N m] / trips" for n in names)
-                 + " | impr. over tuned PD | impr. over tuned PD+FF |")  # fmt: skip
-    lines.append("|---:|---:|" + "---:|" * len(names) + "---:|---:|")
-    first = CANDIDATES[-1]
-    for sp in table["speed"]:
-        cs = sp["summary"]["controllers"]
-        cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']}" for n in names]
-        imp = sp["summary"]["improvement_pct"].get(first, {})
-        lines.append(f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | " + " | ".join(cells)
-                     + f" | {_pct_ci(imp.get('pd_tuned', {}).get('true_rmse_tra_mm', {}))} | "
-                       f"{_pct_ci(imp.get('pd_ff_tuned', {}).get('true_rmse_tra_mm', {}))} |")  # fmt: skip
-    lines += ["", f"The two improvement columns are those of {labels[first]} (RMSE_tra, paired per seed)."]
+    lines += _speed_lines(table)
     ct = table["contour"]
     lines += ["", f"## Contour: {ct['scenario']['description']}", ""]
     lines += ["| Controller | RMSE_tra [mm] | RMSE_rot [deg] | RMSE_q [deg] | chatter [N m] | trips | faults |",
@@ -438,6 +431,27 @@ def markdown(table: Mapping[str, Any]) -> str:
         s = table["settings"][name]
         lines.append(f"- {labels[name]}: " + ", ".join(f"{k} = {_f(v[0] if isinstance(v, list) else v, 4)}" for k, v in s.items()))
     return "\n".join(lines) + "\n"
+
+
+def _speed_lines(table: Mapping[str, Any]) -> list[str]:
+    """The speed table: per move time, each controller's RMSE_tra, chatter, trips and faults."""
+    labels = table["labels"]
+    lines = ["", "## Speed: pick-and-place cycles, up to and past the torque limit", ""]
+    names = list(table["speed"][0]["summary"]["controllers"]) if table["speed"] else []
+    lines.append("| move time [s] | peak acc. [g] | " + " | ".join(f"{labels[n]}: RMSE_tra [mm] / chatter [N m] / trips / faults" for n in names)
+                 + " | impr. over tuned PD | impr. over tuned PD+FF |")  # fmt: skip
+    lines.append("|---:|---:|" + "---:|" * len(names) + "---:|---:|")
+    first = CANDIDATES[-1]
+    for sp in table["speed"]:
+        cs = sp["summary"]["controllers"]
+        cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']} / "
+                 f"{cs[n].get('faults', 0)}" for n in names]  # fmt: skip
+        imp = sp["summary"]["improvement_pct"].get(first, {})
+        lines.append(f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | " + " | ".join(cells)
+                     + f" | {_pct_ci(imp.get('pd_tuned', {}).get('true_rmse_tra_mm', {}))} | "
+                       f"{_pct_ci(imp.get('pd_ff_tuned', {}).get('true_rmse_tra_mm', {}))} |")  # fmt: skip
+    lines += ["", f"The two improvement columns are those of {labels[first]} (RMSE_tra, paired per seed)."]
+    return lines
 
 
 def _groups(table: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
@@ -490,14 +504,14 @@ def _fast_series_lines(table: Mapping[str, Any]) -> list[str]:
     lines = ["", f"## Speed with {fs['description']}", ""]
     lines.append(f"Every controller tuned by the same protocol with its torque limit at {fs['torque_limit_nm']:g} N m, on its "
                  f"own tuning motions ({'; '.join(fs['protocol'].get('tuning_scenarios', []))}), in tuned_40nm.toml. "
-                 "Each cell: RMSE_tra / above the floor [mm] / chatter [N m] / trips.")  # fmt: skip
+                 "Each cell: RMSE_tra / above the floor [mm] / chatter [N m] / trips / faults.")  # fmt: skip
     names = list(fs["speed"][0]["summary"]["controllers"]) if fs["speed"] else []
     lines += ["", "| move time [s] | peak acc. [g] | " + " | ".join(labels[n] for n in names) + " |",
               "|---:|---:|" + "---:|" * len(names)]  # fmt: skip
     for sp in fs["speed"]:
         cs = sp["summary"]["controllers"]
         cells = [f"{_f(cs[n]['true_rmse_tra_mm']['mean'])} / {_f(cs[n]['above_floor_rmse_tra_mm']['mean'])} / "
-                 f"{_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']}" for n in names]  # fmt: skip
+                 f"{_f(cs[n]['chatter_rms_nm']['mean'], 3)} / {cs[n]['trips']} / {cs[n].get('faults', 0)}" for n in names]  # fmt: skip
         lines.append(f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | " + " | ".join(cells) + " |")
     lines += _speed_verdict_lines({"labels": labels, "speed_verdict": fs["speed_verdict"]},
                                   f"Verdict per speed with {fs['description']}")  # fmt: skip
@@ -559,4 +573,13 @@ def reproduce_stage(out_dir: Any, quick: bool, workers: int = 2, progress: bool 
         "figures": [p.name for p in paths],
         "verdict": table["verdict"],
         "quick": quick,
+        "faults": fault_count(table),
     }
+
+
+def fault_count(table: Mapping[str, Any]) -> int:
+    """The runs of the fair evaluation whose controller faulted, over every test case (the
+    Monte Carlo, each speed, the contour, the series with the drives' real torque)."""
+    fs = table.get("fast_series") or {}
+    summaries = [s for _, s in _groups(table)] + [table["contour"]["summary"]] + [sp["summary"] for sp in fs.get("speed", [])]
+    return sum(int(c.get("faults", 0)) for s in summaries for c in s["controllers"].values())

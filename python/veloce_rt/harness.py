@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .atomic import out_dir_path, output_target, write_text
+from .atomic import ensure_out_dir, output_target, write_text
 from .config import CONTROLLER_KINDS, settings_class, split_top_level
 
 __all__ = [
@@ -419,7 +419,7 @@ def sweep(
     status (time_limit counted) and pass/fail against the period. With ``out`` (a directory) it
     writes ``sweep_<setting>.json`` and ``sweep_<setting>.md`` there."""
     setting, values = _parse_sweep(spec)
-    out_dir = out_dir_path(out, "out") if out is not None else None  # empty: refused before the runs
+    out_dir = ensure_out_dir(out, "out") if out is not None else None  # refused before the runs: empty, a file, read-only
     common = dict(duration_s=duration_s, period_us=period_us, priority=priority, cpu=cpu, require_rt=require_rt,
                   binary=binary, cpu_dma_latency_us=cpu_dma_latency_us, config=config)  # fmt: skip
     baseline = run("none", **{**common, "config": None})  # type: ignore[arg-type]
@@ -444,7 +444,6 @@ def sweep(
         "rows": rows,
     }
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
         # Through veloce_rt.atomic, as every other output: no half-written table on a full disk,
         # a symlink's target written, a device written through.
         write_text(out_dir / f"sweep_{setting}.json", json.dumps(result, indent=2))

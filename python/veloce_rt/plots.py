@@ -642,7 +642,8 @@ def fig_pareto(tuned: Mapping[str, Any], path: Path) -> Path:
         t = tuned[kind]
         c = FAIR_COLORS[kind]
         trials = t["all_trials"]
-        ok = [not x for x in trials["tripped"]]
+        faulted = trials.get("faulted", [False] * len(trials["tripped"]))  # (files tuned before faults were recorded)
+        ok = [not (x or f) for x, f in zip(trials["tripped"], faulted)]
         ax.scatter(np.array(trials["chatter_nm"])[ok], np.array(trials["score"])[ok], s=9, color=c, alpha=0.25)
         ax.plot(t["front"]["chatter_nm"], t["front"]["score"], "-o", color=c, ms=3.5, label=f"{label}: Pareto front")
         ax.plot([t["chatter_nm"]], [t["score"]], "*", color=c, ms=14, mec="black", label=f"{label}: selected")

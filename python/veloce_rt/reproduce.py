@@ -22,7 +22,7 @@ from .jsonable import plain
 from .machine import git_commit, machine_info
 from .resultdir import prepare_out_dir, write_manifest, write_or_mark
 from .runs import Case, default_workers, run_many
-from .tables import table3, table3_markdown
+from .tables import faulted_runs, table3, table3_markdown
 
 #: reproduce logs every REPRODUCE_LOG_EVERY-th control period (1 kHz at the 10 kHz loop): the
 #: figures need no more, and the logs fit in a few tens of MB. Table III is the RMSE over every
@@ -248,6 +248,12 @@ def _reproduce(
         "timing": {"source": fig4["source"], "note": fig4["note"]},
         "harness": {"ran": h["ran"], "note": h["note"], **harness_summary(h.get("report"))},
         "stages": stages,
+        # What a faulted or stopped run means for the result (the command line exits 5 or 3):
+        # the Table III runs by name, the fair evaluation's and the ablation's runs by count.
+        "stopped_early": [{"run": lg.name, "reason": lg.meta["error"]} for lg in logs if lg.meta["error"]],
+        "faults": [{"run": lg.name, "reason": str(lg.meta.get("fault_reason") or "status fault")} for lg in faulted_runs(logs)]
+        + [{"run": f"{what} ({n} run{'s' if n > 1 else ''})", "reason": "a controller faulted (fault column of its table)"}
+           for what, n in (("the fair evaluation", fair_entry.get("faults", 0)), ("the ablation", ablation_entry.get("faults", 0))) if n],
     }
     stages["total_s"] = time.perf_counter() - t_all
     report.write_report(out, manifest)

@@ -25,16 +25,11 @@ T = TypeVar("T")
 
 
 def prepare_out_dir(out_dir: Any, option: str = "--out") -> Path:
-    """The output directory, created, checked writable-as-a-directory, and marked as not yet
-    complete: a stale manifest.json of an earlier run is removed (the new one is written last)
-    and so is an earlier INCOMPLETE marker. ValueError when the path is a file or empty."""
-    out = atomic.out_dir_path(out_dir, option)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"{option} {out}: is a file, not a directory; remove it or choose another {option}")
-    for parent in out.parents:
-        if parent.exists() and not parent.is_dir():
-            raise ValueError(f"{option} {out}: {parent} is a file, not a directory; choose another {option}")
-    out.mkdir(parents=True, exist_ok=True)
+    """The output directory, created, checked writable (``atomic.ensure_out_dir``: ValueError
+    for an empty path, ``atomic.OutputPathError`` for one that cannot be written), and marked as
+    not yet complete: a stale manifest.json of an earlier run is removed (the new one is written
+    last) and so is an earlier INCOMPLETE marker."""
+    out = atomic.ensure_out_dir(out_dir, option)
     for stale in ("manifest.json", INCOMPLETE):
         try:
             (out / stale).unlink()

@@ -27,7 +27,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from . import _core, plots
-from .atomic import out_dir_path, write_json, write_text
+from .atomic import ensure_out_dir, write_json, write_text
 from .formatting import fmt_number
 from .jsonable import plain
 from .machine import machine_info
@@ -174,8 +174,7 @@ def compare(
     than run_budget_s of wall time is shortened further (to no fewer than min_slow_steps steps;
     'budget_limited' in its record). An unknown algorithm raises ValueError listing the valid
     ones. Returns the data written to timing.json."""
-    out = out_dir_path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_out_dir(out_dir)  # a path that cannot be written fails now, not after the runs
     fast, slow, samples, budget, min_steps, probe = QUICK if quick else FULL
     run_budget_s = budget if run_budget_s is None else float(run_budget_s)
     min_slow_steps = min_steps if min_slow_steps is None else int(min_slow_steps)

@@ -12,7 +12,8 @@ between tuning efforts:
   above the floor, and of the joints, each relative to the paper's PD on the same case, averaged: 1.0 is "as good as
   Table II's PD", lower is better) and the torque chatter (RMS of the commanded torque's change
   per period [N m], averaged over the cases). A run that trips its drives' following-error
-  limit scores ``TRIP_SCORE``;
+  limit, or whose controller faults (``SimResult.faulted``: zero torque from then on), scores
+  ``TRIP_SCORE``, and such a trial is never selected;
 - the same **start**: the first trial of every search is the kind's default (Table II's gains,
   the Ex-Fast NMPC-PD's documented defaults), so tuning can only improve on the hand tuning;
 - the same **selection**: the Pareto front of the two objectives is kept, and the tuned point
@@ -168,7 +169,7 @@ SERIES: dict[str, Series] = {
     "40nm": Series("40nm", 40.0, FAST_TUNING_SCENARIOS, TUNED_40NM_TOML, "the drives' real torque, +-40 N m"),
 }
 
-#: Score of a run that tripped (the paper's PD scores 1.0).
+#: Score of a run that tripped or whose controller faulted (the paper's PD scores 1.0).
 TRIP_SCORE = 100.0
 
 #: Default chatter budget of the selection [N m RMS of the torque change per period]: the
@@ -201,18 +202,21 @@ METRICS_ONLY_LOG_EVERY = 1_000_000_000
 
 
 def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: PlantSpec) -> dict[str, Any]:
-    """The metrics of one closed-loop run (SimResult.metrics(), tripped, trip_time); no log kept."""
+    """The metrics of one closed-loop run (SimResult.metrics(), tripped, trip_time, faulted); no log kept."""
     result = _core.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration,
                             log_every=METRICS_ONLY_LOG_EVERY)  # fmt: skip
     m = {k: float(v) for k, v in result.metrics().items()}
     m["tripped"] = bool(result.tripped)
     m["trip_time"] = None if result.trip_time is None else float(result.trip_time)
+    m["faulted"] = bool(result.faulted)
     return m
 
 
 def score(metrics: Mapping[str, Any], reference: Mapping[str, Any]) -> float:
-    """The tracking score of one case: mean of the SCORE_METRICS relative to the reference's."""
-    if metrics["tripped"]:
+    """The tracking score of one case: mean of the SCORE_METRICS relative to the reference's;
+    TRIP_SCORE for a run that tripped or whose controller faulted (its metrics are those of an
+    uncontrolled robot, however small)."""
+    if metrics["tripped"] or metrics.get("faulted"):
         return TRIP_SCORE
     return float(np.mean([metrics[k] / reference[k] for k in SCORE_METRICS]))
 
@@ -227,9 +231,17 @@ class Trial:
     chatter_nm: float
     tripped: bool
     cases: list[dict[str, Any]] = field(repr=False, default_factory=list)
+    #: a case's controller faulted (ControllerStatus.FAULT): as bad as a trip
+    faulted: bool = False
+
+    @property
+    def failed(self) -> bool:
+        """Tripped or faulted: scored TRIP_SCORE, never selected, not on the front."""
+        return self.tripped or self.faulted
 
     def to_dict(self) -> dict[str, Any]:
-        return {"number": self.number, "settings": self.settings, "score": self.score, "chatter_nm": self.chatter_nm, "tripped": self.tripped}
+        return {"number": self.number, "settings": self.settings, "score": self.score, "chatter_nm": self.chatter_nm,
+                "tripped": self.tripped, "faulted": self.faulted}  # fmt: skip
 
 
 @dataclass
@@ -258,9 +270,9 @@ class TuneResult:
 
     @property
     def unconstrained(self) -> Trial:
-        """The lowest score at any chatter (untripped): what the kind reaches when smoothness
-        does not count, reported beside the protocol's choice."""
-        return min((t for t in self.trials if not t.tripped), key=lambda t: (t.score, t.chatter_nm))
+        """The lowest score at any chatter (neither tripped nor faulted): what the kind reaches
+        when smoothness does not count, reported beside the protocol's choice."""
+        return min((t for t in self.trials if not t.failed), key=lambda t: (t.score, t.chatter_nm))
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -275,11 +287,11 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
 
 
 def select(trials: Sequence[Trial], budget_nm: float) -> tuple[int, bool]:
-    """The protocol's choice: the lowest score within the chatter budget among untripped trials;
-    when none is within it, the smoothest untripped trial (flagged)."""
-    ok = [t for t in trials if not t.tripped]
+    """The protocol's choice: the lowest score within the chatter budget among the trials that
+    neither tripped nor faulted; when none is within it, the smoothest of them (flagged)."""
+    ok = [t for t in trials if not t.failed]
     if not ok:
-        raise ValueError("tune: every trial tripped; widen the search space or slow the tuning set")
+        raise ValueError("tune: every trial tripped or faulted; widen the search space or slow the tuning set")
     inside = [t for t in ok if t.chatter_nm <= budget_nm]
     if inside:
         return min(inside, key=lambda t: (t.score, t.chatter_nm)).number, True
@@ -340,8 +352,9 @@ def tune(
             metrics = list(pool.map(lambda c: case_metrics(spec, c[0], c[1]), cases))
             scores = [score(m, r) for m, r in zip(metrics, reference_metrics)]
             tripped = any(m["tripped"] for m in metrics)
+            faulted = any(m["faulted"] for m in metrics)
             chatter = float(np.mean([m["chatter_rms_nm"] for m in metrics]))
-            evaluated.append(Trial(trial.number, plain(settings), float(np.mean(scores)), chatter, tripped, metrics))
+            evaluated.append(Trial(trial.number, plain(settings), float(np.mean(scores)), chatter, tripped, metrics, faulted))
             return float(np.mean(scores)), chatter
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -363,7 +376,7 @@ def tune(
     finally:
         pool.shutdown()
     front = pareto_front([(t.score, t.chatter_nm) for t in evaluated])
-    front = [i for i in front if not evaluated[i].tripped]
+    front = [i for i in front if not evaluated[i].failed]
     selected, within = select(evaluated, float(chatter_budget_nm))
     return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials)
 
@@ -376,9 +389,9 @@ def reference_case_metrics(
     pd = ControllerSpec("pd", {} if torque_limit_nm is None else {"torque_limit": float(torque_limit_nm)})
     metrics = list(pool.map(lambda c: case_metrics(pd, c[0], c[1]), cases))
     for (scenario, plant), m in zip(cases, metrics):
-        if m["tripped"]:
+        if m["tripped"] or m["faulted"]:
             raise ValueError(
-                f"tuning set: the paper's PD trips on {scenario.describe()} with plant seed {plant.seed}; "
+                f"tuning set: the paper's PD {'trips' if m['tripped'] else 'faults'} on {scenario.describe()} with plant seed {plant.seed}; "
                 "the score needs it as its scale, so choose a slower tuning motion"
             )
     return metrics
@@ -462,9 +475,9 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
                 "settings": [plain(t.settings) for t in r.front()],
             },
             "all_trials": {"score": [t.score for t in r.trials], "chatter_nm": [t.chatter_nm for t in r.trials],
-                           "tripped": [t.tripped for t in r.trials]},  # fmt: skip
+                           "tripped": [t.tripped for t in r.trials], "faulted": [t.faulted for t in r.trials]},  # fmt: skip
             "convergence": convergence([t.score for t in r.trials], [t.chatter_nm for t in r.trials],
-                                       [t.tripped for t in r.trials], r.chatter_budget_nm),  # fmt: skip
+                                       [t.failed for t in r.trials], r.chatter_budget_nm),  # fmt: skip
         }
     return doc
 
@@ -549,8 +562,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Runs ``veloce-rt tune``; returns the exit code."""
     out = str(SERIES[args.series].toml) if args.out is None else args.out
-    if not out.strip():  # fails now, not after the whole search
-        raise ValueError("--out: empty path; give the TOML file to write")
+    # Checked now, not after the whole search: empty (exit 1), a directory, below a file, a
+    # directory it cannot be written in (atomic.OutputPathError, exit 4).
+    atomic.check_out_file(out, "--out")
     kinds = tuple(args.kind) if args.kind else TUNED_KINDS
     results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress,
                        series=args.series)  # fmt: skip
