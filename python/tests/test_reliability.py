@@ -1429,11 +1429,13 @@ def test_the_exit_code_table_of_the_docs_is_what_the_commands_return(tmp_path, c
 
 
 def test_a_malformed_command_line_is_one_line_without_the_usage_block(capsys):
-    for argv, message in ((["simulate", "--bogus"], "unrecognized arguments: --bogus"), (["simulate", "--duration"], "expected one argument"),
-                          (["nope"], "invalid choice"), ([], "a command is required")):  # fmt: skip
+    for argv, message in ((["simulate", "--bogus"], "veloce-rt simulate: error: unrecognized arguments: --bogus"),
+                          (["simulate", "--duration"], "veloce-rt simulate: error: argument --duration: expected one argument"),
+                          (["nope"], "veloce-rt: error: argument COMMAND: invalid choice"),
+                          ([], "veloce-rt: error: a command is required")):  # fmt: skip
         assert _run(argv) == cli.EXIT_USAGE
         line = _one_line_error(capsys)
-        assert message in line and "--help" in line and line.startswith("veloce-rt"), line
+        assert line.startswith(message) and "--help" in line, line
 
 
 def test_a_value_refused_by_the_parser_is_bad_input_like_the_same_value_in_a_setting(capsys):

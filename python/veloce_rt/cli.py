@@ -571,7 +571,11 @@ def describe_error(e: BaseException) -> tuple[int, str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # said by the command's name, as its other errors are
+        where = f"veloce-rt {args.command}" if args.command else "veloce-rt"
+        print(f"{where}: error: unrecognized arguments: {' '.join(unknown)}; see {where} --help", file=sys.stderr)
+        return EXIT_USAGE
     if args.command is None:
         print("veloce-rt: error: a command is required; see veloce-rt --help", file=sys.stderr)
         return EXIT_USAGE
