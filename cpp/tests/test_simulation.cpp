@@ -229,6 +229,21 @@ TEST(Simulation, AFaultedControllerIsRecordedWithItsFirstTimeAndAReason) {
   EXPECT_NE(log.fault_reason.find("controller fault at t = "), std::string::npos) << log.fault_reason;
   EXPECT_NE(log.fault_reason.find("(step " + std::to_string(first) + ")"), std::string::npos) << log.fault_reason;
   EXPECT_NE(log.fault_reason.find(std::to_string(faults) + " of 5000 steps"), std::string::npos) << log.fault_reason;
+  // The reason names the limit the reading exceeded, with both values (Controller::plausibility_limits).
+  EXPECT_NE(log.fault_reason.find("exceeds the controller's max_joint_velocity = 0.001 rad/s"), std::string::npos)
+      << log.fault_reason;
+  EXPECT_EQ(faulting.plausibility_limits().max_joint_velocity, 0.001);
+  EXPECT_EQ(faulting.plausibility_limits().max_joint_angle, s.max_joint_angle);
+
+  PdSettings tiny_angle;
+  tiny_angle.max_joint_angle = 1e-300;  // below the home pose's joint angles: a fault at step 0
+  PdController angle_faulting(tiny_angle);
+  Plant plant2;
+  const SimulationLog by_angle = simulate(angle_faulting, traj, plant2, SimulationOptions{0.01, true});
+  ASSERT_TRUE(by_angle.faulted);
+  EXPECT_NE(by_angle.fault_reason.find("(step 0): the measured joint angle max |q| = "), std::string::npos) << by_angle.fault_reason;
+  EXPECT_NE(by_angle.fault_reason.find("exceeds the controller's max_joint_angle = 1e-300 rad"), std::string::npos)
+      << by_angle.fault_reason;
 
   PdController pd;
   Plant fresh;
