@@ -44,6 +44,15 @@ std::vector<Vec4> waypoints_from(const py::handle& obj) {
   return points;
 }
 
+// An int argument: to_int, and its range (a long long past int would wrap).
+int int_arg(const py::handle& obj, const char* name) {
+  const long long v = to_int(obj, name);
+  if (v < -2'000'000'000LL || v > 2'000'000'000LL) {
+    throw py::value_error(std::string(name) + ": integer out of range, got " + std::to_string(v));
+  }
+  return static_cast<int>(v);
+}
+
 py::array_t<double> poses_array(const std::vector<Vec4>& w) {
   py::array_t<double> out({static_cast<py::ssize_t>(w.size()), py::ssize_t{4}});
   for (std::size_t i = 0; i < w.size(); ++i) {
@@ -146,10 +155,14 @@ void wrap_trajectory(py::module_& m) {
 
   m.def(
       "pick_and_place",
-      [](double move_time, double width, double height, double z, double rotation, int cycles, double dwell,
-         const py::object& params) {
-        return pick_and_place(Model(params_from(params)), move_time,
-                              PickAndPlaceOptions{width, height, z, rotation, cycles, dwell});
+      // Numbers through to_double / to_int: a bool, a string or a one-element list is refused
+      // with the argument's name (pybind11's float caster would take True as 1.0).
+      [](const py::object& move_time, const py::object& width, const py::object& height, const py::object& z,
+         const py::object& rotation, const py::object& cycles, const py::object& dwell, const py::object& params) {
+        return pick_and_place(Model(params_from(params)), to_double(move_time, "move_time"),
+                              PickAndPlaceOptions{to_double(width, "width"), to_double(height, "height"),
+                                                  to_double(z, "z"), to_double(rotation, "rotation"),
+                                                  int_arg(cycles, "cycles"), to_double(dwell, "dwell")});
       },
       py::arg("move_time"), py::arg("width") = PickAndPlaceOptions{}.width,
       py::arg("height") = PickAndPlaceOptions{}.height, py::arg("z") = PickAndPlaceOptions{}.z,
@@ -163,11 +176,15 @@ void wrap_trajectory(py::module_& m) {
   )pbdoc");
   m.def(
       "contour_scenario",
-      [](double radius_x, double radius_y, double z_center, double z_amplitude, double rotation_amplitude, int laps,
-         double lap_time, int samples_per_lap, const py::object& params) {
-        return contour_scenario(Model(params_from(params)),
-                                ContourOptions{radius_x, radius_y, z_center, z_amplitude, rotation_amplitude, laps,
-                                               lap_time, samples_per_lap});
+      [](const py::object& radius_x, const py::object& radius_y, const py::object& z_center,
+         const py::object& z_amplitude, const py::object& rotation_amplitude, const py::object& laps,
+         const py::object& lap_time, const py::object& samples_per_lap, const py::object& params) {
+        return contour_scenario(
+            Model(params_from(params)),
+            ContourOptions{to_double(radius_x, "radius_x"), to_double(radius_y, "radius_y"),
+                           to_double(z_center, "z_center"), to_double(z_amplitude, "z_amplitude"),
+                           to_double(rotation_amplitude, "rotation_amplitude"), int_arg(laps, "laps"),
+                           to_double(lap_time, "lap_time"), int_arg(samples_per_lap, "samples_per_lap")});
       },
       py::arg("radius_x") = ContourOptions{}.radius_x, py::arg("radius_y") = ContourOptions{}.radius_y,
       py::arg("z_center") = ContourOptions{}.z_center, py::arg("z_amplitude") = ContourOptions{}.z_amplitude,

@@ -57,6 +57,12 @@ PointToPointTrajectory::PointToPointTrajectory(const Model& model, std::vector<V
     }
   }
   duration_ = static_cast<double>(waypoints_.size() - 1) * (timing_.move_time + timing_.dwell);
+  if (!std::isfinite(duration_)) {  // move_time = 1e308: each value finite, their sum is not
+    std::ostringstream msg;
+    msg << "move_time: the trajectory's duration, " << waypoints_.size() - 1 << " motions x (move_time "
+        << timing_.move_time << " + dwell " << timing_.dwell << ") s, is not finite";
+    throw InvalidArgument(msg.str());
+  }
 }
 
 ReferenceSample PointToPointTrajectory::sample_cartesian(double t) const noexcept {

@@ -194,6 +194,11 @@ TEST(PickAndPlace, PeakAccelerationIsTheQuinticsAndGrowsAsOneOverTSquared) {
 TEST(PickAndPlace, RejectsBadTimingsAndOptions) {
   EXPECT_THROW(pick_and_place(Model{}, 0.0), InvalidArgument);
   EXPECT_THROW(pick_and_place(Model{}, NAN), InvalidArgument);
+  // Each move finite, the whole trajectory not (issue 22's re-audit: its duration was inf).
+  EXPECT_THROW(pick_and_place(Model{}, 1e308), InvalidArgument);
+  PickAndPlaceOptions long_dwell;
+  long_dwell.dwell = 1e308;
+  EXPECT_THROW(pick_and_place(Model{}, 0.3, long_dwell), InvalidArgument);
   PickAndPlaceOptions o;
   o.cycles = 0;
   EXPECT_THROW(pick_and_place(Model{}, 0.3, o), InvalidArgument);

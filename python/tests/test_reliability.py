@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import atomic, cli, comparison, experiments, runs
+from veloce_rt import atomic, cli, comparison, config, experiments, runs
 from veloce_rt import reproduce as reproduce_module
 
 FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
@@ -1154,3 +1154,41 @@ def test_the_velocity_filter_of_1e308_is_refused_not_a_nan():
 def test_a_controller_period_outside_the_plants_range_is_refused_by_name(make, period):
     with pytest.raises(ValueError, match="period must lie in"):
         make(period=period)
+
+
+# --- the re-audit of round two (scripts/audit.py, docs/reliability.md) -------------------------
+
+
+@pytest.mark.parametrize("make", [lambda: vr.pick_and_place(1e308), lambda: vr.pick_and_place(0.5, dwell=1e308),
+                                  lambda: vr.Trajectory.point_to_point([[0, 0, -0.58, 0], [0, 0, -0.6, 0], [0, 0, -0.59, 0]], 1e308)],
+                         ids=["move_time", "dwell", "point_to_point"])  # fmt: skip
+def test_a_trajectory_whose_duration_is_not_finite_is_refused(make):
+    """Each timing finite, their sum not: the trajectory lasted inf s (a run to its end never ends)."""
+    with pytest.raises(ValueError, match="move_time: the trajectory's duration"):
+        make()
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: vr.pick_and_place(True), "move_time"), (lambda: vr.pick_and_place([0.5]), "move_time"),
+    (lambda: vr.pick_and_place(0.5, cycles=2.0), "cycles"), (lambda: vr.pick_and_place(0.5, width="0.2"), "width"),
+    (lambda: vr.contour_scenario(laps=True), "laps"), (lambda: vr.contour_scenario(lap_time=[4.0]), "lap_time"),
+    (lambda: vr.contour_scenario(samples_per_lap=10**12), "samples_per_lap"),
+])  # fmt: skip
+def test_the_scenarios_refuse_a_bool_a_list_or_a_string_by_name(call, name):
+    with pytest.raises(ValueError, match=f"^{name}:|\\({name}|{name}: "):
+        call()
+    assert vr.pick_and_place(np.float32(0.5), cycles=np.int64(2)).duration == pytest.approx(12 * (0.5 + 0.05))
+
+
+@pytest.mark.parametrize("call, what", [
+    (lambda: config.parse_waypoints(None, "--waypoints"), "--waypoints"),
+    (lambda: config.parse_waypoints(5), "waypoints"),
+    (lambda: config.parse_assignments("kp=1", "--set"), "--set"),
+    (lambda: config.parse_assignments([5], "--plant"), "--plant"),
+])  # fmt: skip
+def test_the_config_parsers_refuse_what_is_not_text_by_name(call, what):
+    """An AttributeError before (None.strip()); a bare string read character by character."""
+    with pytest.raises(TypeError, match=f"^{what}: expected"):
+        call()
+    with pytest.raises(ValueError, match="^--waypoints: cannot read 'a'"):
+        config.parse_waypoints("a", "--waypoints")

@@ -3382,7 +3382,7 @@ def compare_solvers(horizons: collections.abc.Sequence[typing.SupportsInt | typi
         compute_us {median, p99, max, mean}, speed ratios, status counts, tracking RMSE and the cost
         gap to a tight-tolerance reference optimum at cost_samples sampled steps.
     """
-def contour_scenario(radius_x: typing.SupportsFloat | typing.SupportsIndex = 0.08, radius_y: typing.SupportsFloat | typing.SupportsIndex = 0.06, z_center: typing.SupportsFloat | typing.SupportsIndex = -0.625, z_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.02, rotation_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.5235987755982988, laps: typing.SupportsInt | typing.SupportsIndex = 2, lap_time: typing.SupportsFloat | typing.SupportsIndex = 2.0, samples_per_lap: typing.SupportsInt | typing.SupportsIndex = 48, params: typing.Any = None) -> SampledTrajectory:
+def contour_scenario(radius_x: typing.Any = 0.08, radius_y: typing.Any = 0.06, z_center: typing.Any = -0.625, z_amplitude: typing.Any = 0.02, rotation_amplitude: typing.Any = 0.5235987755982988, laps: typing.Any = 2, lap_time: typing.Any = 2.0, samples_per_lap: typing.Any = 48, params: typing.Any = None) -> SampledTrajectory:
     """
         The continuous-contour scenario (docs/scenarios.md): an ellipse (radius_x, radius_y [m])
         around the axis with z = z_center + z_amplitude sin(2 theta) and alpha =
@@ -3406,7 +3406,7 @@ def peak_acceleration_g(trajectory: Reference, step: typing.SupportsFloat | typi
     """
     The peak Cartesian acceleration |(xdd, ydd, zdd)| of a trajectory in g (9.80665 m/s^2), sampled every `step` seconds.
     """
-def pick_and_place(move_time: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex = 0.2, height: typing.SupportsFloat | typing.SupportsIndex = 0.05, z: typing.SupportsFloat | typing.SupportsIndex = -0.65, rotation: typing.SupportsFloat | typing.SupportsIndex = 0.5235987755982988, cycles: typing.SupportsInt | typing.SupportsIndex = 3, dwell: typing.SupportsFloat | typing.SupportsIndex = 0.05, params: typing.Any = None) -> Trajectory:
+def pick_and_place(move_time: typing.Any, width: typing.Any = 0.2, height: typing.Any = 0.05, z: typing.Any = -0.65, rotation: typing.Any = 0.5235987755982988, cycles: typing.Any = 3, dwell: typing.Any = 0.05, params: typing.Any = None) -> Trajectory:
     """
         Pick-and-place cycles (docs/scenarios.md): from rest at (-width/2, 0, z, 0), up by height,
         across to (width/2, 0, z + height) while the tool turns by rotation [rad], down; then back;

@@ -450,6 +450,10 @@ def parse_assignment(text: str, what: str = "setting") -> tuple:
 
 
 def parse_assignments(items: Sequence[str] | None, what: str = "setting") -> dict[str, Any]:
+    """['name=value', ...] -> {name: value}; TypeError naming ``what`` for anything but a list of
+    strings (a bare string would be read character by character)."""
+    if isinstance(items, (str, bytes)) or not (items is None or all(isinstance(i, str) for i in items)):
+        raise TypeError(f"{what}: expected a list of 'NAME=VALUE' strings, got {items!r}"[:200])
     out: dict[str, Any] = {}
     for item in items or ():
         for part in split_top_level(item):
@@ -480,6 +484,8 @@ def parse_controller(text: str) -> ControllerSpec:
 def parse_waypoints(text: str, what: str = "waypoints") -> list[list[float]]:
     """'x,y,z,a; x,y,z,a; ...' in mm and degrees -> rows; ValueError naming ``what`` for text
     without any row (an empty --waypoints is a mistake, not "no custom waypoints")."""
+    if not isinstance(text, str):
+        raise TypeError(f"{what}: expected a str of rows 'x,y,z,alpha; ...' (mm, deg), got {type(text).__name__}")
     if not text.strip(" ;\t\n"):
         raise ValueError(f"{what}: no waypoints given; expected rows 'x,y,z,alpha; ...' (mm, deg)")
     rows = []
@@ -489,7 +495,7 @@ def parse_waypoints(text: str, what: str = "waypoints") -> list[list[float]]:
         try:
             rows.append([float(v) for v in chunk.replace(" ", ",").split(",") if v.strip()])
         except ValueError:
-            raise ValueError(f"waypoints: cannot read {chunk.strip()!r} as x,y,z,alpha (mm, deg)") from None
+            raise ValueError(f"{what}: cannot read {chunk.strip()!r} as x,y,z,alpha (mm, deg)") from None
     return rows
 
 
