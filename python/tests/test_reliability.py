@@ -20,6 +20,7 @@ import pytest
 
 import veloce_rt as vr
 from veloce_rt import atomic, cli, comparison, config, experiments, runs
+from veloce_rt import harness as vr_harness
 from veloce_rt import reproduce as reproduce_module
 
 FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
@@ -1192,3 +1193,15 @@ def test_the_config_parsers_refuse_what_is_not_text_by_name(call, what):
         call()
     with pytest.raises(ValueError, match="^--waypoints: cannot read 'a'"):
         config.parse_waypoints("a", "--waypoints")
+
+
+@pytest.mark.parametrize("kwargs, name", [({"duration_s": 1e300}, "duration_s"), ({"cycles": 10**12}, "cycles")])
+def test_harness_run_of_an_absurd_length_is_the_binarys_value_error_not_an_overflow(kwargs, name):
+    """The default timeout (the run's length plus a minute) overflowed subprocess's timeout."""
+    with pytest.raises(ValueError, match="cycles; at most"):
+        vr_harness.run(priority=0, **kwargs)
+
+
+def test_harness_run_with_a_timeout_past_what_subprocess_takes_runs():
+    report = vr_harness.run("pd", duration_s=0.01, priority=0, timeout=1e300)
+    assert report["cycles"]["counted"] > 0

@@ -56,6 +56,10 @@ EXIT_HALTED = 4  # the loop ran and was halted: the report says why
 
 #: The run's length when neither duration_s nor cycles is given [s] (the binary's default).
 DEFAULT_DURATION_S = 1.0
+#: The longest timeout given to subprocess [s] (its poll() takes milliseconds as a C int: about
+#: 24 days); a longer one, or a default from an absurd run length (duration_s=1e300, which the
+#: binary refuses at once), waits without a timeout instead of raising OverflowError.
+MAX_TIMEOUT_S = 2_000_000.0
 
 
 class HarnessError(RuntimeError):
@@ -244,7 +248,8 @@ def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> s
     if not exe.is_file() or not os.access(exe, os.X_OK):
         raise ValueError(f"binary {os.fspath(exe)}: not an executable file; build it (cmake) or give the path of {BINARY_NAME}")
     try:
-        proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run([str(exe), *args], capture_output=True, text=True,
+                              timeout=timeout if timeout <= MAX_TIMEOUT_S else None)  # fmt: skip
     except subprocess.TimeoutExpired:
         raise ValueError(f"timeout={timeout:g}: {BINARY_NAME} did not finish within {timeout:g} s (killed); give a longer "
                          "timeout, or none (the run's length plus a minute)") from None
