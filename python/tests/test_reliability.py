@@ -1205,3 +1205,19 @@ def test_harness_run_of_an_absurd_length_is_the_binarys_value_error_not_an_overf
 def test_harness_run_with_a_timeout_past_what_subprocess_takes_runs():
     report = vr_harness.run("pd", duration_s=0.01, priority=0, timeout=1e300)
     assert report["cycles"]["counted"] > 0
+
+
+@pytest.mark.parametrize("name, where", [("json_path", "dir"), ("json_path", "missing"), ("dump", "dir"),
+                                         ("dump", "missing"), ("json_path", "empty")])  # fmt: skip
+def test_harness_run_refuses_an_output_it_cannot_write_by_name_before_the_run(name, where, tmp_path):
+    """A directory or a missing folder was the binary's exit 1 after the run: a HarnessError."""
+    path = {"dir": tmp_path, "missing": tmp_path / "no" / "x.csv", "empty": ""}[where]
+    with pytest.raises(ValueError, match=f"^{name} "):
+        vr_harness.run("pd", duration_s=0.01, priority=0, **{name: path})
+    with pytest.raises(TypeError, match=f"^{name} must be a path"):
+        vr_harness.run("pd", duration_s=0.01, priority=0, **{name: 5})
+
+
+def test_harness_run_messages_start_with_the_keyword_not_error():
+    with pytest.raises(ValueError, match=r"^period_us must lie in \[10, 1000000\]"):
+        vr_harness.run("pd", duration_s=0.01, priority=0, period_us=9)

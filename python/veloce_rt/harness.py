@@ -228,7 +228,9 @@ def _python_names(message: str, given: Sequence[str]) -> str:
 
 
 def _message(stderr: str) -> str:
-    lines = [line.removeprefix(f"{BINARY_NAME}: ") for line in stderr.strip().splitlines()]
+    """The binary's message without its "veloce-rt-harness: error: " prefix: the exception's text
+    then starts with the option (keyword) it blames."""
+    lines = [line.removeprefix(f"{BINARY_NAME}: ").removeprefix("error: ") for line in stderr.strip().splitlines()]
     return "\n".join(lines) or "(no message)"
 
 
@@ -265,6 +267,25 @@ def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> s
     return proc
 
 
+def _check_output(name: str, path: Any) -> None:
+    """ValueError naming the keyword for an output path the binary cannot write (a directory, a
+    missing folder), before the run: its exit 1 would be a HarnessError after it."""
+    if path is None:
+        return
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    if not os.fspath(path):
+        raise ValueError(f"{name} is empty; give a file name")
+    try:
+        target = output_target(path)[0]
+    except OSError as e:  # a symlink loop, a socket or a block device
+        raise ValueError(f"{name} {os.fspath(path)}: {e.strerror or e}") from None
+    if target.is_dir():
+        raise ValueError(f"{name} {os.fspath(path)}: is a directory; give a file name")
+    if not target.parent.is_dir():
+        raise ValueError(f"{name} {os.fspath(path)}: the folder {os.fspath(target.parent)} does not exist or is not a folder")
+
+
 def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
     """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
 
@@ -284,11 +305,15 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
                                 or not math.isfinite(timeout) or timeout <= 0):
         raise ValueError(f"timeout must be a positive number of seconds (or None), got {timeout!r}")
     json_path = kwargs.pop("json_path", None)
+    _check_output("json_path", json_path)
+    _check_output("dump", kwargs.get("dump"))  # keyword-only in build_args
     argv = build_args(*args, **kwargs)
     given = _given(args, kwargs) + (["json_path"] if json_path is not None else [])
     bound = inspect.signature(build_args).bind(*args, **kwargs)
     bound.apply_defaults()
     cycles, period_us, duration_s = (bound.arguments[k] for k in ("cycles", "period_us", "duration_s"))
+    if binary is not None and not isinstance(binary, (str, os.PathLike)):
+        raise TypeError(f"binary must be a path (str or os.PathLike), got {type(binary).__name__} {binary!r}")
     exe = Path(binary) if binary is not None else find_binary()
     run_s = cycles * period_us * 1e-6 if cycles is not None else float(DEFAULT_DURATION_S if duration_s is None else duration_s)
     run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
