@@ -205,7 +205,12 @@ Plant::Plant(const Params& params, const PlantOptions& options)
                   (options_.viscous_friction.array() != 0.0).any() ||
                   (options_.stribeck_friction.array() != 0.0).any();
   has_ripple_ = options_.cogging_torque > 0.0 || options_.torque_ripple > 0.0;
-  reset(model_.home_pose(), Vec4::Zero());
+  try {  // "X: ..." would blame an argument the constructor does not have
+    reset(model_.home_pose(), Vec4::Zero());
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("params: the robot's home pose is not a regular pose with these parameters: ") +
+                          e.what());
+  }
 }
 
 void Plant::reset(const Vec4& X, const Vec4& Xd) {

@@ -69,7 +69,16 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   log.cost.resize(rows);
   log.status.resize(rows);
 
-  if (options.reset_plant) plant.reset(reference.sample(0.0).X, Vec4::Zero());
+  if (options.reset_plant) {
+    // The plant's "X: ..." would blame an argument simulate does not have: the trajectory's
+    // start is out of the true robot's reach (its params differ from the controller's model).
+    try {
+      plant.reset(reference.sample(0.0).X, Vec4::Zero());
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("trajectory: its start pose cannot be reached by the plant's robot (plant params): ") +
+                            e.what());
+    }
+  }
   controller.reset();
   const Model& model = plant.nominal_model();  // the measured pose uses the identified kinematics
   Vec4 X_meas = plant.pose();

@@ -1221,3 +1221,16 @@ def test_harness_run_refuses_an_output_it_cannot_write_by_name_before_the_run(na
 def test_harness_run_messages_start_with_the_keyword_not_error():
     with pytest.raises(ValueError, match=r"^period_us must lie in \[10, 1000000\]"):
         vr_harness.run("pd", duration_s=0.01, priority=0, period_us=9)
+
+
+def test_a_robot_whose_home_pose_is_out_of_reach_blames_params_not_x():
+    """Plant(params=...) said "X: pose is out of reach": X is no argument of the constructor."""
+    with pytest.raises(ValueError, match="^params: the robot's home pose is not a regular pose with these parameters: "
+                                         "X: pose is out of reach"):  # fmt: skip
+        vr.Plant(params=vr.VeloceParams(upper_offset=-1.0))
+
+
+def test_a_trajectory_the_plants_robot_cannot_reach_blames_the_trajectory_not_x():
+    plant = vr.Plant(params=vr.VeloceParams(arm_length=0.001))  # its home pose is fine, the paper's start is not
+    with pytest.raises(ValueError, match="^trajectory: its start pose cannot be reached by the plant's robot"):
+        vr.simulate(vr.PD(), vr.paper_scenario(), plant, duration=0.01)
