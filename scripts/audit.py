@@ -188,32 +188,36 @@ def _faults_in_outputs(root: Path) -> bool:
 
 # --- CLI cases ---------------------------------------------------------------------------------
 
-NUMBERS = ["0.03", "0.01", "0", "-1", "nan", "inf", "1e-9", "abc", "", "0x10", "1,2", "[1]", "1e308"]
+NUMBERS = ["0.03", "0.01", "0.02", "0", "-1", "nan", "inf", "1e-9", "abc", "", "0x10", "1,2", "[1]", "1e308"]
+#: Option values of veloce-rt, the first three of each valid (cli_case draws them 3 times in 4).
 CLI_POOLS = {
-    "--controller": ["pd", "exfast", "pd_observer", "exfast:horizon=2", "pd:kp=[1.0]", "pd:kp=abc", "nosuch", "",
-                     "pd:max_joint_velocity=0.001", "pd:kp=1e308", "pd:kp=nan", "pd:[[[[", "exfast:horizon=0",
-                     "exfast:observer_damping=1e3", "pd:kp=" + "[" * 3000, "pd_ff", "pd:label='x'"],
-    "--set": ["kp=100", "kp=-1", "kp='x'", "nosuch=1", "kp", "=1", "kp=[1]", "kp=inf", "max_joint_velocity=0.001",
-              "kd=1e308", "kp=true"],
-    "--model": ["plate_mass=0.3", "plate_mass=-1", "plate_mass=1e308", "nosuch=1", "plate_mass=[1]"],
-    "--plant": ["payload_mass=0.1", "period=0", "payload_mass=-1", "velocity_filter_hz=1e308", "encoder_counts_per_rev=0",
-                "one_period_delay=true", "nosuch=2", "payload_mass='a'", "substeps=0", "payload_mass=[0.1]",
+    "--controller": ["pd", "exfast", "pd_observer", "exfast:horizon=2", "pd_ff", "pd:label='x'", "pd:kp=[1.0]",
+                     "pd:kp=abc", "nosuch", "", "pd:max_joint_velocity=0.001", "pd:kp=1e308", "pd:kp=nan", "pd:[[[[",
+                     "exfast:horizon=0", "exfast:observer_damping=1e3", "pd:kp=" + "[" * 3000],
+    "--set": ["kp=100", "kd=20", "max_joint_velocity=0.001", "kp=-1", "kp='x'", "nosuch=1", "kp", "=1", "kp=[1]",
+              "kp=inf", "kd=1e308", "kp=true"],
+    "--model": ["plate_mass=0.3", "payload_mass=0.1", "actuator_inertia=0.01", "plate_mass=-1", "plate_mass=1e308",
+                "nosuch=1", "plate_mass=[1]"],
+    "--plant": ["payload_mass=0.1", "encoder_counts_per_rev=0", "one_period_delay=true", "period=0", "payload_mass=-1",
+                "velocity_filter_hz=1e308", "nosuch=2", "payload_mass='a'", "substeps=0", "payload_mass=[0.1]",
                 "payload_mass=nan", "torque_bandwidth_hz=1e308", "structural_mode_hz=1e308"],
-    "--robot": ["plate_mass=0.3", "plate_mass=0", "arm_length=-1", "nosuch=1", "screw_lead=1e308"],
-    "--robot-error": ["actuator_inertia=0.1", "actuator_inertia=-2", "actuator_inertia=nan", "nosuch=0.1"],
+    "--robot": ["plate_mass=0.3", "plate_mass=0.35", "arm_length=0.38", "plate_mass=0", "arm_length=-1", "nosuch=1",
+                "screw_lead=1e308", "upper_offset=-1"],
+    "--robot-error": ["actuator_inertia=0.1", "arm_inertia=-0.1", "plate_mass=0.05", "actuator_inertia=-2",
+                      "actuator_inertia=nan", "nosuch=0.1"],
     "--scenario": ["short", "paper", "contour", "pick_and_place", "bogus", ""],
-    "--waypoints": ["0,0,-580,0; 0,0,-600,0", "", "1,2,3", "a,b,c,d", "0,0,-580,0;;", "1e308,0,-580,0; 0,0,-600,0",
-                    "nan,0,-580,0; 0,0,-600,0"],
-    "--move-time": ["0.1", "0", "-1", "nan", "x"],
-    "--dwell": ["0.1", "0", "inf", "x"],
+    "--waypoints": ["0,0,-580,0; 0,0,-600,0", "0,0,-580,0; 10,0,-600,5; 0,0,-590,0", "0 0 -580 0; 0 0 -610 0", "",
+                    "1,2,3", "a,b,c,d", "0,0,-580,0;;", "1e308,0,-580,0; 0,0,-600,0", "nan,0,-580,0; 0,0,-600,0"],
+    "--move-time": ["0.1", "0.2", "0.05", "0", "-1", "nan", "x", "1e308"],
+    "--dwell": ["0.1", "0.2", "0.05", "0", "inf", "x"],
     "--duration": NUMBERS,
-    "--seed": ["0", "-1", "1.5", "x", "99999999999999999999999"],
-    "--out": ["@out", "@file", "@device", "@fifo", "@link", "", "@sub", "@root"],
-    "--log-every": ["1", "5", "0", "x"],
-    "--config": ["@toml", "@badtoml", "@deep", "@missing", "@file", "@device", "@root"],
-    "--plant-seed": ["0", "-1", "x"],
+    "--seed": ["0", "3", "7", "-1", "1.5", "x", "99999999999999999999999"],
+    "--out": ["@out", "@link", "@out", "@file", "@device", "@fifo", "", "@sub", "@root"],
+    "--log-every": ["1", "5", "2", "0", "x"],
+    "--config": ["@toml", "@toml", "@toml", "@badtoml", "@deep", "@missing", "@file", "@device", "@root"],
+    "--plant-seed": ["0", "4", "2", "-1", "x"],
 }  # fmt: skip
-CLI_FLAGS = ["--ideal-plant", "--ideal-sensors", "--realistic", "--bogus", "positional"]
+CLI_FLAGS = ["--ideal-plant", "--ideal-sensors", "--realistic", "--bogus", "positional", "--"]
 
 
 def cli_case(rng: random.Random) -> list[str]:
@@ -222,19 +226,21 @@ def cli_case(rng: random.Random) -> list[str]:
     pools = dict(CLI_POOLS)
     if command == "bench":
         pools = {k: v for k, v in pools.items() if k not in ("--controller", "--model", "--log-every")}
-        pools["--horizons"] = ["1", "1,2", "1,,5", "0", "x", ""]
+        pools["--horizons"] = ["1", "1,2", "2", "1,,5", "0", "x", ""]
     if command == "sweep":
         pools = {k: pools[k] for k in ("--duration", "--seed", "--out", "--config", "--plant", "--move-time")}
-        pools["--param"] = ["plant.payload_mass=0,0.1", "bogus", "plant.nosuch=1", "controller.kp=1,2",
-                            "plant.payload_mass=uniform(0,0.1)", "plant.payload_mass=", "plant.payload_mass=0:0.1:0",
-                            "candidate.horizon=1,0", "error.actuator_inertia=normal(0,0.1)"]  # fmt: skip
-        pools["--samples"] = ["0", "2", "-1", "x"]
+        pools["--param"] = ["plant.payload_mass=0,0.1", "reference.kp=100,200", "plant.payload_mass=uniform(0,0.1)",
+                            "bogus", "plant.nosuch=1", "plant.payload_mass=", "plant.payload_mass=0:0.1:0",
+                            "candidate.horizon=1,0", "error.actuator_inertia=normal(0,0.1)", "controller.kp=1,2"]  # fmt: skip
+        pools["--samples"] = ["0", "2", "1", "-1", "x"]
     for _ in range(rng.randint(0, 5)):
-        if rng.random() < 0.15:
+        if rng.random() < 0.1:
             options.append(rng.choice(CLI_FLAGS))
             continue
         name = rng.choice(sorted(pools))
-        value = rng.choice(pools[name])
+        # The first three values of a pool are valid: drawn 3 times in 4, so that the runs
+        # behind a valid command line are audited too.
+        value = rng.choice(pools[name][:3] if rng.random() < 0.75 else pools[name])
         options += [f"{name}={value}"] if rng.random() < 0.15 else [name, value]
     if command == "simulate":
         return ["simulate", "--no-progress", "--no-figures", "--duration", "0.03", "--controller", "pd", *options]
@@ -315,31 +321,31 @@ HARNESS_POOLS = {
     "--controller": ["none", "pd", "exfast", "pd_ff", "pd_observer", "exfast_ff", "bogus", "", "exfast:horizon=0",
                      "pd:kp=[1]", "exfast:[[[", "pd:kp=nan", "exfast:horizon=2,delta_max=0.02", "pd:nosuch=1",
                      "pd:max_joint_velocity=0.001"],
-    "--duration-s": ["0.01", "0.005", "0", "-1", "nan", "inf", "x", "", "1e-9", "1e300", "0x10"],
-    "--cycles": ["50", "200", "0", "-1", "x", "1e3", "99999999999999999999", "100000000000"],
+    "--duration-s": ["0.01", "0.005", "0.02", "0", "-1", "nan", "inf", "x", "", "1e-9", "1e300", "0x10"],
+    "--cycles": ["50", "200", "100", "0", "-1", "x", "1e3", "99999999999999999999", "100000000000"],
     "--period-us": ["100", "50", "1000", "9", "1000001", "-5", "x", "100.5"],
-    "--priority": ["0", "-1", "100", "x"],
-    "--cpu": ["0", "-1", "1024", "x"],
-    "--cpu-dma-latency": ["-1", "0", "1000001", "x"],
-    "--policy-overrun": ["skip", "catchup", "x", ""],
-    "--ignore-first": ["0", "5", "-1", "1000000", "x"],
-    "--halt-after-misses": ["0", "1", "-1", "x"],
-    "--on-fault": ["continue", "halt", "x"],
-    "--json": ["@json", "", "@device", "@fifo", "@link", "@root", "@missing", "@csv"],
-    "--dump": ["@csv", "@npy", "@txt", "", "@json", "@device", "@link"],
-    "--inject-nan-at-s": ["0.005", "-1", "100", "x"],
-    "--inject-spike-at-s": ["0.005", "-1", "x"],
-    "--spike-value": ["0.5", "nan", "1e308", "x"],
-    "--inject-overrun-at-cycle": ["3", "-1", "100000", "x"],
-    "--overrun-us": ["300", "0", "1e7", "x"],
-    "--inject-joint": ["0", "3", "4", "-1", "x"],
-    "--seed": ["1", "-1", "x"],
-    "--payload": ["0.1", "-1", "101", "nan", "x"],
-    "--histogram-us": ["400", "0", "1000001", "x"],
-    "--config": ["@file", "@missing", "@root", "@device", "@toml", "@badtoml", "@deep"],
-    "--algorithm": ["LD_SLSQP", "bogus"],
-    "--horizon": ["1", "0", "x", "1000000"],
-    "--time-budget-us": ["0", "10", "-1", "nan", "x"],
+    "--priority": ["0", "0", "0", "-1", "100", "x"],
+    "--cpu": ["0", "1", "0", "-1", "1024", "x"],
+    "--cpu-dma-latency": ["-1", "0", "10", "1000001", "x"],
+    "--policy-overrun": ["skip", "catchup", "skip", "x", ""],
+    "--ignore-first": ["0", "5", "10", "-1", "1000000", "x"],
+    "--halt-after-misses": ["0", "1", "5", "-1", "x"],
+    "--on-fault": ["continue", "halt", "continue", "x"],
+    "--json": ["@json", "@link", "@device", "@fifo", "", "@root", "@missing", "@csv"],
+    "--dump": ["@csv", "@npy", "@link", "@txt", "", "@json", "@device"],
+    "--inject-nan-at-s": ["0.005", "0", "0.002", "-1", "100", "x"],
+    "--inject-spike-at-s": ["0.005", "0", "0.002", "-1", "x"],
+    "--spike-value": ["0.5", "0.1", "-0.5", "nan", "1e308", "x"],
+    "--inject-overrun-at-cycle": ["3", "0", "10", "-1", "100000", "x"],
+    "--overrun-us": ["300", "100", "50", "0", "1e7", "x"],
+    "--inject-joint": ["0", "3", "1", "4", "-1", "x"],
+    "--seed": ["1", "2", "0", "-1", "x"],
+    "--payload": ["0.1", "0", "0.5", "-1", "101", "nan", "x"],
+    "--histogram-us": ["400", "100", "1000", "0", "1000001", "x"],
+    "--config": ["@toml", "@toml", "@toml", "@file", "@missing", "@root", "@device", "@badtoml", "@deep"],
+    "--algorithm": ["LD_SLSQP", "LD_SLSQP", "LD_SLSQP", "bogus"],
+    "--horizon": ["1", "2", "1", "0", "x", "1000000"],
+    "--time-budget-us": ["0", "10", "50", "-1", "nan", "x"],
 }  # fmt: skip
 HARNESS_FLAGS = ["--dry-run", "--help", "--bogus", "x", "--", "--quiet=1", "--require-rt"]
 
@@ -347,11 +353,11 @@ HARNESS_FLAGS = ["--dry-run", "--help", "--bogus", "x", "--", "--quiet=1", "--re
 def harness_case(rng: random.Random) -> list[str]:
     options: list[str] = []
     for _ in range(rng.randint(0, 5)):
-        if rng.random() < 0.12:
+        if rng.random() < 0.1:
             options.append(rng.choice(HARNESS_FLAGS))
             continue
         name = rng.choice(sorted(HARNESS_POOLS))
-        value = rng.choice(HARNESS_POOLS[name])
+        value = rng.choice(HARNESS_POOLS[name][:3] if rng.random() < 0.75 else HARNESS_POOLS[name])
         options += [f"{name}={value}"] if rng.random() < 0.15 else [name, value]
     base = ["--priority", "0", "--json", "@json"] + ([] if any("--cycles" in o for o in options) else ["--duration-s", "0.01"])
     return base + options
@@ -408,10 +414,16 @@ def run_harness_case(argv: list[str], timeout: float, binary: str) -> dict:
                     report = json.loads(text)
                 except ValueError as e:
                     return {"outcome": "silently_wrong", "detail": f"report not JSON: {e}", "code": code}
+                # A fault is reported when the report's faults section counts it (the summary then
+                # says so; --on-fault continue keeps the loop running and exits 0, as documented);
+                # it is silent when the counts disagree, or a torque sent was not finite.
                 faults = report.get("controller_stats", {}).get("status_counts", {}).get("fault", 0)
-                injected = any(a.startswith("--inject-nan") or a.startswith("--inject-spike") for a in real)
-                if code == 0 and faults and not injected and not report.get("faults", report.get("fault")):
-                    return {"outcome": "silently_wrong", "detail": f"{faults} fault steps, exit 0", "code": code}
+                section = report.get("faults") if isinstance(report.get("faults"), dict) else {}
+                if faults and section.get("fault_cycles") != faults:
+                    return {"outcome": "silently_wrong", "detail": f"{faults} fault steps, the report's faults "
+                            f"section says {section.get('fault_cycles')}", "code": code}  # fmt: skip
+                if section and section.get("torques_finite") is False:
+                    return {"outcome": "silently_wrong", "detail": "a non-finite torque sent", "code": code}
             if code == 0 and any("error" in ln.lower() for ln in err.splitlines()):
                 return {"outcome": "silently_wrong", "detail": f"exit 0 with an error: {err.strip()[:200]}", "code": code}
             return {"outcome": "ok", "code": code}
@@ -440,12 +452,14 @@ class NaNResult(Exception):
 def _vector(rng: random.Random):
     import numpy as np
 
-    shape = rng.choice([(4,)] * 6 + [(), (1,), (3,), (5,), (4, 1), (2, 4), (0,)])
-    dtype = rng.choice([np.float64] * 4 + [np.float32, np.int64, np.complex128, np.bool_, "U4", object])
+    # A valid vector about half the time: shape (4,) 4 times in 5, float64 3 times in 4, a bad
+    # element 1 time in 4; else a wrong shape, dtype or magnitude.
+    shape = (4,) if rng.random() < 0.8 else rng.choice([(), (1,), (3,), (5,), (4, 1), (2, 4), (0,)])
+    dtype = np.float64 if rng.random() < 0.75 else rng.choice([np.float32, np.int64, np.complex128, np.bool_, "U4", object])
     base = np.array([0.0, 0.0, -0.6, 0.0])
     if shape == (4,):
         v = base + np.array([rng.uniform(-0.05, 0.05) for _ in range(4)])
-        if rng.random() < 0.4:
+        if rng.random() < 0.25:
             v[rng.randrange(4)] = rng.choice(MAGNITUDES)
     else:
         v = np.full(shape, rng.choice(MAGNITUDES[:6]))
@@ -568,10 +582,22 @@ def api_case(rng: random.Random):
     if family in ("settings", "controller"):
         cls = rng.choice([vr.PdSettings, vr.ExFastSettings, vr.PlantOptions, vr.VeloceParams] if family == "settings"
                          else [vr.PD, vr.ExFastNmpcPd, vr.PDFeedforward])  # fmt: skip
-        names = cls.field_names if hasattr(cls, "field_names") else (vr.PdSettings if cls is vr.PD else vr.ExFastSettings).field_names
+        settings_of = {vr.PD: vr.PdSettings, vr.ExFastNmpcPd: vr.ExFastSettings, vr.PDFeedforward: vr.PdFeedforwardSettings}
+        names = cls.field_names if hasattr(cls, "field_names") else settings_of[cls].field_names
         name = rng.choice(names)
         value = rng.choice(SCALARS)
-        if rng.random() < 0.3:
+        default = None
+        with contextlib.suppress(Exception):
+            made = cls()
+            default = (made.settings if hasattr(made, "settings") else made).to_dict().get(name)
+        if rng.random() < 0.5 and default is not None:  # a plausible value: the default scaled or flipped
+            if isinstance(default, bool):
+                value = not default
+            elif isinstance(default, (int, float)) and not isinstance(default, bool) and math.isfinite(default):
+                value = type(default)(default * rng.choice([0.5, 1.0, 2.0, 1.5]) or rng.choice([1, 2]))
+            elif isinstance(default, (list, tuple)) or hasattr(default, "shape"):
+                value = [v * rng.choice([0.5, 1.0, 2.0]) for v in np.asarray(default, dtype=float).ravel().tolist()]
+        elif rng.random() < 0.3:
             value = rng.choice([0.5, 1.0, 2.0, 10.0, 0.01]) * rng.choice([1, -1, 1e3, 1e-3])
 
         def call():
@@ -589,11 +615,14 @@ def api_case(rng: random.Random):
                     raise Wrong(f"{cls.__name__}({name}={value!r}) accepted")
             return _exercise(vr, cls, obj)
 
-        return f"{cls.__name__}({name}={value!r:.40})", call, (name,) + tuple(names)
+        # The run of an accepted object may blame the robot's parameters or the trajectory.
+        return f"{cls.__name__}({name}={value!r:.40})", call, (name, "params", "trajectory", "plant") + tuple(names)
     if family == "step":
         c = rng.choice([vr.PD, vr.ExFastNmpcPd])()
-        q, qd = _vector(rng), _vector(rng)
-        t = rng.choice([0.0, 0.1, 1.0, -1.0, math.nan, math.inf, "x", True, None, 1e300])
+        home_q = vr.Veloce().inverse_kinematics(vr.paper_scenario().sample(0.0)["X"])
+        q = home_q + rng.uniform(-0.01, 0.01) if rng.random() < 0.6 else _vector(rng)
+        qd = np.zeros(4) + rng.uniform(-0.1, 0.1) if rng.random() < 0.6 else _vector(rng)
+        t = rng.choice([0.0, 0.1, 1.0, 5.0, -1.0, 1e300]) if rng.random() < 0.7 else rng.choice([math.nan, math.inf, "x", True, None])
         traj = vr.paper_scenario()
 
         def call():
@@ -607,10 +636,14 @@ def api_case(rng: random.Random):
 
         return "Controller.step", call, ("q", "qd", "t")
     if family == "simulate":
-        duration = rng.choice([0.02, 0.05, 0.0, -1.0, math.nan, math.inf, "0.1", True, None if rng.random() < 0.1 else 0.02])
-        log_every = rng.choice([1, 1, 5, 0, -1, 1.5, True, "2"])
-        plant_kw = rng.choice([{}, {}, {"payload_mass": 0.2}, {"velocity_filter_hz": 1e308}, {"period": 1e-9},
-                               {"payload_mass": 1e308}, {"torque_bandwidth_hz": 1e308}, {"following_error_limit": 1e-9}])  # fmt: skip
+        # Each argument valid 3 times in 4 (then the run itself is audited), else a bad one.
+        duration = rng.choice([0.02, 0.05, 0.01]) if rng.random() < 0.75 else rng.choice([0.0, -1.0, math.nan, math.inf, "0.1", True])
+        log_every = rng.choice([1, 5, 3]) if rng.random() < 0.75 else rng.choice([0, -1, 1.5, True, "2"])
+        plant_kw = rng.choice([{}, {"payload_mass": 0.2}, {"encoder_counts_per_rev": 0}, {"one_period_delay": True},
+                               {"coulomb_friction": 0.1}, {"following_error_limit": 1e-9}, {"structural_mode_hz": 80.0}])
+        if rng.random() < 0.25:
+            plant_kw = rng.choice([{"velocity_filter_hz": 1e308}, {"period": 1e-9}, {"payload_mass": 1e308},
+                                   {"torque_bandwidth_hz": 1e308}, {"payload_mass": [0.1]}, {"substeps": 0}])  # fmt: skip
         controller = rng.choice(["pd", "exfast", "pd_slow", "exfast_slow"])
         traj = vr.paper_scenario()
 
