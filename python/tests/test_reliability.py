@@ -1234,3 +1234,10 @@ def test_a_trajectory_the_plants_robot_cannot_reach_blames_the_trajectory_not_x(
     plant = vr.Plant(params=vr.VeloceParams(arm_length=0.001))  # its home pose is fine, the paper's start is not
     with pytest.raises(ValueError, match="^trajectory: its start pose cannot be reached by the plant's robot"):
         vr.simulate(vr.PD(), vr.paper_scenario(), plant, duration=0.01)
+
+
+def test_plot_of_an_empty_directory_name_is_refused_not_the_current_folder(complete_dir, monkeypatch, capsys):
+    """`veloce-rt plot ''` redrew the current folder (Path('') is '.'), as --out '' once wrote there."""
+    monkeypatch.chdir(complete_dir)  # a valid result directory: '' would have redrawn it
+    assert _run(["plot", ""]) == cli.EXIT_ERROR
+    assert "the result directory is empty" in _one_line_error(capsys)

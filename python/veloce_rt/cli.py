@@ -341,7 +341,7 @@ def _args_plot(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    redraw(Path(args.dir))
+    redraw(args.dir)  # the text as given: redraw refuses an empty one (Path("") would be ".")
     return 0
 
 

@@ -75,6 +75,8 @@ def redraw(out_dir: Any, log: Callable[[str], None] = print, warn: Callable[[str
     the report. Returns the paths of the figures. The logs drawn are those the manifest lists,
     inside the directory and valid logs (ValueError otherwise); one with non-finite values is
     drawn with gaps after one ``warn`` line."""
+    if isinstance(out_dir, (str, bytes)) and not out_dir:  # Path("") is ".": an empty DIR is a mistake
+        raise ValueError("plot: the result directory is empty (''); give the directory a command wrote")
     out = Path(out_dir)
     if out.is_dir() and (out / "sweep.json").exists() and not (out / "logs").is_dir():
         check_complete(out, "plot")
