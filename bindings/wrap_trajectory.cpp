@@ -197,7 +197,12 @@ void wrap_trajectory(py::module_& m) {
     over laps * lap_time [s], sampled at samples_per_lap points a lap and passed through
     Trajectory.from_samples (rest ends).
   )pbdoc");
-  m.def("peak_acceleration_g", &peak_acceleration_g, py::arg("trajectory"), py::arg("step") = 1e-4,
+  m.def(
+      "peak_acceleration_g",
+      [](const Reference& trajectory, const py::object& step) {
+        return peak_acceleration_g(trajectory, to_double(step, "step"));  // a bool is not a step
+      },
+      py::arg("trajectory"), py::arg("step") = 1e-4,
         "The peak Cartesian acceleration |(xdd, ydd, zdd)| of a trajectory in g (9.80665 m/s^2), sampled every "
         "`step` seconds.");
 }

@@ -526,8 +526,8 @@ def api_case(rng: random.Random):
 
     family = rng.choices(
         ["model1", "model2", "dynamics", "fk", "settings", "controller", "step", "simulate", "sample", "config",
-         "atomic", "harness_args", "trajectory"],
-        weights=[12, 10, 6, 5, 20, 8, 8, 8, 5, 8, 4, 4, 2],
+         "atomic", "harness_args", "trajectory", "extras"],
+        weights=[12, 10, 6, 5, 20, 8, 8, 8, 5, 8, 4, 4, 2, 3],
     )[0]  # fmt: skip
     model = vr.Veloce()
     if family == "model1":
@@ -682,6 +682,36 @@ def api_case(rng: random.Random):
             return "ok"
 
         return f"pick_and_place{args!r}", call, ("move_time",)
+    if family == "extras":  # peak_acceleration_g, Plant.step and simulate's metric settings
+        which = rng.choice(["peak", "plant_step", "metrics"])
+        value = rng.choice([1e-3, 1e-2, 0.5, 2.0, 0.0, -1.0, 1e308, math.nan, math.inf, True, "0.1", [1e-3], None])
+        torque = rng.choice([np.zeros(4), np.ones(4), np.full(4, 1e308), np.full(4, math.nan), np.zeros(3), [True] * 4])
+        key = rng.choice(["saturation_torque", "motor_constant"])
+
+        def call():
+            if which == "peak":
+                r = vr.peak_acceleration_g(vr.paper_scenario(), value)
+                if _scalar_bad(value) or not (isinstance(value, float) and 0 < value <= 13.0):
+                    raise Wrong(f"peak_acceleration_g accepted step={value!r}, gave {r}")
+                _check_numbers(r, "peak_acceleration_g")
+            elif which == "plant_step":
+                plant = vr.Plant()
+                applied = plant.step(torque)
+                if not _finite_input(torque):
+                    raise Wrong(f"Plant.step accepted {torque!r}")
+                _check_numbers(applied, "Plant.step")
+                _check_numbers(plant.qd, "Plant.qd")
+            else:
+                r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, **{key: value})
+                if key == "saturation_torque" and value is None:  # documented: the controller's torque limit
+                    return _check_run(r)
+                if _scalar_bad(value) or not (isinstance(value, float) and 0 < value < math.inf):
+                    raise Wrong(f"simulate accepted a metric setting {value!r}")
+                return _check_run(r)
+            return "ok"
+
+        return f"{which}({value!r:.30}, {np.asarray(torque).tolist()!r:.40})", call, ("step", "tau", "saturation_torque",
+                                                                                       "motor_constant")
     if family == "config":
         fn = rng.choice(["parse_controller", "parse_assignments", "parse_waypoints", "load_toml", "parse_axis",
                          "plant_from_table", "scenario_from_table"])  # fmt: skip

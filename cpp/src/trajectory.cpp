@@ -220,6 +220,11 @@ double peak_acceleration_g(const Reference& reference, double step) {
   if (!(std::isfinite(step) && step > 0.0) || duration / step > 1e8) {
     throw InvalidArgument("step: must be positive and finite and give at most 1e8 samples");
   }
+  if (step > duration && duration > 0.0) {  // the two ends only, both at rest: a peak of 0 g
+    std::ostringstream msg;
+    msg << "step: " << step << " s is longer than the trajectory (" << duration << " s); sample it finer";
+    throw InvalidArgument(msg.str());
+  }
   const long n = static_cast<long>(std::ceil(duration / step));
   double peak = 0.0;
   for (long k = 0; k <= n; ++k) {

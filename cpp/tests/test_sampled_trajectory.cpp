@@ -189,6 +189,9 @@ TEST(PickAndPlace, PeakAccelerationIsTheQuinticsAndGrowsAsOneOverTSquared) {
   }
   EXPECT_THROW(peak_acceleration_g(paper_scenario(), 0.0), InvalidArgument);
   EXPECT_THROW(peak_acceleration_g(paper_scenario(), NAN), InvalidArgument);
+  // Longer than the trajectory: only its two ends, at rest, were sampled (a peak of 0 g).
+  EXPECT_THROW(peak_acceleration_g(paper_scenario(), 1e308), InvalidArgument);
+  EXPECT_THROW(peak_acceleration_g(paper_scenario(), 2.0 * paper_scenario().duration()), InvalidArgument);
 }
 
 TEST(PickAndPlace, RejectsBadTimingsAndOptions) {

@@ -1241,3 +1241,12 @@ def test_plot_of_an_empty_directory_name_is_refused_not_the_current_folder(compl
     monkeypatch.chdir(complete_dir)  # a valid result directory: '' would have redrawn it
     assert _run(["plot", ""]) == cli.EXIT_ERROR
     assert "the result directory is empty" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("step, match", [(True, "^step: expected an array of numbers"), (1e308, "^step: .* is longer than the trajectory"),
+                                         (30.0, "^step: 30 s is longer than the trajectory")])  # fmt: skip
+def test_peak_acceleration_refuses_a_bool_or_a_step_longer_than_the_trajectory(step, match):
+    """Both gave 0 g: True was a step of 1 s, and a step past the end sampled the two ends at rest."""
+    with pytest.raises(ValueError, match=match):
+        vr.peak_acceleration_g(vr.paper_scenario(), step)
+    assert vr.peak_acceleration_g(vr.pick_and_place(0.3), 1e-3) > 0.5

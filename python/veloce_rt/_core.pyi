@@ -3402,7 +3402,7 @@ def paper_scenario_waypoints() -> numpy.typing.NDArray[numpy.float64]:
     """
     The scenario's waypoints, shape (14, 4).
     """
-def peak_acceleration_g(trajectory: Reference, step: typing.SupportsFloat | typing.SupportsIndex = 0.0001) -> float:
+def peak_acceleration_g(trajectory: Reference, step: typing.Any = 0.0001) -> float:
     """
     The peak Cartesian acceleration |(xdd, ydd, zdd)| of a trajectory in g (9.80665 m/s^2), sampled every `step` seconds.
     """
