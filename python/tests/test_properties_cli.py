@@ -110,10 +110,22 @@ class Paths:
 # --- veloce-rt in-process --------------------------------------------------------------------
 
 
-def run_cli(argv: list[str]) -> tuple[int, str, str]:
-    """(exit code, stdout, stderr) of veloce-rt ARGV, run in this process."""
+@contextlib.contextmanager
+def _chdir(path: Path):
+    """contextlib.chdir of Python 3.11, for 3.9 and 3.10 too."""
+    before = os.getcwd()
+    os.chdir(path)
+    try:
+        yield
+    finally:
+        os.chdir(before)
+
+
+def run_cli(argv: list[str], cwd: Path) -> tuple[int, str, str]:
+    """(exit code, stdout, stderr) of veloce-rt ARGV, run in this process with cwd as the current
+    folder (a relative path drawn, a file named '@out', is written there, not in the checkout)."""
     out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    with _chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             code = cli.main(argv)
         except SystemExit as e:  # argparse: --help (0) or a malformed command line (2)
@@ -143,7 +155,7 @@ def _no_nan_in_outputs(root: Path) -> None:
 
 
 def check_cli(argv: list[str], paths: Paths) -> int:
-    code, out, err = run_cli(argv)
+    code, out, err = run_cli(argv, paths.root)
     assert "Traceback" not in err, f"veloce-rt {argv}: {err}"
     assert code in CLI_CODES, f"veloce-rt {argv} exited {code}: {err}"
     if code == cli.EXIT_OK:
@@ -221,7 +233,12 @@ FAST = ["--no-progress", "--duration", "0.03"]
 
 
 def _resolve(argv: list[str], paths: Paths) -> list[str]:
-    return [paths.resolve(a) if a.startswith("@") else a for a in argv]
+    """The pool tokens of argv as this example's paths, in both forms: '@out' and '--out=@out'."""
+    out = []
+    for a in argv:
+        name, eq, value = a.partition("=")
+        out.append(paths.resolve(a) if a.startswith("@") else f"{name}={paths.resolve(value)}" if eq and value.startswith("@") else a)
+    return out
 
 
 @pytest.mark.parametrize("command", ["simulate", "compare"])
