@@ -703,7 +703,8 @@ def api_case(rng: random.Random):
                 _check_numbers(plant.qd, "Plant.qd")
             else:
                 r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, **{key: value})
-                if key == "saturation_torque" and value is None:  # documented: the controller's torque limit
+                # None: the controller's torque limit; inf: never saturated (the binding allows it).
+                if key == "saturation_torque" and (value is None or value == math.inf):
                     return _check_run(r)
                 if _scalar_bad(value) or not (isinstance(value, float) and 0 < value < math.inf):
                     raise Wrong(f"simulate accepted a metric setting {value!r}")
