@@ -57,6 +57,12 @@ PointToPointTrajectory::PointToPointTrajectory(const Model& model, std::vector<V
     }
   }
   duration_ = static_cast<double>(waypoints_.size() - 1) * (timing_.move_time + timing_.dwell);
+  if (!std::isfinite(duration_)) {  // move_time = 1e308: each value finite, their sum is not
+    std::ostringstream msg;
+    msg << "move_time: the trajectory's duration, " << waypoints_.size() - 1 << " motions x (move_time "
+        << timing_.move_time << " + dwell " << timing_.dwell << ") s, is not finite";
+    throw InvalidArgument(msg.str());
+  }
 }
 
 ReferenceSample PointToPointTrajectory::sample_cartesian(double t) const noexcept {
@@ -213,6 +219,11 @@ double peak_acceleration_g(const Reference& reference, double step) {
   const double duration = reference.duration();
   if (!(std::isfinite(step) && step > 0.0) || duration / step > 1e8) {
     throw InvalidArgument("step: must be positive and finite and give at most 1e8 samples");
+  }
+  if (step > duration && duration > 0.0) {  // the two ends only, both at rest: a peak of 0 g
+    std::ostringstream msg;
+    msg << "step: " << step << " s is longer than the trajectory (" << duration << " s); sample it finer";
+    throw InvalidArgument(msg.str());
   }
   const long n = static_cast<long>(std::ceil(duration / step));
   double peak = 0.0;

@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import atomic, cli, comparison, experiments, runs
+from veloce_rt import atomic, cli, comparison, config, experiments, runs
+from veloce_rt import harness as vr_harness
 from veloce_rt import reproduce as reproduce_module
 
 FAST = ["--controller", "pd", "--scenario", "short", "--duration", "0.05", "--no-progress"]
@@ -1532,3 +1533,98 @@ def test_the_fair_speed_tables_have_a_faults_column_beside_trips():
     bad = {**ok, "faulted": True, **{k: 100.0 for k, _ in fair.TABLE_METRICS}}
     summary = fair.summarize({"pd_tuned": [ok, bad]})["controllers"]["pd_tuned"]
     assert summary["faults"] == 1 and summary["trips"] == 0 and summary["true_rmse_tra_mm"]["mean"] == 1.0
+
+
+# --- the re-audit of round two (scripts/audit.py, docs/reliability.md) -------------------------
+
+
+@pytest.mark.parametrize("make", [lambda: vr.pick_and_place(1e308), lambda: vr.pick_and_place(0.5, dwell=1e308),
+                                  lambda: vr.Trajectory.point_to_point([[0, 0, -0.58, 0], [0, 0, -0.6, 0], [0, 0, -0.59, 0]], 1e308)],
+                         ids=["move_time", "dwell", "point_to_point"])  # fmt: skip
+def test_a_trajectory_whose_duration_is_not_finite_is_refused(make):
+    """Each timing finite, their sum not: the trajectory lasted inf s (a run to its end never ends)."""
+    with pytest.raises(ValueError, match="move_time: the trajectory's duration"):
+        make()
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: vr.pick_and_place(True), "move_time"), (lambda: vr.pick_and_place([0.5]), "move_time"),
+    (lambda: vr.pick_and_place(0.5, cycles=2.0), "cycles"), (lambda: vr.pick_and_place(0.5, width="0.2"), "width"),
+    (lambda: vr.contour_scenario(laps=True), "laps"), (lambda: vr.contour_scenario(lap_time=[4.0]), "lap_time"),
+    (lambda: vr.contour_scenario(samples_per_lap=10**12), "samples_per_lap"),
+])  # fmt: skip
+def test_the_scenarios_refuse_a_bool_a_list_or_a_string_by_name(call, name):
+    with pytest.raises(ValueError, match=f"^{name}:|\\({name}|{name}: "):
+        call()
+    assert vr.pick_and_place(np.float32(0.5), cycles=np.int64(2)).duration == pytest.approx(12 * (0.5 + 0.05))
+
+
+@pytest.mark.parametrize("call, what", [
+    (lambda: config.parse_waypoints(None, "--waypoints"), "--waypoints"),
+    (lambda: config.parse_waypoints(5), "waypoints"),
+    (lambda: config.parse_assignments("kp=1", "--set"), "--set"),
+    (lambda: config.parse_assignments([5], "--plant"), "--plant"),
+])  # fmt: skip
+def test_the_config_parsers_refuse_what_is_not_text_by_name(call, what):
+    """An AttributeError before (None.strip()); a bare string read character by character."""
+    with pytest.raises(TypeError, match=f"^{what}: expected"):
+        call()
+    with pytest.raises(ValueError, match="^--waypoints: cannot read 'a'"):
+        config.parse_waypoints("a", "--waypoints")
+
+
+@pytest.mark.parametrize("kwargs, name", [({"duration_s": 1e300}, "duration_s"), ({"cycles": 10**12}, "cycles")])
+def test_harness_run_of_an_absurd_length_is_the_binarys_value_error_not_an_overflow(kwargs, name):
+    """The default timeout (the run's length plus a minute) overflowed subprocess's timeout."""
+    with pytest.raises(ValueError, match="cycles; at most"):
+        vr_harness.run(priority=0, **kwargs)
+
+
+def test_harness_run_with_a_timeout_past_what_subprocess_takes_runs():
+    report = vr_harness.run("pd", duration_s=0.01, priority=0, timeout=1e300)
+    assert report["cycles"]["counted"] > 0
+
+
+@pytest.mark.parametrize("name, where", [("json_path", "dir"), ("json_path", "missing"), ("dump", "dir"),
+                                         ("dump", "missing"), ("json_path", "empty")])  # fmt: skip
+def test_harness_run_refuses_an_output_it_cannot_write_by_name_before_the_run(name, where, tmp_path):
+    """A directory or a missing folder was the binary's exit 1 after the run: a HarnessError."""
+    path = {"dir": tmp_path, "missing": tmp_path / "no" / "x.csv", "empty": ""}[where]
+    with pytest.raises(ValueError, match=f"^{name} "):
+        vr_harness.run("pd", duration_s=0.01, priority=0, **{name: path})
+    with pytest.raises(TypeError, match=f"^{name} must be a path"):
+        vr_harness.run("pd", duration_s=0.01, priority=0, **{name: 5})
+
+
+def test_harness_run_messages_start_with_the_keyword_not_error():
+    with pytest.raises(ValueError, match=r"^period_us must lie in \[10, 1000000\]"):
+        vr_harness.run("pd", duration_s=0.01, priority=0, period_us=9)
+
+
+def test_a_robot_whose_home_pose_is_out_of_reach_blames_params_not_x():
+    """Plant(params=...) said "X: pose is out of reach": X is no argument of the constructor."""
+    with pytest.raises(ValueError, match="^params: the robot's home pose is not a regular pose with these parameters: "
+                                         "X: pose is out of reach"):  # fmt: skip
+        vr.Plant(params=vr.VeloceParams(upper_offset=-1.0))
+
+
+def test_a_trajectory_the_plants_robot_cannot_reach_blames_the_trajectory_not_x():
+    plant = vr.Plant(params=vr.VeloceParams(arm_length=0.001))  # its home pose is fine, the paper's start is not
+    with pytest.raises(ValueError, match="^trajectory: its start pose cannot be reached by the plant's robot"):
+        vr.simulate(vr.PD(), vr.paper_scenario(), plant, duration=0.01)
+
+
+def test_plot_of_an_empty_directory_name_is_refused_not_the_current_folder(complete_dir, monkeypatch, capsys):
+    """`veloce-rt plot ''` redrew the current folder (Path('') is '.'), as --out '' once wrote there."""
+    monkeypatch.chdir(complete_dir)  # a valid result directory: '' would have redrawn it
+    assert _run(["plot", ""]) == cli.EXIT_ERROR
+    assert "the result directory is empty" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("step, match", [(True, "^step: expected an array of numbers"), (1e308, "^step: .* is longer than the trajectory"),
+                                         (30.0, "^step: 30 s is longer than the trajectory")])  # fmt: skip
+def test_peak_acceleration_refuses_a_bool_or_a_step_longer_than_the_trajectory(step, match):
+    """Both gave 0 g: True was a step of 1 s, and a step past the end sampled the two ends at rest."""
+    with pytest.raises(ValueError, match=match):
+        vr.peak_acceleration_g(vr.paper_scenario(), step)
+    assert vr.peak_acceleration_g(vr.pick_and_place(0.3), 1e-3) > 0.5
