@@ -15,6 +15,7 @@ add_library(veloce
   src/nmpc_problem.cpp
   src/parameterized_nmpc_pd.cpp
   src/ex_fast_nmpc_pd.cpp
+  src/closed_loop.cpp
   src/simulation.cpp
   src/state_observer.cpp
   src/nlopt_solver.cpp

@@ -19,37 +19,18 @@
 #include <veloce/clock.hpp>
 #include <veloce/veloce.hpp>
 
+#include "recorded_run.hpp"
+
 namespace {
 
 using namespace veloce;
 
-struct Recorded {
-  Measurement measurement;
-  double t;
-};
+using bench::Recorded;
 
 // Measurements of a closed-loop run of the Ex-Fast NMPC-PD (the default one) over the first
-// `seconds` of the paper scenario, which include motions and a dwell.
+// 2 s of the paper scenario, which include motions and a dwell (recorded_run.hpp).
 const std::vector<Recorded>& recording() {
-  static const std::vector<Recorded> data = [] {
-    const Model model;
-    const PointToPointTrajectory traj = paper_scenario(model);
-    Plant plant;
-    plant.reset(traj.sample(0.0).X);
-    ExFastNmpcPd controller(model);
-    std::vector<Recorded> out;
-    const int steps = 20000;  // 2 s
-    out.reserve(steps);
-    for (int k = 0; k < steps; ++k) {
-      const double t = k * plant.options().period;
-      const Measurement m{plant.measured_position(), plant.measured_velocity()};
-      out.push_back({m, t});
-      Vec4 torque;
-      controller.step(m, traj, t, torque);
-      plant.step(torque);
-    }
-    return out;
-  }();
+  static const std::vector<Recorded> data = bench::record_paper_scenario(paper_scenario(Model{}));
   return data;
 }
 

@@ -30,6 +30,8 @@
 #include <veloce/clock.hpp>
 #include <veloce/veloce.hpp>
 
+#include "recorded_run.hpp"
+
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
 #else
@@ -41,10 +43,7 @@ namespace {
 
 using namespace veloce;
 
-struct Recorded {
-  Measurement measurement;
-  double t;
-};
+using bench::Recorded;
 
 }  // namespace
 
@@ -65,22 +64,7 @@ int main(int argc, char** argv) {
   const PointToPointTrajectory traj = paper_scenario(model);
 
   // The recording of bench_controllers: the default Ex-Fast NMPC-PD in closed loop, 2 s.
-  std::vector<Recorded> rec;
-  {
-    Plant plant;
-    plant.reset(traj.sample(0.0).X);
-    ExFastNmpcPd controller(model);
-    const int steps = 20000;
-    rec.reserve(steps);
-    for (int k = 0; k < steps; ++k) {
-      const double t = k * plant.options().period;
-      const Measurement m{plant.measured_position(), plant.measured_velocity()};
-      rec.push_back({m, t});
-      Vec4 torque;
-      controller.step(m, traj, t, torque);
-      plant.step(torque);
-    }
-  }
+  const std::vector<Recorded> rec = bench::record_paper_scenario(traj);
 
   ExFastNmpcPdSettings s;
   s.cost.horizon = horizon;

@@ -28,6 +28,15 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
+// The loop's hooks of this program: its time k T_e, and `f` on every step right after it.
+template <class F>
+struct AfterEachStep : ClosedLoopHooks {
+  double period;
+  const F& f;
+  double release(long k) const noexcept { return static_cast<double>(k) * period; }
+  void stepped(ClosedLoopPeriod& p) { f(p); }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,11 +104,11 @@ int main(int argc, char** argv) {
   int over_bound = 0, no_bound = 0;
   std::vector<double> iterations, bounds, gaps, capped_gaps, kink_gaps;
   double worst_gap = 0.0;
-  for (int k = 0; k < steps; ++k) {
-    const double t = k * plant.options().period;
-    const Measurement m{plant.measured_position(), plant.measured_velocity()};
-    Vec4 torque;
-    const StepInfo info = controller.step(m, traj, t, torque);
+  // The statistics of each step, taken right after it in the library's closed loop
+  // (closed_loop.hpp): the realistic plant's following-error trip ends the run as in simulate().
+  const auto after_step = [&](const ClosedLoopPeriod& p) {
+    const StepInfo& info = p.info;
+    const long k = p.k;
     ++count[static_cast<int>(info.status)];
     iterations.push_back(info.iterations);
     if (info.iteration_bound < 0) {
@@ -110,29 +119,35 @@ int main(int argc, char** argv) {
     }
     if (info.status == ControllerStatus::kMaxIterations) {
       // How far from optimal the steps that stop at the cap are.
-      const DecisionVector p = controller.decision();
-      const double c = controller.problem().cost(p);
-      const double c_ref = reference_cost(controller.problem(), p);
+      const DecisionVector p_opt = controller.decision();
+      const double c = controller.problem().cost(p_opt);
+      const double c_ref = reference_cost(controller.problem(), p_opt);
       capped_gaps.push_back((c - c_ref) / std::max(std::abs(c_ref), 1e-300));
     }
     if (info.status == ControllerStatus::kOk && solver->last.kink) {
       // Every step that converged by the kink test: how far from optimal.
-      const DecisionVector p = controller.decision();
-      const double c = controller.problem().cost(p);
-      const double c_ref = reference_cost(controller.problem(), p);
+      const DecisionVector p_opt = controller.decision();
+      const double c = controller.problem().cost(p_opt);
+      const double c_ref = reference_cost(controller.problem(), p_opt);
       kink_gaps.push_back((c - c_ref) / std::max(std::abs(c_ref), 1e-300));
     }
     if (k % 50 == 25 && info.status != ControllerStatus::kFault) {
-      const DecisionVector p = controller.decision();
-      const double c = controller.problem().cost(p);
-      const double c_ref = reference_cost(controller.problem(), p);
+      const DecisionVector p_opt = controller.decision();
+      const double c = controller.problem().cost(p_opt);
+      const double c_ref = reference_cost(controller.problem(), p_opt);
       const double gap = (c - c_ref) / std::max(std::abs(c_ref), 1e-300);
       gaps.push_back(gap);
       worst_gap = std::max(worst_gap, gap);
     }
-    plant.step(torque);
+  };
+  AfterEachStep<decltype(after_step)> hooks{{}, plant.options().period, after_step};
+  const ClosedLoopEnd end = run_closed_loop(controller, &plant, traj, steps, hooks);
+  if (end.trip.tripped()) {
+    std::printf("following-error trip at t = %g s (step %ld): joint %d |q_d - q| = %g rad > %g rad; the figures "
+                "below are of the steps before it\n",
+                end.trip.time, end.trip.period, end.trip.joint + 1, end.trip.following_error, end.trip.limit);
   }
-  const double n = steps;
+  const double n = static_cast<double>(iterations.size());  // the steps run: all of them unless the drives tripped
   std::printf("N_p=%d periods=%d scenario=%s plant=%s steps=%d\n", horizon, periods, fast ? "fast" : "paper",
               realistic ? "realistic" : "default", steps);
   std::printf("  status: ok %.3f %%  max_iterations %.3f %%  time_limit %.3f %%  failure %d  fault %d\n",

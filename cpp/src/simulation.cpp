@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <veloce/closed_loop.hpp>
 #include <veloce/error.hpp>
 
 namespace veloce {
@@ -34,6 +35,79 @@ std::string fault_reason(const SimulationLog& log, int step, const Measurement& 
   msg << "; in fault (zero torque) on " << faults << " of " << steps << " steps";
   return msg.str();
 }
+
+// simulate's part of the closed loop (closed_loop.hpp): its own time k T_e, the log and
+// the metrics; it stops at a plant failure.
+struct SimulationHooks : ClosedLoopHooks {
+  static constexpr bool kSamplesReference = true;  // the log's desired values
+  SimulationLog& log;
+  Plant& plant;
+  const Model& model;  // the measured pose uses the identified kinematics
+  RunMetricsAccumulator metrics;
+  double period;
+  int every;
+  Vec4 X_meas, X_reach;  // FK of the readings, FK_true(q_d) (RunMetrics' floor), warm-started from the last
+  RunSample sample;
+  int r = 0;
+  bool keep = false;
+  ModelStatus failure = ModelStatus::kOk;  // the last plant step's status, and its t
+  double failure_time = 0.0;
+
+  SimulationHooks(SimulationLog& l, Plant& p, double T, int n_every, const RunMetricsSettings& settings)
+      : log(l), plant(p), model(p.nominal_model()), metrics(T, settings), period(T), every(n_every),
+        X_meas(p.pose()), X_reach(p.pose()) {}
+
+  double release(long k) const noexcept { return static_cast<double>(k) * period; }  // SimulationLog::time()'s product
+
+  void applying(const ClosedLoopPeriod& p) noexcept {
+    const Measurement& measurement = p.measured;
+    const ReferenceSample& ref = p.reference;
+    // The measured pose as the paper's criteria see it: FK of the encoder readings.
+    Vec4 X_fk;
+    if (model.forward_kinematics(measurement.q, X_meas, X_fk).status == ModelStatus::kOk) X_meas = X_fk;
+    const long k = p.k;
+    keep = k % every == 0;  // the decimation of the logged rows
+    r = static_cast<int>(k / every);
+    if (keep) {
+      // Errors against the desired values, formed in double and rounded once to float.
+      log.X_d.row(r) = ref.X.transpose();
+      log.q_d.row(r) = ref.q.transpose();
+      log.X_error.row(r) = (ref.X - X_meas).transpose().cast<float>();
+      log.X_true_error.row(r) = (ref.X - plant.pose()).transpose().cast<float>();
+      log.q_error.row(r) = (ref.q - measurement.q).transpose().cast<float>();
+      log.q_true_error.row(r) = (ref.q - plant.joint_position()).transpose().cast<float>();
+      log.qd.row(r) = measurement.qd.transpose().cast<float>();
+      log.tau.row(r) = p.torque.transpose().cast<float>();
+      log.iterations[r] = p.info.iterations;
+      log.iteration_bound[r] = p.info.iteration_bound;
+      log.compute_us[r] = static_cast<float>(p.info.compute_us);
+      log.cost[r] = static_cast<float>(p.info.cost);
+      log.status[r] = static_cast<std::int8_t>(p.info.status);
+    }
+    // The metrics see every period, whatever the log keeps.
+    sample = RunSample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
+                       plant.joint_velocity(), p.torque, Vec4::Zero(), p.info};
+    // Where the true robot would be with its arms exactly at q_d: the floor's target.
+    Vec4 X_r;
+    if (plant.model().forward_kinematics(ref.q, X_reach, X_r).status == ModelStatus::kOk) {
+      X_reach = X_r;
+      sample.X_reachable = X_r;
+    }
+  }
+
+  bool applied(const ClosedLoopPeriod& p) noexcept {
+    sample.tau_applied = p.plant.applied_torque;
+    metrics.add(sample);
+    if (keep) {
+      log.tau_applied.row(r) = p.plant.applied_torque.transpose().cast<float>();
+      log.steps = r + 1;
+    }
+    log.simulated_steps = static_cast<int>(p.k + 1);
+    failure = p.plant.status;
+    failure_time = p.t;
+    return p.plant.status == ModelStatus::kOk;  // a plant failure ends the run
+  }
+};
 
 }  // namespace
 
@@ -71,87 +145,30 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
 
   if (options.reset_plant) plant.reset(reference.sample(0.0).X, Vec4::Zero());
   controller.reset();
-  const Model& model = plant.nominal_model();  // the measured pose uses the identified kinematics
-  Vec4 X_meas = plant.pose();
-  Vec4 X_reach = plant.pose();  // FK_true(q_d), warm-started from the last one (RunMetrics' floor)
-  RunMetricsAccumulator metrics(period, metrics_settings);
-  int fault_step = -1;
-  Measurement fault_measurement{Vec4::Zero(), Vec4::Zero()};
-  for (int k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * period;  // SimulationLog::time() forms the same product
-    const Measurement measurement{plant.measured_position(), plant.measured_velocity()};
-    Vec4 torque;
-    const StepInfo info = controller.step(measurement, reference, t, torque);
-    const ReferenceSample ref = reference.sample(t);
-    if (plant.options().trips()) {
-      Eigen::Index joint = 0;
-      const double following = (ref.q - measurement.q).cwiseAbs().maxCoeff(&joint);
-      if (following > plant.options().following_error_limit) {  // the drives trip: no torque from here on
-        std::ostringstream msg;
-        msg << "following-error trip at t = " << t << " s: joint " << joint + 1 << " |q_d - q| = " << following
-            << " rad > following_error_limit " << plant.options().following_error_limit << " rad";
-        log.error = msg.str();
-        log.tripped = true;
-        log.trip_time = t;
-        break;
-      }
-    }
-    if (info.status == ControllerStatus::kFault && fault_step < 0) {
-      // Recorded, not stopped (the safe torque is the controller's documented reaction); after
-      // the trip check, as a tripping sample is not counted in the metrics either.
-      fault_step = k;
-      fault_measurement = measurement;
-      log.faulted = true;
-      log.fault_time = t;
-    }
-    // The measured pose as the paper's criteria see it: FK of the encoder readings.
-    Vec4 X_fk;
-    if (model.forward_kinematics(measurement.q, X_meas, X_fk).status == ModelStatus::kOk) X_meas = X_fk;
-    const bool keep = k % every == 0;  // the decimation of the logged rows
-    const int r = k / every;
-    if (keep) {
-      // Errors against the desired values, formed in double and rounded once to float.
-      log.X_d.row(r) = ref.X.transpose();
-      log.q_d.row(r) = ref.q.transpose();
-      log.X_error.row(r) = (ref.X - X_meas).transpose().cast<float>();
-      log.X_true_error.row(r) = (ref.X - plant.pose()).transpose().cast<float>();
-      log.q_error.row(r) = (ref.q - measurement.q).transpose().cast<float>();
-      log.q_true_error.row(r) = (ref.q - plant.joint_position()).transpose().cast<float>();
-      log.qd.row(r) = measurement.qd.transpose().cast<float>();
-      log.tau.row(r) = torque.transpose().cast<float>();
-      log.iterations[r] = info.iterations;
-      log.iteration_bound[r] = info.iteration_bound;
-      log.compute_us[r] = static_cast<float>(info.compute_us);
-      log.cost[r] = static_cast<float>(info.cost);
-      log.status[r] = static_cast<std::int8_t>(info.status);
-    }
-    // The metrics see every period, whatever the log keeps.
-    RunSample sample{ref.X, X_meas, plant.pose(), ref.q, measurement.q, plant.joint_position(),
-                     plant.joint_velocity(), torque, Vec4::Zero(), info};
-    // Where the true robot would be with its arms exactly at q_d: the floor's target.
-    Vec4 X_r;
-    if (plant.model().forward_kinematics(ref.q, X_reach, X_r).status == ModelStatus::kOk) {
-      X_reach = X_r;
-      sample.X_reachable = X_r;
-    }
-    const PlantStepInfo step = plant.step(torque);
-    sample.tau_applied = step.applied_torque;
-    metrics.add(sample);
-    if (keep) {
-      log.tau_applied.row(r) = step.applied_torque.transpose().cast<float>();
-      log.steps = r + 1;
-    }
-    log.simulated_steps = k + 1;
-    if (step.status != ModelStatus::kOk) {
-      std::ostringstream msg;
-      msg << "plant stopped at t = " << t << " s: " << to_string(step.status);
-      log.error = msg.str();
-      break;
-    }
+
+  SimulationHooks hooks(log, plant, period, every, metrics_settings);
+
+  const ClosedLoopEnd end = run_closed_loop(controller, &plant, reference, n, hooks);
+  if (end.trip.tripped()) {  // the drives tripped: no torque from there on
+    std::ostringstream msg;
+    msg << "following-error trip at t = " << end.trip.time << " s: joint " << end.trip.joint + 1
+        << " |q_d - q| = " << end.trip.following_error << " rad > following_error_limit " << end.trip.limit << " rad";
+    log.error = msg.str();
+    log.tripped = true;
+    log.trip_time = end.trip.time;
+  } else if (end.stopped) {
+    std::ostringstream msg;
+    msg << "plant stopped at t = " << hooks.failure_time << " s: " << to_string(hooks.failure);
+    log.error = msg.str();
+  }
+  RunMetricsAccumulator& metrics = hooks.metrics;
+  if (end.fault_period >= 0) {
+    log.faulted = true;
+    log.fault_time = end.fault_time;
   }
   log.metrics = metrics.result();
   log.compute_histogram = metrics.compute_histogram();
-  if (log.faulted) log.fault_reason = fault_reason(log, fault_step, fault_measurement, log.metrics.steps);
+  if (log.faulted) log.fault_reason = fault_reason(log, static_cast<int>(end.fault_period), end.fault_measurement, log.metrics.steps);
   return log;
 }
 

@@ -140,6 +140,19 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
 
 namespace {
 
+ExitCode exit_code(HaltReason reason) {
+  switch (reason) {
+    case HaltReason::kNone:
+      return ExitCode::kOk;
+    case HaltReason::kFollowingErrorTrip:
+      return ExitCode::kTripped;
+    case HaltReason::kDeadlineMisses:
+    case HaltReason::kControllerFault:
+      break;
+  }
+  return ExitCode::kHalted;
+}
+
 std::string join_command_line(int argc, const char* const* argv) {
   std::string s;
   for (int i = 0; i < argc; ++i) {
@@ -209,7 +222,7 @@ int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostr
       dump->commit();
     }
     if (!o.quiet) write_summary(run.report, out);
-    return static_cast<int>(run.report.loop.halt_reason == HaltReason::kNone ? ExitCode::kOk : ExitCode::kHalted);
+    return static_cast<int>(exit_code(run.report.loop.halt_reason));
   } catch (const HarnessError& e) {
     err << "veloce-rt-harness: error: " << e.what() << "\n";
     return static_cast<int>(e.code());

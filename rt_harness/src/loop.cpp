@@ -1,5 +1,7 @@
 #include <veloce/harness/loop.hpp>
 
+#include <veloce/closed_loop.hpp>
+
 #include <sys/resource.h>
 #include <time.h>
 
@@ -16,6 +18,8 @@ const char* to_string(HaltReason reason) noexcept {
       return "consecutive_deadline_misses";
     case HaltReason::kControllerFault:
       return "controller_fault";
+    case HaltReason::kFollowingErrorTrip:
+      return "following_error_trip";
   }
   return "unknown";
 }
@@ -54,6 +58,144 @@ std::int16_t to_record_iterations(int n) noexcept {
                                                                                  : (n < 0 ? 0 : n));
 }
 
+// The harness's part of the closed loop (closed_loop.hpp): the clock (an absolute sleep to
+// each release, the timestamps of the TET and the plant step), the fault injection, the
+// CycleRecord, the deadline and the halts. Everything here is plain stores into preallocated
+// memory: noexcept and allocation-free, as run_loop() promises.
+class HarnessHooks : public ClosedLoopHooks {
+ public:
+  HarnessHooks(const LoopConfig& config, const Plant* plant, CycleRecord* records, LoopResult& result) noexcept
+      : config_(config), plant_(plant), records_(records), result_(result), period_s_(static_cast<double>(config.period_ns) * 1e-9) {}
+
+  // The first release lies a little ahead so that cycle 0 sleeps like every other cycle.
+  void start() noexcept {
+    first_release_ = monotonic_ns() + config_.start_delay_ns;
+    release_ = first_release_;
+    done_ = first_release_;
+  }
+  std::int64_t first_release() const noexcept { return first_release_; }
+  std::int64_t done() const noexcept { return done_; }
+
+  double release(long k) noexcept {
+    sleep_until(release_);
+    woke_ = monotonic_ns();
+    flags_ = 0;
+    // The plant's own clock: it advances one period per executed cycle, also after skips.
+    return plant_ != nullptr ? plant_->time() : static_cast<double>(k) * period_s_;
+  }
+
+  // 1. The faults injected into what the controller reads (the drives' own reading, which
+  // the trip watches, is left alone). Then the step's timing begins: this is the TET.
+  void measured(ClosedLoopPeriod& p) noexcept {
+    const FaultPlan& faults = config_.faults;
+    if (p.k == faults.nan_cycle) {
+      p.seen.q[faults.joint] = std::numeric_limits<double>::quiet_NaN();
+      flags_ |= kInjectedNan;
+    }
+    if (p.k == faults.spike_cycle) {
+      p.seen.q[faults.joint] += faults.spike_value;
+      flags_ |= kInjectedSpike;
+    }
+    step_begin_ = monotonic_ns();
+  }
+
+  // 2. The end of the TET (an injected overrun stretches it). A non-finite torque never
+  // reaches the plant; the controllers promise finite ones, and the report counts any breach.
+  void stepped(ClosedLoopPeriod& p) noexcept {
+    if (p.k == config_.faults.overrun_cycle) {
+      busy_wait_until(step_begin_ + config_.faults.overrun_ns);
+      flags_ |= kInjectedOverrun;
+    }
+    step_end_ = monotonic_ns();
+    if (!p.torque.allFinite()) {
+      p.torque.setZero();
+      flags_ |= kTorqueReplaced;
+    }
+  }
+
+  // The drives tripped: the cycle is recorded with the zero torque it sent, and the loop halts.
+  void tripped(const ClosedLoopPeriod& p, const FollowingErrorTrip& trip) noexcept {
+    flags_ |= kFollowingErrorTrip;
+    plant_begin_ = plant_end_ = monotonic_ns();  // no plant step: the drives are off
+    finish(p, step_end_ > release_ + config_.period_ns);
+    result_.halt_reason = HaltReason::kFollowingErrorTrip;
+    result_.halt_cycle = p.k;
+    result_.trip = trip;
+  }
+
+  // 3. The plant step, timed apart (it is simulation, not control).
+  void applying(const ClosedLoopPeriod&) noexcept { plant_begin_ = monotonic_ns(); }
+
+  // 4. Record, then the deadline, the next release and the halts.
+  bool applied(const ClosedLoopPeriod& p) noexcept {
+    if (plant_ != nullptr && p.plant.status != ModelStatus::kOk) flags_ |= kPlantFailure;
+    plant_end_ = monotonic_ns();
+    const std::int64_t next = release_ + config_.period_ns;
+    const bool miss = step_end_ > next;
+    finish(p, miss);
+    const long k = p.k;
+    if (k >= config_.ignore_first) {
+      consecutive_misses_ = miss ? consecutive_misses_ + 1 : 0;
+      if (config_.halt_after_misses > 0 && consecutive_misses_ >= config_.halt_after_misses) {
+        result_.halt_reason = HaltReason::kDeadlineMisses;
+        result_.halt_cycle = k;
+        return false;
+      }
+    }
+    if (p.info.status == ControllerStatus::kFault && config_.on_fault == FaultReaction::kHalt) {
+      result_.halt_reason = HaltReason::kControllerFault;
+      result_.halt_cycle = k;
+      return false;
+    }
+    release_ = next_;
+    return true;
+  }
+
+ private:
+  // The cycle's record and the next release (skip policy: past overrun periods dropped).
+  void finish(const ClosedLoopPeriod& p, bool miss) noexcept {
+    CycleRecord& r = records_[p.k];
+    r.release_ns = release_ - first_release_;
+    r.latency_ns = to_record_ns(woke_ - release_);
+    r.tet_ns = to_record_ns(step_end_ - step_begin_);
+    r.plant_ns = to_record_ns(plant_end_ - plant_begin_);
+    r.response_ns = to_record_ns(step_end_ - release_);
+    for (int j = 0; j < 4; ++j) {
+      r.torque[j] = static_cast<float>(p.torque[j]);
+      r.q[j] = static_cast<float>(p.seen.q[j]);
+    }
+    r.iterations = to_record_iterations(p.info.iterations);
+    r.status = static_cast<std::uint8_t>(p.info.status);
+    next_ = release_ + config_.period_ns;
+    if (miss) flags_ |= kDeadlineMiss;
+    done_ = monotonic_ns();
+    std::int32_t skipped = 0;
+    if (done_ > next_) {
+      flags_ |= kOverrun;
+      if (config_.overrun_policy == OverrunPolicy::kSkip) {
+        // The first release on the grid that is not yet past.
+        const std::int64_t periods = (done_ - release_ + config_.period_ns - 1) / config_.period_ns;
+        skipped = saturate_int32(periods - 1);
+        next_ = release_ + periods * config_.period_ns;
+      }
+    }
+    r.end_ns = to_record_ns(done_ - release_);
+    r.skipped = skipped;
+    r.flags = flags_;
+    result_.executed = p.k + 1;
+  }
+
+  const LoopConfig& config_;
+  const Plant* plant_;
+  CycleRecord* records_;
+  LoopResult& result_;
+  double period_s_;
+  std::int64_t first_release_ = 0, release_ = 0, next_ = 0, done_ = 0;
+  std::int64_t woke_ = 0, step_begin_ = 0, step_end_ = 0, plant_begin_ = 0, plant_end_ = 0;
+  long consecutive_misses_ = 0;
+  std::uint8_t flags_ = 0;
+};
+
 }  // namespace
 
 LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecord* records) noexcept {
@@ -62,119 +204,18 @@ LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecor
       config.period_ns <= 0) {
     return result;
   }
-  Controller& controller = *parts.controller;
-  const Reference& reference = *parts.reference;
-  Plant* const plant = parts.plant;
-  const FaultPlan& faults = config.faults;
-  const std::int64_t period = config.period_ns;
-  const double period_s = static_cast<double>(period) * 1e-9;
-  result.plant_stepped = plant != nullptr;
-
-  Vec4 torque = Vec4::Zero();
-  long consecutive_misses = 0;
+  result.plant_stepped = parts.plant != nullptr;
+  if (parts.plant != nullptr && parts.plant->options().trips()) result.trip_limit = parts.plant->options().following_error_limit;
+  HarnessHooks hooks(config, parts.plant, records, result);
   // The vDSO's clock data pages are special mappings that mlockall does not populate: read
   // the clock once so their first-touch fault falls before the loop, not in cycle 0.
   monotonic_ns();
   const ResourceUsage usage_before = usage_now();
-  // The first release lies a little ahead so that cycle 0 sleeps like every other cycle.
-  const std::int64_t first_release = monotonic_ns() + config.start_delay_ns;
-  std::int64_t release = first_release;
-  std::int64_t done = first_release;
-
-  for (long k = 0; k < config.cycles; ++k) {
-    sleep_until(release);
-    const std::int64_t woke = monotonic_ns();
-
-    // 1. Read the drives (the baseline has none: zeros).
-    Measurement measurement;
-    if (plant != nullptr) {
-      measurement.q = plant->measured_position();
-      measurement.qd = plant->measured_velocity();
-    }
-    std::uint8_t flags = 0;
-    if (k == faults.nan_cycle) {
-      measurement.q[faults.joint] = std::numeric_limits<double>::quiet_NaN();
-      flags |= kInjectedNan;
-    }
-    if (k == faults.spike_cycle) {
-      measurement.q[faults.joint] += faults.spike_value;
-      flags |= kInjectedSpike;
-    }
-    // The plant's own clock: it advances one period per executed cycle, also after skips.
-    const double t = plant != nullptr ? plant->time() : static_cast<double>(k) * period_s;
-
-    // 2. The controller step, timed alone: this is the TET.
-    const std::int64_t step_begin = monotonic_ns();
-    const StepInfo info = controller.step(measurement, reference, t, torque);
-    if (k == faults.overrun_cycle) {
-      busy_wait_until(step_begin + faults.overrun_ns);
-      flags |= kInjectedOverrun;
-    }
-    const std::int64_t step_end = monotonic_ns();
-
-    // 3. Apply the torque: the plant step, timed apart (it is simulation, not control). A
-    // non-finite torque never reaches the plant; the controllers promise finite ones, and
-    // the report counts any breach.
-    if (!torque.allFinite()) {
-      torque.setZero();
-      flags |= kTorqueReplaced;
-    }
-    if (plant != nullptr && plant->step(torque).status != ModelStatus::kOk) flags |= kPlantFailure;
-    const std::int64_t plant_end = monotonic_ns();
-
-    // 4. Record.
-    CycleRecord& r = records[k];
-    r.release_ns = release - first_release;
-    r.latency_ns = to_record_ns(woke - release);
-    r.tet_ns = to_record_ns(step_end - step_begin);
-    r.plant_ns = to_record_ns(plant_end - step_end);
-    r.response_ns = to_record_ns(step_end - release);
-    for (int j = 0; j < 4; ++j) {
-      r.torque[j] = static_cast<float>(torque[j]);
-      r.q[j] = static_cast<float>(measurement.q[j]);
-    }
-    r.iterations = to_record_iterations(info.iterations);
-    r.status = static_cast<std::uint8_t>(info.status);
-
-    // 5. Deadline and next release.
-    std::int64_t next = release + period;
-    const bool miss = step_end > next;
-    if (miss) flags |= kDeadlineMiss;
-    done = monotonic_ns();
-    std::int32_t skipped = 0;
-    if (done > next) {
-      flags |= kOverrun;
-      if (config.overrun_policy == OverrunPolicy::kSkip) {
-        // The first release on the grid that is not yet past.
-        const std::int64_t periods = (done - release + period - 1) / period;
-        skipped = saturate_int32(periods - 1);
-        next = release + periods * period;
-      }
-    }
-    r.end_ns = to_record_ns(done - release);
-    r.skipped = skipped;
-    r.flags = flags;
-    result.executed = k + 1;
-
-    if (k >= config.ignore_first) {
-      consecutive_misses = miss ? consecutive_misses + 1 : 0;
-      if (config.halt_after_misses > 0 && consecutive_misses >= config.halt_after_misses) {
-        result.halt_reason = HaltReason::kDeadlineMisses;
-        result.halt_cycle = k;
-        break;
-      }
-    }
-    if (info.status == ControllerStatus::kFault && config.on_fault == FaultReaction::kHalt) {
-      result.halt_reason = HaltReason::kControllerFault;
-      result.halt_cycle = k;
-      break;
-    }
-    release = next;
-  }
-
-  result.wall_ns = done - first_release;
+  hooks.start();
+  run_closed_loop(*parts.controller, parts.plant, *parts.reference, config.cycles, hooks);
+  result.wall_ns = hooks.done() - hooks.first_release();
   result.usage = usage_now() - usage_before;
-  result.controller_faulted = controller.faulted();
+  result.controller_faulted = parts.controller->faulted();
   return result;
 }
 

@@ -448,7 +448,8 @@ output
   --help                        this text
 
 exit status: 0 done, 1 runtime error, 2 bad arguments, 3 real time refused under
---require-rt, 4 the loop was halted (--halt-after-misses, --on-fault halt).
+--require-rt, 4 the loop was halted (--halt-after-misses, --on-fault halt), 5 the drives
+tripped on the following error ([plant] following_error_limit; realistic: 3 deg).
 )";
 }
 

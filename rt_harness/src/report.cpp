@@ -1,5 +1,6 @@
 #include <veloce/harness/report.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -87,6 +88,11 @@ std::string Report::reaction() const {
     } else {
       s << "the catch-up policy ran the late cycles back to back. ";
     }
+  }
+  if (loop.halt_reason == HaltReason::kFollowingErrorTrip) {
+    s << "The drives tripped on the following error at cycle " << loop.halt_cycle << " (t = " << loop.trip.time
+      << " s): joint " << loop.trip.joint + 1 << " |q_d - q| = " << loop.trip.following_error
+      << " rad > following_error_limit " << loop.trip.limit << " rad; that cycle's torque was not sent and the loop stopped. ";
   }
   if (loop.halt_reason == HaltReason::kDeadlineMisses) {
     s << "The harness halted the loop at cycle " << loop.halt_cycle << " after " << options.halt_after_misses
@@ -196,6 +202,23 @@ void write_json(const Report& r, std::ostream& out) {
     w.null();
   }
   w.field("wall_s", static_cast<double>(r.loop.wall_ns) * 1e-9).end_object();
+
+  // The drives' following-error trip (the plant's following_error_limit): null fields without one.
+  const FollowingErrorTrip& trip = r.loop.trip;
+  w.key("trip").begin_object().field("tripped", trip.tripped());
+  w.key("limit_rad");
+  if (std::isfinite(r.loop.trip_limit)) {
+    w.value(r.loop.trip_limit);
+  } else {
+    w.null();
+  }
+  if (trip.tripped()) {
+    w.field("cycle", trip.period).field("time_s", trip.time).field("joint", trip.joint);
+    w.field("following_error_rad", trip.following_error);
+  } else {
+    w.key("cycle").null().key("time_s").null().key("joint").null().key("following_error_rad").null();
+  }
+  w.end_object();
 
   summary(w, "latency_us", st.latency_us);
   summary(w, "tet_us", st.tet_us);

@@ -2,6 +2,7 @@
 //! Umbrella header of veloce-rt.
 
 #include <veloce/box_solver.hpp>
+#include <veloce/closed_loop.hpp>
 #include <veloce/controller.hpp>
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>

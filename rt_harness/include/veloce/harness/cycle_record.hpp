@@ -16,6 +16,7 @@ enum CycleFlag : std::uint8_t {
   kInjectedOverrun = 1u << 4, //!< the controller step was stretched by a busy wait
   kTorqueReplaced = 1u << 5,  //!< the controller returned a non-finite torque; the loop sent zero
   kPlantFailure = 1u << 6,    //!< the plant left the model's domain and held its last good state
+  kFollowingErrorTrip = 1u << 7,  //!< the drives tripped on the following error: zero torque sent, the loop halted
 };
 
 //! One cycle. Times in ns relative to the cycle's release (its scheduled start), except

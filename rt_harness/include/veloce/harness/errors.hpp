@@ -15,6 +15,10 @@ enum class ExitCode : int {
   kBadArguments = 2,      //!< a bad command line; nothing ran
   kRealtimeRefused = 3,   //!< --require-rt and SCHED_FIFO or mlockall was refused; nothing ran
   kHalted = 4,            //!< the loop ran but was halted (--halt-after-misses, --on-fault halt)
+  //! The loop ran until the drives tripped on the following error (HaltReason::kFollowingErrorTrip):
+  //! a halt of its own code, since it says the robot left its reference, not that the harness
+  //! chose to stop.
+  kTripped = 5,
 };
 
 //! A failure with the exit code it maps to; the message is meant for a human.

@@ -1,11 +1,16 @@
 #pragma once
 //! The periodic loop: clock_nanosleep to an absolute release time on CLOCK_MONOTONIC, read the
-//! plant's measurements, step the controller (timed: TET), step the plant (timed apart), and
-//! store a CycleRecord. run_loop() allocates, locks and prints nothing; a test proves the first.
+//! plant's measurements, step the controller (timed: TET), check the drives' following-error
+//! trip, step the plant (timed apart), and store a CycleRecord. The period's logic is the
+//! library's one closed loop (veloce/closed_loop.hpp, the same as simulate()'s); this file adds
+//! the clock, the fault injection, the record and the halts as its hooks. run_loop()
+//! allocates, locks and prints nothing; a test proves the first.
 
 #include <cstdint>
+#include <limits>
 
 #include <veloce/clock.hpp>
+#include <veloce/closed_loop.hpp>
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
@@ -33,6 +38,10 @@ enum class HaltReason {
   kNone = 0,           //!< it ran every cycle
   kDeadlineMisses,     //!< halt_after_misses consecutive deadline misses
   kControllerFault,    //!< the controller reported kFault and on_fault is kHalt
+  //! The plant's following_error_limit ([plant] realistic sets 3°) was exceeded: the drives
+  //! tripped, that cycle's torque was not sent (recorded as zero, CycleFlag kFollowingErrorTrip)
+  //! and the loop stopped, as simulate() stops (LoopResult::trip says when, where, how far).
+  kFollowingErrorTrip,
 };
 
 const char* to_string(HaltReason reason) noexcept;
@@ -54,6 +63,10 @@ struct LoopResult {
   ResourceUsage usage;             //!< during the loop (first release to last cycle)
   bool controller_faulted = false; //!< controller.faulted() after the last cycle
   bool plant_stepped = false;      //!< false in the baseline (no plant)
+  FollowingErrorTrip trip;         //!< the drives' trip (halt_reason kFollowingErrorTrip); none: joint −1
+  //! The plant's following_error_limit [rad] when the loop checks it (PlantOptions::trips());
+  //! NaN: no check (no limit, or no plant).
+  double trip_limit = std::numeric_limits<double>::quiet_NaN();
 };
 
 //! The loop's collaborators; the plant is absent in the baseline.
