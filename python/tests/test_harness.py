@@ -137,6 +137,39 @@ def test_an_injected_overrun_is_a_miss_and_can_halt_the_loop():
     assert_consistent(halted)
 
 
+def test_the_realistic_robot_past_the_following_error_limit_trips_the_harness(tmp_path):
+    # The realistic plant (3 degree following-error limit) and a PD with a tenth of a newton
+    # metre or two: the plate sags, the error passes the limit, and the drives trip as in
+    # simulate(): that cycle's torque is not sent and the loop stops (rt_harness/tests has the
+    # C++ proof that it is the cycle simulate() trips at).
+    config = tmp_path / "realistic.toml"
+    config.write_text("[controller]\nkind = 'pd'\ntorque_limit = 0.2\n[plant]\nrealistic = true\n")
+    dump = tmp_path / "cycles.npy"
+    report = harness.run("pd", duration_s=0.5, config=config, dump=dump, **QUIET)
+    trip, cycles = report["trip"], report["cycles"]
+    assert trip["tripped"] is True
+    assert trip["limit_rad"] == pytest.approx(math.radians(3.0))
+    assert trip["following_error_rad"] > trip["limit_rad"]
+    assert trip["joint"] in (0, 1, 2, 3)
+    assert 0 < trip["cycle"] < 5000 and trip["time_s"] == pytest.approx(trip["cycle"] * 1e-4)
+    assert cycles["halted"] is True and cycles["halt_reason"] == "following_error_trip"
+    assert cycles["halt_cycle"] == trip["cycle"] and cycles["executed"] == trip["cycle"] + 1
+    assert "The drives tripped on the following error" in report["faults"]["reaction"]
+    assert_consistent(report)
+    rows = np.load(dump)
+    assert np.all(rows["torque"][-1] == 0) and rows["flags"][-1] & 128
+    assert not np.any(rows["flags"][:-1] & 128)
+    # The binary's own exit code for a tripped run (docs/harness.md): 5.
+    argv = ["--config", str(config), "--duration-s", "0.5", "--priority", "0", "--cpu-dma-latency", "-1", "--quiet"]
+    r = subprocess.run([str(harness.find_binary()), *argv], capture_output=True, text=True, timeout=60)
+    assert r.returncode == harness.EXIT_TRIPPED == 5, r.stderr
+    # The same robot within its limit runs on: no trip, the limit still reported.
+    calm = harness.run("pd", duration_s=0.2, config=config, settings={"torque_limit": 8.0}, **QUIET)
+    assert calm["trip"]["tripped"] is False and calm["trip"]["cycle"] is None
+    assert calm["trip"]["limit_rad"] == pytest.approx(math.radians(3.0))
+    assert calm["cycles"]["halted"] is False
+
+
 def test_require_rt_either_gets_real_time_or_refuses():
     try:
         report = harness.run("none", duration_s=0.05, priority=80, require_rt=True, cpu_dma_latency_us=-1)

@@ -53,6 +53,7 @@ EXIT_RUNTIME_ERROR = 1
 EXIT_BAD_ARGUMENTS = 2
 EXIT_REALTIME_REFUSED = 3
 EXIT_HALTED = 4  # the loop ran and was halted: the report says why
+EXIT_TRIPPED = 5  # the loop ran until the drives tripped on the following error: report["trip"]
 
 #: The run's length when neither duration_s nor cycles is given [s] (the binary's default).
 DEFAULT_DURATION_S = 1.0
@@ -254,7 +255,7 @@ def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> s
         raise ValueError(_python_names(_message(proc.stderr), given))
     if proc.returncode == EXIT_REALTIME_REFUSED:
         raise PermissionError(_message(proc.stderr))
-    if proc.returncode not in (EXIT_OK, EXIT_HALTED):
+    if proc.returncode not in (EXIT_OK, EXIT_HALTED, EXIT_TRIPPED):
         raise HarnessError(f"{BINARY_NAME} exited with {proc.returncode}: {_message(proc.stderr)}", proc.returncode,
                            proc.stderr)  # fmt: skip
     return proc
@@ -270,7 +271,10 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
     mlockall is a warning in ``report["realtime"]["warnings"]`` unless require_rt is set.
     extra_args go to the binary as they are (e.g. ``("--inject-nan-at-s", "0.5")``).
     A run halted by halt_after_misses or on_fault="halt" still returns its report
-    (``report["cycles"]["halted"]``). timeout defaults to the run's length plus a minute.
+    (``report["cycles"]["halted"]``), and so does one that the drives' following-error trip
+    stopped (the plant's following_error_limit, 3 degrees on ``[plant] realistic``; the binary
+    exits 5): ``report["trip"]["tripped"]`` with its cycle, time, joint and following error.
+    timeout defaults to the run's length plus a minute.
     controller, settings and config: see :func:`build_args` (``run("exfast:horizon=5")``,
     ``run("exfast", config=tuned_toml)``); the report echoes every setting the controller ran
     and every parameter of its model.
