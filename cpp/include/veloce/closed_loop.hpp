@@ -46,8 +46,8 @@ struct FollowingErrorTrip {
 
 //! The trip test on its own: with `options.trips()` on, the joint whose |q_d − q| is largest,
 //! when that exceeds `options.following_error_limit`; otherwise a FollowingErrorTrip with no
-//! trip. A NaN reading does not trip (it compares false): the controller's fault check is
-//! the reaction to a bad measurement. `period` and `time` are the caller's.
+//! trip. A NaN reading does not trip by itself (it compares false): the controller's fault
+//! check is the reaction to a bad measurement. `period` and `time` are the caller's.
 FollowingErrorTrip following_error_trip(const PlantOptions& options, const Vec4& q_desired,
                                         const Vec4& q_measured) noexcept;
 
