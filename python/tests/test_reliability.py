@@ -1439,15 +1439,17 @@ def test_a_malformed_command_line_is_one_line_without_the_usage_block(capsys):
         assert line.startswith(message) and "--help" in line, line
 
 
-def test_a_value_refused_by_the_parser_is_bad_input_like_the_same_value_in_a_setting(capsys):
+def test_a_value_refused_by_the_parser_is_bad_input_like_the_same_value_in_a_setting(capsys, tmp_path):
     assert _run(["simulate", *FAST, "--duration", "-1"]) == cli.EXIT_ERROR
     assert "argument --duration: expected a positive finite number, got '-1'" in _one_line_error(capsys)
     assert _run(["simulate", *FAST, "--set", "kp=-1"]) == cli.EXIT_ERROR
     assert "kp" in _one_line_error(capsys)
-    for argv in (["tune", "--trials", "x"], ["tune", "--trials", "0", "--out", "/nonexistent-dir/t.toml"], ["harness", "--cycles", "x"],
+    missing = tmp_path / "not-created" / "t.toml"  # a bad --trials fails before the folder is made
+    for argv in (["tune", "--trials", "x"], ["tune", "--trials", "0", "--out", str(missing)], ["harness", "--cycles", "x"],
                  ["timing", "--out", "x", "--horizons", "y"], ["simulate", "--scenario", "moon"]):  # fmt: skip
         assert _run(argv) == cli.EXIT_ERROR, argv
         _one_line_error(capsys)
+    assert not missing.parent.exists()
 
 
 # --- round two, leftovers ------------------------------------------------------------------------

@@ -588,6 +588,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Runs ``veloce-rt tune``; returns the exit code."""
     out = str(SERIES[args.series].toml) if args.out is None else args.out
+    # The numbers first: a bad one must fail before the output check creates a missing folder.
+    _positive_int(args.trials, "--trials")
+    _positive_int(args.workers, "--workers")
     # Checked now, not after the whole search: empty (exit 1), a directory, below a file, a
     # directory it cannot be written in (atomic.OutputPathError, exit 4).
     atomic.check_out_file(out, "--out")
