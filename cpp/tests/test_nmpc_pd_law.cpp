@@ -28,6 +28,7 @@ struct StubProblem {
   Vec4 last_torque_seen = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
   double t_seen = std::numeric_limits<double>::quiet_NaN();
   Vec4 torque_predicted_with = Vec4::Zero();
+  Mat4 gain = Mat4::Identity();
 
   ModelStatus prepare(const Vec4&, const Vec4&, const Measurement& measurement, const Reference&, double t,
                       const Vec4& last_torque, const Vec4&, PdVelocity) noexcept {
@@ -40,6 +41,7 @@ struct StubProblem {
   const ReferenceSample& reference_now() const noexcept { return now; }
   const Vec4& pd_velocity() const noexcept { return qd_for_pd; }
   Vec4 feedforward() const noexcept { return feedforward_torque; }
+  const Mat4& input_gain() const noexcept { return gain; }
   Vec4 acceleration(const Vec4& torque) noexcept {
     torque_predicted_with = torque;
     return Vec4::Zero();

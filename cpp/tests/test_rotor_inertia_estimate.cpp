@@ -48,7 +48,8 @@ TEST(RotorInertiaEstimate, RecoversTheInertiaErrorFromTheOffsetItCauses) {
     last_qd = qd;
   }
   EXPECT_NEAR(estimate.inertia_error(), theta_true, 0.005);
-  const Vec4 u = -kInertia * (reference_velocity(20001) - reference_velocity(20000)) / kPeriod;
+  // The offset of the last update: θ B u with u from the last two reference velocities given.
+  const Vec4 u = -kInertia * (reference_velocity(20000) - reference_velocity(19999)) / kPeriod;
   EXPECT_LT((estimate.acceleration_offset() - estimate.inertia_error() * (B * u)).norm(), 1e-9 * (B * u).norm() + 1e-12);
 }
 

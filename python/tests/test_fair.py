@@ -228,3 +228,33 @@ def test_cli_simulates_on_the_realistic_robot_and_the_generated_scenarios():
     assert cfg.plant.realistic and cfg.plant.seed == 3
     assert cfg.scenario.preset == "contour"
     assert cfg.plant.describe().startswith("realistic robot (seed 3)")
+
+
+def test_the_polish_tries_every_other_categorical_choice_at_the_selected_point():
+    r = tuning.tune("pd_ff", trials=2, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False)
+    searched, polished = r.trials[:2], r.trials[2:]
+    assert polished, "pd_ff has a categorical dimension (structural_mode_hz): the polish must try its other choice"
+    first = polished[0].settings
+    at = next(t.settings for t in searched if (t.settings["kp"], t.settings["kd"]) == (first["kp"], first["kd"]))
+    assert first["structural_mode_hz"] != at["structural_mode_hz"]
+    assert tuning.to_toml_dict({"pd_ff": r})["pd_ff"]["polish_trials"] == len(polished)
+    # the PD has no categorical dimension: no extra trial
+    assert len(tuning.tune("pd", trials=2, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False).trials) == 2
+
+
+def test_a_search_also_starts_from_a_former_best_and_update_keeps_the_other_kinds(tmp_path):
+    start = {"kp": 2000.0, "kd": 5.0}
+    r = tuning.tune("pd", trials=2, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False, starts=[start])
+    assert r.trials[1].settings == pytest.approx(start)
+    path = tmp_path / "t.toml"
+    shipped = tuning.load_tuned()
+    path.write_text(tuning.TUNED_TOML.read_text())
+    tuning.write_toml({"pd": r}, path, "veloce-rt tune --kind pd --update", update=True)
+    back = tuning.load_tuned(path)
+    assert back["pd"]["trials"] == 2
+    for kept in ("pd_ff", "exfast", "exfast_ff"):  # (their curves hold NaN, which compares unequal)
+        assert back[kept]["settings"] == shipped[kept]["settings"] and back[kept]["score"] == shipped[kept]["score"]
+    assert back["protocol"]["command"] == shipped["protocol"]["command"]
+    assert back["protocol"]["updates"][-1] == "veloce-rt tune --kind pd --update"
+    with pytest.raises(ValueError, match="another protocol"):
+        tuning.write_toml({"pd": r}, path, "x", series="40nm", update=True)

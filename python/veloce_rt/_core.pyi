@@ -1312,7 +1312,7 @@ class ObserverSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance')
+    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'inertia_adaptation_hz')
     @staticmethod
     def schema() -> list:
         """
@@ -1375,6 +1375,14 @@ class ObserverSettings:
         """
     @estimate_disturbance.setter
     def estimate_disturbance(self, arg1: bool) -> None:
+        ...
+    @property
+    def inertia_adaptation_hz(self) -> float:
+        """
+        rate of the observer's rotor-inertia estimate [Hz] (0: off)
+        """
+    @inertia_adaptation_hz.setter
+    def inertia_adaptation_hz(self, arg1: float | int) -> None:
         ...
 class FastGradientSettings:
     """
@@ -1670,7 +1678,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
     @staticmethod
     def schema() -> list:
         """
@@ -1795,6 +1803,14 @@ class ExFastSettings:
         """
     @horizon.setter
     def horizon(self, arg1: int) -> None:
+        ...
+    @property
+    def inertia_adaptation_hz(self) -> float:
+        """
+        rate of the observer's rotor-inertia estimate [Hz] (0: off) (observer.inertia_adaptation_hz)
+        """
+    @inertia_adaptation_hz.setter
+    def inertia_adaptation_hz(self, arg1: float | int) -> None:
         ...
     @property
     def kd(self) -> float:
@@ -2123,6 +2139,16 @@ class ExFastNmpcPd(Controller):
     def decision(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         the decision p (and s for q >= 2) of the last step
+        """
+    @property
+    def estimated_disturbance(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the observer's acceleration offset d of the last step
+        """
+    @property
+    def estimated_inertia_error(self) -> float:
+        """
+        the observer's rotor-inertia estimate θ = ΔI_act / I_act (0 unless inertia_adaptation_hz > 0)
         """
     @property
     def estimated_pose(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -2486,7 +2512,7 @@ class NloptNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -2603,6 +2629,14 @@ class NloptNmpcSettings:
         """
     @horizon.setter
     def horizon(self, arg1: int) -> None:
+        ...
+    @property
+    def inertia_adaptation_hz(self) -> float:
+        """
+        rate of the observer's rotor-inertia estimate [Hz] (0: off) (observer.inertia_adaptation_hz)
+        """
+    @inertia_adaptation_hz.setter
+    def inertia_adaptation_hz(self, arg1: float | int) -> None:
         ...
     @property
     def initial_step(self) -> float:
@@ -2940,7 +2974,7 @@ class ClassicalNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'pd_uses_observer', 'structural_mode_hz', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -3049,6 +3083,14 @@ class ClassicalNmpcSettings:
         """
     @horizon.setter
     def horizon(self, arg1: int) -> None:
+        ...
+    @property
+    def inertia_adaptation_hz(self) -> float:
+        """
+        rate of the observer's rotor-inertia estimate [Hz] (0: off) (observer.inertia_adaptation_hz)
+        """
+    @inertia_adaptation_hz.setter
+    def inertia_adaptation_hz(self, arg1: float | int) -> None:
         ...
     @property
     def initial_step(self) -> float:

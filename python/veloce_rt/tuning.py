@@ -260,6 +260,9 @@ class TuneResult:
     chatter_budget_nm: float
     seed: int
     budget: int
+    #: The polish (_polish) ended because no other categorical choice improved the selection,
+    #: not because its rounds ran out.
+    polish_converged: bool = True
 
     @property
     def best(self) -> Trial:
@@ -325,9 +328,12 @@ def tune(
     progress: bool = True,
     reference_metrics: list[dict[str, Any]] | None = None,
     fixed: Mapping[str, Any] | None = None,
+    starts: Sequence[Mapping[str, Any]] = (),
 ) -> TuneResult:
     """Tunes one controller kind by the protocol (module docstring). Deterministic for a seed.
-    `fixed`: settings every trial gets, never searched (a series' torque limit)."""
+    `fixed`: settings every trial gets, never searched (a series' torque limit). `starts`: settings
+    evaluated first after the defaults (a former tuning's best, when a dimension was added: the
+    search then cannot end worse than where it stood)."""
     import optuna  # here, not at the top: it takes a second to import, and vr.tune is re-exported by the package
 
     kind = _check_kind(kind)
@@ -365,6 +371,8 @@ def tune(
         sampler = optuna.samplers.TPESampler(seed=int(seed), multivariate=True, n_startup_trials=min(10, trials))
         study = optuna.create_study(directions=["minimize", "minimize"], sampler=sampler)
         study.enqueue_trial(default_point(kind))
+        for start in starts:
+            study.enqueue_trial(space_point(kind, start))
         callbacks = []
         bar = None
         if progress:
@@ -377,12 +385,42 @@ def tune(
         finally:
             if bar is not None:
                 bar.close()
+        polish_converged = _polish(study, objective, kind, evaluated, float(chatter_budget_nm))
     finally:
         pool.shutdown()
     front = pareto_front([(t.score, t.chatter_nm) for t in evaluated])
     front = [i for i in front if not evaluated[i].failed]
     selected, within = select(evaluated, float(chatter_budget_nm))
-    return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials)
+    return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials, polish_converged)
+
+
+#: Rounds of the polish after the search (_polish): each evaluates every other choice of every
+#: categorical dimension at the selected point.
+POLISH_ROUNDS = 3
+
+
+def _polish(study: Any, objective: Callable[[Any], tuple[float, float]], kind: str, evaluated: list[Trial], budget_nm: float) -> bool:
+    """TPE models a categorical choice jointly with the continuous dimensions and can leave a
+    better choice untried at the point it ends at (measured: the tuned Ex-Fast NMPC-PD of the
+    +-40 N m series scored 0.196 with the rotor-inertia estimate off, the choice the search kept,
+    and 0.188 with it on at 3 Hz). So every other choice of every categorical dimension is then
+    evaluated at the selected point, and again at the new point while that improves the
+    selection, at most POLISH_ROUNDS times. Deterministic, as the search is; a kind without
+    categorical dimensions (the PD) gets no extra trial. True when it ended because nothing
+    improved (a local optimum over the choices), False when its rounds ran out."""
+    space = SEARCH_SPACES[kind]
+    for _ in range(POLISH_ROUNDS):
+        chosen, _within = select(evaluated, budget_nm)
+        base = space_point(kind, evaluated[chosen].settings)
+        points = [{**base, d.name: c} for d in space if d.choices for c in d.choices if c != base[d.name]]
+        if not points:
+            return True
+        for point in points:
+            study.enqueue_trial(point)
+        study.optimize(objective, n_trials=len(points))
+        if select(evaluated, budget_nm)[0] == chosen:
+            return True
+    return False
 
 
 def reference_case_metrics(
@@ -404,10 +442,16 @@ def reference_case_metrics(
 def default_point(kind: str) -> dict[str, float]:
     """The kind's default settings (Table II's for the PD and the Ex-Fast NMPC-PD) as a point of
     its search space: every search starts from the hand tuning it is meant to improve on."""
+    return space_point(kind, {})
+
+
+def space_point(kind: str, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """Settings of a kind as a point of its search space: each dimension's value from `settings`,
+    else the kind's default, clamped into the dimension."""
     defaults = ControllerSpec(kind).resolved_settings()
     point = {}
     for d in SEARCH_SPACES[kind]:
-        v = defaults[d.name]
+        v = settings.get(d.name, defaults[d.name])
         point[d.name] = d.clamp(float(v[0] if isinstance(v, list) else v))
     return point
 
@@ -421,6 +465,7 @@ def tune_all(
     progress: bool = True,
     log: Callable[[str], None] = print,
     series: str = "8nm",
+    starts: Mapping[str, Sequence[Mapping[str, Any]]] | None = None,
 ) -> dict[str, TuneResult]:
     """Every kind by the same protocol: same budget, same tuning set, same selection; the
     series (SERIES) sets the torque limit and the tuning motions."""
@@ -435,7 +480,7 @@ def tune_all(
     out = {}
     for k in kinds:
         r = tune(k, trials, seed, chatter_budget_nm, scenarios=ser.scenarios, workers=workers, progress=progress,
-                 reference_metrics=reference, fixed=ser.fixed_settings(k))  # fmt: skip
+                 reference_metrics=reference, fixed=ser.fixed_settings(k), starts=(starts or {}).get(k, ()))  # fmt: skip
         b = r.best
         log(f"tune {k}: score {b.score:.3f}, chatter {b.chatter_nm:.3f} N m "
             f"({'within' if r.within_budget else 'OUTSIDE'} the {r.chatter_budget_nm:g} N m budget), {len(r.pareto)} Pareto points")  # fmt: skip
@@ -466,6 +511,8 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
     for kind, r in results.items():
         b = r.best
         doc[kind] = {
+            "trials": r.budget,  # the kind's own budget (an --update may give one kind more)
+            "polish_trials": len(r.trials) - r.budget,  # evaluated by _polish after the search
             "settings": plain(b.settings),
             "score": b.score,
             "chatter_nm": b.chatter_nm,
@@ -481,7 +528,7 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
             "all_trials": {"score": [t.score for t in r.trials], "chatter_nm": [t.chatter_nm for t in r.trials],
                            "tripped": [t.tripped for t in r.trials], "faulted": [t.faulted for t in r.trials]},  # fmt: skip
             "convergence": convergence([t.score for t in r.trials], [t.chatter_nm for t in r.trials],
-                                       [t.failed for t in r.trials], r.chatter_budget_nm),  # fmt: skip
+                                       [t.failed for t in r.trials], r.chatter_budget_nm, r.budget, r.polish_converged),  # fmt: skip
         }
     return doc
 
@@ -491,12 +538,21 @@ def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_CO
 FLAT_SHARE = 0.01
 
 
-def convergence(scores: Sequence[float], chatters: Sequence[float], tripped: Sequence[bool], budget_nm: float) -> dict[str, Any]:
+def convergence(
+    scores: Sequence[float],
+    chatters: Sequence[float],
+    tripped: Sequence[bool],
+    budget_nm: float,
+    search_trials: int | None = None,
+    polish_converged: bool = True,
+) -> dict[str, Any]:
     """The search's convergence record: the best score within the chatter budget after each trial
-    (the selection's figure; NaN before the first trial within it), the trial from which it stayed
-    within FLAT_SHARE of the final best (the budget the kind needed; 0: no trial within the
-    budget), and whether it flattened:
-    less than FLAT_SHARE improvement over the last third of the trials."""
+    (the selection's figure; NaN before the first trial within it; the polish's trials last), the
+    trial from which it stayed within FLAT_SHARE of the final best (the budget the kind needed; 0:
+    no trial within the budget), and whether it flattened: the search (its first search_trials
+    trials; all when None) improved by less than FLAT_SHARE over its last third, and the polish
+    ended at a local optimum over the categorical choices. polish_gain: the share by which the
+    polish lowered the search's best."""
     best, curve = math.inf, []
     for score_, chatter, trip in zip(scores, chatters, tripped):
         if not trip and chatter <= budget_nm:
@@ -504,13 +560,18 @@ def convergence(scores: Sequence[float], chatters: Sequence[float], tripped: Seq
         curve.append(best if math.isfinite(best) else math.nan)
     final = curve[-1] if curve else math.nan
     needed = next((i + 1 for i, b in enumerate(curve) if math.isfinite(b) and b <= final * (1.0 + FLAT_SHARE)), 0)
-    third = curve[len(curve) - max(1, len(curve) // 3) - 1] if len(curve) > 1 else math.nan
-    flattened = math.isfinite(final) and math.isfinite(third) and third <= final * (1.0 + FLAT_SHARE)
-    return {"best_within_budget": curve, "trials_needed": needed, "flattened": bool(flattened), "flat_share": FLAT_SHARE}
+    search = curve[: len(curve) if search_trials is None else max(1, min(int(search_trials), len(curve)))]
+    search_final = search[-1] if search else math.nan
+    third = search[len(search) - max(1, len(search) // 3) - 1] if len(search) > 1 else math.nan
+    flattened = math.isfinite(search_final) and math.isfinite(third) and third <= search_final * (1.0 + FLAT_SHARE)
+    gain = (search_final - final) / search_final if math.isfinite(search_final) and math.isfinite(final) and search_final > 0 else 0.0
+    return {"best_within_budget": curve, "trials_needed": needed, "flattened": bool(flattened and polish_converged),
+            "polish_gain": float(gain), "flat_share": FLAT_SHARE}  # fmt: skip
 
 
-#: The protocol entries a file's kinds must share for `veloce-rt tune --update` to add to it.
-SHARED_PROTOCOL = ("series", "trials", "seed", "chatter_budget_nm", "torque_limit_nm", "tuning_scenarios", "tuning_plant_seeds", "score")
+#: The protocol entries a file's kinds must share for `veloce-rt tune --update` to add to it (the
+#: budget may differ: a kind whose search has not flattened is given more trials).
+SHARED_PROTOCOL = ("series", "seed", "chatter_budget_nm", "torque_limit_nm", "tuning_scenarios", "tuning_plant_seeds", "score")
 
 
 def write_toml(
@@ -581,7 +642,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="FILE", default=None,
                    help="the TOML file to write (default: the package's tuned.toml, or tuned_40nm.toml for --series 40nm)")  # fmt: skip
     p.add_argument("--update", action="store_true",
-                   help="with --kind: keep the other kinds of the existing --out file (same protocol), replace these")  # fmt: skip
+                   help="with --kind: keep the other kinds of the existing --out file (same protocol) and tune these again, "
+                        "starting from the file's best of each as well as from the defaults")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -595,12 +657,16 @@ def cmd_tune(args: argparse.Namespace) -> int:
     # directory it cannot be written in (atomic.OutputPathError, exit 4).
     atomic.check_out_file(out, "--out")
     kinds = tuple(args.kind) if args.kind else TUNED_KINDS
+    starts: dict[str, list[dict[str, Any]]] = {}
     if args.update:  # fails now, not after the whole search
         if not args.kind:
             raise ValueError("--update: name the kinds to tune again with --kind")
-        load_tuned(out)
+        # Each kind's search also starts from the file's best of it: a search over a grown space
+        # can then not end worse than the file stood (docs/experiments.md, "The tuning").
+        old = load_tuned(out)
+        starts = {k: [old[k]["settings"]] for k in kinds if k in old}
     results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress,
-                       series=args.series)  # fmt: skip
+                       series=args.series, starts=starts)  # fmt: skip
     command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g}"
     if args.series != "8nm":
         command += f" --series {args.series}"

@@ -111,7 +111,8 @@ inline bool solve_failed(SolverStatus status) noexcept {
 }
 
 //! The law around a subproblem type Problem (ParameterizedNmpcProblem, ClassicalNmpcProblem),
-//! which provides prepare(), reference_now(), pd_velocity(), feedforward() and acceleration().
+//! which provides prepare(), reference_now(), pd_velocity(), feedforward(), acceleration() and
+//! input_gain().
 //! step() is noexcept and allocates nothing of its own; the solve it is given decides the rest.
 template <class Problem>
 class NmpcPdLaw {
