@@ -103,8 +103,8 @@ _EXFAST = _PD_GAINS + (
     Dimension("move_weight", 1e-5, 1e-1),
     Dimension("settling_time", 0.01, 0.2),
     # The preview: Table II's one step of 0.1 ms, or 5 steps of 1 ms (5 ms ahead). Horizons
-    # of 10 and 20 were measured at the tuned point and gave nothing beyond the CI for 3-10
-    # times the step's cost (docs/experiments.md, "Longer horizons").
+    # of 10 and 20, measured at the tuned points, moved the score by about 1 % for 10-35 times
+    # the step's cost (docs/experiments.md, "Longer horizons").
     Dimension("horizon", choices=(1, 5)),
     Dimension("prediction_step_periods", choices=(1, 10)),
     # The observer's rotor-inertia estimate (rotor_inertia_estimate.hpp), off or at a rate.
