@@ -1261,30 +1261,45 @@ def _fake_sweep(monkeypatch):
     monkeypatch.setattr(sweep, "plot_results", lambda r, out: [])
 
 
-def test_a_forced_sweep_streams_its_rows_and_its_memory_stays_flat(tmp_path, monkeypatch):
-    import tracemalloc
+#: The measurement of test_a_forced_sweep_streams_its_rows_and_its_memory_stays_flat, in a fresh
+#: interpreter: within the whole suite, what earlier tests left behind (caches, threads) moved
+#: tracemalloc's peak by megabytes and made the bound order-dependent.
+_SWEEP_MEMORY_PROBE = """
+import json, sys, tracemalloc
+from pathlib import Path
+from veloce_rt import experiments, sweep
+from veloce_rt.config import ControllerSpec
+result = {"metrics": {"rmse_tra_mm": 1.0, "rmse_rot_deg": 1.0, "rmse_q_deg": 1.0, "max_abs_torque": 1.0},
+          "metrics_true": {}, "error": "", "compute": {"median_us": 1.0, "p99_us": 1.0}, "mean_iterations": 0.0,
+          "fault_steps": 0}
+sweep.run_task = lambda task: result
+sweep.build_all = lambda specs: None
+sweep.plot_results = lambda r, out: []
+root = Path(sys.argv[1])
+peaks = {}
+for points in (300, 3000):
+    spec = sweep.SweepSpec([sweep.parse_axis(f"reference.kp=1:1000:{points}")], reference=ControllerSpec("pd"),
+                           candidate=ControllerSpec("pd"))
+    out = experiments.prepare_out_dir(root / str(points))
+    tracemalloc.start()
+    chunks = sweep.iter_sweep(spec, None, progress=False, force=True, chunk_points=100)
+    sweep.write_streamed(chunks, spec.to_dict(), points, out)
+    peaks[points] = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+print(json.dumps(peaks))
+"""
 
-    from veloce_rt import sweep
-    from veloce_rt.config import ControllerSpec
 
-    _fake_sweep(monkeypatch)
-
-    def peak(points: int) -> int:
-        spec = sweep.SweepSpec([sweep.parse_axis(f"reference.kp=1:1000:{points}")], reference=ControllerSpec("pd"),
-                               candidate=ControllerSpec("pd"))  # fmt: skip
-        out = experiments.prepare_out_dir(tmp_path / str(points))
-        tracemalloc.start()
-        chunks = sweep.iter_sweep(spec, None, progress=False, force=True, chunk_points=100)
-        sweep.write_streamed(chunks, spec.to_dict(), points, out)
-        top = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        doc = json.loads((out / "sweep.json").read_text())
+def test_a_forced_sweep_streams_its_rows_and_its_memory_stays_flat(tmp_path):
+    done = subprocess.run([sys.executable, "-c", _SWEEP_MEMORY_PROBE, str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    peaks = json.loads(done.stdout.strip().splitlines()[-1])
+    small, large = peaks["300"], peaks["3000"]
+    for points in (300, 3000):
+        doc = json.loads((tmp_path / str(points) / "sweep.json").read_text())
         assert [r["point"] for r in doc["rows"]] == list(range(points)) and len(doc["timing"]) == points
         assert doc["runs"] == points + points // 100  # the candidate, the same at every point, runs once a chunk
-        assert len((out / "sweep.csv").read_text().splitlines()) == points + 1
-        return top
-
-    small, large = peak(300), peak(3000)
+        assert len((tmp_path / str(points) / "sweep.csv").read_text().splitlines()) == points + 1
     # Ten times the points, the same chunks of 100 points in memory (the axis's values and the
     # rows kept for the figures grow, by a few hundred bytes a point).
     assert large < small + 3000 * 600, (small, large)
