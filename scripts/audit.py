@@ -270,24 +270,34 @@ def _error_lines(stderr: str, code: int) -> list[str]:
     return [ln for ln in lines if ": warning: " not in ln]
 
 
+def _run_among_specials(command: str, argv: list[str], timeout: float, tmp: str) -> tuple[list[str], subprocess.CompletedProcess | None, dict | None]:
+    """Runs `command` with argv in the case's folder of special outputs (Specials): the argv as
+    run, the process, and the outcome that ends the case whatever the command (a hang, a
+    destroyed file, a crash), or None."""
+    sp = Specials(Path(tmp))
+    _prepare_tomls(sp)
+    real = _resolve(argv, sp)
+    try:
+        proc = subprocess.run([command, *real], capture_output=True, text=True, timeout=timeout, cwd=tmp,
+                              stdin=subprocess.DEVNULL)  # fmt: skip
+    except subprocess.TimeoutExpired:
+        sp.close()
+        return real, None, {"outcome": "hang", "detail": f"no exit within {timeout:g} s"}
+    gone = sp.destroyed()
+    sp.close()
+    if gone:
+        return real, proc, {"outcome": "destroyed_file", "detail": f"replaced: {gone}", "code": proc.returncode}
+    if proc.returncode < 0:
+        return real, proc, {"outcome": "crash", "detail": f"signal {-proc.returncode}", "code": proc.returncode}
+    return real, proc, None
+
+
 def run_cli_case(argv: list[str], timeout: float, script: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="audit-cli-") as tmp:
-        sp = Specials(Path(tmp))
-        _prepare_tomls(sp)
-        real = _resolve(argv, sp)
-        try:
-            proc = subprocess.run([script, *real], capture_output=True, text=True, timeout=timeout, cwd=tmp,
-                                  stdin=subprocess.DEVNULL)  # fmt: skip
-        except subprocess.TimeoutExpired:
-            sp.close()
-            return {"outcome": "hang", "detail": f"no exit within {timeout:g} s"}
-        gone = sp.destroyed()
-        sp.close()
+        real, proc, ended = _run_among_specials(script, argv, timeout, tmp)
+        if ended is not None:
+            return ended
         code, err = proc.returncode, proc.stderr
-        if gone:
-            return {"outcome": "destroyed_file", "detail": f"replaced: {gone}", "code": code}
-        if code < 0:
-            return {"outcome": "crash", "detail": f"signal {-code}", "code": code}
         if code == 70 or "Traceback" in err or code not in CLI_CODES:
             return {"outcome": "internal_error", "detail": err.strip()[-300:], "code": code}
         lines = _error_lines(err, code)
@@ -375,22 +385,10 @@ def _last_value(argv: list[str], name: str) -> str | None:
 
 def run_harness_case(argv: list[str], timeout: float, binary: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="audit-harness-") as tmp:
-        sp = Specials(Path(tmp))
-        _prepare_tomls(sp)
-        real = _resolve(argv, sp)
-        try:
-            proc = subprocess.run([binary, *real], capture_output=True, text=True, timeout=timeout, cwd=tmp,
-                                  stdin=subprocess.DEVNULL)  # fmt: skip
-        except subprocess.TimeoutExpired:
-            sp.close()
-            return {"outcome": "hang", "detail": f"no exit within {timeout:g} s"}
-        gone = sp.destroyed()
-        sp.close()
+        real, proc, ended = _run_among_specials(binary, argv, timeout, tmp)
+        if ended is not None:
+            return ended
         code, err = proc.returncode, proc.stderr
-        if gone:
-            return {"outcome": "destroyed_file", "detail": f"replaced: {gone}", "code": code}
-        if code < 0:
-            return {"outcome": "crash", "detail": f"signal {-code}", "code": code}
         if code not in HARNESS_CODES:
             return {"outcome": "internal_error", "detail": err.strip()[-300:], "code": code}
         helped = any(a in ("--help", "-h") for a in real)
