@@ -16,8 +16,6 @@ from __future__ import annotations
 import argparse
 from concurrent.futures import ThreadPoolExecutor
 
-import numpy as np
-
 from veloce_rt import tuning
 from veloce_rt.config import ControllerSpec
 
@@ -45,9 +43,7 @@ def main() -> int:
                     if n == 1 and step == 10 and base.get("prediction_step_periods") != 10:
                         continue  # N_p = 1 predicts one step: its length only scales the terminal term
                     spec = ControllerSpec(kind, {**base, "horizon": n, "prediction_step_periods": step})
-                    metrics = list(pool.map(lambda c, s=spec: tuning.case_metrics(s, c[0], c[1]), cases))
-                    sc = float(np.mean([tuning.score(m, r) for m, r in zip(metrics, reference)]))
-                    chatter = float(np.mean([m["chatter_rms_nm"] for m in metrics]))
+                    sc, chatter, _metrics = tuning.evaluate_on_cases(spec, cases, reference, pool)
                     mark = "yes" if (n, step) == (base["horizon"], base["prediction_step_periods"]) else ""
                     print(f"| {kind} | {n} | {step} | {sc:.4f} | {chatter:.3f} | {mark} |", flush=True)
     return 0

@@ -216,6 +216,16 @@ def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: Plan
     return m
 
 
+def evaluate_on_cases(
+    spec: ControllerSpec, cases: Sequence[tuple[ScenarioSpec, PlantSpec]], reference: Sequence[Mapping[str, Any]], pool: ThreadPoolExecutor
+) -> tuple[float, float, list[dict[str, Any]]]:
+    """One setting on the tuning set, as a trial sees it: (the mean score, the mean chatter, each
+    case's metrics)."""
+    metrics = list(pool.map(lambda c: case_metrics(spec, c[0], c[1]), cases))
+    mean_score = float(np.mean([score(m, r) for m, r in zip(metrics, reference)]))
+    return mean_score, float(np.mean([m["chatter_rms_nm"] for m in metrics])), metrics
+
+
 def score(metrics: Mapping[str, Any], reference: Mapping[str, Any]) -> float:
     """The tracking score of one case: mean of the SCORE_METRICS relative to the reference's;
     TRIP_SCORE for a run that tripped or whose controller faulted (its metrics are those of an
@@ -358,14 +368,11 @@ def tune(
         def objective(trial: optuna.Trial) -> tuple[float, float]:
             values = {d.name: d.suggest(trial) for d in space}
             settings = {**fixed_settings, **{d.name: d.value(values[d.name]) for d in space}}
-            spec = ControllerSpec(kind, settings)
-            metrics = list(pool.map(lambda c: case_metrics(spec, c[0], c[1]), cases))
-            scores = [score(m, r) for m, r in zip(metrics, reference_metrics)]
+            mean_score, chatter, metrics = evaluate_on_cases(ControllerSpec(kind, settings), cases, reference_metrics, pool)
             tripped = any(m["tripped"] for m in metrics)
             faulted = any(m["faulted"] for m in metrics)
-            chatter = float(np.mean([m["chatter_rms_nm"] for m in metrics]))
-            evaluated.append(Trial(trial.number, plain(settings), float(np.mean(scores)), chatter, tripped, metrics, faulted))
-            return float(np.mean(scores)), chatter
+            evaluated.append(Trial(trial.number, plain(settings), mean_score, chatter, tripped, metrics, faulted))
+            return mean_score, chatter
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         sampler = optuna.samplers.TPESampler(seed=int(seed), multivariate=True, n_startup_trials=min(10, trials))
