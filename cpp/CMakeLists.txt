@@ -8,6 +8,7 @@ add_library(veloce
   src/pd_feedforward.cpp
   src/structural_compliance.cpp
   src/rotor_inertia_estimate.cpp
+  src/drive_model.cpp
   src/run_metrics.cpp
   src/pd_controller.cpp
   src/parameterization.cpp

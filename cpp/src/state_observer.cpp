@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <veloce/drive_model.hpp>
 #include <veloce/error.hpp>
 
 namespace veloce {
@@ -20,6 +21,10 @@ std::string ObserverSettings::validation_error() const {
         << inertia_adaptation_hz;
   } else if (inertia_adaptation_hz > 0.0 && !(enabled && estimate_disturbance)) {
     msg << "inertia_adaptation_hz needs the observer on with estimate_disturbance (it learns from the offset d)";
+  } else if (!(drive_delay_periods >= 0 && drive_delay_periods <= kMaxDriveDelayPeriods)) {
+    msg << "drive_delay_periods must lie in [0, " << kMaxDriveDelayPeriods << "], got " << drive_delay_periods;
+  } else if (!(std::isfinite(drive_torque_bandwidth_hz) && drive_torque_bandwidth_hz >= 0.0)) {
+    msg << "drive_torque_bandwidth_hz must be >= 0 and finite, got " << drive_torque_bandwidth_hz;
   }
   return msg.str();
 }

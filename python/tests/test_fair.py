@@ -82,11 +82,14 @@ def test_the_ablation_runs_every_variant_for_both_kinds():
 
     table = ablation.evaluate(tuning.load_tuned(), move_time=0.4, seeds=1)
     assert set(table["rows"]) == set(ablation.KINDS)
-    for rows in table["rows"].values():
-        assert [n for n, _, _ in ablation.VARIANTS] == list(rows)
+    for kind, rows in table["rows"].items():
+        assert [n for n, _, _ in ablation.variants_of(kind)] == list(rows)
         assert rows["as tuned"]["change_pct"]["true_rmse_tra_mm"]["mean"] == 0.0
         assert all(r["true_rmse_tra_mm"]["mean"] > 0 for r in rows.values())
     assert "robot: rigid arms" in ablation.markdown(table)
+    # the drive-model rows are the Ex-Fast's alone (PD + feedforward has no observer)
+    assert "observer: drive model" in table["rows"]["exfast"] and "observer: drive model" not in table["rows"]["pd_ff"]
+    assert [n for n, _, _ in ablation.variants_of("exfast")] == [n for n, _, _ in ablation.VARIANTS]
 
 
 def test_a_series_fixes_its_torque_limit_in_every_trial_and_in_the_reference():

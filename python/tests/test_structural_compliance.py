@@ -74,3 +74,27 @@ def test_the_inertia_estimate_learns_heavier_rotors_and_evens_out_the_robots():
     spread_off = abs(errors[0.0][0] - errors[0.0][1])
     spread_on = abs(errors[3.0][0] - errors[3.0][1])
     assert spread_on < 0.5 * spread_off, (errors, truth)
+
+
+@pytest.mark.parametrize(
+    "name, value",
+    [("drive_delay_periods", -1), ("drive_delay_periods", 5), ("drive_torque_bandwidth_hz", -1.0),
+     ("drive_torque_bandwidth_hz", math.nan), ("drive_torque_bandwidth_hz", math.inf)],
+)  # fmt: skip
+def test_a_bad_drive_setting_is_a_value_error_naming_it(name, value):
+    with pytest.raises(ValueError, match=name):
+        vr.ExFastNmpcPd(**{name: value})
+    with pytest.raises(ValueError, match=name):
+        ControllerSpec("exfast", {name: value}).build()
+
+
+@pytest.mark.parametrize("name, value", [("drive_delay_periods", 1.5), ("drive_delay_periods", "one"), ("drive_model", "yes")])
+def test_a_drive_setting_of_the_wrong_type_is_refused_naming_it(name, value):
+    with pytest.raises((TypeError, ValueError), match=name):
+        vr.ExFastNmpcPd(**{name: value})
+
+
+def test_the_drive_settings_default_to_the_realistic_robots_datasheet_values():
+    s = vr.ExFastNmpcPd().settings
+    assert s.observer.drive_delay_periods == 1 and s.observer.drive_model is False and s.observer.start_from_encoders is False
+    assert s.observer.drive_torque_bandwidth_hz == vr.PlantOptions.realistic().torque_bandwidth_hz

@@ -28,12 +28,26 @@ VARIANTS: tuple[tuple[str, dict[str, Any], dict[str, Any]], ...] = (
     ("as tuned", {}, {}),
     ("compensation off", {}, {"structural_mode_hz": 0}),
     ("compensation on", {}, {"structural_mode_hz": STRUCTURAL_MODE_HZ}),
+    # The estimator that knows the drive (docs/controllers.md, "The drive model"), with the
+    # drive's datasheet values (the defaults): the observer predicts with the torque the drive
+    # delivers; the NMPC starts from the encoders carried over the delay; both.
+    ("observer: drive model", {}, {"drive_model": True}),
+    ("NMPC from the encoders", {}, {"start_from_encoders": True}),
+    ("drive model and encoder start", {}, {"drive_model": True, "start_from_encoders": True}),
     ("robot: no one-period delay", {"one_period_delay": False}, {}),
     ("robot: no current loop", {"torque_bandwidth_hz": 0.0}, {}),
     ("robot: rigid arms (no 80 Hz mode)", {"structural_mode_hz": 0.0}, {}),
     ("robot: exact lengths", {"length_tolerance": 0.0}, {}),
     ("robot: exact sensors", {"encoder_counts_per_rev": 0, "velocity": "exact", "velocity_filter_hz": 0.0}, {}),
 )
+
+#: The settings only the Ex-Fast NMPC-PD has (its observer's): their rows are its alone.
+_OBSERVER_ONLY = frozenset({"drive_model", "start_from_encoders"})
+
+
+def variants_of(kind: str) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
+    """The variants that apply to `kind`: PD + feedforward has no observer to give a drive model."""
+    return [v for v in VARIANTS if kind == "exfast" or not (_OBSERVER_ONLY & set(v[2]))]
 
 #: The controllers of the ablation (keys of the tuned TOML).
 KINDS = ("pd_ff", "exfast")
@@ -53,7 +67,7 @@ def evaluate(tuned: Mapping[str, Any], move_time: float = 0.2, seeds: int = 5, w
         jobs = {}
         for kind in KINDS:
             base = tuned_spec(kind, tuned)
-            for name, plant_options, settings in VARIANTS:
+            for name, plant_options, settings in variants_of(kind):
                 spec = ControllerSpec(kind, {**base.settings, **settings})
                 for s in seed_list:
                     plant = PlantSpec(realistic=True, seed=s, options=dict(plant_options))
@@ -72,7 +86,7 @@ def evaluate(tuned: Mapping[str, Any], move_time: float = 0.2, seeds: int = 5, w
                 "trips": sum(bool(m["tripped"]) for m in runs[kind][name]),
                 "faults": sum(bool(m["faulted"]) for m in runs[kind][name]),  # runs whose controller faulted
             }
-            for name, plant_options, settings in VARIANTS
+            for name, plant_options, settings in variants_of(kind)
         }
     return {"scenario": scenario.to_dict(), "move_time_s": move_time, "seeds": seed_list,
             "tuned_settings": {k: tuned_spec(k, tuned).settings for k in KINDS}, "rows": rows}  # fmt: skip

@@ -13,7 +13,8 @@
 //!      a failed prepare is a fault;
 //!   4. the caller's solve, which updates Γ_NMPC in place (or holds it when the solve failed);
 //!   5. the PD term at the measured joints (eq. 11), the problem's feedforward, Sat (eq. 13);
-//!   6. the observer's prediction under the torque applied.
+//!   6. the observer's prediction under the torque applied: the one just computed, or with the
+//!      observer's drive_model the one the drive delivers over the period (drive_model.hpp).
 //!
 //! Where the observer's settings ask for it (inertia_adaptation_hz), the rotor-inertia estimate
 //! (rotor_inertia_estimate.hpp) learns after step 3 and adds its offset to the observer's: in the
@@ -31,6 +32,7 @@
 #include <veloce/box_solver.hpp>
 #include <veloce/clock.hpp>
 #include <veloce/controller.hpp>
+#include <veloce/drive_model.hpp>
 #include <veloce/error.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nmpc_problem.hpp>
@@ -122,7 +124,8 @@ class NmpcPdLaw {
       : settings_(settings),
         estimator_(model, settings.forward_kinematics, settings.observer, settings.period),
         compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}),
-        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia) {
+        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia),
+        drive_(settings.observer.drive_delay_periods, settings.observer.drive_torque_bandwidth_hz, settings.period) {
     require_valid(structural_mode_error(settings.structural_mode_hz), "structural_mode_hz");
   }
   //! Settings validated by the owner (error.hpp): the observer's are not checked again.
@@ -130,7 +133,8 @@ class NmpcPdLaw {
       : settings_(settings),
         estimator_(model, settings.forward_kinematics, settings.observer, settings.period, Prevalidated{}),
         compensation_(model.params(), settings.structural_mode_hz, Prevalidated{}),
-        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia) {}
+        inertia_(settings.observer.inertia_adaptation_hz, settings.period, model.params().actuator_inertia),
+        drive_(settings.observer.drive_delay_periods, settings.observer.drive_torque_bandwidth_hz, settings.period) {}
 
   //! One control step. solve(info, nmpc_torque) runs on the prepared problem: it fills the
   //! solver's part of info (status, iterations, bound, cost) and sets nmpc_torque to Γ_NMPC(k),
@@ -152,7 +156,19 @@ class NmpcPdLaw {
       const StateObserver& observer = estimator_.observer();
       const PdVelocity pd_velocity = settings_.pd_uses_observer ? PdVelocity::kFromState : PdVelocity::kMeasured;
       const Vec4 offset = observer.disturbance() + inertia_.acceleration_offset();
-      fault = problem.prepare(observer.pose(), observer.velocity(), measurement, target, t, nmpc_torque_, offset,
+      const ObserverSettings& o = settings_.observer;
+      Vec4 start_pose = o.start_from_encoders ? estimator_.measured_pose() : observer.pose();
+      Vec4 start_velocity = observer.velocity();
+      double start_time = t;
+      if (o.compensate_delay) {
+        // The torque computed now acts delay periods from now: start where the robot will be
+        // then, on the reference of then (the PD term's too).
+        const double lead = o.drive_delay_periods * settings_.period;
+        start_pose += lead * start_velocity + (0.5 * lead * lead) * last_acceleration_;
+        start_velocity += lead * last_acceleration_;
+        start_time += lead;
+      }
+      fault = problem.prepare(start_pose, start_velocity, measurement, target, start_time, nmpc_torque_, offset,
                               pd_velocity) != ModelStatus::kOk;
       if (!fault) inertia_.update(problem.input_gain(), observer.disturbance(), problem.reference_now().qd);
     }
@@ -170,7 +186,9 @@ class NmpcPdLaw {
       pd_torque_ = pd_law(pd, measurement.q, problem.pd_velocity(), ref.q, ref.qd);
     }
     torque = (nmpc_torque_ + pd_torque_ + problem.feedforward()).cwiseMax(-pd.torque_limit).cwiseMin(pd.torque_limit);
-    estimator_.predict(problem.acceleration(torque) + inertia_.acceleration_offset());
+    const Vec4 delivered = settings_.observer.drive_model ? drive_.advance(torque) : torque;
+    last_acceleration_ = problem.acceleration(delivered) + inertia_.acceleration_offset();
+    estimator_.predict(last_acceleration_);
     info.compute_us = monotonic_us() - start;
     return info;
   }
@@ -182,6 +200,8 @@ class NmpcPdLaw {
     faulted_ = false;
     estimator_.reset();
     inertia_.reset();
+    drive_.reset();
+    last_acceleration_.setZero();
   }
 
   bool faulted() const noexcept { return faulted_; }
@@ -201,6 +221,8 @@ class NmpcPdLaw {
   NmpcStateEstimator estimator_;
   DeflectionCompensation compensation_;
   RotorInertiaEstimate inertia_;
+  DriveModel drive_;
+  Vec4 last_acceleration_ = Vec4::Zero();  // of the observer's last prediction (compensate_delay)
   Vec4 nmpc_torque_ = Vec4::Zero(), pd_torque_ = Vec4::Zero();
   bool faulted_ = false;
 };

@@ -30,6 +30,19 @@ struct ObserverSettings {
   //! Rate γ/2π of the rotor-inertia estimate θ [Hz] (rotor_inertia_estimate.hpp); 0: off.
   //! Needs estimate_disturbance: θ learns from d.
   double inertia_adaptation_hz = 0.0;
+  //! Predict with the torque that reaches the joints (drive_model.hpp): the command of
+  //! drive_delay_periods ago through the current loop's lag, not the one just computed.
+  bool drive_model = false;
+  //! The drive's delay [periods], a datasheet value: the realistic robot's one period.
+  int drive_delay_periods = 1;
+  //! The current loop's bandwidth [Hz], a datasheet value: the realistic robot's 1 kHz; 0: none.
+  double drive_torque_bandwidth_hz = 1000.0;
+  //! The NMPC's prediction starts from the encoders' pose in place of the observer's; the
+  //! observer is kept for the velocity and the offset (docs/controllers.md, "The drive model").
+  bool start_from_encoders = false;
+  //! The NMPC's prediction starts where the robot will be when its torque arrives: the start
+  //! state carried over drive_delay_periods with the observer's velocity and last acceleration.
+  bool compensate_delay = false;
 
   std::string validation_error() const;
 };
@@ -46,6 +59,17 @@ void visit_fields(S& s, V&& v) {
     field_doc("observer estimates an acceleration offset (offset-free prediction)"));
   v("inertia_adaptation_hz", s.inertia_adaptation_hz,
     field_doc("rate of the observer's rotor-inertia estimate [Hz] (0: off)").flat_name("inertia_adaptation_hz"));
+  v("drive_model", s.drive_model,
+    field_doc("observer predicts with the torque the drive delivers (delay and current loop)").flat_name("drive_model"));
+  v("drive_delay_periods", s.drive_delay_periods,
+    field_doc("the drive's delay [periods] (datasheet; realistic robot: 1)").flat_name("drive_delay_periods"));
+  v("drive_torque_bandwidth_hz", s.drive_torque_bandwidth_hz,
+    field_doc("the drive's current-loop bandwidth [Hz] (datasheet; realistic robot: 1000; 0: none)")
+        .flat_name("drive_torque_bandwidth_hz"));
+  v("start_from_encoders", s.start_from_encoders,
+    field_doc("the NMPC starts from the encoders' pose, not the observer's").flat_name("start_from_encoders"));
+  v("compensate_delay", s.compensate_delay,
+    field_doc("the NMPC starts from its start state carried over the drive's delay").flat_name("compensate_delay"));
 }
 
 //! What the period T_e [s] must satisfy for these settings, or empty: positive and finite, and
