@@ -1354,6 +1354,27 @@ def test_tune_starts_once_its_out_path_is_writable(tmp_path, capsys, monkeypatch
     assert out.parent.is_dir() and not out.exists() and not list(out.parent.iterdir())  # the probe file is gone
 
 
+def test_tune_start_from_passes_the_files_bests_and_fails_on_a_bad_file_before_the_search(tmp_path, capsys, monkeypatch):
+    from veloce_rt import tuning
+
+    seen = {}
+
+    def record(kinds, *a, **k):
+        seen.update(kinds=kinds, starts=k["starts"])
+        raise KeyboardInterrupt  # the search would start here
+
+    monkeypatch.setattr(tuning, "tune_all", record)
+    out = str(tmp_path / "t.toml")
+    assert _run(["tune", "--kind", "pd", "--kind", "exfast", "--no-progress", "--out", out, "--start-from", str(tuning.TUNED_TOML)]) == cli.EXIT_INTERRUPTED
+    shipped = tuning.load_tuned()
+    assert seen["kinds"] == ("pd", "exfast")
+    assert seen["starts"] == {"pd": [shipped["pd"]["settings"]], "exfast": [shipped["exfast"]["settings"]]}
+    monkeypatch.setattr(tuning, "tune_all", lambda *a, **k: pytest.fail("tune_all ran with an unreadable --start-from"))
+    capsys.readouterr()  # the interrupted run's line
+    assert _run(["tune", "--kind", "pd", "--no-progress", "--out", out, "--start-from", str(tmp_path / "missing.toml")]) == cli.EXIT_ERROR
+    assert "missing.toml: cannot read" in _one_line_error(capsys)
+
+
 # --- round two, item 10: exit codes as documented ------------------------------------------------
 
 
