@@ -30,10 +30,12 @@ VARIANTS: tuple[tuple[str, dict[str, Any], dict[str, Any]], ...] = (
     ("compensation on", {}, {"structural_mode_hz": STRUCTURAL_MODE_HZ}),
     # The estimator that knows the drive (docs/controllers.md, "The drive model"), with the
     # drive's datasheet values (the defaults): the observer predicts with the torque the drive
-    # delivers; the NMPC starts from the encoders carried over the delay; both.
+    # delivers; the NMPC (and the PD term) start where the robot will be when the torque
+    # arrives, from the observer or from the encoders; the drive model and that start together.
     ("observer: drive model", {}, {"drive_model": True}),
-    ("NMPC from the encoders", {}, {"start_from_encoders": True}),
-    ("drive model and encoder start", {}, {"drive_model": True, "start_from_encoders": True}),
+    ("start carried over the delay", {}, {"compensate_delay": True}),
+    ("start from the encoders, carried over the delay", {}, {"start_from_encoders": True, "compensate_delay": True}),
+    ("drive model and start carried over the delay", {}, {"drive_model": True, "compensate_delay": True}),
     ("robot: no one-period delay", {"one_period_delay": False}, {}),
     ("robot: no current loop", {"torque_bandwidth_hz": 0.0}, {}),
     ("robot: rigid arms (no 80 Hz mode)", {"structural_mode_hz": 0.0}, {}),
@@ -42,7 +44,7 @@ VARIANTS: tuple[tuple[str, dict[str, Any], dict[str, Any]], ...] = (
 )
 
 #: The settings only the Ex-Fast NMPC-PD has (its observer's): their rows are its alone.
-_OBSERVER_ONLY = frozenset({"drive_model", "start_from_encoders"})
+_OBSERVER_ONLY = frozenset({"drive_model", "start_from_encoders", "compensate_delay"})
 
 
 def variants_of(kind: str) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
