@@ -1312,7 +1312,7 @@ class ObserverSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'inertia_adaptation_hz')
+    field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay')
     @staticmethod
     def schema() -> list:
         """
@@ -1353,12 +1353,44 @@ class ObserverSettings:
     def bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
+    def compensate_delay(self) -> bool:
+        """
+        the NMPC starts from its start state carried over the drive's delay
+        """
+    @compensate_delay.setter
+    def compensate_delay(self, arg1: bool) -> None:
+        ...
+    @property
     def damping(self) -> float:
         """
         observer damping (second-order observer only) [-]
         """
     @damping.setter
     def damping(self, arg1: float | int) -> None:
+        ...
+    @property
+    def drive_delay_periods(self) -> int:
+        """
+        the drive's delay [periods] (datasheet; realistic robot: 1)
+        """
+    @drive_delay_periods.setter
+    def drive_delay_periods(self, arg1: int) -> None:
+        ...
+    @property
+    def drive_model(self) -> bool:
+        """
+        observer predicts with the torque the drive delivers (delay and current loop)
+        """
+    @drive_model.setter
+    def drive_model(self, arg1: bool) -> None:
+        ...
+    @property
+    def drive_torque_bandwidth_hz(self) -> float:
+        """
+        the drive's current-loop bandwidth [Hz] (datasheet; realistic robot: 1000; 0: none)
+        """
+    @drive_torque_bandwidth_hz.setter
+    def drive_torque_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
     def enabled(self) -> bool:
@@ -1383,6 +1415,14 @@ class ObserverSettings:
         """
     @inertia_adaptation_hz.setter
     def inertia_adaptation_hz(self, arg1: float | int) -> None:
+        ...
+    @property
+    def start_from_encoders(self) -> bool:
+        """
+        the NMPC starts from the encoders' pose, not the observer's
+        """
+    @start_from_encoders.setter
+    def start_from_encoders(self, arg1: bool) -> None:
         ...
 class FastGradientSettings:
     """
@@ -1678,7 +1718,7 @@ class ExFastSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
     @staticmethod
     def schema() -> list:
         """
@@ -1725,6 +1765,14 @@ class ExFastSettings:
     def beta(self, arg1: float | int) -> None:
         ...
     @property
+    def compensate_delay(self) -> bool:
+        """
+        the NMPC starts from its start state carried over the drive's delay (observer.compensate_delay)
+        """
+    @compensate_delay.setter
+    def compensate_delay(self, arg1: bool) -> None:
+        ...
+    @property
     def cost(self) -> NmpcCostSettings:
         """
         cost and prediction
@@ -1755,6 +1803,30 @@ class ExFastSettings:
         """
     @diagonal_scaling.setter
     def diagonal_scaling(self, arg1: bool) -> None:
+        ...
+    @property
+    def drive_delay_periods(self) -> int:
+        """
+        the drive's delay [periods] (datasheet; realistic robot: 1) (observer.drive_delay_periods)
+        """
+    @drive_delay_periods.setter
+    def drive_delay_periods(self, arg1: int) -> None:
+        ...
+    @property
+    def drive_model(self) -> bool:
+        """
+        observer predicts with the torque the drive delivers (delay and current loop) (observer.drive_model)
+        """
+    @drive_model.setter
+    def drive_model(self, arg1: bool) -> None:
+        ...
+    @property
+    def drive_torque_bandwidth_hz(self) -> float:
+        """
+        the drive's current-loop bandwidth [Hz] (datasheet; realistic robot: 1000; 0: none) (observer.drive_torque_bandwidth_hz)
+        """
+    @drive_torque_bandwidth_hz.setter
+    def drive_torque_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
     def estimate_disturbance(self) -> bool:
@@ -2067,6 +2139,14 @@ class ExFastSettings:
         """
     @solver.setter
     def solver(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def start_from_encoders(self) -> bool:
+        """
+        the NMPC starts from the encoders' pose, not the observer's (observer.start_from_encoders)
+        """
+    @start_from_encoders.setter
+    def start_from_encoders(self, arg1: bool) -> None:
         ...
     @property
     def structural_mode_hz(self) -> float:
@@ -2512,7 +2592,7 @@ class NloptNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -2551,6 +2631,14 @@ class NloptNmpcSettings:
     def algorithm(self, arg1: str) -> None:
         ...
     @property
+    def compensate_delay(self) -> bool:
+        """
+        the NMPC starts from its start state carried over the drive's delay (observer.compensate_delay)
+        """
+    @compensate_delay.setter
+    def compensate_delay(self, arg1: bool) -> None:
+        ...
+    @property
     def constraint_tolerance(self) -> float:
         """
         tolerance on inequality (rate) constraints (solver.constraint_tolerance)
@@ -2573,6 +2661,30 @@ class NloptNmpcSettings:
         """
     @delta_max.setter
     def delta_max(self, arg1: float | int | collections.abc.Iterable[float]) -> None:
+        ...
+    @property
+    def drive_delay_periods(self) -> int:
+        """
+        the drive's delay [periods] (datasheet; realistic robot: 1) (observer.drive_delay_periods)
+        """
+    @drive_delay_periods.setter
+    def drive_delay_periods(self, arg1: int) -> None:
+        ...
+    @property
+    def drive_model(self) -> bool:
+        """
+        observer predicts with the torque the drive delivers (delay and current loop) (observer.drive_model)
+        """
+    @drive_model.setter
+    def drive_model(self, arg1: bool) -> None:
+        ...
+    @property
+    def drive_torque_bandwidth_hz(self) -> float:
+        """
+        the drive's current-loop bandwidth [Hz] (datasheet; realistic robot: 1000; 0: none) (observer.drive_torque_bandwidth_hz)
+        """
+    @drive_torque_bandwidth_hz.setter
+    def drive_torque_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
     def estimate_disturbance(self) -> bool:
@@ -2863,6 +2975,14 @@ class NloptNmpcSettings:
     def solver(self, arg1: typing.Any) -> None:
         ...
     @property
+    def start_from_encoders(self) -> bool:
+        """
+        the NMPC starts from the encoders' pose, not the observer's (observer.start_from_encoders)
+        """
+    @start_from_encoders.setter
+    def start_from_encoders(self, arg1: bool) -> None:
+        ...
+    @property
     def structural_mode_hz(self) -> float:
         """
         the arm chains' first structural mode [Hz] (datasheet or tap test): the motors track the reference shifted by the deflection it needs; 0: rigid
@@ -2974,7 +3094,7 @@ class ClassicalNmpcSettings:
       
     """
     __hash__: typing.ClassVar[None] = None
-    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'pd_uses_observer', 'structural_mode_hz', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
     def schema() -> list:
         """
@@ -3013,6 +3133,14 @@ class ClassicalNmpcSettings:
     def algorithm(self, arg1: str) -> None:
         ...
     @property
+    def compensate_delay(self) -> bool:
+        """
+        the NMPC starts from its start state carried over the drive's delay (observer.compensate_delay)
+        """
+    @compensate_delay.setter
+    def compensate_delay(self, arg1: bool) -> None:
+        ...
+    @property
     def constraint_tolerance(self) -> float:
         """
         tolerance on inequality (rate) constraints (solver.constraint_tolerance)
@@ -3027,6 +3155,30 @@ class ClassicalNmpcSettings:
         """
     @cost.setter
     def cost(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drive_delay_periods(self) -> int:
+        """
+        the drive's delay [periods] (datasheet; realistic robot: 1) (observer.drive_delay_periods)
+        """
+    @drive_delay_periods.setter
+    def drive_delay_periods(self, arg1: int) -> None:
+        ...
+    @property
+    def drive_model(self) -> bool:
+        """
+        observer predicts with the torque the drive delivers (delay and current loop) (observer.drive_model)
+        """
+    @drive_model.setter
+    def drive_model(self, arg1: bool) -> None:
+        ...
+    @property
+    def drive_torque_bandwidth_hz(self) -> float:
+        """
+        the drive's current-loop bandwidth [Hz] (datasheet; realistic robot: 1000; 0: none) (observer.drive_torque_bandwidth_hz)
+        """
+    @drive_torque_bandwidth_hz.setter
+    def drive_torque_bandwidth_hz(self, arg1: float | int) -> None:
         ...
     @property
     def estimate_disturbance(self) -> bool:
@@ -3299,6 +3451,14 @@ class ClassicalNmpcSettings:
         """
     @solver.setter
     def solver(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def start_from_encoders(self) -> bool:
+        """
+        the NMPC starts from the encoders' pose, not the observer's (observer.start_from_encoders)
+        """
+    @start_from_encoders.setter
+    def start_from_encoders(self, arg1: bool) -> None:
         ...
     @property
     def structural_mode_hz(self) -> float:
