@@ -2,27 +2,47 @@
 
 Each subcommand is a pair of functions registered in ``SUBCOMMANDS``: one adds its arguments
 to its parser, the other runs it and returns an exit code. Most pairs are here
-(``_args_<name>``, ``cmd_<name>``); ``harness`` and ``tune`` keep theirs in their own modules
-(``veloce_rt.harness``, ``veloce_rt.tuning``). To add a command, write the pair and append a
-``Subcommand`` row. ``main`` turns every error into one line and an exit code (EXIT_*).
+(``_args_<name>``, ``cmd_<name>``); ``demo``, ``timing``, ``harness`` and ``tune`` keep theirs in
+their own modules. To add a command, write the pair and append a ``Subcommand`` row. ``main``
+turns every error into one line and an exit code (EXIT_*). The codes, the parsers and that
+error handling live in veloce_rt.command, so that a module run alone (``python -m
+veloce_rt.demo``) does not import this front end.
 """
 
 from __future__ import annotations
 
 import argparse
-import errno
-import math
 import sys
 import time
-import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Callable, NamedTuple, NoReturn
+from typing import Any, Callable, NamedTuple
 
 from . import demo, harness, timing, tuning
 from ._core import VeloceParams, __version__
-from .atomic import OutputPathError, out_dir_path, write_json, write_text
+from .atomic import out_dir_path, write_json, write_text
 from .bench import bench, bench_markdown
+from .command import (  # noqa: F401 - the exit codes, parsers and types stay veloce_rt.cli's names too
+    DEBUG_HELP,
+    EXIT_ERROR,
+    EXIT_FAULTED,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_OUTPUT,
+    EXIT_RUN_STOPPED,
+    EXIT_USAGE,
+    CommandParser,
+    Parser,
+    describe_error,
+    int_list,
+    non_negative_int,
+    number_type,
+    positive_float,
+    positive_int,
+    run_parsed,
+    unrecognized,
+)
 from .comparison import compare
 from .config import (
     IDEAL_SENSORS,
@@ -46,96 +66,6 @@ from .resultdir import prepare_out_dir, read_manifest, write_manifest, write_or_
 from .sweep import MAX_POINTS as SWEEP_MAX_POINTS
 from .sweep import SweepSpec, check_size, executor_for, iter_sweep, parse_axis, spec_from_config, write_streamed
 from .tables import faulted_runs, fmt_pct
-
-#: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
-EXIT_OK = 0
-EXIT_ERROR = 1  #: bad input: any value (of an option, a setting, a file), a result directory
-EXIT_USAGE = 2  #: the command line's shape: an unknown command or option, a missing value or argument
-EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
-EXIT_OUTPUT = 4  #: an output path that cannot be written: a file where a directory goes, below a file, /proc, read-only, full
-EXIT_FAULTED = 5  #: a controller faulted during a closed-loop run (zero torque from then on); the outputs are written
-EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
-EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse with the exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes"): a
-    command line of the wrong shape (an unknown command or option, an option without its value,
-    a missing argument) is EXIT_USAGE, and one line on stderr, not the usage block."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(self._code(), f"{self.prog}: error: {' '.join(message.split())}; see {self.prog} --help\n")
-
-    def _code(self) -> int:
-        return EXIT_USAGE
-
-
-class CommandParser(Parser):
-    """A command's parser: a value the parser refuses (not a number, out of its range, not one
-    of the choices) is bad input, EXIT_ERROR, as the same value refused anywhere else is (a
-    setting, a TOML file); only the shape of the command line is EXIT_USAGE."""
-
-    def _code(self) -> int:
-        # argparse calls error() while it handles the ArgumentError of a value: its type
-        # function raised (the ArgumentError's context), or the value is not among the choices.
-        err = sys.exc_info()[1]
-        if isinstance(err, argparse.ArgumentError) and (
-            isinstance(err.__context__, (argparse.ArgumentTypeError, ValueError, TypeError)) or err.message.startswith("invalid choice")
-        ):
-            return EXIT_ERROR
-        return EXIT_USAGE
-
-
-def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
-    """An argparse type: text -> a ``kind`` (int or float) >= minimum (finite: > minimum and
-    finite); many: a comma-separated list of them, at least one. The one checker of every
-    numeric option: its message names what was expected and what was given."""
-    one, several = ("an integer", "integers") if kind is int else ("a number", "numbers")
-    if finite:
-        bound = "a positive finite number" if minimum == 0 else f"a finite number > {minimum:g}"
-    else:
-        bound = f"{one} >= {minimum:g}"
-    plural = f"{several} >= {minimum:g} separated by commas"
-
-    def parse(text: str) -> Any:
-        try:
-            # Every item of a list must be there: '1,,5' is a typo, not the list 1,5.
-            if many and any(not v.strip() for v in text.split(",")):
-                raise ValueError(text)
-            values = [kind(v) for v in text.split(",")] if many else [kind(text)]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas (no empty item)' if many else one}, got {text!r}") from None
-        ok = (lambda v: minimum < v < math.inf) if finite else (lambda v: v >= minimum)
-        if not values or not all(ok(v) for v in values):
-            raise argparse.ArgumentTypeError(f"expected {plural if many else bound}, got {text!r}")
-        return values if many else values[0]
-
-    parse.__name__ = f"{'list of ' if many else ''}{kind.__name__}"
-    return parse
-
-
-#: argparse types: a finite number > 0, an integer >= 1, an integer >= 0, '1,5,10' (each >= 1).
-positive_float = number_type(float, 0.0, finite=True)
-positive_int = number_type(int, 1)
-non_negative_int = number_type(int, 0)
-int_list = number_type(int, 1, many=True)
-
-
-# --- demo -----------------------------------------------------------------------------
-
-
-def _args_demo(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--duration", type=positive_float, default=0.1, help="simulated time of the plant run [s] (default 0.1)"
-    )
-    parser.add_argument(
-        "--print-every", type=positive_float, default=0.02, help="interval between printed lines [s] (default 0.02)"
-    )
-
-
-def cmd_demo(args: argparse.Namespace) -> int:
-    return demo.run(duration=args.duration, print_every=args.print_every)
-
 
 # --- shared options of the experiment commands ----------------------------------------------
 
@@ -450,35 +380,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-# --- timing ---------------------------------------------------------------------------------
-
-
-def _args_timing(parser: argparse.ArgumentParser) -> None:
-    p = parser
-    p.add_argument("--out", required=True, help="output directory (timing.json, timing.md, fig4_timing.png)")
-    p.add_argument("--horizons", type=int, nargs="+", default=list(timing.DEFAULT_HORIZONS))
-    p.add_argument("--algorithms", nargs="+", default=list(timing.DEFAULT_ALGORITHMS))
-    p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
-    p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
-    p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
-    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
-    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
-    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
-    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
-    p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
-    p.add_argument("--no-classical", action="store_true", help="skip the classical family")
-
-
-def cmd_timing(args: argparse.Namespace) -> int:
-    command = "veloce-rt " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["timing"] else None
-    data = timing.compare(args.out, args.horizons, args.algorithms, args.duration_fast, args.duration_slow, args.quick,
-                          args.cost_samples, run_budget_s=args.run_budget, min_slow_steps=args.min_slow_steps,
-                          probe_steps=args.probe_steps, parameterized=not args.no_parameterized,
-                          classical=not args.no_classical, command=command)  # fmt: skip
-    print(timing.markdown(data))
-    return 0
-
-
 # --- registry -------------------------------------------------------------------------
 
 
@@ -493,7 +394,7 @@ class Subcommand(NamedTuple):
 
 
 SUBCOMMANDS = [
-    Subcommand("demo", "print the model at home and run a brief plant simulation", _args_demo, cmd_demo),
+    Subcommand("demo", demo.CLI_HELP, demo.add_arguments, demo.cmd_demo),
     Subcommand(
         "reproduce",
         "the paper's experiment end to end: Table III, Fig. 4-12, timing, harness run, report.html",
@@ -512,8 +413,7 @@ SUBCOMMANDS = [
         _args_sweep,
         cmd_sweep,
     ),
-    Subcommand("timing", "Fig. 4: per-step computation time of Ex-Fast NMPC-PD against NLopt (docs/nlopt.md)", _args_timing,
-               cmd_timing, timing.__doc__.split("\n\n")[0]),  # fmt: skip
+    Subcommand("timing", timing.CLI_HELP, timing.add_arguments, timing.cmd_timing, timing.__doc__.split("\n\n")[0]),
     Subcommand("harness", harness.CLI_HELP, harness.add_arguments, harness.cmd_harness),
     Subcommand("tune", tuning.CLI_HELP, tuning.add_arguments, tuning.cmd_tune, tuning.__doc__.split("\n\n")[0]),
 ]
@@ -523,75 +423,25 @@ def build_parser() -> argparse.ArgumentParser:
     """The parser of ``veloce-rt``, one subparser per row of SUBCOMMANDS."""
     parser = Parser(prog="veloce-rt", description="Real-time fast NMPC for the 4-DOF VELOCE parallel robot.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error instead of one line")
+    parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CommandParser)
     for command in SUBCOMMANDS:
         p = sub.add_parser(command.name, help=command.help, description=command.description or command.help)
         command.add_arguments(p)
-        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
-                       help="show the Python traceback of an error instead of one line")  # fmt: skip
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=DEBUG_HELP)
         p.set_defaults(_run=command.run)
     return parser
-
-
-def _output_hint(e: OSError) -> str:
-    hints = {
-        errno.ENOSPC: "free some space or choose another --out",
-        errno.EDQUOT: "free some space or choose another --out",
-        errno.EROFS: "the file system is read-only: choose another --out",
-        errno.EACCES: "no permission: choose another --out or fix the permissions",
-        errno.EPERM: "no permission: choose another --out or fix the permissions",
-        errno.ENOTDIR: "a path component is a file, not a directory: choose another --out",
-        errno.EEXIST: "a file of that name exists: remove it or choose another --out",
-        errno.EISDIR: "that path is a directory, not a file",
-        errno.ENAMETOOLONG: "choose a shorter path",
-    }
-    return hints.get(e.errno or 0, "check the path and the disk")
-
-
-def describe_error(e: BaseException) -> tuple[int, str]:
-    """(exit code, one-line message) of an exception escaping a command."""
-    if isinstance(e, OutputPathError):  # an output path checked before the work (atomic.ensure_out_dir)
-        return EXIT_OUTPUT, str(e)
-    if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
-        return EXIT_ERROR, str(e) or type(e).__name__
-    if isinstance(e, FileNotFoundError):
-        return EXIT_ERROR, f"{e.filename}: no such file or directory" if e.filename else str(e)
-    if isinstance(e, (ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError)) and not isinstance(e, OSError):
-        text = str(e) or type(e).__name__
-        if isinstance(e, (zipfile.BadZipFile, EOFError)):
-            text = f"a file is truncated or not what it should be ({type(e).__name__}: {text}); run the command again"
-        return EXIT_ERROR, text
-    if isinstance(e, OSError):
-        where = f"{e.filename}: " if e.filename else ""
-        reason = e.strerror or str(e)
-        return EXIT_OUTPUT, f"{where}{reason}; {_output_hint(e)}"
-    return EXIT_INTERNAL, f"internal error ({type(e).__name__}: {e}); run again with --debug for the traceback and report it"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)
-    if unknown:  # said by the command's name, as its other errors are
-        where = f"veloce-rt {args.command}" if args.command else "veloce-rt"
-        print(f"{where}: error: unrecognized arguments: {' '.join(unknown)}; see {where} --help", file=sys.stderr)
-        return EXIT_USAGE
+    if unknown:
+        return unrecognized(f"veloce-rt {args.command}" if args.command else "veloce-rt", unknown)
     if args.command is None:
         print("veloce-rt: error: a command is required; see veloce-rt --help", file=sys.stderr)
         return EXIT_USAGE
-    try:
-        return int(args._run(args))
-    except KeyboardInterrupt:
-        if getattr(args, "debug", False):
-            raise
-        print(f"veloce-rt {args.command}: interrupted; partial output removed or marked INCOMPLETE", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as e:  # one line, not a traceback (unless --debug)
-        if getattr(args, "debug", False):
-            raise
-        code, message = describe_error(e)
-        print(f"veloce-rt {args.command}: error: {' '.join(message.split())}", file=sys.stderr)
-        return code
+    return run_parsed(args.command, args)
 
 
 if __name__ == "__main__":

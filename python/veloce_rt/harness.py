@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import ensure_out_dir, output_target, write_text
+from .command import run_alone
 from .config import CONTROLLER_KINDS, settings_class, split_top_level
 
 __all__ = [
@@ -577,6 +578,4 @@ def add_cli(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 if __name__ == "__main__":  # python -m veloce_rt.harness: the same as veloce-rt harness
-    from veloce_rt.cli import main
-
-    sys.exit(main(["harness", *sys.argv[1:]]))
+    sys.exit(run_alone("harness", CLI_HELP, add_arguments, cmd_harness))
