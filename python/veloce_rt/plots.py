@@ -6,7 +6,8 @@ Fig. 11 (torques of each controller) and Fig. 4 (computation time); plus Fig. 12
 extra rows of Table III (ablation and robustness) as bars.
 
 Every function takes logs (``runs.RunLog``) or plain dicts and a path, writes one PNG
-and returns its path. Long series are drawn through a min/max envelope so that a 13 s run
+and returns its path. Long series are drawn through a min/max envelope (veloce_rt.reductions,
+with the RMS and moving mean of the legends and Fig. 11) so that a 13 s run
 at 10 kHz keeps its peaks without drawing 130 000 points per line. ``paper_figures`` first
 reduces each log to what Fig. 5-11 draw (``figure_log``: min/max envelopes of every drawn
 line, the 10 ms torque mean and the RMS in the legends computed on the whole log), so a caller
@@ -30,6 +31,7 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 import numpy as np
 
 from .atomic import atomic_path
+from .reductions import MAX_POINTS, decimate, envelope, moving_mean, rms_of, segments, stride  # noqa: F401 - plots.MAX_POINTS stays a name
 from .runs import METRIC_LABELS, METRICS, RunLog
 
 if TYPE_CHECKING:
@@ -42,7 +44,6 @@ CYCLE = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:br
 #: The zoom window of the paper's Fig. 9 and 10 [s], within its 13 s scenario.
 ZOOM = (7.5, 12.0)
 PAPER_DURATION = 13.0
-MAX_POINTS = 12000
 #: Points per line of Fig. 6-11 (``figure_log``): 2 000 min/max pairs over the run, and as many
 #: again inside the zoom window; more than the ~1 400 pixel columns of the widest axes, so every
 #: spike keeps its pixel. A 600 000-row log becomes 8 000 rows a line.
@@ -122,15 +123,6 @@ def _colors(logs: Sequence[Any]) -> list[str]:
     return out
 
 
-def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """At most ~max_points samples of (t, y) keeping each bucket's min and max, in order, at
-    their own times (``_kept_rows`` on the whole run)."""
-    if len(t) <= max_points:
-        return t, y
-    rows = _kept_rows(y, _segments(t, None, max_points))
-    return t[rows], y[rows]
-
-
 def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
     """[7.5, 12] s on runs that reach 12 s; the same fraction of a shorter run otherwise."""
     t_end = max(float(lg["t"][-1]) for lg in logs)
@@ -139,76 +131,25 @@ def zoom_window(logs: Sequence[Any]) -> tuple[float, float]:
     return (ZOOM[0] / PAPER_DURATION * t_end, ZOOM[1] / PAPER_DURATION * t_end)
 
 
-def _segments(t: np.ndarray, window: tuple[float, float] | None, max_points: int) -> list[tuple[int, int, int]]:
-    """(first row, end row, rows per bin) of the run outside the window, binned for the whole
-    run's max_points, and inside it, binned for max_points in the window alone."""
-    n = len(t)
-
-    def per_bin(rows: int) -> int:
-        return 1 if rows <= max_points else int(math.ceil(2.0 * rows / max_points))
-
-    if window is None:
-        return [(0, n, per_bin(n))]
-    a, b = int(np.searchsorted(t, window[0], "left")), int(np.searchsorted(t, window[1], "right"))
-    return [(0, a, per_bin(n)), (a, b, per_bin(b - a)), (b, n, per_bin(n))]
-
-
-def _kept_rows(y: np.ndarray, segments: Sequence[tuple[int, int, int]], ends: bool = False) -> np.ndarray:
-    """The rows the min/max decimation keeps, in order: per bin of each segment, the rows of
-    y's min and max in the order they occur (ends: the bin's first and last row); every row
-    after the last whole bin of a segment. The one decimator of the figures."""
-    out = []
-    for lo, hi, k in segments:
-        m = (hi - lo) // k if k > 1 else 0
-        if m:
-            start = lo + k * np.arange(m)
-            if ends:
-                first, last = start, start + (k - 1)
-            else:
-                b = y[lo : lo + m * k].reshape(m, k)  # a view, also of a strided column: no copy
-                i_min, i_max = b.argmin(axis=1), b.argmax(axis=1)
-                first, last = start + np.minimum(i_min, i_max), start + np.maximum(i_min, i_max)
-            out.append(np.column_stack([first, last]).ravel())
-        out.append(np.arange(lo + m * k, hi))
-    return np.concatenate(out) if out else np.zeros(0, dtype=np.intp)
-
-
-def _reduce(y: np.ndarray, segments: Sequence[tuple[int, int, int]], times: bool = False) -> np.ndarray:
-    """Per bin of each segment, its first and last time (times) or the min and max of y in the
-    order they occur; the rows after the last whole bin of a segment as they are."""
-    return y[_kept_rows(y, segments, ends=times)]
-
-
 def _column(lg: Any, key: str, j: int) -> np.ndarray:
     """Column j of a log's array, one column at a time (``RunLog.column``: a derived X, or an
     old log's error, is not built whole)."""
     return lg.column(key, j)
 
 
-def _rms_of(y: np.ndarray, lo: int, hi: int, chunk: int = 1 << 16) -> float:
-    """RMS of y[lo:hi] in float64, 64 k rows at a time (no float64 copy of a float32 column)."""
-    if hi <= lo:
-        return float("nan")
-    total = 0.0
-    for a in range(lo, hi, chunk):
-        c = np.asarray(y[a : min(a + chunk, hi)], dtype=np.float64)
-        total += float(np.dot(c, c))
-    return math.sqrt(total / (hi - lo))
-
-
 def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FIGURE_POINTS) -> RunLog:
-    """What Fig. 5-11 draw of one log, small: the min/max envelope (``_reduce``) of t, X_d,
+    """What Fig. 5-11 draw of one log, small: the min/max envelope (``reductions.decimate``) of t, X_d,
     q_d, X, q, their errors, tau and its 10 ms moving mean, on common rows, finer inside
     ``window`` (the zoom of Fig. 9-10); a stride of the desired path for Fig. 5; and in
     meta["figure"] the window, the legends' RMS per coordinate over the whole run and over the
     window, computed in float64 on every row of the log. Drawing from it is drawing from the
     log, to a pixel; the log itself may then be freed."""
     t = np.asarray(lg["t"])
-    seg = _segments(t, window, max_points)
+    seg = segments(t, window, max_points)
     inside = (seg[1][0], seg[1][1]) if window is not None else (0, len(t))  # the rows in the window
     period = float(lg.meta.get("period", t[1] - t[0] if len(t) > 1 else 1e-4))
     mean_window = max(1, int(round(TORQUE_MEAN_WINDOW / period)))
-    arrays: dict[str, np.ndarray] = {"t": _reduce(t, seg, times=True)}
+    arrays: dict[str, np.ndarray] = {"t": decimate(t, seg, times=True)}
     rms: dict[str, dict[str, list[float]]] = {}
     for key in ("X_d", "q_d", "X", "q", "X_error", "q_error", "tau", "tau_mean"):
         cols = []
@@ -216,13 +157,13 @@ def figure_log(lg: Any, window: tuple[float, float] | None, max_points: int = FI
             y = moving_mean(lg["tau"][:, j], mean_window) if key == "tau_mean" else _column(lg, key, j)
             if key.endswith("_error"):
                 part = rms.setdefault(key, {"all": [], "window": []})
-                part["all"].append(_rms_of(y, 0, len(y)))
-                part["window"].append(_rms_of(y, *inside))
-            cols.append(_reduce(y, seg))
+                part["all"].append(rms_of(y, 0, len(y)))
+                part["window"].append(rms_of(y, *inside))
+            cols.append(decimate(y, seg))
             del y  # before the next column is formed: one full column alive at a time
         arrays[key] = np.column_stack(cols)
     Xd = lg["X_d"]
-    arrays["X_d_path"] = np.array(Xd[:: max(1, len(Xd) // PATH_POINTS)])
+    arrays["X_d_path"] = np.array(stride(Xd, PATH_POINTS))
     meta = {**lg.meta, "figure": {"window": list(window) if window is not None else None, "rms": rms, "rows": len(t)}}
     return RunLog(lg.name, meta, arrays)
 
@@ -256,13 +197,13 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
 
     # The desired path is smooth at the log's rate: a stride to ~20 000 points draws the same
     # line, and keeps matplotlib's 3D projection of a 600 000-row log from costing 100 MB.
-    Xd = log.arrays["X_d_path"] if "X_d_path" in log.arrays else log["X_d"][:: max(1, len(log["X_d"]) // PATH_POINTS)]
+    Xd = log.arrays["X_d_path"] if "X_d_path" in log.arrays else stride(log["X_d"], PATH_POINTS)
     Xd = Xd * TO_MM_DEG
     fig = Figure(figsize=(7.5, 6.2))
     ax = fig.add_subplot(111, projection="3d")
     ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
-    step = max(1, len(Xd) // 1500)
-    sc = ax.scatter(Xd[::step, 0], Xd[::step, 1], Xd[::step, 2], c=Xd[::step, 3], cmap="viridis", s=4, zorder=2)
+    dots = stride(Xd, 1500)
+    sc = ax.scatter(dots[:, 0], dots[:, 1], dots[:, 2], c=dots[:, 3], cmap="viridis", s=4, zorder=2)
     wps = np.asarray(log.meta.get("scenario", {}).get("waypoints_mm_deg", []), dtype=float)
     preset = log.meta.get("scenario", {}).get("preset", "")
     if wps.size:
@@ -336,7 +277,7 @@ def _rms(lg: Any, joint: bool, j: int, window: tuple[float, float] | None, e: np
     if fig is not None and (window is None or fig.get("window") == list(window)):
         value = fig["rms"]["q_error" if joint else "X_error"]["window" if window is not None else "all"][j]
         return math.degrees(value) if joint else value * float(TO_MM_DEG[j])
-    return _rms_of(e, 0, e.size)
+    return rms_of(e, 0, e.size)
 
 
 def _error_figure(logs: Sequence[Any], path: Path, joint: bool, window: tuple[float, float] | None, title: str) -> Path:
@@ -384,29 +325,6 @@ def fig10_joint_errors_zoom(logs: Sequence[Any], path: Path) -> Path:
 
 
 # --- Fig. 11 ----------------------------------------------------------------------------
-
-
-def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving mean over `window` samples (shorter at the ends): the mean of
-    y[i - window // 2 : i + window - window // 2]. Differences of one float64 cumulative sum,
-    formed on slices (index arrays for the few rows at the ends only): a 600 000-row column
-    costs two float64 columns, not eight."""
-    n = len(y)
-    if window <= 1 or n < window:
-        return y
-    c = np.empty(n + 1)
-    c[0] = 0.0
-    np.cumsum(y, dtype=np.float64, out=c[1:])
-    half = window // 2
-    right = window - half
-    out = np.empty(n)
-    inner = out[half : n - right + 1]  # full windows: c[i + right] - c[i - half]
-    np.subtract(c[window:], c[: n - window + 1], out=inner)
-    inner /= window
-    ends = np.r_[0:half, n - right + 1 : n]
-    lo, hi = np.clip(ends - half, 0, n), np.clip(ends + right, 0, n)
-    out[ends] = (c[hi] - c[lo]) / (hi - lo)
-    return out
 
 
 #: Window of the bold moving mean of Fig. 11 [s].
