@@ -8,7 +8,7 @@ import sys
 import pytest
 
 import veloce_rt
-from veloce_rt import cli, demo
+from veloce_rt import cli, command, demo, harness, timing
 
 
 def test_demo_prints_the_model_at_home_and_a_plant_run(capsys):
@@ -41,6 +41,26 @@ def test_module_entry_point_runs():
     r = subprocess.run([sys.executable, "-m", "veloce_rt.demo", "--duration", "0.001"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "gravity torque" in r.stdout
+
+
+@pytest.mark.parametrize("module", [demo, timing, harness], ids=lambda m: m.__name__)
+@pytest.mark.parametrize("argv", [["--bogus"], ["--duration", "x"], ["--help"]])
+def test_a_module_run_alone_is_its_veloce_rt_command(module, argv, capsys):
+    """python -m veloce_rt.<module> runs command.run_alone: the same output and exit code as
+    veloce-rt <command>, without importing the front end."""
+    name = {demo: "demo", timing: "timing", harness: "harness"}[module]
+    row = next(c for c in cli.SUBCOMMANDS if c.name == name)
+
+    def outcome(call):
+        try:
+            code = call()
+        except SystemExit as e:  # argparse's --help and errors
+            code = e.code
+        return code, capsys.readouterr()
+
+    alone = outcome(lambda: command.run_alone(name, row.help, row.add_arguments, row.run, argv, row.description))
+    assert alone == outcome(lambda: cli.main([name, *argv]))
+    assert row.add_arguments is module.add_arguments
 
 
 def test_demo_run_returns_zero():
