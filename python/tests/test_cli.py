@@ -87,7 +87,7 @@ def test_simulate_writes_a_log_and_a_table(tmp_path, capsys):
     assert row["kind"] == "exfast" and row["rmse_tra_mm"] > 0
     assert doc["plant"]["options"] == {"payload_mass": 0.05} and doc["plant"]["robot_error"] == {"actuator_inertia": 0.1}
     assert (out / "logs" / "exfast.npz").is_file() and (out / "fig7_cartesian_errors.png").is_file()
-    from veloce_rt.experiments import RunLog
+    from veloce_rt.runs import RunLog
 
     log = RunLog.load(out / "logs" / "exfast.npz")
     assert log.meta["controller_settings"]["horizon"] == 2 and log.meta["controller_settings"]["lambda_"] == 150

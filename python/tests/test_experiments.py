@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import _core, cli, comparison, config, experiments
+from veloce_rt import _core, cli, comparison, config, reproduce, runs
 from veloce_rt.config import ControllerSpec, PlantSpec, ScenarioSpec
 
 FIGURES = (
@@ -43,7 +43,7 @@ def test_reproduce_writes_every_file(reproduced):
         assert (reproduced / name).is_file(), name
         assert (reproduced / name).stat().st_size > 0, name
     logs = sorted(p.name for p in (reproduced / "logs").glob("*.npz"))
-    expected = {f"{v}_{c.kind}.npz" for v, _, _ in experiments.REPRODUCE_VARIANTS for c in experiments.REPRODUCE_CONTROLLERS}
+    expected = {f"{v}_{c.kind}.npz" for v, _, _ in reproduce.REPRODUCE_VARIANTS for c in reproduce.REPRODUCE_CONTROLLERS}
     assert set(logs) == expected
 
 
@@ -78,8 +78,8 @@ def test_table3_markdown_sets_ours_beside_the_paper_and_says_the_rotation_figure
 
 def test_the_logs_reproduce_the_table(reproduced):
     table = json.loads((reproduced / "table3.json").read_text())
-    log = experiments.RunLog.load(reproduced / "logs" / "nominal_exfast.npz")
-    for key in experiments.LOG_ARRAYS:
+    log = runs.RunLog.load(reproduced / "logs" / "nominal_exfast.npz")
+    for key in runs.LOG_ARRAYS:
         assert key in log.arrays
     e = log["X_d"] - log["X"]
     rmse_tra = 1e3 * np.sqrt(np.mean(np.sum(e[:, :3] ** 2, axis=1)))
@@ -89,7 +89,7 @@ def test_the_logs_reproduce_the_table(reproduced):
     row = table["controllers"]["exfast"]
     assert row["rmse_tra_mm"] == pytest.approx(log.meta["run_metrics"]["rmse_tra_mm"], rel=1e-12)
     assert row["rmse_q_deg"] == pytest.approx(log.meta["run_metrics"]["rmse_q_deg"], rel=1e-12)
-    assert log.meta["steps"] == (log.meta["simulated_steps"] - 1) // experiments.REPRODUCE_LOG_EVERY + 1
+    assert log.meta["steps"] == (log.meta["simulated_steps"] - 1) // reproduce.REPRODUCE_LOG_EVERY + 1
     assert rmse_tra == pytest.approx(row["rmse_tra_mm"], rel=0.1)
     assert rmse_q == pytest.approx(row["rmse_q_deg"], rel=0.1)
     assert log.meta["controller"]["kind"] == "exfast"
@@ -139,23 +139,23 @@ def test_plot_redraws_every_figure_from_the_saved_data(reproduced, tmp_path):
 
 
 def test_run_log_round_trip(tmp_path):
-    log = experiments.run(ControllerSpec("exfast", {"horizon": 2}), PlantSpec(), SHORT, name="x")
+    log = runs.run(ControllerSpec("exfast", {"horizon": 2}), PlantSpec(), SHORT, name="x")
     assert log.meta["steps"] == 3000 and log.meta["error"] == ""
     path = log.save(tmp_path / "x.npz")
-    back = experiments.RunLog.load(path)
+    back = runs.RunLog.load(path)
     assert back.name == "x"
     assert back.meta["metrics"] == log.meta["metrics"]
     assert back.meta["controller_settings"]["horizon"] == 2
-    for key in experiments.LOG_ARRAYS:
-        if key in experiments.LOG_FLOAT32:  # stored as float32: exact up to that rounding
+    for key in runs.LOG_ARRAYS:
+        if key in runs.LOG_FLOAT32:  # stored as float32: exact up to that rounding
             np.testing.assert_array_equal(back[key], np.asarray(log[key]).astype(np.float32))
         else:
             np.testing.assert_array_equal(back[key], log[key])
 
 
 def test_runs_are_deterministic():
-    a = experiments.run(ControllerSpec("exfast"), PlantSpec(), SHORT)
-    b = experiments.run(ControllerSpec("exfast"), PlantSpec(), SHORT)
+    a = runs.run(ControllerSpec("exfast"), PlantSpec(), SHORT)
+    b = runs.run(ControllerSpec("exfast"), PlantSpec(), SHORT)
     assert a.metrics == b.metrics
     np.testing.assert_array_equal(a["tau"], b["tau"])
 
@@ -167,8 +167,8 @@ def test_step_statistics_cover_every_step_whatever_log_every_keeps():
     log's own columns agree with them."""
     spec = ControllerSpec("exfast", {"horizon": 10, "max_linearizations": 2})
     scenario = ScenarioSpec("paper", duration=1.5)
-    full = experiments.run(spec, scenario=scenario, log_every=1)
-    thinned = experiments.run(spec, scenario=scenario, log_every=10)
+    full = runs.run(spec, scenario=scenario, log_every=1)
+    thinned = runs.run(spec, scenario=scenario, log_every=10)
     assert thinned.meta["steps"] == 1500 and full.meta["steps"] == 15000
     counts = full.meta["status_counts"]
     assert set(counts) == {"OK", "MAX_ITERATIONS"} and sum(counts.values()) == 15000
@@ -186,9 +186,9 @@ def test_step_statistics_cover_every_step_whatever_log_every_keeps():
     for key, p in (("median_us", 50), ("p99_us", 99)):  # nearest rank, within the histogram's 0.481 %
         exact = sorted_us[max(0, int(np.ceil(p / 100 * sorted_us.size - 1e-9)) - 1)]
         assert c[key] == pytest.approx(exact, rel=0.00481 + 1e-6)
-    assert experiments.compute_stats(full) == c
+    assert runs.compute_stats(full) == c
     with pytest.raises(ValueError, match="compute_stats: expected a SimResult or a RunLog"):
-        experiments.compute_stats(column)
+        runs.compute_stats(column)
 
 
 def test_compare_builds_each_object_once(monkeypatch):
@@ -218,14 +218,14 @@ def test_run_log_load_rejects_other_files(tmp_path):
     p = tmp_path / "other.npz"
     np.savez(p, a=np.zeros(3))
     with pytest.raises(ValueError, match="not a veloce-rt run log"):
-        experiments.RunLog.load(p)
+        runs.RunLog.load(p)
 
 
 def test_improvement_pct():
-    assert experiments.improvement_pct(4.0, 3.0) == pytest.approx(25.0)
-    assert experiments.improvement_pct(2.0, 3.0) == pytest.approx(-50.0)
-    assert np.isnan(experiments.improvement_pct(0.0, 1.0))
-    assert np.isnan(experiments.improvement_pct(1e-15, 0.1))
+    assert runs.improvement_pct(4.0, 3.0) == pytest.approx(25.0)
+    assert runs.improvement_pct(2.0, 3.0) == pytest.approx(-50.0)
+    assert np.isnan(runs.improvement_pct(0.0, 1.0))
+    assert np.isnan(runs.improvement_pct(1e-15, 0.1))
 
 
 def test_plant_spec_mismatch_and_sensors():

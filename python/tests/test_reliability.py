@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import veloce_rt as vr
-from veloce_rt import atomic, cli, comparison, config, experiments, runs
+from veloce_rt import atomic, cli, comparison, config, resultdir, runs
 from veloce_rt import harness as vr_harness
 from veloce_rt import reproduce as reproduce_module
 
@@ -117,7 +117,7 @@ def test_full_or_read_only_disk_is_one_line_and_leaves_no_partial_file(code, wor
     # Nothing half-written: no log, no temporary file, no manifest; the directory says why.
     assert not list(out.rglob("*.npz")) and not list(out.rglob("*.tmp"))
     assert not (out / "manifest.json").exists()
-    assert (out / experiments.INCOMPLETE).exists()
+    assert (out / resultdir.INCOMPLETE).exists()
 
 
 def test_a_write_that_fails_midway_keeps_the_previous_file(tmp_path, monkeypatch):
@@ -188,9 +188,9 @@ def test_a_subprocess_error_has_no_traceback(tmp_path):
 
 def test_a_complete_directory_has_its_manifest_and_no_temporary_files(complete_dir):
     assert (complete_dir / "manifest.json").exists()
-    assert not (complete_dir / experiments.INCOMPLETE).exists()
+    assert not (complete_dir / resultdir.INCOMPLETE).exists()
     assert not list(complete_dir.rglob("*.tmp"))
-    experiments.check_complete(complete_dir)
+    resultdir.check_complete(complete_dir)
 
 
 def test_plot_refuses_a_directory_without_manifest(complete_dir, tmp_path, capsys):
@@ -241,7 +241,7 @@ def test_ctrl_c_during_reproduce_marks_the_directory_and_plot_refuses_it(tmp_pat
     err = capsys.readouterr().err
     assert "interrupted" in err and "Traceback" not in err
     assert not (out / "manifest.json").exists(), "the stale manifest must not make the directory look complete"
-    assert "interrupted" in (out / experiments.INCOMPLETE).read_text()
+    assert "interrupted" in (out / resultdir.INCOMPLETE).read_text()
     assert list((out / "logs").glob("*.npz")), "the logs written before Ctrl-C are there, marked incomplete"
     assert _run(["plot", str(out)]) == cli.EXIT_ERROR
     assert "incomplete" in _one_line_error(capsys)
@@ -255,10 +255,10 @@ def vr_scenario_short():
 
 def test_a_new_run_into_an_old_directory_replaces_the_marker(complete_dir, tmp_path):
     out = _copy(complete_dir, tmp_path / "d")
-    experiments.mark_incomplete(out, "test")
+    resultdir.mark_incomplete(out, "test")
     assert cli.main(["simulate", *FAST, "--out", str(out), "--no-figures"]) == 0
-    assert not (out / experiments.INCOMPLETE).exists()
-    experiments.check_complete(out)
+    assert not (out / resultdir.INCOMPLETE).exists()
+    resultdir.check_complete(out)
 
 
 def test_bench_and_sweep_outputs_end_with_a_manifest(tmp_path):
@@ -297,7 +297,7 @@ def test_log_every_must_be_a_positive_integer(bad):
 
 def test_the_log_converts_to_numpy_without_a_copy():
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.02)
-    for name in experiments.LOG_ARRAYS:
+    for name in runs.LOG_ARRAYS:
         if name == "t":  # derived from the row index, not stored (SimulationLog::time)
             continue
         a, b = getattr(r, name), getattr(r, name)
@@ -319,11 +319,11 @@ STORED_BYTES_PER_ROW = 2 * 4 * 8 + 7 * 4 * 4 + 2 * 4 + 2 * 4 + 1
 
 def test_a_log_row_stores_193_bytes_and_time_and_poses_are_derived():
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.01, log_every=1)
-    stored = sum(getattr(r, name).nbytes for name in experiments.LOG_ARRAYS if name != "t")
+    stored = sum(getattr(r, name).nbytes for name in runs.LOG_ARRAYS if name != "t")
     stored += r.iteration_bound.nbytes
     assert stored == r.steps * STORED_BYTES_PER_ROW == r.steps * 193
     assert r.compute_us.dtype == np.float32 and r.cost.dtype == np.float32 and r.status.dtype == np.int8
-    for name in experiments.LOG_DERIVED:  # built on access: a new array each time, no view of the log
+    for name in runs.LOG_DERIVED:  # built on access: a new array each time, no view of the log
         a, b = getattr(r, name), getattr(r, name)
         assert a.dtype == np.float64 and not np.shares_memory(a, b) and not a.flags.writeable, name
 
@@ -335,15 +335,15 @@ def test_the_measured_and_true_values_are_rebuilt_in_double_from_the_float_error
     from veloce_rt.config import ControllerSpec, ScenarioSpec
 
     r = vr.simulate(vr.PD(), vr.paper_scenario(), duration=0.3)
-    for name, (desired, error) in experiments.LOG_DERIVED.items():
+    for name, (desired, error) in runs.LOG_DERIVED.items():
         d, e = getattr(r, desired), getattr(r, error)
         assert d.dtype == np.float64 and e.dtype == np.float32
         np.testing.assert_array_equal(getattr(r, name), d - e.astype(np.float64))
         assert np.max(np.abs(e)) > 1e-6, name  # a real error is stored
-    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
-    for name in experiments.LOG_DERIVED:
+    lg = runs.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
+    for name in runs.LOG_DERIVED:
         assert name in lg and name not in lg.arrays
-        np.testing.assert_array_equal(lg[name], lg[experiments.LOG_DERIVED[name][0]] - lg[experiments.LOG_DERIVED[name][1]].astype(np.float64))
+        np.testing.assert_array_equal(lg[name], lg[runs.LOG_DERIVED[name][0]] - lg[runs.LOG_DERIVED[name][1]].astype(np.float64))
 
 
 def test_a_600000_row_log_peaks_under_200_mb():
@@ -384,7 +384,7 @@ def test_the_command_line_with_figures_peaks_under_200_mb_on_600000_rows(tmp_pat
     rc, peak_kib = (int(v) for v in res.stdout.split()[-2:])
     assert rc == 0
     assert len(list(out.glob("fig*.png"))) == 7
-    assert experiments.RunLog.load(out / "logs" / "pd.npz").meta["steps"] == 600000
+    assert runs.RunLog.load(out / "logs" / "pd.npz").meta["steps"] == 600000
     assert peak_kib * 1024 < 200e6, peak_kib
 
 
@@ -392,7 +392,7 @@ def test_figure_logs_keep_every_extreme_and_the_legends_rms_of_the_whole_log():
     from veloce_rt import plots
     from veloce_rt.config import ControllerSpec, ScenarioSpec
 
-    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("paper", duration=13.0))
+    lg = runs.run(ControllerSpec("pd"), scenario=ScenarioSpec("paper", duration=13.0))
     n = lg.meta["steps"]
     window = plots.zoom_window([lg])
     small = plots.figure_log(lg, window, max_points=2000)
@@ -430,13 +430,13 @@ def test_a_log_written_before_the_errors_were_stored_still_loads_and_draws(tmp_p
     from veloce_rt import plots
     from veloce_rt.config import ControllerSpec, ScenarioSpec
 
-    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.3))
+    lg = runs.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.3))
     old = {k: v for k, v in lg.arrays.items() if not k.endswith("_error")}
-    old.update({k: lg[k] for k in experiments.LOG_DERIVED})
+    old.update({k: lg[k] for k in runs.LOG_DERIVED})
     runs.RunLog("old", lg.meta, old).save(tmp_path / "old.npz")
-    back = experiments.RunLog.load(tmp_path / "old.npz")
+    back = runs.RunLog.load(tmp_path / "old.npz")
     assert "X" in back.arrays and "X_error" not in back.arrays and "X_error" in back
-    for measured, (desired, error) in experiments.LOG_DERIVED.items():
+    for measured, (desired, error) in runs.LOG_DERIVED.items():
         np.testing.assert_array_equal(back[measured], lg[measured])
         np.testing.assert_array_equal(back[error], back[desired] - back[measured])
         np.testing.assert_allclose(back[error], lg[error], rtol=1e-6, atol=1e-12)
@@ -447,12 +447,12 @@ def test_a_log_written_before_the_errors_were_stored_still_loads_and_draws(tmp_p
 def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
     from veloce_rt.config import ControllerSpec, ScenarioSpec
 
-    lg = experiments.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
+    lg = runs.run(ControllerSpec("pd"), scenario=ScenarioSpec("short", duration=0.2))
     p = lg.save(tmp_path / "a.npz")
     with zipfile.ZipFile(p) as zf:
         assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in zf.infolist())
-    back = experiments.RunLog.load(p)
-    for k in experiments.LOG_FLOAT32:
+    back = runs.RunLog.load(p)
+    for k in runs.LOG_FLOAT32:
         assert back[k].dtype == np.float32, k
         np.testing.assert_allclose(back[k], lg[k], rtol=1e-6, atol=1e-6 * (np.abs(lg[k]).max() + 1e-30))
     for k in ("t", "X", "X_d", "X_true", "q", "q_d", "q_true", "iterations", "status"):
@@ -461,14 +461,14 @@ def test_logs_are_compressed_float32_where_the_resolution_allows(tmp_path):
     with zipfile.ZipFile(p) as zf:  # the errors are stored, the measured values rebuilt on load
         assert {"X_error.npy", "q_true_error.npy", "X_d.npy"} <= set(zf.namelist())
         assert "X.npy" not in zf.namelist()
-    raw = sum(np.asarray(lg[k]).nbytes for k in experiments.LOG_ARRAYS)
+    raw = sum(np.asarray(lg[k]).nbytes for k in runs.LOG_ARRAYS)
     assert p.stat().st_size < 0.6 * raw
 
 
 def test_cli_log_every(tmp_path):
     out = tmp_path / "o"
     assert cli.main(["simulate", *FAST, "--log-every", "5", "--out", str(out), "--no-figures"]) == 0
-    lg = experiments.RunLog.load(next((out / "logs").glob("*.npz")))
+    lg = runs.RunLog.load(next((out / "logs").glob("*.npz")))
     assert lg.meta["log_every"] == 5 and lg["t"].shape == (100,)
     assert lg.meta["simulated_steps"] == 500
 
@@ -1267,7 +1267,7 @@ def _fake_sweep(monkeypatch):
 _SWEEP_MEMORY_PROBE = """
 import json, sys, tracemalloc
 from pathlib import Path
-from veloce_rt import experiments, sweep
+from veloce_rt import resultdir, runs, sweep
 from veloce_rt.config import ControllerSpec
 result = {"metrics": {"rmse_tra_mm": 1.0, "rmse_rot_deg": 1.0, "rmse_q_deg": 1.0, "max_abs_torque": 1.0},
           "metrics_true": {}, "error": "", "compute": {"median_us": 1.0, "p99_us": 1.0}, "mean_iterations": 0.0,
@@ -1280,7 +1280,7 @@ peaks = {}
 for points in (100, 300, 3000):  # the first, unmeasured, pays the one-time costs (imports, caches)
     spec = sweep.SweepSpec([sweep.parse_axis(f"reference.kp=1:1000:{points}")], reference=ControllerSpec("pd"),
                            candidate=ControllerSpec("pd"))
-    out = experiments.prepare_out_dir(root / str(points))
+    out = resultdir.prepare_out_dir(root / str(points))
     tracemalloc.start()
     chunks = sweep.iter_sweep(spec, None, progress=False, force=True, chunk_points=100)
     sweep.write_streamed(chunks, spec.to_dict(), points, out)

@@ -7,7 +7,6 @@
 namespace veloce {
 
 constexpr double kDefaultPeriod = 1e-4;  //!< T_e of Table II [s]: 10 kHz
-constexpr int kDof = 4;  //!< VELOCE has four actuated joints and four Cartesian DOF (x, y, z, α)
 
 using Vec3 = Eigen::Matrix<double, 3, 1>;
 using Vec4 = Eigen::Matrix<double, 4, 1>;
