@@ -89,23 +89,65 @@ void apply_option(Settings& s, const HarnessOptions& o, const char* option, cons
 
 // The settings of a controller: defaults, the period, the kind's, the config's, the legacy
 // options, the spec's. The period must stay the loop's.
+// The value of the time_budget_us setting of s (0 when it has none).
+template <class Settings>
+double time_budget_of(const Settings& s) {
+  double us = 0.0;
+  for_each_leaf(s, [&](const LeafField& leaf, const auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, double>) {
+      if (leaf.flat == std::string("time_budget_us")) us = member;
+    }
+  });
+  return us;
+}
+
+// Which layer set time_budget_us last: typed lists the paths each layer set, in order, and
+// [0, config_end) are the config's, [config_end, options_end) the legacy options', the rest
+// the spec's.
+std::string time_budget_source(const HarnessOptions& o, const TypedKeys& typed, std::size_t config_end,
+                               std::size_t options_end) {
+  std::string source = "default";
+  for (std::size_t i = 0; i < typed.size(); ++i) {
+    const std::string& path = typed[i].first;
+    const std::string leaf = path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1);
+    if (leaf != "time_budget_us") continue;
+    source = i < config_end ? "--config " + o.config_path : i < options_end ? "--time-budget-us" : "--controller";
+  }
+  return source;
+}
+
+// The settings of a controller: defaults, the period, the kind's, the harness's default time
+// budget, the config's, the legacy options, the spec's. The period must stay the loop's.
 template <class Settings>
 Settings build_settings(const HarnessOptions& o, const toml::table* config_table, const Assignments& spec,
-                        TypedKeys& typed) {
+                        TypedKeys& typed, TimeBudget& budget) {
   Settings s;
   const double period_s = o.period_us / 1e6;
   apply_period(s, period_s, "period");
   const ControllerKindInfo* info = find_controller_kind(o.controller_kind);
   if (info != nullptr) check(apply_assignments(s, info->fixed_settings), o.controller_kind);
+  // The default budget goes under everything the user types (time_budget.hpp): an explicit
+  // value, 0 included, replaces it.
+  budget.applies = has_keyword(s, "time_budget_us");
+  if (budget.applies) {
+    check(assign_setting(s, "time_budget_us", toml::value<double>(default_time_budget_us(o.period_us))),
+          "the default time budget");
+  }
   if (config_table != nullptr) {
     check(apply_table(s, *config_table, {"kind", "label", "model"}, "", &typed), "--config " + o.config_path);
   }
+  const std::size_t config_end = typed.size();
   if (o.algorithm_given) apply_option(s, o, "--algorithm", "algorithm", toml::value<std::string>(o.algorithm), typed);
   if (o.horizon_given) apply_option(s, o, "--horizon", "horizon", toml::value<int64_t>(o.horizon), typed);
   if (o.time_budget_given) {
     apply_option(s, o, "--time-budget-us", "time_budget_us", toml::value<double>(o.time_budget_us), typed);
   }
+  const std::size_t options_end = typed.size();
   check(apply_assignments(s, spec, &typed), "--controller " + o.controller_kind);
+  if (budget.applies) {
+    budget.us = time_budget_of(s);
+    budget.source = time_budget_source(o, typed, config_end, options_end);
+  }
   for_each_leaf(s, [&](const LeafField& leaf, const auto& member) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, double>) {
       if (leaf.flat == std::string("period") && member != period_s) {
@@ -143,7 +185,8 @@ template <class C, class Settings>
 ControllerSetup build(const HarnessOptions& o, const toml::table* ct, const Assignments& spec,
                       const Params* model_params) {
   TypedKeys typed;
-  const Settings s = build_settings<Settings>(o, ct, spec, typed);
+  TimeBudget budget;
+  const Settings s = build_settings<Settings>(o, ct, spec, typed, budget);
   std::unique_ptr<C> c;
   try {
     if constexpr (std::is_constructible_v<C, const Model&, const Settings&>) {
@@ -161,6 +204,7 @@ ControllerSetup build(const HarnessOptions& o, const toml::table* ct, const Assi
     throw InvalidArgument("--controller " + o.controller_kind + ": " + name_as_typed(body, s, typed));
   }
   ControllerSetup setup = setup_of(std::move(c));
+  setup.time_budget = budget;
   if (model_params != nullptr) setup.model_json = fields_json(*model_params);
   return setup;
 }

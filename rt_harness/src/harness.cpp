@@ -85,6 +85,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   report.options.controller = built.kind;  // a --config's [controller] kind when --controller was not given
   report.options.controller_kind = built.kind_name;
   report.controller_settings_json = setup.settings_json;
+  report.time_budget = setup.time_budget;
   if (!setup.model_json.empty()) report.controller_model_json = setup.model_json;
   if (setup.uses_plant) {
     report.plant_json = built.plant_json;
@@ -184,6 +185,7 @@ int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostr
       report.controller_name = built.controller.controller->name();
       report.controller_kind = built.kind_name;
       report.controller_settings_json = built.controller.settings_json;
+      report.time_budget = built.controller.time_budget;
       if (!built.controller.model_json.empty()) report.controller_model_json = built.controller.model_json;
       if (built.controller.uses_plant) report.plant_json = built.plant_json;
       write_settings_json(report, out);

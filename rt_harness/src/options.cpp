@@ -410,8 +410,9 @@ loop
                                 as KIND:horizon=N
   --time-budget-us U            the setting time_budget_us (exfast): the solver's budget per
                                 step; the step then returns its best iterate with status
-                                time_limit (default 0: none). These three are refused by a
-                                kind without the setting
+                                time_limit (default: 40 % of --period-us, unless the config or
+                                the spec sets time_budget_us; 0: none). These three are
+                                refused by a kind without the setting
   --duration-s T                run time [s] (default 1)
   --cycles N                    run N periods instead of --duration-s
   --period-us P                 control period [us] (default 100: 10 kHz)

@@ -41,12 +41,34 @@ void optional_string(JsonWriter& w, const char* name, const std::string& s) {
 
 double cycle_time_s(const Report& r, long cycle) { return static_cast<double>(cycle) * r.options.period_us / 1e6; }
 
-// The controller object: name, kind, every setting and every parameter of its model.
+// The controller object: name, kind, every setting, every parameter of its model, and the
+// solver's time budget with its source (null for a controller without the setting).
 void write_controller(JsonWriter& w, const Report& r) {
   w.key("controller").begin_object().field("name", r.controller_name).field("kind", r.controller_kind);
   w.key("settings").raw(r.controller_settings_json);
   w.key("model").raw(r.controller_model_json);
+  w.key("time_budget");
+  if (r.time_budget.applies) {
+    w.begin_object().field("us", r.time_budget.us).field("source", r.time_budget.source);
+    w.field("default_fraction_of_period", kDefaultTimeBudgetFraction).end_object();
+  } else {
+    w.null();
+  }
   w.end_object();
+}
+
+// "40 us (default: 40 % of the period)", "none (--time-budget-us)", ...: the summary's words.
+std::string describe_budget(const TimeBudget& b) {
+  std::ostringstream s;
+  if (b.us > 0.0) {
+    s << b.us << " us";
+  } else {
+    s << "none";
+  }
+  s << " (" << b.source;
+  if (b.source == "default") s << ": " << 100.0 * kDefaultTimeBudgetFraction << " % of the period";
+  s << ")";
+  return s.str();
 }
 
 }  // namespace
@@ -361,6 +383,7 @@ void write_summary(const Report& r, std::ostream& out) {
   std::snprintf(line, sizeof line, "  CPU: TET/period %.1f %% mean, %.1f %% max; (TET + plant)/period %.1f %% mean\n",
                 100 * st.utilisation_mean, 100 * st.utilisation_max, 100 * st.loop_load_mean);
   out << line;
+  if (r.time_budget.applies) out << "  solver time budget: " << describe_budget(r.time_budget) << "\n";
   out << "  controller: iterations mean " << st.iterations.mean << ", max " << st.iterations.max << "; status";
   for (int i = 0; i < kStatusCount; ++i) {
     if (st.status_counts[static_cast<std::size_t>(i)] > 0) {

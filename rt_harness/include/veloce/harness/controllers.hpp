@@ -12,6 +12,7 @@
 #include <veloce/plant.hpp>
 
 #include <veloce/harness/options.hpp>
+#include <veloce/harness/time_budget.hpp>
 
 namespace veloce::harness {
 
@@ -34,6 +35,7 @@ struct ControllerSetup {
   std::string settings_json;   //!< a JSON object with every setting
   std::string model_json;      //!< every parameter of the controller's model; "" when it has none (pd, none)
   bool uses_plant = true;      //!< false for the baseline: no plant is stepped
+  TimeBudget time_budget;      //!< the solver's budget and what set it (time_budget.hpp)
 };
 
 //! Everything a run builds from its options before the loop: the controller on its model, and
@@ -49,7 +51,8 @@ struct RunSetup {
 };
 
 //! Builds the controller and the plant of a run: the kind's defaults (Table II), its fixed
-//! settings (pd_observer: nmpc=false), the --config file's, --algorithm / --horizon /
+//! settings (pd_observer: nmpc=false), the harness's default time budget (time_budget.hpp;
+//! kinds with the setting time_budget_us), the --config file's, --algorithm / --horizon /
 //! --time-budget-us (each the spec assignment of its flat keyword; refused by a kind without
 //! it), then the --controller spec's; the control period is the loop's. Throws
 //! InvalidArgument with a one-line message naming the setting, the option or the file when

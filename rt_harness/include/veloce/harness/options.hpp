@@ -63,8 +63,10 @@ struct HarnessOptions {
   bool algorithm_given = false;  //!< --algorithm was given (it then overrides the config's)
   int horizon = 1;            //!< --horizon: N_p of exfast and nlopt (Table II: 1)
   bool horizon_given = false;  //!< --horizon was given (it then overrides the config's)
-  double time_budget_us = 0.0;  //!< --time-budget-us: exfast solver budget per step [µs]; 0: none
-  bool time_budget_given = false;  //!< --time-budget-us was given
+  //! --time-budget-us: exfast solver budget per step [µs]; 0: none. Read only when given: without
+  //! it the budget is the config's or spec's, else 40 % of the period (time_budget.hpp)
+  double time_budget_us = 0.0;
+  bool time_budget_given = false;  //!< --time-budget-us was given (an explicit 0 turns the budget off)
   double duration_s = 1.0;    //!< --duration-s; ignored when cycles > 0
   long cycles = 0;            //!< --cycles; 0: duration_s / period
   int period_us = 100;        //!< --period-us: T_e [µs]

@@ -11,6 +11,7 @@
 #include <veloce/harness/realtime.hpp>
 #include <veloce/harness/statistics.hpp>
 #include <veloce/harness/system_info.hpp>
+#include <veloce/harness/time_budget.hpp>
 
 namespace veloce::harness {
 
@@ -28,6 +29,7 @@ struct Report {
   std::string controller_settings_json = "{}";  //!< a JSON object
   std::string controller_model_json = "null";   //!< the model's parameters (Params), or null (pd, none)
   std::string plant_json = "null";              //!< {model, options, true_params}, or null (baseline)
+  TimeBudget time_budget;                       //!< the solver's budget and its source (time_budget.hpp)
   std::string reference;                        //!< what the controller tracks
   FaultPlan faults;
   LoopResult loop;
