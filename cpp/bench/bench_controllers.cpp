@@ -88,11 +88,12 @@ void BM_ExFastStep(benchmark::State& state) {
   run(state, controller);
 }
 
-// The same with the active-set solves before the fast gradient iteration in each box QP
-// (FastGradientSettings::active_set_solves; off by default, docs/controllers.md).
-void BM_ExFastActiveSetStep(benchmark::State& state) {
+// The same with the fast gradient method alone in each box QP, without the active-set phase
+// that the default runs first (FastGradientSettings::active_set_solves = 0: the default
+// before; docs/controllers.md, "The box QP's active-set phase").
+void BM_ExFastGradientOnlyStep(benchmark::State& state) {
   ExFastNmpcPdSettings s = horizon_settings(state);
-  s.solver.active_set_solves = 8;
+  s.solver.active_set_solves = 0;
   ExFastNmpcPd controller(Model{}, s);
   run(state, controller);
 }
@@ -117,7 +118,7 @@ BENCHMARK(BM_ExFastStep)
     ->Args({20, 10})
     ->UseManualTime()
     ->MinTime(1.0);
-BENCHMARK(BM_ExFastActiveSetStep)
+BENCHMARK(BM_ExFastGradientOnlyStep)
     ->Args({1, 1})
     ->Args({20, 10})
     ->UseManualTime()

@@ -40,5 +40,5 @@ int main(int argc, char** argv){ if (argc > 1 && std::strcmp(argv[1], "plants") 
  run("q = 2",[](auto&s){s.parameterization.q=2;});
  run("N_p 5",[](auto&s){s.cost.horizon=5;});
  run("max_iterations 10",[](auto&s){s.solver.max_iterations=10;});
- run("active_set_solves 8",[](auto&s){s.solver.active_set_solves=8;});
+ run("active_set_solves 0 (fast gradient alone)",[](auto&s){s.solver.active_set_solves=0;});
 }

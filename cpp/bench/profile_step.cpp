@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   const int horizon = argc > 1 ? std::atoi(argv[1]) : 1;
   const int periods = argc > 2 ? std::atoi(argv[2]) : 1;
   const int replays = argc > 3 ? std::atoi(argv[3]) : 1;
-  const int active_set_solves = argc > 4 ? std::atoi(argv[4]) : 0;
+  const int active_set_solves = argc > 4 ? std::atoi(argv[4]) : FastGradientSettings{}.active_set_solves;
   const int only_iterations = argc > 5 ? std::atoi(argv[5]) : -1;
   if (horizon < 1 || periods < 1 || replays < 1 || active_set_solves < 0 || active_set_solves > 64 ||
       (only_iterations >= 0 && replays < 2)) {

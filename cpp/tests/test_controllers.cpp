@@ -148,6 +148,9 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
   s.solver.max_linearizations = 2;
   s.solver.tolerance = 0.0;  // stops early only on an exactly stationary point
   s.solver.cost_tolerance = 0.0;
+  // The fast gradient method alone: at tolerance 0 its QPs run to their cap (the active-set
+  // phase would solve many exactly first; its cap is checked below).
+  s.solver.active_set_solves = 0;
   ExFastNmpcPd c(model(), s);
   int worst = 0, capped = 0;
   closed_loop(c, 2000, [&](int, const Measurement&, const StepInfo& info, const Vec4&) {
@@ -184,7 +187,7 @@ TEST(ExFastNmpcPd, IterationsAreBoundedByTheCap) {
 class Certificate : public ::testing::TestWithParam<int> {};
 
 TEST_P(Certificate, MeasuredIterationsNeverExceedTheBound) {
-  for (int active_set_solves : {0, 8}) {
+  for (int active_set_solves : {0, FastGradientSettings{}.active_set_solves}) {
     ExFastNmpcPdSettings s;
     s.cost.horizon = GetParam();
     s.solver.active_set_solves = active_set_solves;

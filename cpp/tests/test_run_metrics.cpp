@@ -267,15 +267,18 @@ TEST(LogHistogram, OutOfRangeAndEmpty) {
 }
 
 TEST(RunMetrics, StepStatisticsCoverEveryStep) {
-  // An Ex-Fast NMPC-PD with N_p = 10 capped at two linearizations: 159 of the 15 000 steps end
-  // at the cap, the others ok, so the counts have two non-zero entries. At log_every = 1 the
-  // accumulated figures equal the full log's; at log_every = 10 (a tenth of the rows) the
-  // deterministic ones are the same as at 1.
+  // An Ex-Fast NMPC-PD with N_p = 10 capped at two linearizations, its box QPs solved by the
+  // fast gradient method alone (within the tolerance, not exactly as the default's active-set
+  // phase does, with which no step reaches this cap): 159 of the 15 000 steps end at the cap,
+  // the others ok, so the counts have two non-zero entries. At log_every = 1 the accumulated
+  // figures equal the full log's; at log_every = 10 (a tenth of the rows) the deterministic
+  // ones are the same as at 1.
   const Model model;
   const PointToPointTrajectory traj = paper_scenario(model);
   ExFastNmpcPdSettings settings;
   settings.cost.horizon = 10;
   settings.solver.max_linearizations = 2;
+  settings.solver.active_set_solves = 0;
   RunMetrics thinned_metrics;
   SimulationLog full;
   for (int every : {1, 10}) {

@@ -166,15 +166,15 @@ bool cholesky_solve_in_place(M K, V& r) noexcept {
 //! The stopping test is the one of the nonlinear solver: max |x − Proj(x − ∇m(x) ./ D)| ≤ tol.
 //!
 //! active_set_solves > 0 allows, when the unconstrained minimizer leaves the box, up to that
-//! many Newton solves on a guessed active set before the fast gradient iteration (a
-//! primal-dual active-set step, Hintermüller, Ito and Kunisch, SIAM J. Optim. 13(3), 2002):
-//! coordinates that leave the box are fixed at the bound they cross, fixed ones whose
-//! gradient points into the box are freed, and the free ones are solved exactly. A point
-//! that passes the stopping test is returned; otherwise the fast gradient method runs as
-//! without them. Each solve counts as one iteration (against max_iterations too) and the
-//! certificate grows by their cap: iterations ≤ active_set_solves + the fast gradient bound,
-//! a priori. With them the first projected step is tested before any solve (as the fast
-//! gradient loop would). Off (0) by default: see FastGradientSettings::active_set_solves.
+//! many exact solves of a primal active-set method before the fast gradient iteration (the
+//! phase below; docs/controllers.md, "The box QP's active-set phase"): each minimizes m with a
+//! working set of coordinates held at their bounds, and the phase ends at the QP's solution,
+//! exact to rounding, after finitely many solves (on closed-loop states at most 7,
+//! cpp/tests/test_box_qp_closed_loop.cpp). Each solve counts as one iteration (against
+//! max_iterations too) and the certificate grows by their cap: iterations ≤ active_set_solves
+//! + the fast gradient bound, a priori, since a phase that reaches its cap without the solution
+//! hands over to the fast gradient method from the same first projected step as without it.
+//! FastGradientSettings::active_set_solves sets the cap (10 by default).
 template <class V, class M>
 BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper, const V& p, double tolerance,
                          int max_iterations, V& x, V& D, int active_set_solves = 0) noexcept {
@@ -222,68 +222,99 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
   int solves = 0;  // active-set solves done
   if (definite) {
     const V w = Li * g.cwiseProduct(s);
-    V z = p - s.cwiseProduct(Li.transpose() * w);  // the unconstrained minimizer
-    // Either the unconstrained minimizer or the first projected step (which lands on the
-    // bounds that are active) is often the solution already.
+    const V z = p - s.cwiseProduct(Li.transpose() * w);  // the unconstrained minimizer
     if (inside(z) && stationary(z)) {
       certify_by_trace();
       x = z;
       out.converged = true;
       return out;
     }
-    if (active_set_solves > 0 && stationary(x)) {
-      certify_by_trace();
-      out.converged = true;
-      return out;
-    }
-    // The active-set solves. state: 0 free, −1 at the lower bound, +1 at the upper one.
+    // The primal active-set phase (Nocedal and Wright, Numerical Optimization, 2nd ed.,
+    // Algorithm 16.3, on bounds): from a feasible point and a working set of bounds it lies
+    // on (below), each solve minimizes m exactly with the working
+    // set's coordinates held at their bounds; a step that would leave the box stops at the
+    // first bound it meets, which joins the set; at the set's minimizer the bound whose
+    // multiplier has the wrong sign (the gradient pulls it inside) most strongly leaves it,
+    // and with none the point is the QP's solution. m is strictly convex (definite), so m
+    // falls from one set's minimizer to the next and no set returns: the phase ends after
+    // finitely many solves. (The primal-dual active-set step of Hintermüller, Ito and Kunisch
+    // that was here before can cycle where H is no M-matrix: on fast closed-loop states it ran
+    // into a cap of 64 solves.)
     const int n = static_cast<int>(g.size());
-    V state = V::Zero(n);
-    // The solves count against max_iterations, with one iteration left for the first step.
     const int solve_cap = std::min(active_set_solves, max_iterations - 1);
-    while (solves < solve_cap) {
-      const V grad_z = g + H * (z - p);
-      bool changed = false;
-      for (int i = 0; i < n; ++i) {
-        double next = state[i];
-        if (state[i] == 0.0) {
-          next = z[i] < lower[i] ? -1.0 : (z[i] > upper[i] ? 1.0 : 0.0);
-        } else if (state[i] * grad_z[i] > 0.0) {
-          next = 0.0;  // the multiplier has the wrong sign: the cost pulls it back inside
-        }
-        changed = changed || next != state[i];
-        state[i] = next;
+    // The first working set: the bounds the unconstrained minimizer crosses (on these QPs the
+    // best guess of the three tried on closed-loop states: the bounds of the first projected
+    // step, or none from p, took more solves), with the point p moved onto them (feasible:
+    // p lies in the box).
+    V state = V::Zero(n);  // 0 free, −1 held at the lower bound, +1 at the upper one
+    V y = p;
+    for (int i = 0; i < n; ++i) {
+      if (z[i] < lower[i]) {
+        state[i] = -1.0;
+        y[i] = lower[i];
+      } else if (z[i] > upper[i]) {
+        state[i] = 1.0;
+        y[i] = upper[i];
       }
-      if (!changed) break;
-      // K d = r: the rows of H on the free coordinates, identity rows on the fixed ones.
+    }
+    while (solves < solve_cap) {
+      // The Newton step on the free coordinates: K d = −∇m(y), K = H on the free rows and
+      // columns, identity rows (d = 0) on the held ones.
       M K = H;
-      V r = V::Zero(n);
+      V d = -(g + H * (y - p));
       for (int i = 0; i < n; ++i) {
         if (state[i] != 0.0) {
           K.row(i).setZero();
           K.col(i).setZero();
           K(i, i) = 1.0;
-          r[i] = (state[i] < 0.0 ? lower[i] : upper[i]) - p[i];
+          d[i] = 0.0;
         }
-      }
-      for (int i = 0; i < n; ++i) {
-        if (state[i] != 0.0) continue;
-        double v = -g[i];
-        for (int j = 0; j < n; ++j) {
-          if (state[j] != 0.0) v -= H(i, j) * r[j];
-        }
-        r[i] = v;
       }
       ++solves;
-      if (!cholesky_solve_in_place(K, r)) break;
-      z = p + r;
-      if (inside(z) && stationary(z)) {
-        certify_by_trace();
-        x = z;
-        out.iterations = 1 + solves;
-        out.converged = true;
-        return out;
+      if (!cholesky_solve_in_place(K, d)) break;
+      // The longest step along d within the box, at most the full one, and the bound it meets.
+      double alpha = 1.0;
+      int blocking = -1;
+      for (int i = 0; i < n; ++i) {
+        if (state[i] != 0.0) continue;
+        if (d[i] < 0.0 && y[i] + d[i] < lower[i] && (lower[i] - y[i]) / d[i] < alpha) {
+          alpha = (lower[i] - y[i]) / d[i];
+          blocking = i;
+        } else if (d[i] > 0.0 && y[i] + d[i] > upper[i] && (upper[i] - y[i]) / d[i] < alpha) {
+          alpha = (upper[i] - y[i]) / d[i];
+          blocking = i;
+        }
       }
+      alpha = std::max(alpha, 0.0);
+      y += alpha * d;
+      if (blocking >= 0) {
+        state[blocking] = d[blocking] < 0.0 ? -1.0 : 1.0;
+        y[blocking] = d[blocking] < 0.0 ? lower[blocking] : upper[blocking];
+        continue;
+      }
+      // y minimizes m on the working set. A held coordinate whose gradient points into the
+      // box (state · ∂m > 0) has a multiplier of the wrong sign: the most negative one, in
+      // the scaled metric, is released.
+      const V grad_y = g + H * (y - p);
+      int release = -1;
+      double worst = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const double pull = state[i] * grad_y[i] * s[i];
+        if (pull > worst) {
+          worst = pull;
+          release = i;
+        }
+      }
+      if (release >= 0) {
+        state[release] = 0.0;
+        continue;
+      }
+      if (!stationary(y)) break;  // rounding beyond the tolerance: the fast gradient method decides
+      certify_by_trace();
+      x = y;
+      out.iterations = 1 + solves;
+      out.converged = true;
+      return out;
     }
   }
   certify(definite ? mu_lower_bound_from_inverse_factor(Li) : 0.0);

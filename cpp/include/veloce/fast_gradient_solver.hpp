@@ -59,12 +59,15 @@ struct FastGradientSettings {
   //! times |J| (the cost is optimal to its rounding level) [-]
   double cost_tolerance = 1e-13;
   double time_budget_us = 0.0;  //!< solver time per solve [µs]; 0: no budget (status TIME_LIMIT when hit)
-  //! Gauss–Newton mode: active-set Newton solves tried per box QP before the fast gradient
-  //! iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone. They return the
-  //! exact QP solution instead of one within the tolerance, which the closed loop amplifies
-  //! through the encoder quantization: off by default so that Table III stays as published
-  //! (docs/controllers.md, "Computation time").
-  int active_set_solves = 0;
+  //! Gauss–Newton mode: cap on the exact solves of the box QP's primal active-set phase before
+  //! the fast gradient iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone.
+  //! On closed-loop states the phase ends at the exact solution within 7 solves where the fast
+  //! gradient method took up to 63 iterations (the real-time tail); 10 leaves a margin, and a
+  //! QP that needs more still ends within the certificate (docs/controllers.md, "The box QP's
+  //! active-set phase"). The exact solution differs from the fast gradient one within its
+  //! tolerance, which the closed loop amplifies through the encoder quantization: Table III
+  //! moves in its third digit (measured there).
+  int active_set_solves = 10;
   //! Gauss–Newton mode: a candidate whose cost rose becomes the model of the far side of a
   //! kink, and the next candidate minimizes the larger of the two models (two_piece_model.hpp)
   //! instead of halving the step (docs/controllers.md, "Steps across a kink").
@@ -101,7 +104,7 @@ void visit_fields(S& s, V&& v) {
   v("time_budget_us", s.time_budget_us,
     field_doc("solver time budget per step [us]; 0: none (status TIME_LIMIT when hit)"));
   v("active_set_solves", s.active_set_solves,
-    field_doc("active-set solves per box QP before the fast gradient iteration, 0..64; 0: none"));
+    field_doc("cap on the active-set solves per box QP before the fast gradient iteration, 0..64; 0: none"));
   v("kink_steps", s.kink_steps,
     field_doc("after a rejected step, minimize the larger of the two one-sided models (a kink) instead of halving"));
   v("kink_tolerance", s.kink_tolerance,
