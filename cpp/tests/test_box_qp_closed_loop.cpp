@@ -3,9 +3,10 @@
 // the Ex-Fast NMPC-PD on the paper scenario and on fast pick-and-place moves, then solved by
 // the default method (the active-set phase, then the fast gradient method) and by the fast
 // gradient method alone (the default before). On every one the default's iterations stay
-// within its certificate, it reaches the QP's solution (the fast gradient method run to the
-// exact stopping test) to 1e-9, and its tail is a handful of iterations where the fast
-// gradient method alone takes tens. The figures are printed for docs/controllers.md.
+// within its certificate; where the method alone stops at its first iteration the default
+// returns that same point, elsewhere the QP's solution (the fast gradient method run to the
+// exact stopping test) to 1e-9; and its tail is a handful of iterations where the method
+// alone takes tens. The figures are printed for docs/controllers.md.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -99,6 +100,7 @@ TEST_P(RecordedBoxQps, TheDefaultStaysWithinItsBoundAndReachesTheSolutionInAHand
   const FastGradientSettings defaults;
   std::vector<int> now, before;
   int with_active_bounds = 0;
+  int as_before = 0;  // QPs the default solves as the fast gradient method alone does, to 1e-9
   double worst_gap = 0.0, worst_distance = 0.0, worst_before_distance = 0.0;
   for (std::size_t i = 0; i < qps.size(); ++i) {
     const RecordedQp& q = qps[i];
@@ -114,19 +116,29 @@ TEST_P(RecordedBoxQps, TheDefaultStaysWithinItsBoundAndReachesTheSolutionInAHand
     EXPECT_LE(r.iterations, r.bound) << "QP " << i;
     const double m_star = qp_value(q, x_star);
     worst_gap = std::max(worst_gap, (qp_value(q, x) - m_star) / std::max(1.0, std::abs(m_star)));
-    worst_distance = std::max(worst_distance, (x - x_star).cwiseAbs().maxCoeff());
-    worst_before_distance = std::max(worst_before_distance, (x_fg - x_star).cwiseAbs().maxCoeff());
+    // A QP the fast gradient method finishes in its first iteration (the unconstrained
+    // minimizer, or a first projected step that passes the stopping test) gets that same
+    // point; any other gets the exact solution.
+    if (fg.iterations == 1) {
+      EXPECT_EQ(r.iterations, 1) << "QP " << i;
+      EXPECT_EQ(x, x_fg) << "QP " << i;
+    } else {
+      worst_distance = std::max(worst_distance, (x - x_star).cwiseAbs().maxCoeff());
+    }
+    as_before += (x - x_fg).cwiseAbs().maxCoeff() <= 1e-9 ? 1 : 0;
+    if (fg.iterations > 1) worst_before_distance = std::max(worst_before_distance, (x_fg - x_star).cwiseAbs().maxCoeff());
     now.push_back(r.iterations);
     before.push_back(fg.iterations);
     with_active_bounds += fg.iterations > 1 ? 1 : 0;
   }
-  std::printf("[ %s N_p=%d: %zu QPs, %d with active bounds ] iterations p50/p99/p99.9/max: default %d/%d/%d/%d, "
-              "fast gradient alone %d/%d/%d/%d; |x - x*| max: default %.2e, fast gradient alone %.2e\n",
+  std::printf("[ %s N_p=%d: %zu QPs, %d past the first iteration ] iterations p50/p99/p99.9/max: default "
+              "%d/%d/%d/%d, fast gradient alone %d/%d/%d/%d; |x - x*| max there: default %.2e, fast gradient alone "
+              "%.2e; the same point to 1e-9 on %d QPs\n",
               c.name, c.horizon, qps.size(), with_active_bounds, percentile(now, 0.5), percentile(now, 0.99),
               percentile(now, 0.999), percentile(now, 1.0), percentile(before, 0.5), percentile(before, 0.99),
-              percentile(before, 0.999), percentile(before, 1.0), worst_distance, worst_before_distance);
-  EXPECT_GE(with_active_bounds, c.min_active);  // the recorded QPs exercise the bounds
-  EXPECT_LE(worst_distance, 1e-9);    // the same solution, to 1e-9
+              percentile(before, 0.999), percentile(before, 1.0), worst_distance, worst_before_distance, as_before);
+  EXPECT_GE(with_active_bounds, c.min_active);  // the recorded QPs exercise the active-set phase
+  EXPECT_LE(worst_distance, 1e-9);    // there, the QP's solution, to 1e-9
   EXPECT_LE(worst_gap, 1e-12);
   EXPECT_LE(percentile(now, 1.0), 8);  // a handful: at most 7 solves after the first step, on every QP
   EXPECT_LT(percentile(now, 0.999), percentile(before, 0.999));

@@ -349,6 +349,42 @@ TEST(BoxQp, ActiveSetSolvesKeepTheCertificateAndTheSolution) {
   EXPECT_GT(by_solves, 50);  // the solves replace many fast gradient iterations (86 of 400 here)
 }
 
+// The active-set phase works on copies of H and the vectors at their fixed capacity: no heap,
+// on the unrolled 4-dimensional path and on the runtime-sized one (8 variables at q = 2).
+TEST(BoxQp, TheActiveSetPhaseDoesNotAllocate) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int by_the_phase = 0;
+  for (int n : {4, 8}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      // Prepared outside the counter (the random matrix is heap-allocated).
+      const DecisionMatrix H = random_spd(n, 1e2, rng);
+      const DecisionVector g = DecisionVector::NullaryExpr(n, [&] { return 0.5 * u(rng); });
+      const DecisionVector lower = DecisionVector::Constant(n, -0.2), upper = DecisionVector::Constant(n, 0.2);
+      const DecisionVector p = DecisionVector::Zero(n);
+      DecisionVector x(n), D(n);
+      BoxQpResult r;
+      long allocations = 0;
+      if (n == 4) {
+        const Mat4 H4 = H;
+        const Vec4 g4 = g, l4 = lower, u4 = upper, p4 = p;
+        Vec4 x4, D4;
+        testing::AllocationCounter counter;
+        r = solve_box_qp(H4, g4, l4, u4, p4, 1e-6, 500, x4, D4, 10);
+        allocations = counter.count();
+      } else {
+        testing::AllocationCounter counter;
+        r = solve_box_qp(H, g, lower, upper, p, 1e-6, 500, x, D, 10);
+        allocations = counter.count();
+      }
+      EXPECT_EQ(allocations, 0) << "n = " << n << ", trial " << trial;
+      EXPECT_TRUE(r.converged);
+      by_the_phase += r.iterations >= 2 && r.iterations <= 11 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(by_the_phase, 30);  // the phase ran (the unconstrained minimizer left the box)
+}
+
 TEST(BoxQp, ActiveSetSolvesCountAgainstTheIterationCap) {
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -134,30 +134,49 @@ inline int box_qp_iteration_bound(double mu, double distance2, double tolerance,
   return k < 1e8 ? 1 + static_cast<int>(k) : -1;
 }
 
-//! Solves K d = r in place for a symmetric positive definite K (plain Cholesky on the fixed
-//! capacity, no heap). false when K is not numerically definite.
+//! The Newton step of the active-set phase: solves H_FF d_F = r_F on the free coordinates
+//! (state 0), with d = 0 on the held ones, by an LDLᵀ factorization of the free block gathered
+//! into compact arrays on the stack: one division per free coordinate and no square root. (A
+//! Cholesky of the n × n H with identity rows on the held coordinates cost 4 square roots and
+//! 14 divisions per solve at n = 4, in dependency chains: it made a solve ≈ 3 fast gradient
+//! iterations' instructions but far more of their time.) false when the block is not
+//! numerically definite. d enters holding r.
 template <class M, class V>
-bool cholesky_solve_in_place(M K, V& r) noexcept {
-  const int n = static_cast<int>(K.rows());
-  for (int j = 0; j < n; ++j) {
-    double d = K(j, j);
-    for (int k = 0; k < j; ++k) d -= K(j, k) * K(j, k);
-    if (!(d > 0.0)) return false;
-    K(j, j) = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double v = K(i, j);
-      for (int k = 0; k < j; ++k) v -= K(i, k) * K(j, k);
-      K(i, j) = v / K(j, j);
+bool free_block_newton_step(const M& H, const V& state, V& d) noexcept {
+  const int n = static_cast<int>(H.rows());
+  int free[kMaxDecision];
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (state[i] == 0.0) free[m++] = i;
+  }
+  double L[kMaxDecision][kMaxDecision];  // the unit lower factor, below the diagonal
+  double W[kMaxDecision][kMaxDecision];  // W(i, j) = L(i, j) · D_j
+  double inv_diag[kMaxDecision];         // 1 / D_j
+  for (int j = 0; j < m; ++j) {
+    double dj = H(free[j], free[j]);
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * W[j][k];
+    if (!(dj > 0.0)) return false;
+    inv_diag[j] = 1.0 / dj;
+    for (int i = j + 1; i < m; ++i) {
+      double v = H(free[i], free[j]);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * W[j][k];
+      W[i][j] = v;
+      L[i][j] = v * inv_diag[j];
     }
   }
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < i; ++k) r[i] -= K(i, k) * r[k];
-    r[i] /= K(i, i);
+  double y[kMaxDecision];
+  for (int i = 0; i < m; ++i) {
+    double v = d[free[i]];
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v;
   }
-  for (int i = n - 1; i >= 0; --i) {
-    for (int k = i + 1; k < n; ++k) r[i] -= K(k, i) * r[k];
-    r[i] /= K(i, i);
+  for (int i = m - 1; i >= 0; --i) {
+    double v = y[i] * inv_diag[i];
+    for (int k = i + 1; k < m; ++k) v -= L[k][i] * y[k];
+    y[i] = v;
   }
+  d.setZero();
+  for (int i = 0; i < m; ++i) d[free[i]] = y[i];
   return true;
 }
 
@@ -165,9 +184,11 @@ bool cholesky_solve_in_place(M K, V& r) noexcept {
 //! D receives the diagonal majorizer (row sums of |H|, floored at a tiny positive value).
 //! The stopping test is the one of the nonlinear solver: max |x − Proj(x − ∇m(x) ./ D)| ≤ tol.
 //!
-//! active_set_solves > 0 allows, when the unconstrained minimizer leaves the box, up to that
-//! many exact solves of a primal active-set method before the fast gradient iteration (the
-//! phase below; docs/controllers.md, "The box QP's active-set phase"): each minimizes m with a
+//! active_set_solves > 0 allows, when the unconstrained minimizer leaves the box and the first
+//! projected step does not pass the stopping test (either is returned as the fast gradient
+//! method would return it), up to that many exact solves of a primal active-set method before
+//! the fast gradient iteration (the phase below; docs/controllers.md, "The box QP's active-set
+//! phase"): each minimizes m with a
 //! working set of coordinates held at their bounds, and the phase ends at the QP's solution,
 //! exact to rounding, after finitely many solves (on closed-loop states at most 7,
 //! cpp/tests/test_box_qp_closed_loop.cpp). Each solve counts as one iteration (against
@@ -229,6 +250,14 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
       out.converged = true;
       return out;
     }
+    // The first projected step often passes the stopping test already (a warm start that sits
+    // on the bounds of its solution): it is returned then, as the fast gradient loop would
+    // return it, so these steps cost one iteration and give what the method alone gives.
+    if (active_set_solves > 0 && stationary(x)) {
+      certify_by_trace();
+      out.converged = true;
+      return out;
+    }
     // The primal active-set phase (Nocedal and Wright, Numerical Optimization, 2nd ed.,
     // Algorithm 16.3, on bounds): from a feasible point and a working set of bounds it lies
     // on (below), each solve minimizes m exactly with the working
@@ -258,20 +287,10 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
       }
     }
     while (solves < solve_cap) {
-      // The Newton step on the free coordinates: K d = −∇m(y), K = H on the free rows and
-      // columns, identity rows (d = 0) on the held ones.
-      M K = H;
+      // The Newton step on the free coordinates: H_FF d_F = −∇m(y)_F, d = 0 on the held ones.
       V d = -(g + H * (y - p));
-      for (int i = 0; i < n; ++i) {
-        if (state[i] != 0.0) {
-          K.row(i).setZero();
-          K.col(i).setZero();
-          K(i, i) = 1.0;
-          d[i] = 0.0;
-        }
-      }
       ++solves;
-      if (!cholesky_solve_in_place(K, d)) break;
+      if (!free_block_newton_step(H, state, d)) break;
       // The longest step along d within the box, at most the full one, and the bound it meets.
       double alpha = 1.0;
       int blocking = -1;

@@ -64,9 +64,10 @@ struct FastGradientSettings {
   //! On closed-loop states the phase ends at the exact solution within 7 solves where the fast
   //! gradient method took up to 63 iterations (the real-time tail); 10 leaves a margin, and a
   //! QP that needs more still ends within the certificate (docs/controllers.md, "The box QP's
-  //! active-set phase"). The exact solution differs from the fast gradient one within its
-  //! tolerance, which the closed loop amplifies through the encoder quantization: Table III
-  //! moves in its third digit (measured there).
+  //! active-set phase"). Where the method alone stops at its first iteration the result is the
+  //! same point; elsewhere it is the exact solution, which differs from the method's within its
+  //! tolerance, and the closed loop amplifies that through the encoder quantization (Table III's
+  //! movement is measured there).
   int active_set_solves = 10;
   //! Gauss–Newton mode: a candidate whose cost rose becomes the model of the far side of a
   //! kink, and the next candidate minimizes the larger of the two models (two_piece_model.hpp)
