@@ -1422,7 +1422,7 @@ class FastGradientSettings:
     @property
     def active_set_solves(self) -> int:
         """
-        active-set solves per box QP before the fast gradient iteration, 0..64; 0: none
+        cap on the active-set solves per box QP before the fast gradient iteration, 0..64; 0: none
         """
     @active_set_solves.setter
     def active_set_solves(self, arg1: int) -> None:
@@ -1711,7 +1711,7 @@ class ExFastSettings:
     @property
     def active_set_solves(self) -> int:
         """
-        active-set solves per box QP before the fast gradient iteration, 0..64; 0: none (solver.active_set_solves)
+        cap on the active-set solves per box QP before the fast gradient iteration, 0..64; 0: none (solver.active_set_solves)
         """
     @active_set_solves.setter
     def active_set_solves(self, arg1: int) -> None:
