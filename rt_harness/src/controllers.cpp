@@ -87,8 +87,6 @@ void apply_option(Settings& s, const HarnessOptions& o, const char* option, cons
   }
 }
 
-// The settings of a controller: defaults, the period, the kind's, the config's, the legacy
-// options, the spec's. The period must stay the loop's.
 // The value of the time_budget_us setting of s (0 when it has none).
 template <class Settings>
 double time_budget_of(const Settings& s) {

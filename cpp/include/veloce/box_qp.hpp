@@ -188,10 +188,9 @@ bool free_block_newton_step(const M& H, const V& state, V& d) noexcept {
 //! projected step does not pass the stopping test (either is returned as the fast gradient
 //! method would return it), up to that many exact solves of a primal active-set method before
 //! the fast gradient iteration (the phase below; docs/controllers.md, "The box QP's active-set
-//! phase"): each minimizes m with a
-//! working set of coordinates held at their bounds, and the phase ends at the QP's solution,
-//! exact to rounding, after finitely many solves (on closed-loop states at most 7,
-//! cpp/tests/test_box_qp_closed_loop.cpp). Each solve counts as one iteration (against
+//! phase"): each minimizes m with a working set of coordinates held at their bounds, and the
+//! phase ends at the QP's solution, exact to rounding, after finitely many solves (on
+//! closed-loop states at most 7, cpp/tests/test_box_qp_closed_loop.cpp). Each solve counts as one iteration (against
 //! max_iterations too) and the certificate grows by their cap: iterations ≤ active_set_solves
 //! + the fast gradient bound, a priori, since a phase that reaches its cap without the solution
 //! hands over to the fast gradient method from the same first projected step as without it.
@@ -260,9 +259,9 @@ BoxQpResult solve_box_qp(const M& H, const V& g, const V& lower, const V& upper,
     }
     // The primal active-set phase (Nocedal and Wright, Numerical Optimization, 2nd ed.,
     // Algorithm 16.3, on bounds): from a feasible point and a working set of bounds it lies
-    // on (below), each solve minimizes m exactly with the working
-    // set's coordinates held at their bounds; a step that would leave the box stops at the
-    // first bound it meets, which joins the set; at the set's minimizer the bound whose
+    // on (below), each solve minimizes m exactly with the working set's coordinates held at
+    // their bounds; a step that would leave the box stops at the first bound it meets, which
+    // joins the set; at the set's minimizer the bound whose
     // multiplier has the wrong sign (the gradient pulls it inside) most strongly leaves it,
     // and with none the point is the QP's solution. m is strictly convex (definite), so m
     // falls from one set's minimizer to the next and no set returns: the phase ends after

@@ -62,7 +62,7 @@ struct FastGradientSettings {
   //! Gauss–Newton mode: cap on the exact solves of the box QP's primal active-set phase before
   //! the fast gradient iteration (box_qp.hpp), in [0, 64]; 0: the fast gradient method alone.
   //! On closed-loop states the phase ends at the exact solution within 7 solves where the fast
-  //! gradient method took up to 63 iterations (the real-time tail); 10 leaves a margin, and a
+  //! gradient method took up to 66 iterations (the real-time tail); 10 leaves a margin, and a
   //! QP that needs more still ends within the certificate (docs/controllers.md, "The box QP's
   //! active-set phase"). Where the method alone stops at its first iteration the result is the
   //! same point; elsewhere it is the exact solution, which differs from the method's within its

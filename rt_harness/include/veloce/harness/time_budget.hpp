@@ -17,9 +17,9 @@ namespace veloce::harness {
 //! The default budget's share of the control period [-]. The period must also hold the
 //! controller's work outside the solver (observer, reference, PD), the plant the harness steps
 //! in the same cycle and the wake-up latency (tens of µs on a VM, docs/harness.md), so the
-//! solver gets less than half of it. The budget is checked between the solver's evaluations, and an
-//! evaluation as long as the last one must still fit (docs/controllers.md, "Time budget"), so
-//! the solver's time stays within it.
+//! solver gets less than half of it. The budget is checked between the solver's evaluations,
+//! and an evaluation as long as the last one must still fit (docs/controllers.md, "Time
+//! budget"), so the solver's time stays within it.
 constexpr double kDefaultTimeBudgetFraction = 0.4;
 
 //! The default budget of a loop of period period_us [µs]: 40 µs at the 10 kHz default.
