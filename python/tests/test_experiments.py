@@ -163,9 +163,10 @@ def test_runs_are_deterministic():
 def test_step_statistics_cover_every_step_whatever_log_every_keeps():
     """Status counts, iterations and computation times come from C++ over every simulated step:
     a log thinned to a tenth of its rows gives the same counts and iterations as the full log
-    (an Ex-Fast NMPC-PD capped at two linearizations, so two statuses occur), and the full
-    log's own columns agree with them."""
-    spec = ControllerSpec("exfast", {"horizon": 10, "max_linearizations": 2})
+    (an Ex-Fast NMPC-PD capped at two linearizations, its box QPs solved by the fast gradient
+    method alone, so two statuses occur: with the default active-set phase no step reaches that
+    cap), and the full log's own columns agree with them."""
+    spec = ControllerSpec("exfast", {"horizon": 10, "max_linearizations": 2, "active_set_solves": 0})
     scenario = ScenarioSpec("paper", duration=1.5)
     full = experiments.run(spec, scenario=scenario, log_every=1)
     thinned = experiments.run(spec, scenario=scenario, log_every=10)
