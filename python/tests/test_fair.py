@@ -261,3 +261,29 @@ def test_a_search_also_starts_from_a_former_best_and_update_keeps_the_other_kind
     assert back["protocol"]["updates"][-1] == "veloce-rt tune --kind pd --update"
     with pytest.raises(ValueError, match="another protocol"):
         tuning.write_toml({"pd": r}, path, "x", series="40nm", update=True)
+
+
+def test_a_tuned_point_is_evaluated_with_the_box_qp_method_it_was_tuned_with(tmp_path):
+    """The shipped files predate the box QP's active-set phase (no record): their Ex-Fast points,
+    and the fronts' points, run with the fast gradient method alone, as their trials did; a new
+    tuning records the library's default, and an --update across the change is refused."""
+    for path in (tuning.TUNED_TOML, tuning.TUNED_40NM_TOML):
+        tuned = tuning.load_tuned(path)
+        assert "active_set_solves" not in tuned["protocol"]
+        for kind in ("exfast", "exfast_ff"):
+            assert tuning.tuned_spec(kind, tuned).settings["active_set_solves"] == 0
+            assert tuning.tuned_spec(kind, tuned, unconstrained=True).settings["active_set_solves"] == 0
+        assert "active_set_solves" not in tuning.tuned_spec("pd_ff", tuned).settings
+        specs = fair.controllers(tuned)
+        assert specs["exfast_low"].settings["active_set_solves"] == 0
+        assert "active_set_solves" not in specs["exfast"].settings  # Table II's: the library's default
+    default = vr.ExFastNmpcPd().settings.solver.active_set_solves
+    assert default > 0
+    r = tuning.tune("exfast", trials=1, seed=0, scenarios=TINY, plant_seeds=(1,), progress=False)
+    doc = tuning.to_toml_dict({"exfast": r})
+    assert doc["protocol"]["active_set_solves"] == default
+    assert tuning.tuned_spec("exfast", doc).settings["active_set_solves"] == default
+    path = tmp_path / "t.toml"
+    path.write_text(tuning.TUNED_TOML.read_text())
+    with pytest.raises(ValueError, match="active_set_solves"):
+        tuning.write_toml({"exfast": r}, path, "x", update=True)

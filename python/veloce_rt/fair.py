@@ -32,7 +32,7 @@ from .config import ControllerSpec, ScenarioSpec
 from .formatting import fmt_number
 from .jsonable import plain
 from .runs import METRIC_LABELS, METRICS, TRUE_METRICS, build_all, improvement_pct
-from .tuning import SERIES, case_metrics, load_tuned, realistic_plant, tuned_spec
+from .tuning import SERIES, case_metrics, load_tuned, realistic_plant, tuned_solver_settings, tuned_spec
 
 TEST_SEED0 = 100
 
@@ -116,7 +116,7 @@ def at_chatter(tuned: Mapping[str, Any], kind: str, budget_nm: float, label: str
     within = [(sc, st) for sc, ch, st in zip(front["score"], front["chatter_nm"], front["settings"]) if ch <= budget_nm]
     if not within:
         return None
-    return ControllerSpec(kind, dict(min(within, key=lambda x: x[0])[1]), label=label)
+    return ControllerSpec(kind, {**tuned_solver_settings(kind, tuned), **min(within, key=lambda x: x[0])[1]}, label=label)
 
 
 def controllers(tuned: Mapping[str, Any]) -> dict[str, ControllerSpec]:

@@ -502,23 +502,28 @@ def tune_all(
 # --- the TOML file -----------------------------------------------------------------------
 
 
+def tuning_protocol(command: str, series: str, trials: int, seed: int, chatter_budget_nm: float) -> dict[str, Any]:
+    """The [protocol] table of a tuned file (SHARED_PROTOCOL: what an --update must share)."""
+    ser = SERIES[series]
+    return {
+        "command": command,
+        "sampler": "optuna TPESampler (multivariate, multi-objective), sequential",
+        "trials": trials,
+        "seed": seed,
+        "chatter_budget_nm": chatter_budget_nm,
+        "series": ser.name,
+        "torque_limit_nm": 8.0 if ser.torque_limit_nm is None else ser.torque_limit_nm,
+        "tuning_scenarios": [s.describe() for s in ser.scenarios],
+        "tuning_plant_seeds": list(TUNING_SEEDS),
+        "score": "mean over cases of the mean of true-state RMSE tra and rot above the floor and RMSE q, relative to Table II's PD (1.0 = that PD)",
+        # The box QP's method the Ex-Fast kinds were tuned with (tuned_solver_settings).
+        "active_set_solves": int(ControllerSpec("exfast").resolved_settings()["active_set_solves"]),
+    }
+
+
 def to_toml_dict(results: Mapping[str, TuneResult], command: str = REGENERATE_COMMAND, series: str = "8nm") -> dict[str, Any]:
     any_result = next(iter(results.values()))
-    ser = SERIES[series]
-    doc: dict[str, Any] = {
-        "protocol": {
-            "command": command,
-            "sampler": "optuna TPESampler (multivariate, multi-objective), sequential",
-            "trials": any_result.budget,
-            "seed": any_result.seed,
-            "chatter_budget_nm": any_result.chatter_budget_nm,
-            "series": ser.name,
-            "torque_limit_nm": 8.0 if ser.torque_limit_nm is None else ser.torque_limit_nm,
-            "tuning_scenarios": [s.describe() for s in ser.scenarios],
-            "tuning_plant_seeds": list(TUNING_SEEDS),
-            "score": "mean over cases of the mean of true-state RMSE tra and rot above the floor and RMSE q, relative to Table II's PD (1.0 = that PD)",
-        }
-    }
+    doc: dict[str, Any] = {"protocol": tuning_protocol(command, series, any_result.budget, any_result.seed, any_result.chatter_budget_nm)}
     for kind, r in results.items():
         b = r.best
         doc[kind] = {
@@ -582,7 +587,16 @@ def convergence(
 
 #: The protocol entries a file's kinds must share for `veloce-rt tune --update` to add to it (the
 #: budget may differ: a kind whose search has not flattened is given more trials).
-SHARED_PROTOCOL = ("series", "seed", "chatter_budget_nm", "torque_limit_nm", "tuning_scenarios", "tuning_plant_seeds", "score")
+SHARED_PROTOCOL = ("series", "seed", "chatter_budget_nm", "torque_limit_nm", "tuning_scenarios", "tuning_plant_seeds", "score",
+                   "active_set_solves")  # fmt: skip
+
+
+def protocol_mismatch(old: Mapping[str, Any], protocol: Mapping[str, Any], kinds: Sequence[str]) -> list[str]:
+    """The SHARED_PROTOCOL entries in which a tuned file differs from a tuning of `kinds`. The
+    box QP's method matters only to the Ex-Fast kinds: an --update of the PD kinds keeps the
+    file's record, which its Ex-Fast kinds are evaluated with."""
+    shared = [k for k in SHARED_PROTOCOL if k != "active_set_solves" or any(tuned_solver_settings(kind, {}) for kind in kinds)]
+    return [k for k in shared if old.get("protocol", {}).get(k, PRE_ACTIVE_SET_SOLVES if k == "active_set_solves" else None) != protocol.get(k)]
 
 
 def write_toml(
@@ -597,7 +611,7 @@ def write_toml(
     doc = to_toml_dict(results, command, series)
     if update:
         old = load_tuned(path)
-        mismatch = [k for k in SHARED_PROTOCOL if old.get("protocol", {}).get(k) != doc["protocol"].get(k)]
+        mismatch = protocol_mismatch(old, doc["protocol"], list(results))
         if mismatch:
             raise ValueError(f"--update: {path} was tuned by another protocol ({', '.join(mismatch)} differ); tune every kind")
         kept = {k: v for k, v in old.items() if k not in doc}
@@ -630,12 +644,29 @@ def load_tuned(path: Any = None) -> dict[str, Any]:
     return data
 
 
+#: The box QP's method of a tuned file that does not record one: the fast gradient method alone,
+#: the default until the active-set phase (docs/controllers.md, "The box QP's active-set phase").
+PRE_ACTIVE_SET_SOLVES = 0
+
+
+def tuned_solver_settings(kind: str, tuned: Mapping[str, Any]) -> dict[str, int]:
+    """The solver settings a tuned file's Ex-Fast kinds were tuned with, which they are evaluated
+    with too: a tuned point is the best of its trials under the solver that ran them, and under
+    another (the exact box QP in place of the fast gradient method's 1e-6 answer) the closed loop
+    moves by that solver's difference, which at the CI low ends of 5 robots is a percent."""
+    if kind not in ("exfast", "exfast_ff"):
+        return {}
+    return {"active_set_solves": int(tuned.get("protocol", {}).get("active_set_solves", PRE_ACTIVE_SET_SOLVES))}
+
+
 def tuned_spec(kind: str, tuned: Mapping[str, Any], unconstrained: bool = False) -> ControllerSpec:
-    """The ControllerSpec of a kind's tuned settings (or of its best point at any chatter)."""
+    """The ControllerSpec of a kind's tuned settings (or of its best point at any chatter), with
+    the solver settings it was tuned with."""
+    solver = tuned_solver_settings(kind, tuned)
     if unconstrained:
-        return ControllerSpec(kind, dict(tuned[kind]["unconstrained"]["settings"]),
+        return ControllerSpec(kind, {**solver, **tuned[kind]["unconstrained"]["settings"]},
                               label=f"{CONTROLLER_KINDS[kind][0]} (tuned, any chatter)")  # fmt: skip
-    return ControllerSpec(kind, dict(tuned[kind]["settings"]), label=f"{CONTROLLER_KINDS[kind][0]} (tuned)")
+    return ControllerSpec(kind, {**solver, **tuned[kind]["settings"]}, label=f"{CONTROLLER_KINDS[kind][0]} (tuned)")
 
 
 # --- command line ------------------------------------------------------------------------
@@ -682,6 +713,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
         # Each kind's search also starts from the file's best of it: a search over a grown space
         # can then not end worse than the file stood (docs/experiments.md, "The tuning").
         old = load_tuned(out)
+        if mismatch := protocol_mismatch(old, tuning_protocol("", args.series, args.trials, args.seed, args.chatter_budget), kinds):
+            raise ValueError(f"--update: {out} was tuned by another protocol ({', '.join(mismatch)} differ); tune every kind")
         starts = {k: [old[k]["settings"]] for k in kinds if k in old}
     if args.start_from is not None:
         # After a change of the tuning set: a fresh search of the Ex-Fast's twelve dimensions can
