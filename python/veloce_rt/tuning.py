@@ -717,7 +717,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
             raise ValueError(f"--update: {out} was tuned by another protocol ({', '.join(mismatch)} differ); tune every kind")
         starts = {k: [old[k]["settings"]] for k in kinds if k in old}
     if args.start_from is not None:
-        # After a change of the tuning set: a fresh search of the Ex-Fast's twelve dimensions can
+        # After a change of the tuning set: a fresh search of the Ex-Fast's eleven dimensions can
         # end far from the basin a former search found (0.557 against 0.205, docs/experiments.md).
         # The start is the search's trial 1, so the written file records it.
         former = load_tuned(args.start_from)
