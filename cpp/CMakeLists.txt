@@ -17,6 +17,7 @@ add_library(veloce
   src/nmpc_problem.cpp
   src/parameterized_nmpc_pd.cpp
   src/ex_fast_nmpc_pd.cpp
+  src/time_scaling.cpp
   src/closed_loop.cpp
   src/simulation.cpp
   src/state_observer.cpp

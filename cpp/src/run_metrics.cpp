@@ -49,6 +49,11 @@ void RunMetricsAccumulator::add(const RunSample& s) noexcept {
     sq_rot_above_ += above[3] * above[3];
     ++floor_steps_;
   }
+  if (std::isfinite(s.path_error)) {
+    sq_path_ += s.path_error * s.path_error;
+    max_path_ = std::max(max_path_, s.path_error);
+    ++path_steps_;
+  }
 
   if (steps_ > 0) {
     const Vec4 d = s.tau - last_tau_;
@@ -100,6 +105,9 @@ RunMetrics RunMetricsAccumulator::result() const noexcept {
   m.floor_rmse_rot_deg = kDeg * std::sqrt(sq_rot_floor_ / nf);
   m.above_floor_rmse_tra_mm = 1e3 * std::sqrt(sq_tra_above_ / nf);
   m.above_floor_rmse_rot_deg = kDeg * std::sqrt(sq_rot_above_ / nf);
+  const double np = path_steps_ > 0 ? static_cast<double>(path_steps_) : std::numeric_limits<double>::quiet_NaN();
+  m.path_rmse_tra_mm = 1e3 * std::sqrt(sq_path_ / np);
+  m.path_max_tra_mm = path_steps_ > 0 ? 1e3 * max_path_ : np;
   if (steps_ > 1) m.chatter_rms_nm = std::sqrt(sq_dtau_ / (4.0 * (n - 1.0)));
   m.torque_tv_nm_per_s = abs_dtau_ / m.duration_s;
   m.saturation_share = saturated_steps_ / n;

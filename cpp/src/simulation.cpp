@@ -12,6 +12,10 @@ namespace veloce {
 
 namespace {
 
+// How far in path time from the reference's s the path error looks for the nearest point [s]:
+// a robot more than this behind its reference has tripped long before.
+constexpr double kPathSearchWindow = 0.1;
+
 // The shortest text that reads back as x: two periods that differ print differently.
 std::string shortest(double x) {
   char buf[32];
@@ -54,7 +58,13 @@ struct SimulationHooks : ClosedLoopHooks {
   SimulationLog& log;
   Plant& plant;
   const Model& model;  // the measured pose uses the identified kinematics
+  const Reference& path;  // the reference as given (the governed one is p.reference's source)
+  TimeScaling* governor;  // nullptr: none
+  long path_periods;      // the periods of path time to cover; with a governor the run ends after them
+  bool path_done = false;
+  double sigma = 0.0;     // the path time of the last nearest path point (path_distance)
   RunMetricsAccumulator metrics;
+  TimeScalingAccumulator scaling;
   double period;
   int every;
   Vec4 X_meas, X_reach;  // FK of the readings, FK_true(q_d) (RunMetrics' floor), warm-started from the last
@@ -64,9 +74,10 @@ struct SimulationHooks : ClosedLoopHooks {
   ModelStatus failure = ModelStatus::kOk;  // the last plant step's status, and its t
   double failure_time = 0.0;
 
-  SimulationHooks(SimulationLog& l, Plant& p, double T, int n_every, const RunMetricsSettings& settings)
-      : log(l), plant(p), model(p.nominal_model()), metrics(T, settings), period(T), every(n_every),
-        X_meas(p.pose()), X_reach(p.pose()) {}
+  SimulationHooks(SimulationLog& l, Plant& p, const Reference& reference, TimeScaling* g, long n, double T,
+                  int n_every, const RunMetricsSettings& settings)
+      : log(l), plant(p), model(p.nominal_model()), path(reference), governor(g), path_periods(n), metrics(T, settings),
+        period(T), every(n_every), X_meas(p.pose()), X_reach(p.pose()) {}
 
   double release(long k) const noexcept { return static_cast<double>(k) * period; }  // SimulationLog::time()'s product
 
@@ -104,6 +115,9 @@ struct SimulationHooks : ClosedLoopHooks {
       X_reach = X_r;
       sample.X_reachable = X_r;
     }
+    // The path error: the nearest path point, searched from where the reference is now.
+    sigma = governor != nullptr ? p.scaling.s : p.t;
+    sample.path_error = path_distance(path, Vec3(plant.pose().head<3>()), sigma, kPathSearchWindow);
   }
 
   bool applied(const ClosedLoopPeriod& p) noexcept {
@@ -116,7 +130,13 @@ struct SimulationHooks : ClosedLoopHooks {
     log.simulated_steps = static_cast<int>(p.k + 1);
     failure = p.plant.status;
     failure_time = p.t;
-    return p.plant.status == ModelStatus::kOk;  // a plant failure ends the run
+    if (governor != nullptr) {
+      scaling.add(p.scaling);
+      // Done once the next period would start past the path's end (in whole periods, so an
+      // unslowed run ends exactly where the ungoverned one does).
+      path_done = governor->path_time_at(p.t + period) / period >= static_cast<double>(path_periods) - 1e-6;
+    }
+    return p.plant.status == ModelStatus::kOk && !path_done;  // a plant failure ends the run
   }
 };
 
@@ -136,7 +156,14 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   }
   const long n_long = std::lround(duration / period);
   if (n_long < 1 || n_long > 100000000) throw InvalidArgument("duration: gives no or too many steps");
-  const int n = static_cast<int>(n_long);
+  std::optional<TimeScaling> governor;
+  long periods = n_long;
+  if (options.time_scaling) {
+    governor.emplace(reference, plant.nominal_model(), period, *options.time_scaling);
+    periods = std::lround(static_cast<double>(n_long) * options.time_scaling->max_time_factor);
+    if (periods > 100000000) throw InvalidArgument("duration: with time_scaling.max_time_factor, gives too many steps");
+  }
+  const int n = static_cast<int>(periods);
   if (options.log_every < 1) throw InvalidArgument("log_every: must be an integer >= 1");
   const int every = options.log_every;
   const int rows = (n - 1) / every + 1;  // the periods k = 0, every, 2 every, ... below n
@@ -166,9 +193,10 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
   }
   controller.reset();
 
-  SimulationHooks hooks(log, plant, period, every, metrics_settings);
+  TimeScaling* g = governor ? &*governor : nullptr;
+  SimulationHooks hooks(log, plant, reference, g, n_long, period, every, metrics_settings);
 
-  const ClosedLoopEnd end = run_closed_loop(controller, &plant, reference, n, hooks);
+  const ClosedLoopEnd end = run_closed_loop(controller, &plant, reference, n, hooks, g);
   if (end.trip.tripped()) {  // the drives tripped: no torque from there on
     std::ostringstream msg;
     msg << "following-error trip at t = " << end.trip.time << " s: joint " << end.trip.joint + 1
@@ -176,7 +204,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     log.error = msg.str();
     log.tripped = true;
     log.trip_time = end.trip.time;
-  } else if (end.stopped) {
+  } else if (end.stopped && !hooks.path_done) {
     std::ostringstream msg;
     msg << "plant stopped at t = " << hooks.failure_time << " s: " << to_string(hooks.failure);
     log.error = msg.str();
@@ -187,6 +215,24 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     log.fault_time = end.fault_time;
   }
   log.metrics = metrics.result();
+  if (governor) {
+    TimeScalingMetrics& ts = log.time_scaling = hooks.scaling.result();
+    ts.completed = hooks.path_done;
+    ts.nominal_duration_s = static_cast<double>(n_long) * period;
+    ts.time_lost_s = ts.completed ? static_cast<double>(end.periods - n_long) * period : std::numeric_limits<double>::quiet_NaN();
+    ts.planned_duration_s = governor->planned_duration();
+    ts.time_optimal_duration_s = governor->time_optimal_duration();
+    if (!ts.completed && log.error.empty()) {
+      std::ostringstream msg;
+      msg << "time scaling: the path was not finished in max_time_factor = " << options.time_scaling->max_time_factor
+          << " times its duration (at path time " << governor->path_time() << " of " << ts.nominal_duration_s << " s)";
+      if (!governor->feasible()) {
+        msg << "; the torque limit (with the margin) cannot hold the path from path time " << governor->hold_at()
+            << " s on (gravity alone exceeds it), so the governor held the reference before it";
+      }
+      log.error = msg.str();
+    }
+  }
   log.compute_histogram = metrics.compute_histogram();
   if (log.faulted) {
     log.fault_reason = fault_reason(log, static_cast<int>(end.fault_period), end.fault_measurement, log.metrics.steps,

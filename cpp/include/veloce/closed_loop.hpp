@@ -3,7 +3,9 @@
 //! runs it — simulate(), the real-time harness (veloce-rt-harness), the benchmarks:
 //!
 //!   1. release  `t = hooks.release(k)`: wait for period k if the caller keeps time (the
-//!               harness sleeps until the release; simulate() does not) and name its time t
+//!               harness sleeps until the release; simulate() does not) and name its time t;
+//!               with a time-scaling governor (time_scaling.hpp), `governor->advance(t)`: from
+//!               here on the controller, the trip and the hooks see the governed reference
 //!   2. measure  the drives' reading of the plant (zeros without a plant: the harness baseline)
 //!   3. inject   `hooks.measured(p)`: what the controller is given may differ from what the
 //!               drives read (the harness's fault injection); the step follows at once
@@ -29,6 +31,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
+#include <veloce/time_scaling.hpp>
 #include <veloce/types.hpp>
 
 namespace veloce {
@@ -63,6 +66,7 @@ struct ClosedLoopPeriod {
   //! The reference at t (ReferenceSample{} when not sampled: without a trip limit, unless
   //! the hooks ask for it with kSamplesReference).
   ReferenceSample reference;
+  TimeScalingStep scaling;  //!< the governor's step (the nominal one without a governor)
   PlantStepInfo plant;   //!< the plant's step (in hooks.applied(); zeros without a plant)
 };
 
@@ -90,10 +94,13 @@ struct ClosedLoopHooks {
 };
 
 //! Runs `periods` control periods of `controller` on `plant` (nullptr: no plant, zero
-//! measurements, no trip) tracking `reference`, with the hooks as above. Returns how it ended.
+//! measurements, no trip) tracking `reference`, with the hooks as above. With a `governor`
+//! (its path is `reference`; nullptr: none) every stage sees the governed reference instead.
+//! Returns how it ended.
 template <class Hooks>
-ClosedLoopEnd run_closed_loop(Controller& controller, Plant* plant, const Reference& reference, long periods,
-                              Hooks& hooks) {
+ClosedLoopEnd run_closed_loop(Controller& controller, Plant* plant, const Reference& path, long periods, Hooks& hooks,
+                              TimeScaling* governor = nullptr) {
+  const Reference& reference = governor != nullptr ? static_cast<const Reference&>(*governor) : path;
   ClosedLoopEnd end;
   const bool trips = plant != nullptr && plant->options().trips();
   const bool sample_reference = trips || Hooks::kSamplesReference;
@@ -101,6 +108,7 @@ ClosedLoopEnd run_closed_loop(Controller& controller, Plant* plant, const Refere
   for (long k = 0; k < periods; ++k) {
     p.k = k;
     p.t = hooks.release(k);
+    if (governor != nullptr) p.scaling = governor->advance(p.t);
     if (plant != nullptr) {
       p.measured.q = plant->measured_position();
       p.measured.qd = plant->measured_velocity();

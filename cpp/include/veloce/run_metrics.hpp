@@ -53,6 +53,10 @@ struct RunMetrics {
   double floor_rmse_rot_deg = 0.0;       //!< RMS of X_d − X_r, rotation [deg]
   double above_floor_rmse_tra_mm = 0.0;  //!< RMS of X_r − X_true, translation [mm]
   double above_floor_rmse_rot_deg = 0.0; //!< RMS of X_r − X_true, rotation [deg]
+  // The path error: the true position's distance from the reference's geometric path, whatever
+  // the timing (path_distance in time_scaling.hpp). NaN when no sample had it.
+  double path_rmse_tra_mm = 0.0;  //!< RMS over steps [mm]
+  double path_max_tra_mm = 0.0;   //!< max over steps [mm]
   // The commanded torque τ_k.
   double chatter_rms_nm = 0.0;      //!< sqrt(mean over k ≥ 1 and joints of (τ_k,i − τ_k−1,i)²) [N m]
   double torque_tv_nm_per_s = 0.0;  //!< Σ_k Σ_i |τ_k,i − τ_k−1,i| / duration [N m/s]
@@ -83,6 +87,8 @@ struct RunSample {
   //! FK_true(q_d): the pose of the true robot with its arms at the joint reference (the floor's
   //! target, RunMetrics); NaN where unknown (the sample then counts for no floor figure).
   Vec4 X_reachable = Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+  //! The true position's distance from the reference's geometric path [m]; NaN where unknown.
+  double path_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 //! Sums the metrics step by step: add() once per control period (noexcept, allocation-free,
@@ -107,6 +113,8 @@ class RunMetricsAccumulator {
   double sq_tra_true_ = 0, sq_rot_true_ = 0, sq_q_true_ = 0;  // true
   double sq_tra_floor_ = 0, sq_rot_floor_ = 0, sq_tra_above_ = 0, sq_rot_above_ = 0;  // the floor (X_reachable)
   long floor_steps_ = 0;
+  double sq_path_ = 0, max_path_ = 0;
+  long path_steps_ = 0;
   double max_tra_ = 0, max_rot_ = 0, max_q_ = 0;
   double sq_dtau_ = 0, abs_dtau_ = 0, max_tau_ = 0;
   int saturated_steps_ = 0;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -12,6 +13,7 @@
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
 #include <veloce/run_metrics.hpp>
+#include <veloce/time_scaling.hpp>
 
 namespace veloce {
 
@@ -32,6 +34,11 @@ struct SimulationOptions {
   //! Keep every log_every-th control period in the log (k = 0, N, 2N, ...), >= 1; the log is
   //! preallocated to the kept rows, so memory is bounded by duration / (period * log_every).
   int log_every = 1;
+  //! The time-scaling governor between the reference and the controller (time_scaling.hpp),
+  //! built on the plant's nominal model; none when empty. With it the run covers `duration` of
+  //! the reference's own (path) time: it lasts that long plus the time the governor loses, up
+  //! to max_time_factor × duration.
+  std::optional<TimeScalingSettings> time_scaling = std::nullopt;
 };
 
 //! Everything a run records, one row per control period k (state at the start of the period).
@@ -69,6 +76,8 @@ struct SimulationLog {
   double fault_time = std::numeric_limits<double>::quiet_NaN();  //!< t of the first fault step [s]; NaN: none
   std::string fault_reason;  //!< the first fault: when, what was measured, how many steps; empty: none
   RunMetrics metrics;        //!< accumulated over every simulated step (run_metrics.hpp)
+  //! The governor's figures (enabled false without SimulationOptions::time_scaling).
+  TimeScalingMetrics time_scaling;
   //! Every simulated step's StepInfo::compute_us, binned: percentiles over the whole run
   //! whatever log_every kept (LogHistogram::percentile; 10.6 kB, not per row).
   LogHistogram compute_histogram;

@@ -22,5 +22,6 @@
 #include <veloce/state_observer.hpp>
 #include <veloce/status.hpp>
 #include <veloce/structural_compliance.hpp>
+#include <veloce/time_scaling.hpp>
 #include <veloce/trajectory.hpp>
 #include <veloce/types.hpp>
