@@ -21,6 +21,7 @@ pybind11_add_module(_core MODULE
   wrap_model.cpp
   wrap_plant.cpp
   wrap_trajectory.cpp
+  wrap_time_scaling.cpp
   wrap_controllers.cpp
   wrap_simulation.cpp
   wrap_nlopt.cpp

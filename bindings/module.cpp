@@ -22,6 +22,7 @@ PYBIND11_MODULE(_core, m) {
   wrap_model(m);
   wrap_plant(m);
   wrap_trajectory(m);
+  wrap_time_scaling(m);
   wrap_controllers(m);
   wrap_simulation(m);
   wrap_nlopt(m);

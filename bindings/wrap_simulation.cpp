@@ -1,12 +1,14 @@
 //! simulate() and SimResult: the closed loop of simulation.hpp, run entirely in C++ (the GIL
 //! is released), and the RMSE criteria of seed eq. (14)-(16).
 
+#include <optional>
 #include <vector>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <veloce/simulation.hpp>
+#include <veloce/time_scaling.hpp>
 
 #include "conversions.hpp"
 #include "wrappers.hpp"
@@ -76,6 +78,8 @@ py::dict run_metrics_dict(const RunMetrics& m) {
   d["max_abs_torque_nm"] = m.max_abs_torque_nm;
   d["energy_mech_j"] = m.energy_mech_j;
   d["energy_elec_j"] = m.energy_elec_j;
+  d["path_rmse_tra_mm"] = m.path_rmse_tra_mm;
+  d["path_max_tra_mm"] = m.path_max_tra_mm;
   // Numbers only (runs.run reads every value as a float): the fault's time and reason are
   // SimResult.fault_time and fault_reason.
   const int faults = m.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
@@ -115,6 +119,26 @@ double saturation_torque_of(Controller& controller, const py::object& given) {
   const py::object settings = py::getattr(self, "settings", py::none());
   const py::object limit = settings.is_none() ? py::object(py::none()) : py::getattr(settings, "torque_limit", py::none());
   return limit.is_none() ? RunMetricsSettings{}.saturation_torque : py::cast<double>(limit);
+}
+
+// simulate(time_scaling=...): None/False, True, a dict of settings, or a TimeScalingSettings.
+std::optional<TimeScalingSettings> time_scaling_of(Controller& controller, const py::object& given) {
+  if (given.is_none()) return std::nullopt;
+  if (py::isinstance<py::bool_>(given)) {
+    if (!given.cast<bool>()) return std::nullopt;
+    TimeScalingSettings s;
+    s.torque_limit = saturation_torque_of(controller, py::none());
+    return s;
+  }
+  if (py::isinstance<TimeScalingSettings>(given)) return given.cast<TimeScalingSettings>();
+  if (py::isinstance<py::dict>(given)) {
+    py::dict kwargs(py::reinterpret_borrow<py::dict>(given).attr("copy")());
+    if (!kwargs.contains("torque_limit")) kwargs["torque_limit"] = saturation_torque_of(controller, py::none());
+    const py::object cls = py::module_::import("veloce_rt._core").attr("TimeScalingSettings");
+    return cls(**kwargs).cast<TimeScalingSettings>();
+  }
+  throw py::value_error("time_scaling: expected None, a bool, a dict of TimeScalingSettings or a TimeScalingSettings, got " +
+                        std::string(py::str(py::repr(given))));
 }
 
 }  // namespace
@@ -212,7 +236,17 @@ void wrap_simulation(py::module_& m) {
       "{'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured "
       "(or desired - true).");
   log.def(
-      "metrics", [](const SimulationLog& l) { return run_metrics_dict(l.metrics); },
+      "metrics",
+      [](const SimulationLog& l) {
+        py::dict d = run_metrics_dict(l.metrics);
+        // The governor's figures, numbers as every value here (nominal ones without a governor).
+        const TimeScalingMetrics& ts = l.time_scaling;
+        d["time_scaled"] = ts.enabled;
+        d["time_lost_s"] = ts.time_lost_s;
+        d["min_path_speed"] = ts.min_path_speed;
+        d["slowed_share"] = ts.slowed_share;
+        return d;
+      },
       "The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; "
       "the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, "
       "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor "
@@ -221,7 +255,24 @@ void wrap_simulation(py::module_& m) {
       "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
       "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
       "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps "
-      "the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0).");
+      "the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0); the path error path_rmse_tra_mm, "
+      "path_max_tra_mm (the true position's distance from the reference's geometric path, whatever the timing); "
+      "and the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), "
+      "min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.");
+  log.def_property_readonly("time_scaling", [](const SimulationLog& l) { return time_scaling_metrics_dict(l.time_scaling); },
+                            "the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, "
+                            "nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, "
+                            "min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, "
+                            "compute_max_us");
+  log.def_property_readonly("time_lost_s", [](const SimulationLog& l) { return l.time_scaling.time_lost_s; },
+                            "the run's end time minus the path's duration [s] (0 without a governor; NaN when the "
+                            "path was not finished)");
+  log.def_property_readonly("min_path_speed", [](const SimulationLog& l) { return l.time_scaling.min_path_speed; },
+                            "min s' over the run (1 without a governor)");
+  log.def_property_readonly("slowed_share", [](const SimulationLog& l) { return l.time_scaling.slowed_share; },
+                            "share of periods with s' < 1 (0 without a governor)");
+  log.def_property_readonly("path_rmse_tra_mm", [](const SimulationLog& l) { return l.metrics.path_rmse_tra_mm; },
+                            "RMS distance of the true position from the reference's geometric path [mm]");
 
   log.def(
       "step_statistics", [](const SimulationLog& l) { return step_statistics_dict(l.metrics); },
@@ -241,7 +292,8 @@ void wrap_simulation(py::module_& m) {
   m.def(
       "simulate",
       [](Controller& controller, const Reference& reference, const py::object& plant_obj, const py::object& duration,
-         const py::object& log_every, const py::object& saturation_torque, const py::object& motor_constant) {
+         const py::object& log_every, const py::object& saturation_torque, const py::object& motor_constant,
+         const py::object& time_scaling) {
         double d = 0.0;
         if (!duration.is_none()) {
           d = to_double(duration, "duration");
@@ -254,6 +306,7 @@ void wrap_simulation(py::module_& m) {
         SimulationOptions options;
         options.duration = d;
         options.log_every = static_cast<int>(every);
+        options.time_scaling = time_scaling_of(controller, time_scaling);
         Plant fresh;
         Plant* plant = &fresh;
         if (!plant_obj.is_none()) {
@@ -272,12 +325,16 @@ void wrap_simulation(py::module_& m) {
       },
       py::arg("controller"), py::arg("trajectory"), py::arg("plant") = py::none(), py::arg("duration") = py::none(),
       py::arg("log_every") = 1, py::kw_only(), py::arg("saturation_torque") = py::none(),
-      py::arg("motor_constant") = RunMetricsSettings{}.motor_constant,
+      py::arg("motor_constant") = RunMetricsSettings{}.motor_constant, py::arg("time_scaling") = py::none(),
       "Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's "
       "start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). "
       "The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() "
       "covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and "
-      "motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.");
+      "motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss. time_scaling puts the governor "
+      "(docs/time_scaling.md) between the trajectory and the controller: None or False: none; True: the defaults with "
+      "the controller's settings.torque_limit; a dict: those TimeScalingSettings, torque_limit the controller's unless "
+      "given; a TimeScalingSettings: as it is. The run then covers `duration` of the trajectory's own time, plus the "
+      "time the governor loses (SimResult.time_scaling).");
 }
 
 }  // namespace veloce::bindings

@@ -8,6 +8,7 @@
 
 namespace veloce {
 struct TrackingMetrics;
+struct TimeScalingMetrics;
 }
 
 namespace veloce::bindings {
@@ -20,6 +21,7 @@ void wrap_params(py::module_& m);  //!< VeloceParams
 void wrap_model(py::module_& m);   //!< Veloce (the model), ForwardKinematics*, JointDynamics
 void wrap_plant(py::module_& m);   //!< PlantOptions, Plant
 void wrap_trajectory(py::module_& m);   //!< Reference, Trajectory, paper_scenario
+void wrap_time_scaling(py::module_& m);  //!< TimeScalingSettings, TimeScaling, TimeScalingStatus
 void wrap_controllers(py::module_& m);  //!< Controller, PD, ExFastNmpcPd and their settings
 void wrap_simulation(py::module_& m);   //!< simulate, SimResult
 void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNmpc, compare_solvers
@@ -27,5 +29,8 @@ void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNm
 //! SimResult.rmse() and the solver comparison's tracking figures: {rmse_tra_mm, rmse_rot_deg,
 //! rmse_q_deg, max_abs_torque} (wrap_simulation.cpp).
 py::dict tracking_metrics_dict(const TrackingMetrics& m);
+
+//! SimResult.time_scaling: the governor's TimeScalingMetrics by field name (wrap_time_scaling.cpp).
+py::dict time_scaling_metrics_dict(const TimeScalingMetrics& m);
 
 }  // namespace veloce::bindings

@@ -220,8 +220,8 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     ts.completed = hooks.path_done;
     ts.nominal_duration_s = static_cast<double>(n_long) * period;
     ts.time_lost_s = ts.completed ? static_cast<double>(end.periods - n_long) * period : std::numeric_limits<double>::quiet_NaN();
-    ts.planned_duration_s = governor->planned_duration();
-    ts.time_optimal_duration_s = governor->time_optimal_duration();
+    ts.planned_duration_s = governor->planned_time(ts.nominal_duration_s);  // of the part the run covers
+    ts.time_optimal_duration_s = governor->time_optimal_time(ts.nominal_duration_s);
     if (!ts.completed && log.error.empty()) {
       std::ostringstream msg;
       msg << "time scaling: the path was not finished in max_time_factor = " << options.time_scaling->max_time_factor

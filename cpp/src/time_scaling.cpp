@@ -119,25 +119,27 @@ std::size_t first_hold(const std::vector<double>& x) {
   return x.size();
 }
 
-// The duration of the greedy forward pass under the braking curve: from ṡ = min(1, curve) at
-// the start, the largest s̈ the torque allows, capped by the curve at the next point; ṡ is
-// piecewise linear in s² steps, so each grid step lasts 2δ / (ṡ_i + ṡ_i+1). +inf when it stops.
-double forward_duration(const std::vector<TimeScaling::PathPoint>& points, const std::vector<double>& curve,
-                        double delta, double limit, double u_max) {
-  if (first_hold(curve) < points.size()) return kInf;
-  double x = std::min(1.0, curve[0]);
-  double duration = 0.0;
-  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+// The greedy forward pass under the braking curve: from ṡ = min(1, curve) at the start, the
+// largest s̈ the torque allows, capped by the curve at the next point; ṡ² is linear in s over a
+// grid step, so the step lasts 2δ / (ṡ_i + ṡ_i+1). The time at each grid point; +inf from where
+// it stops (a hold).
+std::vector<double> forward_times(const std::vector<TimeScaling::PathPoint>& points, const std::vector<double>& curve,
+                                  double delta, double limit, double u_max) {
+  std::vector<double> times(points.size(), kInf);
+  const std::size_t hold = first_hold(curve);
+  double x = std::min(1.0, std::max(0.0, curve[0]));
+  times[0] = 0.0;
+  for (std::size_t i = 0; i + 1 < points.size() && i + 1 < hold; ++i) {
     double lo, hi;
     acceleration_range(points[i], x, limit, lo, hi);
     const double u = std::min(hi, u_max);
     const double x_next = std::clamp(x + 2.0 * delta * u, 0.0, curve[i + 1]);
     const double speeds = std::sqrt(x) + std::sqrt(x_next);
-    if (!(speeds > 0.0)) return kInf;
-    duration += 2.0 * delta / speeds;
+    if (!(speeds > 0.0)) break;
+    times[i + 1] = times[i] + 2.0 * delta / speeds;
     x = x_next;
   }
-  return duration;
+  return times;
 }
 
 // Over dt from ṡ with constant s̈ = u, ṡ kept in [0, 1]: the path time covered, and ṡ, s̈ at
@@ -233,10 +235,11 @@ TimeScaling::TimeScaling(const Reference& path, const Model& model, double perio
     hold_at_ = static_cast<double>(hold) * step_;
     for (std::size_t i = hold; i < controllable_.size(); ++i) controllable_[i] = 0.0;
   }
-  planned_duration_ = forward_duration(points_, controllable_, step_, limit, settings_.max_path_acceleration);
-  if (hold < points_.size()) planned_duration_ = kInf;
-  const std::vector<double> full = controllable_set(points_, step_, settings_.torque_limit, kInf);
-  time_optimal_duration_ = forward_duration(points_, full, step_, settings_.torque_limit, kInf);
+  planned_time_ = forward_times(points_, controllable_, step_, limit, settings_.max_path_acceleration);
+  optimal_time_ = forward_times(points_, controllable_set(points_, step_, settings_.torque_limit, kInf), step_,
+                                settings_.torque_limit, kInf);
+  planned_duration_ = planned_time_.back();
+  time_optimal_duration_ = optimal_time_.back();
   reset();
 }
 
@@ -267,6 +270,19 @@ double TimeScaling::braking_curve(double s) const noexcept {
   // x_i + w (x_i+1 − x_i), not (1 − w) x_i + w x_i+1: exactly 1 between two points at 1.
   return controllable_[i] + w * (controllable_[i + 1] - controllable_[i]);
 }
+
+namespace {
+// A cumulative time of the grid at path time s, linear between its points.
+double time_on_grid(const std::vector<double>& times, double step, double s) noexcept {
+  const double g = std::clamp(s / step, 0.0, static_cast<double>(times.size() - 1));
+  const std::size_t i = std::min(static_cast<std::size_t>(g), times.size() - 2);
+  const double w = g - static_cast<double>(i);
+  return times[i] + w * (times[i + 1] - times[i]);
+}
+}  // namespace
+
+double TimeScaling::planned_time(double s) const noexcept { return time_on_grid(planned_time_, step_, s); }
+double TimeScaling::time_optimal_time(double s) const noexcept { return time_on_grid(optimal_time_, step_, s); }
 
 double TimeScaling::max_path_speed(double s) const noexcept { return std::sqrt(std::max(0.0, braking_curve(s))); }
 

@@ -92,6 +92,12 @@ def _args_scenario(parser: argparse.ArgumentParser, default: str) -> None:
     g.add_argument("--move-time", type=positive_float, default=None, help="duration of each motion [s] (default 0.5)")
     g.add_argument("--dwell", type=positive_float, default=None, help="rest after each motion [s] (default 0.5)")
     g.add_argument("--duration", type=positive_float, default=None, help="closed-loop run time [s] (default: the whole trajectory)")
+    g.add_argument("--time-scaling", action="store_true", default=None,
+                   help="the time-scaling governor between the trajectory and the controller: a motion that asks more "
+                        "torque than the limit keeps its path and slows down (docs/time_scaling.md)")  # fmt: skip
+    g.add_argument("--time-scaling-margin", type=float, default=None, metavar="SHARE",
+                   help="share of the torque limit the governor keeps for the feedback, in [0, 1) (default 0.25; "
+                        "implies --time-scaling)")  # fmt: skip
 
 
 def _args_plant(parser: argparse.ArgumentParser) -> None:
@@ -120,13 +126,22 @@ def _progress(args: argparse.Namespace) -> bool:
     return not getattr(args, "no_progress", False)
 
 
+def _time_scaling(args: argparse.Namespace, given: Any) -> Any:
+    """[scenario] time_scaling with --time-scaling and --time-scaling-margin on top."""
+    margin = getattr(args, "time_scaling_margin", None)
+    if margin is not None:
+        return {**(given if isinstance(given, dict) else {}), "margin": margin}
+    return True if getattr(args, "time_scaling", None) and not given else given
+
+
 def experiment_config(args: argparse.Namespace, default_scenario: str) -> ExperimentConfig:
     """The TOML file (if any) with the command-line options on top."""
     cfg = load_toml(args.config) if getattr(args, "config", None) else ExperimentConfig(scenario=ScenarioSpec(default_scenario))
     if getattr(args, "config", None) and "scenario" not in cfg.given:
         cfg.scenario = ScenarioSpec(default_scenario)
     sc = cfg.scenario
-    if any(getattr(args, k, None) is not None for k in ("scenario", "waypoints", "move_time", "dwell", "duration")):
+    if any(getattr(args, k, None) is not None for k in ("scenario", "waypoints", "move_time", "dwell", "duration", "time_scaling",
+                                                        "time_scaling_margin")):  # fmt: skip
         if args.waypoints is not None and args.scenario is not None:
             raise ValueError(f"--scenario {args.scenario} and --waypoints: give one or the other")
         if args.waypoints is not None:  # '' too: an empty list of waypoints is an error, not the paper's
@@ -141,6 +156,7 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
             "move_time": args.move_time if args.move_time is not None else sc.move_time,
             "dwell": args.dwell if args.dwell is not None else sc.dwell,
             "duration": args.duration if args.duration is not None else sc.duration,
+            "time_scaling": _time_scaling(args, sc.time_scaling),
         })  # fmt: skip
     if hasattr(args, "plant"):
         # Names and types checked here, once, as the TOML file's were; values when the run

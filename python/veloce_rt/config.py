@@ -323,6 +323,9 @@ class ScenarioSpec:
     move_time: float = 0.5
     dwell: float = 0.5
     duration: float | None = None
+    #: The time-scaling governor between the trajectory and the controller (docs/time_scaling.md):
+    #: False: none; True: its defaults (the controller's torque limit); a dict: TimeScalingSettings.
+    time_scaling: bool | dict[str, Any] = False
 
     def __post_init__(self) -> None:
         # Text (TOML, the command line) is checked when it is read (experiment_model); the
@@ -343,6 +346,14 @@ class ScenarioSpec:
             raise ValueError(f"scenario: unknown preset {self.preset!r}; expected one of {names}, or waypoints")
         self.move_time, self.dwell = plain(self.move_time), plain(self.dwell)
         self.duration = plain(self.duration)
+        if isinstance(self.time_scaling, Mapping):
+            self.time_scaling = {str(k): plain(v) for k, v in self.time_scaling.items()}
+        elif not isinstance(self.time_scaling, bool):
+            raise ValueError(f"scenario: time_scaling: expected true, false or a table of TimeScalingSettings, got {self.time_scaling!r}")
+
+    def simulate_time_scaling(self) -> bool | dict[str, Any] | None:
+        """simulate()'s time_scaling argument: None without the governor."""
+        return self.time_scaling if self.time_scaling else None
 
     def waypoints(self) -> np.ndarray:
         """Waypoints in SI units (m, rad); a generated preset (pick_and_place, contour) has
@@ -370,6 +381,8 @@ class ScenarioSpec:
 
     def describe(self) -> str:
         run = f", run for {self.duration:g} s" if self.duration is not None else ""
+        if self.time_scaling:
+            run += ", time-scaled"
         if self.preset == "pick_and_place":
             return f"pick-and-place cycle: moves of {self.move_time:g} s, {self.dwell:g} s dwell{run}"
         if self.preset == "contour":
@@ -387,6 +400,7 @@ class ScenarioSpec:
             "move_time": self.move_time,
             "dwell": self.dwell,
             "duration": self.duration,
+            "time_scaling": self.time_scaling,
             "description": self.describe(),
         }
 
@@ -394,7 +408,7 @@ class ScenarioSpec:
     def from_dict(cls, d: Mapping[str, Any]) -> ScenarioSpec:
         preset = d.get("preset", "paper")
         wps = d.get("waypoints_mm_deg") if preset == "custom" else None
-        return cls(preset, wps, d.get("move_time", 0.5), d.get("dwell", 0.5), d.get("duration"))
+        return cls(preset, wps, d.get("move_time", 0.5), d.get("dwell", 0.5), d.get("duration"), d.get("time_scaling", False))
 
 
 # --- values from text -------------------------------------------------------------------
@@ -743,6 +757,7 @@ def experiment_model() -> Any:
         move_time: positive = 0.5
         dwell: positive = 0.5
         duration: Optional[positive] = None  # noqa: UP007, UP045
+        time_scaling: Union[StrictBool, dict[StrictStr, finite]] = False  # noqa: UP007
 
         @pydantic.model_validator(mode="after")
         def custom_has_waypoints(self) -> Any:
@@ -829,7 +844,7 @@ def _scenario_spec(sc: Any) -> ScenarioSpec:
     """The ScenarioSpec of a checked [scenario] model: its preset defaults to "paper", and
     beside waypoints (which the model allows only with no preset or "custom") it is "custom"."""
     preset = "custom" if sc.waypoints_mm_deg is not None else sc.preset
-    return ScenarioSpec(preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration)
+    return ScenarioSpec(preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration, sc.time_scaling)
 
 
 def _where(loc: Sequence[Any]) -> str:

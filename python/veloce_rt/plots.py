@@ -204,7 +204,8 @@ def fig5_desired_trajectory(log: Any, path: Path) -> Path:
     ax.plot(Xd[:, 0], Xd[:, 1], Xd[:, 2], color="0.6", lw=0.8, zorder=1)
     dots = stride(Xd, 1500)
     sc = ax.scatter(dots[:, 0], dots[:, 1], dots[:, 2], c=dots[:, 3], cmap="viridis", s=4, zorder=2)
-    wps = np.asarray(log.meta.get("scenario", {}).get("waypoints_mm_deg", []), dtype=float)
+    # None for a generated preset (pick_and_place, contour): no waypoints to mark.
+    wps = np.asarray(log.meta.get("scenario", {}).get("waypoints_mm_deg") or [], dtype=float)
     preset = log.meta.get("scenario", {}).get("preset", "")
     if wps.size:
         seen: dict[tuple, str] = {}

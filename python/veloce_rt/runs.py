@@ -314,7 +314,8 @@ def run(
     if built is None:
         built = Built(controller.build(), plant.build(), scenario.build())
     start = time.perf_counter()
-    result = _core.simulate(built.controller, built.trajectory, plant=built.plant, duration=scenario.duration, log_every=log_every)
+    result = _core.simulate(built.controller, built.trajectory, plant=built.plant, duration=scenario.duration, log_every=log_every,
+                            time_scaling=scenario.simulate_time_scaling())  # fmt: skip
     wall = time.perf_counter() - start
     full = {k: float(v) for k, v in result.metrics().items()}
     # Over every simulated period too (C++, RunMetrics): exact counts, iterations, mean and max

@@ -212,8 +212,11 @@ METRICS_ONLY_LOG_EVERY = 1_000_000_000
 def case_metrics(controller: ControllerSpec, scenario: ScenarioSpec, plant: PlantSpec) -> dict[str, Any]:
     """The metrics of one closed-loop run (SimResult.metrics(), tripped, trip_time, faulted); no log kept."""
     result = _core.simulate(controller.build(), scenario.build(), plant=plant.build(), duration=scenario.duration,
-                            log_every=METRICS_ONLY_LOG_EVERY)  # fmt: skip
+                            log_every=METRICS_ONLY_LOG_EVERY, time_scaling=scenario.simulate_time_scaling())  # fmt: skip
     m = {k: float(v) for k, v in result.metrics().items()}
+    if scenario.time_scaling:  # the time-optimal bound of the covered path, beside the time lost
+        m["time_optimal_duration_s"] = float(result.time_scaling["time_optimal_duration_s"])
+        m["nominal_duration_s"] = float(result.time_scaling["nominal_duration_s"])
     m["tripped"] = bool(result.tripped)
     m["trip_time"] = None if result.trip_time is None else float(result.trip_time)
     m["faulted"] = bool(result.faulted)

@@ -41,7 +41,7 @@ struct TimeScalingSettings {
   //! settings.torque_limit by default).
   double torque_limit = 8.0;
   //! Path time between the points of the governor's grid [s]: the finer, the closer the
-  //! braking curve is to the exact one (the margin absorbs the rest); memory 100 B a point.
+  //! braking curve is to the exact one (the margin absorbs the rest); memory 120 B a point.
   double grid_step = 1e-3;
   //! Bound on |s̈| [1/s²]: how fast the path speed may change where the torque does not bound
   //! it (at rest points), so that the reference's acceleration has no large steps.
@@ -131,6 +131,9 @@ class TimeScaling final : public Reference {
   //! The time-optimal bound: the shortest duration of the path at ṡ ≤ 1 with the full torque
   //! limit (no margin, no s̈ bound) on the same nominal model and grid [s]; +inf if infeasible.
   double time_optimal_duration() const noexcept { return time_optimal_duration_; }
+  //! The planned and the time-optimal time to reach path time s (a part of the path) [s].
+  double planned_time(double s) const noexcept;
+  double time_optimal_time(double s) const noexcept;
   //! The largest ṡ from which the rest of the path can be followed within the margin's limit,
   //! at path time s [-] (the braking curve, interpolated; 0 where the governor holds).
   double max_path_speed(double s) const noexcept;
@@ -155,6 +158,7 @@ class TimeScaling final : public Reference {
   double step_;  // grid spacing in path time [s]
   std::vector<PathPoint> points_;
   std::vector<double> controllable_;  // max ṡ² at each grid point; 0 from where it holds
+  std::vector<double> planned_time_, optimal_time_;  // the forward passes' time at each grid point
   double hold_at_ = std::numeric_limits<double>::infinity();
   double planned_duration_ = 0.0;
   double time_optimal_duration_ = 0.0;
@@ -169,8 +173,8 @@ struct TimeScalingMetrics {
   bool completed = true;           //!< the path's end was reached within the run
   double nominal_duration_s = 0.0; //!< the path's own duration (what was to be covered) [s]
   double time_lost_s = 0.0;        //!< the run's end time minus nominal_duration_s, when completed [s]
-  double planned_duration_s = 0.0;       //!< TimeScaling::planned_duration() [s]
-  double time_optimal_duration_s = 0.0;  //!< TimeScaling::time_optimal_duration(): the bound [s]
+  double planned_duration_s = 0.0;       //!< TimeScaling::planned_time() of the covered path time [s]
+  double time_optimal_duration_s = 0.0;  //!< TimeScaling::time_optimal_time() of it: the bound [s]
   double min_path_speed = 1.0;     //!< min ṡ over the run [-]
   double slowed_share = 0.0;       //!< share of periods with ṡ < 1 [-]
   double saturated_share = 0.0;    //!< share of periods in TimeScalingStatus::kSaturated [-]
