@@ -26,6 +26,7 @@ add_library(veloce
   src/classical_nmpc_problem.cpp
   src/classical_nmpc.cpp
   src/solver_comparison.cpp
+  src/loop_states.cpp
 )
 add_library(veloce::veloce ALIAS veloce)
 target_compile_features(veloce PUBLIC cxx_std_17)

@@ -4,65 +4,70 @@
 // on the cost itself with the last decision as warm start (the solver before issue 10), so that
 // both are measured in one run.
 //
-// The controllers are driven through measurements recorded from a closed-loop run of the paper
-// scenario on the default plant, so warm starts, observer and solver see what they see in
-// operation. Each benchmark iteration is one step() call timed on its own; besides Google
-// Benchmark's mean, the per-step median and p99 [ns] are reported as counters.
+// Two kinds of input (veloce/loop_states.hpp: recorded closed loops, replayed step by step):
+// - BM_PdStep … BM_ExFastLegacyStep replay one recording, the default Ex-Fast NMPC-PD (N_p = 1)
+//   over the first 2 s of the paper scenario on the default plant, so that every controller and
+//   setting is timed on the same inputs;
+// - BM_ExFastLoopStates/scenario/N_p replays the default Ex-Fast's own closed loop at that N_p,
+//   2 s of each LoopScenario (0 the paper scenario, 1 a fast pick-and-place, 2 the paper
+//   scenario on the realistic robot): the states that horizon visits itself, with the loop's own
+//   StepInfo::compute_us of the same run beside the replay (loop_*_ns counters).
+// Each benchmark iteration is one step() call timed on its own; besides Google Benchmark's mean,
+// the per-step median, p99, p99.9 and max [ns] are reported as counters (nearest rank).
 //
 //   build/dev/cpp/bench/bench_controllers --benchmark_counters_tabular=true
-#include <algorithm>
-#include <memory>
+#include <map>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
-#include <veloce/clock.hpp>
 #include <veloce/veloce.hpp>
-
-#include "recorded_run.hpp"
 
 namespace {
 
 using namespace veloce;
 
-using bench::Recorded;
-
-// Measurements of a closed-loop run of the Ex-Fast NMPC-PD (the default one) over the first
-// 2 s of the paper scenario, which include motions and a dwell (recorded_run.hpp).
-const std::vector<Recorded>& recording() {
-  static const std::vector<Recorded> data = bench::record_paper_scenario(paper_scenario(Model{}));
-  return data;
+// The quantiles of per-step times [µs] as counters `<prefix>p50_ns` … `<prefix>max_ns`.
+void set_quantile_counters(benchmark::State& state, const char* prefix, const std::vector<double>& us) {
+  const StepTimeQuantiles q = step_time_quantiles(us);
+  const std::string p(prefix);
+  state.counters[p + "p50_ns"] = q.median * 1e3;
+  state.counters[p + "p99_ns"] = q.p99 * 1e3;
+  state.counters[p + "p999_ns"] = q.p999 * 1e3;
+  state.counters[p + "max_ns"] = q.max * 1e3;
 }
 
-void run(benchmark::State& state, Controller& controller) {
-  static const PointToPointTrajectory traj = paper_scenario(Model{});
-  const std::vector<Recorded>& rec = recording();
-  std::vector<double> ns;
-  ns.reserve(1 << 20);
+// Replays `rec` on `reference`, one step per iteration, from the start again (the controller
+// reset) after its last step.
+void run(benchmark::State& state, Controller& controller, const LoopRecording& rec, const Reference& reference) {
+  std::vector<double> us;
+  us.reserve(1 << 20);  // the per-step times of the first 2^20 iterations, allocated outside the timing
   std::size_t k = 0;
   controller.reset();
   for (auto _ : state) {
-    const Recorded& r = rec[k];
     Vec4 torque;
-    const double start = monotonic_us();
-    const StepInfo info = controller.step(r.measurement, traj, r.t, torque);
-    const double elapsed = monotonic_us() - start;
+    StepInfo info;
+    const double elapsed = timed_replay_step(controller, reference, rec.steps[k], torque, info);
     benchmark::DoNotOptimize(torque);
     benchmark::DoNotOptimize(info);
     state.SetIterationTime(elapsed * 1e-6);
-    if (ns.size() < ns.capacity()) ns.push_back(elapsed * 1e3);
-    if (++k == rec.size()) {
+    if (us.size() < us.capacity()) us.push_back(elapsed);
+    if (++k == rec.steps.size()) {
       k = 0;
       controller.reset();
     }
   }
-  std::sort(ns.begin(), ns.end());
-  if (!ns.empty()) {
-    state.counters["p50_ns"] = ns[ns.size() / 2];
-    state.counters["p99_ns"] = ns[std::min(ns.size() - 1, ns.size() * 99 / 100)];
-    state.counters["p999_ns"] = ns[std::min(ns.size() - 1, ns.size() * 999 / 1000)];
-    state.counters["max_ns"] = ns.back();
-  }
+  set_quantile_counters(state, "", us);
+}
+
+// The common input of the controller comparison: the default Ex-Fast NMPC-PD over the first 2 s
+// of the paper scenario (motions and a dwell) on the default plant.
+void run(benchmark::State& state, Controller& controller) {
+  static const LoopRecording rec = record_loop_scenario(LoopScenario::kPaper, ExFastNmpcPdSettings{});
+  static const PointToPointTrajectory traj = paper_scenario(Model{});
+  run(state, controller, rec, traj);
 }
 
 void BM_PdStep(benchmark::State& state) {
@@ -106,6 +111,26 @@ void BM_ExFastLegacyStep(benchmark::State& state) {
   run(state, controller);
 }
 
+// The default Ex-Fast NMPC-PD at range(1) = N_p on its own closed loop in the scenario
+// range(0) (LoopScenario), 2 s. Google Benchmark calls a benchmark several times (to size its
+// iteration count), so each recording is made once and kept.
+void BM_ExFastLoopStates(benchmark::State& state) {
+  const auto scenario = static_cast<LoopScenario>(state.range(0));
+  ExFastNmpcPdSettings s;
+  s.cost.horizon = static_cast<int>(state.range(1));
+  static std::map<std::pair<int, int>, LoopRecording> recordings;
+  const auto key = std::make_pair(static_cast<int>(state.range(0)), s.cost.horizon);
+  auto it = recordings.find(key);
+  if (it == recordings.end()) it = recordings.emplace(key, record_loop_scenario(scenario, s)).first;
+  const LoopRecording& rec = it->second;
+  const LoopScenarioSetup setup = loop_scenario(scenario);
+  ExFastNmpcPd controller(Model{}, s);
+  run(state, controller, rec, setup.reference);
+  set_quantile_counters(state, "loop_", rec.compute_us);
+  state.counters["tripped"] = rec.end.trip.tripped() ? 1.0 : 0.0;
+  state.SetLabel(to_string(scenario));
+}
+
 }  // namespace
 
 BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
@@ -131,5 +156,14 @@ BENCHMARK(BM_ExFastLegacyStep)
     ->Args({20, 10})
     ->UseManualTime()
     ->MinTime(0.5);
+BENCHMARK(BM_ExFastLoopStates)
+    ->Apply([](benchmark::internal::Benchmark* b) {  // by scenario, then horizon
+      for (int scenario : {0, 1, 2}) {
+        for (int horizon : {1, 5, 10, 20}) b->Args({scenario, horizon});
+      }
+    })
+    ->ArgNames({"scenario", "N_p"})
+    ->UseManualTime()
+    ->MinTime(1.0);
 
 BENCHMARK_MAIN();

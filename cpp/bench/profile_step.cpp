@@ -25,12 +25,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <utility>
 #include <vector>
 
-#include <veloce/clock.hpp>
 #include <veloce/veloce.hpp>
-
-#include "recorded_run.hpp"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
@@ -39,13 +37,7 @@
 #define CALLGRIND_TOGGLE_COLLECT
 #endif
 
-namespace {
-
 using namespace veloce;
-
-using bench::Recorded;
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const int horizon = argc > 1 ? std::atoi(argv[1]) : 1;
@@ -63,8 +55,9 @@ int main(int argc, char** argv) {
   const Model model;
   const PointToPointTrajectory traj = paper_scenario(model);
 
-  // The recording of bench_controllers: the default Ex-Fast NMPC-PD in closed loop, 2 s.
-  const std::vector<Recorded> rec = bench::record_paper_scenario(traj);
+  // The recording of bench_controllers' controller comparison: the default Ex-Fast NMPC-PD in
+  // closed loop, 2 s (the same inputs whatever the horizon and solver setting profiled here).
+  const std::vector<RecordedStep> rec = record_loop_scenario(LoopScenario::kPaper, ExFastNmpcPdSettings{}).steps;
 
   ExFastNmpcPdSettings s;
   s.cost.horizon = horizon;
@@ -85,15 +78,13 @@ int main(int argc, char** argv) {
   for (int r = 0; r < replays; ++r) {
     controller.reset();
     for (std::size_t k = 0; k < rec.size(); ++k) {
-      const Recorded& x = rec[k];
       Vec4 torque;
+      StepInfo info;
       const bool collect = only_iterations >= 0 && r > 0 && first_iterations[k] == only_iterations;
       if (collect) {
         CALLGRIND_TOGGLE_COLLECT;
       }
-      const double start = monotonic_us();
-      const StepInfo info = controller.step(x.measurement, traj, x.t, torque);
-      const double ns = (monotonic_us() - start) * 1e3;
+      const double ns = timed_replay_step(controller, traj, rec[k], torque, info) * 1e3;
       if (collect) {
         CALLGRIND_TOGGLE_COLLECT;
         ++selected;
@@ -120,9 +111,8 @@ int main(int argc, char** argv) {
   for (const auto& [k, v] : iterations) std::printf(" %d:%d", k, v);
   std::printf("\n");
   const auto quantiles = [](const char* what, std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
-    std::printf("%s [ns]: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", what, at(0.5), at(0.99), at(0.999), v.back());
+    const StepTimeQuantiles q = step_time_quantiles(std::move(v));
+    std::printf("%s [ns]: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", what, q.median, q.p99, q.p999, q.max);
   };
   if (only_iterations >= 0) {
     std::printf("collected: %ld steps with %d box-QP iterations (replays 2..%d)\n", selected, only_iterations, replays);

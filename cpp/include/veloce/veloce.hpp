@@ -7,6 +7,7 @@
 #include <veloce/error.hpp>
 #include <veloce/ex_fast_nmpc_pd.hpp>
 #include <veloce/fast_gradient_solver.hpp>
+#include <veloce/loop_states.hpp>
 #include <veloce/model.hpp>
 #include <veloce/nmpc_problem.hpp>
 #include <veloce/parameterization.hpp>
