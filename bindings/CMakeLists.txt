@@ -24,6 +24,7 @@ pybind11_add_module(_core MODULE
   wrap_controllers.cpp
   wrap_simulation.cpp
   wrap_nlopt.cpp
+  wrap_loop_states.cpp
 )
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_core PRIVATE veloce::veloce veloce_warnings)

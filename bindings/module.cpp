@@ -25,4 +25,5 @@ PYBIND11_MODULE(_core, m) {
   wrap_controllers(m);
   wrap_simulation(m);
   wrap_nlopt(m);
+  wrap_loop_states(m);
 }

@@ -126,6 +126,32 @@ def test_compare_writes_data_table_and_figure(tmp_path):
         assert r["cost_gap"]["samples"] == 3
     assert [s["horizon"] for s in data["summary"]] == [1, 2]
     assert "x Ex-Fast" in (tmp_path / "timing.md").read_text()
+    # The loop's own states beside it: every scenario at every horizon, the replay and the loop
+    # over the same recorded steps (quick: 0.05 s, one replay).
+    loop = data["loop_states"]
+    assert (loop["duration_s"], loop["replays"]) == timing.LOOP_STATES_QUICK
+    rows = loop["rows"]
+    assert [(r["scenario"], r["horizon"]) for r in rows] == [
+        (s, n) for s in ("paper", "fast_pick_and_place", "realistic") for n in (1, 2)
+    ]
+    for r in rows:
+        assert not r["tripped"]
+        assert r["closed_loop_us"]["count"] == r["replay_us"]["count"] == 500
+        for q in (r["closed_loop_us"], r["replay_us"]):  # ordered quantiles, no speed bound
+            assert 0 < q["median"] <= q["p99"] <= q["p99_9"] <= q["max"]
+    assert "## The loop's own states" in (tmp_path / "timing.md").read_text()
+
+
+def test_loop_state_timing_replays_every_recorded_step_and_refuses_bad_arguments():
+    rows = vr.loop_state_timing(scenarios=["realistic"], horizons=[1], duration=0.01, replays=3)
+    assert len(rows) == 1 and rows[0]["scenario"] == "realistic" and rows[0]["replays"] == 3
+    assert (rows[0]["closed_loop_us"]["count"], rows[0]["replay_us"]["count"]) == (100, 300)
+    with pytest.raises(ValueError, match="valid: paper, fast_pick_and_place, realistic"):
+        vr.loop_state_timing(scenarios=["bogus"])
+    with pytest.raises(ValueError, match="replays"):
+        vr.loop_state_timing(scenarios=["paper"], horizons=[1], duration=0.01, replays=0)
+    with pytest.raises(ValueError, match="duration"):
+        vr.loop_state_timing(scenarios=["paper"], horizons=[1], duration=-1.0)
 
 
 def test_veloce_rt_timing_is_the_comparison_on_the_command_line(tmp_path, capsys):
@@ -136,7 +162,11 @@ def test_veloce_rt_timing_is_the_comparison_on_the_command_line(tmp_path, capsys
     data = json.loads((tmp_path / "timing.json").read_text())
     assert {(r["family"], r["solver"]) for r in data["runs"]} == {("exfast", "fast_gradient"), ("nlopt_parameterized", "LD_SLSQP")}
     assert (tmp_path / "fig4_timing.png").stat().st_size > 0
-    assert "x Ex-Fast" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "x Ex-Fast" in printed and "## The loop's own states" in printed
+    assert cli.main(["timing", "--out", str(tmp_path), "--quick", "--horizons", "1", "--algorithms", "LD_SLSQP",
+                     "--no-classical", "--no-parameterized", "--no-loop-states"]) == 0  # fmt: skip
+    assert "loop_states" not in json.loads((tmp_path / "timing.json").read_text())
     assert cli.main(["timing", "--out", str(tmp_path), "--quick", "--algorithms", "bogus"]) == cli.EXIT_ERROR
 
 

@@ -11,7 +11,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'loop_state_timing', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
 class ModelStatus:
     """
     Outcome of a kinematic or dynamic evaluation of the model.
@@ -3591,6 +3591,19 @@ def contour_scenario(radius_x: typing.Any = 0.08, radius_y: typing.Any = 0.06, z
         rotation_amplitude sin(theta), theta from 0 to 2 pi laps on the quintic rest-to-rest profile
         over laps * lap_time [s], sampled at samples_per_lap points a lap and passed through
         Trajectory.from_samples (rest ends).
+    """
+def loop_state_timing(scenarios: collections.abc.Sequence[str] = ['paper', 'fast_pick_and_place', 'realistic'], horizons: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [1, 5, 10, 20], duration: typing.Any = 2.0, replays: typing.Any = 1) -> list:
+    """
+        Per-step time of the default Ex-Fast NMPC-PD on its own closed loop's states (the GIL is released).
+    
+        For every scenario ('paper': the paper scenario, default plant; 'fast_pick_and_place':
+        pick_and_place with 0.25 s moves, default plant; 'realistic': the paper scenario on
+        PlantOptions.realistic(0)) and every horizon N_p: the first `duration` seconds of the closed
+        loop are recorded (what the controller was given, and its StepInfo.compute_us), then a
+        controller of the same settings, reset, replays the recording `replays` times, each step
+        timed alone. Returns a list of {scenario, horizon, duration_s, tripped, replays,
+        closed_loop_us, replay_us}, each *_us {count, median, p99, p99_9, max} (nearest rank) [us].
+        An invalid horizon, duration (positive, finite) or replays (1 to 1000) is a ValueError.
     """
 def nlopt_algorithms() -> tuple:
     """

@@ -12,7 +12,13 @@ in one process and on closed-loop runs of the paper's scenario:
 
 The NLopt runs are shortened (``duration_slow`` seconds from t = 0); each is paired with a fresh
 Ex-Fast run over the same window, made just before it, and its speed ratio is taken against that
-pair. ``compare`` writes ``timing.json`` (the data), ``timing.md`` (tables) and
+pair.
+
+Beside it, the default Ex-Fast NMPC-PD on its own closed loop's states
+(``_core.loop_state_timing``, loop_states.hpp; bench_controllers' ``BM_ExFastLoopStates`` in
+Google Benchmark): for the paper scenario, a fast pick-and-place and the realistic robot and every
+horizon, the loop's own ``compute_us`` and the same states replayed, each step timed alone
+(median, p99, p99.9, max). ``compare`` writes ``timing.json`` (the data), ``timing.md`` (tables) and
 ``fig4_timing.png`` (a log-scale bar chart, ``plots.fig4_timing``) into ``out_dir``. From a
 shell::
 
@@ -43,6 +49,11 @@ DEFAULT_HORIZONS = (1, 5, 10, 20)
 #: NLopt run: a probe of probe_steps steps decides, and a capped run keeps min_slow_steps steps.
 FULL = (13.0, 0.1, 10, 60.0, 20, 5)
 QUICK = (0.5, 0.005, 3, 2.0, 3, 1)
+
+#: (duration [s], replays) of the loop-state runs, full and quick: 2 s is the recording
+#: bench_controllers replays; three replays put each recorded step's cost three times in the tail.
+LOOP_STATES_FULL = (2.0, 3)
+LOOP_STATES_QUICK = (0.05, 1)
 
 PERIOD_US = plots.PERIOD_US  # the 10 kHz control period [us]
 
@@ -142,7 +153,31 @@ def markdown(data: Mapping[str, Any]) -> str:
                 "-" if f is None else f"{_fmt(f['fastest_ratio'])} ({f['fastest']}), {_fmt(f['ratio_min'])} to {_fmt(f['ratio_max'])}"
             )
         lines.append(f"| {s['horizon']} | {_fmt(s.get('exfast_median_us'), 2)} | {cells[0]} | {cells[1]} |")
+    if data.get("loop_states"):
+        lines += loop_states_markdown(data["loop_states"])
     return "\n".join(lines) + "\n"
+
+
+def loop_states_markdown(loop: Mapping[str, Any]) -> list[str]:
+    """The table of the loop-state runs: per scenario and N_p, the replayed steps' quantiles
+    beside the closed loop's own compute_us of the same run."""
+    lines = [
+        "",
+        "## The loop's own states (default Ex-Fast NMPC-PD)",
+        "",
+        f"Each row: {loop['duration_s']} s of the scenario's closed loop at that N_p (its compute_us: the controller's "
+        f"own timing inside the loop), then the recorded inputs replayed {loop['replays']} time(s) into a reset "
+        "controller, each step timed alone. Nearest-rank quantiles [us].",
+        "",
+        "| scenario | N_p | steps | replay p50 | p99 | p99.9 | max | closed loop p50 | p99 | p99.9 | max |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in loop["rows"]:
+        rep, cl = r["replay_us"], r["closed_loop_us"]
+        cells = [_fmt(q[k], 2) for q in (rep, cl) for k in ("median", "p99", "p99_9", "max")]
+        steps = f"{cl['count']}{' (tripped)' if r['tripped'] else ''}"
+        lines.append(f"| {r['scenario']} | {r['horizon']} | {steps} | " + " | ".join(cells) + " |")
+    return lines
 
 
 #: Fig. 4 from the data of compare (the name this module gave it).
@@ -168,6 +203,9 @@ def compare(
     plant: Any = None,
     params: Any = None,
     command: str | None = None,
+    loop_states: bool = True,
+    loop_state_duration: float | None = None,
+    loop_state_replays: int | None = None,
 ) -> dict[str, Any]:
     """Runs the comparison and writes timing.json, timing.md and fig4_timing.png into out_dir.
 
@@ -176,7 +214,10 @@ def compare(
     (0.5, 0.005, 3, 2, 3, 1): an NLopt run that a probe of probe_steps steps says would take more
     than run_budget_s of wall time is shortened further (to no fewer than min_slow_steps steps;
     'budget_limited' in its record). An unknown algorithm raises ValueError listing the valid
-    ones. Returns the data written to timing.json."""
+    ones. With loop_states, the loop-state runs follow (``_core.loop_state_timing`` at the same
+    horizons, loop_state_duration [s] and loop_state_replays defaulting to LOOP_STATES_FULL = (2, 3)
+    or LOOP_STATES_QUICK = (0.05, 1)) and land in data['loop_states']. Returns the data written
+    to timing.json."""
     out = ensure_out_dir(out_dir)  # a path that cannot be written fails now, not after the runs
     fast, slow, samples, budget, min_steps, probe = QUICK if quick else FULL
     run_budget_s = budget if run_budget_s is None else float(run_budget_s)
@@ -185,6 +226,9 @@ def compare(
     duration_fast = fast if duration_fast is None else float(duration_fast)
     duration_slow = slow if duration_slow is None else float(duration_slow)
     cost_samples = samples if cost_samples is None else int(cost_samples)
+    loop_duration, loop_replays = LOOP_STATES_QUICK if quick else LOOP_STATES_FULL
+    loop_duration = loop_duration if loop_state_duration is None else float(loop_state_duration)
+    loop_replays = loop_replays if loop_state_replays is None else int(loop_state_replays)
     horizons = [int(n) for n in horizons]
     algorithms = [str(a) for a in algorithms]
     valid = _core.nlopt_algorithms()
@@ -212,11 +256,18 @@ def compare(
         )
     )
     data["runs"] = [dict(r) for r in data["runs"]]
+    if loop_states:  # after the comparison: both measured in one process, one after the other
+        data["loop_states"] = {
+            "duration_s": loop_duration,
+            "replays": loop_replays,
+            "rows": _core.loop_state_timing(horizons=horizons, duration=loop_duration, replays=loop_replays),
+        }
     data["command"] = command or (
         "python -c \"import veloce_rt.timing as t; t.compare("
         f"{str(out)!r}, horizons={tuple(horizons)}, algorithms={tuple(algorithms)}, "
         f"duration_fast={duration_fast}, duration_slow={duration_slow}, cost_samples={cost_samples}, "
-        f"run_budget_s={run_budget_s}, min_slow_steps={min_slow_steps}, probe_steps={probe_steps}, quick={quick})\""
+        f"run_budget_s={run_budget_s}, min_slow_steps={min_slow_steps}, probe_steps={probe_steps}, quick={quick}, "
+        f"loop_states={loop_states}, loop_state_duration={loop_duration}, loop_state_replays={loop_replays})\""
     )
     data["horizons"] = horizons
     data["algorithms"] = algorithms
@@ -232,6 +283,9 @@ def compare(
         f"than {run_budget_s} s of wall time; the Ex-Fast runs last {duration_fast} s. Speed ratios use a paired "
         "Ex-Fast run over the same steps.",
         "NLopt allocates inside every solve; the fast gradient solver does not.",
+        "loop_states: the default Ex-Fast NMPC-PD's closed loop per scenario and N_p, its own compute_us, and its "
+        "recorded inputs replayed into a reset controller with each step timed alone (loop_states.hpp); "
+        "Google Benchmark's BM_ExFastLoopStates replays the same recordings.",
     ]
     data = plain(data, strict=True)  # strict JSON: a run's empty statistics are null, not NaN
     write_json(out / "timing.json", data)
@@ -259,6 +313,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
     p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
     p.add_argument("--no-classical", action="store_true", help="skip the classical family")
+    p.add_argument("--no-loop-states", action="store_true", help="skip the replay of the loop's own states")
+    p.add_argument("--loop-state-duration", type=float, default=None,
+                   help="recorded closed loop per scenario and N_p [s] (default 2; quick 0.05)")
+    p.add_argument("--loop-state-replays", type=int, default=None, help="replays of each recording (default 3; quick 1)")
 
 
 def cmd_timing(args: argparse.Namespace) -> int:
@@ -267,7 +325,9 @@ def cmd_timing(args: argparse.Namespace) -> int:
     data = compare(args.out, args.horizons, args.algorithms, args.duration_fast, args.duration_slow, args.quick,
                    args.cost_samples, run_budget_s=args.run_budget, min_slow_steps=args.min_slow_steps,
                    probe_steps=args.probe_steps, parameterized=not args.no_parameterized,
-                   classical=not args.no_classical, command=command)  # fmt: skip
+                   classical=not args.no_classical, command=command, loop_states=not args.no_loop_states,
+                   loop_state_duration=args.loop_state_duration,
+                   loop_state_replays=args.loop_state_replays)  # fmt: skip
     print(markdown(data))
     return 0
 
