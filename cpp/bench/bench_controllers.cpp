@@ -16,6 +16,7 @@
 // the per-step median, p99, p99.9 and max [ns] are reported as counters (nearest rank).
 //
 //   build/dev/cpp/bench/bench_controllers --benchmark_counters_tabular=true
+#include <cmath>
 #include <map>
 #include <string>
 #include <utility>
@@ -131,8 +132,37 @@ void BM_ExFastLoopStates(benchmark::State& state) {
   state.SetLabel(to_string(scenario));
 }
 
+// The time-scaling governor's step (time_scaling.hpp) on the 0.15 s pick-and-place cycle that
+// it must slow down (5.2 g against 8 N m), period after period through the cycle, and its
+// governed sample at the step's own time, as a controller reads it.
+void BM_TimeScalingAdvance(benchmark::State& state) {
+  PickAndPlaceOptions o;
+  o.cycles = 1;
+  o.dwell = 0.1;
+  static const PointToPointTrajectory path = pick_and_place(Model{}, 0.15, o);
+  TimeScaling governor(path, Model{}, kDefaultPeriod);
+  const long periods = std::lround(governor.planned_duration() / kDefaultPeriod);
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  long k = 0;
+  for (auto _ : state) {
+    const double start = monotonic_us();
+    const TimeScalingStep step = governor.advance(static_cast<double>(k) * kDefaultPeriod);
+    const double elapsed = monotonic_us() - start;
+    benchmark::DoNotOptimize(step);
+    state.SetIterationTime(elapsed * 1e-6);
+    if (us.size() < us.capacity()) us.push_back(elapsed);
+    if (++k == periods) {
+      k = 0;
+      governor.reset();
+    }
+  }
+  set_quantile_counters(state, "", us);
+}
+
 }  // namespace
 
+BENCHMARK(BM_TimeScalingAdvance)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_PdFeedforwardStep)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_ExFastStep)

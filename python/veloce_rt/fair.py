@@ -9,7 +9,10 @@ The test set:
   dynamics, Stribeck friction, the arm's structural mode, each drawn from its seed);
 - ``speed``: pick-and-place cycles at decreasing move times, up to and past the 8 N m limit,
   on ``speed_seeds`` robots; each speed's peak acceleration is reported in g;
-- ``contour``: a continuous contour built from sampled points (``Trajectory.from_samples``).
+- ``contour``: a continuous contour built from sampled points (``Trajectory.from_samples``);
+- ``time_scaling``: the pick-and-place cycles that trip every controller (0.15 s and faster),
+  run again with the time-scaling governor on (docs/time_scaling.md): trips, the path error,
+  the time lost and the cycle time against the time-optimal bound, beside the runs without it.
 
 Seeds start at ``TEST_SEED0`` (the tuning set uses 1 and 2). Every improvement is the
 candidate's (the tuned Ex-Fast NMPC-PD) against one baseline, paired per seed, with a 95 %
@@ -101,11 +104,19 @@ class TestSet:
     #: The series with the drives' real torque (tuning.SERIES["40nm"], its own tuned file):
     #: 5.2, 8.2 and 11.8 g, on the speed_seeds robots.
     fast_move_times: tuple[float, ...] = (0.15, 0.12, 0.1)
+    #: The cycles past the torque limit, run with and without the time-scaling governor.
+    time_scaled_move_times: tuple[float, ...] = (0.15, 0.12)
 
     @staticmethod
     def quick() -> TestSet:
         return TestSet(mc_seeds=3, mc_scenario=ScenarioSpec("short"), speed_move_times=(0.4, 0.2), speed_seeds=2, contour_seeds=2,
-                       fast_move_times=(0.12,))  # fmt: skip
+                       fast_move_times=(0.12,), time_scaled_move_times=(0.12,))  # fmt: skip
+
+
+#: What the governor must achieve on the cycles past the limit (issue 19's goals): no trip, the
+#: path error's RMS at most this [mm], and the cycle at most this much longer than the
+#: time-optimal bound of the same path, model and torque limit [%].
+TIME_SCALING_GOALS = {"path_rmse_tra_mm": 0.5, "over_bound_pct": 15.0}
 
 
 def at_chatter(tuned: Mapping[str, Any], kind: str, budget_nm: float, label: str) -> ControllerSpec | None:
@@ -144,9 +155,11 @@ def controllers(tuned: Mapping[str, Any]) -> dict[str, ControllerSpec]:
 SPEED_DWELL = 0.1
 
 
-def speed_scenario(move_time: float) -> ScenarioSpec:
-    """One pick-and-place cycle (six moves, each followed by SPEED_DWELL) at this move time."""
-    return ScenarioSpec("pick_and_place", move_time=float(move_time), dwell=SPEED_DWELL, duration=6 * (float(move_time) + SPEED_DWELL))
+def speed_scenario(move_time: float, time_scaling: bool | dict[str, Any] = False) -> ScenarioSpec:
+    """One pick-and-place cycle (six moves, each followed by SPEED_DWELL) at this move time;
+    with time_scaling, the governor on (the controller's torque limit, its default margin)."""
+    return ScenarioSpec("pick_and_place", move_time=float(move_time), dwell=SPEED_DWELL, duration=6 * (float(move_time) + SPEED_DWELL),
+                        time_scaling=time_scaling)  # fmt: skip
 
 
 def contour_scenario() -> ScenarioSpec:
@@ -222,10 +235,11 @@ def _run_group(
 
 
 def _speed_case(
-    specs: Mapping[str, ControllerSpec], move_time: float, seeds: Sequence[int], pool: ThreadPoolExecutor, tick: Callable[[], None]
+    specs: Mapping[str, ControllerSpec], move_time: float, seeds: Sequence[int], pool: ThreadPoolExecutor, tick: Callable[[], None],
+    time_scaling: bool = False,
 ) -> dict[str, Any]:
     """One pick-and-place speed of a series: its runs, their summary and the cycle's peak g."""
-    sc = speed_scenario(move_time)
+    sc = speed_scenario(move_time, time_scaling)
     runs = _run_group(specs, sc, seeds, pool, tick)
     return {"move_time_s": move_time, "peak_acceleration_g": float(_core.peak_acceleration_g(sc.build())),
             "scenario": sc.to_dict(), "runs": runs, "summary": summarize(runs)}  # fmt: skip
@@ -233,6 +247,40 @@ def _speed_case(
 
 #: The controllers of the series with the drives' real torque (keys of controllers()).
 FAST_SERIES_CONTROLLERS = ("pd_tuned", "pd_ff_tuned", *CANDIDATES, "pd_ff_eq")
+
+
+def time_scaling_summary(plain_case: Mapping[str, Any], scaled_case: Mapping[str, Any]) -> dict[str, Any]:
+    """Per controller, the runs of one cycle without and with the governor: trips and faults
+    of both; with it the path error, the time lost, min s' and the share of slowed periods,
+    the cycle time against the time-optimal bound, and whether TIME_SCALING_GOALS are met."""
+    out: dict[str, Any] = {}
+    for name, runs in scaled_case["runs"].items():
+        ok = [m for m in runs if not _failed(m)]
+        cycle = [m["nominal_duration_s"] + m["time_lost_s"] for m in ok]
+        over = [100.0 * (c / m["time_optimal_duration_s"] - 1.0) for c, m in zip(cycle, ok)]
+        row = {
+            "runs": len(runs),
+            "trips_without": sum(bool(m["tripped"]) for m in plain_case["runs"][name]),
+            "trips": sum(bool(m["tripped"]) for m in runs),
+            "faults": sum(bool(m.get("faulted", 0.0)) for m in runs),
+            "path_rmse_tra_mm": mean_ci([m["path_rmse_tra_mm"] for m in ok]),
+            "path_max_tra_mm": max((m["path_max_tra_mm"] for m in ok), default=None),
+            "true_rmse_tra_mm": mean_ci([m["true_rmse_tra_mm"] for m in ok]),
+            "chatter_rms_nm": mean_ci([m["chatter_rms_nm"] for m in ok]),
+            "time_lost_s": mean_ci([m["time_lost_s"] for m in ok]),
+            "cycle_s": mean_ci(cycle),
+            "over_bound_pct": mean_ci(over),
+            "min_path_speed": min((m["min_path_speed"] for m in ok), default=None),
+            "slowed_share": mean_ci([m["slowed_share"] for m in ok]),
+        }
+        worst_path = max((m["path_rmse_tra_mm"] for m in ok), default=math.inf)
+        row["met"] = bool(row["trips"] == 0 and row["faults"] == 0 and ok and worst_path <= TIME_SCALING_GOALS["path_rmse_tra_mm"]
+                          and max(over) <= TIME_SCALING_GOALS["over_bound_pct"])  # fmt: skip
+        out[name] = row
+    first = next(iter(scaled_case["runs"].values()))
+    bound = [m["time_optimal_duration_s"] for m in first if "time_optimal_duration_s" in m]
+    return {"controllers": out, "nominal_duration_s": first[0].get("nominal_duration_s") if first else None,
+            "time_optimal_duration_s": bound[0] if bound else None}  # fmt: skip
 
 
 def evaluate(
@@ -259,6 +307,8 @@ def evaluate(
                    if k in specs}  # fmt: skip
     total = len(specs) * len(mc_seeds) + len(test.speed_move_times) * len(speed_specs) * len(speed_seeds)
     total += len(speed_specs) * len(contour_seeds) + len(test.fast_move_times) * len(fast_specs) * len(speed_seeds)
+    unscaled = [mt for mt in test.time_scaled_move_times if mt not in test.speed_move_times]
+    total += (len(test.time_scaled_move_times) + len(unscaled)) * len(speed_specs) * len(speed_seeds)
     from tqdm.auto import tqdm  # lazily: tqdm.auto pulls in asyncio and ssl (6 MB) at import
 
     bar = tqdm(total=total, desc="fair evaluation", unit="run", disable=not progress or None)
@@ -269,6 +319,14 @@ def evaluate(
             fast = [_speed_case(fast_specs, mt, speed_seeds, pool, lambda: bar.update(1)) for mt in test.fast_move_times]
             sc = contour_scenario()
             contour_runs = _run_group(speed_specs, sc, contour_seeds, pool, lambda: bar.update(1))
+            without = {sp["move_time_s"]: sp for sp in speeds}
+            without.update({mt: _speed_case(speed_specs, mt, speed_seeds, pool, lambda: bar.update(1)) for mt in unscaled})
+            scaled = []
+            for mt in test.time_scaled_move_times:
+                case = _speed_case(speed_specs, mt, speed_seeds, pool, lambda: bar.update(1), time_scaling=True)
+                case["without"] = {k: v for k, v in without[mt].items() if k != "runs"}
+                case["time_scaling"] = time_scaling_summary(without[mt], case)
+                scaled.append(case)
     finally:
         bar.close()
     mc_summary = summarize(mc)
@@ -284,6 +342,7 @@ def evaluate(
         "contour": {"scenario": sc.to_dict(), "seeds": contour_seeds, "runs": contour_runs, "summary": summarize(contour_runs)},
         "verdict": verdict(mc_summary, [*speeds, *fast]),
         "speed_verdict": speed_verdict(speeds),
+        "time_scaling": {"goals": TIME_SCALING_GOALS, "labels": {k: specs[k].display_label for k in speed_specs}, "speed": scaled},
         "fast_series": {
             "description": SERIES["40nm"].description,
             "torque_limit_nm": SERIES["40nm"].torque_limit_nm,
@@ -425,6 +484,7 @@ def markdown(table: Mapping[str, Any]) -> str:
                 )
         lines.append(f"- {labels[cand]} never trips where a baseline does not: **{'yes' if v.get('no_extra_trips') else 'no'}**")
     lines += _speed_verdict_lines(table)
+    lines += _time_scaling_lines(table)
     lines += _fast_series_lines(table)
     lines += ["", "Settings of the tuned controllers (veloce_rt/tuned.toml, protocol in docs/experiments.md):", ""]
     for name in ("pd_tuned", "pd_ff_tuned", "exfast_tuned", "exfast_ff_tuned"):
@@ -496,6 +556,33 @@ def _equal_chatter_lines(table: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def _time_scaling_lines(table: Mapping[str, Any]) -> list[str]:
+    ts = table.get("time_scaling")
+    if not ts or not ts["speed"]:
+        return []
+    labels, goals = ts["labels"], ts["goals"]
+    lines = ["", "## Time scaling: the cycles past the torque limit, slowed down instead of tripping", ""]
+    lines.append("The same cycles on the same robots, with the time-scaling governor on (docs/time_scaling.md; its default "
+                 "margin, the controller's torque limit). Bound: the time-optimal duration of the covered path at s' <= 1 "
+                 "with the full torque limit on the nominal model (the governor's own offline computation). Goals: no trip, "
+                 f"path error RMS <= {goals['path_rmse_tra_mm']:g} mm, cycle <= bound + {goals['over_bound_pct']:g} % "
+                 "(on every robot).")  # fmt: skip
+    lines += ["", "| move time [s] | peak acc. [g] | nominal / bound [s] | controller | trips without -> with | path error RMS "
+                  "(max) [mm] | RMSE_tra [mm] | cycle [s] | over the bound [%] | min s' | slowed [%] | met |",
+              "|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|"]  # fmt: skip
+    for sp in ts["speed"]:
+        s = sp["time_scaling"]
+        for name, c in s["controllers"].items():
+            lines.append(
+                f"| {sp['move_time_s']:g} | {sp['peak_acceleration_g']:.2f} | {_f(s['nominal_duration_s'], 4)} / "
+                f"{_f(s['time_optimal_duration_s'], 4)} | {labels[name]} | {c['trips_without']}/{c['runs']} -> {c['trips']}/{c['runs']} | "
+                f"{_ci(c['path_rmse_tra_mm'])} ({_f(c['path_max_tra_mm'], 3)}) | {_ci(c['true_rmse_tra_mm'])} | {_ci(c['cycle_s'], 4)} | "
+                f"{_ci(c['over_bound_pct'], 3)} | {_f(c['min_path_speed'], 3)} | {_ci(c['slowed_share'], 3, 100.0)} | "
+                f"**{'yes' if c['met'] else 'no'}** |"
+            )
+    return lines
+
+
 def _fast_series_lines(table: Mapping[str, Any]) -> list[str]:
     fs = table.get("fast_series")
     if not fs:
@@ -547,6 +634,9 @@ def strip_runs(table: Mapping[str, Any]) -> dict[str, Any]:
     t["monte_carlo"] = {k: v for k, v in table["monte_carlo"].items() if k != "runs"}
     t["contour"] = {k: v for k, v in table["contour"].items() if k != "runs"}
     t["speed"] = [{k: v for k, v in s.items() if k != "runs"} for s in table["speed"]]
+    if "time_scaling" in table:
+        t["time_scaling"] = {**table["time_scaling"],
+                             "speed": [{k: v for k, v in s.items() if k != "runs"} for s in table["time_scaling"]["speed"]]}  # fmt: skip
     if "fast_series" in table:
         t["fast_series"] = {**table["fast_series"],
                             "speed": [{k: v for k, v in s.items() if k != "runs"} for s in table["fast_series"]["speed"]]}  # fmt: skip
@@ -581,5 +671,7 @@ def fault_count(table: Mapping[str, Any]) -> int:
     """The runs of the fair evaluation whose controller faulted, over every test case (the
     Monte Carlo, each speed, the contour, the series with the drives' real torque)."""
     fs = table.get("fast_series") or {}
+    ts = table.get("time_scaling") or {}
     summaries = [s for _, s in _groups(table)] + [table["contour"]["summary"]] + [sp["summary"] for sp in fs.get("speed", [])]
+    summaries += [sp["summary"] for sp in ts.get("speed", [])]
     return sum(int(c.get("faults", 0)) for s in summaries for c in s["controllers"].values())
