@@ -346,6 +346,8 @@ def run(
         "fault_time": result.fault_time,
         "fault_reason": str(result.fault_reason),
         "fault_steps": int(full["fault_steps"]),
+        # The time-scaling governor's figures (docs/time_scaling.md; enabled false without it).
+        "time_scaling": plain(result.time_scaling),
         "compute": {k: float(steps["compute"][k]) for k in COMPUTE_KEYS},
         "mean_iterations": float(steps["mean_iterations"]),
         "max_iterations": int(steps["max_iterations"]),

@@ -53,6 +53,9 @@ def controller_row(log: RunLog, reference: RunLog | None) -> dict[str, Any]:
     row["compute"] = log.meta.get("compute", {})
     row["error"] = log.meta.get("error", "")
     row.update(fault_fields(log))
+    ts = log.meta.get("time_scaling") or {}
+    if ts.get("enabled"):
+        row["time_scaling"] = {**ts, "path_rmse_tra_mm": float(log.meta["run_metrics"]["path_rmse_tra_mm"])}
     return row
 
 
@@ -207,5 +210,16 @@ def comparison_markdown(rows: Sequence[Mapping[str, Any]], reference_label: str)
     if len(rows) > 1:
         lines.append("")
         lines.append(f"Improvements are over {reference_label}, (reference - other) / reference.")
+    scaled = [r for r in rows if "time_scaling" in r]
+    if scaled:
+        lines += ["", "Time scaling (docs/time_scaling.md): the errors above are against the governed reference.", "",
+                  "| controller | time lost [s] | cycle / time-optimal bound [s] | min s' | slowed [%] | path error RMS [mm] | governor step p50 [us] |",
+                  "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+        for r in scaled:
+            t = r["time_scaling"]
+            cycle = t["nominal_duration_s"] + t["time_lost_s"]
+            lines.append(f"| {r['label']} | {fmt_number(t['time_lost_s'], 4)} | {fmt_number(cycle, 4)} / {fmt_number(t['time_optimal_duration_s'], 4)} | "
+                         f"{fmt_number(t['min_path_speed'], 3)} | {fmt_number(100.0 * t['slowed_share'], 3)} | "
+                         f"{fmt_number(t['path_rmse_tra_mm'], 3)} | {fmt_number(t['compute_p50_us'], 2)} |")  # fmt: skip
     return "\n".join(lines) + "\n"
 
