@@ -62,7 +62,6 @@ struct SimulationHooks : ClosedLoopHooks {
   TimeScaling* governor;  // nullptr: none
   long path_periods;      // the periods of path time to cover; with a governor the run ends after them
   bool path_done = false;
-  double sigma = 0.0;     // the path time of the last nearest path point (path_distance)
   RunMetricsAccumulator metrics;
   TimeScalingAccumulator scaling;
   double period;
@@ -116,7 +115,7 @@ struct SimulationHooks : ClosedLoopHooks {
       sample.X_reachable = X_r;
     }
     // The path error: the nearest path point, searched from where the reference is now.
-    sigma = governor != nullptr ? p.scaling.s : p.t;
+    double sigma = governor != nullptr ? p.scaling.s : p.t;
     sample.path_error = path_distance(path, Vec3(plant.pose().head<3>()), sigma, kPathSearchWindow);
   }
 
@@ -204,7 +203,7 @@ SimulationLog simulate(Controller& controller, const Reference& reference, Plant
     log.error = msg.str();
     log.tripped = true;
     log.trip_time = end.trip.time;
-  } else if (end.stopped && !hooks.path_done) {
+  } else if (end.stopped && hooks.failure != ModelStatus::kOk) {  // not the governed path's end
     std::ostringstream msg;
     msg << "plant stopped at t = " << hooks.failure_time << " s: " << to_string(hooks.failure);
     log.error = msg.str();
