@@ -103,6 +103,12 @@ void wrap_time_scaling(py::module_& m) {
       "max_path_speed", [](const TimeScaling& g, const py::object& s) { return g.max_path_speed(to_double(s, "s")); },
       py::arg("s"), "The braking curve: the largest s' from which the rest of the path can be followed, at path time s.");
   ts.def(
+      "time_optimal_time",
+      [](const TimeScaling& g, const py::object& s) { return g.time_optimal_time(to_double(s, "s")); },
+      py::arg("s"),
+      "The time-optimal bound of the path up to path time s: the shortest time to reach s at s' <= 1 with the "
+      "full torque limit, on the governor's grid (linear between its points) [s]; inf from where the path holds.");
+  ts.def(
       "nominal_torque",
       [](const TimeScaling& g, const py::object& s, const py::object& s_dot, const py::object& s_ddot) {
         return to_numpy(g.nominal_torque(to_double(s, "s"), to_double(s_dot, "s_dot"), to_double(s_ddot, "s_ddot")));

@@ -11,7 +11,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'loop_state_timing', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TimeScaling', 'TimeScalingSettings', 'TimeScalingStatus', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'loop_state_timing', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
 class ModelStatus:
     """
     Outcome of a kinematic or dynamic evaluation of the model.
@@ -968,6 +968,215 @@ class SampledTrajectory(Reference):
     def t(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         the sample times [s]
+        """
+class TimeScalingStatus:
+    """
+    What the time-scaling governor did in a period.
+    
+    Members:
+    
+      NOMINAL : s' = 1, s'' = 0: the reference as programmed
+    
+      SCALED : slowed down or speeding back up, within the margin
+    
+      SATURATED : following the braking curve needs more than the margin leaves
+    
+      HOLDING : the path ahead cannot be held at any speed: the reference is held
+    """
+    HOLDING: typing.ClassVar[TimeScalingStatus]
+    NOMINAL: typing.ClassVar[TimeScalingStatus]
+    SATURATED: typing.ClassVar[TimeScalingStatus]
+    SCALED: typing.ClassVar[TimeScalingStatus]
+    __members__: typing.ClassVar[dict[str, TimeScalingStatus]]
+    @typing.overload
+    def __eq__(self, other: TimeScalingStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TimeScalingStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TimeScalingSettings:
+    """
+        Settings of the time-scaling governor (docs/time_scaling.md): margin (share of the torque
+        limit kept for the feedback), torque_limit [N m], grid_step [s], max_path_acceleration [1/s^2],
+        max_time_factor.
+      
+    """
+    __hash__: typing.ClassVar[None] = None
+    field_names: typing.ClassVar[tuple] = ('margin', 'torque_limit', 'grid_step', 'max_path_acceleration', 'max_time_factor')
+    @staticmethod
+    def schema() -> list:
+        """
+        Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
+        """
+    def __copy__(self) -> TimeScalingSettings:
+        ...
+    def __deepcopy__(self, memo: typing.Any) -> TimeScalingSettings:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Defaults with the given settings replaced, validated (ValueError naming the setting).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict (arrays as numpy arrays); Type(**d) rebuilds the object.
+        """
+    def validation_error(self) -> str:
+        """
+        An empty string when valid, else why not.
+        """
+    @property
+    def grid_step(self) -> float:
+        """
+        path time between the governor's grid points [s]
+        """
+    @grid_step.setter
+    def grid_step(self, arg1: float | int) -> None:
+        ...
+    @property
+    def margin(self) -> float:
+        """
+        share of the torque limit kept for the feedback, in [0, 1) [-]
+        """
+    @margin.setter
+    def margin(self, arg1: float | int) -> None:
+        ...
+    @property
+    def max_path_acceleration(self) -> float:
+        """
+        bound on |s''| where the torque does not bound it [1/s^2]
+        """
+    @max_path_acceleration.setter
+    def max_path_acceleration(self, arg1: float | int) -> None:
+        ...
+    @property
+    def max_time_factor(self) -> float:
+        """
+        longest governed run, as a multiple of the path's duration [-]
+        """
+    @max_time_factor.setter
+    def max_time_factor(self, arg1: float | int) -> None:
+        ...
+    @property
+    def torque_limit(self) -> float:
+        """
+        the controllers' output saturation the scaled path respects [N m]
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: float | int) -> None:
+        ...
+class TimeScaling(Reference):
+    """
+        The time-scaling governor: `reference` at the governed time s(t), slowed down where its nominal
+        torque would pass (1 - margin) torque_limit (docs/time_scaling.md).
+    
+        TimeScaling(reference, settings=None, params=None, period=1e-4, **settings), e.g.
+        TimeScaling(vr.pick_and_place(0.15), margin=0.25, torque_limit=8). The reference is kept alive by it.
+        simulate(..., time_scaling=...) builds one itself; this class is for planning and inspection:
+        time_optimal_duration, planned_duration, max_path_speed(s), nominal_torque(s, s_dot, s_ddot),
+        and advance(t) for a loop of one's own.
+      
+    """
+    def __init__(self, reference: Reference, settings: typing.Any = None, params: typing.Any = None, period: typing.Any = 0.0001, **kwargs) -> None:
+        ...
+    def advance(self, t: typing.Any) -> dict:
+        """
+        The governor's step for the period starting at t [s]: {status, s, s_dot, s_ddot, compute_us}.
+        """
+    def max_path_speed(self, s: typing.Any) -> float:
+        """
+        The braking curve: the largest s' from which the rest of the path can be followed, at path time s.
+        """
+    def nominal_torque(self, s: typing.Any, s_dot: typing.Any, s_ddot: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The nominal torque a(s) s'' + b(s) s'^2 + c(s) of the scaled path, from the grid [N m].
+        """
+    def reset(self) -> None:
+        """
+        Starts over: s = 0 at the next advance(), s' = 1.
+        """
+    def time_optimal_time(self, s: typing.Any) -> float:
+        """
+        The time-optimal bound of the path up to path time s: the shortest time to reach s at s' <= 1 with the full torque limit, on the governor's grid (linear between its points) [s]; inf from where the path holds.
+        """
+    @property
+    def feasible(self) -> bool:
+        """
+        True when the path can be followed to its end within the limit (with the margin)
+        """
+    @property
+    def hold_at(self) -> float:
+        """
+        path time the governor holds before when not feasible [s]; inf otherwise
+        """
+    @property
+    def path(self) -> Reference:
+        ...
+    @property
+    def path_speed(self) -> float:
+        """
+        s' at the last advance()
+        """
+    @property
+    def path_time(self) -> float:
+        """
+        s at the last advance() [s]
+        """
+    @property
+    def period(self) -> float:
+        ...
+    @property
+    def planned_duration(self) -> float:
+        """
+        the governed path's duration planned on the grid with the margin [s]; inf when it holds
+        """
+    @property
+    def settings(self) -> TimeScalingSettings:
+        ...
+    @property
+    def time_lost(self) -> float:
+        """
+        t - s at the last advance() [s]
+        """
+    @property
+    def time_optimal_duration(self) -> float:
+        """
+        the time-optimal bound: shortest duration at s' <= 1 with the full torque limit, the same nominal model and grid [s]
         """
 class ControllerStatus:
     """
@@ -2270,7 +2479,7 @@ class SimResult:
         """
     def metrics(self) -> dict:
         """
-        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor floor_rmse_tra_mm, floor_rmse_rot_deg (X_d - FK_true(q_d): the robot's length error) and the error above it, above_floor_rmse_tra_mm, above_floor_rmse_rot_deg (FK_true(q_d) - X_true); of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0).
+        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor floor_rmse_tra_mm, floor_rmse_rot_deg (X_d - FK_true(q_d): the robot's length error) and the error above it, above_floor_rmse_tra_mm, above_floor_rmse_rot_deg (FK_true(q_d) - X_true); of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0); the path error path_rmse_tra_mm, path_max_tra_mm (the true position's distance from the reference's geometric path, whatever the timing); and the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.
         """
     def rmse(self, use_true_state: bool = False) -> dict:
         """
@@ -2345,6 +2554,16 @@ class SimResult:
         the rows are the periods k = 0, log_every, 2 log_every, ...
         """
     @property
+    def min_path_speed(self) -> float:
+        """
+        min s' over the run (1 without a governor)
+        """
+    @property
+    def path_rmse_tra_mm(self) -> float:
+        """
+        RMS distance of the true position from the reference's geometric path [mm]
+        """
+    @property
     def period(self) -> float:
         ...
     @property
@@ -2381,6 +2600,11 @@ class SimResult:
         control periods simulated (steps is the number of logged rows)
         """
     @property
+    def slowed_share(self) -> float:
+        """
+        share of periods with s' < 1 (0 without a governor)
+        """
+    @property
     def status(self) -> numpy.ndarray:
         """
         ControllerStatus per step, as int8
@@ -2399,6 +2623,16 @@ class SimResult:
     @property
     def tau_applied(self) -> numpy.ndarray:
         ...
+    @property
+    def time_lost_s(self) -> float:
+        """
+        the run's end time minus the path's duration [s] (0 without a governor; NaN when the path was not finished)
+        """
+    @property
+    def time_scaling(self) -> dict:
+        """
+        the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, compute_max_us
+        """
     @property
     def trip_time(self) -> typing.Any:
         """
@@ -3629,9 +3863,9 @@ def pick_and_place(move_time: typing.Any, width: typing.Any = 0.2, height: typin
         followed by `dwell` [s]. Defaults: 0.2 m across, 0.05 m up, z = -0.65 m, 30 deg, 3 cycles,
         0.05 s dwell. ValueError for a bad value or an unreachable pose.
     """
-def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0) -> SimResult:
+def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0, time_scaling: typing.Any = None) -> SimResult:
     """
-    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss.
+    Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss. time_scaling puts the governor (docs/time_scaling.md) between the trajectory and the controller: None or False: none; True: the defaults with the controller's settings.torque_limit; a dict: those TimeScalingSettings, torque_limit the controller's unless given; a TimeScalingSettings: as it is. The run then covers `duration` of the trajectory's own time, plus the time the governor loses (SimResult.time_scaling).
     """
 __version__: str = '0.1.0'
 Params = VeloceParams
