@@ -120,7 +120,7 @@ std::size_t first_hold(const std::vector<double>& x) {
 }
 
 // The greedy forward pass under the braking curve: from ṡ = min(1, curve) at the start, the
-// largest s̈ the torque allows, capped by the curve at the next point; ṡ² is linear in s over a
+// largest s̈ the torque allows at this point and the next, capped by the curve at the next one; ṡ² is linear in s over a
 // grid step, so the step lasts 2δ / (ṡ_i + ṡ_i+1). The time at each grid point; +inf from where
 // it stops (a hold).
 std::vector<double> forward_times(const std::vector<TimeScaling::PathPoint>& points, const std::vector<double>& curve,
@@ -130,9 +130,15 @@ std::vector<double> forward_times(const std::vector<TimeScaling::PathPoint>& poi
   double x = std::min(1.0, std::max(0.0, curve[0]));
   times[0] = 0.0;
   for (std::size_t i = 0; i + 1 < points.size() && i + 1 < hold; ++i) {
-    double lo, hi;
+    double lo, hi, lo_next, hi_next;
     acceleration_range(points[i], x, limit, lo, hi);
-    const double u = std::min(hi, u_max);
+    // The same s̈ within the limit at the next point too, reached with ṡ² = x + 2 δ s̈: the
+    // backward pass's constraint (without it the profile passed the limit at the far end of
+    // a step, up to 9 N m of 8, and came out 0.05 % shorter than the exact scheme's).
+    TimeScaling::PathPoint reached = points[i + 1];
+    reached.a += 2.0 * delta * reached.b;
+    acceleration_range(reached, x, limit, lo_next, hi_next);
+    const double u = std::min({hi, hi_next, u_max});
     const double x_next = std::clamp(x + 2.0 * delta * u, 0.0, curve[i + 1]);
     const double speeds = std::sqrt(x) + std::sqrt(x_next);
     if (!(speeds > 0.0)) break;

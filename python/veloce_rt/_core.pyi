@@ -1079,10 +1079,10 @@ class TimeScalingSettings:
     @property
     def max_path_acceleration(self) -> float:
         """
-        bound on |s''| where the torque does not bound it [1/s^2]
+        bound on |s''| where the torque does not bound it [1/s^2]; inf: none
         """
     @max_path_acceleration.setter
-    def max_path_acceleration(self, arg1: float | int) -> None:
+    def max_path_acceleration(self, arg1: float | int | None) -> None:
         ...
     @property
     def max_time_factor(self) -> float:
@@ -1129,6 +1129,10 @@ class TimeScaling(Reference):
     def reset(self) -> None:
         """
         Starts over: s = 0 at the next advance(), s' = 1.
+        """
+    def time_optimal_time(self, s: typing.Any) -> float:
+        """
+        The time-optimal bound of the path up to path time s: the shortest time to reach s at s' <= 1 with the full torque limit, on the governor's grid (linear between its points) [s]; inf from where the path holds.
         """
     @property
     def feasible(self) -> bool:

@@ -60,7 +60,8 @@ void visit_fields(S& s, V&& v) {
   v("margin", s.margin, field_doc("share of the torque limit kept for the feedback, in [0, 1) [-]"));
   v("torque_limit", s.torque_limit, field_doc("the controllers' output saturation the scaled path respects [N m]"));
   v("grid_step", s.grid_step, field_doc("path time between the governor's grid points [s]"));
-  v("max_path_acceleration", s.max_path_acceleration, field_doc("bound on |s''| where the torque does not bound it [1/s^2]"));
+  v("max_path_acceleration", s.max_path_acceleration,
+    field_doc("bound on |s''| where the torque does not bound it [1/s^2]; inf: none").allow_infinity());
   v("max_time_factor", s.max_time_factor, field_doc("longest governed run, as a multiple of the path's duration [-]"));
 }
 
