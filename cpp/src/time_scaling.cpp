@@ -397,6 +397,7 @@ TimeScalingMetrics TimeScalingAccumulator::result() const noexcept {
   m.saturated_share = static_cast<double>(saturated_) / n;
   m.holding_steps = holding_;
   m.compute_p50_us = steps_ > 0 ? compute_us_.percentile(50.0) : std::numeric_limits<double>::quiet_NaN();
+  m.compute_p99_us = steps_ > 0 ? compute_us_.percentile(99.0) : std::numeric_limits<double>::quiet_NaN();
   m.compute_max_us = steps_ > 0 ? max_us_ : std::numeric_limits<double>::quiet_NaN();
   return m;
 }

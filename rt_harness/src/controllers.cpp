@@ -1,5 +1,7 @@
 #include <veloce/harness/controllers.hpp>
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -97,6 +99,19 @@ double time_budget_of(const Settings& s) {
     }
   });
   return us;
+}
+
+// The value of the first setting of flat keyword torque_limit of s: the output saturation (the
+// NMPC's torque bounds are nmpc_torque_limit); NaN when it has none.
+template <class Settings>
+double torque_limit_of(const Settings& s) {
+  double limit = std::numeric_limits<double>::quiet_NaN();
+  for_each_leaf(s, [&](const LeafField& leaf, const auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, double>) {
+      if (leaf.flat == std::string("torque_limit") && std::isnan(limit)) limit = member;
+    }
+  });
+  return limit;
 }
 
 // Which layer set time_budget_us last: typed lists the paths each layer set, in order, and
@@ -203,8 +218,50 @@ ControllerSetup build(const HarnessOptions& o, const toml::table* ct, const Assi
   }
   ControllerSetup setup = setup_of(std::move(c));
   setup.time_budget = budget;
+  setup.torque_limit = torque_limit_of(s);
   if (model_params != nullptr) setup.model_json = fields_json(*model_params);
   return setup;
+}
+
+// The time-scaling governor's settings (nullopt: off): on with --time-scaling or a
+// [time_scaling] table (unless it says enabled = false); the defaults, the controller's
+// torque_limit, the table's fields; validated here, so that a bad one is refused before the run.
+void time_scaling_settings(const toml::table& config, const HarnessOptions& o, RunSetup& run) {
+  const std::string where = "--config " + o.config_path + ": [time_scaling]";
+  const toml::node* node = config.get("time_scaling");
+  if (node != nullptr && !node->is_table()) throw InvalidArgument(where + ": expected a table");
+  const toml::table* table = node != nullptr ? node->as_table() : nullptr;
+  bool enabled = o.time_scaling;
+  if (table != nullptr) {
+    bool table_enabled = true;
+    if (const toml::node* e = table->get("enabled")) {
+      if (!e->is_boolean()) throw InvalidArgument(where + ": enabled: expected true or false");
+      table_enabled = e->as_boolean()->get();
+    }
+    enabled |= table_enabled;
+  }
+  if (!enabled) return;
+  if (o.controller == ControllerKind::kNone) {
+    throw InvalidArgument(std::string(o.time_scaling ? "--time-scaling" : where) +
+                          ": the time-scaling governor needs a controller on the plant; the baseline (none) has neither");
+  }
+  TimeScalingSettings s;
+  run.time_scaling_torque_limit_source = "default";
+  if (std::isfinite(run.controller.torque_limit)) {
+    s.torque_limit = run.controller.torque_limit;
+    run.time_scaling_torque_limit_source = "controller";
+  }
+  if (table != nullptr) {
+    TypedKeys typed;
+    check(apply_table(s, *table, {"enabled"}, "", &typed), where);
+    for (const auto& [path, key] : typed) {
+      if (path == "torque_limit") run.time_scaling_torque_limit_source = "--config " + o.config_path;
+    }
+    check(name_as_typed(s.validation_error(), s, typed), where);
+  } else {
+    check(s.validation_error(), "time scaling");
+  }
+  run.time_scaling = s;
 }
 
 }  // namespace
@@ -297,6 +354,7 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   write_fields(w, true_params);
   w.end_object();
   run.plant_json = plant.str();
+  time_scaling_settings(config, o, run);
   return run;
 }
 

@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <veloce/error.hpp>
 #include <veloce/model.hpp>
 #include <veloce/plant.hpp>
+#include <veloce/time_scaling.hpp>
 
 #include <veloce/harness/atomic_file.hpp>
 #include <veloce/harness/controllers.hpp>
@@ -78,8 +81,40 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   ControllerSetup& setup = built.controller;
   const PointToPointTrajectory reference = harness_scenario(model, static_cast<double>(cycles) * period_s);
   Plant& plant = *built.plant;  // built and validated once, by make_run_setup
+  // The time-scaling governor around the reference (its braking curve computed here, outside
+  // the loop), on the controller's nominal model as simulate() builds it. The run covers
+  // `cycles` periods of path time and may take up to max_time_factor times as many cycles.
+  std::optional<TimeScaling> governor;
+  long max_cycles = cycles;
+  if (built.time_scaling) {
+    const TimeScalingSettings& ts = *built.time_scaling;
+    const double cap = std::round(static_cast<double>(cycles) * ts.max_time_factor);
+    if (cap > static_cast<double>(kMaxCycles)) {
+      std::ostringstream msg;
+      msg << "--time-scaling: the run may take max_time_factor " << ts.max_time_factor << " times its " << cycles
+          << " cycles, " << std::fixed << std::setprecision(0) << cap << "; at most " << kMaxCycles
+          << " fit in locked memory (shorten --duration-s or lower [time_scaling] max_time_factor)";
+      throw HarnessError(ExitCode::kBadArguments, msg.str());
+    }
+    max_cycles = static_cast<long>(cap);
+    try {
+      governor.emplace(reference, plant.nominal_model(), period_s, ts);
+    } catch (const InvalidArgument& e) {
+      throw HarnessError(ExitCode::kBadArguments, std::string("--time-scaling: ") + e.what());
+    }
+    TimeScalingReport& tr = report.time_scaling;
+    tr.enabled = true;
+    tr.settings = ts;
+    tr.torque_limit_source = built.time_scaling_torque_limit_source;
+    tr.path_cycles = cycles;
+    tr.max_cycles = max_cycles;
+    tr.reference_duration_s = reference.duration();
+    tr.feasible = governor->feasible();
+    tr.hold_at_s = governor->hold_at();
+  }
   plant.reset(reference.sample(0.0).X, Vec4::Zero());
   setup.controller->reset();
+  if (governor) governor->reset();  // with the controller: the path starts over at s = 0
   report.controller_name = setup.controller->name();
   report.controller_kind = built.kind_name;
   report.options.controller = built.kind;  // a --config's [controller] kind when --controller was not given
@@ -92,16 +127,22 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
     std::ostringstream ref;
     ref << "the paper's scenario (docs/model.md section 7), its loop W1 -> W6 -> W1 repeated: "
         << reference.waypoints().size() - 1 << " moves of 0.5 s plus 0.5 s dwell, " << reference.duration() << " s";
+    if (governor) {
+      ref << ", time-scaled (the governor keeps the nominal torque within " << 100.0 * (1.0 - governor->settings().margin)
+          << " % of " << governor->settings().torque_limit << " N m)";
+    }
     report.reference = ref.str();
   } else {
     report.reference = "none (baseline)";
   }
 
-  run.records.assign(static_cast<std::size_t>(cycles), CycleRecord{});
+  run.records.assign(static_cast<std::size_t>(max_cycles), CycleRecord{});
+  std::vector<double> path_times(governor ? static_cast<std::size_t>(max_cycles) : 0U, 0.0);
 
   LoopConfig config;
   config.period_ns = static_cast<std::int64_t>(options.period_us) * 1000;
-  config.cycles = cycles;
+  config.cycles = max_cycles;
+  config.path_cycles = cycles;
   config.overrun_policy = options.overrun_policy;
   config.ignore_first = options.ignore_first;
   config.halt_after_misses = options.halt_after_misses;
@@ -111,6 +152,8 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   parts.controller = setup.controller.get();
   parts.plant = setup.uses_plant ? &plant : nullptr;
   parts.reference = &reference;
+  parts.governor = governor ? &*governor : nullptr;
+  parts.path_times = governor ? path_times.data() : nullptr;
 
   RealtimeRequest request;
   request.priority = options.priority;
@@ -119,6 +162,7 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   RealtimeState state = prepare_realtime(request, calls);
   refuse_if_required(options, state, calls);
   prefault(run.records.data(), run.records.size() * sizeof(CycleRecord));
+  if (!path_times.empty()) prefault(path_times.data(), path_times.size() * sizeof(double));
   enter_realtime(request, state, calls);
   refuse_if_required(options, state, calls);
   for (const std::string& warning : state.warnings) warnings << "veloce-rt-harness: warning: " << warning << "\n";
@@ -135,7 +179,8 @@ HarnessRun run_harness(const HarnessOptions& options, std::ostream& warnings, co
   }
   run.records.resize(static_cast<std::size_t>(report.loop.executed));
   report.stats = compute_statistics(run.records.data(), report.loop.executed, options.ignore_first, config.period_ns,
-                                    options.histogram_bins, setup.uses_plant ? &reference : nullptr);
+                                    options.histogram_bins, setup.uses_plant ? &reference : nullptr,
+                                    governor ? path_times.data() : nullptr);
   return run;
 }
 
@@ -188,6 +233,11 @@ int harness_main(int argc, const char* const* argv, std::ostream& out, std::ostr
       report.time_budget = built.controller.time_budget;
       if (!built.controller.model_json.empty()) report.controller_model_json = built.controller.model_json;
       if (built.controller.uses_plant) report.plant_json = built.plant_json;
+      if (built.time_scaling) {
+        report.time_scaling.enabled = true;
+        report.time_scaling.settings = *built.time_scaling;
+        report.time_scaling.torque_limit_source = built.time_scaling_torque_limit_source;
+      }
       write_settings_json(report, out);
       return static_cast<int>(ExitCode::kOk);
     } catch (const InvalidArgument& e) {

@@ -64,8 +64,17 @@ std::int16_t to_record_iterations(int n) noexcept {
 // memory: noexcept and allocation-free, as run_loop() promises.
 class HarnessHooks : public ClosedLoopHooks {
  public:
-  HarnessHooks(const LoopConfig& config, const Plant* plant, CycleRecord* records, LoopResult& result) noexcept
-      : config_(config), plant_(plant), records_(records), result_(result), period_s_(static_cast<double>(config.period_ns) * 1e-9) {}
+  HarnessHooks(const LoopConfig& config, const LoopParts& parts, CycleRecord* records, LoopResult& result) noexcept
+      : config_(config),
+        plant_(parts.plant),
+        governor_(parts.governor),
+        path_times_(parts.path_times),
+        records_(records),
+        result_(result),
+        period_s_(static_cast<double>(config.period_ns) * 1e-9),
+        path_cycles_(config.path_cycles > 0 ? config.path_cycles : config.cycles) {}
+  const TimeScalingAccumulator& scaling() const noexcept { return scaling_; }
+  bool path_done() const noexcept { return path_done_; }
 
   // The first release lies a little ahead so that cycle 0 sleeps like every other cycle.
   void start() noexcept {
@@ -147,6 +156,12 @@ class HarnessHooks : public ClosedLoopHooks {
       result_.halt_cycle = k;
       return false;
     }
+    if (governor_ != nullptr) {
+      // Done once the next period would start past the path's end (in whole periods, as
+      // simulate() ends: an unslowed run executes exactly path_cycles cycles). Not a halt.
+      path_done_ = governor_->path_time_at(p.t + period_s_) / period_s_ >= static_cast<double>(path_cycles_) - 1e-6;
+      if (path_done_) return false;
+    }
     release_ = next_;
     return true;
   }
@@ -154,6 +169,10 @@ class HarnessHooks : public ClosedLoopHooks {
  private:
   // The cycle's record and the next release (skip policy: past overrun periods dropped).
   void finish(const ClosedLoopPeriod& p, bool miss) noexcept {
+    if (governor_ != nullptr) {
+      scaling_.add(p.scaling);
+      if (path_times_ != nullptr) path_times_[p.k] = p.scaling.s;
+    }
     CycleRecord& r = records_[p.k];
     r.release_ns = release_ - first_release_;
     r.latency_ns = to_record_ns(woke_ - release_);
@@ -187,9 +206,14 @@ class HarnessHooks : public ClosedLoopHooks {
 
   const LoopConfig& config_;
   const Plant* plant_;
+  const TimeScaling* governor_;
+  double* path_times_;
   CycleRecord* records_;
   LoopResult& result_;
   double period_s_;
+  long path_cycles_;
+  bool path_done_ = false;
+  TimeScalingAccumulator scaling_;  // the governor's steps (a fixed histogram: no allocation)
   std::int64_t first_release_ = 0, release_ = 0, next_ = 0, done_ = 0;
   std::int64_t woke_ = 0, step_begin_ = 0, step_end_ = 0, plant_begin_ = 0, plant_end_ = 0;
   long consecutive_misses_ = 0;
@@ -206,16 +230,29 @@ LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecor
   }
   result.plant_stepped = parts.plant != nullptr;
   if (parts.plant != nullptr && parts.plant->options().trips()) result.trip_limit = parts.plant->options().following_error_limit;
-  HarnessHooks hooks(config, parts.plant, records, result);
+  HarnessHooks hooks(config, parts, records, result);
   // The vDSO's clock data pages are special mappings that mlockall does not populate: read
   // the clock once so their first-touch fault falls before the loop, not in cycle 0.
   monotonic_ns();
   const ResourceUsage usage_before = usage_now();
   hooks.start();
-  run_closed_loop(*parts.controller, parts.plant, *parts.reference, config.cycles, hooks);
+  run_closed_loop(*parts.controller, parts.plant, *parts.reference, config.cycles, hooks, parts.governor);
   result.wall_ns = hooks.done() - hooks.first_release();
   result.usage = usage_now() - usage_before;
   result.controller_faulted = parts.controller->faulted();
+  if (parts.governor != nullptr) {
+    // As simulate() reports them (SimulationLog::time_scaling).
+    const TimeScaling& g = *parts.governor;
+    const long path_cycles = config.path_cycles > 0 ? config.path_cycles : config.cycles;
+    const double period_s = static_cast<double>(config.period_ns) * 1e-9;
+    TimeScalingMetrics& ts = result.time_scaling = hooks.scaling().result();
+    ts.completed = hooks.path_done();
+    ts.nominal_duration_s = static_cast<double>(path_cycles) * period_s;
+    ts.time_lost_s = ts.completed ? static_cast<double>(result.executed - path_cycles) * period_s
+                                  : std::numeric_limits<double>::quiet_NaN();
+    ts.planned_duration_s = g.planned_duration();
+    ts.time_optimal_duration_s = g.time_optimal_duration();
+  }
   return result;
 }
 

@@ -143,6 +143,9 @@ std::string HarnessOptions::validation_error() const {
     msg << "--inject-nan-at-s " << inject_nan_at_s << " is past the end of the run";
   } else if (inject_spike_at_s >= 0.0 && cycle_at(inject_spike_at_s) >= n) {
     msg << "--inject-spike-at-s " << inject_spike_at_s << " is past the end of the run";
+  } else if (controller == ControllerKind::kNone && time_scaling) {
+    msg << "--time-scaling governs the reference a controller tracks on the plant: it needs a controller "
+           "(--controller pd, exfast, nlopt, classical or pd_ff), the baseline has neither";
   } else if (controller == ControllerKind::kNone && (inject_nan_at_s >= 0.0 || inject_spike_at_s >= 0.0)) {
     msg << "--inject-nan-at-s and --inject-spike-at-s corrupt a measurement: they need a controller "
            "(--controller pd, exfast, nlopt, classical or pd_ff), the baseline reads none";
@@ -292,6 +295,7 @@ std::vector<Spec> specs() {
          return true;
        }},
       {"histogram-us", true, "a whole number of 1 us bins", as_int(&HarnessOptions::histogram_bins)},
+      {"time-scaling", false, "", flag(&HarnessOptions::time_scaling)},
       {"quiet", false, "", flag(&HarnessOptions::quiet)},
       {"dry-run", false, "", flag(&HarnessOptions::dry_run)},
   };
@@ -429,6 +433,12 @@ loop
   --require-rt                  a refused SCHED_FIFO or mlockall is an error (exit 3)
                                 instead of a warning and a run under SCHED_OTHER
   --payload KG                  extra plate mass the controller does not know (default 0)
+  --time-scaling                the time-scaling governor: a reference that asks more torque
+                                than the controller's torque_limit (with a margin) keeps its
+                                path and slows down instead of tripping; the run lasts until
+                                the path is covered, up to max_time_factor (default 4) times
+                                the cycles. Its settings: the --config's [time_scaling] table
+                                (which turns it on too)
 
 fault injection
   --inject-nan-at-s T           one measured joint angle is NaN in the cycle at time T

@@ -7,6 +7,7 @@
 #include <veloce/controller.hpp>
 
 #include <veloce/harness/json_writer.hpp>
+#include <veloce/harness/settings_io.hpp>
 
 namespace veloce::harness {
 
@@ -71,6 +72,50 @@ std::string describe_budget(const TimeBudget& b) {
   return s.str();
 }
 
+// The time-scaling governor's settings (null when off) and what set its torque limit.
+void write_time_scaling_settings(JsonWriter& w, const TimeScalingReport& ts) {
+  w.key("settings");
+  if (ts.enabled) {
+    write_fields(w, ts.settings);
+  } else {
+    w.null();
+  }
+  optional_string(w, "torque_limit_source", ts.torque_limit_source);
+}
+
+// The time_scaling object: {"enabled": false} without the governor; with it, its settings, what
+// it covered and lost, how it slowed down, and advance()'s wall time beside the controller's TET.
+void write_time_scaling(JsonWriter& w, const Report& r) {
+  const TimeScalingReport& tr = r.time_scaling;
+  const TimeScalingMetrics& m = r.loop.time_scaling;
+  w.key("time_scaling").begin_object().field("enabled", tr.enabled);
+  if (!tr.enabled) {
+    w.end_object();
+    return;
+  }
+  write_time_scaling_settings(w, tr);
+  w.field("path_cycles", tr.path_cycles).field("max_cycles", tr.max_cycles);
+  w.field("completed", m.completed);
+  w.field("nominal_duration_s", m.nominal_duration_s);
+  w.field("time_lost_s", m.time_lost_s);  // null when the run did not cover the path
+  w.field("reference_duration_s", tr.reference_duration_s);  // the two below are over all of it
+  w.field("planned_duration_s", m.planned_duration_s);
+  w.field("time_optimal_duration_s", m.time_optimal_duration_s);
+  w.field("feasible", tr.feasible);
+  w.field("hold_at_s", tr.hold_at_s);  // null (inf) when feasible
+  w.field("min_path_speed", m.min_path_speed);
+  w.field("slowed_share", m.slowed_share);
+  w.field("saturated_share", m.saturated_share);
+  w.field("holding_steps", m.holding_steps);
+  w.key("step_us")
+      .begin_object()
+      .field("median", m.compute_p50_us)
+      .field("p99", m.compute_p99_us)
+      .field("max", m.compute_max_us)
+      .end_object();
+  w.end_object();
+}
+
 }  // namespace
 
 void write_settings_json(const Report& r, std::ostream& out) {
@@ -78,6 +123,9 @@ void write_settings_json(const Report& r, std::ostream& out) {
   w.begin_object();
   write_controller(w, r);
   w.key("plant").raw(r.plant_json);
+  w.key("time_scaling").begin_object().field("enabled", r.time_scaling.enabled);
+  write_time_scaling_settings(w, r.time_scaling);
+  w.end_object();
   w.end_object();
   out << "\n";
 }
@@ -115,6 +163,15 @@ std::string Report::reaction() const {
     s << "The drives tripped on the following error at cycle " << loop.halt_cycle << " (t = " << loop.trip.time
       << " s): joint " << loop.trip.joint + 1 << " |q_d - q| = " << loop.trip.following_error
       << " rad > following_error_limit " << loop.trip.limit << " rad; that cycle's torque was not sent and the loop stopped. ";
+  }
+  if (time_scaling.enabled && !loop.time_scaling.completed && loop.halt_reason == HaltReason::kNone) {
+    s << "Time scaling: the path was not covered in max_time_factor = " << time_scaling.settings.max_time_factor
+      << " times its " << time_scaling.path_cycles << " cycles";
+    if (!time_scaling.feasible) {
+      s << " (the torque limit with the margin cannot hold it from path time " << time_scaling.hold_at_s
+        << " s on: gravity alone exceeds it, so the governor held the reference before it)";
+    }
+    s << ". ";
   }
   if (loop.halt_reason == HaltReason::kDeadlineMisses) {
     s << "The harness halted the loop at cycle " << loop.halt_cycle << " after " << options.halt_after_misses
@@ -198,6 +255,7 @@ void write_json(const Report& r, std::ostream& out) {
       .field("on_fault", to_string(o.on_fault))
       .field("require_rt", o.require_rt)
       .field("payload_kg", o.payload_kg)
+      .field("time_scaling", r.time_scaling.enabled)
       .field("seed", o.seed)
       .field("histogram_bins", o.histogram_bins)
       .field("cpu_dma_latency_us", o.cpu_dma_latency_us);
@@ -208,6 +266,7 @@ void write_json(const Report& r, std::ostream& out) {
   write_controller(w, r);
   w.key("plant").raw(r.plant_json);
   w.field("reference", r.reference);
+  write_time_scaling(w, r);
 
   w.key("cycles")
       .begin_object()
@@ -361,8 +420,8 @@ void write_summary(const Report& r, std::ostream& out) {
   const RealtimeState& rt = r.realtime;
   const SystemInfo& sys = r.system;
   out << "veloce-rt-harness " << r.version << ": controller " << r.controller_name << ", " << st.executed << " of "
-      << r.options.total_cycles() << " cycles of " << r.options.period_us << " us ("
-      << static_cast<double>(r.loop.wall_ns) * 1e-9 << " s wall)\n";
+      << (r.time_scaling.enabled ? "up to " + std::to_string(r.time_scaling.max_cycles) : std::to_string(r.options.total_cycles()))
+      << " cycles of " << r.options.period_us << " us (" << static_cast<double>(r.loop.wall_ns) * 1e-9 << " s wall)\n";
   out << "  scheduling " << rt.policy << " priority " << rt.priority << (rt.fifo || rt.priority_requested == 0 ? "" : " (SCHED_FIFO REFUSED)")
       << ", memory " << (rt.mlockall_ok ? "locked" : "NOT locked") << ", CPU "
       << (rt.cpu_requested >= 0 ? std::to_string(rt.cpu_requested) : std::string("any")) << "\n";
@@ -384,6 +443,19 @@ void write_summary(const Report& r, std::ostream& out) {
                 100 * st.utilisation_mean, 100 * st.utilisation_max, 100 * st.loop_load_mean);
   out << line;
   if (r.time_budget.applies) out << "  solver time budget: " << describe_budget(r.time_budget) << "\n";
+  if (r.time_scaling.enabled) {
+    const TimeScalingMetrics& m = r.loop.time_scaling;
+    std::ostringstream ts;
+    ts << "  time scaling: " << r.time_scaling.path_cycles << " cycles of path "
+       << (m.completed ? "covered" : "NOT covered") << " in " << st.executed << " cycles";
+    if (m.completed) ts << " (" << m.time_lost_s << " s lost)";
+    ts << "; the whole " << r.time_scaling.reference_duration_s << " s reference: planned " << m.planned_duration_s
+       << " s, time-optimal " << m.time_optimal_duration_s << " s";
+    ts << "; min path speed " << m.min_path_speed << ", slowed " << 100.0 * m.slowed_share << " %, saturated "
+       << 100.0 * m.saturated_share << " %, holding " << m.holding_steps << " cycles; step median " << m.compute_p50_us
+       << " us, p99 " << m.compute_p99_us << " us, max " << m.compute_max_us << " us\n";
+    out << ts.str();
+  }
   out << "  controller: iterations mean " << st.iterations.mean << ", max " << st.iterations.max << "; status";
   for (int i = 0; i < kStatusCount; ++i) {
     if (st.status_counts[static_cast<std::size_t>(i)] > 0) {

@@ -44,7 +44,8 @@ double max_abs_torque(const CycleRecord& r) {
 }  // namespace
 
 LoopStatistics compute_statistics(const CycleRecord* records, long executed, long ignore_first,
-                                  std::int64_t period_ns, int histogram_bins, const Reference* reference) {
+                                  std::int64_t period_ns, int histogram_bins, const Reference* reference,
+                                  const double* path_times) {
   LoopStatistics st;
   st.executed = std::max(0L, executed);
   st.ignored = std::clamp(ignore_first, 0L, st.executed);
@@ -106,8 +107,10 @@ LoopStatistics compute_statistics(const CycleRecord* records, long executed, lon
     st.loop_load_max = std::max(st.loop_load_max, load);
     st.max_abs_torque = std::max(st.max_abs_torque, max_abs_torque(r));
     if (reference != nullptr) {
-      // The plant advances exactly one period per cycle, so cycle k ran at k · period.
-      const Vec4 q_d = reference->sample(static_cast<double>(k) * static_cast<double>(period_ns) * 1e-9).q;
+      // The plant advances exactly one period per cycle, so cycle k ran at k · period; with a
+      // governor, the reference of cycle k is the path at that cycle's path time.
+      const double t = path_times != nullptr ? path_times[k] : static_cast<double>(k) * static_cast<double>(period_ns) * 1e-9;
+      const Vec4 q_d = reference->sample(t).q;
       const Vec4 q(r.q[0], r.q[1], r.q[2], r.q[3]);
       if (q.allFinite()) {
         const Vec4 e = q_d - q;

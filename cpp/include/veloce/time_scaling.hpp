@@ -175,7 +175,9 @@ struct TimeScalingMetrics {
   double slowed_share = 0.0;       //!< share of periods with ṡ < 1 [-]
   double saturated_share = 0.0;    //!< share of periods in TimeScalingStatus::kSaturated [-]
   long holding_steps = 0;          //!< periods in TimeScalingStatus::kHolding
-  double compute_p50_us = 0.0, compute_max_us = 0.0;  //!< advance()'s wall time [µs] (NaN without steps)
+  //! advance()'s wall time: median, 99th percentile (nearest rank, LogHistogram) and max [µs]
+  //! (NaN without steps)
+  double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
 };
 
 //! Sums the governor's steps: add() once per period (noexcept, allocation-free).

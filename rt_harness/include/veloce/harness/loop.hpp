@@ -14,6 +14,7 @@
 #include <veloce/controller.hpp>
 #include <veloce/plant.hpp>
 #include <veloce/reference.hpp>
+#include <veloce/time_scaling.hpp>
 
 #include <veloce/harness/cycle_record.hpp>
 #include <veloce/harness/fault_injection.hpp>
@@ -31,6 +32,10 @@ struct LoopConfig {
   FaultReaction on_fault = FaultReaction::kContinue;
   FaultPlan faults;
   std::int64_t start_delay_ns = 1'000'000;  //!< first release this long after run_loop() begins
+  //! With a governor (LoopParts::governor): the periods of path time the run covers; the loop
+  //! ends after the cycle whose next period would start past them (cycles is then the cap:
+  //! max_time_factor times as many). 0: cycles.
+  long path_cycles = 0;
 };
 
 //! Why the loop stopped before its last cycle.
@@ -67,6 +72,10 @@ struct LoopResult {
   //! The plant's following_error_limit [rad] when the loop checks it (PlantOptions::trips());
   //! NaN: no check (no limit, or no plant).
   double trip_limit = std::numeric_limits<double>::quiet_NaN();
+  //! The governor's figures (enabled false without one): its steps summed by
+  //! TimeScalingAccumulator, completed (the path's end reached), the durations and the time lost
+  //! (executed cycles minus path_cycles, times the period; NaN when not completed).
+  TimeScalingMetrics time_scaling;
 };
 
 //! The loop's collaborators; the plant is absent in the baseline.
@@ -74,6 +83,14 @@ struct LoopParts {
   Controller* controller = nullptr;   //!< required
   Plant* plant = nullptr;             //!< nullptr: no plant, zero measurements
   const Reference* reference = nullptr;  //!< required; sampled at the plant's time
+  //! The time-scaling governor around `reference` (built, and reset with the controller, by
+  //! the caller); nullptr: none. The controller, the trip and the records then see the
+  //! governed reference; the governor's advance() runs right after the release, before the
+  //! measurement, and is not part of the TET.
+  TimeScaling* governor = nullptr;
+  //! With a governor: the path time s of each cycle [s], config.cycles of them (the governed
+  //! reference of cycle k is reference->sample(path_times[k])); nullptr: not kept.
+  double* path_times = nullptr;
 };
 
 //! Runs config.cycles periods into records[0 .. cycles). Returns at once (executed = 0) when a

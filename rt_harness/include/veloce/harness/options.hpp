@@ -88,6 +88,11 @@ struct HarnessOptions {
   int inject_joint = -1;      //!< --inject-joint: the joint the NaN/spike hits; -1: chosen by the seed
   double payload_kg = 0.0;    //!< --payload: extra plate mass the controller does not know [kg]
   bool payload_given = false;  //!< --payload was given (it then overrides the config's)
+  //! --time-scaling: the time-scaling governor between the reference and the controller
+  //! (veloce/time_scaling.hpp); a --config's [time_scaling] table turns it on too and sets its
+  //! settings. The run then covers the reference's duration in path time and lasts longer by the
+  //! time the governor loses, up to max_time_factor times the cycles (docs/harness.md)
+  bool time_scaling = false;
   std::uint64_t seed = 1;     //!< --seed: picks the injected joint when --inject-joint is not given
   int histogram_bins = 400;   //!< --histogram-us: 1 µs latency bins, as cyclictest -h
   bool quiet = false;         //!< --quiet: no human summary on stdout

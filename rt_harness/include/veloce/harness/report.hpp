@@ -1,9 +1,12 @@
 #pragma once
 //! The report of a run: the JSON document (schema in docs/harness.md) and the human summary.
 
+#include <limits>
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include <veloce/time_scaling.hpp>
 
 #include <veloce/harness/fault_injection.hpp>
 #include <veloce/harness/loop.hpp>
@@ -16,6 +19,20 @@
 namespace veloce::harness {
 
 constexpr const char* kReportSchema = "veloce-rt-harness/1";  //!< "schema" of the JSON report
+
+//! The time-scaling governor of a run, as built (its figures are LoopResult::time_scaling).
+struct TimeScalingReport {
+  bool enabled = false;          //!< --time-scaling or the config's [time_scaling]
+  TimeScalingSettings settings;  //!< as used
+  std::string torque_limit_source;  //!< "controller", "--config FILE" or "default" (RunSetup)
+  long path_cycles = 0;          //!< the cycles of path time the run covers (--cycles / --duration-s)
+  long max_cycles = 0;           //!< the cap: max_time_factor times path_cycles
+  //! The whole reference's own duration [s]: the harness's scenario lasts at least 13 s, and
+  //! TimeScaling's planned and time-optimal durations are over all of it
+  double reference_duration_s = 0.0;
+  bool feasible = true;          //!< TimeScaling::feasible()
+  double hold_at_s = std::numeric_limits<double>::infinity();  //!< TimeScaling::hold_at()
+};
 
 //! Everything a run produced.
 struct Report {
@@ -30,6 +47,7 @@ struct Report {
   std::string controller_model_json = "null";   //!< the model's parameters (Params), or null (pd, none)
   std::string plant_json = "null";              //!< {model, options, true_params}, or null (baseline)
   TimeBudget time_budget;                       //!< the solver's budget and its source (time_budget.hpp)
+  TimeScalingReport time_scaling;               //!< the governor as built; its figures in loop.time_scaling
   std::string reference;                        //!< what the controller tracks
   FaultPlan faults;
   LoopResult loop;
@@ -43,8 +61,8 @@ struct Report {
 //! The JSON document.
 void write_json(const Report& report, std::ostream& out);
 
-//! {"controller": {name, kind, settings, model}, "plant": ...}: the settings objects of the
-//! report, printed by --dry-run.
+//! {"controller": {name, kind, settings, model}, "plant": ..., "time_scaling": ...}: the
+//! settings objects of the report, printed by --dry-run.
 void write_settings_json(const Report& report, std::ostream& out);
 
 //! A cyclictest-like human summary.

@@ -75,9 +75,11 @@ struct LoopStatistics {
 };
 
 //! Computes the statistics of records[0 .. executed). With a reference, the tracking error
-//! compares each record's q with reference->sample(k · period).q; without, it stays zero.
+//! compares each record's q with reference->sample(k · period).q (with path_times, the path
+//! times of a governed run, LoopParts::path_times: reference->sample(path_times[k]).q);
+//! without, it stays zero.
 LoopStatistics compute_statistics(const CycleRecord* records, long executed, long ignore_first,
                                   std::int64_t period_ns, int histogram_bins,
-                                  const Reference* reference = nullptr);
+                                  const Reference* reference = nullptr, const double* path_times = nullptr);
 
 }  // namespace veloce::harness
