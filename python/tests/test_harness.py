@@ -170,6 +170,34 @@ def test_the_realistic_robot_past_the_following_error_limit_trips_the_harness(tm
     assert calm["cycles"]["halted"] is False
 
 
+def test_time_scaling_slows_a_weak_controller_down_and_the_report_says_so(tmp_path):
+    # pd_ff with 1 N m on the realistic robot: the harness's scenario asks more than 0.75 N m
+    # (the margin's share) in its moves, so the governor slows them; the run covers 0.6 s of
+    # path time in more cycles (docs/harness.md section 4c).
+    config = tmp_path / "weak.toml"
+    config.write_text("[controller]\nkind = 'pd_ff'\ntorque_limit = 1.0\n[plant]\nrealistic = true\n")
+    report = harness.run("pd_ff", duration_s=0.6, config=config, time_scaling=True, **QUIET)
+    ts = report["time_scaling"]
+    assert ts["enabled"] is True and report["config"]["time_scaling"] is True
+    assert ts["settings"]["torque_limit"] == 1.0 and ts["torque_limit_source"] == "controller"
+    assert ts["completed"] is True and ts["path_cycles"] == 6000 and ts["max_cycles"] == 24000
+    assert report["cycles"]["executed"] == 6000 + round(ts["time_lost_s"] / 1e-4)
+    assert ts["time_lost_s"] > 0 and 0 < ts["min_path_speed"] < 1 and 0 < ts["slowed_share"] < 1
+    assert 0 <= ts["saturated_share"] <= ts["slowed_share"] and ts["holding_steps"] == 0
+    assert ts["time_optimal_duration_s"] >= ts["reference_duration_s"] >= 13
+    assert ts["step_us"]["median"] <= ts["step_us"]["p99"] <= ts["step_us"]["max"]
+    assert report["trip"]["tripped"] is False
+    assert_consistent(report)
+    # A [time_scaling] table sets the governor (and turns it on); without either it is off.
+    config.write_text(config.read_text() + "[time_scaling]\nmargin = 0.4\n")
+    assert harness.run("pd_ff", duration_s=0.05, config=config, **QUIET)["time_scaling"]["settings"]["margin"] == 0.4
+    assert harness.run("pd_ff", duration_s=0.05, **QUIET)["time_scaling"] == {"enabled": False}
+    with pytest.raises(ValueError, match="time_scaling must be True or False"):
+        harness.build_args("pd_ff", time_scaling=1)
+    with pytest.raises(ValueError, match="time_scaling governs the reference"):
+        harness.run("none", duration_s=0.05, time_scaling=True, **QUIET)
+
+
 def test_require_rt_either_gets_real_time_or_refuses():
     try:
         report = harness.run("none", duration_s=0.05, priority=80, require_rt=True, cpu_dma_latency_us=-1)

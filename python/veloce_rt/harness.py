@@ -35,7 +35,7 @@ from typing import Any
 
 from .atomic import ensure_out_dir, output_target, write_text
 from .command import run_alone
-from .config import CONTROLLER_KINDS, settings_class, split_top_level
+from .config import CONTROLLER_KINDS, settings_class, split_top_level, tomllib
 
 __all__ = [
     "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
@@ -170,6 +170,7 @@ def build_args(
     dump: os.PathLike | None = None,
     config: os.PathLike | None = None,
     settings: Mapping[str, Any] | None = None,
+    time_scaling: bool = False,
 ) -> list[str]:
     """The command line :func:`run` passes to the binary (without the binary). Only the Python
     types are checked here (ValueError naming the argument); the binary checks the rest, and
@@ -179,7 +180,11 @@ def build_args(
     ``"exfast:horizon=5,delta_max=0.02"``, ``"pd_observer"``), settings more of them as a dict,
     config a TOML file (``--config``: an experiment file's [controller]/[plant], or the tuned
     file's [KIND.settings]). duration_s or cycles sets the run's length (neither: 1 s); both
-    are refused, as the binary refuses --duration-s with --cycles (one would be dropped)."""
+    are refused, as the binary refuses --duration-s with --cycles (one would be dropped).
+    time_scaling runs the time-scaling governor (``--time-scaling``, docs/harness.md section 4c;
+    a config's [time_scaling] table turns it on too): the run then covers duration_s of path
+    time and lasts longer by what the governor loses; the report's ``time_scaling`` object has
+    its figures."""
     args = ["--controller", controller_spec(controller, settings)]
     if config is not None:
         args += ["--config", os.fspath(config)]
@@ -195,6 +200,8 @@ def build_args(
         args += ["--cpu", _whole("cpu", cpu)]
     if _flag("require_rt", require_rt):
         args.append("--require-rt")
+    if _flag("time_scaling", time_scaling):
+        args.append("--time-scaling")
     args += ["--policy-overrun", str(policy_overrun)]
     args += ["--ignore-first", _whole("ignore_first", ignore_first)]
     args += ["--halt-after-misses", _whole("halt_after_misses", halt_after_misses)]
@@ -216,6 +223,7 @@ _OPTION_OF = {
     "period_us": "--period-us", "priority": "--priority", "cpu": "--cpu", "require_rt": "--require-rt",
     "policy_overrun": "--policy-overrun", "ignore_first": "--ignore-first", "halt_after_misses": "--halt-after-misses",
     "on_fault": "--on-fault", "cpu_dma_latency_us": "--cpu-dma-latency", "json_path": "--json", "dump": "--dump",
+    "time_scaling": "--time-scaling",
 }  # fmt: skip
 
 
@@ -243,7 +251,8 @@ def _given(args: tuple, kwargs: Mapping[str, Any]) -> list[str]:
     a = bound.arguments
     given = ["controller", "cycles" if a["cycles"] is not None else "duration_s", "period_us", "priority",
              "require_rt", "policy_overrun", "ignore_first", "halt_after_misses", "on_fault"]  # fmt: skip
-    return given + [k for k in ("cpu", "cpu_dma_latency_us", "dump", "config") if a[k] is not None]
+    return (given + [k for k in ("cpu", "cpu_dma_latency_us", "dump", "config") if a[k] is not None]
+            + (["time_scaling"] if a["time_scaling"] else []))  # fmt: skip
 
 
 def _call(exe: Path, args: list[str], given: Sequence[str], timeout: float) -> subprocess.CompletedProcess:
@@ -288,6 +297,24 @@ def _check_output(name: str, path: Any) -> None:
         raise ValueError(f"{name} {os.fspath(path)}: the folder {os.fspath(target.parent)} does not exist or is not a folder")
 
 
+def _time_factor(flag: bool, config: Any) -> float:
+    """How many times its path time a run may last: 1 without the time-scaling governor, else its
+    max_time_factor (the config's [time_scaling] table, default 4); for run's default timeout."""
+    table: Any = None
+    if config is not None:
+        try:
+            with open(config, "rb") as f:
+                table = tomllib.load(f).get("time_scaling")
+        except (OSError, tomllib.TOMLDecodeError):  # the binary says what is wrong with it
+            table = None
+    if not isinstance(table, dict):
+        table = None
+    if not flag and (table is None or table.get("enabled", True) is False):
+        return 1.0
+    factor = (table or {}).get("max_time_factor", 4.0)
+    return float(factor) if isinstance(factor, (int, float)) and 1.0 <= factor <= 100.0 else 100.0
+
+
 def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
     """Runs the harness and returns its JSON report as a dict (schema in docs/harness.md).
 
@@ -322,6 +349,8 @@ def run(*args: Any, binary: os.PathLike | None = None, timeout: float | None = N
     exe = Path(binary) if binary is not None else find_binary()
     run_s = cycles * period_us * 1e-6 if cycles is not None else float(DEFAULT_DURATION_S if duration_s is None else duration_s)
     run_s = run_s if math.isfinite(run_s) and run_s > 0 else 0.0
+    # A governed run lasts up to max_time_factor times its path time (the binary bounds it by 100).
+    run_s *= _time_factor(bound.arguments["time_scaling"] is True or "--time-scaling" in argv, bound.arguments["config"])
     # A device or FIFO (/dev/null, a pipe) cannot be read back: the binary writes the report to
     # a temporary file, which is parsed and then written through to json_path.
     direct = json_path is not None and output_target(json_path)[1]
@@ -530,6 +559,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--priority", type=int, default=80, help="SCHED_FIFO priority (default 80); 0: SCHED_OTHER")
     parser.add_argument("--cpu", type=int, default=None, help="pin the loop to this CPU")
     parser.add_argument("--require-rt", action="store_true", help="a refused SCHED_FIFO or mlockall is an error")
+    parser.add_argument("--time-scaling", action="store_true",
+                        help="the time-scaling governor: a reference asking more torque than the controller's "
+                             "torque_limit slows down instead of tripping (a config's [time_scaling] sets it)")  # fmt: skip
     parser.add_argument("--json", dest="json_path", default=None, help="write the JSON report here")
     parser.add_argument("--dump", default=None, help="write every cycle here (.csv or .npy)")
     parser.add_argument("--sweep", default=None, metavar="SETTING=V1,V2,...",
@@ -546,6 +578,8 @@ def cmd_harness(args: argparse.Namespace) -> int:
     if args.cycles is not None and (args.duration_s is not None or getattr(args, "sweep", None)):
         other = "--sweep (a sweep runs --duration-s per value)" if getattr(args, "sweep", None) else "--duration-s"
         raise ValueError(f"give --cycles or {other}, not both")
+    if getattr(args, "sweep", None) and getattr(args, "time_scaling", False):
+        raise ValueError("give --sweep or --time-scaling, not both (a sweep runs each value without the governor)")
     if getattr(args, "sweep", None):
         result = sweep(
             args.sweep, controller=args.controller,
@@ -557,6 +591,7 @@ def cmd_harness(args: argparse.Namespace) -> int:
     argv = build_args(
         args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
         cycles=args.cycles, json_path=args.json_path, dump=args.dump, config=args.config,
+        time_scaling=getattr(args, "time_scaling", False),
     )  # fmt: skip
     try:
         exe = find_binary()
