@@ -264,6 +264,18 @@ def test_the_cli_subcommand_runs_the_harness(tmp_path, capfd):
     assert report.stat().st_size > 0
 
 
+def test_the_cli_subcommand_passes_time_scaling(tmp_path, capfd):
+    report = tmp_path / "report.json"
+    argv = ["harness", "--controller", "pd_ff", "--cycles", "300", "--priority", "0", "--time-scaling", "--json", str(report)]
+    assert cli.main([*argv, "--", "--cpu-dma-latency", "-1"]) == 0
+    out = capfd.readouterr().out
+    assert "pd_ff, 300 of up to 1200 cycles" in out and "time scaling: 300 cycles of path covered in 300 cycles" in out
+    assert json.loads(report.read_text())["time_scaling"]["enabled"] is True
+    # Not dropped from a sweep: refused.
+    assert cli.main(["harness", "--sweep", "horizon=1", "--time-scaling", "--priority", "0"]) != 0
+    assert "give --sweep or --time-scaling, not both" in capfd.readouterr().err
+
+
 @pytest.mark.parametrize("argv", [["harness", "--period-us", "0"], ["harness", "--controller", "x"], ["harness", "--", "--bogus"]])
 def test_the_cli_subcommand_rejects_bad_arguments(argv, capfd):
     try:
