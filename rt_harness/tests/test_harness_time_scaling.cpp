@@ -351,3 +351,61 @@ TEST(HarnessTimeScaling, TheDryRunPrintsItsSettings) {
   EXPECT_DOUBLE_EQ(json_number(out.str(), "time_scaling", "margin"), 0.25);
   EXPECT_EQ(json_value(out.str(), "time_scaling", "torque_limit_source"), "\"controller\"");
 }
+
+// A path whose gravity torque passes the limit partway (docs/harness.md 4c): the governor holds
+// before that point, the run ends at its cap with the path not covered, and the report says why.
+TEST(HarnessTimeScaling, APathTheLimitCannotHoldEndsAtTheCapAndTheReportSaysWhy) {
+  const veloce::Model model;
+  // Down and out: the gravity torque grows from 0.59 to 0.91 N m along the move (test_time_scaling.cpp).
+  const veloce::PointToPointTrajectory path(model, {Vec4(0.0, 0.0, -0.55, 0.0), Vec4(0.15, 0.0, -0.75, 0.0)},
+                                            veloce::PointToPointTiming{0.5, 0.2});
+  veloce::TimeScalingSettings settings;
+  settings.margin = 0.0;
+  settings.torque_limit = 0.75;
+  settings.max_time_factor = 3.0;  // a short cap (the test runs it in real time), past the hold
+  veloce::TimeScaling governor(path, model, kPeriod, settings);
+  ASSERT_FALSE(governor.feasible());
+  veloce::PdFeedforwardSettings pd;
+  pd.pd.torque_limit = settings.torque_limit;
+  veloce::PdFeedforwardController controller(veloce::Model{}, pd);
+  veloce::Plant plant;  // no trip limit: the governor, not the drives, ends this run
+  plant.reset(path.sample(0.0).X, Vec4::Zero());
+  controller.reset();
+  governor.reset();
+  const long path_cycles = std::lround(path.duration() / kPeriod);
+  const long cap = std::lround(static_cast<double>(path_cycles) * settings.max_time_factor);
+  std::vector<vh::CycleRecord> records(static_cast<std::size_t>(cap));
+  vh::LoopParts parts{&controller, &plant, &path};
+  parts.governor = &governor;
+  const vh::LoopResult result = vh::run_loop(config_for(cap, path_cycles), parts, records.data());
+  EXPECT_EQ(result.halt_reason, vh::HaltReason::kNone);
+  EXPECT_EQ(result.executed, cap);
+  const veloce::TimeScalingMetrics& ts = result.time_scaling;
+  EXPECT_FALSE(ts.completed);
+  EXPECT_GT(ts.holding_steps, 0);
+  EXPECT_EQ(ts.min_path_speed, 0.0);
+  EXPECT_TRUE(std::isnan(ts.time_lost_s));
+  EXPECT_TRUE(std::isinf(ts.planned_duration_s));
+
+  vh::Report report;
+  report.loop = result;
+  report.time_scaling.enabled = true;
+  report.time_scaling.settings = settings;
+  report.time_scaling.path_cycles = path_cycles;
+  report.time_scaling.max_cycles = cap;
+  report.time_scaling.feasible = governor.feasible();
+  report.time_scaling.hold_at_s = governor.hold_at();
+  std::ostringstream out;
+  vh::write_json(report, out);
+  const std::string json = out.str();
+  EXPECT_EQ(json_value(json, "time_scaling", "completed"), "false");
+  EXPECT_EQ(json_value(json, "time_scaling", "time_lost_s"), "null");
+  EXPECT_EQ(json_value(json, "time_scaling", "planned_duration_s"), "null");
+  EXPECT_EQ(json_value(json, "time_scaling", "feasible"), "false");
+  EXPECT_DOUBLE_EQ(json_number(json, "time_scaling", "hold_at_s"), governor.hold_at());
+  EXPECT_NE(report.reaction().find("the path was not covered in max_time_factor = 3 times its " +
+                                   std::to_string(path_cycles) + " cycles"),
+            std::string::npos)
+      << report.reaction();
+  EXPECT_NE(report.reaction().find("gravity alone exceeds it"), std::string::npos) << report.reaction();
+}
