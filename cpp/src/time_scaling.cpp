@@ -283,6 +283,8 @@ double time_on_grid(const std::vector<double>& times, double step, double s) noe
   const double g = std::clamp(s / step, 0.0, static_cast<double>(times.size() - 1));
   const std::size_t i = std::min(static_cast<std::size_t>(g), times.size() - 2);
   const double w = g - static_cast<double>(i);
+  if (w <= 0.0) return times[i];
+  if (w >= 1.0 || !std::isfinite(times[i + 1])) return times[i + 1];  // inf past a hold, not inf − inf
   return times[i] + w * (times[i + 1] - times[i]);
 }
 }  // namespace

@@ -193,6 +193,8 @@ TEST(TimeScaling, APathGravityAloneCannotHoldIsHeldBeforeAndReported) {
   ASSERT_GT(governor.hold_at(), 0.0);
   ASSERT_LT(governor.hold_at(), path.duration());
   EXPECT_EQ(governor.planned_duration(), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(governor.planned_time(path.duration()), std::numeric_limits<double>::infinity()) << "not NaN";
+  EXPECT_LT(governor.planned_time(0.5 * governor.hold_at()), governor.hold_at()) << "the part before the hold";
   bool held = false;
   double s_max = 0.0;
   for (long k = 0; k < 20000; ++k) {

@@ -250,8 +250,8 @@ LoopResult run_loop(const LoopConfig& config, const LoopParts& parts, CycleRecor
     ts.nominal_duration_s = static_cast<double>(path_cycles) * period_s;
     ts.time_lost_s = ts.completed ? static_cast<double>(result.executed - path_cycles) * period_s
                                   : std::numeric_limits<double>::quiet_NaN();
-    ts.planned_duration_s = g.planned_duration();
-    ts.time_optimal_duration_s = g.time_optimal_duration();
+    ts.planned_duration_s = g.planned_time(ts.nominal_duration_s);  // of the path the run covers
+    ts.time_optimal_duration_s = g.time_optimal_time(ts.nominal_duration_s);
   }
   return result;
 }

@@ -98,7 +98,7 @@ void write_time_scaling(JsonWriter& w, const Report& r) {
   w.field("completed", m.completed);
   w.field("nominal_duration_s", m.nominal_duration_s);
   w.field("time_lost_s", m.time_lost_s);  // null when the run did not cover the path
-  w.field("reference_duration_s", tr.reference_duration_s);  // the two below are over all of it
+  w.field("reference_duration_s", tr.reference_duration_s);  // the two below are over the covered path
   w.field("planned_duration_s", m.planned_duration_s);
   w.field("time_optimal_duration_s", m.time_optimal_duration_s);
   w.field("feasible", tr.feasible);
@@ -449,8 +449,9 @@ void write_summary(const Report& r, std::ostream& out) {
     ts << "  time scaling: " << r.time_scaling.path_cycles << " cycles of path "
        << (m.completed ? "covered" : "NOT covered") << " in " << st.executed << " cycles";
     if (m.completed) ts << " (" << m.time_lost_s << " s lost)";
-    ts << "; the whole " << r.time_scaling.reference_duration_s << " s reference: planned " << m.planned_duration_s
-       << " s, time-optimal " << m.time_optimal_duration_s << " s";
+    ts << "; of the " << m.nominal_duration_s << " s of path covered (the reference lasts "
+       << r.time_scaling.reference_duration_s << " s): planned " << m.planned_duration_s << " s, time-optimal "
+       << m.time_optimal_duration_s << " s";
     ts << "; min path speed " << m.min_path_speed << ", slowed " << 100.0 * m.slowed_share << " %, saturated "
        << 100.0 * m.saturated_share << " %, holding " << m.holding_steps << " cycles; step median " << m.compute_p50_us
        << " us, p99 " << m.compute_p99_us << " us, max " << m.compute_max_us << " us\n";
