@@ -263,7 +263,7 @@ void wrap_simulation(py::module_& m) {
                             "the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, "
                             "nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, "
                             "min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, "
-                            "compute_max_us");
+                            "compute_p99_us, compute_max_us");
   log.def_property_readonly("time_lost_s", [](const SimulationLog& l) { return l.time_scaling.time_lost_s; },
                             "the run's end time minus the path's duration [s] (0 without a governor; NaN when the "
                             "path was not finished)");

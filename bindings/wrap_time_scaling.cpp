@@ -34,6 +34,7 @@ py::dict time_scaling_metrics_dict(const TimeScalingMetrics& m) {
   d["saturated_share"] = m.saturated_share;
   d["holding_steps"] = m.holding_steps;
   d["compute_p50_us"] = m.compute_p50_us;
+  d["compute_p99_us"] = m.compute_p99_us;
   d["compute_max_us"] = m.compute_max_us;
   return d;
 }

@@ -2631,7 +2631,7 @@ class SimResult:
     @property
     def time_scaling(self) -> dict:
         """
-        the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, compute_max_us
+        the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, compute_p99_us, compute_max_us
         """
     @property
     def trip_time(self) -> typing.Any:
