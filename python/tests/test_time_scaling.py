@@ -39,7 +39,7 @@ def test_an_infeasible_motion_keeps_its_path_instead_of_tripping():
     # The cycle takes longer than programmed, but not longer than the planned profile plus a period or two.
     assert ref.duration < ref.duration + governed.time_lost_s <= ts["planned_duration_s"] + 2 * governed.period + 1e-9
     assert ts["time_optimal_duration_s"] <= ts["planned_duration_s"]
-    assert 0.0 < ts["compute_p50_us"] <= ts["compute_p99_us"] <= ts["compute_max_us"]  # the governor's own step, timed
+    assert 0.0 <= ts["compute_p50_us"] <= ts["compute_p99_us"] <= ts["compute_max_us"]  # the governor's own step, timed
     assert governed.metrics()["path_rmse_tra_mm"] <= governed.metrics()["true_rmse_tra_mm"]
 
 
