@@ -12,7 +12,7 @@
 #include <veloce/plant.hpp>
 #include <veloce/trajectory.hpp>
 
-#include "alloc_counter.hpp"
+#include "step_allocations.hpp"
 
 namespace veloce {
 namespace {
@@ -128,19 +128,9 @@ TEST(DriveModel, StepsWithItAndTheEncoderStartDoNotAllocate) {
     ExFastNmpcPd controller(Model{}, s);
     Plant plant(Params{}, PlantOptions::realistic(1));
     plant.reset(traj.sample(0.0).X);
-    long allocations = 0;
-    for (int k = 0; k < 500; ++k) {
-      const Measurement m{plant.measured_position(), plant.measured_velocity()};
-      Vec4 torque;
-      {
-        testing::AllocationCounter counter;
-        controller.step(m, traj, k * kPeriod, torque);
-        allocations += counter.count();
-      }
-      ASSERT_TRUE(torque.allFinite());
-      ASSERT_EQ(plant.step(torque).status, ModelStatus::kOk);
-    }
-    EXPECT_EQ(allocations, 0) << encoders;
+    const testing::StepAllocations run = testing::count_step_allocations(controller, traj, plant, 500);
+    ASSERT_TRUE(run.torques_finite && run.plant_ok) << encoders;
+    EXPECT_EQ(run.allocations, 0) << encoders;
   }
 }
 

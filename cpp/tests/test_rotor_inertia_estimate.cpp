@@ -13,7 +13,7 @@
 #include <veloce/simulation.hpp>
 #include <veloce/trajectory.hpp>
 
-#include "alloc_counter.hpp"
+#include "step_allocations.hpp"
 
 namespace veloce {
 namespace {
@@ -139,18 +139,9 @@ TEST(RotorInertiaEstimate, StepsWithTheEstimateDoNotAllocate) {
     ExFastNmpcPd controller(Model{}, s);
     Plant plant;
     plant.reset(traj.sample(0.0).X);
-    long allocations = 0;
-    for (int k = 0; k < 500; ++k) {
-      const Measurement m{plant.measured_position(), plant.measured_velocity()};
-      Vec4 torque;
-      {
-        testing::AllocationCounter counter;
-        controller.step(m, traj, k * plant.options().period, torque);
-        allocations += counter.count();
-      }
-      ASSERT_EQ(plant.step(torque).status, ModelStatus::kOk);
-    }
-    EXPECT_EQ(allocations, 0) << horizon;
+    const testing::StepAllocations run = testing::count_step_allocations(controller, traj, plant, 500);
+    ASSERT_TRUE(run.plant_ok) << horizon;
+    EXPECT_EQ(run.allocations, 0) << horizon;
   }
 }
 

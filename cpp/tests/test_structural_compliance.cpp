@@ -14,7 +14,7 @@
 #include <veloce/structural_compliance.hpp>
 #include <veloce/trajectory.hpp>
 
-#include "alloc_counter.hpp"
+#include "step_allocations.hpp"
 
 namespace veloce {
 namespace {
@@ -154,18 +154,9 @@ TEST(StructuralCompliance, CompensatedStepsDoNotAllocate) {
   for (auto& c : controllers) {
     Plant plant;
     plant.reset(traj.sample(0.0).X);
-    long allocations = 0;
-    for (int k = 0; k < 500; ++k) {
-      const Measurement m{plant.measured_position(), plant.measured_velocity()};
-      Vec4 torque;
-      {
-        testing::AllocationCounter counter;
-        c->step(m, traj, k * plant.options().period, torque);
-        allocations += counter.count();
-      }
-      ASSERT_EQ(plant.step(torque).status, ModelStatus::kOk);
-    }
-    EXPECT_EQ(allocations, 0) << c->name();
+    const testing::StepAllocations run = testing::count_step_allocations(*c, traj, plant, 500);
+    ASSERT_TRUE(run.plant_ok) << c->name();
+    EXPECT_EQ(run.allocations, 0) << c->name();
   }
 }
 
