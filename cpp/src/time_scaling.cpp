@@ -378,28 +378,22 @@ ReferenceSample TimeScaling::scaled(const ReferenceSample& n, double s_dot, doub
   return r;
 }
 
-ReferenceSample TimeScaling::sample(double t) const noexcept {
-  if (!started_) return path_->sample(t);
+ReferenceSample TimeScaling::governed(double t, Sampler sampler, bool acceleration) const noexcept {
+  if (!started_) return (path_->*sampler)(t);
   double s, s_dot, s_ddot;
   scaled_time(t, s, s_dot, s_ddot);
-  if (s_dot == 1.0 && s_ddot == 0.0) return path_->sample(s);
-  return scaled(path_->sample(s), s_dot, s_ddot, true);
+  if (s_dot == 1.0 && s_ddot == 0.0) return (path_->*sampler)(s);
+  return scaled((path_->*sampler)(s), s_dot, s_ddot, acceleration);
 }
 
+ReferenceSample TimeScaling::sample(double t) const noexcept { return governed(t, &Reference::sample, true); }
+
 ReferenceSample TimeScaling::sample_cartesian(double t) const noexcept {
-  if (!started_) return path_->sample_cartesian(t);
-  double s, s_dot, s_ddot;
-  scaled_time(t, s, s_dot, s_ddot);
-  if (s_dot == 1.0 && s_ddot == 0.0) return path_->sample_cartesian(s);
-  return scaled(path_->sample_cartesian(s), s_dot, s_ddot, true);
+  return governed(t, &Reference::sample_cartesian, true);
 }
 
 ReferenceSample TimeScaling::sample_without_qdd(double t) const noexcept {
-  if (!started_) return path_->sample_without_qdd(t);
-  double s, s_dot, s_ddot;
-  scaled_time(t, s, s_dot, s_ddot);
-  if (s_dot == 1.0 && s_ddot == 0.0) return path_->sample_without_qdd(s);
-  return scaled(path_->sample_without_qdd(s), s_dot, s_ddot, false);
+  return governed(t, &Reference::sample_without_qdd, false);
 }
 
 void TimeScalingAccumulator::add(const TimeScalingStep& step) noexcept {

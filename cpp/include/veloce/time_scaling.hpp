@@ -150,6 +150,9 @@ class TimeScaling final : public Reference {
   // s(t), ṡ(t), s̈(t) extrapolated from the last advance().
   void scaled_time(double t, double& s, double& s_dot, double& s_ddot) const noexcept;
   ReferenceSample scaled(const ReferenceSample& n, double s_dot, double s_ddot, bool acceleration) const noexcept;
+  // The path's sample (by one of its three samplers) at s(t), scaled.
+  using Sampler = ReferenceSample (Reference::*)(double) const noexcept;
+  ReferenceSample governed(double t, Sampler sampler, bool acceleration) const noexcept;
   PathPoint point_at(double s) const noexcept;
   double braking_curve(double s) const noexcept;  // max ṡ² at s
 
