@@ -184,7 +184,10 @@ def test_time_scaling_slows_a_weak_controller_down_and_the_report_says_so(tmp_pa
     assert report["cycles"]["executed"] == 6000 + round(ts["time_lost_s"] / 1e-4)
     assert ts["time_lost_s"] > 0 and 0 < ts["min_path_speed"] < 1 and 0 < ts["slowed_share"] < 1
     assert 0 <= ts["saturated_share"] <= ts["slowed_share"] and ts["holding_steps"] == 0
-    assert ts["time_optimal_duration_s"] >= ts["reference_duration_s"] >= 13
+    # The bounds are of the path the run covers (0.6 s of the >= 13 s reference), as simulate() gives them.
+    assert ts["reference_duration_s"] >= 13 and ts["nominal_duration_s"] == pytest.approx(0.6)
+    assert ts["nominal_duration_s"] - 1e-9 <= ts["time_optimal_duration_s"] <= ts["planned_duration_s"]
+    assert ts["planned_duration_s"] == pytest.approx(ts["nominal_duration_s"] + ts["time_lost_s"], rel=0.02)
     assert ts["step_us"]["median"] <= ts["step_us"]["p99"] <= ts["step_us"]["max"]
     assert report["trip"]["tripped"] is False
     assert_consistent(report)
