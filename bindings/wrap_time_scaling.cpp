@@ -65,18 +65,18 @@ void wrap_time_scaling(py::module_& m) {
   )pbdoc");
   ts.def(py::init([](const Reference& reference, const py::object& settings_obj, const py::object& params,
                      const py::object& period, const py::kwargs& kwargs) {
-           TimeScalingSettings s;
+           // The keywords through the settings class itself: its checks and messages (an unknown
+           // setting is a TypeError naming it, a bad value a ValueError), on top of `settings`.
+           const py::object cls = py::type::of<TimeScalingSettings>();
+           py::dict given;
            if (!settings_obj.is_none()) {
-             try {
-               s = settings_obj.cast<TimeScalingSettings>();
-             } catch (const py::cast_error&) {
+             if (!py::isinstance<TimeScalingSettings>(settings_obj)) {
                throw py::value_error("settings: expected a TimeScalingSettings or None");
              }
+             given = settings_obj.attr("to_dict")();
            }
-           for (const auto& [key, value] : kwargs) {
-             py::setattr(py::cast(&s, py::return_value_policy::reference), key, value);
-           }
-           if (const std::string e = s.validation_error(); !e.empty()) throw py::value_error(e);
+           for (const auto& [key, value] : kwargs) given[key] = value;
+           const TimeScalingSettings s = cls(**given).cast<TimeScalingSettings>();
            const double T = to_double(period, "period");
            return TimeScaling(reference, Model(params_from(params)), T, s);
          }),

@@ -74,6 +74,15 @@ def test_bad_settings_name_the_argument(kwargs, name):
         vr.simulate(vr.PD(), _cycle(0.5), time_scaling=kwargs)
 
 
+def test_settings_and_keywords_combine_and_an_unknown_one_is_named():
+    g = vr.TimeScaling(_cycle(0.5), settings=vr.TimeScalingSettings(margin=0.3), grid_step=2e-3)
+    assert (g.settings.margin, g.settings.grid_step) == (0.3, 2e-3)
+    with pytest.raises(TypeError, match="bogus"):
+        vr.TimeScaling(_cycle(0.5), bogus=1)
+    with pytest.raises(TypeError, match="bogus"):
+        vr.simulate(vr.PD(), _cycle(0.5), time_scaling={"bogus": 1})
+
+
 def test_bad_arguments_are_value_errors():
     with pytest.raises(ValueError, match="period"):
         vr.TimeScaling(_cycle(0.5), period=0.0)
