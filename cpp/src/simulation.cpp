@@ -143,6 +143,11 @@ struct SimulationHooks : ClosedLoopHooks {
 
 SimulationLog simulate(Controller& controller, const Reference& reference, Plant& plant,
                        const SimulationOptions& options, const RunMetricsSettings& metrics_settings) {
+  if (dynamic_cast<const TimeScaling*>(&reference) != nullptr) {
+    // Only the loop advances a governor: given as the trajectory, it would be the nominal path.
+    throw InvalidArgument("trajectory: a TimeScaling is advanced by the loop, not tracked as a trajectory; pass its path "
+                          "and SimulationOptions::time_scaling (Python: time_scaling=...)");
+  }
   const double duration = options.duration > 0.0 ? options.duration : reference.duration();
   if (!std::isfinite(duration) || duration <= 0.0) {
     throw InvalidArgument("duration: must be positive and finite");

@@ -249,6 +249,11 @@ TEST(TimeScaling, BadInputIsRefusedWithTheArgumentNamed) {
   s.max_time_factor = 0.5;
   EXPECT_NE(message(s).find("max_time_factor"), std::string::npos);
   EXPECT_NE(message({}, 0.0).find("period"), std::string::npos);
+  // A governor given to simulate() as the trajectory would never be advanced: refused.
+  const TimeScaling governor(path, Model{}, kPeriod);
+  PdController pd;
+  Plant plant;
+  EXPECT_THROW(simulate(pd, governor, plant), InvalidArgument);
   const EmptyPath empty;
   try {
     TimeScaling g(empty, Model{}, kPeriod);

@@ -88,6 +88,8 @@ def test_bad_arguments_are_value_errors():
         vr.TimeScaling(_cycle(0.5), period=0.0)
     with pytest.raises(ValueError, match="time_scaling"):
         vr.simulate(vr.PD(), _cycle(0.5), time_scaling="yes")
+    with pytest.raises(ValueError, match="trajectory: a TimeScaling"):
+        vr.simulate(vr.PD(), vr.TimeScaling(_cycle(0.5)))
     with pytest.raises(ValueError, match="time_scaling"):
         ScenarioSpec("pick_and_place", time_scaling=3)
     with pytest.raises(ValueError, match="time_scaling"):
