@@ -8,7 +8,7 @@ import sys
 import pytest
 
 import veloce_rt
-from veloce_rt import cli, command, demo, harness, timing
+from veloce_rt import cli, demo
 
 
 def test_demo_prints_the_model_at_home_and_a_plant_run(capsys):
@@ -37,30 +37,14 @@ def test_version_flag(capsys):
     assert veloce_rt.__version__ in capsys.readouterr().out
 
 
-def test_module_entry_point_runs():
-    r = subprocess.run([sys.executable, "-m", "veloce_rt.demo", "--duration", "0.001"], capture_output=True, text=True, timeout=120)
+def test_the_package_runs_as_the_command_line():
+    """``python -m veloce_rt COMMAND`` is ``veloce-rt COMMAND``: same output, same exit code."""
+    r = subprocess.run([sys.executable, "-m", "veloce_rt", "demo", "--duration", "0.001"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "gravity torque" in r.stdout
-
-
-@pytest.mark.parametrize("module", [demo, timing, harness], ids=lambda m: m.__name__)
-@pytest.mark.parametrize("argv", [["--bogus"], ["--duration", "x"], ["--help"]])
-def test_a_module_run_alone_is_its_veloce_rt_command(module, argv, capsys):
-    """python -m veloce_rt.<module> runs command.run_alone: the same output and exit code as
-    veloce-rt <command>, without importing the front end."""
-    name = {demo: "demo", timing: "timing", harness: "harness"}[module]
-    row = next(c for c in cli.SUBCOMMANDS if c.name == name)
-
-    def outcome(call):
-        try:
-            code = call()
-        except SystemExit as e:  # argparse's --help and errors
-            code = e.code
-        return code, capsys.readouterr()
-
-    alone = outcome(lambda: command.run_alone(name, row.help, row.add_arguments, row.run, argv, row.description))
-    assert alone == outcome(lambda: cli.main([name, *argv]))
-    assert row.add_arguments is module.add_arguments
+    bad = subprocess.run([sys.executable, "-m", "veloce_rt", "demo", "--bogus"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == cli.EXIT_USAGE
+    assert "veloce-rt demo: error: unrecognized arguments: --bogus" in bad.stderr
 
 
 def test_demo_run_returns_zero():

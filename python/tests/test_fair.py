@@ -12,11 +12,6 @@ from veloce_rt.config import ScenarioSpec
 TINY = (ScenarioSpec("short", duration=0.3),)
 
 
-def test_pareto_front_keeps_the_non_dominated_points_by_chatter():
-    points = [(1.0, 5.0), (0.5, 6.0), (2.0, 1.0), (1.5, 1.5), (3.0, 0.5), (2.5, 2.0), (0.5, 7.0)]
-    assert tuning.pareto_front(points) == [4, 2, 3, 0, 1]
-
-
 def _trial(n, score, chatter, tripped=False):
     return tuning.Trial(n, {"kp": float(n)}, score, chatter, tripped)
 
@@ -53,6 +48,19 @@ def test_tune_is_deterministic_for_a_seed(kind):
             v = t.settings[d.name]
             v = v[0] if isinstance(v, list) else v
             assert v in d.choices if d.choices else d.low <= v <= d.high
+
+
+def test_the_front_is_the_non_dominated_trials_that_neither_tripped_nor_faulted():
+    """TuneResult.pareto (Optuna's best_trials) against a brute-force dominance check."""
+    r = tuning.tune("pd", trials=6, seed=5, scenarios=TINY, plant_seeds=(1,), progress=False)
+    ok = [t for t in r.trials if not t.failed]
+
+    def dominated(a):
+        return any(b.score <= a.score and b.chatter_nm <= a.chatter_nm and (b.score, b.chatter_nm) != (a.score, a.chatter_nm) for b in r.trials)
+
+    expected = sorted((t.number for t in ok if not dominated(t)), key=lambda n: (r.trials[n].chatter_nm, r.trials[n].score))
+    assert r.pareto == expected
+    assert r.pareto and [r.trials[n].chatter_nm for n in r.pareto] == sorted(r.trials[n].chatter_nm for n in r.pareto)
 
 
 def test_the_convergence_record_is_written_and_deterministic_for_a_seed(tmp_path):

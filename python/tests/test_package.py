@@ -131,17 +131,23 @@ def test_in_tree_imports_are_at_module_level_and_never_guarded():
 
 
 def test_only_the_front_end_imports_the_cli():
-    """The command line sits at the top: a module run alone (``python -m veloce_rt.demo``) runs
-    its command through veloce_rt.command, so no module but ``cli`` and ``__main__`` imports
-    ``veloce_rt.cli``, not even under ``if __name__ == "__main__":``."""
-    importers = []
+    """The command line sits at the top: only ``cli`` parses arguments (argparse) and only
+    ``__main__`` imports it, not even under ``if __name__ == "__main__":``; the library modules
+    are called with values, never with a command line."""
+    importers, parsers = [], []
     for name in MODULES:
         if name in ("cli", "__main__"):
             continue
         tree = ast.parse((PACKAGE / f"{name}.py").read_text(), filename=f"{name}.py")
-        importers += [f"veloce_rt/{name}.py:{node.lineno}" for node in ast.walk(tree) if "cli" in _targets(node)]
+        for node in ast.walk(tree):
+            targets = _targets(node)
+            importers += [f"veloce_rt/{name}.py:{node.lineno}"] if "cli" in targets else []
+            imported = [a.name for a in node.names] if isinstance(node, (ast.Import, ast.ImportFrom)) else []
+            parsers += [f"veloce_rt/{name}.py:{node.lineno}"] if "argparse" in imported or getattr(node, "module", None) == "argparse" else []
     assert not importers, "the CLI is imported below the front end: " + ", ".join(importers)
+    assert not parsers, "a library module parses a command line: " + ", ".join(parsers)
     assert "cli" in _targets(ast.parse("from veloce_rt.cli import main").body[0])  # the reader sees such an import
+    assert "argparse" in [a.name for a in ast.parse("import argparse").body[0].names]
 
 
 def test_no_private_name_is_imported_from_another_module():

@@ -1,48 +1,29 @@
-"""The ``veloce-rt`` command line: the one front end of every command.
+"""The ``veloce-rt`` command line: the one front end of every command, and the only module that
+parses arguments (no library module imports it; ``python -m veloce_rt`` runs it).
 
-Each subcommand is a pair of functions registered in ``SUBCOMMANDS``: one adds its arguments
-to its parser, the other runs it and returns an exit code. Most pairs are here
-(``_args_<name>``, ``cmd_<name>``); ``demo``, ``timing``, ``harness`` and ``tune`` keep theirs in
-their own modules. To add a command, write the pair and append a ``Subcommand`` row. ``main``
-turns every error into one line and an exit code (EXIT_*). The codes, the parsers and that
-error handling live in veloce_rt.command, so that a module run alone (``python -m
-veloce_rt.demo``) does not import this front end.
+Each subcommand is a pair of functions registered in ``SUBCOMMANDS``: one adds its arguments to
+its parser (``_args_<name>``), the other runs it and returns an exit code (``cmd_<name>``). To
+add a command, write the pair and append a ``Subcommand`` row. ``main`` turns every error into
+one line and an exit code (EXIT_*).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
+import math
+import subprocess
 import sys
 import time
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, NoReturn
 
-from . import demo, harness, timing, tuning
+from . import atomic, demo, harness, timing, tuning
 from ._core import VeloceParams, __version__
-from .atomic import out_dir_path, write_json, write_text
+from .atomic import OutputPathError, out_dir_path, write_json, write_text
 from .bench import bench, bench_markdown
-from .command import (  # noqa: F401 - the exit codes, parsers and types stay veloce_rt.cli's names too
-    DEBUG_HELP,
-    EXIT_ERROR,
-    EXIT_FAULTED,
-    EXIT_INTERNAL,
-    EXIT_INTERRUPTED,
-    EXIT_OK,
-    EXIT_OUTPUT,
-    EXIT_RUN_STOPPED,
-    EXIT_USAGE,
-    CommandParser,
-    Parser,
-    describe_error,
-    int_list,
-    non_negative_int,
-    number_type,
-    positive_float,
-    positive_int,
-    run_parsed,
-    unrecognized,
-)
 from .comparison import compare
 from .config import (
     IDEAL_SENSORS,
@@ -66,6 +47,144 @@ from .resultdir import prepare_out_dir, read_manifest, write_manifest, write_or_
 from .sweep import MAX_POINTS as SWEEP_MAX_POINTS
 from .sweep import SweepSpec, check_size, executor_for, iter_sweep, parse_axis, spec_from_config, write_streamed
 from .tables import faulted_runs, fmt_pct
+
+# --- exit codes, parsers and error handling ---------------------------------------------
+
+#: Exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes").
+EXIT_OK = 0
+EXIT_ERROR = 1  #: bad input: any value (of an option, a setting, a file), a result directory
+EXIT_USAGE = 2  #: the command line's shape: an unknown command or option, a missing value or argument
+EXIT_RUN_STOPPED = 3  #: a closed-loop run stopped early (the plant failed); the outputs are written
+EXIT_OUTPUT = 4  #: an output path that cannot be written: a file where a directory goes, below a file, /proc, read-only, full
+EXIT_FAULTED = 5  #: a controller faulted during a closed-loop run (zero torque from then on); the outputs are written
+EXIT_INTERNAL = 70  #: a bug: an unexpected exception (run again with --debug and report it)
+EXIT_INTERRUPTED = 130  #: Ctrl-C; partial output removed or marked INCOMPLETE
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the exit codes of ``veloce-rt`` (docs/experiments.md, "Exit codes"): a
+    command line of the wrong shape (an unknown command or option, an option without its value,
+    a missing argument) is EXIT_USAGE, and one line on stderr, not the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(self._code(), f"{self.prog}: error: {' '.join(message.split())}; see {self.prog} --help\n")
+
+    def _code(self) -> int:
+        return EXIT_USAGE
+
+
+class CommandParser(Parser):
+    """A command's parser: a value the parser refuses (not a number, out of its range, not one
+    of the choices) is bad input, EXIT_ERROR, as the same value refused anywhere else is (a
+    setting, a TOML file); only the shape of the command line is EXIT_USAGE."""
+
+    def _code(self) -> int:
+        # argparse calls error() while it handles the ArgumentError of a value: its type
+        # function raised (the ArgumentError's context), or the value is not among the choices.
+        err = sys.exc_info()[1]
+        if isinstance(err, argparse.ArgumentError) and (
+            isinstance(err.__context__, (argparse.ArgumentTypeError, ValueError, TypeError)) or err.message.startswith("invalid choice")
+        ):
+            return EXIT_ERROR
+        return EXIT_USAGE
+
+
+def number_type(kind: type, minimum: float, *, many: bool = False, finite: bool = False) -> Callable[[str], Any]:
+    """An argparse type: text -> a ``kind`` (int or float) >= minimum (finite: > minimum and
+    finite); many: a comma-separated list of them, at least one. The one checker of every
+    numeric option: its message names what was expected and what was given."""
+    one, several = ("an integer", "integers") if kind is int else ("a number", "numbers")
+    if finite:
+        bound = "a positive finite number" if minimum == 0 else f"a finite number > {minimum:g}"
+    else:
+        bound = f"{one} >= {minimum:g}"
+    plural = f"{several} >= {minimum:g} separated by commas"
+
+    def parse(text: str) -> Any:
+        try:
+            # Every item of a list must be there: '1,,5' is a typo, not the list 1,5.
+            if many and any(not v.strip() for v in text.split(",")):
+                raise ValueError(text)
+            values = [kind(v) for v in text.split(",")] if many else [kind(text)]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {several + ' separated by commas (no empty item)' if many else one}, got {text!r}") from None
+        ok = (lambda v: minimum < v < math.inf) if finite else (lambda v: v >= minimum)
+        if not values or not all(ok(v) for v in values):
+            raise argparse.ArgumentTypeError(f"expected {plural if many else bound}, got {text!r}")
+        return values if many else values[0]
+
+    parse.__name__ = f"{'list of ' if many else ''}{kind.__name__}"
+    return parse
+
+
+#: argparse types: a finite number > 0, an integer >= 1, an integer >= 0, '1,5,10' (each >= 1).
+positive_float = number_type(float, 0.0, finite=True)
+positive_int = number_type(int, 1)
+non_negative_int = number_type(int, 0)
+int_list = number_type(int, 1, many=True)
+
+
+def _output_hint(e: OSError) -> str:
+    hints = {
+        errno.ENOSPC: "free some space or choose another --out",
+        errno.EDQUOT: "free some space or choose another --out",
+        errno.EROFS: "the file system is read-only: choose another --out",
+        errno.EACCES: "no permission: choose another --out or fix the permissions",
+        errno.EPERM: "no permission: choose another --out or fix the permissions",
+        errno.ENOTDIR: "a path component is a file, not a directory: choose another --out",
+        errno.EEXIST: "a file of that name exists: remove it or choose another --out",
+        errno.EISDIR: "that path is a directory, not a file",
+        errno.ENAMETOOLONG: "choose a shorter path",
+    }
+    return hints.get(e.errno or 0, "check the path and the disk")
+
+
+def describe_error(e: BaseException) -> tuple[int, str]:
+    """(exit code, one-line message) of an exception escaping a command."""
+    if isinstance(e, OutputPathError):  # an output path checked before the work (atomic.ensure_out_dir)
+        return EXIT_OUTPUT, str(e)
+    if isinstance(e, OSError) and e.errno is None:  # raised with a message of ours, e.g. PermissionError("...")
+        return EXIT_ERROR, str(e) or type(e).__name__
+    if isinstance(e, FileNotFoundError):
+        return EXIT_ERROR, f"{e.filename}: no such file or directory" if e.filename else str(e)
+    if isinstance(e, (ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError)) and not isinstance(e, OSError):
+        text = str(e) or type(e).__name__
+        if isinstance(e, (zipfile.BadZipFile, EOFError)):
+            text = f"a file is truncated or not what it should be ({type(e).__name__}: {text}); run the command again"
+        return EXIT_ERROR, text
+    if isinstance(e, OSError):
+        where = f"{e.filename}: " if e.filename else ""
+        reason = e.strerror or str(e)
+        return EXIT_OUTPUT, f"{where}{reason}; {_output_hint(e)}"
+    return EXIT_INTERNAL, f"internal error ({type(e).__name__}: {e}); run again with --debug for the traceback and report it"
+
+
+def run_parsed(command: str, args: argparse.Namespace) -> int:
+    """``args._run(args)``, the command's exit code; an error is one line on stderr and its
+    code (describe_error), or its traceback with ``--debug``."""
+    try:
+        return int(args._run(args))
+    except KeyboardInterrupt:
+        if getattr(args, "debug", False):
+            raise
+        print(f"veloce-rt {command}: interrupted; partial output removed or marked INCOMPLETE", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as e:  # one line, not a traceback (unless --debug)
+        if getattr(args, "debug", False):
+            raise
+        code, message = describe_error(e)
+        print(f"veloce-rt {command}: error: {' '.join(message.split())}", file=sys.stderr)
+        return code
+
+
+def unrecognized(where: str, unknown: Sequence[str]) -> int:
+    """Arguments no parser took: said by the command's name, as its other errors are."""
+    print(f"{where}: error: unrecognized arguments: {' '.join(unknown)}; see {where} --help", file=sys.stderr)
+    return EXIT_USAGE
+
+
+DEBUG_HELP = "show the Python traceback of an error instead of one line"
+
 
 # --- shared options of the experiment commands ----------------------------------------------
 
@@ -399,6 +518,198 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 # --- registry -------------------------------------------------------------------------
 
 
+
+# --- veloce-rt demo --------------------------------------------------------------------------
+
+DEMO_HELP = "print the model at home and run a brief plant simulation"
+
+
+def _args_demo(parser: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt demo``."""
+    parser.add_argument(
+        "--duration", type=positive_float, default=0.1, help="simulated time of the plant run [s] (default 0.1)"
+    )
+    parser.add_argument(
+        "--print-every", type=positive_float, default=0.02, help="interval between printed lines [s] (default 0.02)"
+    )
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """``veloce-rt demo``: :func:`run` with the parsed options."""
+    return demo.run(duration=args.duration, print_every=args.print_every)
+
+
+# --- veloce-rt timing ------------------------------------------------------------------------
+
+TIMING_HELP = "Fig. 4: per-step computation time of Ex-Fast NMPC-PD against NLopt (docs/nlopt.md)"
+
+
+def _args_timing(parser: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt timing``."""
+    p = parser
+    p.add_argument("--out", required=True, help="output directory (timing.json, timing.md, fig4_timing.png)")
+    p.add_argument("--horizons", type=int, nargs="+", default=list(timing.DEFAULT_HORIZONS))
+    p.add_argument("--algorithms", nargs="+", default=list(timing.DEFAULT_ALGORITHMS))
+    p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
+    p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
+    p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
+    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
+    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
+    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
+    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
+    p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
+    p.add_argument("--no-classical", action="store_true", help="skip the classical family")
+    p.add_argument("--no-loop-states", action="store_true", help="skip the replay of the loop's own states")
+    p.add_argument("--loop-state-duration", type=float, default=None,
+                   help="recorded closed loop per scenario and N_p [s] (default 2; quick 0.05)")
+    p.add_argument("--loop-state-replays", type=int, default=None, help="replays of each recording (default 3; quick 1)")
+
+
+def cmd_timing(args: argparse.Namespace) -> int:
+    """``veloce-rt timing``: :func:`veloce_rt.timing.compare` with the parsed options; prints its tables."""
+    command = "veloce-rt " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["timing"] else None
+    data = timing.compare(args.out, args.horizons, args.algorithms, args.duration_fast, args.duration_slow, args.quick,
+                   args.cost_samples, run_budget_s=args.run_budget, min_slow_steps=args.min_slow_steps,
+                   probe_steps=args.probe_steps, parameterized=not args.no_parameterized,
+                   classical=not args.no_classical, command=command, loop_states=not args.no_loop_states,
+                   loop_state_duration=args.loop_state_duration,
+                   loop_state_replays=args.loop_state_replays)  # fmt: skip
+    print(timing.markdown(data))
+    return 0
+
+
+# --- veloce-rt harness ------------------------------------------------------------------
+
+HARNESS_HELP = "run a controller in the real-time loop of veloce-rt-harness and report its timing"
+
+
+def _args_harness(parser: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt harness``; anything after ``--`` goes to the binary."""
+    parser.add_argument("--controller", default="exfast", metavar="KIND[:NAME=VALUE,...]",
+                        help="default exfast; none: baseline; e.g. exfast:horizon=5,delta_max=0.02, pd_observer "
+                             "(checked by the binary: veloce-rt-harness --help)")  # fmt: skip
+    parser.add_argument("--config", default=None, metavar="FILE.toml",
+                        help="settings from a TOML file: [controller] and [plant] of an experiment file, or "
+                             "[KIND.settings] of a tuned file (e.g. the package's tuned.toml)")  # fmt: skip
+    parser.add_argument("--duration-s", type=float, default=None, help="run time [s] (default 1)")
+    parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s (not both)")
+    parser.add_argument("--period-us", type=int, default=100, help="control period [us] (default 100)")
+    parser.add_argument("--priority", type=int, default=80, help="SCHED_FIFO priority (default 80); 0: SCHED_OTHER")
+    parser.add_argument("--cpu", type=int, default=None, help="pin the loop to this CPU")
+    parser.add_argument("--require-rt", action="store_true", help="a refused SCHED_FIFO or mlockall is an error")
+    parser.add_argument("--time-scaling", action="store_true",
+                        help="the time-scaling governor: a reference asking more torque than the controller's "
+                             "torque_limit slows down instead of tripping (a config's [time_scaling] sets it)")  # fmt: skip
+    parser.add_argument("--json", dest="json_path", default=None, help="write the JSON report here")
+    parser.add_argument("--dump", default=None, help="write every cycle here (.csv or .npy)")
+    parser.add_argument("--sweep", default=None, metavar="SETTING=V1,V2,...",
+                        help="run each value in the loop after an empty-loop baseline, e.g. horizon=1,5,10,20; "
+                             "writes sweep_<setting>.md/.json to --out")  # fmt: skip
+    parser.add_argument("--out", default=".", help="directory of the sweep table (default .)")
+    parser.add_argument("extra", nargs="*", help="after --: more options of veloce-rt-harness (see its --help)")
+
+
+def cmd_harness(args: argparse.Namespace) -> int:
+    """Runs the binary with its summary on stdout; returns its exit code."""
+    # The binary refuses the two together; said here with the options' names (and before a
+    # sweep, which takes a duration only).
+    if args.cycles is not None and (args.duration_s is not None or getattr(args, "sweep", None)):
+        other = "--sweep (a sweep runs --duration-s per value)" if getattr(args, "sweep", None) else "--duration-s"
+        raise ValueError(f"give --cycles or {other}, not both")
+    if getattr(args, "sweep", None) and getattr(args, "time_scaling", False):
+        raise ValueError("give --sweep or --time-scaling, not both (a sweep runs each value without the governor)")
+    if getattr(args, "sweep", None):
+        result = harness.sweep(
+            args.sweep, controller=args.controller,
+            duration_s=harness.DEFAULT_DURATION_S if args.duration_s is None else args.duration_s, period_us=args.period_us,
+            priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out, config=args.config,
+        )  # fmt: skip
+        print(harness.sweep_markdown(result))
+        return EXIT_OK  # a measurement: the table says pass or FAIL per setting
+    argv = harness.build_args(
+        args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
+        cycles=args.cycles, json_path=args.json_path, dump=args.dump, config=args.config,
+        time_scaling=getattr(args, "time_scaling", False),
+    )  # fmt: skip
+    try:
+        exe = harness.find_binary()
+    except FileNotFoundError as e:
+        print(f"veloce-rt harness: error: {e}", file=sys.stderr)
+        return harness.EXIT_RUNTIME_ERROR
+    sys.stdout.flush()
+    return subprocess.run([str(exe), *argv]).returncode
+
+
+# --- veloce-rt tune ------------------------------------------------------------------------
+
+TUNE_HELP = "tune PD, PD+FF and Ex-Fast NMPC-PD by one protocol (same budget, tuning set, selection) and write the TOML"
+
+
+def _args_tune(p: argparse.ArgumentParser) -> None:
+    """The options of ``veloce-rt tune``."""
+    p.add_argument("--kind", action="append", choices=tuning.TUNED_KINDS, default=None, help="a kind to tune (repeatable; default all)")
+    p.add_argument("--trials", type=int, default=200, help="search budget per kind (default 200: every kind's search flattened within it, Fig. 15)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument("--chatter-budget", type=float, default=tuning.CHATTER_BUDGET_NM, help=f"selection's chatter budget [N m] (default {tuning.CHATTER_BUDGET_NM})")
+    p.add_argument("--workers", type=int, default=2, help="parallel runs per trial (default 2)")
+    p.add_argument("--series", choices=tuple(tuning.SERIES), default="8nm",
+                   help="8nm: the paper's torque limit and tuning set (default); 40nm: the drives' real torque on fast pick-and-place")  # fmt: skip
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="the TOML file to write (default: the package's tuned.toml, or tuned_40nm.toml for --series 40nm)")  # fmt: skip
+    p.add_argument("--update", action="store_true",
+                   help="with --kind: keep the other kinds of the existing --out file (same protocol) and tune these again, "
+                        "starting from the file's best of each as well as from the defaults")  # fmt: skip
+    p.add_argument("--start-from", metavar="FILE", default=None,
+                   help="start each kind's search from FILE's best of it as well as from the defaults (a former tuning, "
+                        "of any protocol: the searches then cannot end worse than those settings score on this one)")  # fmt: skip
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def cmd_tune(args: argparse.Namespace) -> int:
+    """Runs ``veloce-rt tune``; returns the exit code."""
+    out = str(tuning.SERIES[args.series].toml) if args.out is None else args.out
+    # The numbers first: a bad one must fail before the output check creates a missing folder.
+    tuning.require_positive_int(args.trials, "--trials")
+    tuning.require_positive_int(args.workers, "--workers")
+    # Checked now, not after the whole search: empty (exit 1), a directory, below a file, a
+    # directory it cannot be written in (atomic.OutputPathError, exit 4).
+    atomic.check_out_file(out, "--out")
+    kinds = tuple(args.kind) if args.kind else tuning.TUNED_KINDS
+    starts: dict[str, list[dict[str, Any]]] = {}
+    if args.update:  # fails now, not after the whole search
+        if not args.kind:
+            raise ValueError("--update: name the kinds to tune again with --kind")
+        # Each kind's search also starts from the file's best of it: a search over a grown space
+        # can then not end worse than the file stood (docs/experiments.md, "The tuning").
+        old = tuning.load_tuned(out)
+        if mismatch := tuning.protocol_mismatch(old, tuning.tuning_protocol("", args.series, args.trials, args.seed, args.chatter_budget), kinds):
+            raise ValueError(f"--update: {out} was tuned by another protocol ({', '.join(mismatch)} differ); tune every kind")
+        starts = {k: [old[k]["settings"]] for k in kinds if k in old}
+    if args.start_from is not None:
+        # After a change of the tuning set: a fresh search of the Ex-Fast's eleven dimensions can
+        # end far from the basin a former search found (0.557 against 0.205, docs/experiments.md).
+        # The start is the search's trial 1, so the written file records it.
+        former = tuning.load_tuned(args.start_from)
+        for k in kinds:
+            if k in former and former[k]["settings"] not in starts.get(k, []):
+                starts.setdefault(k, []).append(former[k]["settings"])
+    results = tuning.tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress,
+                       series=args.series, starts=starts)  # fmt: skip
+    command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g}"
+    if args.series != "8nm":
+        command += f" --series {args.series}"
+    command += f" --out {out}"
+    if args.kind:
+        command += "".join(f" --kind {k}" for k in kinds)
+    if args.start_from is not None:
+        command += f" --start-from {args.start_from}"
+    if args.update:
+        command += " --update"
+    path = tuning.write_toml(results, out, command, args.series, update=args.update)
+    print(f"tune: wrote {path}")
+    return 0
+
+
 class Subcommand(NamedTuple):
     """One ``veloce-rt`` command: its name, help line, argument adder and runner."""
 
@@ -410,7 +721,7 @@ class Subcommand(NamedTuple):
 
 
 SUBCOMMANDS = [
-    Subcommand("demo", demo.CLI_HELP, demo.add_arguments, demo.cmd_demo),
+    Subcommand("demo", DEMO_HELP, _args_demo, cmd_demo),
     Subcommand(
         "reproduce",
         "the paper's experiment end to end: Table III, Fig. 4-12, timing, harness run, report.html",
@@ -429,9 +740,9 @@ SUBCOMMANDS = [
         _args_sweep,
         cmd_sweep,
     ),
-    Subcommand("timing", timing.CLI_HELP, timing.add_arguments, timing.cmd_timing, timing.__doc__.split("\n\n")[0]),
-    Subcommand("harness", harness.CLI_HELP, harness.add_arguments, harness.cmd_harness),
-    Subcommand("tune", tuning.CLI_HELP, tuning.add_arguments, tuning.cmd_tune, tuning.__doc__.split("\n\n")[0]),
+    Subcommand("timing", TIMING_HELP, _args_timing, cmd_timing, timing.__doc__.split("\n\n")[0]),
+    Subcommand("harness", HARNESS_HELP, _args_harness, cmd_harness),
+    Subcommand("tune", TUNE_HELP, _args_tune, cmd_tune, tuning.__doc__.split("\n\n")[0]),
 ]
 
 

@@ -1,4 +1,4 @@
-"""A short tour of the model and the plant: ``python -m veloce_rt.demo`` or ``veloce-rt demo``.
+"""A short tour of the model and the plant: ``veloce-rt demo`` (``veloce_rt.cli``).
 
 Prints the model at home (pose, joint angles, inverse Jacobian J_m, gravity torque, joint
 mass matrix), then runs the default plant (encoders, velocity by difference, friction) from
@@ -8,14 +8,12 @@ joints, printing a few lines of its state.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from typing import TextIO
 
 import numpy as np
 
 from ._core import Plant, Veloce, __version__
-from .command import positive_float, run_alone
 
 
 def _fmt(a: np.ndarray) -> str:
@@ -81,26 +79,3 @@ def run(duration: float = 0.1, print_every: float = 0.02, out: TextIO | None = N
     print_model_at_home(model, out)
     simulate_holding_gravity(duration, print_every, out)
     return 0
-
-
-#: The help line of ``veloce-rt demo``.
-CLI_HELP = "print the model at home and run a brief plant simulation"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``veloce-rt demo``."""
-    parser.add_argument(
-        "--duration", type=positive_float, default=0.1, help="simulated time of the plant run [s] (default 0.1)"
-    )
-    parser.add_argument(
-        "--print-every", type=positive_float, default=0.02, help="interval between printed lines [s] (default 0.02)"
-    )
-
-
-def cmd_demo(args: argparse.Namespace) -> int:
-    """``veloce-rt demo``: :func:`run` with the parsed options."""
-    return run(duration=args.duration, print_every=args.print_every)
-
-
-if __name__ == "__main__":  # python -m veloce_rt.demo: the same as veloce-rt demo
-    sys.exit(run_alone("demo", CLI_HELP, add_arguments, cmd_demo))

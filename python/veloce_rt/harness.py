@@ -19,7 +19,6 @@ Bad arguments raise ``ValueError``; a refused SCHED_FIFO or mlockall under
 
 from __future__ import annotations
 
-import argparse
 import inspect
 import json
 import math
@@ -27,18 +26,16 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from .atomic import ensure_out_dir, output_target, write_text
-from .command import run_alone
 from .config import CONTROLLER_KINDS, settings_class, split_top_level, tomllib
 
 __all__ = [
-    "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "add_cli", "build_args", "find_binary", "run",
+    "BINARY_NAME", "CONTROLLERS", "HarnessError", "SWEEP_SETTINGS", "build_args", "find_binary", "run",
     "settings_report", "sweep", "sweep_markdown",
 ]  # fmt: skip
 
@@ -538,79 +535,3 @@ def sweep_markdown(result: dict[str, Any]) -> str:
         )
     lines += ["", "pass: TET p99.9 below the period and a miss rate at most the baseline's + 0.1 %.", ""]
     return "\n".join(lines)
-
-
-# --- veloce-rt harness ------------------------------------------------------------------
-
-CLI_HELP = "run a controller in the real-time loop of veloce-rt-harness and report its timing"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``veloce-rt harness``; anything after ``--`` goes to the binary."""
-    parser.add_argument("--controller", default="exfast", metavar="KIND[:NAME=VALUE,...]",
-                        help="default exfast; none: baseline; e.g. exfast:horizon=5,delta_max=0.02, pd_observer "
-                             "(checked by the binary: veloce-rt-harness --help)")  # fmt: skip
-    parser.add_argument("--config", default=None, metavar="FILE.toml",
-                        help="settings from a TOML file: [controller] and [plant] of an experiment file, or "
-                             "[KIND.settings] of a tuned file (e.g. the package's tuned.toml)")  # fmt: skip
-    parser.add_argument("--duration-s", type=float, default=None, help="run time [s] (default 1)")
-    parser.add_argument("--cycles", type=int, default=None, help="run this many periods instead of --duration-s (not both)")
-    parser.add_argument("--period-us", type=int, default=100, help="control period [us] (default 100)")
-    parser.add_argument("--priority", type=int, default=80, help="SCHED_FIFO priority (default 80); 0: SCHED_OTHER")
-    parser.add_argument("--cpu", type=int, default=None, help="pin the loop to this CPU")
-    parser.add_argument("--require-rt", action="store_true", help="a refused SCHED_FIFO or mlockall is an error")
-    parser.add_argument("--time-scaling", action="store_true",
-                        help="the time-scaling governor: a reference asking more torque than the controller's "
-                             "torque_limit slows down instead of tripping (a config's [time_scaling] sets it)")  # fmt: skip
-    parser.add_argument("--json", dest="json_path", default=None, help="write the JSON report here")
-    parser.add_argument("--dump", default=None, help="write every cycle here (.csv or .npy)")
-    parser.add_argument("--sweep", default=None, metavar="SETTING=V1,V2,...",
-                        help="run each value in the loop after an empty-loop baseline, e.g. horizon=1,5,10,20; "
-                             "writes sweep_<setting>.md/.json to --out")  # fmt: skip
-    parser.add_argument("--out", default=".", help="directory of the sweep table (default .)")
-    parser.add_argument("extra", nargs="*", help="after --: more options of veloce-rt-harness (see its --help)")
-
-
-def cmd_harness(args: argparse.Namespace) -> int:
-    """Runs the binary with its summary on stdout; returns its exit code."""
-    # The binary refuses the two together; said here with the options' names (and before a
-    # sweep, which takes a duration only).
-    if args.cycles is not None and (args.duration_s is not None or getattr(args, "sweep", None)):
-        other = "--sweep (a sweep runs --duration-s per value)" if getattr(args, "sweep", None) else "--duration-s"
-        raise ValueError(f"give --cycles or {other}, not both")
-    if getattr(args, "sweep", None) and getattr(args, "time_scaling", False):
-        raise ValueError("give --sweep or --time-scaling, not both (a sweep runs each value without the governor)")
-    if getattr(args, "sweep", None):
-        result = sweep(
-            args.sweep, controller=args.controller,
-            duration_s=DEFAULT_DURATION_S if args.duration_s is None else args.duration_s, period_us=args.period_us,
-            priority=args.priority, cpu=args.cpu, require_rt=args.require_rt, out=args.out, config=args.config,
-        )  # fmt: skip
-        print(sweep_markdown(result))
-        return EXIT_OK  # a measurement: the table says pass or FAIL per setting
-    argv = build_args(
-        args.controller, args.duration_s, args.period_us, args.priority, args.cpu, args.require_rt, args.extra,
-        cycles=args.cycles, json_path=args.json_path, dump=args.dump, config=args.config,
-        time_scaling=getattr(args, "time_scaling", False),
-    )  # fmt: skip
-    try:
-        exe = find_binary()
-    except FileNotFoundError as e:
-        print(f"veloce-rt harness: error: {e}", file=sys.stderr)
-        return EXIT_RUNTIME_ERROR
-    sys.stdout.flush()
-    return subprocess.run([str(exe), *argv]).returncode
-
-
-def add_cli(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Registers ``harness`` on another argparse subparsers object with the pair veloce_rt.cli's
-    registry uses (:func:`add_arguments`, :func:`cmd_harness`); the command runs
-    ``args._run(args)`` as veloce_rt.cli dispatches."""
-    parser = subparsers.add_parser("harness", help=CLI_HELP, description=CLI_HELP)
-    add_arguments(parser)
-    parser.set_defaults(_run=cmd_harness)
-    return parser
-
-
-if __name__ == "__main__":  # python -m veloce_rt.harness: the same as veloce-rt harness
-    sys.exit(run_alone("harness", CLI_HELP, add_arguments, cmd_harness))

@@ -45,7 +45,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Optional, Union
+from typing import Any
 
 import numpy as np
 
@@ -77,80 +77,28 @@ def _split_name(name: str) -> tuple[str, str]:
     return ns, field_name
 
 
-def _pydantic_error(e: Any, what: str) -> ValueError:
-    """One line of a pydantic error: what, the field, why (without pydantic's "Value error, ")."""
-    first = e.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"] if isinstance(p, str) and not p.startswith("function-"))
-    msg = str(first["msg"]).removeprefix("Value error, ")
-    return ValueError(f"{what}: {loc}: {msg}" if loc and first["type"] != "value_error" else f"{what}: {msg}")
+def _number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-_MODELS: dict[str, Any] = {}
-
-
-def _models() -> dict[str, Any]:
-    """The pydantic models of a swept parameter and of a sweep (built on first use, cached):
-    the one check of what a --param or a [sweep] table says."""
-    if _MODELS:
-        return _MODELS
-    import pydantic
-    from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt
-
-    # Optional and Union, not X | None: pydantic evaluates these annotations when the classes are
-    # made, on Python 3.9 too (hence the noqa).
-    number = Union[StrictInt, StrictFloat]  # noqa: UP007
-
-    def known(kind: str) -> str:
-        if kind not in DISTRIBUTIONS:
-            raise ValueError(f"unknown distribution {kind!r}; expected one of {', '.join(DISTRIBUTIONS)}")
-        return kind
-
-    class AxisModel(BaseModel):
-        model_config = ConfigDict(extra="forbid")
-        name: Annotated[str, pydantic.AfterValidator(lambda n: _split_name(n) and n)]
-        values: Optional[Annotated[list[Any], Field(min_length=1)]] = None  # noqa: UP007, UP045
-        distribution: Optional[tuple[Annotated[str, pydantic.AfterValidator(known)], list[Any]]] = None  # noqa: UP007, UP045
-
-        @pydantic.model_validator(mode="after")
-        def one_of(self) -> Any:
-            if (self.values is None) == (self.distribution is None):
-                raise ValueError("give either grid values or a distribution")
-            if self.distribution is not None:
-                kind, args = self.distribution
-                if kind == "choice":
-                    if not args:
-                        raise ValueError("choice() needs values")
-                    return self
-                try:
-                    pydantic.TypeAdapter(tuple[number, number]).validate_python(tuple(args))
-                except pydantic.ValidationError:
-                    raise ValueError(f"{kind}() needs two numbers") from None
-                lo, hi = float(args[0]), float(args[1])
-                if kind in ("uniform", "loguniform") and not lo < hi:
-                    raise ValueError(f"{kind}(lo, hi) needs lo < hi")
-                if kind == "loguniform" and lo <= 0.0:
-                    raise ValueError("loguniform() needs positive bounds")
-                if kind == "normal" and hi < 0.0:
-                    raise ValueError("normal(mean, sd) needs sd >= 0")
-                self.distribution = (kind, [lo, hi])
-            return self
-
-    class SweepModel(BaseModel):
-        model_config = ConfigDict(extra="forbid", strict=True)
-        names: Annotated[list[str], Field(min_length=1)]
-        samples: Annotated[StrictInt, Field(ge=0)] = 0
-        distributions: list[str] = []
-
-        @pydantic.model_validator(mode="after")
-        def consistent(self) -> Any:
-            if len(set(self.names)) != len(self.names):
-                raise ValueError(f"a parameter is given twice: {self.names}")
-            if self.samples == 0 and self.distributions:
-                raise ValueError(f"parameter {self.distributions[0]}: a distribution needs Monte Carlo samples (--samples N)")
-            return self
-
-    _MODELS.update(axis=AxisModel, sweep=SweepModel)
-    return _MODELS
+def _checked_distribution(kind: Any, args: Sequence[Any]) -> tuple[str, list[Any]]:
+    """(kind, args) of a Monte Carlo axis, or ValueError saying what is wrong with them."""
+    if kind not in DISTRIBUTIONS:
+        raise ValueError(f"unknown distribution {kind!r}; expected one of {', '.join(DISTRIBUTIONS)}")
+    if kind == "choice":
+        if not args:
+            raise ValueError("choice() needs values")
+        return kind, list(args)
+    if len(args) != 2 or not all(_number(a) for a in args):
+        raise ValueError(f"{kind}() needs two numbers")
+    lo, hi = float(args[0]), float(args[1])
+    if kind in ("uniform", "loguniform") and not lo < hi:
+        raise ValueError(f"{kind}(lo, hi) needs lo < hi")
+    if kind == "loguniform" and lo <= 0.0:
+        raise ValueError("loguniform() needs positive bounds")
+    if kind == "normal" and hi < 0.0:
+        raise ValueError("normal(mean, sd) needs sd >= 0")
+    return kind, [lo, hi]
 
 
 @dataclass
@@ -163,16 +111,19 @@ class Axis:
     distribution: tuple[str, list[Any]] | None = None
 
     def __post_init__(self) -> None:
-        import pydantic
-
-        values = None if self.values is None else [plain(v) for v in self.values]
-        dist = None if self.distribution is None else (self.distribution[0], [plain(a) for a in self.distribution[1]])
+        _split_name(self.name)
+        if (self.values is None) == (self.distribution is None):
+            raise ValueError(f"sweep parameter {self.name}: give either grid values or a distribution")
         try:
-            checked = _models()["axis"](name=self.name, values=values, distribution=dist)
-        except pydantic.ValidationError as e:
-            raise _pydantic_error(e, f"sweep parameter {self.name}") from None
-        self.values = checked.values
-        self.distribution = None if checked.distribution is None else (checked.distribution[0], list(checked.distribution[1]))
+            if self.values is not None:
+                if not isinstance(self.values, (list, tuple)) or not self.values:
+                    raise ValueError(f"values: expected a non-empty list, got {self.values!r}")
+                self.values = [plain(v) for v in self.values]
+            else:
+                kind, args = self.distribution
+                self.distribution = _checked_distribution(kind, [plain(a) for a in args])
+        except ValueError as e:
+            raise ValueError(f"sweep parameter {self.name}: {e}") from None
 
     def sample(self, rng: np.random.Generator) -> Any:
         kind, args = self.distribution if self.distribution else ("choice", self.values)
@@ -258,15 +209,15 @@ class SweepSpec:
     scenario: ScenarioSpec = field(default_factory=lambda: ScenarioSpec("short"))
 
     def __post_init__(self) -> None:
-        import pydantic
-
         if not self.axes:
             raise ValueError("sweep: no parameters (give at least one --param NAME=VALUES)")
-        try:
-            _models()["sweep"](names=[a.name for a in self.axes], samples=self.samples,
-                               distributions=[a.name for a in self.axes if a.distribution is not None])  # fmt: skip
-        except pydantic.ValidationError as e:
-            raise _pydantic_error(e, "sweep") from None
+        names = [a.name for a in self.axes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"sweep: a parameter is given twice: {names}")
+        if isinstance(self.samples, bool) or not isinstance(self.samples, (int, np.integer)) or self.samples < 0:
+            raise ValueError(f"sweep: samples: expected an integer >= 0, got {self.samples!r}")
+        if self.samples == 0 and (mc := [a.name for a in self.axes if a.distribution is not None]):
+            raise ValueError(f"sweep: parameter {mc[0]}: a distribution needs Monte Carlo samples (--samples N)")
         # The one check of the swept names, before any point is made (the values are the C++
         # constructors' to check, when the points are built before anything runs).
         valid = {

@@ -28,15 +28,12 @@ shell::
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from . import _core, plots
 from .atomic import ensure_out_dir, write_json, write_text
-from .command import run_alone
 from .formatting import fmt_number
 from .jsonable import plain
 from .machine import machine_info
@@ -292,45 +289,3 @@ def compare(
     write_text(out / "timing.md", markdown(data))
     plots.fig4_timing(data, out / "fig4_timing.png")
     return data
-
-
-#: The help line of ``veloce-rt timing``.
-CLI_HELP = "Fig. 4: per-step computation time of Ex-Fast NMPC-PD against NLopt (docs/nlopt.md)"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``veloce-rt timing``."""
-    p = parser
-    p.add_argument("--out", required=True, help="output directory (timing.json, timing.md, fig4_timing.png)")
-    p.add_argument("--horizons", type=int, nargs="+", default=list(DEFAULT_HORIZONS))
-    p.add_argument("--algorithms", nargs="+", default=list(DEFAULT_ALGORITHMS))
-    p.add_argument("--duration-fast", type=float, default=None, help="Ex-Fast run [s] (default 13; quick 0.5)")
-    p.add_argument("--duration-slow", type=float, default=None, help="NLopt runs [s] (default 0.1; quick 0.005)")
-    p.add_argument("--cost-samples", type=int, default=None, help="sampled steps for the cost gap (default 10)")
-    p.add_argument("--run-budget", type=float, default=None, help="wall-time cap of one NLopt run [s] (default 60)")
-    p.add_argument("--min-slow-steps", type=int, default=None, help="steps of a budget-limited run, at least (20)")
-    p.add_argument("--probe-steps", type=int, default=None, help="steps of the budget probe (default 5)")
-    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
-    p.add_argument("--no-parameterized", action="store_true", help="skip the NLopt-parameterized family")
-    p.add_argument("--no-classical", action="store_true", help="skip the classical family")
-    p.add_argument("--no-loop-states", action="store_true", help="skip the replay of the loop's own states")
-    p.add_argument("--loop-state-duration", type=float, default=None,
-                   help="recorded closed loop per scenario and N_p [s] (default 2; quick 0.05)")
-    p.add_argument("--loop-state-replays", type=int, default=None, help="replays of each recording (default 3; quick 1)")
-
-
-def cmd_timing(args: argparse.Namespace) -> int:
-    """``veloce-rt timing``: :func:`compare` with the parsed options; prints its tables."""
-    command = "veloce-rt " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["timing"] else None
-    data = compare(args.out, args.horizons, args.algorithms, args.duration_fast, args.duration_slow, args.quick,
-                   args.cost_samples, run_budget_s=args.run_budget, min_slow_steps=args.min_slow_steps,
-                   probe_steps=args.probe_steps, parameterized=not args.no_parameterized,
-                   classical=not args.no_classical, command=command, loop_states=not args.no_loop_states,
-                   loop_state_duration=args.loop_state_duration,
-                   loop_state_replays=args.loop_state_replays)  # fmt: skip
-    print(markdown(data))
-    return 0
-
-
-if __name__ == "__main__":  # python -m veloce_rt.timing: the same as veloce-rt timing
-    sys.exit(run_alone("timing", CLI_HELP, add_arguments, cmd_timing, description=__doc__.split("\n\n")[0]))

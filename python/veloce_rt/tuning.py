@@ -27,7 +27,6 @@ in the package). ``veloce-rt tune`` is the command that regenerates it.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from collections.abc import Mapping, Sequence
@@ -299,17 +298,6 @@ class TuneResult:
         return min((t for t in self.trials if not t.failed), key=lambda t: (t.score, t.chatter_nm))
 
 
-def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
-    """Indices of the non-dominated points of (score, chatter), both minimized, by chatter."""
-    idx = sorted(range(len(points)), key=lambda i: (points[i][1], points[i][0]))
-    front, best_score = [], math.inf
-    for i in idx:
-        if points[i][0] < best_score:
-            front.append(i)
-            best_score = points[i][0]
-    return front
-
-
 def select(trials: Sequence[Trial], budget_nm: float) -> tuple[int, bool]:
     """The protocol's choice: the lowest score within the chatter budget among the trials that
     neither tripped nor faulted; when none is within it, the smoothest of them (flagged)."""
@@ -328,7 +316,7 @@ def _check_kind(kind: str) -> str:
     return kind
 
 
-def _positive_int(value: Any, name: str) -> int:
+def require_positive_int(value: Any, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{name}: expected a positive integer, got {value!r}")
     return int(value)
@@ -354,8 +342,8 @@ def tune(
     import optuna  # here, not at the top: it takes a second to import, and vr.tune is re-exported by the package
 
     kind = _check_kind(kind)
-    trials = _positive_int(trials, "trials")
-    workers = _positive_int(workers, "workers")
+    trials = require_positive_int(trials, "trials")
+    workers = require_positive_int(workers, "workers")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
     if not (isinstance(chatter_budget_nm, (int, float)) and not isinstance(chatter_budget_nm, bool) and chatter_budget_nm > 0
@@ -402,8 +390,9 @@ def tune(
         polish_converged = _polish(study, objective, kind, evaluated, float(chatter_budget_nm))
     finally:
         pool.shutdown()
-    front = pareto_front([(t.score, t.chatter_nm) for t in evaluated])
-    front = [i for i in front if not evaluated[i].failed]
+    # Optuna's own front of (score, chatter), without the trials that tripped or faulted.
+    front = sorted((t.number for t in study.best_trials if not evaluated[t.number].failed),
+                   key=lambda i: (evaluated[i].chatter_nm, evaluated[i].score))  # fmt: skip
     selected, within = select(evaluated, float(chatter_budget_nm))
     return TuneResult(kind, evaluated, front, selected, within, float(chatter_budget_nm), int(seed), trials, polish_converged)
 
@@ -489,7 +478,7 @@ def tune_all(
         raise ValueError(f"series: expected one of {', '.join(SERIES)}, got {series!r}")
     ser = SERIES[series]
     cases = tuning_cases(ser.scenarios)
-    with ThreadPoolExecutor(max_workers=_positive_int(workers, "workers")) as pool:
+    with ThreadPoolExecutor(max_workers=require_positive_int(workers, "workers")) as pool:
         reference = reference_case_metrics(cases, pool, ser.torque_limit_nm)
     out = {}
     for k in kinds:
@@ -670,75 +659,3 @@ def tuned_spec(kind: str, tuned: Mapping[str, Any], unconstrained: bool = False)
         return ControllerSpec(kind, {**solver, **tuned[kind]["unconstrained"]["settings"]},
                               label=f"{CONTROLLER_KINDS[kind][0]} (tuned, any chatter)")  # fmt: skip
     return ControllerSpec(kind, {**solver, **tuned[kind]["settings"]}, label=f"{CONTROLLER_KINDS[kind][0]} (tuned)")
-
-
-# --- command line ------------------------------------------------------------------------
-
-
-#: The help line of ``veloce-rt tune`` (registered by veloce_rt.cli).
-CLI_HELP = "tune PD, PD+FF and Ex-Fast NMPC-PD by one protocol (same budget, tuning set, selection) and write the TOML"
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of ``veloce-rt tune``."""
-    p.add_argument("--kind", action="append", choices=TUNED_KINDS, default=None, help="a kind to tune (repeatable; default all)")
-    p.add_argument("--trials", type=int, default=200, help="search budget per kind (default 200: every kind's search flattened within it, Fig. 15)")
-    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
-    p.add_argument("--chatter-budget", type=float, default=CHATTER_BUDGET_NM, help=f"selection's chatter budget [N m] (default {CHATTER_BUDGET_NM})")
-    p.add_argument("--workers", type=int, default=2, help="parallel runs per trial (default 2)")
-    p.add_argument("--series", choices=tuple(SERIES), default="8nm",
-                   help="8nm: the paper's torque limit and tuning set (default); 40nm: the drives' real torque on fast pick-and-place")  # fmt: skip
-    p.add_argument("--out", metavar="FILE", default=None,
-                   help="the TOML file to write (default: the package's tuned.toml, or tuned_40nm.toml for --series 40nm)")  # fmt: skip
-    p.add_argument("--update", action="store_true",
-                   help="with --kind: keep the other kinds of the existing --out file (same protocol) and tune these again, "
-                        "starting from the file's best of each as well as from the defaults")  # fmt: skip
-    p.add_argument("--start-from", metavar="FILE", default=None,
-                   help="start each kind's search from FILE's best of it as well as from the defaults (a former tuning, "
-                        "of any protocol: the searches then cannot end worse than those settings score on this one)")  # fmt: skip
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
-
-
-def cmd_tune(args: argparse.Namespace) -> int:
-    """Runs ``veloce-rt tune``; returns the exit code."""
-    out = str(SERIES[args.series].toml) if args.out is None else args.out
-    # The numbers first: a bad one must fail before the output check creates a missing folder.
-    _positive_int(args.trials, "--trials")
-    _positive_int(args.workers, "--workers")
-    # Checked now, not after the whole search: empty (exit 1), a directory, below a file, a
-    # directory it cannot be written in (atomic.OutputPathError, exit 4).
-    atomic.check_out_file(out, "--out")
-    kinds = tuple(args.kind) if args.kind else TUNED_KINDS
-    starts: dict[str, list[dict[str, Any]]] = {}
-    if args.update:  # fails now, not after the whole search
-        if not args.kind:
-            raise ValueError("--update: name the kinds to tune again with --kind")
-        # Each kind's search also starts from the file's best of it: a search over a grown space
-        # can then not end worse than the file stood (docs/experiments.md, "The tuning").
-        old = load_tuned(out)
-        if mismatch := protocol_mismatch(old, tuning_protocol("", args.series, args.trials, args.seed, args.chatter_budget), kinds):
-            raise ValueError(f"--update: {out} was tuned by another protocol ({', '.join(mismatch)} differ); tune every kind")
-        starts = {k: [old[k]["settings"]] for k in kinds if k in old}
-    if args.start_from is not None:
-        # After a change of the tuning set: a fresh search of the Ex-Fast's eleven dimensions can
-        # end far from the basin a former search found (0.557 against 0.205, docs/experiments.md).
-        # The start is the search's trial 1, so the written file records it.
-        former = load_tuned(args.start_from)
-        for k in kinds:
-            if k in former and former[k]["settings"] not in starts.get(k, []):
-                starts.setdefault(k, []).append(former[k]["settings"])
-    results = tune_all(kinds, args.trials, args.seed, args.chatter_budget, args.workers, progress=not args.no_progress,
-                       series=args.series, starts=starts)  # fmt: skip
-    command = f"veloce-rt tune --trials {args.trials} --seed {args.seed} --chatter-budget {args.chatter_budget:g}"
-    if args.series != "8nm":
-        command += f" --series {args.series}"
-    command += f" --out {out}"
-    if args.kind:
-        command += "".join(f" --kind {k}" for k in kinds)
-    if args.start_from is not None:
-        command += f" --start-from {args.start_from}"
-    if args.update:
-        command += " --update"
-    path = write_toml(results, out, command, args.series, update=args.update)
-    print(f"tune: wrote {path}")
-    return 0
