@@ -38,3 +38,10 @@ veloce_add_test(test_sampled_trajectory)
 veloce_add_test(test_run_metrics)
 veloce_add_test(test_nlopt NLopt::nlopt_cxx)
 veloce_add_test(test_reliability)
+
+# The Delta robot's model (issue 21): header-only, so its test links neither veloce nor its
+# support library, and building it compiles one file.
+add_executable(test_delta_model test_delta_model.cpp)
+target_include_directories(test_delta_model PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(test_delta_model PRIVATE Eigen3::Eigen GTest::gtest_main veloce_warnings)
+gtest_discover_tests(test_delta_model DISCOVERY_TIMEOUT 60)
