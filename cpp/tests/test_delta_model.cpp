@@ -44,8 +44,8 @@ Vec3 arm_centre(const DeltaParams& p, int i, double qi) {
 bool newton_fk(const DeltaParams& p, const Vec3& q, Vec3& P) {
   P = Vec3(0.0, 0.0, -0.7);
   for (int it = 0; it < 100; ++it) {
-    Vec3 f;
-    Mat3 J;
+    Vec3 f = Vec3::Zero();
+    Mat3 J = Mat3::Zero();
     for (int i = 0; i < 3; ++i) {
       const Vec3 n = P + p.platform_radius * u(i) - elbow(p, i, q[i]);
       f[i] = n.squaredNorm() - p.forearm_length * p.forearm_length;
@@ -69,7 +69,7 @@ bool newton_fk(const DeltaParams& p, const Vec3& q, Vec3& P) {
 // with the platform and gripper at P.
 double kinetic_from_positions(const DeltaParams& p, const Vec3& q, const Vec3& qd) {
   const double h = 1e-5;
-  Vec3 Pp, Pm;
+  Vec3 Pp = Vec3::Zero(), Pm = Vec3::Zero();
   EXPECT_TRUE(newton_fk(p, q + h * qd, Pp));
   EXPECT_TRUE(newton_fk(p, q - h * qd, Pm));
   const Vec3 vP = (Pp - Pm) / (2 * h);
@@ -85,7 +85,7 @@ double kinetic_from_positions(const DeltaParams& p, const Vec3& q, const Vec3& q
 }
 
 double potential_from_positions(const DeltaParams& p, const Vec3& q) {
-  Vec3 P;
+  Vec3 P = Vec3::Zero();
   EXPECT_TRUE(newton_fk(p, q, P));
   double U = (p.platform_mass + p.payload_mass + 1.5 * p.forearm_mass) * p.gravity * P.z();
   for (int i = 0; i < 3; ++i) {
@@ -160,7 +160,7 @@ TEST(DeltaKinematics, HomePose) {
   const Vec3 home = home_pose(p);
   EXPECT_NEAR(home.z(), -std::sqrt(0.8 * 0.8 - 0.45 * 0.45), 1e-15);
   EXPECT_NEAR(home.z(), -0.661438, 1e-6);
-  Vec3 P, q;
+  Vec3 P = Vec3::Zero(), q = Vec3::Zero();
   ASSERT_EQ(forward_kinematics(p, Vec3::Zero().eval(), P), DeltaStatus::kOk);
   EXPECT_LT((P - home).norm(), 1e-15);
   ASSERT_EQ(inverse_kinematics(p, home, q), DeltaStatus::kOk);
@@ -175,7 +175,7 @@ TEST(DeltaKinematics, InverseThenForwardRoundTripOnAGrid) {
     DeltaGeometry<double> g;
     if (!ok(geometry(p, P, g))) continue;
     ++tested;
-    Vec3 q, back, newton;
+    Vec3 q = Vec3::Zero(), back = Vec3::Zero(), newton = Vec3::Zero();
     ASSERT_EQ(inverse_kinematics(p, P, q), DeltaStatus::kOk);
     EXPECT_EQ(q, g.q);
     for (int i = 0; i < 3; ++i) {
@@ -203,7 +203,7 @@ TEST(DeltaKinematics, ForwardThenInverseRoundTripOnAJointGrid) {
     for (double b = -40; b <= 80; b += 10)
       for (double c = -40; c <= 80; c += 10) {
         const Vec3 q(a * kDeg, b * kDeg, c * kDeg);
-        Vec3 P, back;
+        Vec3 P = Vec3::Zero(), back = Vec3::Zero();
         if (!ok(forward_kinematics(p, q, P))) continue;
         ++tested;
         EXPECT_LT(P.z(), 0.0);
@@ -219,11 +219,11 @@ TEST(DeltaKinematics, JacobianMatchesFiniteDifferencesOfInverseKinematics) {
   const DeltaParams p;
   double worst = 0;
   for (const Vec3& P : random_regular_poses(200, 1)) {
-    Mat3 Jm, fd;
+    Mat3 Jm = Mat3::Zero(), fd = Mat3::Zero();
     ASSERT_EQ(inverse_jacobian(p, P, Jm), DeltaStatus::kOk);
     const double h = 1e-6;
     for (int j = 0; j < 3; ++j) {
-      Vec3 qp, qm;
+      Vec3 qp = Vec3::Zero(), qm = Vec3::Zero();
       ASSERT_TRUE(ok(inverse_kinematics(p, (P + h * Vec3::Unit(j)).eval(), qp)));
       ASSERT_TRUE(ok(inverse_kinematics(p, (P - h * Vec3::Unit(j)).eval(), qm)));
       fd.col(j) = (qp - qm) / (2 * h);
@@ -239,21 +239,21 @@ TEST(DeltaKinematics, JacobianMatchesForwardModeAutomaticDifferentiation) {
   const DeltaParams p;
   double worst = 0;
   for (const Vec3& P : random_regular_poses(50, 2)) {
-    Vec3T<AD> Pa;
+    Vec3T<AD> Pa = Vec3T<AD>::Zero();
     for (int j = 0; j < 3; ++j) Pa[j] = AD(P[j], 3, j);
-    Vec3T<AD> qa;
+    Vec3T<AD> qa = Vec3T<AD>::Zero();
     ASSERT_EQ(inverse_kinematics(p, Pa, qa), DeltaStatus::kOk);
-    Mat3 ad, Jm;
+    Mat3 ad = Mat3::Zero(), Jm = Mat3::Zero();
     for (int i = 0; i < 3; ++i) ad.row(i) = qa[i].derivatives().transpose();
     ASSERT_EQ(inverse_jacobian(p, P, Jm), DeltaStatus::kOk);
     worst = std::max(worst, rel(Jm, ad));
     // and the forward kinematics' derivative is J_m⁻¹
-    Vec3 q;
+    Vec3 q = Vec3::Zero();
     ASSERT_TRUE(ok(inverse_kinematics(p, P, q)));
-    Vec3T<AD> qv, Pv;
+    Vec3T<AD> qv = Vec3T<AD>::Zero(), Pv = Vec3T<AD>::Zero();
     for (int j = 0; j < 3; ++j) qv[j] = AD(q[j], 3, j);
     ASSERT_EQ(forward_kinematics(p, qv, Pv), DeltaStatus::kOk);
-    Mat3 dP;
+    Mat3 dP = Mat3::Zero();
     for (int i = 0; i < 3; ++i) dP.row(i) = Pv[i].derivatives().transpose();
     worst = std::max(worst, rel(dP * Jm, Mat3::Identity()));
   }
@@ -267,17 +267,17 @@ TEST(DeltaKinematics, JdotXdotMatchesFiniteDifferencesOfTheJacobian) {
   double worst = 0, worst_second = 0;
   for (const Vec3& P : random_regular_poses(200, 4)) {
     const Vec3 Xd(n01(rng), n01(rng), n01(rng));
-    Vec3 jd;
+    Vec3 jd = Vec3::Zero();
     ASSERT_EQ(jdot_xdot(p, P, Xd, jd), DeltaStatus::kOk);
     const double h = 1e-6;
-    Mat3 Jp, Jm_;
+    Mat3 Jp = Mat3::Zero(), Jm_ = Mat3::Zero();
     ASSERT_TRUE(ok(inverse_jacobian(p, (P + h * Xd).eval(), Jp)));
     ASSERT_TRUE(ok(inverse_jacobian(p, (P - h * Xd).eval(), Jm_)));
     const Vec3 fd = (Jp - Jm_) * Xd / (2 * h);
     worst = std::max(worst, rel(jd, fd));
     // a second route: q(t) = IK(P + t Ẋ) has q̈(0) = J̇_m Ẋ
     const double k = 1e-4;
-    Vec3 q0, qp, qm;
+    Vec3 q0 = Vec3::Zero(), qp = Vec3::Zero(), qm = Vec3::Zero();
     ASSERT_TRUE(ok(inverse_kinematics(p, P, q0)));
     ASSERT_TRUE(ok(inverse_kinematics(p, (P + k * Xd).eval(), qp)));
     ASSERT_TRUE(ok(inverse_kinematics(p, (P - k * Xd).eval(), qm)));
@@ -292,8 +292,8 @@ TEST(DeltaKinematics, CartesianVelocityInvertsTheJacobian) {
   const DeltaParams p;
   for (const Vec3& P : random_regular_poses(50, 5)) {
     const Vec3 qd(0.3, -1.2, 0.7);
-    Vec3 Xd;
-    Mat3 Jm;
+    Vec3 Xd = Vec3::Zero();
+    Mat3 Jm = Mat3::Zero();
     ASSERT_EQ(cartesian_velocity(p, P, qd, Xd), DeltaStatus::kOk);
     ASSERT_EQ(inverse_jacobian(p, P, Jm), DeltaStatus::kOk);
     EXPECT_LT((Jm * Xd - qd).norm(), 1e-12);
@@ -308,19 +308,43 @@ TEST(DeltaKinematics, SingularityMeasures) {
   const double r = p.base_radius + p.arm_length - p.platform_radius, z = home_pose(p).z();
   const double expected = 3.0 * std::sqrt(3.0) / 2.0 * r * r * std::abs(z) / std::pow(p.forearm_length, 3);
   EXPECT_NEAR(parallel_conditioning(g.A), expected, 1e-14);
-  // forearms horizontal (a parallel singularity): a robot whose home has z = 0
-  DeltaParams flat;
-  flat.forearm_length = r + 1e-13;
-  ASSERT_STREQ(flat.validate(), "");
-  Vec3 P;
-  const DeltaStatus st = forward_kinematics(flat, Vec3::Zero().eval(), P);
+  EXPECT_EQ(parallel_conditioning(Mat3((Mat3() << 1, 0, 0, 0, 1, 0, 1, 1, 0).finished())), 0.0);
+  // Forearms all horizontal, the classic parallel singularity, is out of the default robot's
+  // reach (it would need R_b + L_a cos q − R_e = L_b). A robot with R_e > R_b has it at
+  // q_i = 120° (arms inward, forearms horizontal and radial): the two intersections of the
+  // spheres merge there, and the forward kinematics must not return a pose.
+  DeltaParams wide;
+  wide.base_radius = 0.05;
+  wide.platform_radius = 0.2;
+  wide.forearm_length = 0.3;
+  ASSERT_STREQ(wide.validate(), "");
+  Vec3 P = Vec3::Zero();
+  const DeltaStatus st = forward_kinematics(wide, Vec3::Constant(120 * kDeg).eval(), P);
   EXPECT_TRUE(st == DeltaStatus::kParallelSingularity || st == DeltaStatus::kNoIntersection) << to_string(st);
-  // the reach boundary, arm and forearm aligned, is out of reach (serial singularity)
-  Vec3 q;
+  EXPECT_EQ(P, Vec3::Zero());
+  // forearms 1e-14 m longer put the modes h ≈ 8e-8 m apart: still merged (h < 1e-6 L_b)...
+  wide.forearm_length = 0.3 + 1e-14;
+  EXPECT_EQ(forward_kinematics(wide, Vec3::Constant(120 * kDeg).eval(), P), DeltaStatus::kParallelSingularity);
+  // ...and 0.1 mm longer, h ≈ 8 mm: a pose, with a small but regular conditioning (of the
+  // forearms of this assembly, not of the inverse kinematics' elbow-out branch at P)
+  wide.forearm_length = 0.3 + 1e-4;
+  ASSERT_EQ(forward_kinematics(wide, Vec3::Constant(120 * kDeg).eval(), P), DeltaStatus::kOk);
+  Mat3 Aw = Mat3::Zero();
+  for (int i = 0; i < 3; ++i) Aw.row(i) = (P + wide.platform_radius * u(i) - elbow(wide, i, 120 * kDeg)).transpose();
+  EXPECT_GT(parallel_conditioning(Aw), 1e-3);
+  EXPECT_LT(parallel_conditioning(Aw), 0.1);
+  wide.forearm_length = 0.3;
+  // and its elbow-out inverse kinematics at that platform position takes the other branch
+  Vec3 q = Vec3::Zero();
+  ASSERT_EQ(inverse_kinematics(wide, Vec3(0, 0, -0.3 * std::sin(120 * kDeg)), q), DeltaStatus::kOk);
+  EXPECT_LT(q.cwiseAbs().maxCoeff(), 1e-12);
+  // the reach boundary, arm and forearm aligned: beyond it out of reach, just inside it a
+  // serial singularity (inverse kinematics exists, J_m does not)
   const double top = -std::sqrt(std::pow(p.arm_length + p.forearm_length, 2) - std::pow(p.base_radius - p.platform_radius, 2));
   EXPECT_EQ(inverse_kinematics(p, Vec3(0, 0, top - 1e-6), q), DeltaStatus::kOutOfReach);
-  ASSERT_EQ(inverse_kinematics(p, Vec3(0, 0, top + 1e-9), q), DeltaStatus::kOk);
-  EXPECT_EQ(geometry(p, Vec3(0, 0, top + 1e-9), g), DeltaStatus::kSerialSingularity);
+  ASSERT_EQ(inverse_kinematics(p, Vec3(0, 0, top + 1e-14), q), DeltaStatus::kOk);
+  EXPECT_EQ(geometry(p, Vec3(0, 0, top + 1e-14), g), DeltaStatus::kSerialSingularity);
+  EXPECT_EQ(geometry(p, Vec3(0, 0, top + 1e-3), g), DeltaStatus::kOk);
 }
 
 TEST(DeltaKinematics, BadInputsGiveStatusesNotNaN) {
@@ -331,15 +355,16 @@ TEST(DeltaKinematics, BadInputsGiveStatusesNotNaN) {
   Mat3 J = Mat3::Constant(7);
   EXPECT_EQ(inverse_kinematics(p, Vec3(0, 0, -2.0), out), DeltaStatus::kOutOfReach);
   EXPECT_EQ(inverse_kinematics(p, Vec3(1.5, 0, -0.7), out), DeltaStatus::kOutOfReach);
-  EXPECT_EQ(inverse_kinematics(p, Vec3(0, 0, 0.5), out), DeltaStatus::kOutOfReach);
+  EXPECT_EQ(inverse_kinematics(p, Vec3(0, 0, 1.5), out), DeltaStatus::kOutOfReach);
   EXPECT_EQ(inverse_kinematics(p, Vec3(nan, 0, -0.7), out), DeltaStatus::kNotFinite);
   EXPECT_EQ(inverse_kinematics(p, Vec3(0, INFINITY, -0.7), out), DeltaStatus::kNotFinite);
   EXPECT_EQ(forward_kinematics(p, Vec3(0, nan, 0), out), DeltaStatus::kNotFinite);
-  // arms straight down, forearms cannot meet 1.3 m apart... they can; arms up against the
-  // base with forearms too short to meet cannot:
+  // forearms too short to meet: the three spheres have no common point
   DeltaParams shortf;
   shortf.forearm_length = 0.46;
-  EXPECT_EQ(forward_kinematics(shortf, Vec3(-80 * kDeg, -80 * kDeg, 80 * kDeg), out), DeltaStatus::kNoIntersection);
+  EXPECT_EQ(forward_kinematics(shortf, Vec3(-180 * kDeg, -90 * kDeg, 60 * kDeg), out), DeltaStatus::kNoIntersection);
+  // arms turned in to q = ±120°: every sphere centre on the z axis
+  EXPECT_EQ(forward_kinematics(p, Vec3(120 * kDeg, -120 * kDeg, 120 * kDeg), out), DeltaStatus::kCollinearCentres);
   EXPECT_EQ(inverse_jacobian(p, Vec3(0, 0, -2.0), J), DeltaStatus::kOutOfReach);
   EXPECT_EQ(jdot_xdot(p, home_pose(p), Vec3(nan, 0, 0), out), DeltaStatus::kNotFinite);
   EXPECT_EQ(cartesian_velocity(p, home_pose(p), Vec3(nan, 0, 0), out), DeltaStatus::kNotFinite);
@@ -349,8 +374,8 @@ TEST(DeltaKinematics, BadInputsGiveStatusesNotNaN) {
 
 TEST(DeltaKinematics, FunctionsAreNoexcept) {
   const DeltaParams p;
-  Vec3 v;
-  Mat3 m;
+  Vec3 v = Vec3::Zero();
+  Mat3 m = Mat3::Zero();
   DeltaJointDynamics<double> jd;
   DeltaEnergy<double> e;
   double u0;
@@ -371,14 +396,14 @@ TEST(DeltaKinematics, FunctionsAreNoexcept) {
 
 TEST(DeltaDynamics, HomeFigures) {
   const DeltaParams p;
-  Vec3 G;
+  Vec3 G = Vec3::Zero();
   ASSERT_EQ(joint_gravity(p, home_pose(p), G), DeltaStatus::kOk);
   // arm: −(L_a m_f/2 + m_a L_a/2) g; platform: −m_p g L_a / 3 by symmetry (docs/delta.md §3)
   const double expected = -(0.3 * 0.05 + 0.35 * 0.15) * 9.81 - 0.45 * 9.81 * 0.3 / 3.0;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(G[i], expected, 1e-12);
   std::printf("home: z = %.6f m, G = %.6f N m per motor, I_tot = %.4f kg m^2\n", home_pose(p).z(), G[0],
               p.motor_inertia());
-  Mat3 M;
+  Mat3 M = Mat3::Zero();
   ASSERT_EQ(joint_mass_matrix(p, home_pose(p), M), DeltaStatus::kOk);
   std::printf("home: M diagonal %.6f, off-diagonal %.6f kg m^2\n", M(0, 0), M(0, 1));
 }
@@ -387,14 +412,14 @@ TEST(DeltaDynamics, MassMatrixIsTheHessianOfTheKineticEnergy) {
   const DeltaParams p;
   double worst = 0;
   for (const Vec3& P : random_regular_poses(40, 6)) {
-    Vec3 q;
+    Vec3 q = Vec3::Zero();
     ASSERT_TRUE(ok(inverse_kinematics(p, P, q)));
-    Vec3 Pf;
+    Vec3 Pf = Vec3::Zero();
     ASSERT_TRUE(ok(forward_kinematics(p, q, Pf)));
-    Mat3 M;
+    Mat3 M = Mat3::Zero();
     ASSERT_EQ(joint_mass_matrix(p, Pf, M), DeltaStatus::kOk);
     // T is quadratic in q̇ (velocities are linear in q̇, differences included): polarization
-    Mat3 H;
+    Mat3 H = Mat3::Zero();
     for (int i = 0; i < 3; ++i) H(i, i) = 2.0 * kinetic_from_positions(p, q, Vec3::Unit(i));
     for (int i = 0; i < 3; ++i)
       for (int j = i + 1; j < 3; ++j)
@@ -411,7 +436,7 @@ TEST(DeltaDynamics, MassMatrixSymmetricPositiveDefinite) {
     DeltaParams p;
     p.payload_mass = payload;
     for (const Vec3& P : random_regular_poses(100, 7)) {
-      Mat3 M;
+      Mat3 M = Mat3::Zero();
       ASSERT_EQ(joint_mass_matrix(p, P, M), DeltaStatus::kOk);
       EXPECT_LE((M - M.transpose()).norm(), 1e-15 * M.norm());
       const Eigen::SelfAdjointEigenSolver<Mat3> eig(M);
@@ -428,7 +453,7 @@ TEST(DeltaDynamics, GravityIsTheGradientOfThePotential) {
     std::vector<Vec3> poses = random_regular_poses(30, 8);
     poses.push_back(home_pose(p));
     for (const Vec3& P : poses) {
-      Vec3 q, G, fd;
+      Vec3 q = Vec3::Zero(), G = Vec3::Zero(), fd = Vec3::Zero();
       ASSERT_TRUE(ok(inverse_kinematics(p, P, q)));
       ASSERT_EQ(joint_gravity(p, P, G), DeltaStatus::kOk);
       const double h = 1e-6;
@@ -453,9 +478,9 @@ TEST(DeltaDynamics, KineticEnergyFromTheMasses) {
     const Vec3 Xd(0.4, -0.2, 0.9);
     DeltaEnergy<double> e;
     ASSERT_EQ(energy(p, P, Xd, e), DeltaStatus::kOk);
-    Vec3 q, qd;
+    Vec3 q = Vec3::Zero(), qd = Vec3::Zero();
     ASSERT_TRUE(ok(inverse_kinematics(p, P, q)));
-    Mat3 Jm;
+    Mat3 Jm = Mat3::Zero();
     ASSERT_TRUE(ok(inverse_jacobian(p, P, Jm)));
     qd = Jm * Xd;
     EXPECT_NEAR(e.kinetic, kinetic_from_positions(p, q, qd), 1e-8 * e.kinetic);
@@ -470,12 +495,12 @@ TEST(DeltaDynamics, InverseDynamicsInvertsForwardDynamicsAndTheJointFormAgrees) 
   for (const Vec3& P : random_regular_poses(200, 11)) {
     const Vec3 Xd(n01(rng), n01(rng), n01(rng));
     const Vec3 tau = 5.0 * Vec3(n01(rng), n01(rng), n01(rng));
-    Vec3 Xdd, back;
+    Vec3 Xdd = Vec3::Zero(), back = Vec3::Zero();
     ASSERT_EQ(forward_dynamics(p, P, Xd, tau, Xdd), DeltaStatus::kOk);
     ASSERT_EQ(inverse_dynamics(p, P, Xd, Xdd, back), DeltaStatus::kOk);
     worst_inv = std::max(worst_inv, rel(back, tau));
-    Mat3 Jm;
-    Vec3 jd;
+    Mat3 Jm = Mat3::Zero();
+    Vec3 jd = Vec3::Zero();
     ASSERT_TRUE(ok(inverse_jacobian(p, P, Jm)));
     ASSERT_TRUE(ok(jdot_xdot(p, P, Xd, jd)));
     const Vec3 qdd = Jm * Xdd + jd;
@@ -491,7 +516,7 @@ TEST(DeltaDynamics, InverseDynamicsInvertsForwardDynamicsAndTheJointFormAgrees) 
 TEST(DeltaDynamics, GravityTorqueHoldsTheRobotStill) {
   const DeltaParams p;
   for (const Vec3& P : random_regular_poses(50, 12)) {
-    Vec3 G, Xdd;
+    Vec3 G = Vec3::Zero(), Xdd = Vec3::Zero();
     ASSERT_TRUE(ok(joint_gravity(p, P, G)));
     ASSERT_EQ(forward_dynamics(p, P, Vec3::Zero().eval(), G, Xdd), DeltaStatus::kOk);
     EXPECT_LT(Xdd.norm(), 1e-12);
@@ -502,21 +527,21 @@ TEST(DeltaDynamics, RunsOnAutomaticDifferentiationScalars) {
   using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 9, 1>>;
   const DeltaParams p;
   const Vec3 P(0.05, -0.1, -0.75), Xd(0.3, 0.1, -0.2), tau(1.0, -0.5, 0.2);
-  Vec3T<AD> Pa, Xda, taua, Xdda;
+  Vec3T<AD> Pa = Vec3T<AD>::Zero(), Xda = Vec3T<AD>::Zero(), taua = Vec3T<AD>::Zero(), Xdda = Vec3T<AD>::Zero();
   for (int j = 0; j < 3; ++j) {
     Pa[j] = AD(P[j], 9, j);
     Xda[j] = AD(Xd[j], 9, 3 + j);
     taua[j] = AD(tau[j], 9, 6 + j);
   }
   ASSERT_EQ(forward_dynamics(p, Pa, Xda, taua, Xdda), DeltaStatus::kOk);
-  Vec3 Xdd;
+  Vec3 Xdd = Vec3::Zero();
   ASSERT_EQ(forward_dynamics(p, P, Xd, tau, Xdd), DeltaStatus::kOk);
   // values as the double kernel; the torque derivative is the inverse Cartesian mass matrix
   // times J_mᵀ, checked by a central difference
   const double h = 1e-6;
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(Xdda[j].value(), Xdd[j], 1e-13);
-    Vec3 plus, minus;
+    Vec3 plus = Vec3::Zero(), minus = Vec3::Zero();
     ASSERT_TRUE(ok(forward_dynamics(p, P, Xd, (tau + h * Vec3::Unit(0)).eval(), plus)));
     ASSERT_TRUE(ok(forward_dynamics(p, P, Xd, (tau - h * Vec3::Unit(0)).eval(), minus)));
     EXPECT_NEAR(Xdda[j].derivatives()[6], (plus[j] - minus[j]) / (2 * h), 1e-7);
@@ -528,30 +553,30 @@ TEST(DeltaDynamics, RunsOnAutomaticDifferentiationScalars) {
 
 // RK4 on (P, Ẋ) with the work W = ∫ Γᵀ q̇ dt as a third state: E(t) − E(0) − W(t) is then
 // the integrator's error alone.
-struct Run {
+struct EnergyRun {
   double max_kinetic = 0, max_work = 0, worst_balance = 0;
   bool ok = true;
 };
 
 template <class Torque>
-Run integrate(const DeltaParams& p, Vec3 P, Vec3 Xd, Torque torque, double duration, double dt) {
+EnergyRun integrate(const DeltaParams& p, Vec3 P, Vec3 Xd, Torque torque, double duration, double dt) {
   struct State {
-    Vec3 P, Xd;
+    Vec3 P = Vec3::Zero(), Xd = Vec3::Zero();
     double W;
   };
   const auto deriv = [&](const State& s, double t, State& ds) {
-    Mat3 Jm;
-    Vec3 Xdd;
+    Mat3 Jm = Mat3::Zero();
+    Vec3 Xdd = Vec3::Zero();
     const Vec3 tau = torque(t);
     if (!ok(inverse_jacobian(p, s.P, Jm)) || !ok(forward_dynamics(p, s.P, s.Xd, tau, Xdd))) return false;
     ds = State{s.Xd, Xdd, tau.dot(Jm * s.Xd)};
     return true;
   };
   const auto axpy = [](const State& s, double a, const State& d) { return State{s.P + a * d.P, s.Xd + a * d.Xd, s.W + a * d.W}; };
-  Run run;
+  EnergyRun run;
   State s{P, Xd, 0.0};
   DeltaEnergy<double> e0, e;
-  if (!ok(energy(p, P, Xd, e0))) return Run{0, 0, 0, false};
+  if (!ok(energy(p, P, Xd, e0))) return EnergyRun{0, 0, 0, false};
   const int steps = static_cast<int>(std::lround(duration / dt));
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
@@ -578,7 +603,7 @@ TEST(DeltaDynamics, EnergyBalanceUnderRandomTorques) {
   const DeltaParams p;
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> amp(-1.5, 1.5), freq(5, 40), phase(0, 2 * kPi);
-  Vec3 G0;
+  Vec3 G0 = Vec3::Zero();
   const Vec3 P0(0.04, -0.03, -0.78), Xd0(0.2, -0.3, 0.1);
   ASSERT_TRUE(ok(joint_gravity(p, P0, G0)));
   for (int trial = 0; trial < 3; ++trial) {
@@ -593,7 +618,7 @@ TEST(DeltaDynamics, EnergyBalanceUnderRandomTorques) {
       for (int i = 0; i < 3; ++i) tau[i] += c[3 * i] * std::sin(2 * kPi * c[3 * i + 1] * t + c[3 * i + 2]);
       return tau;
     };
-    const Run run = integrate(p, P0, Xd0, torque, 0.2, 1e-4);
+    const EnergyRun run = integrate(p, P0, Xd0, torque, 0.2, 1e-4);
     ASSERT_TRUE(run.ok);
     const double scale = std::max(run.max_work, run.max_kinetic);
     std::printf("energy balance, trial %d: |E - E0 - W| <= %.3g J, max |W| %.3g J, max T %.3g J (relative %.3g)\n", trial,
@@ -605,7 +630,7 @@ TEST(DeltaDynamics, EnergyBalanceUnderRandomTorques) {
 
 TEST(DeltaDynamics, EnergyConservedWithoutTorque) {
   const DeltaParams p;
-  const Run run = integrate(p, Vec3(0.05, 0.02, -0.70), Vec3(0.3, -0.2, 0.8), [](double) { return Vec3::Zero().eval(); },
+  const EnergyRun run = integrate(p, Vec3(0.05, 0.02, -0.70), Vec3(0.3, -0.2, 0.8), [](double) { return Vec3::Zero().eval(); },
                             0.2, 1e-4);
   ASSERT_TRUE(run.ok);
   std::printf("energy conservation at zero torque: |E - E0| <= %.3g J, max T %.3g J (relative %.3g)\n",
@@ -651,7 +676,7 @@ TEST(DeltaWorkspace, AdeptCycleAtTheWorkingHeight) {
       worst_cond = std::min(worst_cond, parallel_conditioning(g.A));
       for (int i = 0; i < 3; ++i) worst_serial = std::min(worst_serial, std::abs(g.b[i]) / (p.arm_length * p.forearm_length));
       // gravity alone must be far below the torque limit along the cycle
-      Vec3 G;
+      Vec3 G = Vec3::Zero();
       ASSERT_TRUE(ok(joint_gravity(p, P, G)));
       EXPECT_LT(G.cwiseAbs().maxCoeff(), 0.1 * p.torque_limit);
     }

@@ -43,6 +43,12 @@ inline constexpr double kParallelSingularityTol = 1e-9;
 //! Forward kinematics: the sphere centres count as collinear when the third one lies within
 //! this fraction of the centres' spread from the line through the first two.
 inline constexpr double kCollinearTol = 1e-9;
+//! Forward kinematics: the two assembly modes (±h about the centres' plane) count as merged,
+//! a parallel singularity, when h < this · L_b. The |det A| test cannot see it: h comes from
+//! √(h²), so rounding in h² alone leaves h ≈ 1e-8 L_b and |det A| / ∏‖A_i‖ ≈ h / L_b, above
+//! kParallelSingularityTol. Above 1e-6 L_b the pose's rounding error, ε L_b² / h, stays
+//! below 1e-10 L_b.
+inline constexpr double kAssemblyModeTol = 1e-6;
 
 namespace detail {
 
@@ -217,8 +223,8 @@ DeltaStatus geometry(const DeltaParams& p, const Vec3T<T>& P, DeltaGeometry<T>& 
 //! P = FK(q), the lower (z < 0 side) intersection of the three spheres of radius L_b about
 //! c_i = B_i(q_i) − R_e u_i (docs/delta.md §2.2), in closed form by trilateration in the
 //! frame of the centres. kNotFinite; kCollinearCentres (no plane through the centres);
-//! kNoIntersection (the joint angles admit no pose); kSerialSingularity or
-//! kParallelSingularity at the pose found (the two intersections merge at the latter).
+//! kNoIntersection (the joint angles admit no pose); kParallelSingularity when the two
+//! intersections merge (h < kAssemblyModeTol · L_b) or at the pose found, as kSerialSingularity.
 template <class T>
 DeltaStatus forward_kinematics(const DeltaParams& p, const Vec3T<T>& q, Vec3T<T>& P) noexcept {
   using std::cos;
@@ -252,8 +258,9 @@ DeltaStatus forward_kinematics(const DeltaParams& p, const Vec3T<T>& q, Vec3T<T>
   const T y = (i_ * i_ + j * j - i_ * d) / (2.0 * j);
   const T h2 = p.forearm_length * p.forearm_length - x * x - y * y;
   if (detail::value_of(h2) < 0.0) return DeltaStatus::kNoIntersection;
-  // h = 0: the two poses coincide, which is a parallel singularity (and √ has no derivative).
-  if (!(detail::value_of(h2) > 0.0)) return DeltaStatus::kParallelSingularity;
+  // h → 0: the two poses merge, a parallel singularity (and √ has no derivative at 0).
+  const double h_min = kAssemblyModeTol * p.forearm_length;
+  if (!(detail::value_of(h2) > h_min * h_min)) return DeltaStatus::kParallelSingularity;
   const T h = sqrt(h2);
   const double side = detail::value_of(ez[2]) > 0.0 ? -1.0 : 1.0;  // the lower of the two
   const Vec3T<T> out = c[0] + x * ex + y * ey + (side * h) * ez;
