@@ -659,9 +659,10 @@ TEST(DeltaDynamics, BadInputsGiveStatusesNotNaN) {
 TEST(DeltaWorkspace, AdeptCycleAtTheWorkingHeight) {
   const DeltaParams p;
   constexpr double z_work = -0.80, rise = 0.025, across = 0.305;
-  double q_min = 1e9, q_max = -1e9, worst_cond = 1e9, worst_serial = 1e9;
+  double q_min = 1e9, q_max = -1e9, worst_cond = 1e9, worst_serial = 1e9, worst_gravity = 0;
   // every azimuth of the 305 mm move, along the whole path (up, across, down)
   for (double azimuth = 0; azimuth < 360; azimuth += 15) {
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
     const Vec3 d(std::cos(azimuth * kDeg), std::sin(azimuth * kDeg), 0);
     const Vec3 start = z_work * Vec3::UnitZ() - 0.5 * across * d;
     std::vector<Vec3> path;
@@ -671,6 +672,8 @@ TEST(DeltaWorkspace, AdeptCycleAtTheWorkingHeight) {
     for (const Vec3& P : path) {
       DeltaGeometry<double> g;
       ASSERT_EQ(geometry(p, P, g), DeltaStatus::kOk) << P.transpose();
+      lo = lo.cwiseMin(g.q);
+      hi = hi.cwiseMax(g.q);
       q_min = std::min(q_min, g.q.minCoeff());
       q_max = std::max(q_max, g.q.maxCoeff());
       worst_cond = std::min(worst_cond, parallel_conditioning(g.A));
@@ -679,10 +682,15 @@ TEST(DeltaWorkspace, AdeptCycleAtTheWorkingHeight) {
       Vec3 G = Vec3::Zero();
       ASSERT_TRUE(ok(joint_gravity(p, P, G)));
       EXPECT_LT(G.cwiseAbs().maxCoeff(), 0.1 * p.torque_limit);
+      worst_gravity = std::max(worst_gravity, G.cwiseAbs().maxCoeff());
+    }
+    if (azimuth == 0 || azimuth == 90) {
+      std::printf("Adept cycle along azimuth %.0f deg: q1 [%.2f, %.2f], q2 [%.2f, %.2f], q3 [%.2f, %.2f] deg\n", azimuth,
+                  lo[0] / kDeg, hi[0] / kDeg, lo[1] / kDeg, hi[1] / kDeg, lo[2] / kDeg, hi[2] / kDeg);
     }
   }
-  std::printf("Adept cycle at z = %.3f m: q in [%.2f, %.2f] deg, min conditioning %.3f, min |B_ii|/(L_a L_b) %.3f\n", z_work,
-              q_min / kDeg, q_max / kDeg, worst_cond, worst_serial);
+  std::printf("Adept cycle at z = %.3f m: q in [%.2f, %.2f] deg, min conditioning %.3f, min |B_ii|/(L_a L_b) %.3f, max |G| %.3f N m\n",
+              z_work, q_min / kDeg, q_max / kDeg, worst_cond, worst_serial, worst_gravity);
   EXPECT_GT(worst_cond, 0.5);
   EXPECT_GT(worst_serial, 0.9);
   EXPECT_GT(q_min, 5 * kDeg);
