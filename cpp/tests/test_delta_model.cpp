@@ -215,6 +215,25 @@ TEST(DeltaKinematics, ForwardThenInverseRoundTripOnAJointGrid) {
   EXPECT_LE(worst, 1e-9);
 }
 
+// Where G = E the textbook root (−F − √Δ)/(G − E) is 0/0 (the other root is q = π): on the
+// axis at z = −√(L_b² − (R_b − R_e − L_a)²) for every chain at once.
+TEST(DeltaKinematics, InverseKinematicsWhereTheTextbookHalfAngleFormIsZeroOverZero) {
+  const DeltaParams p;
+  const double z = -std::sqrt(std::pow(p.forearm_length, 2) - std::pow(p.base_radius - p.platform_radius - p.arm_length, 2));
+  for (double dz : {0.0, 1e-12, -1e-12, 1e-7}) {
+    const Vec3 P(0, 0, z + dz);
+    Vec3 q = Vec3::Zero(), back = Vec3::Zero();
+    ASSERT_EQ(inverse_kinematics(p, P, q), DeltaStatus::kOk);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT(std::abs((P + p.platform_radius * u(i) - elbow(p, i, q[i])).norm() - p.forearm_length), 1e-15);
+      EXPECT_GT(q[i], 0.0);
+      EXPECT_LT(q[i], kPi / 2);
+    }
+    ASSERT_EQ(forward_kinematics(p, q, back), DeltaStatus::kOk);
+    EXPECT_LT((back - P).norm(), 1e-14);
+  }
+}
+
 TEST(DeltaKinematics, JacobianMatchesFiniteDifferencesOfInverseKinematics) {
   const DeltaParams p;
   double worst = 0;

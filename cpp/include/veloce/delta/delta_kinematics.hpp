@@ -110,8 +110,9 @@ namespace detail {
 //! D = P − (R_b − R_e) u_i the closure ‖D − L_a (cos q u_i − sin q e_z)‖² = L_b² reads
 //! E cos q + F sin q + G = 0; t = tan(q/2) turns it into (G − E) t² + 2F t + (G + E) = 0,
 //! whose elbow-out root is t = (−F − √Δ)/(G − E) = (G + E)/(√Δ − F), Δ = E² + F² − G².
-//! Each form is 0/0 somewhere (the first at home, where −F ≈ √Δ and G + E = 0; the second
-//! where G = −E and F = √Δ), never both (that needs Δ = 0): the pair (numerator,
+//! Each form is 0/0 somewhere, never both (that needs Δ = 0): the first where G = E and
+//! −F = √Δ (the other root at q = π; F < 0, so inside the usual workspace), the second where
+//! G = −E and F = √Δ (F > 0, the platform above the motors). The pair (numerator,
 //! denominator) with the larger norm is used. cos q and sin q follow from t without
 //! trigonometry, and are the same for either sign of the pair.
 template <class T>
@@ -209,7 +210,8 @@ DeltaStatus fill_geometry(const DeltaParams& p, const Vec3T<T>& P, DeltaGeometry
 }  // namespace detail
 
 //! Inverse kinematics and the pieces of J_m = B⁻¹ A at pose P, with the singularity tests.
-//! kNotFinite, kOutOfReach, kSerialSingularity, kParallelSingularity, else kOk.
+//! kNotFinite, kOutOfReach, kSerialSingularity, kParallelSingularity, else kOk. g is a
+//! workspace: on any other status than kOk its contents are partial and must not be used.
 template <class T>
 DeltaStatus geometry(const DeltaParams& p, const Vec3T<T>& P, DeltaGeometry<T>& g) noexcept {
   if (!detail::all_finite(P)) return DeltaStatus::kNotFinite;
