@@ -669,6 +669,15 @@ TEST(DeltaDynamics, BadInputsGiveStatusesNotNaN) {
   EXPECT_EQ(inverse_dynamics(p, home, Vec3(0, 0, 0), Vec3(0, nan, 0), out), DeltaStatus::kNotFinite);
   EXPECT_EQ(joint_gravity(p, Vec3(nan, 0, -0.7), out), DeltaStatus::kNotFinite);
   EXPECT_EQ(energy(p, Vec3(3, 0, -0.7), Vec3(0, 0, 0), e), DeltaStatus::kOutOfReach);
+  // finite but overflowing: a status, not an infinity
+  EXPECT_EQ(energy(p, home, Vec3(1e300, 0, 0), e), DeltaStatus::kNotFinite);
+  EXPECT_EQ(inverse_dynamics(p, home, Vec3(1e300, 0, 0), Vec3(0, 0, 0), out), DeltaStatus::kNotFinite);
+  EXPECT_EQ(forward_dynamics(p, home, Vec3(0, 1e300, 0), Vec3(0, 0, 0), out), DeltaStatus::kNotFinite);
+  EXPECT_EQ(jdot_xdot(p, home, Vec3(0, 0, 1e300), out), DeltaStatus::kNotFinite);
+  DeltaJointDynamics<double> jd;
+  jd.M.setConstant(7);
+  EXPECT_EQ(joint_dynamics(p, home, Vec3(1e300, 1e300, 0), jd), DeltaStatus::kNotFinite);
+  EXPECT_EQ(jd.M, Mat3::Constant(7));
   EXPECT_EQ(out, sentinel);
   EXPECT_EQ(e.kinetic, 7);
 }

@@ -71,7 +71,7 @@ bool cholesky_solve3(const Mat3T<T>& S, const Vec3T<T>& r, Vec3T<T>& x) noexcept
   const T x1 = (y1 - l21 * x2) / l11;
   const T x0 = (y0 - l10 * x1 - l20 * x2) / l00;
   x = Vec3T<T>(x0, x1, x2);
-  return all_finite(x);
+  return true;
 }
 
 //! J_m⁻¹ = A⁻¹ B (B diagonal): Ẋ = J_m⁻¹ q̇.
@@ -84,8 +84,8 @@ Mat3T<T> jacobian_inverse_from(const DeltaGeometry<T>& g) noexcept {
 
 }  // namespace detail
 
-//! Ẍ from the Cartesian form for torques Γ. kNotFinite, the statuses of geometry(), or
-//! kParallelSingularity if the Cartesian mass matrix fails to factor.
+//! Ẍ from the Cartesian form for torques Γ. kNotFinite (inputs, or an overflow), the
+//! statuses of geometry(), or kParallelSingularity if the Cartesian mass matrix fails to factor.
 template <class T>
 DeltaStatus forward_dynamics(const DeltaParams& p, const Vec3T<T>& P, const Vec3T<T>& Xd, const Vec3T<T>& tau,
                              Vec3T<T>& Xdd) noexcept {
@@ -102,6 +102,7 @@ DeltaStatus forward_dynamics(const DeltaParams& p, const Vec3T<T>& P, const Vec3
                        detail::platform_gravity<T>(p);
   Vec3T<T> out;
   if (!detail::cholesky_solve3(S, rhs, out)) return DeltaStatus::kParallelSingularity;
+  if (!detail::all_finite(out)) return DeltaStatus::kNotFinite;
   Xdd = out;
   return DeltaStatus::kOk;
 }
@@ -118,8 +119,10 @@ DeltaStatus inverse_dynamics(const DeltaParams& p, const Vec3T<T>& P, const Vec3
   const Vec3T<T> qd = Jm * Xd;
   const Vec3T<T> qdd = Jm * Xdd + jdot_xdot_from(g, Xd, qd);
   const Mat3T<T> Jinv = detail::jacobian_inverse_from(g);
-  tau = qdd * T(p.motor_inertia()) + detail::arm_gravity(p, g) +
-        Jinv.transpose() * (Xdd * T(p.platform_point_mass()) + detail::platform_gravity<T>(p));
+  const Vec3T<T> result = qdd * T(p.motor_inertia()) + detail::arm_gravity(p, g) +
+                          Jinv.transpose() * (Xdd * T(p.platform_point_mass()) + detail::platform_gravity<T>(p));
+  if (!detail::all_finite(result)) return DeltaStatus::kNotFinite;
+  tau = result;
   return DeltaStatus::kOk;
 }
 
@@ -134,8 +137,10 @@ DeltaStatus joint_dynamics(const DeltaParams& p, const Vec3T<T>& P, const Vec3T<
   const Mat3T<T> Jinv = detail::jacobian_inverse_from(g);
   const Mat3T<T> platform = (Jinv.transpose() * Jinv) * T(p.platform_point_mass());
   const Vec3T<T> qd = jacobian_from(g) * Xd;
+  const Vec3T<T> coriolis = -(platform * jdot_xdot_from(g, Xd, qd));
+  if (!detail::all_finite(coriolis)) return DeltaStatus::kNotFinite;
   out.M = platform + Mat3T<T>::Identity() * T(p.motor_inertia());
-  out.coriolis = -(platform * jdot_xdot_from(g, Xd, qd));
+  out.coriolis = coriolis;
   out.gravity = detail::arm_gravity(p, g) + Jinv.transpose() * detail::platform_gravity<T>(p);
   return DeltaStatus::kOk;
 }
@@ -175,7 +180,9 @@ DeltaStatus energy(const DeltaParams& p, const Vec3T<T>& P, const Vec3T<T>& Xd, 
   const DeltaStatus st = geometry(p, P, g);
   if (st != DeltaStatus::kOk) return st;
   const Vec3T<T> qd = jacobian_from(g) * Xd;
-  e.kinetic = 0.5 * p.platform_point_mass() * Xd.squaredNorm() + 0.5 * p.motor_inertia() * qd.squaredNorm();
+  const T kinetic = 0.5 * p.platform_point_mass() * Xd.squaredNorm() + 0.5 * p.motor_inertia() * qd.squaredNorm();
+  if (!std::isfinite(detail::value_of(kinetic))) return DeltaStatus::kNotFinite;
+  e.kinetic = kinetic;
   e.potential = p.platform_point_mass() * p.gravity * P[2] -
                 p.arm_gravity_moment() * (g.sin_q[0] + g.sin_q[1] + g.sin_q[2]);
   return DeltaStatus::kOk;

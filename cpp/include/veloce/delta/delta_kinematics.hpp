@@ -314,7 +314,9 @@ DeltaStatus jdot_xdot(const DeltaParams& p, const Vec3T<T>& P, const Vec3T<T>& X
   const DeltaStatus st = geometry(p, P, g);
   if (st != DeltaStatus::kOk) return st;
   const Vec3T<T> qd = jacobian_from(g) * Xd;
-  out = jdot_xdot_from(g, Xd, qd);
+  const Vec3T<T> result = jdot_xdot_from(g, Xd, qd);
+  if (!detail::all_finite(result)) return DeltaStatus::kNotFinite;
+  out = result;
   return DeltaStatus::kOk;
 }
 
@@ -343,7 +345,9 @@ DeltaStatus cartesian_velocity(const DeltaParams& p, const Vec3T<T>& P, const Ve
   DeltaGeometry<T> g;
   const DeltaStatus st = geometry(p, P, g);
   if (st != DeltaStatus::kOk) return st;
-  Xd = detail::inverse3(g.A) * g.b.cwiseProduct(qd);
+  const Vec3T<T> result = detail::inverse3(g.A) * g.b.cwiseProduct(qd);
+  if (!detail::all_finite(result)) return DeltaStatus::kNotFinite;
+  Xd = result;
   return DeltaStatus::kOk;
 }
 

@@ -9,7 +9,7 @@ namespace veloce::delta {
 
 enum class DeltaStatus {
   kOk = 0,               //!< every output is written and finite
-  kNotFinite,            //!< an input contained NaN or infinity
+  kNotFinite,            //!< an input contained NaN or infinity (or a huge one overflowed)
   kOutOfReach,           //!< inverse kinematics: a chain cannot close (|G_i| >= rho_i)
   kNoIntersection,       //!< forward kinematics: the three spheres have no common point
   kCollinearCentres,     //!< forward kinematics: the sphere centres are (nearly) collinear
