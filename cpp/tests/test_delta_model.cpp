@@ -170,11 +170,12 @@ TEST(DeltaKinematics, HomePose) {
 TEST(DeltaKinematics, InverseThenForwardRoundTripOnAGrid) {
   const DeltaParams p;
   int tested = 0;
-  double worst_pose = 0, worst_newton = 0, worst_closure = 0;
+  double worst_pose = 0, worst_newton = 0, worst_closure = 0, min_cond = 1;
   for (const Vec3& P : workspace_grid()) {
     DeltaGeometry<double> g;
     if (!ok(geometry(p, P, g))) continue;
     ++tested;
+    min_cond = std::min(min_cond, parallel_conditioning(g.A));
     Vec3 q = Vec3::Zero(), back = Vec3::Zero(), newton = Vec3::Zero();
     ASSERT_EQ(inverse_kinematics(p, P, q), DeltaStatus::kOk);
     EXPECT_EQ(q, g.q);
@@ -187,8 +188,8 @@ TEST(DeltaKinematics, InverseThenForwardRoundTripOnAGrid) {
     ASSERT_TRUE(newton_fk(p, q, newton));
     worst_newton = std::max(worst_newton, (newton - back).cwiseAbs().maxCoeff());
   }
-  std::printf("IK->FK grid: %d poses, max |FK(IK(P)) - P| = %.3g m, |FK - Newton| = %.3g m, closure %.3g m\n",
-              tested, worst_pose, worst_newton, worst_closure);
+  std::printf("IK->FK grid: %d poses, max |FK(IK(P)) - P| = %.3g m, |FK - Newton| = %.3g m, closure %.3g m; min conditioning %.3f\n",
+              tested, worst_pose, worst_newton, worst_closure, min_cond);
   EXPECT_GT(tested, 500);
   EXPECT_LE(worst_pose, 1e-9);
   EXPECT_LE(worst_newton, 1e-9);
