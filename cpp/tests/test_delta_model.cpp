@@ -3,21 +3,24 @@
 // kinematics, finite differences of the inverse kinematics for J_m, kinetic and potential
 // energy summed over the point masses' positions for M and G, and an RK4 energy balance.
 
+// The kernel's headers first: they must compile (and link) on their own.
+#include <veloce/delta/delta_dynamics.hpp>
+#include <veloce/delta/delta_kinematics.hpp>
+#include <veloce/delta/delta_params.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/AutoDiff>
-
-#include <veloce/delta/delta_dynamics.hpp>
-#include <veloce/delta/delta_kinematics.hpp>
-#include <veloce/delta/delta_params.hpp>
 
 namespace {
 

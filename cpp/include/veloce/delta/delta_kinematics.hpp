@@ -13,6 +13,8 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products (trilateration, A⁻¹)
+#include <Eigen/LU>        // 3×3 determinant (parallel conditioning)
 
 #include <veloce/delta/delta_params.hpp>
 #include <veloce/delta/delta_status.hpp>
