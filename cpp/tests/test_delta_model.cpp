@@ -581,16 +581,20 @@ struct EnergyRun {
   bool ok = true;
 };
 
+// zero_order_hold: the torque of each step's start held over the step (a sampled controller;
+// the random torques' jumps then fall between steps, where RK4 does not see them).
 template <class Torque>
-EnergyRun integrate(const DeltaParams& p, Vec3 P, Vec3 Xd, Torque torque, double duration, double dt) {
+EnergyRun integrate(const DeltaParams& p, Vec3 P, Vec3 Xd, Torque torque, double duration, double dt,
+                    bool zero_order_hold = false) {
   struct State {
     Vec3 P = Vec3::Zero(), Xd = Vec3::Zero();
     double W;
   };
+  double t_step = 0;
   const auto deriv = [&](const State& s, double t, State& ds) {
     Mat3 Jm = Mat3::Zero();
     Vec3 Xdd = Vec3::Zero();
-    const Vec3 tau = torque(t);
+    const Vec3 tau = torque(zero_order_hold ? t_step : t);
     if (!ok(inverse_jacobian(p, s.P, Jm)) || !ok(forward_dynamics(p, s.P, s.Xd, tau, Xdd))) return false;
     ds = State{s.Xd, Xdd, tau.dot(Jm * s.Xd)};
     return true;
@@ -603,6 +607,7 @@ EnergyRun integrate(const DeltaParams& p, Vec3 P, Vec3 Xd, Torque torque, double
   const int steps = static_cast<int>(std::lround(duration / dt));
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
+    t_step = t;
     State k1, k2, k3, k4;
     if (!deriv(s, t, k1) || !deriv(axpy(s, dt / 2, k1), t + dt / 2, k2) ||
         !deriv(axpy(s, dt / 2, k2), t + dt / 2, k3) || !deriv(axpy(s, dt, k3), t + dt, k4)) {
@@ -649,6 +654,26 @@ TEST(DeltaDynamics, EnergyBalanceUnderRandomTorques) {
     EXPECT_GT(run.max_work, 1e-3);
     EXPECT_LE(run.worst_balance, 1e-9 * scale);
   }
+}
+
+TEST(DeltaDynamics, EnergyBalanceUnderRandomSampledTorques) {
+  const DeltaParams p;
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> level(-2.0, 2.0);
+  Vec3 G0 = Vec3::Zero();
+  const Vec3 P0(-0.05, 0.06, -0.80), Xd0(-0.1, 0.2, 0.05);
+  ASSERT_TRUE(ok(joint_gravity(p, P0, G0)));
+  // a new random torque about gravity compensation every 1 ms, held (10 RK4 steps each)
+  std::vector<Vec3> levels(200);
+  for (Vec3& l : levels) l = G0 + Vec3(level(rng), level(rng), level(rng));
+  const auto torque = [&](double t) { return levels[std::min<std::size_t>(199, static_cast<std::size_t>(t / 1e-3 + 1e-9))]; };
+  const EnergyRun run = integrate(p, P0, Xd0, torque, 0.2, 1e-4, true);
+  ASSERT_TRUE(run.ok);
+  const double scale = std::max(run.max_work, run.max_kinetic);
+  std::printf("energy balance, sampled random torques: |E - E0 - W| <= %.3g J, max |W| %.3g J, max T %.3g J (relative %.3g)\n",
+              run.worst_balance, run.max_work, run.max_kinetic, run.worst_balance / scale);
+  EXPECT_GT(run.max_work, 1e-3);
+  EXPECT_LE(run.worst_balance, 1e-9 * scale);
 }
 
 TEST(DeltaDynamics, EnergyConservedWithoutTorque) {
