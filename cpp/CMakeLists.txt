@@ -36,6 +36,19 @@ target_include_directories(veloce PUBLIC
 target_link_libraries(veloce PUBLIC Eigen3::Eigen PRIVATE veloce_warnings NLopt::nlopt_cxx)
 target_compile_definitions(veloce PUBLIC VELOCE_VERSION_STRING="${PROJECT_VERSION}")
 
+# The one settings reader (veloce/settings/): TOML tables and specs into any settings struct
+# with a field list, the registry of controller kinds and the [plant] presets. Outside the
+# real-time path; the harness and the Python bindings link it. toml++: Debian
+# libtomlplusplus-dev.
+find_package(tomlplusplus REQUIRED)
+add_library(veloce_settings
+  src/settings/spec.cpp
+  src/settings/controller_kinds.cpp
+  src/settings/plant_preset.cpp
+)
+add_library(veloce::settings ALIAS veloce_settings)
+target_link_libraries(veloce_settings PUBLIC veloce::veloce tomlplusplus::tomlplusplus PRIVATE veloce_warnings)
+
 if(VELOCE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

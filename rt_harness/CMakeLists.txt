@@ -9,7 +9,6 @@ add_library(veloce_harness STATIC
   src/histogram.cpp
   src/statistics.cpp
   src/json_writer.cpp
-  src/settings_io.cpp
   src/controllers.cpp
   src/scenario.cpp
   src/dump.cpp
@@ -22,9 +21,9 @@ target_compile_features(veloce_harness PUBLIC cxx_std_17)
 target_include_directories(veloce_harness PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 find_package(Threads REQUIRED)
-# toml++ (Debian libtomlplusplus-dev): the --config files and the values of --controller specs.
-find_package(tomlplusplus REQUIRED)
-target_link_libraries(veloce_harness PUBLIC veloce::veloce Threads::Threads tomlplusplus::tomlplusplus
+# The settings reader (cpp/include/veloce/settings/, toml++): the --config files and the
+# --controller specs.
+target_link_libraries(veloce_harness PUBLIC veloce::veloce veloce::settings Threads::Threads
                       PRIVATE veloce_warnings)
 
 add_executable(veloce-rt-harness main.cpp)

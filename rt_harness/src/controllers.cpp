@@ -13,6 +13,10 @@
 #include <veloce/pd_controller.hpp>
 #include <veloce/pd_feedforward.hpp>
 
+#include <veloce/settings/plant_preset.hpp>
+#include <veloce/settings/reader.hpp>
+#include <veloce/settings/spec.hpp>
+
 #include <veloce/harness/json_writer.hpp>
 #include <veloce/harness/settings_io.hpp>
 
@@ -20,8 +24,17 @@ namespace veloce::harness {
 
 namespace {
 
+using settings::Assignments;
+using settings::has_keyword;
+using settings::TypedKeys;
+
 void check(const std::string& error, const std::string& where) {
   if (!error.empty()) throw InvalidArgument(where + ": " + error);
+}
+
+// The reader's first error, named as typed.
+void check(const settings::FieldErrors& errors, const std::string& where) {
+  check(settings::first_message(errors), where);
 }
 
 // The parsed --config file (an empty table when none is given).
@@ -61,17 +74,10 @@ const toml::table* controller_table(const toml::table& config, const HarnessOpti
 }
 
 template <class Settings>
-bool has_keyword(const Settings& s, const char* keyword) {
-  bool found = false;
-  for_each_leaf(s, [&](const LeafField& leaf, const auto&) { found |= python_spelling(leaf.flat) == keyword; });
-  return found;
-}
-
-template <class Settings>
 void apply_period(Settings& s, double period_s, const std::string& where) {
   if (!has_keyword(s, "period")) return;
   toml::value<double> v(period_s);
-  check(assign_setting(s, "period", v), where);
+  check(settings::assign(s, "period", v), where);
 }
 
 // A legacy option (--horizon, --time-budget-us, --algorithm) is the spec assignment
@@ -83,7 +89,7 @@ void apply_option(Settings& s, const HarnessOptions& o, const char* option, cons
   if (!has_keyword(s, keyword)) {
     throw InvalidArgument(std::string(option) + ": the controller " + o.controller_kind + " has no setting " + keyword);
   }
-  check(assign_setting(s, keyword, value, &typed), option);
+  check(settings::assign(s, keyword, value, &typed), option);
   for (auto& [path, key] : typed) {
     if (key == keyword) key = option;  // a validation message names the option typed
   }
@@ -138,16 +144,16 @@ Settings build_settings(const HarnessOptions& o, const toml::table* config_table
   const double period_s = o.period_us / 1e6;
   apply_period(s, period_s, "period");
   const ControllerKindInfo* info = find_controller_kind(o.controller_kind);
-  if (info != nullptr) check(apply_assignments(s, info->fixed_settings), o.controller_kind);
+  if (info != nullptr) check(settings::apply_assignments(s, info->fixed_settings), o.controller_kind);
   // The default budget goes under everything the user types (time_budget.hpp): an explicit
   // value, 0 included, replaces it.
   budget.applies = has_keyword(s, "time_budget_us");
   if (budget.applies) {
-    check(assign_setting(s, "time_budget_us", toml::value<double>(default_time_budget_us(o.period_us))),
+    check(settings::assign(s, "time_budget_us", toml::value<double>(default_time_budget_us(o.period_us))),
           "the default time budget");
   }
   if (config_table != nullptr) {
-    check(apply_table(s, *config_table, {"kind", "label", "model"}, "", &typed), "--config " + o.config_path);
+    check(settings::apply(s, *config_table, {"kind", "label", "model"}, "", &typed), "--config " + o.config_path);
   }
   const std::size_t config_end = typed.size();
   if (o.algorithm_given) apply_option(s, o, "--algorithm", "algorithm", toml::value<std::string>(o.algorithm), typed);
@@ -156,7 +162,7 @@ Settings build_settings(const HarnessOptions& o, const toml::table* config_table
     apply_option(s, o, "--time-budget-us", "time_budget_us", toml::value<double>(o.time_budget_us), typed);
   }
   const std::size_t options_end = typed.size();
-  check(apply_assignments(s, spec, &typed), "--controller " + o.controller_kind);
+  check(settings::apply_assignments(s, spec, &typed), "--controller " + o.controller_kind);
   if (budget.applies) {
     budget.us = time_budget_of(s);
     budget.source = time_budget_source(o, typed, config_end, options_end);
@@ -178,7 +184,7 @@ Params controller_params(const toml::table* config_table, const HarnessOptions& 
   Params params;
   if (config_table != nullptr) {
     if (const toml::table* m = (*config_table)["model"].as_table()) {
-      check(apply_table(params, *m), "--config " + o.config_path + ": [controller.model]");
+      check(settings::apply(params, *m), "--config " + o.config_path + ": [controller.model]");
     }
   }
   return params;
@@ -214,7 +220,7 @@ ControllerSetup build(const HarnessOptions& o, const toml::table* ct, const Assi
     }
     const std::size_t colon = what.find(": ");  // "exfast settings: cost.horizon must ..."
     const std::string body = colon == std::string::npos ? what : what.substr(colon + 2);
-    throw InvalidArgument("--controller " + o.controller_kind + ": " + name_as_typed(body, s, typed));
+    throw InvalidArgument("--controller " + o.controller_kind + ": " + settings::name_as_typed(body, s, typed));
   }
   ControllerSetup setup = setup_of(std::move(c));
   setup.time_budget = budget;
@@ -253,11 +259,11 @@ void time_scaling_settings(const toml::table& config, const HarnessOptions& o, R
   }
   if (table != nullptr) {
     TypedKeys typed;
-    check(apply_table(s, *table, {"enabled"}, "", &typed), where);
+    check(settings::apply(s, *table, {"enabled"}, "", &typed), where);
     for (const auto& [path, key] : typed) {
       if (path == "torque_limit") run.time_scaling_torque_limit_source = "--config " + o.config_path;
     }
-    check(name_as_typed(s.validation_error(), s, typed), where);
+    check(settings::name_as_typed(s.validation_error(), s, typed), where);
   } else {
     check(s.validation_error(), "time scaling");
   }
@@ -288,15 +294,15 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   run.kind = o.controller;
   run.kind_name = o.controller_kind;
   const double period_s = o.period_us / 1e6;
-  Assignments spec = parse_assignments(o.controller_settings);
-  take_assignment(spec, "label");  // names the controller in the Python tables; the harness runs one
+  Assignments spec = settings::parse_assignments(o.controller_settings);
+  settings::take_assignment(spec, "label");  // names the controller in the Python tables; the harness runs one
   if (o.controller == ControllerKind::kPd && ct != nullptr && ct->contains("model")) {
     throw InvalidArgument(where + ": pd has no model (it is model-free)");
   }
   const Params model = controller_params(ct, o);
   switch (o.controller) {
     case ControllerKind::kNone: {
-      if (!spec.items.empty() || !spec.error.empty() || o.horizon_given || o.time_budget_given || o.algorithm_given) {
+      if (!spec.items.empty() || !spec.errors.empty() || o.horizon_given || o.time_budget_given || o.algorithm_given) {
         throw InvalidArgument("--controller none: the baseline has no settings");
       }
       run.controller.controller = std::make_unique<NullController>();
@@ -326,16 +332,14 @@ RunSetup make_run_setup(const HarnessOptions& options) {
   PlantOptions& p = run.plant_options;
   if (const toml::table* pt = config["plant"].as_table()) {
     const std::string pw = where + ": [plant]";
-    const bool ideal = (*pt)["ideal"].value_or(false), realistic = (*pt)["realistic"].value_or(false);
-    if (ideal && realistic) throw InvalidArgument(pw + ": ideal and realistic exclude each other");
-    if (ideal) p = PlantOptions::ideal();
-    if (realistic) p = PlantOptions::realistic();
     for (const char* unsupported : {"robot", "robot_error"}) {
       if (pt->contains(unsupported)) {
         throw InvalidArgument(pw + ": " + unsupported + " is not supported by the harness (it runs the nominal robot)");
       }
     }
-    check(apply_table(p, *pt, {"ideal", "realistic", "label"}), pw);
+    settings::PlantTable table;  // the preset, then the PlantOptions fields (as veloce_rt.config.PlantSpec)
+    check(settings::read_plant_table(*pt, table), pw);
+    p = table.options;
   }
   if (o.payload_given) p.payload_mass = o.payload_kg;
   p.period = period_s;

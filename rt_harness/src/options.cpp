@@ -35,50 +35,6 @@ const char* to_string(ControllerKind kind) noexcept {
   return "unknown";
 }
 
-const std::vector<ControllerKindInfo>& controller_kinds() {
-  using K = ControllerKind;
-  static const std::vector<ControllerKindInfo> kinds = {
-      {"none", K::kNone, "", "the baseline, an empty controller and no plant: the OS floor of this loop"},
-      {"pd", K::kPd, "", "the joint-space PD"},
-      {"pd_ff", K::kPdFeedforward, "", "PD plus inverse-dynamics feedforward"},
-      {"exfast", K::kExFast, "", "the Ex-Fast NMPC-PD"},
-      {"exfast_ff", K::kExFast, "reference_feedforward=true", "exfast with the reference feedforward"},
-      {"pd_observer", K::kExFast, "nmpc=false", "exfast without the NMPC term"},
-      {"nlopt", K::kNlopt, "", "the parameterized NMPC-PD solved by NLopt; NLopt allocates inside its solves"},
-      {"classical", K::kClassical, "", "the classical NMPC solved by NLopt; NLopt allocates inside its solves"},
-  };
-  return kinds;
-}
-
-const ControllerKindInfo* find_controller_kind(const std::string& name) {
-  // Python's kind.strip().lower().
-  std::size_t b = 0, e = name.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(name[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(name[e - 1]))) --e;
-  std::string k;
-  for (std::size_t i = b; i < e; ++i) k += static_cast<char>(std::tolower(static_cast<unsigned char>(name[i])));
-  // veloce_rt.config.KIND_ALIASES, the same spellings (python/tests/test_harness_spec_parity.py).
-  static const std::pair<const char*, const char*> aliases[] = {
-      {"ablation", "pd_observer"},    {"pd-observer", "pd_observer"}, {"ex-fast", "exfast"},
-      {"ex_fast", "exfast"},          {"exfastnmpcpd", "exfast"},     {"classical_nmpc", "classical"},
-      {"pd-ff", "pd_ff"},             {"pdff", "pd_ff"},              {"pd_feedforward", "pd_ff"},
-      {"pdfeedforward", "pd_ff"},
-  };
-  for (const auto& [alias, canonical] : aliases) {
-    if (k == alias) k = canonical;
-  }
-  for (const ControllerKindInfo& info : controller_kinds()) {
-    if (k == info.name) return &info;
-  }
-  return nullptr;
-}
-
-std::string controller_kind_list() {
-  std::string s;
-  for (const ControllerKindInfo& info : controller_kinds()) s += (s.empty() ? "" : ", ") + std::string(info.name);
-  return s;
-}
-
 const char* to_string(OverrunPolicy policy) noexcept {
   return policy == OverrunPolicy::kSkip ? "skip" : "catchup";
 }

@@ -20,8 +20,11 @@
 #include <veloce/harness/controllers.hpp>
 #include <veloce/harness/options.hpp>
 #include <veloce/harness/settings_io.hpp>
+#include <veloce/settings/reader.hpp>
+#include <veloce/settings/spec.hpp>
 
 namespace vh = veloce::harness;
+namespace vs = veloce::settings;
 
 namespace test_only {
 
@@ -70,32 +73,32 @@ TEST(HarnessSettings, AFieldOfTheListIsInTheReportJson) {
 
 TEST(HarnessSettings, AFieldOfTheListIsSetBySpecFlatOrByPath) {
   test_only::Toy t;
-  EXPECT_EQ(vh::apply_assignments(t, "added_later=0.5,inner_gain=2,inner.steps=7,toy=false,mode=slow,weights=1"), "");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "added_later=0.5,inner_gain=2,inner.steps=7,toy=false,mode=slow,weights=1")), "");
   EXPECT_DOUBLE_EQ(t.added_later, 0.5);
   EXPECT_DOUBLE_EQ(t.inner.gain, 2.0);
   EXPECT_EQ(t.inner.steps, 7);
   EXPECT_FALSE(t.enabled);
   EXPECT_EQ(t.mode, test_only::Mode::kSlow);
   EXPECT_EQ(t.weights, veloce::Vec4::Constant(1.0));
-  EXPECT_EQ(vh::apply_assignments(t, "weights=[1, 2, 3, 4],limit=inf,toy=true"), "");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "weights=[1, 2, 3, 4],limit=inf,toy=true")), "");
   EXPECT_EQ(t.weights, veloce::Vec4(1, 2, 3, 4));
   EXPECT_TRUE(std::isinf(t.limit));
   EXPECT_TRUE(t.enabled);
   // As in the Python CLI: a top-level field by its flat keyword only, a nested one also by
   // its dotted path; a nested struct's name takes a table; the last of two values counts.
-  EXPECT_NE(vh::apply_assignments(t, "enabled=false"), "");
-  EXPECT_EQ(vh::apply_assignments(t, "inner={gain=4.0, steps=5},inner_gain=3,inner_gain=6"), "");
+  EXPECT_NE(vs::first_message(vs::apply_assignments(t, "enabled=false")), "");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "inner={gain=4.0, steps=5},inner_gain=3,inner_gain=6")), "");
   EXPECT_DOUBLE_EQ(t.inner.gain, 6.0);
   EXPECT_EQ(t.inner.steps, 5);
   // No "none" or "inf" word: Python's None is inf, and a string is not a number.
-  EXPECT_NE(vh::apply_assignments(t, "limit=none"), "");
-  EXPECT_NE(vh::apply_assignments(t, "limit='inf'"), "");
+  EXPECT_NE(vs::first_message(vs::apply_assignments(t, "limit=none")), "");
+  EXPECT_NE(vs::first_message(vs::apply_assignments(t, "limit='inf'")), "");
 }
 
 TEST(HarnessSettings, AFieldOfTheListIsSetByTomlFlatOrBySubTable) {
   test_only::Toy t;
   const toml::table config = toml::parse("added_later = 3.0\nmode = 'slow'\n[inner]\nsteps = 9\n");
-  EXPECT_EQ(vh::apply_table(t, config), "");
+  EXPECT_EQ(vs::first_message(vs::apply(t, config)), "");
   EXPECT_DOUBLE_EQ(t.added_later, 3.0);
   EXPECT_EQ(t.inner.steps, 9);
   EXPECT_EQ(t.mode, test_only::Mode::kSlow);
@@ -103,20 +106,20 @@ TEST(HarnessSettings, AFieldOfTheListIsSetByTomlFlatOrBySubTable) {
 
 TEST(HarnessSettings, BadInputNamesTheKeyAsTyped) {
   test_only::Toy t;
-  EXPECT_EQ(vh::apply_assignments(t, "added_later=x"), "added_later: expected a number, got 'x'");
-  EXPECT_EQ(vh::apply_assignments(t, "inner.steps=2.5"), "inner.steps: expected a whole number, got 2.5");
-  EXPECT_EQ(vh::apply_assignments(t, "mode=medium"), "mode: expected one of 'fast' or 'slow', got 'medium'");
-  EXPECT_EQ(vh::apply_assignments(t, "weights=[1, 2]"), "weights: expected a number or an array of 4 numbers, got [1, 2]");
-  EXPECT_EQ(vh::apply_assignments(t, "added_later=inf"), "added_later: expected a finite number, got inf");
-  const std::string unknown = vh::apply_assignments(t, "bogus=1");
-  EXPECT_NE(unknown.find("unknown setting 'bogus'"), std::string::npos) << unknown;
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "added_later=x")), "added_later: expected a number, got 'x'");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "inner.steps=2.5")), "inner.steps: expected a whole number, got 2.5");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "mode=medium")), "mode: expected one of 'fast' or 'slow', got 'medium'");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "weights=[1, 2]")), "weights: expected a number or an array of 4 numbers, got [1, 2]");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "added_later=inf")), "added_later: expected a finite number, got inf");
+  const std::string unknown = vs::first_message(vs::apply_assignments(t, "bogus=1"));
+  EXPECT_NE(unknown.find("unknown name 'bogus'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("added_later"), std::string::npos) << unknown;  // lists the new field
-  EXPECT_EQ(vh::apply_assignments(t, "novalue"), "'novalue': expected NAME=VALUE");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(t, "novalue")), "'novalue': expected NAME=VALUE");
 }
 
 TEST(HarnessSettings, FlatKeywordsReachTheirFields) {
   veloce::ExFastNmpcPdSettings s;
-  EXPECT_EQ(vh::apply_assignments(s, "period=2e-4,lambda_=100,observer=false,nmpc=false"), "");
+  EXPECT_EQ(vs::first_message(vs::apply_assignments(s, "period=2e-4,lambda_=100,observer=false,nmpc=false")), "");
   EXPECT_DOUBLE_EQ(s.period, 2e-4);  // T_e: one setting
   EXPECT_DOUBLE_EQ(s.parameterization.lambda, 100.0);
   EXPECT_FALSE(s.observer.enabled);

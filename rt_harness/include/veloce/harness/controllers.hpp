@@ -1,6 +1,6 @@
 #pragma once
 //! The controllers the harness can run, built from the options (a kind, its settings from a
-//! TOML file and a spec, settings_io.hpp), and their settings as JSON for the report: every
+//! TOML file and a spec, by the one reader veloce/settings/), and their settings as JSON for the report: every
 //! field of the controller's settings struct, from its field list. NullController is the
 //! baseline's empty controller.
 

@@ -6,17 +6,17 @@
 #include <string>
 #include <vector>
 
+#include <veloce/settings/controller_kinds.hpp>
+
 namespace veloce::harness {
 
-//! Which controller the loop runs.
-enum class ControllerKind {
-  kNone,    //!< baseline: an empty controller and no plant, the OS floor of the loop
-  kPd,      //!< the joint-space PD (pd_controller.hpp)
-  kExFast,  //!< the Ex-Fast NMPC-PD with the paper's Table II settings
-  kNlopt,   //!< the same parameterized NMPC-PD solved by NLopt (--algorithm, default LD_SLSQP)
-  kClassical,  //!< the classical NMPC over the torque sequence, N_p = 1, solved by NLopt (--algorithm)
-  kPdFeedforward,  //!< the PD plus inverse-dynamics feedforward (pd_feedforward.hpp), Table II gains
-};
+//! Which controller the loop runs: the one registry of kinds (veloce/settings/controller_kinds.hpp),
+//! which the Python CLI reads too.
+using settings::ControllerKind;
+using settings::ControllerKindInfo;
+using settings::controller_kind_list;
+using settings::controller_kinds;
+using settings::find_controller_kind;
 
 //! What the loop does when a cycle ends after the next release time.
 enum class OverrunPolicy {
@@ -32,21 +32,6 @@ enum class FaultReaction {
 
 const char* to_string(ControllerKind kind) noexcept;
 
-//! A controller kind as the Python CLI names it (veloce_rt.config.CONTROLLER_KINDS): the class
-//! it builds and the settings it fixes ("nmpc=false" for pd_observer).
-struct ControllerKindInfo {
-  const char* name;
-  ControllerKind kind;
-  const char* fixed_settings;  //!< "name=value,..." applied before the user's
-  const char* description;     //!< for --help
-};
-//! Every kind, canonical names first.
-const std::vector<ControllerKindInfo>& controller_kinds();
-//! The kind of a name or alias, as veloce_rt.config.canonical_kind reads it (stripped,
-//! case-insensitive, the aliases of KIND_ALIASES); nullptr when unknown.
-const ControllerKindInfo* find_controller_kind(const std::string& name);
-//! "none, pd, pd_ff, exfast, ...": the canonical names, for messages.
-std::string controller_kind_list();
 const char* to_string(OverrunPolicy policy) noexcept;
 const char* to_string(FaultReaction reaction) noexcept;
 
@@ -57,7 +42,7 @@ struct HarnessOptions {
   ControllerKind controller = ControllerKind::kExFast;  //!< --controller KIND[:SETTINGS]: the class
   std::string controller_kind = "exfast";  //!< the kind as named (canonical): exfast, pd_observer, ...
   bool controller_given = false;  //!< --controller was given (else a --config's [controller] kind is taken)
-  std::string controller_settings;  //!< --controller's SETTINGS, "name=value,..." (settings_io.hpp)
+  std::string controller_settings;  //!< --controller's SETTINGS, "name=value,..." (veloce/settings/spec.hpp)
   std::string config_path;    //!< --config: a TOML file ([controller], [plant], or a tuned file)
   std::string algorithm = "LD_SLSQP";  //!< --algorithm: NLopt algorithm of nlopt and classical
   bool algorithm_given = false;  //!< --algorithm was given (it then overrides the config's)

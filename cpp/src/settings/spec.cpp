@@ -1,8 +1,8 @@
-#include <veloce/harness/settings_io.hpp>
+#include <veloce/settings/spec.hpp>
 
 #include <cctype>
 
-namespace veloce::harness {
+namespace veloce::settings {
 
 namespace {
 
@@ -15,6 +15,17 @@ std::string strip(const std::string& s) {
 }
 
 }  // namespace
+
+toml::table spec_value(const std::string& text) {
+  try {
+    toml::table t = toml::parse("v = " + text);
+    if (t.contains("v") && t.size() == 1) return t;
+  } catch (const toml::parse_error&) {
+  }
+  toml::table t;
+  t.insert("v", text);
+  return t;
+}
 
 std::vector<std::string> split_assignments(const std::string& text) {
   std::vector<std::string> parts;
@@ -47,19 +58,25 @@ std::vector<std::string> split_assignments(const std::string& text) {
   return out;
 }
 
+toml::table Assignments::table() const {
+  toml::table t;
+  for (const auto& [name, v] : items) t.insert_or_assign(name, *v.get("v"));
+  return t;
+}
+
 Assignments parse_assignments(const std::string& text) {
   Assignments a;
   for (const std::string& part : split_assignments(text)) {
     const std::size_t eq = part.find('=');
     const std::string name = eq == std::string::npos ? std::string() : strip(part.substr(0, eq));
     if (name.empty()) {
-      a.error = "'" + part + "': expected NAME=VALUE";
-      return a;
+      a.errors.push_back(FieldError{part, "'" + part + "': expected NAME=VALUE"});
+      continue;
     }
     const std::string value = strip(part.substr(eq + 1));
     if (value.empty()) {
-      a.error = name + ": empty value";
-      return a;
+      a.errors.push_back(FieldError{name, "empty value"});
+      continue;
     }
     toml::table v = spec_value(value);
     bool replaced = false;
@@ -84,4 +101,10 @@ bool take_assignment(Assignments& a, const std::string& name) {
   return false;
 }
 
-}  // namespace veloce::harness
+ControllerSpecText split_controller_spec(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) return {text, ""};
+  return {text.substr(0, colon), text.substr(colon + 1)};
+}
+
+}  // namespace veloce::settings
