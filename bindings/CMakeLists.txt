@@ -26,8 +26,9 @@ pybind11_add_module(_core MODULE
   wrap_simulation.cpp
   wrap_nlopt.cpp
   wrap_loop_states.cpp
+  wrap_settings.cpp
 )
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(_core PRIVATE veloce::veloce veloce_warnings)
+target_link_libraries(_core PRIVATE veloce::veloce veloce::settings veloce_warnings)
 
 install(TARGETS _core DESTINATION veloce_rt)

@@ -27,4 +27,5 @@ PYBIND11_MODULE(_core, m) {
   wrap_simulation(m);
   wrap_nlopt(m);
   wrap_loop_states(m);
+  wrap_settings(m);
 }

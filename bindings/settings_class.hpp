@@ -13,8 +13,8 @@
 //! - Where a flat keyword is also the name of a nested struct ("observer": ObserverSettings and
 //!   the flat observer.enabled), the attribute is the struct (1:1), and assigning a value
 //!   that is not one sets the flat field.
-//! - schema() lists every leaf (flat keyword, C++ path, type, doc): the Python TOML schema is
-//!   generated from it (python/veloce_rt/config.py).
+//! - schema() lists every leaf (flat keyword, C++ path, type, doc); read(table) is the one
+//!   settings reader (veloce/settings/reader.hpp) on a Python mapping.
 
 #include <array>
 #include <cstdint>
@@ -33,6 +33,7 @@
 
 #include "conversions.hpp"
 #include "fields.hpp"
+#include "settings_reader.hpp"
 
 namespace veloce::bindings {
 
@@ -432,6 +433,23 @@ void def_groups(PyClass& cls, FieldTable<Owner>& table) {
   });
 }
 
+//! cls.read(table, where=""): the one settings reader (veloce/settings/reader.hpp) on a
+//! mapping (parsed TOML, keyword settings): {flat keyword: value as given} of what it sets;
+//! ValueError "where: key: why" naming the key as typed. Names and types only: the values'
+//! ranges are checked once, by the constructor that receives them.
+template <class Settings, class PyClass>
+void def_read(PyClass& cls) {
+  cls.def_static(
+      "read",
+      [](const py::object& table, const std::string& where) {
+        Settings s;
+        return read_settings_table(s, table, where);
+      },
+      py::arg("table"), py::arg("where") = "",
+      "The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, "
+      "by flat keyword; ValueError naming the key.");
+}
+
 //! A settings struct as a Python class from its field list: the keyword constructor
 //! (validated), the flat fields (field_names, to_dict, repr, ==, copy, pickle), the direct
 //! fields by C++ name, the nested structs, validation_error() and schema().
@@ -477,6 +495,7 @@ void def_settings_from_list(PyClass& cls, const char* type_name, bool flat = tru
       "The flat keywords, in order.");
   cls.def_static("schema", &schema_of<Settings>,
                  "Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.");
+  def_read<Settings>(cls);
 }
 
 //! The settings of a controller constructor: a settings object or None, then keywords (the

@@ -51,6 +51,7 @@ void wrap_params(py::module_& m) {
       },
       "Names of the fields, in order.");
   cls.def_static("schema", &schema_of<Params>, "Every field: keyword, path, name, type, doc, allow_inf, default.");
+  def_read<Params>(cls);
   m.attr("Params") = cls;  // the C++ name (VeloceParams kept)
 }
 

@@ -99,6 +99,7 @@ void wrap_plant(py::module_& m) {
       },
       "Names of the options, in order.");
   options.def_static("schema", &schema_of<PlantOptions>, "Every option: keyword, path, name, type, doc, allow_inf, default.");
+  def_read<PlantOptions>(options);
 
   // --- Plant ---------------------------------------------------------------------------
   py::class_<Plant> cls(m, "Plant", R"pbdoc(

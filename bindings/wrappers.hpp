@@ -26,6 +26,7 @@ void wrap_controllers(py::module_& m);  //!< Controller, PD, ExFastNmpcPd and th
 void wrap_simulation(py::module_& m);   //!< simulate, SimResult
 void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNmpc, compare_solvers
 void wrap_loop_states(py::module_& m);  //!< loop_state_timing
+void wrap_settings(py::module_& m);     //!< the settings reader: controller kinds, specs, tables
 
 //! SimResult.rmse() and the solver comparison's tracking figures: {rmse_tra_mm, rmse_rot_deg,
 //! rmse_q_deg, max_abs_torque} (wrap_simulation.cpp).

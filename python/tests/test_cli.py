@@ -36,7 +36,7 @@ def test_help_everywhere(command, capsys):
         (["simulate", "--set", "horizon"], "expected NAME=VALUE"),
         (["simulate", "--plant", "payload=0.1"], "unknown name 'payload'"),
         (["simulate", "--robot", "plate_mass=-1"], "plate_mass"),
-        (["simulate", "--robot-error", "plate_mass=abc"], "plate_mass: Input should be a valid number"),
+        (["simulate", "--robot-error", "plate_mass=abc"], "robot_error.plate_mass: expected a finite number, got 'abc'"),
         (["simulate", "--model", "bogus=1"], "bogus"),
         (["simulate", "--waypoints", "1,2,3"], "waypoints"),
         (["simulate", "--waypoints", "0,0,-2000,0; 0,0,-625,0", "--duration", "0.1"], "out of reach"),

@@ -122,13 +122,13 @@ def test_the_toml_schema_comes_from_the_field_list():
     assert spec.settings == {"horizon": 3, "move_weight": 0.01, "diagonal_scaling": False, "observer": False}
     s = spec.build().settings
     assert s.cost.move_weight == 0.01 and s.solver.diagonal_scaling is False and not s.observer
-    with pytest.raises(ValueError, match=r"horizon: Input should be a valid integer"):
+    with pytest.raises(ValueError, match=r"horizon: expected a whole number, got 2\.5"):
         config.config_from_dict({"controller": {"kind": "exfast", "horizon": 2.5}})
     with pytest.raises(ValueError, match=r"cost\.horizn"):
         config.config_from_dict({"controller": {"kind": "exfast", "cost": {"horizn": 2}}})
-    with pytest.raises(ValueError, match=r"momentum: Input should be 'nesterov' or 'constant'"):
+    with pytest.raises(ValueError, match=r"momentum: expected one of 'nesterov' or 'constant', got 'fast'"):
         config.config_from_dict({"controller": {"kind": "exfast", "momentum": "fast"}})
-    with pytest.raises(ValueError, match=r"velocity: Input should be 'exact' or 'backward_difference'"):
+    with pytest.raises(ValueError, match=r"velocity: expected one of 'exact' or 'backward_difference', got 'tacho'"):
         config.config_from_dict({"plant": {"velocity": "tacho"}})
 
 
@@ -174,7 +174,7 @@ def test_a_field_added_to_a_list_shows_up_in_python_and_the_toml_schema(probe):
     # The TOML schema of veloce_rt.config, generated from the same list.
     assert config.validate_settings(cls, {"added_later": 2.0, "inner": {"gain": 3.0}}, "probe") == {
         "added_later": 2.0, "inner_gain": 3.0}  # fmt: skip
-    with pytest.raises(ValueError, match="added_later: Input should be a valid"):
+    with pytest.raises(ValueError, match="added_later: expected a number, got 'x'"):
         config.validate_settings(cls, {"added_later": "x"}, "probe")
     # A controller built on the struct takes the field as a keyword, beside a settings object.
     c = probe.ProbeController(added_later=0.75, inner_gain=4.0)
@@ -233,7 +233,7 @@ def test_the_harness_knows_every_kind_of_the_cli(kind):
 @pytest.mark.parametrize(
     "spec, message",
     [
-        ("exfast:bogus=1", "unknown setting 'bogus'"),
+        ("exfast:bogus=1", "unknown name 'bogus'"),
         ("exfast:horizon=0", "horizon must lie in [1, 64]"),
         ("exfast:lambda_=x", "lambda_: expected a number"),
         ("mpc", "controller: expected one of"),
@@ -250,7 +250,7 @@ def test_a_cli_spec_takes_flat_keywords_and_cpp_paths_as_the_harness_does():
     assert spec.settings == {"horizon": 3, "diagonal_scaling": False, "lambda_": 150}
     s = spec.build().settings
     assert s.cost.horizon == 3 and s.solver.diagonal_scaling is False and s.parameterization.lambda_ == 150
-    with pytest.raises(ValueError, match=r"cost\.horizn: Extra inputs are not permitted"):
+    with pytest.raises(ValueError, match=r"unknown name 'cost\.horizn'; valid names: "):
         config.parse_controller("exfast:cost.horizn=3")
 
 

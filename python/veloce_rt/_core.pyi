@@ -11,7 +11,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TimeScaling', 'TimeScalingSettings', 'TimeScalingStatus', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'compare_solvers', 'contour_scenario', 'loop_state_timing', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'peak_acceleration_g', 'pick_and_place', 'simulate']
+__all__: list[str] = ['ClassicalNmpc', 'ClassicalNmpcSettings', 'Controller', 'ControllerStatus', 'ExFastNmpcPd', 'ExFastNmpcPdSettings', 'ExFastSettings', 'FastGradientSettings', 'ForwardKinematicsInfo', 'ForwardKinematicsSettings', 'JointDynamics', 'ModelConstants', 'ModelStatus', 'NloptNmpcSettings', 'NloptParameterizedNmpc', 'NloptParameterizedNmpcSettings', 'NloptSettings', 'NmpcCostSettings', 'ObserverSettings', 'PD', 'PDFeedforward', 'ParameterizationSettings', 'Params', 'PdFeedforwardSettings', 'PdSettings', 'Plant', 'PlantOptions', 'Reference', 'SampledTrajectory', 'SimResult', 'TimeScaling', 'TimeScalingSettings', 'TimeScalingStatus', 'TorqueSequenceSettings', 'Trajectory', 'Veloce', 'VeloceParams', 'canonical_kind', 'compare_solvers', 'contour_scenario', 'controller_kind_aliases', 'controller_kinds', 'loop_state_timing', 'nlopt_algorithms', 'paper_scenario', 'paper_scenario_waypoints', 'parse_assignments', 'parse_value', 'peak_acceleration_g', 'pick_and_place', 'read_plant', 'simulate', 'split_assignments']
 class ModelStatus:
     """
     Outcome of a kinematic or dynamic evaluation of the model.
@@ -88,6 +88,11 @@ class VeloceParams:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('base_radius', 'arm_length', 'forearm_length', 'plate_radius', 'screw_lead', 'upper_offset', 'actuator_azimuths', 'drives_upper', 'plate_mass', 'forearm_mass', 'actuator_inertia', 'arm_inertia', 'tool_inertia', 'upper_mass_share', 'payload_mass', 'gravity')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -255,6 +260,11 @@ class ForwardKinematicsSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -536,6 +546,11 @@ class PlantOptions:
     def ideal(**kwargs) -> PlantOptions:
         """
         Every effect off (exact sensors, no friction, no limit, no delay, no payload), then the given options.
+        """
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
         """
     @staticmethod
     def realistic(seed: typing.Any = 0, **kwargs) -> PlantOptions:
@@ -1032,6 +1047,11 @@ class TimeScalingSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('margin', 'torque_limit', 'grid_step', 'max_path_acceleration', 'max_time_factor')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -1264,6 +1284,11 @@ class PdSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -1339,6 +1364,11 @@ class ParameterizationSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('lambda_', 'q', 'delta_max', 'torque_limit')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -1405,6 +1435,11 @@ class NmpcCostSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -1523,6 +1558,11 @@ class ObserverSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('enabled', 'bandwidth_hz', 'damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -1639,6 +1679,11 @@ class FastGradientSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -1807,6 +1852,11 @@ class PdFeedforwardSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'feedforward_scale', 'structural_mode_hz')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -1928,6 +1978,11 @@ class ExFastSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'max_iterations', 'tolerance', 'momentum', 'beta', 'lipschitz_safety', 'restart', 'diagonal_scaling', 'gauss_newton', 'max_linearizations', 'max_qp_iterations', 'cost_tolerance', 'time_budget_us', 'active_set_solves', 'kink_steps', 'kink_tolerance')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -2651,6 +2706,11 @@ class NloptSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -2766,6 +2826,11 @@ class TorqueSequenceSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('torque_limit', 'rate_limit', 'move_scale')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -2827,6 +2892,11 @@ class NloptNmpcSettings:
     """
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'lambda_', 'q', 'delta_max', 'nmpc_torque_limit', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'nmpc', 'shift_warm_start', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
+    @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
     @staticmethod
     def schema() -> list:
         """
@@ -3330,6 +3400,11 @@ class ClassicalNmpcSettings:
     __hash__: typing.ClassVar[None] = None
     field_names: typing.ClassVar[tuple] = ('period', 'kp', 'kd', 'torque_limit', 'max_joint_angle', 'max_joint_velocity', 'pd_term', 'horizon', 'prediction_step_periods', 'settling_time', 'pose_weight', 'terminal_weight', 'terminal_pose_weight', 'terminal_velocity_weight', 'move_weight', 'pd_in_prediction', 'reference_feedforward', 'nmpc_torque_limit', 'rate_limit', 'move_scale', 'fk_max_iterations', 'fk_tolerance', 'observer', 'observer_bandwidth_hz', 'observer_damping', 'estimate_disturbance', 'inertia_adaptation_hz', 'drive_model', 'drive_delay_periods', 'drive_torque_bandwidth_hz', 'start_from_encoders', 'compensate_delay', 'pd_uses_observer', 'structural_mode_hz', 'algorithm', 'xtol_rel', 'xtol_abs', 'ftol_rel', 'ftol_abs', 'maxeval', 'maxtime', 'initial_step', 'constraint_tolerance', 'scale_cost')
     @staticmethod
+    def read(table: typing.Any, where: str = '') -> dict:
+        """
+        The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs) sets, by flat keyword; ValueError naming the key.
+        """
+    @staticmethod
     def schema() -> list:
         """
         Every leaf setting: keyword (flat), path (C++), name, type, doc, allow_inf, default, choices.
@@ -3803,6 +3878,10 @@ def _settings_validations() -> int:
     """
     How many settings validations the C++ constructors have run in this process (tests).
     """
+def canonical_kind(name: str) -> str:
+    """
+    The canonical name of a kind or alias (stripped, any case); ValueError for an unknown one.
+    """
 def compare_solvers(horizons: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [1, 5, 10, 20], algorithms: collections.abc.Sequence[str] = ['LD_SLSQP', 'LD_MMA', 'LD_LBFGS', 'LN_COBYLA', 'LN_BOBYQA'], duration_fast: typing.Any = 13.0, duration_slow: typing.Any = 0.1, cost_samples: typing.Any = 10, slow_run_budget_s: typing.Any = 60.0, min_slow_steps: typing.Any = 20, probe_steps: typing.Any = 5, run_parameterized: typing.Any = True, run_classical: typing.Any = True, exfast: typing.Any = None, nlopt: typing.Any = None, classical: typing.Any = None, plant: typing.Any = None, params: typing.Any = None) -> dict:
     """
         The computation-time comparison of the paper's Fig. 4, run in C++ (the GIL is released).
@@ -3825,6 +3904,14 @@ def contour_scenario(radius_x: typing.Any = 0.08, radius_y: typing.Any = 0.06, z
         rotation_amplitude sin(theta), theta from 0 to 2 pi laps on the quintic rest-to-rest profile
         over laps * lap_time [s], sampled at samples_per_lap points a lap and passed through
         Trajectory.from_samples (rest ends).
+    """
+def controller_kind_aliases() -> dict:
+    """
+    The other spellings of the kinds: {alias: canonical name}.
+    """
+def controller_kinds() -> list:
+    """
+    Every controller kind of the one registry (veloce/settings/controller_kinds.hpp), 'none' (the harness's baseline) first: name, label, class_name, settings_class, description, fixed_settings.
     """
 def loop_state_timing(scenarios: collections.abc.Sequence[str] = ['paper', 'fast_pick_and_place', 'realistic'], horizons: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [1, 5, 10, 20], duration: typing.Any = 2.0, replays: typing.Any = 1) -> list:
     """
@@ -3851,6 +3938,14 @@ def paper_scenario_waypoints() -> numpy.typing.NDArray[numpy.float64]:
     """
     The scenario's waypoints, shape (14, 4).
     """
+def parse_assignments(text: str, where: str = '') -> dict:
+    """
+    'name=value,...' -> {name: value} (a name given twice: its last value); ValueError naming the piece.
+    """
+def parse_value(text: str) -> typing.Any:
+    """
+    A value of the spec language: TOML syntax (1, 2.5, true, [1, 2], 'text'), else the text.
+    """
 def peak_acceleration_g(trajectory: Reference, step: typing.Any = 0.0001) -> float:
     """
     The peak Cartesian acceleration |(xdd, ydd, zdd)| of a trajectory in g (9.80665 m/s^2), sampled every `step` seconds.
@@ -3863,9 +3958,17 @@ def pick_and_place(move_time: typing.Any, width: typing.Any = 0.2, height: typin
         followed by `dwell` [s]. Defaults: 0.2 m across, 0.05 m up, z = -0.65 m, 30 deg, 3 cycles,
         0.05 s dwell. ValueError for a bad value or an unreachable pose.
     """
+def read_plant(table: typing.Any, where: str = '[plant]') -> dict:
+    """
+    A [plant] table read (veloce/settings/plant_preset.hpp): ideal, realistic, label, options (the PlantOptions fields it sets, seed among them), robot (VeloceParams fields), robot_error; ValueError 'where: key: why'.
+    """
 def simulate(controller: Controller, trajectory: Reference, plant: typing.Any = None, duration: typing.Any = None, log_every: typing.Any = 1, *, saturation_torque: typing.Any = None, motor_constant: typing.Any = 4.0, time_scaling: typing.Any = None) -> SimResult:
     """
     Runs the closed loop in C++: the plant (the default Plant() when None) is reset at rest at the trajectory's start, the controller is reset, and the run lasts `duration` seconds (the trajectory's duration when None). The log keeps every `log_every`-th control period (memory: 193 B per kept row: X_d, q_d float64; the tracking errors, qd, tau, tau_applied, compute_us and cost float32; X, X_true, q, q_true and t are built on access); SimResult.metrics() covers every period. saturation_torque [N m] (None: the controller's settings.torque_limit) and motor_constant k_m [N m/sqrt(W)] set how metrics() counts saturation and copper loss. time_scaling puts the governor (docs/time_scaling.md) between the trajectory and the controller: None or False: none; True: the defaults with the controller's settings.torque_limit; a dict: those TimeScalingSettings, torque_limit the controller's unless given; a TimeScalingSettings: as it is. The run then covers `duration` of the trajectory's own time, plus the time the governor loses (SimResult.time_scaling).
+    """
+def split_assignments(text: str) -> list[str]:
+    """
+    'a=1,b=[1,2]' -> ['a=1', 'b=[1,2]']: split on the commas outside brackets and quotes.
     """
 __version__: str = '0.1.0'
 Params = VeloceParams

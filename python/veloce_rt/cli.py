@@ -164,7 +164,7 @@ def experiment_config(args: argparse.Namespace, default_scenario: str) -> Experi
         p = cfg.plant
         table = {**parse_assignments(args.plant, "--plant"), "robot": parse_assignments(args.robot, "--robot"),
                  "robot_error": parse_assignments(args.robot_error, "--robot-error")}  # fmt: skip
-        # Checked once, here (nothing given: nothing to check, and pydantic is not imported).
+        # Checked once, here, by the C++ reader (nothing given: nothing to check).
         # "Given" is an option on the command line, not a truthy value: period=0 or
         # encoder_counts_per_rev=0 are values to check (and refuse or use), not absences.
         given = plant_from_table(table) if (args.plant or args.robot or args.robot_error) else PlantSpec()

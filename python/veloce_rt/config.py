@@ -17,11 +17,12 @@ They come from the command line (``KIND:key=value,...``, ``key=value``) or a TOM
 (``load_toml``; the format is in docs/experiments.md). Every bad name or value raises
 ``ValueError`` with a one-line message naming it.
 
-The TOML tables of settings are checked by pydantic models generated from the settings
-classes' ``schema()``, which the bindings generate from the C++ field lists
-(docs/architecture.md, "Settings: one field list"): the names and types come from C++, the
-ranges are checked once, by the C++ constructor. A controller table takes the flat keywords
-(``horizon = 5``) or sub-tables named like the C++ structs (``[controller.cost]``).
+This module orchestrates: the kinds, the spec language and every table of settings are read
+by the one C++ reader (cpp/include/veloce/settings/, docs/architecture.md "Settings: one
+reader"), which the harness uses too; the names and types are checked when the text is read,
+the ranges once, by the C++ constructor. A controller table takes the flat keywords
+(``horizon = 5``), dotted C++ paths or sub-tables named like the C++ structs
+(``[controller.cost]``).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Any
 
 import numpy as np
 
@@ -46,30 +47,13 @@ from .jsonable import plain
 
 # --- controllers ----------------------------------------------------------------------
 
-#: Controller kinds: name -> (label, class name in veloce_rt, fixed settings).
-CONTROLLER_KINDS: dict[str, tuple] = {
-    "pd": ("Standard PD", "PD", {}),
-    "pd_ff": ("PD + feedforward", "PDFeedforward", {}),
-    "exfast": ("Ex-Fast NMPC-PD", "ExFastNmpcPd", {}),
-    "exfast_ff": ("Ex-Fast NMPC-PD + feedforward", "ExFastNmpcPd", {"reference_feedforward": True}),
-    "pd_observer": ("PD on observer (no NMPC)", "ExFastNmpcPd", {"nmpc": False}),
-    "nlopt": ("NLopt parameterized NMPC-PD", "NloptParameterizedNmpc", {}),
-    "classical": ("Classical NMPC", "ClassicalNmpc", {}),
-}
-
-#: Other spellings accepted for a kind.
-KIND_ALIASES = {
-    "ablation": "pd_observer",
-    "pd-observer": "pd_observer",
-    "ex-fast": "exfast",
-    "ex_fast": "exfast",
-    "exfastnmpcpd": "exfast",
-    "classical_nmpc": "classical",
-    "pd-ff": "pd_ff",
-    "pdff": "pd_ff",
-    "pd_feedforward": "pd_ff",
-    "pdfeedforward": "pd_ff",
-}
+#: The kinds of the one registry (cpp/include/veloce/settings/controller_kinds.hpp, shared with
+#: the harness), but the harness's baseline "none": name -> (label, class name in veloce_rt,
+#: fixed settings).
+CONTROLLER_KINDS: dict[str, tuple] = {k["name"]: (k["label"], k["class_name"], k["fixed_settings"]) for k in vr.controller_kinds() if k["class_name"]}
+#: Other spellings accepted for a kind (the registry's).
+KIND_ALIASES: dict[str, str] = vr.controller_kind_aliases()
+_SETTINGS_CLASSES = {k["name"]: k["settings_class"] for k in vr.controller_kinds()}
 
 
 def _class_of(kind: str):
@@ -82,21 +66,13 @@ def available_kinds() -> list[str]:
 
 
 def canonical_kind(kind: str) -> str:
-    k = str(kind).strip().lower()
-    k = KIND_ALIASES.get(k, k)
-    if k not in CONTROLLER_KINDS:
-        raise ValueError(f"controller: unknown kind {kind!r}; expected one of {', '.join(CONTROLLER_KINDS)}")
-    return k
+    """The canonical name of a kind or alias (stripped, any case); ValueError for an unknown one."""
+    return vr.canonical_kind(str(kind))
 
 
-#: The settings class of each controller class (its field_names are the keyword settings).
-SETTINGS_CLASSES = {
-    "PD": "PdSettings",
-    "PDFeedforward": "PdFeedforwardSettings",
-    "ExFastNmpcPd": "ExFastSettings",
-    "NloptParameterizedNmpc": "NloptNmpcSettings",
-    "ClassicalNmpc": "ClassicalNmpcSettings",
-}
+def settings_class(kind: str) -> Any:
+    """The settings class of a (canonical) controller kind, e.g. ``ExFastSettings`` for exfast."""
+    return getattr(vr, _SETTINGS_CLASSES[kind])
 
 
 def setting_names(kind: str) -> tuple:
@@ -411,73 +387,40 @@ class ScenarioSpec:
         return cls(preset, wps, d.get("move_time", 0.5), d.get("dwell", 0.5), d.get("duration"), d.get("time_scaling", False))
 
 
-# --- values from text -------------------------------------------------------------------
+# --- values from text: the one reader, in C++ (cpp/include/veloce/settings/) ----------------
 
-
-#: What a RecursionError of tomllib (or of the checks after it) means to the user.
+#: What a RecursionError of tomllib means to the user.
 _TOO_DEEP = "arrays or tables nested thousands deep; no setting is nested more than one level"
 
 
 def parse_value(text: str) -> Any:
     """A value written on the command line: TOML syntax (1, 2.5, true, [1, 2, 3, 4], "s"),
     and anything else as a plain string (so ``momentum=constant`` works)."""
-    text = text.strip()
-    if text == "":
-        raise ValueError("empty value")
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-    except RecursionError:  # tomllib recurses once per bracket: a value nested thousands deep
-        raise ValueError(f"value nested too deeply ({_TOO_DEEP})") from None
+    return vr.parse_value(text)
 
 
-def split_top_level(text: str, sep: str = ",") -> list[str]:
-    """Splits on sep outside brackets and quotes: 'a=1,b=[1,2]' -> ['a=1', 'b=[1,2]']."""
-    parts, depth, quote, cur = [], 0, "", []
-    for ch in text:
-        if quote:
-            quote = "" if ch == quote else quote
-        elif ch in "\"'":
-            quote = ch
-        elif ch in "[({":
-            depth += 1
-        elif ch in "])}":
-            depth -= 1
-        if ch == sep and depth == 0 and not quote:
-            parts.append("".join(cur))
-            cur = []
-        else:
-            cur.append(ch)
-    parts.append("".join(cur))
-    return [p.strip() for p in parts if p.strip()]
-
-
-def parse_assignment(text: str, what: str = "setting") -> tuple:
-    """'name=value' -> (name, value)."""
-    if "=" not in text:
-        raise ValueError(f"{what} {text!r}: expected NAME=VALUE")
-    name, value = text.split("=", 1)
-    name = name.strip()
-    if not name:
-        raise ValueError(f"{what} {text!r}: expected NAME=VALUE")
-    try:
-        return name, parse_value(value)
-    except ValueError as e:
-        raise ValueError(f"{what} {text!r}: {e}") from None
+def split_top_level(text: str) -> list[str]:
+    """Splits on commas outside brackets and quotes: 'a=1,b=[1,2]' -> ['a=1', 'b=[1,2]']."""
+    return vr.split_assignments(text)
 
 
 def parse_assignments(items: Sequence[str] | None, what: str = "setting") -> dict[str, Any]:
-    """['name=value', ...] -> {name: value}; TypeError naming ``what`` for anything but a list of
-    strings (a bare string would be read character by character)."""
+    """['name=value,...', ...] -> {name: value}; TypeError naming ``what`` for anything but a list
+    of strings (a bare string would be read character by character)."""
     if isinstance(items, (str, bytes)) or not (items is None or all(isinstance(i, str) for i in items)):
         raise TypeError(f"{what}: expected a list of 'NAME=VALUE' strings, got {items!r}"[:200])
     out: dict[str, Any] = {}
     for item in items or ():
-        for part in split_top_level(item):
-            name, value = parse_assignment(part, what)
-            out[name] = value
+        out.update(vr.parse_assignments(item, what))
     return out
+
+
+def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> dict[str, Any]:
+    """The settings a table (flat keywords, dotted C++ paths, sub-tables of the nested structs)
+    sets, by flat keyword, read by the one C++ reader (``settings_cls.read``): ValueError
+    "what: key: why" naming the key as typed. Names and types: the ranges are checked once, by
+    the C++ constructor that receives the settings."""
+    return settings_cls.read(dict(values), what) if values else {}
 
 
 def parse_controller(text: str) -> ControllerSpec:
@@ -486,16 +429,11 @@ def parse_controller(text: str) -> ControllerSpec:
     if not isinstance(text, str):
         raise TypeError(f"controller: expected a str such as 'exfast:horizon=5', got {type(text).__name__}")
     kind, _, rest = text.partition(":")
-    settings = parse_assignments([rest], f"controller {kind.strip()} setting") if rest.strip() else {}
+    settings = vr.parse_assignments(rest, f"controller {kind.strip()} setting")
     label = str(settings.pop("label", ""))
-    kind = canonical_kind(kind.strip())
-    # Flat keywords and dotted C++ paths, as the harness takes them; none given, nothing to check
-    # (and pydantic, some 14 MB, is not imported by `--controller pd`).
+    kind = canonical_kind(kind)
     if settings:
-        try:
-            settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
-        except RecursionError:  # a value just under tomllib's limit: the model's checks recursed
-            raise ValueError(f"controller {kind} setting: {_TOO_DEEP}") from None
+        settings = validate_settings(settings_class(kind), settings, f"controller {kind} setting")
     return ControllerSpec(kind, settings, {}, label)
 
 
@@ -515,150 +453,6 @@ def parse_waypoints(text: str, what: str = "waypoints") -> list[list[float]]:
         except ValueError:
             raise ValueError(f"{what}: cannot read {chunk.strip()!r} as x,y,z,alpha (mm, deg)") from None
     return rows
-
-
-# --- settings schemas from the C++ field lists ----------------------------------------
-
-def _leaf_type(leaf: Mapping[str, Any]) -> Any:
-    """The pydantic type of one leaf of a settings class's schema()."""
-    import pydantic  # heavy (some 10 MB): imported when a settings table is first checked
-
-    _NUMBER = Union[pydantic.StrictInt, pydantic.StrictFloat]
-    kind = leaf["type"]
-    finite = pydantic.AfterValidator(_finite(leaf["keyword"], bool(leaf["allow_inf"])))
-    if kind == "float":
-        t: Any = Annotated[_NUMBER, finite]
-        return Optional[t] if leaf["allow_inf"] else t  # None: no limit (inf)
-    if kind == "int":
-        return pydantic.StrictInt
-    if kind == "bool":
-        return pydantic.StrictBool
-    if kind == "str":
-        return pydantic.StrictStr
-    if kind == "enum":
-        return Literal[tuple(leaf["choices"])]
-    four = Annotated[list[Annotated[_NUMBER, finite]], pydantic.Field(min_length=4, max_length=4)]
-    if kind == "vec4":
-        return Union[Annotated[_NUMBER, finite], four]
-    if kind == "float4":
-        return four
-    return Annotated[list[pydantic.StrictBool], pydantic.Field(min_length=4, max_length=4)]  # bool4
-
-
-def _finite(name: str, allow_inf: bool):
-    def check(v: Any) -> Any:
-        if isinstance(v, float) and (math.isnan(v) or (math.isinf(v) and not allow_inf)):
-            raise ValueError(f"{name} must be finite")
-        return v
-
-    return check
-
-
-_MODELS: dict[str, Any] = {}
-
-
-def settings_model(settings_cls: Any) -> Any:
-    """A pydantic model of a settings class: its flat keywords, and one sub-table per nested
-    C++ struct (``cost``, ``observer``, ...) with the leaves' C++ names; every field optional
-    (absent: the default). Generated from ``settings_cls.schema()`` and cached."""
-    import pydantic
-
-    name = settings_cls.__name__
-    if name in _MODELS:
-        return _MODELS[name]
-    _STRICT = pydantic.ConfigDict(extra="forbid", strict=True)
-    leaves = settings_cls.schema()
-    fields: dict[str, Any] = {}
-    groups: dict[str, dict[str, Any]] = {}
-    for leaf in leaves:
-        t = _leaf_type(leaf)
-        fields.setdefault(leaf["keyword"], (Optional[t], None))
-        group, dot, _ = leaf["path"].rpartition(".")
-        if dot:
-            groups.setdefault(group, {})[leaf["name"]] = (Optional[t], None)
-    for group, sub in groups.items():
-        sub_model = pydantic.create_model(f"{name}_{group.replace('.', '_')}", __config__=_STRICT, **sub)
-        # A group name that is also a flat keyword ("observer"): the keyword's value or the table.
-        flat = fields.get(group)
-        fields[group] = (Optional[Union[flat[0], sub_model]] if flat else Optional[sub_model], None)
-    model = pydantic.create_model(f"{name}Schema", __config__=_STRICT, **fields)
-    model.veloce_leaves = leaves  # type: ignore[attr-defined]
-    _MODELS[name] = model
-    return model
-
-
-def _pydantic_message(error: Any, names: Sequence[str], keywords: Sequence[str] = ()) -> str:
-    """'horizon: Input should be a valid integer': the first error at the names the user
-    typed (pydantic's locations also carry union branches and list indices). An unknown name
-    at the top of the table lists the valid ones: "unknown name 'x'; valid names: ..."."""
-    errors = error.errors()
-    # An unknown name first (as a typo is the likelier mistake), then the first error.
-    first = next((e for e in errors if e["type"] == "extra_forbidden" and len(e["loc"]) == 1), errors[0])
-    if first["type"] == "extra_forbidden" and len(first["loc"]) == 1:
-        return f"unknown name {str(first['loc'][0])!r}; valid names: {' '.join(keywords)}"
-    parts = [str(p) for p in first["loc"] if isinstance(p, str) and p in names]
-    if first["type"] == "extra_forbidden" and first["loc"]:
-        parts.append(str(first["loc"][-1]))  # the unknown name itself
-    loc = ".".join(parts)
-    return f"{loc}: {first['msg']}" if loc else first["msg"]
-
-
-def _nested(values: Mapping[str, Any], leaves: Sequence[Mapping[str, Any]], groups: set) -> dict[str, Any]:
-    """Dotted C++ paths as sub-tables (``"cost.horizon": 5`` -> ``{"cost": {"horizon": 5}}``),
-    and a group's C++ names in their Python spelling (``lambda`` -> ``lambda_``)."""
-    out: dict[str, Any] = {}
-    for key, value in values.items():
-        group, dot, name = key.rpartition(".")
-        if dot and group in groups:
-            out.setdefault(group, {})
-            if isinstance(out[group], dict):
-                out[group][name] = value
-                continue
-        if key in groups and isinstance(value, Mapping) and isinstance(out.get(key), dict):
-            out[key].update(value)
-        else:
-            out[key] = dict(value) if isinstance(value, Mapping) else value
-    for group in groups & set(out):
-        if isinstance(out[group], dict):
-            names = {leaf["name"] for leaf in leaves if leaf["path"].rpartition(".")[0] == group}
-            out[group] = {(n + "_" if n not in names and n + "_" in names else n): v for n, v in out[group].items()}
-    return out
-
-
-def validate_settings(settings_cls: Any, values: Mapping[str, Any], what: str) -> dict[str, Any]:
-    """The flat keyword settings of a TOML table checked against the settings class's schema:
-    unknown names and wrong types raise ValueError naming them; a sub-table of a nested struct
-    becomes its flat keywords (``[controller.cost] horizon = 5`` -> ``horizon=5``). Nothing
-    given, nothing to check (and pydantic, some 14 MB, is not imported)."""
-    if not values:
-        return {}
-    import pydantic
-
-    model = settings_model(settings_cls)
-    leaves = model.veloce_leaves
-    keywords = list(dict.fromkeys(leaf["keyword"] for leaf in leaves))
-    groups = {leaf["path"].rpartition(".")[0] for leaf in leaves} - {""}
-    values = _nested(values, leaves, groups)
-    try:
-        model.model_validate(dict(values))  # the one check of names and types (extra="forbid")
-    except pydantic.ValidationError as e:
-        names = {*keywords, *groups, *(leaf["name"] for leaf in leaves)}
-        message = _pydantic_message(e, sorted(names), keywords)
-        raise ValueError(f"{what}: {message}" if message.startswith("unknown name") else f"{what} {message}") from None
-    out: dict[str, Any] = {}
-    for key, value in values.items():
-        if key in groups and isinstance(value, Mapping):
-            for name, v in value.items():
-                out[next(leaf["keyword"] for leaf in leaves if leaf["path"].rpartition(".")[0] == key
-                         and leaf["name"] == name)] = v  # fmt: skip
-        else:
-            out[key] = value
-    return out
-
-
-def settings_class(kind: str) -> Any:
-    """The settings class of a (canonical) controller kind, e.g. ``ExFastSettings`` for exfast."""
-    return getattr(vr, SETTINGS_CLASSES[CONTROLLER_KINDS[kind][1]])
 
 
 # --- TOML -------------------------------------------------------------------------------
@@ -688,230 +482,134 @@ SCENARIO_KEYS = tuple(f.name for f in fields(ScenarioSpec))
 #: The keys of a [sweep] table (its parameters are checked by sweep.py's axis model).
 SWEEP_KEYS = ("params", "samples", "reference", "candidate")
 
-
-def _settings_validator(settings_cls: Any, what: str) -> Any:
-    """A pydantic AfterValidator that checks a table against the generated model of a C++
-    settings class (``validate_settings``) and gives its flat keywords."""
-    import pydantic
-
-    return pydantic.AfterValidator(lambda v: validate_settings(settings_cls, v, what))
+# The tables of the file without a C++ settings struct (the top level, [scenario], [sweep]) are
+# checked here, plainly; every table of settings goes through the C++ reader.
 
 
-def _controller_table(table: dict[str, Any]) -> ControllerSpec:
-    """[controller]: kind, label, [controller.model] and the kind's settings (its generated model)."""
-    t = dict(table)
-    kind = t.pop("kind", "exfast")
-    if not isinstance(kind, str):
-        raise ValueError(f"kind: expected a string, got {kind!r}")
-    kind = canonical_kind(kind)
-    label = t.pop("label", "")
-    if not isinstance(label, str):
-        raise ValueError(f"label: expected a string, got {label!r}")
-    model = t.pop("model", {})
-    if not isinstance(model, dict):
-        raise ValueError(f"model: expected a table, got {type(model).__name__}")
-    settings = validate_settings(settings_class(kind), t, f"controller {kind} setting")
-    return ControllerSpec(kind, settings, validate_settings(vr.VeloceParams, model, "model parameter"), label)
+def _table(where: str, table: Any) -> dict[str, Any]:
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: expected a table, got {type(table).__name__}")
+    return dict(table)
 
 
-def _robot_error(values: dict[str, Any]) -> dict[str, Any]:
-    names = vr.VeloceParams.field_names
-    for name in values:
-        if name not in names:
-            raise ValueError(f"robot_error parameter: unknown name {name!r}; valid names: {' '.join(names)}")
-    return values
+def _known(where: str, table: Any, valid: Sequence[str]) -> dict[str, Any]:
+    for key in _table(where, table):
+        if key not in valid:
+            raise ValueError(f"{where}: unknown name {key!r}; valid names: {', '.join(valid)}")
+    return dict(table)
 
 
-_EXPERIMENT_MODEL: list[Any] = []
+def _number(where: str, key: str, v: Any, positive: bool = True) -> Any:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+        raise ValueError(f"{where}: {key}: expected a {'positive' if positive else 'finite'} number, got {v!r}")
+    return v
 
 
-def experiment_model() -> Any:
-    """The pydantic model of an experiment file (docs/experiments.md, "TOML settings"):
-    the top level, [scenario], [plant] and [sweep] declared here, the settings tables (a
-    controller's, the plant's options, the robots' parameters) checked by the models generated
-    from the C++ field lists (``settings_model``). Built on first use (pydantic is imported
-    only when a file or a setting is read) and cached."""
-    if _EXPERIMENT_MODEL:
-        return _EXPERIMENT_MODEL[0]
-    import pydantic
-    from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
-
-    # Optional and Union, not X | None: pydantic evaluates these annotations when the classes are
-    # made, on Python 3.9 too (hence the noqa).
-    strict = ConfigDict(extra="forbid", strict=True)
-    number = Union[StrictFloat, StrictInt]  # a number: "Input should be a valid number" first
-    positive = Annotated[number, Field(gt=0, allow_inf_nan=False)]
-    finite = Annotated[number, Field(allow_inf_nan=False)]
-    table = dict[str, Any]
-    ControllerTable = Annotated[table, pydantic.AfterValidator(_controller_table)]
-
-    def preset_known(v: str) -> str:
-        if v not in SCENARIO_PRESETS:
-            raise ValueError(f"unknown preset {v!r}; expected one of {', '.join(p for p in SCENARIO_PRESETS if p != 'custom')}")
-        return v
-
-    class Scenario(BaseModel):
-        model_config = strict
-        preset: Annotated[StrictStr, pydantic.AfterValidator(preset_known)] = "paper"
-        waypoints_mm_deg: Optional[Annotated[list[Annotated[list[finite], Field(min_length=4, max_length=4)]], Field(min_length=2)]] = None  # noqa: UP007, UP045
-        move_time: positive = 0.5
-        dwell: positive = 0.5
-        duration: Optional[positive] = None  # noqa: UP007, UP045
-        time_scaling: Union[StrictBool, dict[StrictStr, finite]] = False  # noqa: UP007
-
-        @pydantic.model_validator(mode="after")
-        def custom_has_waypoints(self) -> Any:
-            if self.preset == "custom" and self.waypoints_mm_deg is None:
-                raise ValueError("preset 'custom' needs waypoints")
-            # Waypoints make the scenario custom: beside another preset one of the two would be
-            # dropped (it was the preset, silently).
-            if self.waypoints_mm_deg is not None and "preset" in self.model_fields_set and self.preset != "custom":
-                raise ValueError(f"preset {self.preset!r} and waypoints_mm_deg: give one or the other "
-                                 "(waypoints are the preset 'custom')")  # fmt: skip
-            return self
-
-    class Plant(BaseModel):
-        # The keys of its own, and every PlantOptions field (the generated model checks those).
-        model_config = ConfigDict(extra="allow", strict=True)
-        ideal: StrictBool = False
-        realistic: StrictBool = False
-        label: StrictStr = ""
-        seed: Annotated[StrictInt, Field(ge=0)] = 0
-        robot: Annotated[table, _settings_validator(vr.VeloceParams, "robot parameter")] = {}
-        robot_error: Annotated[dict[str, number], pydantic.AfterValidator(_robot_error)] = {}
-        options: dict[str, Any] = {}
-
-        @pydantic.model_validator(mode="after")
-        def check(self) -> Any:
-            if self.ideal and self.realistic:
-                raise ValueError("ideal and realistic exclude each other")
-            extra = dict(self.model_extra or {})
-            self.__pydantic_extra__ = {}
-            self.options = validate_settings(vr.PlantOptions, extra, "plant option")
-            return self
-
-    class Sweep(BaseModel):
-        model_config = strict
-        params: dict[str, Union[Annotated[list[Any], Field(min_length=1)], dict[str, Any]]] = {}  # noqa: UP007, UP045
-        samples: Annotated[StrictInt, Field(ge=0)] = 0
-        reference: Optional[ControllerTable] = None  # noqa: UP007, UP045
-        candidate: Optional[ControllerTable] = None  # noqa: UP007, UP045
-
-    class Experiment(BaseModel):
-        model_config = ConfigDict(extra="forbid", strict=True, arbitrary_types_allowed=True)
-        seed: Annotated[StrictInt, Field(ge=0)] = 0
-        scenario: Scenario = Scenario()
-        plant: Plant = Plant()
-        controller: Optional[ControllerTable] = None  # noqa: UP007, UP045
-        controllers: Optional[Annotated[list[ControllerTable], Field(min_length=1)]] = None  # noqa: UP007, UP045
-        sweep: Optional[Sweep] = None  # noqa: UP007, UP045
-
-        @pydantic.model_validator(mode="after")
-        def one_controller_table(self) -> Any:
-            if self.controller is not None and self.controllers is not None:
-                raise ValueError("give either [controller] or [[controllers]], not both")
-            return self
-
-    _EXPERIMENT_MODEL.append(Experiment)
-    return Experiment
-
-
-def plant_from_table(table: Mapping[str, Any]) -> PlantSpec:
-    """A PlantSpec from a [plant] table (its own keys, robot, robot_error and PlantOptions
-    fields) or the command line's plant options, checked by the experiment model's [plant]."""
-    import pydantic
-
-    try:
-        pl = experiment_model().model_validate({"plant": dict(table)}).plant
-    except pydantic.ValidationError as e:
-        raise ValueError(_experiment_message(e)) from None
-    return PlantSpec(pl.ideal, pl.options, pl.robot, pl.robot_error, pl.label, pl.realistic, pl.seed)
-
-
-def scenario_from_table(table: Mapping[str, Any]) -> ScenarioSpec:
-    """A ScenarioSpec from a [scenario] table or the command line's options, checked by the
-    experiment model's [scenario] (ValueError naming the key)."""
-    import pydantic
-
-    try:
-        sc = experiment_model().model_validate({"scenario": dict(table)}).scenario
-    except pydantic.ValidationError as e:
-        raise ValueError(_experiment_message(e)) from None
-    return _scenario_spec(sc)
-
-
-def _scenario_spec(sc: Any) -> ScenarioSpec:
-    """The ScenarioSpec of a checked [scenario] model: its preset defaults to "paper", and
-    beside waypoints (which the model allows only with no preset or "custom") it is "custom"."""
-    preset = "custom" if sc.waypoints_mm_deg is not None else sc.preset
-    return ScenarioSpec(preset, sc.waypoints_mm_deg, sc.move_time, sc.dwell, sc.duration, sc.time_scaling)
-
-
-def _where(loc: Sequence[Any]) -> str:
-    """'[controller]', '[[controllers]] #2', '[plant.robot]', '[sweep.candidate]' of a location."""
-    if not loc:
-        return ""
-    head = str(loc[0])
-    if head == "controllers":
-        return f"[[controllers]] #{loc[1] + 1}" if len(loc) > 1 and isinstance(loc[1], int) else "[[controllers]]"
-    if head in ("plant", "sweep") and len(loc) > 1 and loc[1] in ("robot", "robot_error", "reference", "candidate", "params"):
-        return f"[{head}.{loc[1]}]"
-    return f"[{head}]" if head in ("scenario", "plant", "controller", "sweep") else ""
-
-
-#: Location parts that name a table, not a key; and pydantic's names of union branches.
-_TABLES = ("scenario", "plant", "controller", "controllers", "sweep", "robot", "robot_error", "reference", "candidate", "params")
-_BRANCHES = ("int", "float", "str", "bool", "none")
-
-
-def _experiment_message(error: Any) -> str:
-    """One line for the first error of the experiment model: where (the table), what (the key)
-    and why; an unknown key lists the valid ones."""
-    errors = error.errors()
-    first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-    loc = [p for p in first["loc"] if not (isinstance(p, str) and (p in _BRANCHES or "[" in p))]
-    where = _where(loc)
-    msg = str(first["msg"]).removeprefix("Value error, ")
-    if first["type"] == "extra_forbidden":
-        valid = {(): TOP_LEVEL_KEYS, ("scenario",): SCENARIO_KEYS, ("sweep",): SWEEP_KEYS}.get(tuple(loc[:-1]), ())
-        label = "top-level key" if len(loc) == 1 else f"{where} key"
-        return f"{label}: unknown name {str(loc[-1])!r}; valid names: {' '.join(valid)}"
-    keys = [str(p) for p in loc if isinstance(p, str) and p not in _TABLES]
-    body = f"{keys[-1]}: {msg}" if keys else msg
-    return f"{where}: {body}" if where else body
-
-
-def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentConfig:
-    """An ExperimentConfig from parsed TOML (see docs/experiments.md for the format), checked
-    once, by ``experiment_model()``: ValueError naming the table and the key."""
-    import pydantic
-
-    try:
-        doc = experiment_model().model_validate(dict(data))
-    except pydantic.ValidationError as e:
-        raise ValueError(_experiment_message(e)) from None
-    sc, pl = doc.scenario, doc.plant
-    cfg = ExperimentConfig(source=source, given=frozenset(data), seed=doc.seed)
-    cfg.scenario = _scenario_spec(sc) if "scenario" in data else ScenarioSpec()
-    cfg.plant = PlantSpec(pl.ideal, pl.options, pl.robot, pl.robot_error, pl.label, pl.realistic, pl.seed)
-    if doc.controller is not None:
-        cfg.controllers = [doc.controller]
-    if doc.controllers is not None:
-        cfg.controllers = list(doc.controllers)
-    if doc.sweep is not None:
-        cfg.sweep = {k: getattr(doc.sweep, k) for k in SWEEP_KEYS if k in data["sweep"]}  # roles: ControllerSpecs
-    return cfg
+def _whole(where: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise ValueError(f"{where}: expected a whole number >= 0, got {v!r}")
+    return v
 
 
 def controller_from_table(table: Mapping[str, Any], where: str) -> ControllerSpec:
-    """A ControllerSpec from a TOML table ([controller], a [sweep] role), checked by the
-    controller kind's generated settings model; ValueError prefixed with ``where``."""
-    if not isinstance(table, Mapping):
-        raise ValueError(f"{where}: expected a table, got {type(table).__name__}")
+    """A ControllerSpec from a TOML table ([controller], a [sweep] role): kind, label, a model
+    table (VeloceParams) and the kind's settings, read by the C++ reader; ValueError naming
+    ``where`` and the key."""
+    t = _table(where, table)
+    kind, label, model = t.pop("kind", "exfast"), t.pop("label", ""), t.pop("model", {})
+    if not isinstance(kind, str):
+        raise ValueError(f"{where}: kind: expected a string, got {kind!r}")
     try:
-        return _controller_table(dict(table))
+        kind = canonical_kind(kind)
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
+    if not isinstance(label, str):
+        raise ValueError(f"{where}: label: expected a string, got {label!r}")
+    if not isinstance(model, Mapping):
+        raise ValueError(f"{where}: model: expected a table, got {type(model).__name__}")
+    settings = validate_settings(settings_class(kind), t, f"{where} {kind} setting")
+    return ControllerSpec(kind, settings, validate_settings(vr.VeloceParams, model, f"{where} model parameter"), label)
+
+
+def plant_from_table(table: Mapping[str, Any]) -> PlantSpec:
+    """A PlantSpec from a [plant] table (ideal or realistic, label, PlantOptions fields, robot,
+    robot_error) or the command line's plant options, read by the C++ reader."""
+    p = vr.read_plant(dict(table), "[plant]")
+    return PlantSpec(p["ideal"], p["options"], p["robot"], p["robot_error"], p["label"], p["realistic"])
+
+
+def scenario_from_table(table: Mapping[str, Any]) -> ScenarioSpec:
+    """A ScenarioSpec from a [scenario] table or the command line's options (ValueError naming
+    the key). The scenario has no C++ settings struct: its keys are checked here; its time
+    scaling is TimeScalingSettings' (the C++ reader)."""
+    where = "[scenario]"
+    t = _known(where, table, SCENARIO_KEYS)
+    preset = t.get("preset", "paper")
+    if not isinstance(preset, str) or preset not in SCENARIO_PRESETS:
+        raise ValueError(f"{where}: preset: unknown preset {preset!r}; expected one of "
+                         f"{', '.join(p for p in SCENARIO_PRESETS if p != 'custom')}")  # fmt: skip
+    wps = t.get("waypoints_mm_deg")
+    if wps is not None:
+        rows = wps if isinstance(wps, list) and len(wps) >= 2 else None
+        if rows is None or not all(isinstance(r, list) and len(r) == 4 for r in rows):
+            raise ValueError(f"{where}: waypoints_mm_deg: expected 2 or more rows of 4 numbers (x, y, z [mm], alpha [deg])")
+        for r in rows:
+            for v in r:
+                _number(where, "waypoints_mm_deg", v, positive=False)
+        if "preset" in t and preset != "custom":
+            raise ValueError(f"{where}: preset {preset!r} and waypoints_mm_deg: give one or the other "
+                             "(waypoints are the preset 'custom')")  # fmt: skip
+        preset = "custom"
+    elif preset == "custom":
+        raise ValueError(f"{where}: preset 'custom' needs waypoints")
+    move_time, dwell = (_number(where, k, t.get(k, 0.5)) for k in ("move_time", "dwell"))
+    duration = t.get("duration")
+    if duration is not None:
+        _number(where, "duration", duration)
+    ts = t.get("time_scaling", False)
+    if isinstance(ts, Mapping):
+        ts = vr.TimeScalingSettings.read(dict(ts), f"{where} time_scaling")
+    elif not isinstance(ts, bool):
+        raise ValueError(f"{where}: time_scaling: expected true, false or a table of TimeScalingSettings, got {ts!r}")
+    return ScenarioSpec(preset, wps, move_time, dwell, duration, ts)
+
+
+def _sweep_table(table: Any) -> dict[str, Any]:
+    """[sweep]: its parameters (checked by sweep.py's axis model), samples and the controllers."""
+    t = _known("[sweep]", table, SWEEP_KEYS)
+    params = _table("[sweep.params]", t.get("params", {}))
+    for name, values in params.items():
+        if not ((isinstance(values, list) and values) or isinstance(values, Mapping)):
+            raise ValueError(f"[sweep.params]: {name}: expected a non-empty list of values or a table, got {values!r}")
+    if "samples" in t:
+        _whole("[sweep]: samples", t["samples"])
+    for role in ("reference", "candidate"):
+        if role in t:
+            t[role] = controller_from_table(t[role], f"[sweep.{role}]")
+    return t
+
+
+def config_from_dict(data: Mapping[str, Any], source: str = "") -> ExperimentConfig:
+    """An ExperimentConfig from parsed TOML (see docs/experiments.md for the format):
+    ValueError naming the table and the key."""
+    data = _known("top-level key", data, TOP_LEVEL_KEYS)
+    if "controller" in data and "controllers" in data:
+        raise ValueError("give either [controller] or [[controllers]], not both")
+    cfg = ExperimentConfig(source=source, given=frozenset(data), seed=_whole("seed", data.get("seed", 0)))
+    if "scenario" in data:
+        cfg.scenario = scenario_from_table(data["scenario"])
+    if "plant" in data:
+        cfg.plant = plant_from_table(_table("[plant]", data["plant"]))
+    if "controller" in data:
+        cfg.controllers = [controller_from_table(data["controller"], "[controller]")]
+    if "controllers" in data:
+        tables = data["controllers"]
+        if not isinstance(tables, list) or not tables:
+            raise ValueError(f"[[controllers]]: expected one or more tables, got {tables!r}")
+        cfg.controllers = [controller_from_table(t, f"[[controllers]] #{i + 1}") for i, t in enumerate(tables)]
+    if "sweep" in data:
+        cfg.sweep = _sweep_table(data["sweep"])
+    return cfg
 
 
 def load_toml(path: Any) -> ExperimentConfig:
@@ -931,5 +629,5 @@ def load_toml(path: Any) -> ExperimentConfig:
         return config_from_dict(data, source=str(p))
     except ValueError as e:
         raise ValueError(f"config {p}: {e}") from None
-    except RecursionError:  # nested just under tomllib's limit: the validation recursed too deep
+    except RecursionError:  # nested just under tomllib's limit: the reading recursed too deep
         raise ValueError(f"config {p}: not valid here: {_TOO_DEEP}") from None

@@ -58,12 +58,6 @@ std::vector<std::string> split_assignments(const std::string& text) {
   return out;
 }
 
-toml::table Assignments::table() const {
-  toml::table t;
-  for (const auto& [name, v] : items) t.insert_or_assign(name, *v.get("v"));
-  return t;
-}
-
 Assignments parse_assignments(const std::string& text) {
   Assignments a;
   for (const std::string& part : split_assignments(text)) {

@@ -28,8 +28,6 @@ std::vector<std::string> split_assignments(const std::string& text);
 struct Assignments {
   std::vector<std::pair<std::string, toml::table>> items;  //!< value under key "v"
   FieldErrors errors;
-  //! The assignments as one table (name = value).
-  toml::table table() const;
 };
 Assignments parse_assignments(const std::string& text);
 
