@@ -338,23 +338,20 @@ py::list schema_of() {
 }
 
 //! A validation_error() message with its leading C++ path ("parameterization.lambda must ...")
-//! replaced by the Python keyword the caller typed for it, else by its flat keyword.
+//! replaced by the Python keyword the caller typed for it (its flat keyword, or its direct C++
+//! name), else by its flat keyword: the reader's name_as_typed (veloce/settings/reader.hpp),
+//! the one place a C++ path becomes a Python name.
 template <class Owner>
 std::string python_message(const std::string& message, const Owner& s, const py::dict& typed) {
-  const std::size_t end = message.find_first_of(" :");
-  const std::string path = message.substr(0, end);
-  const std::string rest = end == std::string::npos ? std::string() : message.substr(end);
-  // The keyword typed for this leaf: its flat keyword or its direct C++ name; a leaf that came
-  // in a settings object is named by its flat keyword.
-  std::string flat, direct;
-  for_each_leaf(s, [&](const LeafField& leaf, const auto&) {
-    if (leaf.path != path) return;
-    flat = python_name(leaf.flat);
-    direct = python_name(leaf.name);
-  });
-  if (flat.empty()) return message;
-  const bool direct_typed = direct != flat && path.find('.') == std::string::npos && typed.contains(py::str(direct));
-  return (direct_typed ? direct : flat) + rest;
+  settings::TypedKeys keys;
+  for (const auto& [k, v] : typed) {
+    const std::string key = py::str(k);
+    for_each_leaf(s, [&](const LeafField& leaf, const auto&) {
+      const bool direct = leaf.path.find('.') == std::string::npos && key == python_name(leaf.name);
+      if (direct || key == python_name(leaf.flat)) keys.emplace_back(leaf.path, key);
+    });
+  }
+  return settings::name_as_typed(message, s, keys);
 }
 
 //! Defaults (or a settings object) with keywords applied: no validation here, the C++

@@ -40,8 +40,9 @@ inline void insert_toml(toml::array* array, toml::table* table, const std::strin
   };
   if (v.is_none()) {
     put(std::numeric_limits<double>::infinity());
-  } else if (PyBool_Check(v.ptr())) {
-    put(v.cast<bool>());
+  } else if (PyBool_Check(v.ptr()) || (py::hasattr(v, "dtype") && !py::hasattr(v, "__len__") &&
+                                       py::str(v.attr("dtype").attr("kind")).cast<std::string>() == "b")) {
+    put(PyObject_IsTrue(v.ptr()) == 1);  // numpy bool_ too
   } else if (py::isinstance<py::int_>(v) || (py::hasattr(v, "dtype") && py::hasattr(v, "__index__") && !py::hasattr(v, "__len__"))) {
     try {
       put(static_cast<int64_t>(py::module_::import("operator").attr("index")(v).cast<long long>()));
