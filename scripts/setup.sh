@@ -15,14 +15,14 @@ APT_PACKAGES=(
 )
 # What the project asks for; every version, these and what they pull in, is pinned by
 # scripts/constraints.txt, so a fresh machine installs what CI passed with: a new release of the
-# test tools (Hypothesis, pytest), the lint, the stub generator or pydantic (whose messages the
-# tests match) cannot change a verdict. The pins written here too are the ones the checked-in
-# _core.pyi and the lint depend on. markdown renders the .md tables into report.html. toppra is
-# a test dependency (pyproject.toml's test extra): the independent time-optimal bound that
-# python/tests/test_time_optimal_bound.py checks the time-scaling governor's against.
+# test tools (Hypothesis, pytest), the lint or the stub generator cannot change a verdict. The
+# pins written here too are the ones the checked-in _core.pyi and the lint depend on. markdown
+# renders the .md tables into report.html. toppra is a test dependency (pyproject.toml's test
+# extra): the independent time-optimal bound that python/tests/test_time_optimal_bound.py checks
+# the time-scaling governor's against.
 CONSTRAINTS="$ROOT/scripts/constraints.txt"
 PIP_PACKAGES=(
-  scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0' 'pydantic==2.14.4' markdown toppra
+  scikit-build-core 'pybind11==3.1.0' numpy pytest matplotlib tqdm cmake ninja 'dask[distributed]' tomli hypothesis optuna scipy tomli_w 'ruff==0.17.7' 'pybind11-stubgen==3.0.0' markdown toppra
 )
 
 log() { printf '[setup] %s\n' "$*"; }
