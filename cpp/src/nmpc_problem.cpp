@@ -15,13 +15,6 @@ namespace {
 using HessianMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDecision, kMaxDecision>;
 using JacobianRows = ParameterizedNmpcProblem::JacobianRows;
 
-// Upper bound on λ_max of a symmetric positive semi-definite matrix: min of the
-// Gershgorin bound and the Frobenius norm, both valid, both cheap.
-double lambda_max_bound(const HessianMatrix& H) {
-  const double gershgorin = H.cwiseAbs().rowwise().sum().maxCoeff();
-  return std::min(gershgorin, H.norm());
-}
-
 // Adds w r² to the cost and, when asked, 2 w ∇r ∇rᵀ to the Gauss–Newton Hessian.
 template <class T>
 struct Identity {
@@ -219,11 +212,11 @@ double ParameterizedNmpcProblem::cost(const DecisionVector& p) noexcept {
 }
 
 double ParameterizedNmpcProblem::lipschitz(const DecisionVector& p) noexcept {
-  if (quadratic_) return lambda_max_bound(HessianMatrix(quad_H_));
+  if (quadratic_) return detail::symmetric_lambda_max_bound(HessianMatrix(quad_H_));
   HessianMatrix H = HessianMatrix::Zero(dimension(), dimension());
   const double c = evaluate_impl(p, nullptr, &H, n_ == 1);
   if (!std::isfinite(c)) return std::numeric_limits<double>::quiet_NaN();
-  return lambda_max_bound(H);
+  return detail::symmetric_lambda_max_bound(H);
 }
 
 double ParameterizedNmpcProblem::evaluate_impl(const DecisionVector& p, DecisionVector* gradient,

@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include <veloce/detail/dense_linear_algebra.hpp>
 #include <veloce/parameterization.hpp>
 
 namespace veloce {
@@ -33,12 +34,6 @@ struct BoxQpResult {
   double mu = 0.0;         //!< the lower bound on λ_min of the scaled Hessian used [-]
 };
 
-//! Upper bound on λ_max of a symmetric matrix: min of Gershgorin and Frobenius, both valid.
-template <class M>
-double symmetric_lambda_max_bound(const M& A) noexcept {
-  return std::min(A.cwiseAbs().rowwise().sum().maxCoeff(), A.norm());
-}
-
 //! The scaled Hessian S = D^{−1/2} H D^{−1/2} = LLᵀ and the inverse factor L⁻¹ (lower
 //! triangular). false when the factorization fails (H not definite). Plain loops on the
 //! fixed capacity: this runs once per box QP, on the real-time path.
@@ -47,25 +42,10 @@ bool scaled_inverse_factor(const M& H, const V& s, M& Li) noexcept {
   const int n = static_cast<int>(H.rows());
   M L = M::Zero(n, n);
   Li = M::Zero(n, n);
-  // Unrolled for the fixed sizes as in mu_lower_bound_from_inverse_factor. One division per
-  // column (Li's diagonal, 1 / L_jj), products elsewhere: the divisions' latency was most of
-  // this function's time.
-#pragma GCC unroll 8
-  for (int j = 0; j < n; ++j) {
-    double d = H(j, j) * s[j] * s[j];
-#pragma GCC unroll 8
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(d > 0.0)) return false;
-    L(j, j) = std::sqrt(d);
-    const double inv = 1.0 / L(j, j);
-    Li(j, j) = inv;
-#pragma GCC unroll 8
-    for (int i = j + 1; i < n; ++i) {
-      double v = H(i, j) * s[i] * s[j];
-#pragma GCC unroll 8
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v * inv;
-    }
+  // L with the reciprocals of its diagonal (Li's diagonal): one division per column, products
+  // elsewhere; the divisions' latency was most of this function's time.
+  if (!detail::cholesky_factor<true, double>(n, [&](int i, int j) { return H(i, j) * s[i] * s[j]; }, L, &Li)) {
+    return false;
   }
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
@@ -149,32 +129,11 @@ bool free_block_newton_step(const M& H, const V& state, V& d) noexcept {
   for (int i = 0; i < n; ++i) {
     if (state[i] == 0.0) free[m++] = i;
   }
-  double L[kMaxDecision][kMaxDecision];  // the unit lower factor, below the diagonal
-  double W[kMaxDecision][kMaxDecision];  // W(i, j) = L(i, j) · D_j
-  double inv_diag[kMaxDecision];         // 1 / D_j
-  for (int j = 0; j < m; ++j) {
-    double dj = H(free[j], free[j]);
-    for (int k = 0; k < j; ++k) dj -= L[j][k] * W[j][k];
-    if (!(dj > 0.0)) return false;
-    inv_diag[j] = 1.0 / dj;
-    for (int i = j + 1; i < m; ++i) {
-      double v = H(free[i], free[j]);
-      for (int k = 0; k < j; ++k) v -= L[i][k] * W[j][k];
-      W[i][j] = v;
-      L[i][j] = v * inv_diag[j];
-    }
-  }
+  detail::Ldlt<kMaxDecision> f;
+  if (!detail::ldlt_factor(m, [&](int i, int j) { return H(free[i], free[j]); }, f)) return false;
   double y[kMaxDecision];
-  for (int i = 0; i < m; ++i) {
-    double v = d[free[i]];
-    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-    y[i] = v;
-  }
-  for (int i = m - 1; i >= 0; --i) {
-    double v = y[i] * inv_diag[i];
-    for (int k = i + 1; k < m; ++k) v -= L[k][i] * y[k];
-    y[i] = v;
-  }
+  for (int i = 0; i < m; ++i) y[i] = d[free[i]];
+  detail::ldlt_solve(f, y);
   d.setZero();
   for (int i = 0; i < m; ++i) d[free[i]] = y[i];
   return true;

@@ -10,10 +10,10 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
-#include <utility>
 
 #include <Eigen/LU>
 
+#include <veloce/detail/dense_linear_algebra.hpp>
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
@@ -50,12 +50,6 @@ constexpr double kSerialSingularityTol = 1e-6;    //!< |n_i . dB_i| / (La Lf)
 constexpr double kParallelSingularityTol = 1e-9;  //!< |det A| / prod of row norms of A
 
 namespace detail {
-
-inline double value_of(double x) { return x; }
-template <class S>
-double value_of(const S& x) {
-  return x.value();
-}
 
 // atan2 for both scalars. Eigen's own AutoDiffScalar atan2 returns a heap-allocated
 // dynamic derivative, so the AD overload here keeps the caller's fixed-capacity type.
@@ -203,109 +197,6 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
     } else {
       out[i] = (AdotXd - Bdot * qd[i]) / geo.b[i];
     }
-  }
-}
-
-//! The LU factors of a 4x4 matrix by Gaussian elimination with partial pivoting: the
-//! operations of Eigen's PartialPivLU (same pivots, same divisions, the same order of every
-//! sum, so the same bits; the closed loop amplifies rounding-level differences through the
-//! encoder quantization) written out for 4x4, where Eigen runs its generic loops. Factored
-//! once, the matrix serves several right-hand sides (forward kinematics: the Newton steps
-//! and Ẋ = A⁻¹Bq̇ of later steps at the same pose).
-struct Lu4 {
-  Mat4 lu = Mat4::Identity();  //!< unit L below the diagonal, U on and above it
-  std::array<int, 3> swaps{};  //!< row swapped with row k at elimination step k
-};
-
-inline void lu4_factor(const Mat4& A, Lu4& f) noexcept {
-  f.lu = A;
-  Mat4& M = f.lu;
-  for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
-    int pivot = k;
-    double best = std::abs(M(k, k));
-    for (int i = k + 1; i < 4; ++i) {
-      const double v = std::abs(M(i, k));
-      if (v > best) {
-        best = v;
-        pivot = i;
-      }
-    }
-    f.swaps[k] = pivot;
-    if (best != 0.0) {
-      if (pivot != k) M.row(k).swap(M.row(pivot));
-      for (int i = k + 1; i < 4; ++i) M(i, k) /= M(k, k);
-    }
-    for (int i = k + 1; i < 4; ++i) {
-      for (int j = k + 1; j < 4; ++j) M(i, j) -= M(i, k) * M(k, j);
-    }
-  }
-}
-
-//! x with A x = b from the factors. A singular A gives non-finite entries, as PartialPivLU
-//! does; callers test allFinite().
-inline Vec4 lu4_solve(const Lu4& f, Vec4 b) noexcept {
-  const Mat4& A = f.lu;
-  for (int k = 0; k < 3; ++k) std::swap(b[k], b[f.swaps[k]]);
-  // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
-  // triangular solve adds it: a + (b + c) for three terms.
-  b[1] -= A(1, 0) * b[0];
-  b[2] -= A(2, 0) * b[0] + A(2, 1) * b[1];
-  b[3] -= A(3, 0) * b[0] + (A(3, 1) * b[1] + A(3, 2) * b[2]);
-  b[3] /= A(3, 3);
-  b[2] -= A(2, 3) * b[3];
-  b[2] /= A(2, 2);
-  b[1] -= A(1, 2) * b[2] + A(1, 3) * b[3];
-  b[1] /= A(1, 1);
-  b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
-  b[0] /= A(0, 0);
-  return b;
-}
-
-//! det A from its factors (the product of U's diagonal, signed by the row swaps).
-inline double lu4_determinant(const Lu4& f) noexcept {
-  double det = f.lu(0, 0) * f.lu(1, 1) * f.lu(2, 2) * f.lu(3, 3);
-  for (int k = 0; k < 3; ++k) {
-    if (f.swaps[k] != k) det = -det;
-  }
-  return det;
-}
-
-//! Solves A x = b (lu4_factor then lu4_solve): about 200 instructions against Eigen's 690.
-inline Vec4 solve4(const Mat4& A, const Vec4& b) noexcept {
-  Lu4 f;
-  lu4_factor(A, f);
-  return lu4_solve(f, b);
-}
-
-//! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
-template <class S>
-bool cholesky4(const Mat4T<S>& A, Mat4T<S>& L) {
-  using std::sqrt;
-  L.setZero();
-  for (int j = 0; j < 4; ++j) {
-    S d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(value_of(d) > 0.0)) return false;
-    L(j, j) = sqrt(d);
-    for (int i = j + 1; i < 4; ++i) {
-      S s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s / L(j, j);
-    }
-  }
-  return true;
-}
-
-//! Solves L L^T x = b in place.
-template <class S>
-void cholesky4_solve(const Mat4T<S>& L, Vec4T<S>& x) {
-  for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < i; ++k) x[i] -= L(i, k) * x[k];
-    x[i] /= L(i, i);
-  }
-  for (int i = 3; i >= 0; --i) {
-    for (int k = i + 1; k < 4; ++k) x[i] -= L(k, i) * x[k];
-    x[i] /= L(i, i);
   }
 }
 

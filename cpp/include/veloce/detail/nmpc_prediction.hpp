@@ -103,23 +103,10 @@ inline ModelStatus input_affine_acceleration(const ModelConstants& mc, const Vec
   // M_c [B a] = [J_mᵀ h]: the five right-hand sides in one forward and one backward
   // substitution, with the reciprocals of L's diagonal (4 divisions instead of 40: on the
   // N_p = 1 step the divisions' latency, not their count, was the cost).
-  const Mat4& L = terms.L;
-  const Vec4 inv = L.diagonal().cwiseInverse();
   Eigen::Matrix<double, 4, 5> R;
   R.leftCols<4>() = terms.Jm.transpose();
   R.col(4) = terms.h;
-#pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i) {
-#pragma GCC unroll 4
-    for (int k = 0; k < i; ++k) R.row(i) -= L(i, k) * R.row(k);
-    R.row(i) *= inv[i];
-  }
-#pragma GCC unroll 4
-  for (int i = 3; i >= 0; --i) {
-#pragma GCC unroll 4
-    for (int k = i + 1; k < 4; ++k) R.row(i) -= L(k, i) * R.row(k);
-    R.row(i) *= inv[i];
-  }
+  cholesky4_solve_columns(terms.L, R);
   B = R.leftCols<4>();
   a = R.col(4);
   qd = terms.qd;
