@@ -72,10 +72,7 @@ Vec4 Model::home_pose() const noexcept {
 }
 
 ModelStatus Model::geometry(const Vec4& X, detail::ChainGeometry<double>& geo) const noexcept {
-  const ModelStatus s = detail::chain_geometry(c_, X, geo);
-  if (s != ModelStatus::kOk) return s;
-  if (!detail::parallel_regular(geo.A)) return ModelStatus::kParallelSingularity;
-  return ModelStatus::kOk;
+  return detail::regular_chain_geometry(c_, X, geo);
 }
 
 ModelStatus Model::inverse_kinematics(const Vec4& X, Vec4& q) const noexcept {
@@ -239,18 +236,15 @@ ForwardKinematicsInfo Model::closure_newton(const Vec4& q, const Vec4& cos_q, co
     return info;
   }
   if (!fresh) detail::lu4_factor(r.A, lu);  // the factors at the returned pose
-  // The singularity tests of Model::geometry at the converged pose: |b| (serial) and
-  // |det A| / prod ||A_i|| (parallel, squared: no square roots).
+  // The singularity tests of Model::geometry at the converged pose, the determinant from the
+  // factors just made.
   for (int i = 0; i < 4; ++i) {
-    if (std::abs(r.b[i]) < kSerialSingularityTol * c_.La * c_.Lf) {
+    if (!detail::serial_regular(c_, r.b[i])) {
       info.status = ModelStatus::kSerialSingularity;
       return info;
     }
   }
-  double norms2 = 1.0;
-  for (int i = 0; i < 4; ++i) norms2 *= r.A.row(i).squaredNorm();
-  const double det = detail::lu4_determinant(lu);
-  if (!(det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2)) {
+  if (!detail::parallel_regular(r.A, detail::lu4_determinant(lu))) {
     info.status = ModelStatus::kParallelSingularity;
     return info;
   }

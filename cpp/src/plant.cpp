@@ -262,9 +262,8 @@ ModelStatus Plant::derivative(const State& s, const Vec4& current_torque, Rate& 
   if (!s.Xd.allFinite() || !s.theta.allFinite() || !s.thetad.allFinite()) return ModelStatus::kNotFinite;
   // One geometry evaluation serves the joint velocity, the friction and the dynamics.
   detail::ChainGeometry<double> geo;
-  ModelStatus st = detail::chain_geometry(load_, s.X, geo);
+  ModelStatus st = detail::regular_chain_geometry(load_, s.X, geo);
   if (st != ModelStatus::kOk) return st;
-  if (detail::parallel_conditioning(geo.A) < kParallelSingularityTol) return ModelStatus::kParallelSingularity;
   detail::CartesianTerms<double> terms;
   st = detail::cartesian_terms(load_, geo, s.Xd, terms);
   if (st != ModelStatus::kOk) return st;

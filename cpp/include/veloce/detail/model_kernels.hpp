@@ -74,6 +74,11 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
 
+//! The serial-singularity test of one chain: |B_ii| = |n_i . dB_i| >= kSerialSingularityTol La Lf.
+inline bool serial_regular(const ModelConstants& c, double b_ii) noexcept {
+  return !(std::abs(b_ii) < kSerialSingularityTol * c.La * c.Lf);
+}
+
 //! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
 //! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
 //! dynamics need only their cosines and sines, and the atan2 was a third of this function.
@@ -142,9 +147,7 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     out.A(i, 2) = n[2];
     out.A(i, 3) = c.delta[i] * c.k * n[2];
     out.b[i] = n.dot(dB);
-    if (std::abs(value_of(out.b[i])) < kSerialSingularityTol * c.La * c.Lf) {
-      return ModelStatus::kSerialSingularity;
-    }
+    if (!serial_regular(c, value_of(out.b[i]))) return ModelStatus::kSerialSingularity;
   }
   return ModelStatus::kOk;
 }
@@ -164,19 +167,24 @@ void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm, Vec4T<S>* inv_b = 
   }
 }
 
-//! |det A| / prod ||A_i||: below kParallelSingularityTol the plate loses a DOF.
-inline double parallel_conditioning(const Mat4& A) {
-  double norms = 1.0;
-  for (int i = 0; i < 4; ++i) norms *= A.row(i).norm();
-  return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
-}
-
-//! parallel_conditioning(A) >= kParallelSingularityTol, squared: no square roots.
-inline bool parallel_regular(const Mat4& A) {
+//! The parallel-singularity test, the one of the library (the model, its forward kinematics and
+//! the plant): |det A| / prod ||A_i|| >= kParallelSingularityTol, compared squared (no square
+//! roots); below it the plate loses a DOF. det is A's determinant, from whichever factors the
+//! caller holds (forward kinematics: its LU).
+inline bool parallel_regular(const Mat4& A, double det) noexcept {
   double norms2 = 1.0;
   for (int i = 0; i < 4; ++i) norms2 *= A.row(i).squaredNorm();
-  const double det = A.determinant();
   return det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2 && norms2 > 0.0;
+}
+
+inline bool parallel_regular(const Mat4& A) noexcept { return parallel_regular(A, A.determinant()); }
+
+//! chain_geometry at a regular pose: both singularity tests (Model::geometry, the plant's
+//! dynamics). Out of reach, singular or not finite: the status says which.
+inline ModelStatus regular_chain_geometry(const ModelConstants& c, const Vec4& X, ChainGeometry<double>& geo) noexcept {
+  const ModelStatus s = chain_geometry(c, X, geo);
+  if (s != ModelStatus::kOk) return s;
+  return parallel_regular(geo.A) ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
 }
 
 //! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
