@@ -52,10 +52,20 @@ class PdController final : public Controller {
   bool faulted_ = false;
 };
 
-//! The unsaturated PD law Kp (q_d − q) + Kd (q̇_d − q̇), shared with the Ex-Fast NMPC-PD.
+//! The unsaturated PD law Kp (q_d − q) + Kd (q̇_d − q̇) of one joint, the one of the library:
+//! the PD controller, the NMPC-PD's Γ_PD and the predicted PD term inside the NMPC's prediction
+//! (there on forward-mode AD scalars, so S is generic).
+template <class S>
+S pd_law(const PdSettings& s, const S& q, const S& qd, double q_des, double qd_des) {
+  return s.kp * (q_des - q) + s.kd * (qd_des - qd);
+}
+
+//! The PD law on the four joints.
 inline Vec4 pd_law(const PdSettings& s, const Vec4& q, const Vec4& qd, const Vec4& q_des,
                    const Vec4& qd_des) noexcept {
-  return s.kp * (q_des - q) + s.kd * (qd_des - qd);
+  Vec4 out;
+  for (int j = 0; j < 4; ++j) out[j] = pd_law(s, q[j], qd[j], q_des[j], qd_des[j]);
+  return out;
 }
 
 //! True when a measurement is finite and inside the plausible joint range.

@@ -212,7 +212,7 @@ ModelStatus predict_step(const ModelConstants& mc, const PdSettings& pd, bool pd
   Vec4T<S> tau;
   for (int j = 0; j < 4; ++j) {
     S total = gamma[j];
-    if (pd_in_prediction) total += pd.kp * (ref_q[j] - geo.q[j]) + pd.kd * (ref_qd[j] - terms.qd[j]);
+    if (pd_in_prediction) total += pd_law(pd, geo.q[j], terms.qd[j], ref_q[j], ref_qd[j]);
     if (feedforward != nullptr) total += (*feedforward)[j];
     if (unsaturated != nullptr) (*unsaturated)[j] = total;
     tau[j] = saturate_scalar(total, pd.torque_limit);
