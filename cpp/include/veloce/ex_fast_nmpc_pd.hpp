@@ -3,6 +3,7 @@
 //! the first move of the exponentially parameterized NMPC solved by the fast gradient solver
 //! (Algorithm 1). Everything but the solver lives in parameterized_nmpc_pd.hpp.
 
+#include <memory>
 #include <string>
 
 #include <veloce/fast_gradient_solver.hpp>
@@ -26,16 +27,19 @@ void visit_fields(S& s, V&& v) {
   v("solver", s.solver, field_doc("the fast gradient solver"));
 }
 
+template <>
+struct ParameterizedSolverTraits<FastGradientSolver> {
+  static constexpr const char* kWhat = "exfast settings";
+  static std::string name(const ExFastNmpcPdSettings&) { return "exfast"; }
+  static std::unique_ptr<BoxSolver> make(const ExFastNmpcPdSettings& s) {
+    return std::make_unique<FastGradientSolver>(s.solver, Prevalidated{});
+  }
+};
+
 //! The paper's controller. step() is noexcept and allocation-free (a test proves it).
-class ExFastNmpcPd final : public ParameterizedNmpcPd {
+class ExFastNmpcPd final : public ParameterizedNmpcWith<FastGradientSolver, ExFastNmpcPdSettings> {
  public:
-  //! Throws InvalidArgument when the settings are invalid.
-  explicit ExFastNmpcPd(const Model& model = Model{}, const ExFastNmpcPdSettings& settings = {});
-
-  const ExFastNmpcPdSettings& settings() const noexcept { return settings_; }
-
- private:
-  ExFastNmpcPdSettings settings_;
+  using ParameterizedNmpcWith::ParameterizedNmpcWith;
 };
 
 }  // namespace veloce

@@ -5,6 +5,7 @@
 //! general-purpose algorithm chosen by name (nlopt_solver.hpp). The paper's slower alternative;
 //! docs/nlopt.md has the measured comparison.
 
+#include <memory>
 #include <string>
 
 #include <veloce/nlopt_solver.hpp>
@@ -28,19 +29,24 @@ void visit_fields(S& s, V&& v) {
   v("solver", s.solver, field_doc("the NLopt solve"));
 }
 
+template <>
+struct ParameterizedSolverTraits<NloptBoxSolver> {
+  static constexpr const char* kWhat = "nlopt nmpc settings";
+  static std::string name(const NloptParameterizedNmpcSettings& s) { return "nlopt_" + s.solver.algorithm; }
+  static std::unique_ptr<BoxSolver> make(const NloptParameterizedNmpcSettings& s) {
+    return std::make_unique<NloptBoxSolver>(s.solver, s.parameterization.dimension(), Prevalidated{});
+  }
+};
+
 //! ParameterizedNmpcPd with an NloptBoxSolver. step() is noexcept; it allocates inside NLopt.
-class NloptParameterizedNmpc final : public ParameterizedNmpcPd {
+//! Construction throws InvalidArgument when the settings are invalid (an unknown algorithm
+//! lists the valid ones).
+class NloptParameterizedNmpc final : public ParameterizedNmpcWith<NloptBoxSolver, NloptParameterizedNmpcSettings> {
  public:
-  //! Throws InvalidArgument when the settings are invalid (an unknown algorithm lists the valid ones).
-  explicit NloptParameterizedNmpc(const Model& model = Model{}, const NloptParameterizedNmpcSettings& settings = {});
+  using ParameterizedNmpcWith::ParameterizedNmpcWith;
 
-  const NloptParameterizedNmpcSettings& settings() const noexcept { return settings_; }
   //! NLopt's result code of the last step's solve (diagnostics).
-  int last_nlopt_code() const noexcept { return nlopt_solver_->last_nlopt_code(); }
-
- private:
-  NloptParameterizedNmpcSettings settings_;
-  const NloptBoxSolver* nlopt_solver_;  // owned by the base
+  int last_nlopt_code() const noexcept { return typed_solver().last_nlopt_code(); }
 };
 
 }  // namespace veloce

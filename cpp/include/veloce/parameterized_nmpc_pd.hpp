@@ -98,6 +98,7 @@ class ParameterizedNmpcPd : public Controller {
   const ParameterizedNmpcPdSettings& nmpc_settings() const noexcept { return settings_; }
   const Model& model() const noexcept { return model_; }
   BoxSolver& solver() noexcept { return *solver_; }
+  const BoxSolver& solver() const noexcept { return *solver_; }
 
   //! Γ_NMPC applied at the last step (Γ(k−1) of the next one).
   const Vec4& nmpc_torque() const noexcept { return law_.nmpc_torque(); }
@@ -114,17 +115,6 @@ class ParameterizedNmpcPd : public Controller {
   //! The subproblem of the last step, as prepared: to compare solvers on the same problem.
   ParameterizedNmpcProblem& problem() noexcept { return problem_; }
 
- protected:
-  //! For a controller whose settings add a `solver` to these (ExFastNmpcPd,
-  //! NloptParameterizedNmpc): the settings validated once, for the whole controller, then the
-  //! Solver built from settings.solver and args. One argument of the Prevalidated constructor,
-  //! so that nothing is built from settings not yet checked.
-  template <class Solver, class Settings, class... Args>
-  static std::unique_ptr<BoxSolver> validated_solver(const Settings& settings, const char* what, Args&&... args) {
-    require_valid(settings.validation_error(), what);
-    return std::make_unique<Solver>(settings.solver, std::forward<Args>(args)..., Prevalidated{});
-  }
-
  private:
   ParameterizedNmpcPdSettings settings_;
   Model model_;
@@ -135,6 +125,43 @@ class ParameterizedNmpcPd : public Controller {
   std::string name_;
   DecisionVector p_;
   Vec4 solve_last_ = Vec4::Zero();  // Γ(k−1) of the last solve: the plan p_ starts from it
+};
+
+//! How ParameterizedNmpcWith<Solver, ...> builds its solver and names itself: specialized
+//! beside each solver's controller (ex_fast_nmpc_pd.hpp, nlopt_parameterized_nmpc.hpp) with
+//!   static constexpr const char* kWhat;                 // the settings' name in messages
+//!   static std::string name(const Settings&);           // Controller::name()
+//!   static std::unique_ptr<BoxSolver> make(const Settings&);  // from validated settings
+template <class Solver>
+struct ParameterizedSolverTraits;
+
+//! ParameterizedNmpcPd with its solver's type fixed: Settings add a `solver` (the Solver's
+//! settings) to ParameterizedNmpcPdSettings; they are validated once, for the whole controller,
+//! before the solver is built from them. ExFastNmpcPd and NloptParameterizedNmpc are this
+//! template over their solvers.
+template <class Solver, class Settings>
+class ParameterizedNmpcWith : public ParameterizedNmpcPd {
+ public:
+  using Traits = ParameterizedSolverTraits<Solver>;
+
+  //! Throws InvalidArgument when the settings are invalid.
+  explicit ParameterizedNmpcWith(const Model& model = Model{}, const Settings& settings = {})
+      : ParameterizedNmpcPd(model, settings, validated_solver(settings), Traits::name(settings), Prevalidated{}),
+        settings_(settings) {}
+
+  const Settings& settings() const noexcept { return settings_; }
+  //! The solver as its own type (its diagnostics).
+  const Solver& typed_solver() const noexcept { return static_cast<const Solver&>(solver()); }
+
+ private:
+  // One argument of the Prevalidated constructor, so that nothing is built from settings not
+  // yet checked.
+  static std::unique_ptr<BoxSolver> validated_solver(const Settings& settings) {
+    require_valid(settings.validation_error(), Traits::kWhat);
+    return Traits::make(settings);
+  }
+
+  Settings settings_;
 };
 
 }  // namespace veloce
