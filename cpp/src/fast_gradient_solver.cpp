@@ -123,236 +123,343 @@ void iterate(const FastGradientSettings& settings, MonotonicClock clock, BoxProb
   }
 }
 
-// The projected Gauss–Newton loop on fixed-size types V (vector) and M (matrix). best is the
-// evaluated point of least cost; every candidate is the box QP's solution around best. A
-// candidate whose cost rose becomes the cut: the model of the far side of a kink
-// (two_piece_model.hpp), and the next candidate minimizes the larger of the two pieces; without
-// a usable cut (kink_steps off, or the far side's model does not lie below best) the step is
-// halved towards best.
 // How far past the linearized first switch a truncated step goes, relative to its length.
 constexpr double kSwitchMargin = 1e-3;
 // The kink test's neighbourhood: best must lie within this distance [decision units] of
 // exactly one switch.
 constexpr double kKinkRadius = 1e-3;
 
+// The projected Gauss–Newton loop on fixed-size types V (vector) and M (matrix). best is the
+// evaluated point of least cost; every candidate is the box QP's solution around best. A
+// candidate whose cost rose becomes the cut: the model of the far side of a kink
+// (two_piece_model.hpp), and the next candidate minimizes the larger of the two pieces; without
+// a usable cut (kink_steps off, or the far side's model does not lie below best) the step is
+// halved towards best.
+//
+// One linearization per pass of run(): the stopping tests at best (converged_at_best), the
+// plain or two-piece candidate (propose), then candidates evaluated until one is accepted
+// (search: evaluate, accept, or reject and choose the next: truncated past the first switch,
+// two-piece, or halved). Every step is noexcept and works on the members below, fixed-size.
 template <class V, class M>
-void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, double start, BoxProblem& problem,
-                       const V& lower, const V& upper, V& best, double& best_cost, V best_g, M best_H,
-                       SolveInfo& info) noexcept {
-  const int n = static_cast<int>(best.size());
-  const bool budget = s.time_budget_us > 0.0;
-  double now = budget ? clock() : 0.0;
-  double pass_us = now - start;  // duration of the last linearization
-  DecisionVector point(n), g_out(n);
-  DecisionMatrix H_out(n, n);
-  V candidate = best, D = best;
-  info.linearizations = 1;
-  info.iterations = 0;
-  info.iteration_bound = 0;
-  // The kink steps need the problem's record of its saturations (N_p > 1); without one the
-  // problem is treated as smooth, and a rejected step is halved.
-  const bool kink_steps = s.kink_steps && problem.switch_count() > 0;
-  QuadraticPiece<V, M> piece{best, best_cost, best_g, best_H};  // best's model
-  QuadraticPiece<V, M> cut{best, 0.0, best_g, best_H};          // the far side's model
-  bool have_cut = false;
-  // The cut models the piece adjacent to best's across one switch (it was evaluated just
-  // across the first switch of a step, or is a model of that piece): only then may the kink
-  // test declare convergence.
-  bool cut_adjacent = false;
-  bool truncated = false;  // the candidate is a step truncated just past its first switch
+class GaussNewtonLoop {
+ public:
+  GaussNewtonLoop(const FastGradientSettings& s, MonotonicClock clock, double start, BoxProblem& problem,
+                  const V& lower, const V& upper, V& best, double& best_cost, const V& best_g, const M& best_H,
+                  SolveInfo& info) noexcept
+      : s_(s),
+        clock_(clock),
+        start_(start),
+        problem_(problem),
+        lower_(lower),
+        upper_(upper),
+        best_(best),
+        best_cost_(best_cost),
+        best_g_(best_g),
+        best_H_(best_H),
+        info_(info),
+        n_(static_cast<int>(best.size())),
+        budget_(s.time_budget_us > 0.0),
+        point_(n_),
+        g_out_(n_),
+        H_out_(n_, n_),
+        candidate_(best),
+        D_(best),
+        // The kink steps need the problem's record of its saturations (N_p > 1); without one
+        // the problem is treated as smooth, and a rejected step is halved.
+        kink_steps_(s.kink_steps && problem.switch_count() > 0),
+        piece_{best, best_cost, best_g, best_H},
+        cut_{best, 0.0, best_g, best_H} {
+    now_ = budget_ ? clock_() : 0.0;
+    pass_us_ = now_ - start_;
+    info_.linearizations = 1;
+    info_.iterations = 0;
+    info_.iteration_bound = 0;
+  }
+
+  void run() noexcept {
+    for (;;) {
+      if (converged_at_best()) return;
+      // At the cap the model's tests below still run (they need no evaluation).
+      const bool at_cap = info_.linearizations >= s_.max_linearizations;
+      if (out_of_time()) {
+        info_.status = at_cap ? SolverStatus::kMaxIterations : SolverStatus::kTimeLimit;
+        return;
+      }
+      if (propose()) return;
+      if (at_cap) {
+        info_.status = SolverStatus::kMaxIterations;
+        return;
+      }
+      // Where a plain step switches its first saturation (linearized at best): if the step is
+      // rejected, the next candidate goes just past that switch (reject()).
+      truncated_ = false;
+      first_switch_ = 1.0;
+      if (kink_steps_ && !kink_candidate_) {
+        point_ = candidate_ - best_;
+        first_switch_ = problem_.switching_fraction(point_);
+      }
+      if (!search()) return;
+    }
+  }
+
+ private:
+  // A candidate's linearization.
+  struct Evaluation {
+    bool ok;   // finite, in the model's domain
+    double c;  // its cost
+    V g;       // its gradient (best's when not ok)
+    M H;       // its Gauss–Newton Hessian (best's when not ok)
+  };
+
   // A budget is "reached" when it is spent or the next linearization would overrun it.
-  const auto out_of_time = [&]() noexcept { return budget && (now - start >= s.time_budget_us || now - start + pass_us > s.time_budget_us); };
+  bool out_of_time() const noexcept {
+    return budget_ && (now_ - start_ >= s_.time_budget_us || now_ - start_ + pass_us_ > s_.time_budget_us);
+  }
+
   // Before another linearization: stop at the cap or at the budget, with the status saying which.
-  const auto must_stop = [&]() noexcept {
-    if (info.linearizations >= s.max_linearizations) {
-      info.status = SolverStatus::kMaxIterations;
+  bool must_stop() noexcept {
+    if (info_.linearizations >= s_.max_linearizations) {
+      info_.status = SolverStatus::kMaxIterations;
       return true;
     }
     if (out_of_time()) {
-      info.status = SolverStatus::kTimeLimit;
+      info_.status = SolverStatus::kTimeLimit;
       return true;
     }
     return false;
-  };
-  const auto add_qp = [&](const BoxQpResult& qp) noexcept {
-    info.iterations += qp.iterations;
-    info.iteration_bound = (qp.bound < 0 || info.iteration_bound < 0) ? -1 : info.iteration_bound + qp.bound;
-  };
+  }
+
+  void add_qp(const BoxQpResult& qp) noexcept {
+    info_.iterations += qp.iterations;
+    info_.iteration_bound = (qp.bound < 0 || info_.iteration_bound < 0) ? -1 : info_.iteration_bound + qp.bound;
+  }
+
   // The cut counts only while it lies below best (the far side's model extended back across
   // the kink is below the cost there); otherwise it models no kink at best and is dropped.
-  const auto cut_usable = [&]() noexcept {
-    return have_cut && cut.at(best) <= best_cost + s.kink_tolerance * std::abs(best_cost);
-  };
+  bool cut_usable() const noexcept {
+    return have_cut_ && cut_.at(best_) <= best_cost_ + s_.kink_tolerance * std::abs(best_cost_);
+  }
+
   // The two-piece step from best: the box QP of θ* a + (1 − θ*) b around best. Returns the
   // decrease the two-piece model promises (NaN when it could not be formed).
-  bool kink_candidate = false;  // the candidate is a two-piece step
-  const auto two_piece_candidate = [&]() noexcept {
-    const TwoPieceStep<V, M> tp = two_piece_step(piece, cut, best);
+  double two_piece_candidate() noexcept {
+    const TwoPieceStep<V, M> tp = two_piece_step(piece_, cut_, best_);
     if (!tp.ok) return std::numeric_limits<double>::quiet_NaN();
-    kink_candidate = true;
-    const BoxQpResult qp = solve_box_qp(tp.hessian, tp.gradient, lower, upper, best, s.tolerance,
-                                        s.max_qp_iterations, candidate, D, s.active_set_solves);
+    kink_candidate_ = true;
+    const BoxQpResult qp = solve_box_qp(tp.hessian, tp.gradient, lower_, upper_, best_, s_.tolerance,
+                                        s_.max_qp_iterations, candidate_, D_, s_.active_set_solves);
     add_qp(qp);
-    const double promised = best_cost - std::max(piece.at(candidate), cut.at(candidate));
+    const double promised = best_cost_ - std::max(piece_.at(candidate_), cut_.at(candidate_));
     // Above best (the box cut the combined step): no two-piece step.
-    if (promised < -s.kink_tolerance * std::abs(best_cost)) {
-      kink_candidate = false;
+    if (promised < -s_.kink_tolerance * std::abs(best_cost_)) {
+      kink_candidate_ = false;
       return std::numeric_limits<double>::quiet_NaN();
     }
     return promised;
-  };
+  }
+
   // The kink test may declare convergence when the cut is adjacent and best lies near exactly
   // one switch (the kink; at a corner of several the two pieces do not describe the cost).
   // The problem's switches are those of its last linearization, best's in the outer loop.
-  const auto kink_claim = [&](double promised) noexcept {
-    return cut_adjacent && promised <= s.kink_tolerance * std::abs(best_cost) &&
-           problem.switches_within(kKinkRadius) == 1;
-  };
-  for (;;) {
-    // The stopping test on the true problem at best, in the metric of its model.
-    D = best_H.cwiseAbs().rowwise().sum();
-    D = D.cwiseMax(1e-300 + 1e-15 * D.maxCoeff());
-    const V move = (best - best_g.cwiseQuotient(D)).cwiseMax(lower).cwiseMin(upper) - best;
-    info.projected_gradient_norm = move.cwiseProduct(D).cwiseAbs().maxCoeff();
-    if (move.cwiseAbs().maxCoeff() <= s.tolerance) {
-      info.status = SolverStatus::kConverged;
-      return;
+  bool kink_claim(double promised) const noexcept {
+    return cut_adjacent_ && promised <= s_.kink_tolerance * std::abs(best_cost_) &&
+           problem_.switches_within(kKinkRadius) == 1;
+  }
+
+  void converge_at_kink() noexcept {
+    info_.status = SolverStatus::kConverged;
+    info_.kink = true;
+  }
+
+  // The stopping test on the true problem at best, in the metric of its model.
+  bool converged_at_best() noexcept {
+    D_ = best_H_.cwiseAbs().rowwise().sum();
+    D_ = D_.cwiseMax(1e-300 + 1e-15 * D_.maxCoeff());
+    const V move = (best_ - best_g_.cwiseQuotient(D_)).cwiseMax(lower_).cwiseMin(upper_) - best_;
+    info_.projected_gradient_norm = move.cwiseProduct(D_).cwiseAbs().maxCoeff();
+    if (move.cwiseAbs().maxCoeff() <= s_.tolerance) {
+      info_.status = SolverStatus::kConverged;
+      return true;
     }
-    // At the cap the model's tests below still run (they need no evaluation).
-    const bool at_cap = info.linearizations >= s.max_linearizations;
-    if (out_of_time()) {
-      info.status = at_cap ? SolverStatus::kMaxIterations : SolverStatus::kTimeLimit;
-      return;
-    }
+    return false;
+  }
+
+  // The candidate of this linearization: the box QP's step of best's model, or the two-piece
+  // step where that crosses the kink again. True when a stopping test of the models ends the
+  // loop (converged).
+  bool propose() noexcept {
     // Optionally active-set solves first (box_qp.hpp): on a 4- or 8-dimensional box they
     // find the active bounds of most steps, and the fast gradient iteration takes the rest.
-    const BoxQpResult qp = solve_box_qp(best_H, best_g, lower, upper, best, s.tolerance, s.max_qp_iterations,
-                                        candidate, D, s.active_set_solves);
+    const BoxQpResult qp = solve_box_qp(best_H_, best_g_, lower_, upper_, best_, s_.tolerance, s_.max_qp_iterations,
+                                        candidate_, D_, s_.active_set_solves);
     add_qp(qp);
     // The second stopping test: the model promises no decrease above the cost's rounding
     // level, so best is optimal to machine precision (the first test can fail there on
     // gradient noise in a flat coordinate).
-    const V d = candidate - best;
-    const double promised = -(best_g.dot(d) + 0.5 * d.dot(best_H * d));
-    if (promised <= s.cost_tolerance * std::abs(best_cost)) {
-      info.status = SolverStatus::kConverged;
-      return;
+    const V d = candidate_ - best_;
+    const double promised = -(best_g_.dot(d) + 0.5 * d.dot(best_H_ * d));
+    if (promised <= s_.cost_tolerance * std::abs(best_cost_)) {
+      info_.status = SolverStatus::kConverged;
+      return true;
     }
     // A step into the region where the far side's model lies above best's crosses the kink
     // again: take the two-piece step instead. The third stopping test: the two-piece model
     // promises at most kink_tolerance × |J| (best is stationary at the kink).
-    kink_candidate = false;
-    if (kink_steps && cut_usable() && cut.at(candidate) > piece.at(candidate)) {
+    kink_candidate_ = false;
+    if (kink_steps_ && cut_usable() && cut_.at(candidate_) > piece_.at(candidate_)) {
       const double kink_promised = two_piece_candidate();
       if (kink_claim(kink_promised)) {
-        info.status = SolverStatus::kConverged;
-        info.kink = true;
-        return;
+        converge_at_kink();
+        return true;
       }
       if (std::isnan(kink_promised)) {
-        candidate = best + d;
-        kink_candidate = false;
+        candidate_ = best_ + d;
+        kink_candidate_ = false;
       }
     }
-    if (at_cap) {
-      info.status = SolverStatus::kMaxIterations;
-      return;
+    return false;
+  }
+
+  // Linearizes the problem at the candidate.
+  Evaluation evaluate() noexcept {
+    point_ = candidate_;
+    Evaluation e{false, 0.0, best_g_, best_H_};
+    const double before = now_;
+    e.ok = problem_.gauss_newton(point_, e.c, g_out_, H_out_);
+    // The finiteness checks on the fixed-size copies: on the runtime-sized DecisionVector
+    // and DecisionMatrix they were loops, ~15 % of the solver's own instructions.
+    if (e.ok) {
+      e.g = g_out_;
+      e.H = H_out_;
+      e.ok = std::isfinite(e.c) && e.g.allFinite() && e.H.allFinite();
     }
-    // Where a plain step switches its first saturation (linearized at best): if the step is
-    // rejected, the next candidate goes just past that switch (below).
-    truncated = false;
-    double first_switch = 1.0;
-    if (kink_steps && !kink_candidate) {
-      point = candidate - best;
-      first_switch = problem.switching_fraction(point);
+    ++info_.linearizations;
+    if (budget_) {
+      now_ = clock_();
+      pass_us_ = now_ - before;
     }
+    return e;
+  }
+
+  // The candidate becomes best, and the models follow.
+  void accept(const Evaluation& e) noexcept {
+    const double previous_cost = best_cost_;
+    best_ = candidate_;
+    best_cost_ = e.c;
+    best_g_ = e.g;
+    best_H_ = e.H;
+    if (truncated_) {
+      // Across the first switch: the old model is the adjacent piece's.
+      cut_ = piece_;
+      have_cut_ = true;
+      cut_adjacent_ = true;
+    } else if (kink_candidate_) {
+      const double modelled = std::max(piece_.at(best_), cut_.at(best_));
+      if (previous_cost - e.c > 2.0 * (previous_cost - modelled)) {
+        // The cost fell more than twice as far as the two-piece model said: it models no
+        // kink here (a stale cut), and best's own model takes over.
+        have_cut_ = false;
+        cut_adjacent_ = false;
+      } else if ((piece_.gradient(best_) - best_g_).squaredNorm() > (cut_.gradient(best_) - best_g_).squaredNorm()) {
+        // A two-piece step lands on the kink: the new best's model is that of one side, so
+        // the cut is whichever of the two old pieces models the other side, the one whose
+        // gradient at best differs more from best's.
+        cut_ = piece_;
+      }
+    }
+    piece_ = QuadraticPiece<V, M>{best_, best_cost_, best_g_, best_H_};
+  }
+
+  // The model overpromised (a saturation switched, or the prediction left the domain): the
+  // next candidate, or false when the loop must stop (the status says why).
+  bool reject(const Evaluation& e) noexcept {
+    double kink_promised = std::numeric_limits<double>::quiet_NaN();
+    const bool rejected_kink_candidate = kink_candidate_;
+    const bool rejected_plain = !kink_candidate_ && !truncated_ && first_switch_ < 1.0;
+    const double past = std::min(1.0, first_switch_ * (1.0 + kSwitchMargin) + 1e-9);
+    first_switch_ = 1.0;  // the switch was that of the plain step: halvings do not truncate
+    kink_candidate_ = false;
+    if (kink_steps_ && rejected_plain && past < 0.5 && e.ok) {
+      // A plain step that switched saturations: the next candidate goes just past the first
+      // switch, where the point is modelled by the adjacent piece, which either is better
+      // (and becomes best, the old model the cut) or becomes the cut. (From halfway on,
+      // halving does as well.)
+      if (must_stop()) return false;
+      candidate_ = best_ + past * (candidate_ - best_);
+      truncated_ = true;
+      return true;
+    }
+    if (kink_steps_ && e.ok) {
+      // A rejected two-piece step keeps the adjacency of the cut it used; a plain one that
+      // switched nothing models no kink.
+      cut_adjacent_ = truncated_ || (rejected_kink_candidate && cut_adjacent_);
+      cut_ = QuadraticPiece<V, M>{candidate_, e.c, e.g, e.H};
+      have_cut_ = true;
+      // One two-piece step per rejected step: when it fails too, halving takes over (it always
+      // ends in a decrease, the model being exact to first order at best).
+      if (!rejected_kink_candidate && cut_usable()) kink_promised = two_piece_candidate();
+      // The kink test here sees the switches of the rejected point: it may run when that
+      // point lies well inside best's neighbourhood.
+      if (cut_adjacent_ && (cut_.x0 - best_).cwiseAbs().maxCoeff() <= 0.5 * kKinkRadius && kink_claim(kink_promised)) {
+        converge_at_kink();
+        return false;
+      }
+    }
+    if (must_stop()) return false;
+    truncated_ = false;
+    // Without a two-piece step: halve the step towards best.
+    if (std::isnan(kink_promised)) candidate_ = best_ + 0.5 * (candidate_ - best_);
+    return true;
+  }
+
+  // Candidates until one is accepted (true) or the loop must stop (false).
+  bool search() noexcept {
     for (;;) {
-      point = candidate;
-      double c = 0.0;
-      const double before = now;
-      bool ok = problem.gauss_newton(point, c, g_out, H_out);
-      // The finiteness checks on the fixed-size copies: on the runtime-sized DecisionVector
-      // and DecisionMatrix they were loops, ~15 % of the solver's own instructions.
-      V g_fixed = best_g;
-      M H_fixed = best_H;
-      if (ok) {
-        g_fixed = g_out;
-        H_fixed = H_out;
-        ok = std::isfinite(c) && g_fixed.allFinite() && H_fixed.allFinite();
+      const Evaluation e = evaluate();
+      if (e.ok && e.c <= best_cost_) {
+        accept(e);
+        return true;
       }
-      ++info.linearizations;
-      if (budget) {
-        now = clock();
-        pass_us = now - before;
-      }
-      if (ok && c <= best_cost) {
-        const double previous_cost = best_cost;
-        best = candidate;
-        best_cost = c;
-        best_g = g_fixed;
-        best_H = H_fixed;
-        if (truncated) {
-          // Across the first switch: the old model is the adjacent piece's.
-          cut = piece;
-          have_cut = true;
-          cut_adjacent = true;
-        } else if (kink_candidate) {
-          const double modelled = std::max(piece.at(best), cut.at(best));
-          if (previous_cost - c > 2.0 * (previous_cost - modelled)) {
-            // The cost fell more than twice as far as the two-piece model said: it models no
-            // kink here (a stale cut), and best's own model takes over.
-            have_cut = false;
-            cut_adjacent = false;
-          } else if ((piece.gradient(best) - best_g).squaredNorm() > (cut.gradient(best) - best_g).squaredNorm()) {
-            // A two-piece step lands on the kink: the new best's model is that of one side, so
-            // the cut is whichever of the two old pieces models the other side, the one whose
-            // gradient at best differs more from best's.
-            cut = piece;
-          }
-        }
-        piece = QuadraticPiece<V, M>{best, best_cost, best_g, best_H};
-        break;
-      }
-      // The model overpromised (a saturation switched, or the prediction left the domain).
-      double kink_promised = std::numeric_limits<double>::quiet_NaN();
-      const bool rejected_kink_candidate = kink_candidate;
-      const bool rejected_plain = !kink_candidate && !truncated && first_switch < 1.0;
-      const double past = std::min(1.0, first_switch * (1.0 + kSwitchMargin) + 1e-9);
-      first_switch = 1.0;  // the switch was that of the plain step: halvings do not truncate
-      kink_candidate = false;
-      if (kink_steps && rejected_plain && past < 0.5 && ok) {
-        // A plain step that switched saturations: the next candidate goes just past the first
-        // switch, where the point is modelled by the adjacent piece, which either is better
-        // (and becomes best, the old model the cut) or becomes the cut. (From halfway on,
-        // halving does as well.)
-        if (must_stop()) return;
-        candidate = best + past * (candidate - best);
-        truncated = true;
-        continue;
-      }
-      if (kink_steps && ok) {
-        // A rejected two-piece step keeps the adjacency of the cut it used; a plain one that
-        // switched nothing models no kink.
-        cut_adjacent = truncated || (rejected_kink_candidate && cut_adjacent);
-        cut = QuadraticPiece<V, M>{candidate, c, g_fixed, H_fixed};
-        have_cut = true;
-        // One two-piece step per rejected step: when it fails too, halving takes over (it always
-        // ends in a decrease, the model being exact to first order at best).
-        if (!rejected_kink_candidate && cut_usable()) kink_promised = two_piece_candidate();
-        // The kink test here sees the switches of the rejected point: it may run when that
-        // point lies well inside best's neighbourhood.
-        if (cut_adjacent && (cut.x0 - best).cwiseAbs().maxCoeff() <= 0.5 * kKinkRadius && kink_claim(kink_promised)) {
-          info.status = SolverStatus::kConverged;
-          info.kink = true;
-          return;
-        }
-      }
-      if (must_stop()) return;
-      truncated = false;
-      // Without a two-piece step: halve the step towards best.
-      if (std::isnan(kink_promised)) candidate = best + 0.5 * (candidate - best);
+      if (!reject(e)) return false;
     }
   }
+
+  const FastGradientSettings& s_;
+  MonotonicClock clock_;
+  double start_;
+  BoxProblem& problem_;
+  const V& lower_;
+  const V& upper_;
+  V& best_;
+  double& best_cost_;
+  V best_g_;
+  M best_H_;
+  SolveInfo& info_;
+  int n_;
+  bool budget_;
+  double now_ = 0.0;
+  double pass_us_ = 0.0;  // duration of the last linearization
+  DecisionVector point_, g_out_;
+  DecisionMatrix H_out_;
+  V candidate_, D_;
+  bool kink_steps_;
+  QuadraticPiece<V, M> piece_;  // best's model
+  QuadraticPiece<V, M> cut_;    // the far side's model
+  bool have_cut_ = false;
+  // The cut models the piece adjacent to best's across one switch (it was evaluated just
+  // across the first switch of a step, or is a model of that piece): only then may the kink
+  // test declare convergence.
+  bool cut_adjacent_ = false;
+  bool truncated_ = false;       // the candidate is a step truncated just past its first switch
+  bool kink_candidate_ = false;  // the candidate is a two-piece step
+  double first_switch_ = 1.0;    // the fraction of the plain step at its first switch
+};
+
+template <class V, class M>
+void gauss_newton_loop(const FastGradientSettings& s, MonotonicClock clock, double start, BoxProblem& problem,
+                       const V& lower, const V& upper, V& best, double& best_cost, const V& best_g, const M& best_H,
+                       SolveInfo& info) noexcept {
+  GaussNewtonLoop<V, M>(s, clock, start, problem, lower, upper, best, best_cost, best_g, best_H, info).run();
 }
 
 }  // namespace
