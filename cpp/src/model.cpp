@@ -93,14 +93,10 @@ ModelStatus Model::jacobian(const Vec4& X, Mat4& Jm) const noexcept {
 }
 
 ModelStatus Model::jdot_xdot(const Vec4& X, const Vec4& Xd, Vec4& out) const noexcept {
-  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
-  detail::ChainGeometry<double> geo;
-  const ModelStatus s = geometry(X, geo);
+  detail::VelocityKinematics k;
+  const ModelStatus s = detail::velocity_kinematics(c_, X, Xd, k);
   if (s != ModelStatus::kOk) return s;
-  Mat4 Jm;
-  detail::jacobian_from(geo, Jm);
-  const Vec4 qd = Jm * Xd;
-  detail::jdot_xdot_from(c_, geo, Xd, qd, out);
+  out = k.jdot_xd;
   return ModelStatus::kOk;
 }
 
@@ -264,19 +260,14 @@ ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, Vec4& q, Vec4& qd
 
 ModelStatus Model::joint_motion(const Vec4& X, const Vec4& Xd, const Vec4& Xdd, Vec4& q, Vec4& qd,
                                 Vec4& qdd) const noexcept {
-  if (!Xd.allFinite() || !Xdd.allFinite()) return ModelStatus::kNotFinite;
-  detail::ChainGeometry<double> geo;
-  const ModelStatus s = geometry(X, geo);
+  if (!Xdd.allFinite()) return ModelStatus::kNotFinite;
+  detail::VelocityKinematics k;
+  const ModelStatus s = detail::velocity_kinematics(c_, X, Xd, k);
   if (s != ModelStatus::kOk) return s;
-  Mat4 Jm;
-  detail::jacobian_from(geo, Jm);
-  const Vec4 v = Jm * Xd;
-  Vec4 jdx;
-  detail::jdot_xdot_from(c_, geo, Xd, v, jdx);
-  q = geo.q;
-  qd = v;
-  qdd.noalias() = Jm * Xdd;
-  qdd += jdx;
+  q = k.geo.q;
+  qd = k.qd;
+  qdd.noalias() = k.Jm * Xdd;
+  qdd += k.jdot_xd;
   return ModelStatus::kOk;
 }
 
@@ -304,17 +295,13 @@ ModelStatus Model::forward_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& t
 }
 
 ModelStatus Model::joint_dynamics(const Vec4& X, const Vec4& Xd, JointDynamics& out) const noexcept {
-  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
-  detail::ChainGeometry<double> geo;
-  const ModelStatus s = geometry(X, geo);
+  detail::VelocityKinematics k;
+  const ModelStatus s = detail::velocity_kinematics(c_, X, Xd, k);
   if (s != ModelStatus::kOk) return s;
-  Mat4 Jm;
-  detail::jacobian_from(geo, Jm);
-  const Eigen::PartialPivLU<Mat4> lu(Jm);
+  const detail::ChainGeometry<double>& geo = k.geo;
+  const Vec4& jdx = k.jdot_xd;
+  const Eigen::PartialPivLU<Mat4> lu(k.Jm);
   const Mat4 Jinv = lu.inverse();
-  const Vec4 qd = Jm * Xd;
-  Vec4 jdx;
-  detail::jdot_xdot_from(c_, geo, Xd, qd, jdx);
   out.M.noalias() = Jinv.transpose() * c_.M_tot * Jinv;
   out.M.diagonal().array() += c_.I_tot;
   out.Nqd.noalias() = -(Jinv.transpose() * (c_.M_tot * (Jinv * jdx)));
@@ -328,21 +315,18 @@ ModelStatus Model::joint_dynamics(const Vec4& X, const Vec4& Xd, JointDynamics& 
 
 ModelStatus Model::inverse_dynamics(const Vec4& X, const Vec4& Xd, const Vec4& Xdd,
                                     Vec4& tau) const noexcept {
-  if (!Xd.allFinite() || !Xdd.allFinite()) return ModelStatus::kNotFinite;
-  detail::ChainGeometry<double> geo;
-  const ModelStatus s = geometry(X, geo);
+  if (!Xdd.allFinite()) return ModelStatus::kNotFinite;
+  detail::VelocityKinematics k;
+  const ModelStatus s = detail::velocity_kinematics(c_, X, Xd, k);
   if (s != ModelStatus::kOk) return s;
-  Mat4 Jm;
-  detail::jacobian_from(geo, Jm);
-  const Vec4 qd = Jm * Xd;
-  Vec4 jdx;
-  detail::jdot_xdot_from(c_, geo, Xd, qd, jdx);
+  const Mat4& Jm = k.Jm;
+  const Vec4& jdx = k.jdot_xd;
   // Γ = I_tot q̈ + G_q + J_m^-T (M_tot Ẍ + G_X), q̈ = J_m Ẍ + J̇_m Ẋ
   const Vec4 plate_force = c_.M_tot * Xdd + c_.G_X;
   const Vec4 reflected = Jm.transpose().partialPivLu().solve(plate_force);
   const Vec4 qdd = Jm * Xdd + jdx;
   for (int i = 0; i < 4; ++i) {
-    tau[i] = c_.I_tot * qdd[i] - c_.gq * geo.cos_q[i] + reflected[i];
+    tau[i] = c_.I_tot * qdd[i] - c_.gq * k.geo.cos_q[i] + reflected[i];
   }
   return tau.allFinite() ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
 }

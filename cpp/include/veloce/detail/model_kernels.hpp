@@ -208,6 +208,26 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
   }
 }
 
+//! What Model's joint-space functions start from at a regular pose X moving with Ẋ.
+struct VelocityKinematics {
+  ChainGeometry<double> geo;  //!< regular_chain_geometry at X
+  Mat4 Jm;                    //!< J_m = B⁻¹ A
+  Vec4 qd;                    //!< q̇ = J_m Ẋ
+  Vec4 jdot_xd;               //!< J̇_m Ẋ
+};
+
+//! The geometry at X (both singularity tests), J_m, q̇ and J̇_m Ẋ; Ẋ not finite: kNotFinite.
+inline ModelStatus velocity_kinematics(const ModelConstants& c, const Vec4& X, const Vec4& Xd,
+                                       VelocityKinematics& k) noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  const ModelStatus s = regular_chain_geometry(c, X, k.geo);
+  if (s != ModelStatus::kOk) return s;
+  jacobian_from(k.geo, k.Jm);
+  k.qd.noalias() = k.Jm * Xd;
+  jdot_xdot_from(c, k.geo, Xd, k.qd, k.jdot_xd);
+  return ModelStatus::kOk;
+}
+
 //! Cartesian dynamics split as M_c Ẍ = J_m^T Γ + h (docs/model.md §3):
 //! M_c = M_tot + I_tot J_m^T J_m,  h = -J_m^T (I_tot J̇_m Ẋ + G_q) - G_X.
 template <class S>
