@@ -176,7 +176,9 @@ class GaussNewtonLoop {
     info_.iteration_bound = 0;
   }
 
-  void run() noexcept {
+  // Inlined into its caller, as the one function it replaces was: a call here cost ~1 % of an
+  // N_p = 1 step's instructions.
+  [[gnu::always_inline]] inline void run() noexcept {
     for (;;) {
       if (converged_at_best()) return;
       // At the cap the model's tests below still run (they need no evaluation).
