@@ -10,10 +10,10 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
-#include <utility>
 
 #include <Eigen/LU>
 
+#include <veloce/detail/dense_linear_algebra.hpp>
 #include <veloce/params.hpp>
 #include <veloce/status.hpp>
 #include <veloce/types.hpp>
@@ -51,12 +51,6 @@ constexpr double kParallelSingularityTol = 1e-9;  //!< |det A| / prod of row nor
 
 namespace detail {
 
-inline double value_of(double x) { return x; }
-template <class S>
-double value_of(const S& x) {
-  return x.value();
-}
-
 // atan2 for both scalars. Eigen's own AutoDiffScalar atan2 returns a heap-allocated
 // dynamic derivative, so the AD overload here keeps the caller's fixed-capacity type.
 inline double atan2_of(double y, double x) { return std::atan2(y, x); }
@@ -79,6 +73,11 @@ struct ChainGeometry {
   std::array<Vec3T<S>, 4> dB;     //!< dB_i/dq_i
   std::array<Vec3T<S>, 4> ddB;    //!< d^2B_i/dq_i^2
 };
+
+//! The serial-singularity test of one chain: |B_ii| = |n_i . dB_i| >= kSerialSingularityTol La Lf.
+inline bool serial_regular(const ModelConstants& c, double b_ii) noexcept {
+  return !(std::abs(b_ii) < kSerialSingularityTol * c.La * c.Lf);
+}
 
 //! Inverse kinematics and the pieces of J_m = B^-1 A at pose X (docs/model.md §2). With
 //! kJointAngles false the angles q themselves are not computed (out.q is left NaN): the
@@ -148,9 +147,7 @@ ModelStatus chain_geometry(const ModelConstants& c, const Vec4T<S>& X, ChainGeom
     out.A(i, 2) = n[2];
     out.A(i, 3) = c.delta[i] * c.k * n[2];
     out.b[i] = n.dot(dB);
-    if (std::abs(value_of(out.b[i])) < kSerialSingularityTol * c.La * c.Lf) {
-      return ModelStatus::kSerialSingularity;
-    }
+    if (!serial_regular(c, value_of(out.b[i]))) return ModelStatus::kSerialSingularity;
   }
   return ModelStatus::kOk;
 }
@@ -170,19 +167,24 @@ void jacobian_from(const ChainGeometry<S>& geo, Mat4T<S>& Jm, Vec4T<S>* inv_b = 
   }
 }
 
-//! |det A| / prod ||A_i||: below kParallelSingularityTol the plate loses a DOF.
-inline double parallel_conditioning(const Mat4& A) {
-  double norms = 1.0;
-  for (int i = 0; i < 4; ++i) norms *= A.row(i).norm();
-  return norms > 0.0 ? std::abs(A.determinant()) / norms : 0.0;
-}
-
-//! parallel_conditioning(A) >= kParallelSingularityTol, squared: no square roots.
-inline bool parallel_regular(const Mat4& A) {
+//! The parallel-singularity test, the one of the library (the model, its forward kinematics and
+//! the plant): |det A| / prod ||A_i|| >= kParallelSingularityTol, compared squared (no square
+//! roots); below it the plate loses a DOF. det is A's determinant, from whichever factors the
+//! caller holds (forward kinematics: its LU).
+inline bool parallel_regular(const Mat4& A, double det) noexcept {
   double norms2 = 1.0;
   for (int i = 0; i < 4; ++i) norms2 *= A.row(i).squaredNorm();
-  const double det = A.determinant();
   return det * det >= kParallelSingularityTol * kParallelSingularityTol * norms2 && norms2 > 0.0;
+}
+
+inline bool parallel_regular(const Mat4& A) noexcept { return parallel_regular(A, A.determinant()); }
+
+//! chain_geometry at a regular pose: both singularity tests (Model::geometry, the plant's
+//! dynamics). Out of reach, singular or not finite: the status says which.
+inline ModelStatus regular_chain_geometry(const ModelConstants& c, const Vec4& X, ChainGeometry<double>& geo) noexcept {
+  const ModelStatus s = chain_geometry(c, X, geo);
+  if (s != ModelStatus::kOk) return s;
+  return parallel_regular(geo.A) ? ModelStatus::kOk : ModelStatus::kParallelSingularity;
 }
 
 //! J̇_m Ẋ = B^-1 (Ȧ Ẋ - Ḃ q̇) (docs/model.md §2), given q̇ = J_m Ẋ.
@@ -206,107 +208,24 @@ void jdot_xdot_from(const ModelConstants& c, const ChainGeometry<S>& geo, const 
   }
 }
 
-//! The LU factors of a 4x4 matrix by Gaussian elimination with partial pivoting: the
-//! operations of Eigen's PartialPivLU (same pivots, same divisions, the same order of every
-//! sum, so the same bits; the closed loop amplifies rounding-level differences through the
-//! encoder quantization) written out for 4x4, where Eigen runs its generic loops. Factored
-//! once, the matrix serves several right-hand sides (forward kinematics: the Newton steps
-//! and Ẋ = A⁻¹Bq̇ of later steps at the same pose).
-struct Lu4 {
-  Mat4 lu = Mat4::Identity();  //!< unit L below the diagonal, U on and above it
-  std::array<int, 3> swaps{};  //!< row swapped with row k at elimination step k
+//! What Model's joint-space functions start from at a regular pose X moving with Ẋ.
+struct VelocityKinematics {
+  ChainGeometry<double> geo;  //!< regular_chain_geometry at X
+  Mat4 Jm;                    //!< J_m = B⁻¹ A
+  Vec4 qd;                    //!< q̇ = J_m Ẋ
+  Vec4 jdot_xd;               //!< J̇_m Ẋ
 };
 
-inline void lu4_factor(const Mat4& A, Lu4& f) noexcept {
-  f.lu = A;
-  Mat4& M = f.lu;
-  for (int k = 0; k < 3; ++k) {  // the last pivot needs no elimination
-    int pivot = k;
-    double best = std::abs(M(k, k));
-    for (int i = k + 1; i < 4; ++i) {
-      const double v = std::abs(M(i, k));
-      if (v > best) {
-        best = v;
-        pivot = i;
-      }
-    }
-    f.swaps[k] = pivot;
-    if (best != 0.0) {
-      if (pivot != k) M.row(k).swap(M.row(pivot));
-      for (int i = k + 1; i < 4; ++i) M(i, k) /= M(k, k);
-    }
-    for (int i = k + 1; i < 4; ++i) {
-      for (int j = k + 1; j < 4; ++j) M(i, j) -= M(i, k) * M(k, j);
-    }
-  }
-}
-
-//! x with A x = b from the factors. A singular A gives non-finite entries, as PartialPivLU
-//! does; callers test allFinite().
-inline Vec4 lu4_solve(const Lu4& f, Vec4 b) noexcept {
-  const Mat4& A = f.lu;
-  for (int k = 0; k < 3; ++k) std::swap(b[k], b[f.swaps[k]]);
-  // L y = P b and U x = y row by row, each row's sum split in halves as Eigen's unrolled
-  // triangular solve adds it: a + (b + c) for three terms.
-  b[1] -= A(1, 0) * b[0];
-  b[2] -= A(2, 0) * b[0] + A(2, 1) * b[1];
-  b[3] -= A(3, 0) * b[0] + (A(3, 1) * b[1] + A(3, 2) * b[2]);
-  b[3] /= A(3, 3);
-  b[2] -= A(2, 3) * b[3];
-  b[2] /= A(2, 2);
-  b[1] -= A(1, 2) * b[2] + A(1, 3) * b[3];
-  b[1] /= A(1, 1);
-  b[0] -= A(0, 1) * b[1] + (A(0, 2) * b[2] + A(0, 3) * b[3]);
-  b[0] /= A(0, 0);
-  return b;
-}
-
-//! det A from its factors (the product of U's diagonal, signed by the row swaps).
-inline double lu4_determinant(const Lu4& f) noexcept {
-  double det = f.lu(0, 0) * f.lu(1, 1) * f.lu(2, 2) * f.lu(3, 3);
-  for (int k = 0; k < 3; ++k) {
-    if (f.swaps[k] != k) det = -det;
-  }
-  return det;
-}
-
-//! Solves A x = b (lu4_factor then lu4_solve): about 200 instructions against Eigen's 690.
-inline Vec4 solve4(const Mat4& A, const Vec4& b) noexcept {
-  Lu4 f;
-  lu4_factor(A, f);
-  return lu4_solve(f, b);
-}
-
-//! Cholesky factor L (lower) of a symmetric positive definite 4x4 matrix. False when not SPD.
-template <class S>
-bool cholesky4(const Mat4T<S>& A, Mat4T<S>& L) {
-  using std::sqrt;
-  L.setZero();
-  for (int j = 0; j < 4; ++j) {
-    S d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(value_of(d) > 0.0)) return false;
-    L(j, j) = sqrt(d);
-    for (int i = j + 1; i < 4; ++i) {
-      S s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s / L(j, j);
-    }
-  }
-  return true;
-}
-
-//! Solves L L^T x = b in place.
-template <class S>
-void cholesky4_solve(const Mat4T<S>& L, Vec4T<S>& x) {
-  for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < i; ++k) x[i] -= L(i, k) * x[k];
-    x[i] /= L(i, i);
-  }
-  for (int i = 3; i >= 0; --i) {
-    for (int k = i + 1; k < 4; ++k) x[i] -= L(k, i) * x[k];
-    x[i] /= L(i, i);
-  }
+//! The geometry at X (both singularity tests), J_m, q̇ and J̇_m Ẋ; Ẋ not finite: kNotFinite.
+inline ModelStatus velocity_kinematics(const ModelConstants& c, const Vec4& X, const Vec4& Xd,
+                                       VelocityKinematics& k) noexcept {
+  if (!Xd.allFinite()) return ModelStatus::kNotFinite;
+  const ModelStatus s = regular_chain_geometry(c, X, k.geo);
+  if (s != ModelStatus::kOk) return s;
+  jacobian_from(k.geo, k.Jm);
+  k.qd.noalias() = k.Jm * Xd;
+  jdot_xdot_from(c, k.geo, Xd, k.qd, k.jdot_xd);
+  return ModelStatus::kOk;
 }
 
 //! Cartesian dynamics split as M_c Ẍ = J_m^T Γ + h (docs/model.md §3):
