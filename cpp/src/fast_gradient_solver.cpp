@@ -20,21 +20,7 @@ bool finite(double cost, const DecisionVector& g) noexcept { return std::isfinit
 
 }  // namespace
 
-const char* to_string(SolverStatus status) noexcept {
-  switch (status) {
-    case SolverStatus::kConverged:
-      return "converged";
-    case SolverStatus::kMaxIterations:
-      return "max_iterations";
-    case SolverStatus::kTimeLimit:
-      return "time_limit";
-    case SolverStatus::kNotFinite:
-      return "not_finite";
-    case SolverStatus::kFailure:
-      return "failure";
-  }
-  return "unknown";
-}
+const char* to_string(SolverStatus status) noexcept { return enum_name(status); }
 
 std::string FastGradientSettings::validation_error() const {
   std::ostringstream msg;

@@ -8,21 +8,7 @@
 
 namespace veloce {
 
-const char* to_string(ControllerStatus status) noexcept {
-  switch (status) {
-    case ControllerStatus::kOk:
-      return "ok";
-    case ControllerStatus::kMaxIterations:
-      return "max_iterations";
-    case ControllerStatus::kTimeLimit:
-      return "time_limit";
-    case ControllerStatus::kSolverFailure:
-      return "solver_failure";
-    case ControllerStatus::kFault:
-      return "fault";
-  }
-  return "unknown";
-}
+const char* to_string(ControllerStatus status) noexcept { return enum_name(status); }
 
 std::string PdSettings::validation_error() const {
   std::ostringstream msg;

@@ -176,15 +176,7 @@ void integrate(double dt, double s_dot, double u, double& ds, double& s_dot_end,
 
 }  // namespace
 
-const char* to_string(TimeScalingStatus status) noexcept {
-  switch (status) {
-    case TimeScalingStatus::kNominal: return "NOMINAL";
-    case TimeScalingStatus::kScaled: return "SCALED";
-    case TimeScalingStatus::kSaturated: return "SATURATED";
-    case TimeScalingStatus::kHolding: return "HOLDING";
-  }
-  return "UNKNOWN";
-}
+const char* to_string(TimeScalingStatus status) noexcept { return enum_name(status); }
 
 std::string TimeScalingSettings::validation_error() const {
   std::ostringstream msg;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include <veloce/controller.hpp>
@@ -13,22 +14,18 @@ namespace veloce::harness {
 
 namespace {
 
-constexpr ControllerStatus kStatuses[kStatusCount] = {ControllerStatus::kOk, ControllerStatus::kMaxIterations,
-                                                      ControllerStatus::kTimeLimit, ControllerStatus::kSolverFailure,
-                                                      ControllerStatus::kFault};
-
 void summary(JsonWriter& w, const char* name, const Summary& s) {
-  w.key(name)
-      .begin_object()
-      .field("count", s.count)
-      .field("min", s.min)
-      .field("mean", s.mean)
-      .field("p50", s.p50)
-      .field("p99", s.p99)
-      .field("p99_9", s.p99_9)
-      .field("p99_99", s.p99_99)
-      .field("max", s.max)
-      .end_object();
+  w.key(name);
+  write_fields(w, s);  // Summary's field list
+}
+
+// Every field of a result record's list but `skip` (already written), into the open object.
+template <class R>
+void write_result_fields(JsonWriter& w, const R& r, const char* skip) {
+  detail::JsonFieldWriter fields{w};
+  visit_fields(r, [&](const char* name, const auto& member, const FieldDoc& doc) {
+    if (std::strcmp(name, skip) != 0) fields(name, member, doc);
+  });
 }
 
 void optional_string(JsonWriter& w, const char* name, const std::string& s) {
@@ -95,19 +92,14 @@ void write_time_scaling(JsonWriter& w, const Report& r) {
   }
   write_time_scaling_settings(w, tr);
   w.field("path_cycles", tr.path_cycles).field("max_cycles", tr.max_cycles);
-  w.field("completed", m.completed);
-  w.field("nominal_duration_s", m.nominal_duration_s);
-  w.field("time_lost_s", m.time_lost_s);  // null when the run did not cover the path
-  w.field("reference_duration_s", tr.reference_duration_s);  // the two below are over the covered path
-  w.field("planned_duration_s", m.planned_duration_s);
-  w.field("time_optimal_duration_s", m.time_optimal_duration_s);
+  // The governor's figures by TimeScalingMetrics' field list, as SimResult.time_scaling has them
+  // (time_lost_s null when the run did not cover the path; the planned and time-optimal
+  // durations are over the covered path, reference_duration_s is the whole reference's).
+  write_result_fields(w, m, "enabled");
+  w.field("reference_duration_s", tr.reference_duration_s);
   w.field("feasible", tr.feasible);
   w.field("hold_at_s", tr.hold_at_s);  // null (inf) when feasible
-  w.field("min_path_speed", m.min_path_speed);
-  w.field("slowed_share", m.slowed_share);
-  w.field("saturated_share", m.saturated_share);
-  w.field("holding_steps", m.holding_steps);
-  w.key("step_us")
+  w.key("step_us")  // compute_p50_us, compute_p99_us and compute_max_us again, under their first names
       .begin_object()
       .field("median", m.compute_p50_us)
       .field("p99", m.compute_p99_us)
@@ -330,7 +322,7 @@ void write_json(const Report& r, std::ostream& out) {
   w.key("controller_stats").begin_object();
   summary(w, "iterations", st.iterations);
   w.key("status_counts").begin_object();
-  for (int i = 0; i < kStatusCount; ++i) w.field(to_string(kStatuses[i]), st.status_counts[static_cast<std::size_t>(i)]);
+  for (const auto& n : enum_names(ControllerStatus{})) w.field(n.name, st.status_counts[static_cast<std::size_t>(n.value)]);
   w.end_object().end_object();
 
   w.key("tracking")
@@ -458,10 +450,9 @@ void write_summary(const Report& r, std::ostream& out) {
     out << ts.str();
   }
   out << "  controller: iterations mean " << st.iterations.mean << ", max " << st.iterations.max << "; status";
-  for (int i = 0; i < kStatusCount; ++i) {
-    if (st.status_counts[static_cast<std::size_t>(i)] > 0) {
-      out << ' ' << to_string(kStatuses[i]) << ' ' << st.status_counts[static_cast<std::size_t>(i)];
-    }
+  for (const auto& n : enum_names(ControllerStatus{})) {
+    const long count = st.status_counts[static_cast<std::size_t>(n.value)];
+    if (count > 0) out << ' ' << n.name << ' ' << count;
   }
   out << "\n";
   if (r.loop.plant_stepped) {

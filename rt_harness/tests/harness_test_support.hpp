@@ -2,7 +2,12 @@
 // Options and system calls the harness tests share: short runs under SCHED_OTHER that touch
 // no machine-wide setting, whoever runs them.
 
+#include <cctype>
 #include <cerrno>
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
 
 #include <veloce/harness/options.hpp>
 #include <veloce/harness/realtime.hpp>
@@ -39,6 +44,37 @@ inline SystemCalls refusing_calls() {
   c.set_fifo = [](int) { return EPERM; };
   c.set_affinity = [](int) { return EINVAL; };
   return c;
+}
+
+// The text of the JSON value of "key": up to the next comma or closing brace at its level.
+inline std::string json_value(const std::string& json, const std::string& object, const std::string& key) {
+  const std::size_t at = json.find("\"" + object + "\": {");
+  if (at == std::string::npos) return "<no object " + object + ">";
+  const std::size_t k = json.find("\"" + key + "\": ", at);
+  if (k == std::string::npos) return "<no key " + key + ">";
+  const std::size_t b = k + key.size() + 4;
+  std::size_t e = b;
+  int depth = 0;
+  for (; e < json.size(); ++e) {
+    const char c = json[e];
+    if (c == '{' || c == '[') ++depth;
+    if (c == '}' || c == ']') {
+      if (depth == 0) break;
+      --depth;
+    }
+    if (c == ',' && depth == 0) break;
+  }
+  std::string v = json.substr(b, e - b);
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.back()))) v.pop_back();
+  return v;
+}
+
+inline double json_number(const std::string& json, const std::string& object, const std::string& key) {
+  const std::string v = json_value(json, object, key);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  EXPECT_TRUE(end != v.c_str() && *end == '\0') << key << ": " << v;
+  return x;
 }
 
 }  // namespace veloce::harness::testing

@@ -1,6 +1,8 @@
 // Order statistics, the histogram, and the statistics of synthetic records with known answers.
 
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -8,7 +10,11 @@
 #include <veloce/controller.hpp>
 
 #include <veloce/harness/histogram.hpp>
+#include <veloce/harness/report.hpp>
+#include <veloce/harness/settings_io.hpp>
 #include <veloce/harness/statistics.hpp>
+
+#include "harness_test_support.hpp"
 
 namespace vh = veloce::harness;
 
@@ -162,4 +168,26 @@ TEST(LoopStatistics, LatencyBeyondTheHistogramOverflows) {
   EXPECT_EQ(st.histogram.overflow(), 1);
   EXPECT_EQ(st.histogram.total(), 10);
   EXPECT_DOUBLE_EQ(st.histogram.max_overflow_us(), 2000.0);
+}
+
+// The report's Summary objects and status counts come from Summary's field list and
+// ControllerStatus' enum_names: every field and every status is there, with its value.
+TEST(Report, EverySummaryFieldAndEveryStatusIsInTheReport) {
+  vh::Report report;
+  report.stats.tet_us = vh::summarize({3.0, 1.0, 2.0, 8.5});
+  for (std::size_t i = 0; i < report.stats.status_counts.size(); ++i) report.stats.status_counts[i] = static_cast<long>(10 + i);
+  std::ostringstream out;
+  vh::write_json(report, out);
+  const std::string json = out.str();
+  int fields = 0;
+  visit_fields(report.stats.tet_us, [&](const char* name, const auto& member, const veloce::FieldDoc&) {
+    EXPECT_EQ(vh::testing::json_value(json, "tet_us", name), vh::fields_json(member)) << name;
+    ++fields;
+  });
+  EXPECT_GT(fields, 0);
+  for (const auto& n : enum_names(veloce::ControllerStatus{})) {
+    EXPECT_EQ(vh::testing::json_value(json, "status_counts", n.name),
+              std::to_string(report.stats.status_counts[static_cast<std::size_t>(n.value)]))
+        << n.name;
+  }
 }

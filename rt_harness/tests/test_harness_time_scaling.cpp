@@ -30,12 +30,15 @@
 #include <veloce/harness/loop.hpp>
 #include <veloce/harness/options.hpp>
 #include <veloce/harness/report.hpp>
+#include <veloce/harness/settings_io.hpp>
 
 #include "alloc_counter.hpp"
 #include "harness_test_support.hpp"
 
 namespace vh = veloce::harness;
 using veloce::Vec4;
+using veloce::harness::testing::json_number;
+using veloce::harness::testing::json_value;
 
 namespace {
 
@@ -75,37 +78,6 @@ vh::LoopConfig config_for(long cycles, long path_cycles = 0) {
   c.path_cycles = path_cycles;
   c.start_delay_ns = 0;
   return c;
-}
-
-// The text of the JSON value of "key": up to the next comma or closing brace at its level.
-std::string json_value(const std::string& json, const std::string& object, const std::string& key) {
-  const std::size_t at = json.find("\"" + object + "\": {");
-  if (at == std::string::npos) return "<no object " + object + ">";
-  const std::size_t k = json.find("\"" + key + "\": ", at);
-  if (k == std::string::npos) return "<no key " + key + ">";
-  const std::size_t b = k + key.size() + 4;
-  std::size_t e = b;
-  int depth = 0;
-  for (; e < json.size(); ++e) {
-    const char c = json[e];
-    if (c == '{' || c == '[') ++depth;
-    if (c == '}' || c == ']') {
-      if (depth == 0) break;
-      --depth;
-    }
-    if (c == ',' && depth == 0) break;
-  }
-  std::string v = json.substr(b, e - b);
-  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.back()))) v.pop_back();
-  return v;
-}
-
-double json_number(const std::string& json, const std::string& object, const std::string& key) {
-  const std::string v = json_value(json, object, key);
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  EXPECT_TRUE(end != v.c_str() && *end == '\0') << key << ": " << v;
-  return x;
 }
 
 std::string write_config(const std::string& name, const std::string& text) {
@@ -218,6 +190,14 @@ TEST(HarnessTimeScaling, WithTheGovernorTheLoopCoversTheFastCycleWithoutATripOrA
   EXPECT_DOUBLE_EQ(json_number(json, "step_us", "median"), ts.compute_p50_us);
   EXPECT_DOUBLE_EQ(json_number(json, "step_us", "p99"), ts.compute_p99_us);
   EXPECT_DOUBLE_EQ(json_number(json, "step_us", "max"), ts.compute_max_us);
+  // Every field of TimeScalingMetrics' list is in the object, with the loop's value written as
+  // the report writes numbers (SimResult.time_scaling has the same keys: test_result_fields.py).
+  int fields = 0;
+  visit_fields(ts, [&](const char* name, const auto& member, const veloce::FieldDoc&) {
+    EXPECT_EQ(json_value(json, "time_scaling", name), vh::fields_json(member)) << name;
+    ++fields;
+  });
+  EXPECT_GT(fields, 0);
   vh::write_summary(report, summary);
   EXPECT_NE(summary.str().find("time scaling: " + std::to_string(run.path_cycles) + " cycles of path covered"),
             std::string::npos)

@@ -3,7 +3,10 @@
 //! fast gradient solver (the paper's) and the NLopt backends share this interface, so the
 //! same parameterized NMPC runs with either.
 
+#include <array>
+
 #include <veloce/box_qp.hpp>
+#include <veloce/field_list.hpp>
 #include <veloce/parameterization.hpp>
 
 namespace veloce {
@@ -76,6 +79,16 @@ enum class SolverStatus {
   kFailure,         //!< the solver itself failed (e.g. an NLopt error or roundoff)
 };
 
+//! The one spelling of each SolverStatus (to_string, result dicts and reports).
+constexpr std::array<EnumName<SolverStatus>, 5> enum_names(SolverStatus) {
+  return {{{"converged", SolverStatus::kConverged},
+           {"max_iterations", SolverStatus::kMaxIterations},
+           {"time_limit", SolverStatus::kTimeLimit},
+           {"not_finite", SolverStatus::kNotFinite},
+           {"failure", SolverStatus::kFailure}}};
+}
+
+//! enum_name(status): "converged", "max_iterations", ...
 const char* to_string(SolverStatus status) noexcept;
 
 //! Per-solve information record.
@@ -89,6 +102,19 @@ struct SolveInfo {
   int linearizations = 0;               //!< Gauss–Newton models formed (problem evaluations with H)
   bool kink = false;                    //!< converged by the two-piece (kink) test (fast_gradient_solver.hpp)
 };
+
+//! SolveInfo's field list (field_list.hpp).
+template <class S, class V, field_list_for<S, SolveInfo> = 0>
+void visit_fields(S& s, V&& v) {
+  v("status", s.status, field_doc("the solve's SolverStatus"));
+  v("iterations", s.iterations, field_doc("gradient steps taken"));
+  v("cost", s.cost, field_doc("J at the returned point"));
+  v("projected_gradient_norm", s.projected_gradient_norm, field_doc("L max |p - Proj(p - grad J/L)| at the last step"));
+  v("lipschitz", s.lipschitz, field_doc("L used (gradient methods), else 0"));
+  v("iteration_bound", s.iteration_bound, field_doc("a-priori bound on iterations (-1: no certificate)"));
+  v("linearizations", s.linearizations, field_doc("Gauss-Newton models formed"));
+  v("kink", s.kink, field_doc("converged by the two-piece (kink) test"));
+}
 
 //! A solver of BoxProblems. solve() is on the real-time path of the controllers that use it:
 //! noexcept and bounded; whether it allocates is the implementation's promise (the fast

@@ -2,8 +2,10 @@
 //! The interface every controller of veloce-rt implements, so that the closed-loop
 //! simulation, the benchmarks and the real-time harness can run any of them.
 
+#include <array>
 #include <limits>
 
+#include <veloce/field_list.hpp>
 #include <veloce/reference.hpp>
 #include <veloce/types.hpp>
 
@@ -24,6 +26,17 @@ enum class ControllerStatus {
   kFault,             //!< bad measurement or model failure: safe torque (zero), latched until reset()
 };
 
+//! The one spelling of each ControllerStatus: to_string, the harness report's status counts,
+//! the Python enum (upper case: ControllerStatus.MAX_ITERATIONS) and the result dicts.
+constexpr std::array<EnumName<ControllerStatus>, 5> enum_names(ControllerStatus) {
+  return {{{"ok", ControllerStatus::kOk},
+           {"max_iterations", ControllerStatus::kMaxIterations},
+           {"time_limit", ControllerStatus::kTimeLimit},
+           {"solver_failure", ControllerStatus::kSolverFailure},
+           {"fault", ControllerStatus::kFault}}};
+}
+
+//! enum_name(status): "ok", "max_iterations", ...
 const char* to_string(ControllerStatus status) noexcept;
 
 //! Per-step information record.
@@ -37,6 +50,17 @@ struct StepInfo {
   double projected_gradient_norm = 0;  //!< first-order optimality at the returned point
   double compute_us = 0.0;             //!< wall time of the step [µs]
 };
+
+//! StepInfo's field list (field_list.hpp): Controller.step()'s info dict in Python.
+template <class S, class V, field_list_for<S, StepInfo> = 0>
+void visit_fields(S& s, V&& v) {
+  v("status", s.status, field_doc("the step's ControllerStatus"));
+  v("iterations", s.iterations, field_doc("optimizer iterations (0 without optimizer)"));
+  v("iteration_bound", s.iteration_bound, field_doc("a-priori bound on iterations (-1: none; 0 without optimizer)"));
+  v("cost", s.cost, field_doc("optimal cost reached (0 without optimizer)"));
+  v("projected_gradient_norm", s.projected_gradient_norm, field_doc("first-order optimality at the returned point"));
+  v("compute_us", s.compute_us, field_doc("wall time of the step [us]"));
+}
 
 //! The readings a controller takes for a bad measurement and faults on (PdSettings'
 //! max_joint_angle and max_joint_velocity): what a fault's reason compares the measurement with.

@@ -18,7 +18,8 @@
 //!
 //! Field types the consumers understand: double, int, bool, std::uint64_t, std::string,
 //! Vec4, std::array<double, 4>, std::array<bool, 4>, an enum with enum_names() (below), and
-//! nested settings structs.
+//! nested settings structs; in result records also long and std::array<int, N> of counts by
+//! an enum's values (RunMetrics::status_counts, spelled by enum_names of ControllerStatus).
 
 #include <array>
 #include <cstdint>
@@ -36,6 +37,9 @@ struct FieldDoc {
   const char* flat = nullptr;  //!< the flat keyword spelling when it is not the name (Python, specs)
   bool infinity_allowed = false;  //!< +-inf is a value ("none"), and None / "inf" read as +inf
   std::string (*choices)() = nullptr;  //!< the valid values of a string field, for messages
+  //! Results only: the part of a record's output the field belongs to (RunMetrics' "steps":
+  //! SimResult.step_statistics() rather than metrics()); nullptr: the record's main part.
+  const char* section = nullptr;
 
   //! The flat keyword of this field (Python ExFastNmpcPd(observer=...), specs, TOML).
   constexpr FieldDoc flat_name(const char* name) const {
@@ -53,6 +57,12 @@ struct FieldDoc {
   constexpr FieldDoc allow_infinity() const {
     FieldDoc d = *this;
     d.infinity_allowed = true;
+    return d;
+  }
+  //! A result field in the named part of its record's output (FieldDoc::section).
+  constexpr FieldDoc in_section(const char* name) const {
+    FieldDoc d = *this;
+    d.section = name;
     return d;
   }
 };
@@ -117,6 +127,12 @@ bool enum_from_name(const std::string& name, E& out) noexcept {
     }
   }
   return false;
+}
+
+//! The number of values of an enum with enum_names().
+template <class E>
+constexpr std::size_t enum_count() noexcept {
+  return enum_names(E{}).size();
 }
 
 //! "a, b or c": the spellings of an enum, for messages.

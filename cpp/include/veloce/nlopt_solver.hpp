@@ -102,6 +102,17 @@ struct NloptResult {
   double max_violation = 0.0; //!< max(0, max_i c_i) at the returned point
 };
 
+//! NloptResult's field list (field_list.hpp).
+template <class S, class V, field_list_for<S, NloptResult> = 0>
+void visit_fields(S& s, V&& v) {
+  v("status", s.status, field_doc("the solve's SolverStatus"));
+  v("evaluations", s.evaluations, field_doc("cost evaluations"));
+  v("cost", s.cost, field_doc("J at the returned point (unscaled); NaN when none was finite"));
+  v("projected_gradient_norm", s.projected_gradient_norm, field_doc("L max |x - Proj(x - grad J/L)|, L = 1/scale"));
+  v("nlopt_code", s.nlopt_code, field_doc("NLopt's nlopt_result (negative: failure)"));
+  v("max_violation", s.max_violation, field_doc("max(0, max_i c_i) at the returned point"));
+}
+
 //! One NLopt algorithm on a fixed dimension; the nlopt::opt is created once, at construction.
 class NloptOptimizer {
  public:

@@ -9,13 +9,16 @@
 #include <string>
 
 #include <veloce/controller.hpp>
+#include <veloce/field_list.hpp>
 #include <veloce/log_histogram.hpp>
 #include <veloce/types.hpp>
 
 namespace veloce {
 
 //! The number of ControllerStatus values (kOk .. kFault).
-constexpr int kControllerStatusCount = static_cast<int>(ControllerStatus::kFault) + 1;
+constexpr int kControllerStatusCount = static_cast<int>(enum_count<ControllerStatus>());
+static_assert(kControllerStatusCount == static_cast<int>(ControllerStatus::kFault) + 1,
+              "enum_names(ControllerStatus) spells every value");
 
 //! How the accumulator judges saturation and electrical energy.
 struct RunMetricsSettings {
@@ -75,6 +78,45 @@ struct RunMetrics {
   //! nearest-rank values (LogHistogram::kRelativeResolution) [µs]; NaN without steps.
   double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_p99_9_us = 0.0;
 };
+
+//! RunMetrics' field list (field_list.hpp): SimResult.metrics() is its main part, every value a
+//! number; SimResult.step_statistics() its "steps" section (the controller's StepInfo figures,
+//! timings among them). Names are the dict keys: snake_case, the unit last.
+template <class S, class V, field_list_for<S, RunMetrics> = 0>
+void visit_fields(S& s, V&& v) {
+  v("steps", s.steps, field_doc("control periods simulated"));
+  v("duration_s", s.duration_s, field_doc("steps T_e [s]"));
+  v("rmse_tra_mm", s.rmse_tra_mm, field_doc("RMSE of the measured translation error, eq. (14) [mm]"));
+  v("rmse_rot_deg", s.rmse_rot_deg, field_doc("RMSE of the measured rotation error, eq. (15) [deg]"));
+  v("rmse_q_deg", s.rmse_q_deg, field_doc("RMSE of the measured joint error, eq. (16) [deg]"));
+  v("true_rmse_tra_mm", s.true_rmse_tra_mm, field_doc("RMSE of the true translation error [mm]"));
+  v("true_rmse_rot_deg", s.true_rmse_rot_deg, field_doc("RMSE of the true rotation error [deg]"));
+  v("true_rmse_q_deg", s.true_rmse_q_deg, field_doc("RMSE of the true joint error [deg]"));
+  v("max_err_tra_mm", s.max_err_tra_mm, field_doc("max true translation error [mm]"));
+  v("max_err_rot_deg", s.max_err_rot_deg, field_doc("max true rotation error [deg]"));
+  v("max_err_q_deg", s.max_err_q_deg, field_doc("max true joint error norm [deg]"));
+  v("floor_rmse_tra_mm", s.floor_rmse_tra_mm, field_doc("RMS of X_d - FK_true(q_d), translation: the length error [mm]"));
+  v("floor_rmse_rot_deg", s.floor_rmse_rot_deg, field_doc("RMS of X_d - FK_true(q_d), rotation [deg]"));
+  v("above_floor_rmse_tra_mm", s.above_floor_rmse_tra_mm, field_doc("RMS of FK_true(q_d) - X_true, translation [mm]"));
+  v("above_floor_rmse_rot_deg", s.above_floor_rmse_rot_deg, field_doc("RMS of FK_true(q_d) - X_true, rotation [deg]"));
+  v("path_rmse_tra_mm", s.path_rmse_tra_mm, field_doc("RMS distance of the true position from the geometric path [mm]"));
+  v("path_max_tra_mm", s.path_max_tra_mm, field_doc("max distance from the geometric path [mm]"));
+  v("chatter_rms_nm", s.chatter_rms_nm, field_doc("RMS change of the commanded torque per period [N m]"));
+  v("torque_tv_nm_per_s", s.torque_tv_nm_per_s, field_doc("total variation of the commanded torque per second [N m/s]"));
+  v("saturation_share", s.saturation_share, field_doc("share of steps with a joint at the saturation torque [-]"));
+  v("max_abs_torque_nm", s.max_abs_torque_nm, field_doc("max |commanded torque| [N m]"));
+  v("energy_mech_j", s.energy_mech_j, field_doc("integral of sum |tau_a qd| [J]"));
+  v("energy_elec_j", s.energy_elec_j, field_doc("integral of sum tau_a^2 / k_m^2 (copper loss) [J]"));
+  constexpr const char* steps = "steps";  // SimResult.step_statistics()
+  v("status_counts", s.status_counts, field_doc("steps per ControllerStatus").in_section(steps));
+  v("mean_iterations", s.mean_iterations, field_doc("exact mean of StepInfo.iterations").in_section(steps));
+  v("max_iterations", s.max_iterations, field_doc("exact max of StepInfo.iterations").in_section(steps));
+  v("compute_mean_us", s.compute_mean_us, field_doc("exact mean of StepInfo.compute_us [us]").in_section(steps));
+  v("compute_max_us", s.compute_max_us, field_doc("exact max of StepInfo.compute_us [us]").in_section(steps));
+  v("compute_p50_us", s.compute_p50_us, field_doc("nearest-rank median of compute_us, within 0.481 % [us]").in_section(steps));
+  v("compute_p99_us", s.compute_p99_us, field_doc("nearest-rank 99th percentile of compute_us [us]").in_section(steps));
+  v("compute_p99_9_us", s.compute_p99_9_us, field_doc("nearest-rank 99.9th percentile of compute_us [us]").in_section(steps));
+}
 
 //! What the accumulator reads at one step.
 struct RunSample {

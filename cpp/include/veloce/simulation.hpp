@@ -122,6 +122,15 @@ struct TrackingMetrics {
   double max_abs_torque = 0.0;  //!< [N m]
 };
 
+//! TrackingMetrics' field list (field_list.hpp): SimResult.rmse() and compare_solvers' tracking.
+template <class S, class V, field_list_for<S, TrackingMetrics> = 0>
+void visit_fields(S& s, V&& v) {
+  v("rmse_tra_mm", s.rmse_tra_mm, field_doc("RMSE of the translation error, eq. (14) [mm]"));
+  v("rmse_rot_deg", s.rmse_rot_deg, field_doc("RMSE of the rotation error, eq. (15) [deg]"));
+  v("rmse_q_deg", s.rmse_q_deg, field_doc("RMSE of the joint error, eq. (16) [deg]"));
+  v("max_abs_torque", s.max_abs_torque, field_doc("max |commanded torque| [N m]"));
+}
+
 //! Errors are desired − measured at the same instant (use_true_state: desired − true): the
 //! log's float errors, summed in double, over its first `rows` rows (−1: every logged row).
 TrackingMetrics tracking_metrics(const SimulationLog& log, bool use_true_state = false, int rows = -1);

@@ -20,6 +20,7 @@
 //! advance() is the real-time part (noexcept, allocation-free, a bounded table look-up); the
 //! closed loop (closed_loop.hpp) calls it once per period, before the controller's step.
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -73,6 +74,15 @@ enum class TimeScalingStatus {
   kHolding,      //!< the path ahead cannot be followed at any speed (gravity alone exceeds the limit): held
 };
 
+//! The one spelling of each TimeScalingStatus (to_string, the Python enum's names).
+constexpr std::array<EnumName<TimeScalingStatus>, 4> enum_names(TimeScalingStatus) {
+  return {{{"NOMINAL", TimeScalingStatus::kNominal},
+           {"SCALED", TimeScalingStatus::kScaled},
+           {"SATURATED", TimeScalingStatus::kSaturated},
+           {"HOLDING", TimeScalingStatus::kHolding}}};
+}
+
+//! enum_name(status): "NOMINAL", "SCALED", ...
 const char* to_string(TimeScalingStatus status) noexcept;
 
 //! One period of the governor.
@@ -83,6 +93,16 @@ struct TimeScalingStep {
   double s_ddot = 0.0;  //!< s̈ over the period [1/s]
   double compute_us = 0.0;  //!< wall time of advance() [µs]
 };
+
+//! TimeScalingStep's field list (field_list.hpp): TimeScaling.advance()'s dict in Python.
+template <class S, class V, field_list_for<S, TimeScalingStep> = 0>
+void visit_fields(S& s, V&& v) {
+  v("status", s.status, field_doc("the period's TimeScalingStatus"));
+  v("s", s.s, field_doc("path time at the period's start [s]"));
+  v("s_dot", s.s_dot, field_doc("s' at the period's start [-]"));
+  v("s_ddot", s.s_ddot, field_doc("s'' over the period [1/s]"));
+  v("compute_us", s.compute_us, field_doc("wall time of advance() [us]"));
+}
 
 //! The reference `path` at the governed time s(t). The path must outlive the governor.
 class TimeScaling final : public Reference {
@@ -187,6 +207,25 @@ struct TimeScalingMetrics {
   //! (NaN without steps)
   double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
 };
+
+//! TimeScalingMetrics' field list (field_list.hpp): SimResult.time_scaling in Python and the
+//! harness report's "time_scaling" object are written from it.
+template <class S, class V, field_list_for<S, TimeScalingMetrics> = 0>
+void visit_fields(S& s, V&& v) {
+  v("enabled", s.enabled, field_doc("a governor ran (the rest is its figures; defaults without)"));
+  v("completed", s.completed, field_doc("the path's end was reached within the run"));
+  v("nominal_duration_s", s.nominal_duration_s, field_doc("the path's own duration [s]"));
+  v("time_lost_s", s.time_lost_s, field_doc("the run's end time minus nominal_duration_s (NaN: not completed) [s]"));
+  v("planned_duration_s", s.planned_duration_s, field_doc("TimeScaling.planned_time() of the covered path [s]"));
+  v("time_optimal_duration_s", s.time_optimal_duration_s, field_doc("TimeScaling.time_optimal_time() of it [s]"));
+  v("min_path_speed", s.min_path_speed, field_doc("min s' over the run [-]"));
+  v("slowed_share", s.slowed_share, field_doc("share of periods with s' < 1 [-]"));
+  v("saturated_share", s.saturated_share, field_doc("share of periods SATURATED [-]"));
+  v("holding_steps", s.holding_steps, field_doc("periods HOLDING"));
+  v("compute_p50_us", s.compute_p50_us, field_doc("median wall time of advance() [us]"));
+  v("compute_p99_us", s.compute_p99_us, field_doc("99th percentile of it [us]"));
+  v("compute_max_us", s.compute_max_us, field_doc("max of it [us]"));
+}
 
 //! Sums the governor's steps: add() once per period (noexcept, allocation-free).
 class TimeScalingAccumulator {

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <veloce/controller.hpp>
+#include <veloce/field_list.hpp>
 #include <veloce/reference.hpp>
 
 #include <veloce/harness/cycle_record.hpp>
@@ -21,13 +23,27 @@ struct Summary {
   double min = 0, mean = 0, p50 = 0, p99 = 0, p99_9 = 0, p99_99 = 0, max = 0;
 };
 
+//! Summary's field list (veloce/field_list.hpp): the report's latency_us, tet_us, ... objects.
+template <class S, class V, field_list_for<S, Summary> = 0>
+void visit_fields(S& s, V&& v) {
+  v("count", s.count, field_doc("samples"));
+  v("min", s.min, field_doc("smallest"));
+  v("mean", s.mean, field_doc("mean"));
+  v("p50", s.p50, field_doc("nearest-rank median"));
+  v("p99", s.p99, field_doc("nearest-rank 99th percentile"));
+  v("p99_9", s.p99_9, field_doc("nearest-rank 99.9th percentile"));
+  v("p99_99", s.p99_99, field_doc("nearest-rank 99.99th percentile"));
+  v("max", s.max, field_doc("largest"));
+}
+
 //! Summary of values (taken by value: sorted in place). An empty sample gives all zeros.
 Summary summarize(std::vector<double> values);
 
 //! Nearest-rank percentile p ∈ [0, 100] of a sorted, non-empty sample.
 double percentile_of_sorted(const std::vector<double>& sorted, double p) noexcept;
 
-constexpr int kStatusCount = 5;  //!< veloce::ControllerStatus has five values
+//! The values of veloce::ControllerStatus (enum_names spells them).
+constexpr int kStatusCount = static_cast<int>(enum_count<ControllerStatus>());
 
 //! Everything the report says about the cycles. "Counted" cycles are those from ignore_first
 //! on; fault bookkeeping covers every executed cycle (a fault matters even during warm-up).
