@@ -16,29 +16,14 @@
 #include "conversions.hpp"
 #include "controller_fields.hpp"
 #include "fields.hpp"
+#include "result_fields.hpp"
 #include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
 
-py::dict step_info_dict(const StepInfo& info) {
-  py::dict d;
-  d["status"] = py::str(to_string(info.status));
-  d["iterations"] = info.iterations;
-  d["iteration_bound"] = info.iteration_bound;
-  d["cost"] = info.cost;
-  d["projected_gradient_norm"] = info.projected_gradient_norm;
-  d["compute_us"] = info.compute_us;
-  return d;
-}
-
 void wrap_controllers(py::module_& m) {
-  py::enum_<ControllerStatus>(m, "ControllerStatus", "Outcome of one control step.")
-      .value("OK", ControllerStatus::kOk)
-      .value("MAX_ITERATIONS", ControllerStatus::kMaxIterations)
-      .value("TIME_LIMIT", ControllerStatus::kTimeLimit)
-      .value("SOLVER_FAILURE", ControllerStatus::kSolverFailure)
-      .value("FAULT", ControllerStatus::kFault);
+  def_enum_from_names<ControllerStatus>(m, "ControllerStatus", "Outcome of one control step.");
 
   py::class_<Controller> base(m, "Controller", R"pbdoc(
     A torque controller at a fixed period (the C++ real-time interface). step() computes one
@@ -52,12 +37,18 @@ void wrap_controllers(py::module_& m) {
         const Measurement meas{to_vec4_unchecked(q, "q"), to_vec4_unchecked(qd, "qd")};
         Vec4 torque;
         const StepInfo info = c.step(meas, reference, t, torque);
-        return py::make_tuple(to_numpy(torque), step_info_dict(info));
+        return py::make_tuple(to_numpy(torque), result_dict<EnumAs::kName>(info));
       },
       py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("t"),
-      "(torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted "
-      "on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be "
-      "a finite number [s] (ValueError otherwise).");
+      result_doc<StepInfo>(
+          "(torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted "
+          "on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be "
+          "a finite number [s] (ValueError otherwise). info is the step's StepInfo (status spelled 'ok', "
+          "'max_iterations', 'time_limit', 'solver_failure' or 'fault'):")
+          .c_str());
+  base.def_property_readonly_static(
+      "step_info_fields", [](const py::object&) { return result_field_names<StepInfo>(); },
+      "The keys of step()'s info dict (StepInfo's field list).");
   base.def("reset", &Controller::reset, "Forgets warm starts, filters and a latched fault.");
   base.def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); });
   base.def_property_readonly("faulted", &Controller::faulted, "True while a fault is latched.");

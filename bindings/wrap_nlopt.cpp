@@ -22,6 +22,7 @@
 #include "controller_fields.hpp"
 #include "conversions.hpp"
 #include "fields.hpp"
+#include "result_fields.hpp"
 #include "settings_class.hpp"
 #include "wrappers.hpp"
 
@@ -59,16 +60,11 @@ py::dict run_dict(const ComparisonRun& r) {
   d["speed_ratio_median"] = r.speed_ratio_median;
   d["speed_ratio_p99"] = r.speed_ratio_p99;
   d["mean_iterations"] = r.mean_iterations;
-  py::dict status;
-  const auto count = [&r](ControllerStatus st) { return r.status_counts[static_cast<std::size_t>(st)]; };
-  status["ok"] = count(ControllerStatus::kOk);
-  status["max_iterations"] = count(ControllerStatus::kMaxIterations);
-  status["time_limit"] = count(ControllerStatus::kTimeLimit);
-  status["solver_failure"] = count(ControllerStatus::kSolverFailure);
-  status["fault"] = count(ControllerStatus::kFault);
+  py::dict status;  // every ControllerStatus by its spelling (to_string), zeros too
+  for (const auto& n : enum_names(ControllerStatus{})) status[n.name] = r.status_counts[static_cast<std::size_t>(n.value)];
   d["status_counts"] = status;
-  d["tracking"] = tracking_metrics_dict(r.tracking);
-  d["exfast_window_tracking"] = tracking_metrics_dict(r.exfast_tracking_window);
+  d["tracking"] = result_dict(r.tracking);
+  d["exfast_window_tracking"] = result_dict(r.exfast_tracking_window);
   py::dict gap;
   gap["samples"] = r.cost_gap.samples;
   gap["relative_median"] = r.cost_gap.relative_median;

@@ -2,6 +2,9 @@
 //! is released), and the RMSE criteria of seed eq. (14)-(16).
 
 #include <optional>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -11,6 +14,7 @@
 #include <veloce/time_scaling.hpp>
 
 #include "conversions.hpp"
+#include "result_fields.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
@@ -44,6 +48,28 @@ py::array column(const py::object& self, Vector SimulationLog::*member) {
   return view(self, (l.*member).data(), {static_cast<py::ssize_t>(l.steps)});
 }
 
+// The log's stored arrays in the order a run log keeps them: name, member, kept in every saved
+// run log (python runs.LOG_ARRAYS: all but iteration_bound), doc. SimResult's properties and
+// SimResult.log_columns {name: dtype} of the saved ones are generated from it.
+template <class V>
+void visit_log_columns(V&& v) {
+  v("X_d", &SimulationLog::X_d, true, "desired pose");
+  v("X_error", &SimulationLog::X_error, true, "X_d - X, the measured Cartesian tracking error");
+  v("X_true_error", &SimulationLog::X_true_error, true, "X_d - X_true");
+  v("q_d", &SimulationLog::q_d, true, "desired joint angles");
+  v("q_error", &SimulationLog::q_error, true, "q_d - q, the measured joint tracking error");
+  v("q_true_error", &SimulationLog::q_true_error, true, "q_d - q_true");
+  v("qd", &SimulationLog::qd, true, "measured joint velocities [rad/s]");
+  v("tau", &SimulationLog::tau, true, "torque commanded by the controller [N m]");
+  v("tau_applied", &SimulationLog::tau_applied, true, "torque that reached the joints [N m]");
+  v("iterations", &SimulationLog::iterations, true, "optimizer iterations per step");
+  v("iteration_bound", &SimulationLog::iteration_bound, false,
+    "the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none)");
+  v("compute_us", &SimulationLog::compute_us, true, "the controller's timing of its step [us]");
+  v("cost", &SimulationLog::cost, true, "the solver's cost at its solution");
+  v("status", &SimulationLog::status, true, "ControllerStatus per step");
+}
+
 // measured = desired − error, formed in double by SimulationLog (one reconstruction for every
 // reader) straight into a new read-only array of steps × 4 doubles, built on access.
 py::array reconstructed(const SimulationLog& l, const LogMatrix SimulationLog::*desired,
@@ -54,42 +80,19 @@ py::array reconstructed(const SimulationLog& l, const LogMatrix SimulationLog::*
   return out;
 }
 
-// SimResult.metrics(): stable snake_case keys with the unit in the name (docs/scenarios.md).
+// SimResult.metrics(): RunMetrics' main part by its field list, plus the fault's figures.
+// Numbers only (runs.run reads every value as a float): the fault's time and reason are
+// SimResult.fault_time and fault_reason.
 py::dict run_metrics_dict(const RunMetrics& m) {
-  py::dict d;
-  d["steps"] = m.steps;
-  d["duration_s"] = m.duration_s;
-  d["rmse_tra_mm"] = m.rmse_tra_mm;
-  d["rmse_rot_deg"] = m.rmse_rot_deg;
-  d["rmse_q_deg"] = m.rmse_q_deg;
-  d["true_rmse_tra_mm"] = m.true_rmse_tra_mm;
-  d["true_rmse_rot_deg"] = m.true_rmse_rot_deg;
-  d["true_rmse_q_deg"] = m.true_rmse_q_deg;
-  d["max_err_tra_mm"] = m.max_err_tra_mm;
-  d["max_err_rot_deg"] = m.max_err_rot_deg;
-  d["max_err_q_deg"] = m.max_err_q_deg;
-  d["floor_rmse_tra_mm"] = m.floor_rmse_tra_mm;
-  d["floor_rmse_rot_deg"] = m.floor_rmse_rot_deg;
-  d["above_floor_rmse_tra_mm"] = m.above_floor_rmse_tra_mm;
-  d["above_floor_rmse_rot_deg"] = m.above_floor_rmse_rot_deg;
-  d["chatter_rms_nm"] = m.chatter_rms_nm;
-  d["torque_tv_nm_per_s"] = m.torque_tv_nm_per_s;
-  d["saturation_share"] = m.saturation_share;
-  d["max_abs_torque_nm"] = m.max_abs_torque_nm;
-  d["energy_mech_j"] = m.energy_mech_j;
-  d["energy_elec_j"] = m.energy_elec_j;
-  d["path_rmse_tra_mm"] = m.path_rmse_tra_mm;
-  d["path_max_tra_mm"] = m.path_max_tra_mm;
-  // Numbers only (runs.run reads every value as a float): the fault's time and reason are
-  // SimResult.fault_time and fault_reason.
+  py::dict d = result_dict(m);
   const int faults = m.status_counts[static_cast<std::size_t>(ControllerStatus::kFault)];
   d["fault_steps"] = faults;
   d["faulted"] = faults > 0;
   return d;
 }
 
-// SimResult.step_statistics(): the controller's StepInfo over every simulated step, under the
-// names of the run logs' metadata (runs.run: "compute", "mean_iterations", "status_counts").
+// SimResult.step_statistics(): RunMetrics' "steps" section by its field list, plus "steps" and
+// "compute" under the names of the run logs' metadata (runs.run: "compute" {median_us, ...}).
 py::dict step_statistics_dict(const RunMetrics& m) {
   py::dict compute;
   compute["median_us"] = m.compute_p50_us;
@@ -97,17 +100,10 @@ py::dict step_statistics_dict(const RunMetrics& m) {
   compute["p99_9_us"] = m.compute_p99_9_us;
   compute["max_us"] = m.compute_max_us;
   compute["mean_us"] = m.compute_mean_us;
-  py::dict counts;  // the statuses that occurred, by ControllerStatus name
-  for (int s = 0; s < kControllerStatusCount; ++s) {
-    const int n = m.status_counts[static_cast<std::size_t>(s)];
-    if (n > 0) counts[py::cast(static_cast<ControllerStatus>(s)).attr("name")] = n;
-  }
   py::dict d;
   d["steps"] = m.steps;
   d["compute"] = compute;
-  d["mean_iterations"] = m.mean_iterations;
-  d["max_iterations"] = m.max_iterations;
-  d["status_counts"] = counts;
+  for (const auto& item : result_dict(m, "steps")) d[item.first] = item.second;
   return d;
 }
 
@@ -142,15 +138,6 @@ std::optional<TimeScalingSettings> time_scaling_of(Controller& controller, const
 }
 
 }  // namespace
-
-py::dict tracking_metrics_dict(const TrackingMetrics& m) {
-  py::dict d;
-  d["rmse_tra_mm"] = m.rmse_tra_mm;
-  d["rmse_rot_deg"] = m.rmse_rot_deg;
-  d["rmse_q_deg"] = m.rmse_q_deg;
-  d["max_abs_torque"] = m.max_abs_torque;
-  return d;
-}
 
 void wrap_simulation(py::module_& m) {
   py::class_<SimulationLog> log(m, "SimResult", R"pbdoc(
@@ -203,38 +190,37 @@ void wrap_simulation(py::module_& m) {
                             (std::string("measured pose (forward kinematics of the encoders); ") + built).c_str());
   log.def_property_readonly("X_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::X_d, &SimulationLog::X_true_error); },
                             (std::string("the plant's true pose; ") + built).c_str());
-  log.def_property_readonly("X_d", [](const py::object& s) { return rows(s, &SimulationLog::X_d); }, "desired pose (stored, float64)");
   log.def_property_readonly("q", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_d, &SimulationLog::q_error); },
                             (std::string("measured joint angles (encoders); ") + built).c_str());
   log.def_property_readonly("q_true", [](const SimulationLog& l) { return reconstructed(l, &SimulationLog::q_d, &SimulationLog::q_true_error); },
                             (std::string("true joint angles; ") + built).c_str());
-  log.def_property_readonly("q_d", [](const py::object& s) { return rows(s, &SimulationLog::q_d); }, "desired joint angles (stored, float64)");
-  log.def_property_readonly("X_error", [](const py::object& s) { return rows(s, &SimulationLog::X_error); },
-                            "X_d - X, the measured Cartesian tracking error (stored, float32)");
-  log.def_property_readonly("X_true_error", [](const py::object& s) { return rows(s, &SimulationLog::X_true_error); },
-                            "X_d - X_true (stored, float32)");
-  log.def_property_readonly("q_error", [](const py::object& s) { return rows(s, &SimulationLog::q_error); },
-                            "q_d - q, the measured joint tracking error (stored, float32)");
-  log.def_property_readonly("q_true_error", [](const py::object& s) { return rows(s, &SimulationLog::q_true_error); },
-                            "q_d - q_true (stored, float32)");
-  log.def_property_readonly("qd", [](const py::object& s) { return rows(s, &SimulationLog::qd); });
-  log.def_property_readonly("tau", [](const py::object& s) { return rows(s, &SimulationLog::tau); });
-  log.def_property_readonly("tau_applied", [](const py::object& s) { return rows(s, &SimulationLog::tau_applied); });
-  log.def_property_readonly("iterations", [](const py::object& s) { return column(s, &SimulationLog::iterations); });
-  log.def_property_readonly("iteration_bound", [](const py::object& s) { return column(s, &SimulationLog::iteration_bound); },
-                            "the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none)");
-  log.def_property_readonly("compute_us", [](const py::object& s) { return column(s, &SimulationLog::compute_us); });
-  log.def_property_readonly("cost", [](const py::object& s) { return column(s, &SimulationLog::cost); });
-  log.def_property_readonly("status", [](const py::object& s) { return column(s, &SimulationLog::status); },
-                            "ControllerStatus per step, as int8");
+  // The stored arrays, from their list (visit_log_columns); log_columns names the saved ones.
+  py::dict saved;
+  visit_log_columns([&](const char* name, auto member, bool in_run_logs, const char* doc) {
+    using Stored = typename std::remove_reference_t<decltype(std::declval<SimulationLog&>().*member)>;
+    const std::string dtype = py::str(py::dtype::of<typename Stored::Scalar>());
+    log.def_property_readonly(
+        name,
+        [member](const py::object& s) {
+          if constexpr (Stored::ColsAtCompileTime == 4) {
+            return rows(s, member);
+          } else {
+            return column(s, member);
+          }
+        },
+        (std::string(doc) + " (stored, " + dtype + ")").c_str());
+    if (in_run_logs) saved[py::str(name)] = dtype;
+  });
+  log.attr("log_columns") = saved;
   log.def(
       "rmse",
       [](const SimulationLog& l, bool use_true_state) {
-        return tracking_metrics_dict(tracking_metrics(l, use_true_state));
+        return result_dict(tracking_metrics(l, use_true_state));
       },
       py::arg("use_true_state") = false,
-      "{'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured "
-      "(or desired - true).");
+      result_doc<TrackingMetrics>("Eq. (14)-(16) over the logged rows, errors desired - measured (or desired - true), "
+                                  "a dict:")
+          .c_str());
   log.def(
       "metrics",
       [](const SimulationLog& l) {
@@ -247,23 +233,23 @@ void wrap_simulation(py::module_& m) {
         d["slowed_share"] = ts.slowed_share;
         return d;
       },
-      "The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; "
-      "the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, "
-      "true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor "
-      "floor_rmse_tra_mm, floor_rmse_rot_deg (X_d - FK_true(q_d): the robot's length error) and the error above it, "
-      "above_floor_rmse_tra_mm, above_floor_rmse_rot_deg (FK_true(q_d) - X_true); of the commanded "
-      "torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), "
-      "saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque "
-      "energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps "
-      "the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0); the path error path_rmse_tra_mm, "
-      "path_max_tra_mm (the true position's distance from the reference's geometric path, whatever the timing); "
-      "and the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), "
-      "min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.");
-  log.def_property_readonly("time_scaling", [](const SimulationLog& l) { return time_scaling_metrics_dict(l.time_scaling); },
-                            "the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, "
-                            "nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, "
-                            "min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, "
-                            "compute_p99_us, compute_max_us");
+      result_doc<RunMetrics>(
+          "The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md), a dict of numbers: "
+          "RunMetrics' fields (its field list, but the steps section: step_statistics())")
+          .append("\n  fault_steps: steps the controller was in ControllerStatus.FAULT"
+                  "\n  faulted: fault_steps > 0"
+                  "\nand the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), "
+                  "min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.")
+          .c_str());
+  log.def_property_readonly_static(
+      "run_metrics_fields", [](const py::object&) { return result_field_names<RunMetrics>(); },
+      "Every field of RunMetrics' list: the keys of metrics() and of step_statistics().");
+  log.def_property_readonly_static(
+      "time_scaling_fields", [](const py::object&) { return result_field_names<TimeScalingMetrics>(); },
+      "The keys of time_scaling (TimeScalingMetrics' field list; also the harness report's time_scaling).");
+  log.def_property_readonly("time_scaling", [](const SimulationLog& l) { return result_dict(l.time_scaling); },
+                            result_doc<TimeScalingMetrics>("the time-scaling governor's figures (docs/time_scaling.md), a dict:")
+                                .c_str());
   log.def_property_readonly("time_lost_s", [](const SimulationLog& l) { return l.time_scaling.time_lost_s; },
                             "the run's end time minus the path's duration [s] (0 without a governor; NaN when the "
                             "path was not finished)");
@@ -276,10 +262,12 @@ void wrap_simulation(py::module_& m) {
 
   log.def(
       "step_statistics", [](const SimulationLog& l) { return step_statistics_dict(l.metrics); },
-      "The controller's per-step figures over every simulated step, whatever log_every kept: steps; compute "
-      "{median_us, p99_us, p99_9_us, max_us, mean_us} of StepInfo.compute_us (mean and max exact; the percentiles "
-      "nearest-rank, within 0.481 % of the exact ones, from a log-spaced histogram); mean_iterations and "
-      "max_iterations (exact); status_counts {ControllerStatus name: steps} of the statuses that occurred.");
+      result_doc<RunMetrics>(
+          "The controller's per-step figures over every simulated step, whatever log_every kept, a dict: steps; "
+          "compute {median_us, p99_us, p99_9_us, max_us, mean_us} (the compute_* below, under the run logs' names); "
+          "and RunMetrics' steps section (status_counts: of the statuses that occurred, by ControllerStatus name):",
+          "steps")
+          .c_str());
   log.def(
       "compute_percentile_us", [](const SimulationLog& l, double p) {
         if (!(p >= 0.0 && p <= 100.0)) throw py::value_error("p: expected a percentile in [0, 100], got " + std::to_string(p));

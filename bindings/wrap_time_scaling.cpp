@@ -6,38 +6,11 @@
 #include <veloce/time_scaling.hpp>
 
 #include "conversions.hpp"
+#include "result_fields.hpp"
 #include "settings_class.hpp"
 #include "wrappers.hpp"
 
 namespace veloce::bindings {
-
-py::dict time_scaling_step_dict(const TimeScalingStep& step) {
-  py::dict d;
-  d["status"] = py::cast(step.status);
-  d["s"] = step.s;
-  d["s_dot"] = step.s_dot;
-  d["s_ddot"] = step.s_ddot;
-  d["compute_us"] = step.compute_us;
-  return d;
-}
-
-py::dict time_scaling_metrics_dict(const TimeScalingMetrics& m) {
-  py::dict d;
-  d["enabled"] = m.enabled;
-  d["completed"] = m.completed;
-  d["nominal_duration_s"] = m.nominal_duration_s;
-  d["time_lost_s"] = m.time_lost_s;
-  d["planned_duration_s"] = m.planned_duration_s;
-  d["time_optimal_duration_s"] = m.time_optimal_duration_s;
-  d["min_path_speed"] = m.min_path_speed;
-  d["slowed_share"] = m.slowed_share;
-  d["saturated_share"] = m.saturated_share;
-  d["holding_steps"] = m.holding_steps;
-  d["compute_p50_us"] = m.compute_p50_us;
-  d["compute_p99_us"] = m.compute_p99_us;
-  d["compute_max_us"] = m.compute_max_us;
-  return d;
-}
 
 void wrap_time_scaling(py::module_& m) {
   py::enum_<TimeScalingStatus>(m, "TimeScalingStatus", "What the time-scaling governor did in a period.")
@@ -84,8 +57,8 @@ void wrap_time_scaling(py::module_& m) {
          py::arg("period") = kDefaultPeriod, py::keep_alive<1, 2>());
   ts.def("reset", &TimeScaling::reset, "Starts over: s = 0 at the next advance(), s' = 1.");
   ts.def(
-      "advance", [](TimeScaling& g, const py::object& t) { return time_scaling_step_dict(g.advance(to_double(t, "t"))); },
-      py::arg("t"), "The governor's step for the period starting at t [s]: {status, s, s_dot, s_ddot, compute_us}.");
+      "advance", [](TimeScaling& g, const py::object& t) { return result_dict(g.advance(to_double(t, "t"))); },
+      py::arg("t"), result_doc<TimeScalingStep>("The governor's step for the period starting at t [s], a dict:").c_str());
   ts.def_property_readonly("path", &TimeScaling::path, py::return_value_policy::reference_internal);
   ts.def_property_readonly("settings", &TimeScaling::settings);
   ts.def_property_readonly("period", &TimeScaling::period);

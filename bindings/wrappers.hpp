@@ -27,11 +27,4 @@ void wrap_simulation(py::module_& m);   //!< simulate, SimResult
 void wrap_nlopt(py::module_& m);        //!< NloptParameterizedNmpc, ClassicalNmpc, compare_solvers
 void wrap_loop_states(py::module_& m);  //!< loop_state_timing
 
-//! SimResult.rmse() and the solver comparison's tracking figures: {rmse_tra_mm, rmse_rot_deg,
-//! rmse_q_deg, max_abs_torque} (wrap_simulation.cpp).
-py::dict tracking_metrics_dict(const TrackingMetrics& m);
-
-//! SimResult.time_scaling: the governor's TimeScalingMetrics by field name (wrap_time_scaling.cpp).
-py::dict time_scaling_metrics_dict(const TimeScalingMetrics& m);
-
 }  // namespace veloce::bindings

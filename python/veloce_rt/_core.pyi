@@ -1116,7 +1116,12 @@ class TimeScaling(Reference):
         ...
     def advance(self, t: typing.Any) -> dict:
         """
-        The governor's step for the period starting at t [s]: {status, s, s_dot, s_ddot, compute_us}.
+        The governor's step for the period starting at t [s], a dict:
+          status: the period's TimeScalingStatus
+          s: path time at the period's start [s]
+          s_dot: s' at the period's start [-]
+          s_ddot: s'' over the period [1/s]
+          compute_us: wall time of advance() [us]
         """
     def max_path_speed(self, s: typing.Any) -> float:
         """
@@ -1241,13 +1246,20 @@ class Controller:
         harness run any Controller.
       
     """
+    step_info_fields: typing.ClassVar[tuple] = ('status', 'iterations', 'iteration_bound', 'cost', 'projected_gradient_norm', 'compute_us')
     def reset(self) -> None:
         """
         Forgets warm starts, filters and a latched fault.
         """
     def step(self, q: typing.Any, qd: typing.Any, reference: Reference, t: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], dict]:
         """
-        (torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be a finite number [s] (ValueError otherwise).
+        (torque, info): one control step. q and qd must have shape (4,); NaN or out-of-range values are accepted on purpose and put the controller in its latched fault state (zero torque), as on the robot. t must be a finite number [s] (ValueError otherwise). info is the step's StepInfo (status spelled 'ok', 'max_iterations', 'time_limit', 'solver_failure' or 'fault'):
+          status: the step's ControllerStatus
+          iterations: optimizer iterations (0 without optimizer)
+          iteration_bound: a-priori bound on iterations (-1: none; 0 without optimizer)
+          cost: optimal cost reached (0 without optimizer)
+          projected_gradient_norm: first-order optimality at the returned point
+          compute_us: wall time of the step [us]
         """
     @property
     def faulted(self) -> bool:
@@ -2473,21 +2485,62 @@ class SimResult:
         float64 arrays built on access (desired - error in double, within 6e-8 of the error of the loop's values).
       
     """
+    log_columns: typing.ClassVar[dict] = {'X_d': 'float64', 'X_error': 'float32', 'X_true_error': 'float32', 'q_d': 'float64', 'q_error': 'float32', 'q_true_error': 'float32', 'qd': 'float32', 'tau': 'float32', 'tau_applied': 'float32', 'iterations': 'int32', 'compute_us': 'float32', 'cost': 'float32', 'status': 'int8'}
+    run_metrics_fields: typing.ClassVar[tuple] = ('steps', 'duration_s', 'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'true_rmse_tra_mm', 'true_rmse_rot_deg', 'true_rmse_q_deg', 'max_err_tra_mm', 'max_err_rot_deg', 'max_err_q_deg', 'floor_rmse_tra_mm', 'floor_rmse_rot_deg', 'above_floor_rmse_tra_mm', 'above_floor_rmse_rot_deg', 'path_rmse_tra_mm', 'path_max_tra_mm', 'chatter_rms_nm', 'torque_tv_nm_per_s', 'saturation_share', 'max_abs_torque_nm', 'energy_mech_j', 'energy_elec_j', 'status_counts', 'mean_iterations', 'max_iterations', 'compute_mean_us', 'compute_max_us', 'compute_p50_us', 'compute_p99_us', 'compute_p99_9_us')
+    time_scaling_fields: typing.ClassVar[tuple] = ('enabled', 'completed', 'nominal_duration_s', 'time_lost_s', 'planned_duration_s', 'time_optimal_duration_s', 'min_path_speed', 'slowed_share', 'saturated_share', 'holding_steps', 'compute_p50_us', 'compute_p99_us', 'compute_max_us')
     def compute_percentile_us(self, p: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Nearest-rank percentile p in [0, 100] of the computation time over every simulated step [us], within 0.481 % of the exact value (the first and last ranks exact; NaN without steps).
         """
     def metrics(self) -> dict:
         """
-        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md): steps, duration_s; the paper's measured rmse_tra_mm, rmse_rot_deg, rmse_q_deg; the true-state true_rmse_tra_mm, true_rmse_rot_deg, true_rmse_q_deg and max_err_tra_mm, max_err_rot_deg, max_err_q_deg; the floor floor_rmse_tra_mm, floor_rmse_rot_deg (X_d - FK_true(q_d): the robot's length error) and the error above it, above_floor_rmse_tra_mm, above_floor_rmse_rot_deg (FK_true(q_d) - X_true); of the commanded torque chatter_rms_nm (RMS change per period), torque_tv_nm_per_s (total variation per second), saturation_share (steps with a joint at the saturation torque), max_abs_torque_nm; of the applied torque energy_mech_j (integral of sum |tau qd|) and energy_elec_j (integral of sum tau^2 / k_m^2); fault_steps (steps the controller was in ControllerStatus.FAULT) and faulted (fault_steps > 0); the path error path_rmse_tra_mm, path_max_tra_mm (the true position's distance from the reference's geometric path, whatever the timing); and the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.
+        The run's metrics, accumulated in C++ over every simulated step (docs/scenarios.md), a dict of numbers: RunMetrics' fields (its field list, but the steps section: step_statistics())
+          steps: control periods simulated
+          duration_s: steps T_e [s]
+          rmse_tra_mm: RMSE of the measured translation error, eq. (14) [mm]
+          rmse_rot_deg: RMSE of the measured rotation error, eq. (15) [deg]
+          rmse_q_deg: RMSE of the measured joint error, eq. (16) [deg]
+          true_rmse_tra_mm: RMSE of the true translation error [mm]
+          true_rmse_rot_deg: RMSE of the true rotation error [deg]
+          true_rmse_q_deg: RMSE of the true joint error [deg]
+          max_err_tra_mm: max true translation error [mm]
+          max_err_rot_deg: max true rotation error [deg]
+          max_err_q_deg: max true joint error norm [deg]
+          floor_rmse_tra_mm: RMS of X_d - FK_true(q_d), translation: the length error [mm]
+          floor_rmse_rot_deg: RMS of X_d - FK_true(q_d), rotation [deg]
+          above_floor_rmse_tra_mm: RMS of FK_true(q_d) - X_true, translation [mm]
+          above_floor_rmse_rot_deg: RMS of FK_true(q_d) - X_true, rotation [deg]
+          path_rmse_tra_mm: RMS distance of the true position from the geometric path [mm]
+          path_max_tra_mm: max distance from the geometric path [mm]
+          chatter_rms_nm: RMS change of the commanded torque per period [N m]
+          torque_tv_nm_per_s: total variation of the commanded torque per second [N m/s]
+          saturation_share: share of steps with a joint at the saturation torque [-]
+          max_abs_torque_nm: max |commanded torque| [N m]
+          energy_mech_j: integral of sum |tau_a qd| [J]
+          energy_elec_j: integral of sum tau_a^2 / k_m^2 (copper loss) [J]
+          fault_steps: steps the controller was in ControllerStatus.FAULT
+          faulted: fault_steps > 0
+        and the time-scaling governor's time_scaled, time_lost_s (NaN when the path was not finished), min_path_speed, slowed_share (share of periods with s' < 1): 0, 0, 1, 0 without a governor.
         """
     def rmse(self, use_true_state: bool = False) -> dict:
         """
-        {'rmse_tra_mm', 'rmse_rot_deg', 'rmse_q_deg', 'max_abs_torque'}: eq. (14)-(16), errors desired - measured (or desired - true).
+        Eq. (14)-(16) over the logged rows, errors desired - measured (or desired - true), a dict:
+          rmse_tra_mm: RMSE of the translation error, eq. (14) [mm]
+          rmse_rot_deg: RMSE of the rotation error, eq. (15) [deg]
+          rmse_q_deg: RMSE of the joint error, eq. (16) [deg]
+          max_abs_torque: max |commanded torque| [N m]
         """
     def step_statistics(self) -> dict:
         """
-        The controller's per-step figures over every simulated step, whatever log_every kept: steps; compute {median_us, p99_us, p99_9_us, max_us, mean_us} of StepInfo.compute_us (mean and max exact; the percentiles nearest-rank, within 0.481 % of the exact ones, from a log-spaced histogram); mean_iterations and max_iterations (exact); status_counts {ControllerStatus name: steps} of the statuses that occurred.
+        The controller's per-step figures over every simulated step, whatever log_every kept, a dict: steps; compute {median_us, p99_us, p99_9_us, max_us, mean_us} (the compute_* below, under the run logs' names); and RunMetrics' steps section (status_counts: of the statuses that occurred, by ControllerStatus name):
+          status_counts: steps per ControllerStatus
+          mean_iterations: exact mean of StepInfo.iterations
+          max_iterations: exact max of StepInfo.iterations
+          compute_mean_us: exact mean of StepInfo.compute_us [us]
+          compute_max_us: exact max of StepInfo.compute_us [us]
+          compute_p50_us: nearest-rank median of compute_us, within 0.481 % [us]
+          compute_p99_us: nearest-rank 99th percentile of compute_us [us]
+          compute_p99_9_us: nearest-rank 99.9th percentile of compute_us [us]
         """
     @property
     def X(self) -> numpy.ndarray:
@@ -2516,10 +2569,14 @@ class SimResult:
         """
     @property
     def compute_us(self) -> numpy.ndarray:
-        ...
+        """
+        the controller's timing of its step [us] (stored, float32)
+        """
     @property
     def cost(self) -> numpy.ndarray:
-        ...
+        """
+        the solver's cost at its solution (stored, float32)
+        """
     @property
     def error(self) -> str:
         """
@@ -2543,11 +2600,13 @@ class SimResult:
     @property
     def iteration_bound(self) -> numpy.ndarray:
         """
-        the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none)
+        the solver's a-priori bound on iterations per step (fast gradient certificate; -1: none) (stored, int32)
         """
     @property
     def iterations(self) -> numpy.ndarray:
-        ...
+        """
+        optimizer iterations per step (stored, int32)
+        """
     @property
     def log_every(self) -> int:
         """
@@ -2593,7 +2652,9 @@ class SimResult:
         """
     @property
     def qd(self) -> numpy.ndarray:
-        ...
+        """
+        measured joint velocities [rad/s] (stored, float32)
+        """
     @property
     def simulated_steps(self) -> int:
         """
@@ -2607,7 +2668,7 @@ class SimResult:
     @property
     def status(self) -> numpy.ndarray:
         """
-        ControllerStatus per step, as int8
+        ControllerStatus per step (stored, int8)
         """
     @property
     def steps(self) -> int:
@@ -2619,10 +2680,14 @@ class SimResult:
         """
     @property
     def tau(self) -> numpy.ndarray:
-        ...
+        """
+        torque commanded by the controller [N m] (stored, float32)
+        """
     @property
     def tau_applied(self) -> numpy.ndarray:
-        ...
+        """
+        torque that reached the joints [N m] (stored, float32)
+        """
     @property
     def time_lost_s(self) -> float:
         """
@@ -2631,7 +2696,20 @@ class SimResult:
     @property
     def time_scaling(self) -> dict:
         """
-        the time-scaling governor's figures (docs/time_scaling.md): enabled, completed, nominal_duration_s, time_lost_s, planned_duration_s, time_optimal_duration_s, min_path_speed, slowed_share, saturated_share, holding_steps, compute_p50_us, compute_p99_us, compute_max_us
+        the time-scaling governor's figures (docs/time_scaling.md), a dict:
+          enabled: a governor ran (the rest is its figures; defaults without)
+          completed: the path's end was reached within the run
+          nominal_duration_s: the path's own duration [s]
+          time_lost_s: the run's end time minus nominal_duration_s (NaN: not completed) [s]
+          planned_duration_s: TimeScaling.planned_time() of the covered path [s]
+          time_optimal_duration_s: TimeScaling.time_optimal_time() of it [s]
+          min_path_speed: min s' over the run [-]
+          slowed_share: share of periods with s' < 1 [-]
+          saturated_share: share of periods SATURATED [-]
+          holding_steps: periods HOLDING
+          compute_p50_us: median wall time of advance() [us]
+          compute_p99_us: 99th percentile of it [us]
+          compute_max_us: max of it [us]
         """
     @property
     def trip_time(self) -> typing.Any:

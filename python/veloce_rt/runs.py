@@ -62,11 +62,9 @@ def improvement_pct(reference: float, other: float) -> float:
 
 #: The SimResult arrays kept in every log (and in its .npz; docs/experiments.md, "Logs"): the
 #: desired pose and joint angles in float64 and the measured and true ones as float32 errors
-#: against them (``X_error = X_d - X`` ...), as the C++ log stores them.
-LOG_ARRAYS = (
-    "t", "X_d", "X_error", "X_true_error", "q_d", "q_error", "q_true_error", "qd", "tau", "tau_applied",
-    "iterations", "compute_us", "cost", "status",
-)  # fmt: skip
+#: against them (``X_error = X_d - X`` ...), as the C++ log stores them: the time and the
+#: C++ log's list of its saved columns (``SimResult.log_columns``, name -> dtype).
+LOG_ARRAYS = ("t", *_core.SimResult.log_columns)
 
 #: The arrays a log derives on access, ``desired - error`` in float64 (what ``SimResult.X``
 #: forms in C++, bit for bit): name -> (desired, error). Logs written before the errors were
@@ -83,7 +81,7 @@ LOG_DERIVED = {
 #: timings, costs) and the tracking errors (6e-8 of the error itself: 0.06 nm of a 1 mm error).
 #: Times and the desired pose and joint angles stay float64, so the measured ones rebuilt from
 #: them reproduce Table III's micrometre-level errors.
-LOG_FLOAT32 = ("qd", "tau", "tau_applied", "compute_us", "cost", "X_error", "X_true_error", "q_error", "q_true_error")
+LOG_FLOAT32 = tuple(name for name, dtype in _core.SimResult.log_columns.items() if dtype == "float32")
 
 
 def write_npy(f: Any, a: np.ndarray, chunk_bytes: int = 1 << 20) -> None:
