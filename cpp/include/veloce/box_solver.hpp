@@ -104,7 +104,7 @@ struct SolveInfo {
 };
 
 //! SolveInfo's field list (field_list.hpp).
-template <class S, class V, field_list_for<S, SolveInfo> = 0>
+template <class S, class V, result_list_for<S, SolveInfo> = 0>
 void visit_fields(S& s, V&& v) {
   v("status", s.status, field_doc("the solve's SolverStatus"));
   v("iterations", s.iterations, field_doc("gradient steps taken"));

@@ -52,7 +52,7 @@ struct StepInfo {
 };
 
 //! StepInfo's field list (field_list.hpp): Controller.step()'s info dict in Python.
-template <class S, class V, field_list_for<S, StepInfo> = 0>
+template <class S, class V, result_list_for<S, StepInfo> = 0>
 void visit_fields(S& s, V&& v) {
   v("status", s.status, field_doc("the step's ControllerStatus"));
   v("iterations", s.iterations, field_doc("optimizer iterations (0 without optimizer)"));

@@ -73,6 +73,12 @@ constexpr FieldDoc field_doc(const char* doc) { return FieldDoc{doc}; }
 template <class S, class T>
 using field_list_for = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, T>, int>;
 
+//! The same for a result record's list (StepInfo, RunMetrics, ...): a separate name, so that
+//! what scans the headers for settings structs (python/tests/test_settings_fields.py) finds
+//! the settings alone.
+template <class S, class R>
+using result_list_for = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, R>, int>;
+
 //! Base with the constness of S: visit_fields of a derived struct visits its base first.
 template <class S, class Base>
 using like_t = std::conditional_t<std::is_const_v<S>, const Base, Base>;

@@ -103,7 +103,7 @@ struct NloptResult {
 };
 
 //! NloptResult's field list (field_list.hpp).
-template <class S, class V, field_list_for<S, NloptResult> = 0>
+template <class S, class V, result_list_for<S, NloptResult> = 0>
 void visit_fields(S& s, V&& v) {
   v("status", s.status, field_doc("the solve's SolverStatus"));
   v("evaluations", s.evaluations, field_doc("cost evaluations"));

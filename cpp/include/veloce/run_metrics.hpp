@@ -82,7 +82,7 @@ struct RunMetrics {
 //! RunMetrics' field list (field_list.hpp): SimResult.metrics() is its main part, every value a
 //! number; SimResult.step_statistics() its "steps" section (the controller's StepInfo figures,
 //! timings among them). Names are the dict keys: snake_case, the unit last.
-template <class S, class V, field_list_for<S, RunMetrics> = 0>
+template <class S, class V, result_list_for<S, RunMetrics> = 0>
 void visit_fields(S& s, V&& v) {
   v("steps", s.steps, field_doc("control periods simulated"));
   v("duration_s", s.duration_s, field_doc("steps T_e [s]"));

@@ -123,7 +123,7 @@ struct TrackingMetrics {
 };
 
 //! TrackingMetrics' field list (field_list.hpp): SimResult.rmse() and compare_solvers' tracking.
-template <class S, class V, field_list_for<S, TrackingMetrics> = 0>
+template <class S, class V, result_list_for<S, TrackingMetrics> = 0>
 void visit_fields(S& s, V&& v) {
   v("rmse_tra_mm", s.rmse_tra_mm, field_doc("RMSE of the translation error, eq. (14) [mm]"));
   v("rmse_rot_deg", s.rmse_rot_deg, field_doc("RMSE of the rotation error, eq. (15) [deg]"));

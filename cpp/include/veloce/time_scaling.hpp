@@ -95,7 +95,7 @@ struct TimeScalingStep {
 };
 
 //! TimeScalingStep's field list (field_list.hpp): TimeScaling.advance()'s dict in Python.
-template <class S, class V, field_list_for<S, TimeScalingStep> = 0>
+template <class S, class V, result_list_for<S, TimeScalingStep> = 0>
 void visit_fields(S& s, V&& v) {
   v("status", s.status, field_doc("the period's TimeScalingStatus"));
   v("s", s.s, field_doc("path time at the period's start [s]"));
@@ -210,7 +210,7 @@ struct TimeScalingMetrics {
 
 //! TimeScalingMetrics' field list (field_list.hpp): SimResult.time_scaling in Python and the
 //! harness report's "time_scaling" object are written from it.
-template <class S, class V, field_list_for<S, TimeScalingMetrics> = 0>
+template <class S, class V, result_list_for<S, TimeScalingMetrics> = 0>
 void visit_fields(S& s, V&& v) {
   v("enabled", s.enabled, field_doc("a governor ran (the rest is its figures; defaults without)"));
   v("completed", s.completed, field_doc("the path's end was reached within the run"));

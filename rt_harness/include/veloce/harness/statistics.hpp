@@ -24,7 +24,7 @@ struct Summary {
 };
 
 //! Summary's field list (veloce/field_list.hpp): the report's latency_us, tet_us, ... objects.
-template <class S, class V, field_list_for<S, Summary> = 0>
+template <class S, class V, result_list_for<S, Summary> = 0>
 void visit_fields(S& s, V&& v) {
   v("count", s.count, field_doc("samples"));
   v("min", s.min, field_doc("smallest"));
