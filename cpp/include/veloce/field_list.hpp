@@ -18,7 +18,8 @@
 //!
 //! Field types the consumers understand: double, int, bool, std::uint64_t, std::string,
 //! Vec4, std::array<double, 4>, std::array<bool, 4>, an enum with enum_names() (below), and
-//! nested settings structs.
+//! nested settings structs; in result records also long and std::array<int, N> of counts by
+//! an enum's values (RunMetrics::status_counts, spelled by enum_names of ControllerStatus).
 
 #include <array>
 #include <cstdint>
@@ -36,6 +37,9 @@ struct FieldDoc {
   const char* flat = nullptr;  //!< the flat keyword spelling when it is not the name (Python, specs)
   bool infinity_allowed = false;  //!< +-inf is a value ("none"), and None / "inf" read as +inf
   std::string (*choices)() = nullptr;  //!< the valid values of a string field, for messages
+  //! Results only: the part of a record's output the field belongs to (RunMetrics' "steps":
+  //! SimResult.step_statistics() rather than metrics()); nullptr: the record's main part.
+  const char* section = nullptr;
 
   //! The flat keyword of this field (Python ExFastNmpcPd(observer=...), specs, TOML).
   constexpr FieldDoc flat_name(const char* name) const {
@@ -55,6 +59,12 @@ struct FieldDoc {
     d.infinity_allowed = true;
     return d;
   }
+  //! A result field in the named part of its record's output (FieldDoc::section).
+  constexpr FieldDoc in_section(const char* name) const {
+    FieldDoc d = *this;
+    d.section = name;
+    return d;
+  }
 };
 
 constexpr FieldDoc field_doc(const char* doc) { return FieldDoc{doc}; }
@@ -62,6 +72,12 @@ constexpr FieldDoc field_doc(const char* doc) { return FieldDoc{doc}; }
 //! enable_if for a visit_fields of T that accepts T and const T.
 template <class S, class T>
 using field_list_for = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, T>, int>;
+
+//! The same for a result record's list (StepInfo, RunMetrics, ...): a separate name, so that
+//! what scans the headers for settings structs (python/tests/test_settings_fields.py) finds
+//! the settings alone.
+template <class S, class R>
+using result_list_for = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, R>, int>;
 
 //! Base with the constness of S: visit_fields of a derived struct visits its base first.
 template <class S, class Base>
@@ -117,6 +133,12 @@ bool enum_from_name(const std::string& name, E& out) noexcept {
     }
   }
   return false;
+}
+
+//! The number of values of an enum with enum_names().
+template <class E>
+constexpr std::size_t enum_count() noexcept {
+  return enum_names(E{}).size();
 }
 
 //! "a, b or c": the spellings of an enum, for messages.
