@@ -207,17 +207,18 @@ std::function<void(py::class_<Owner>&, const Field<Owner>&)> typed_property(bool
 // --- reaching a member of any Owner by its position in the list --------------------------
 
 namespace detail {
-// Finds the leaf of position index (depth first, as for_each_leaf counts) without building
-// the paths: attribute access stays a walk over the list of members.
-template <class T>
-struct LeafAt {
+// Finds the member of type T at position index without building the paths: attribute access
+// stays a walk over the list of members. Leaves: depth first, as for_each_leaf counts (nested
+// structs are entered, not counted); else the direct members of visit_fields, each counted.
+template <class T, bool kLeaves>
+struct MemberAt {
   std::size_t index;
   std::size_t i = 0;
   T* found = nullptr;
   template <class U>
   void operator()(const char*, U& member, const FieldDoc&) {
     if (found != nullptr) return;
-    if constexpr (has_fields_v<U>) {
+    if constexpr (kLeaves && has_fields_v<U>) {
       visit_fields(member, *this);
     } else {
       if constexpr (std::is_same_v<U, T>) {
@@ -227,25 +228,12 @@ struct LeafAt {
     }
   }
 };
-template <class T>
-struct DirectAt {
-  std::size_t index;
-  std::size_t i = 0;
-  T* found = nullptr;
-  template <class U>
-  void operator()(const char*, U& member, const FieldDoc&) {
-    if constexpr (std::is_same_v<U, T>) {
-      if (i == index) found = &member;
-    }
-    ++i;
-  }
-};
 }  // namespace detail
 
 //! The leaf of type T at position index of for_each_leaf(o).
 template <class T, class Owner>
 T& leaf_at(Owner& o, std::size_t index) {
-  detail::LeafAt<T> f{index};
+  detail::MemberAt<T, true> f{index};
   visit_fields(o, f);
   return *f.found;
 }
@@ -253,7 +241,7 @@ T& leaf_at(Owner& o, std::size_t index) {
 //! The direct member of type T at position index of visit_fields(o).
 template <class T, class Owner>
 T& direct_at(Owner& o, std::size_t index) {
-  detail::DirectAt<T> f{index};
+  detail::MemberAt<T, false> f{index};
   visit_fields(o, f);
   return *f.found;
 }

@@ -160,32 +160,25 @@ void BM_TimeScalingAdvance(benchmark::State& state) {
   set_quantile_counters(state, "", us);
 }
 
+// The (N_p, prediction step periods) points of the step benchmarks: every horizon at one period
+// per prediction step, and the long horizon stretched over ten.
+void step_points(benchmark::internal::Benchmark* b) {
+  for (const int horizon : {1, 5, 10, 20}) b->Args({horizon, 1});
+  b->Args({20, 10});
+}
+
 }  // namespace
 
 BENCHMARK(BM_TimeScalingAdvance)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_PdStep)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_PdFeedforwardStep)->UseManualTime()->MinTime(1.0);
-BENCHMARK(BM_ExFastStep)
-    ->Args({1, 1})
-    ->Args({5, 1})
-    ->Args({10, 1})
-    ->Args({20, 1})
-    ->Args({20, 10})
-    ->UseManualTime()
-    ->MinTime(1.0);
+BENCHMARK(BM_ExFastStep)->Apply(step_points)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_ExFastGradientOnlyStep)
     ->Args({1, 1})
     ->Args({20, 10})
     ->UseManualTime()
     ->MinTime(1.0);
-BENCHMARK(BM_ExFastLegacyStep)
-    ->Args({1, 1})
-    ->Args({5, 1})
-    ->Args({10, 1})
-    ->Args({20, 1})
-    ->Args({20, 10})
-    ->UseManualTime()
-    ->MinTime(0.5);
+BENCHMARK(BM_ExFastLegacyStep)->Apply(step_points)->UseManualTime()->MinTime(0.5);
 BENCHMARK(BM_ExFastLoopStates)
     ->Apply([](benchmark::internal::Benchmark* b) {  // by scenario, then horizon
       for (int scenario : {0, 1, 2}) {
